@@ -1,0 +1,1 @@
+//! ssdo-codegen

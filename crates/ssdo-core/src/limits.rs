@@ -1,0 +1,100 @@
+//! Device limits as a plain struct: filled from a real adapter at run time, or from a named
+//! preset for offline code generation.
+
+use serde::{Deserialize, Serialize};
+
+/// What a device allows, in the terms the variant constraints need.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct DeviceLimits {
+    /// Where these limits came from: a preset name or the adapter's name.
+    pub source: String,
+    /// `max_compute_invocations_per_workgroup`.
+    pub max_invocations_per_workgroup: u32,
+    /// `max_compute_workgroup_size_x`.
+    pub max_workgroup_size_x: u32,
+    /// `max_compute_workgroup_storage_size`, in bytes.
+    pub max_workgroup_storage_bytes: u32,
+    /// `max_compute_workgroups_per_dimension`.
+    pub max_workgroups_per_dimension: u32,
+    /// `max_texture_dimension_2d`.
+    pub max_texture_dimension_2d: u32,
+    /// `max_storage_buffer_binding_size`, in bytes.
+    pub max_storage_buffer_binding_size: u64,
+    /// `max_buffer_size`, in bytes.
+    pub max_buffer_size: u64,
+    /// Whether subgroup operations in compute shaders are available (wgpu `Features::SUBGROUP`).
+    pub subgroups: bool,
+    /// Smallest subgroup size the device may use (WebGPU guarantees at least 4).
+    pub min_subgroup_size: u32,
+    /// Whether timestamp queries are available.
+    pub timestamps: bool,
+}
+
+/// The named presets, for `--limits NAME`.
+pub const PRESET_NAMES: &[&str] = &["webgpu", "lavapipe", "desktop"];
+
+impl DeviceLimits {
+    /// The WebGPU specification's default limits: what every conforming device offers.
+    pub fn webgpu() -> Self {
+        DeviceLimits {
+            source: "preset webgpu".into(),
+            max_invocations_per_workgroup: 256,
+            max_workgroup_size_x: 256,
+            max_workgroup_storage_bytes: 16 << 10,
+            max_workgroups_per_dimension: 65535,
+            max_texture_dimension_2d: 8192,
+            max_storage_buffer_binding_size: 128 << 20,
+            max_buffer_size: 256 << 20,
+            subgroups: false,
+            min_subgroup_size: 4,
+            timestamps: false,
+        }
+    }
+
+    /// Mesa lavapipe as measured on this project's machines (Vulkan 1.3, llvmpipe).
+    pub fn lavapipe() -> Self {
+        DeviceLimits {
+            source: "preset lavapipe".into(),
+            max_invocations_per_workgroup: 1024,
+            max_workgroup_size_x: 1024,
+            max_workgroup_storage_bytes: 32 << 10,
+            max_workgroups_per_dimension: 65535,
+            max_texture_dimension_2d: 16384,
+            max_storage_buffer_binding_size: (1 << 31) - 1,
+            max_buffer_size: (1 << 31) - 1,
+            subgroups: true,
+            min_subgroup_size: 8,
+            timestamps: true,
+        }
+    }
+
+    /// A typical current desktop GPU (Vulkan on NVIDIA/AMD): 48 KiB or more of workgroup memory.
+    pub fn desktop() -> Self {
+        DeviceLimits {
+            source: "preset desktop".into(),
+            max_invocations_per_workgroup: 1024,
+            max_workgroup_size_x: 1024,
+            max_workgroup_storage_bytes: 48 << 10,
+            max_workgroups_per_dimension: 65535,
+            max_texture_dimension_2d: 32768,
+            max_storage_buffer_binding_size: (1 << 32) - 1,
+            max_buffer_size: 1 << 40,
+            subgroups: true,
+            min_subgroup_size: 4,
+            timestamps: true,
+        }
+    }
+
+    /// A preset by name; the error lists the valid names.
+    pub fn preset(name: &str) -> Result<Self, String> {
+        match name {
+            "webgpu" => Ok(Self::webgpu()),
+            "lavapipe" => Ok(Self::lavapipe()),
+            "desktop" => Ok(Self::desktop()),
+            other => Err(format!(
+                "unknown limits preset `{other}`; valid presets: {}",
+                PRESET_NAMES.join(", ")
+            )),
+        }
+    }
+}

@@ -1,0 +1,252 @@
+//! CPU f64 references: the summed-area table and box queries over it, and the error of a
+//! GPU table measured the way a consuming shader would read it.
+
+use crate::sat::{FIXED_SCALE, Precision};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use serde::Serialize;
+
+/// An inclusive box `[x0, x1] x [y0, y1]` in texels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Rect {
+    /// Left column.
+    pub x0: u32,
+    /// Top row.
+    pub y0: u32,
+    /// Right column (inclusive).
+    pub x1: u32,
+    /// Bottom row (inclusive).
+    pub y1: u32,
+}
+
+impl Rect {
+    /// Texels inside.
+    pub fn area(&self) -> u64 {
+        (self.x1 - self.x0 + 1) as u64 * (self.y1 - self.y0 + 1) as u64
+    }
+}
+
+/// `count` random boxes inside a `width x height` image, half of them small (up to 32 texels a
+/// side, as SSDO reads) and half of any size; deterministic for a seed.
+pub fn random_rects(width: u32, height: u32, count: usize, seed: u64) -> Vec<Rect> {
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    (0..count)
+        .map(|i| {
+            let span = |rng: &mut Pcg64Mcg, n: u32| {
+                let max = if i % 2 == 0 { n.min(32) } else { n };
+                let len = rng.random_range(1..=max);
+                let a = rng.random_range(0..=n - len);
+                (a, a + len - 1)
+            };
+            let (x0, x1) = span(&mut rng, width);
+            let (y0, y1) = span(&mut rng, height);
+            Rect { x0, y0, x1, y1 }
+        })
+        .collect()
+}
+
+/// Seeded random RGBA texels in [0, 1): a smooth ramp plus noise, so that both the sums and
+/// their low bits matter.
+pub fn random_texels(width: u32, height: u32, seed: u64) -> Vec<[f32; 4]> {
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    let mut out = Vec::with_capacity(width as usize * height as usize);
+    for y in 0..height {
+        for x in 0..width {
+            let ramp = 0.5 * (x as f32 / width as f32 + y as f32 / height as f32);
+            let mut t = [0.0f32; 4];
+            for (c, v) in t.iter_mut().enumerate() {
+                let noise: f32 = rng.random();
+                *v = if c == 3 { (0.25 + 0.5 * ramp + 0.25 * noise).min(0.999) } else { noise };
+            }
+            out.push(t);
+        }
+    }
+    out
+}
+
+/// An inclusive summed-area table in f64, with a zero row and column in front so box sums
+/// need no bounds checks.
+pub struct SatF64 {
+    width: usize,
+    table: Vec<[f64; 4]>,
+}
+
+impl SatF64 {
+    /// Builds the table of `f(texel)` over a row-major image.
+    pub fn build(width: u32, height: u32, texels: &[[f32; 4]], f: impl Fn(f32) -> f64) -> Self {
+        let (w, h) = (width as usize, height as usize);
+        assert_eq!(texels.len(), w * h, "texel count must be width * height");
+        let stride = w + 1;
+        let mut table = vec![[0.0f64; 4]; stride * (h + 1)];
+        for y in 0..h {
+            let mut row = [0.0f64; 4];
+            for x in 0..w {
+                let t = texels[y * w + x];
+                for c in 0..4 {
+                    row[c] += f(t[c]);
+                    table[(y + 1) * stride + x + 1][c] = table[y * stride + x + 1][c] + row[c];
+                }
+            }
+        }
+        SatF64 { width: w, table }
+    }
+
+    /// The sum over a box.
+    pub fn box_sum(&self, r: Rect) -> [f64; 4] {
+        let s = self.width + 1;
+        let at = |x: u32, y: u32| self.table[y as usize * s + x as usize];
+        let (a, b, c, d) = (at(r.x0, r.y0), at(r.x1 + 1, r.y0), at(r.x0, r.y1 + 1), at(r.x1 + 1, r.y1 + 1));
+        std::array::from_fn(|i| d[i] - b[i] - c[i] + a[i])
+    }
+
+    /// The table entry at `(x, y)` (inclusive sum from the origin).
+    pub fn at(&self, x: u32, y: u32) -> [f64; 4] {
+        self.table[(y as usize + 1) * (self.width + 1) + x as usize + 1]
+    }
+}
+
+/// The 16-bit fixed-point value the u32 mode stores for a texel value.
+pub fn quantise(v: f32) -> u32 {
+    (v.clamp(0.0, 1.0) * FIXED_SCALE).round() as u32
+}
+
+/// A table read back from the GPU, one plane, row-major.
+pub enum GpuTable<'a> {
+    /// f32 table (plain or offset).
+    F32(&'a [[f32; 4]]),
+    /// Wrapping u32 fixed-point table.
+    U32(&'a [[u32; 4]]),
+}
+
+impl GpuTable<'_> {
+    /// Box average as a consuming shader computes it: four corner reads and f32 (or
+    /// wrapping u32) arithmetic, then the offset added back or the fixed point scaled.
+    pub fn box_average(&self, width: u32, r: Rect, offset: f32) -> [f64; 4] {
+        let w = width as usize;
+        let idx = |x: u32, y: u32| y as usize * w + x as usize;
+        let area = r.area() as f64;
+        match self {
+            GpuTable::F32(t) => {
+                let at = |x: i64, y: i64| {
+                    if x < 0 || y < 0 { [0.0f32; 4] } else { t[idx(x as u32, y as u32)] }
+                };
+                let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
+                let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
+                std::array::from_fn(|i| ((d[i] - b[i]) - (c[i] - a[i])) as f64 / area + offset as f64)
+            }
+            GpuTable::U32(t) => {
+                let at = |x: i64, y: i64| {
+                    if x < 0 || y < 0 { [0u32; 4] } else { t[idx(x as u32, y as u32)] }
+                };
+                let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
+                let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
+                std::array::from_fn(|i| {
+                    let sum = d[i].wrapping_sub(b[i]).wrapping_sub(c[i]).wrapping_add(a[i]);
+                    sum as f64 / FIXED_SCALE as f64 / area
+                })
+            }
+        }
+    }
+
+    /// The raw box sum of a u32 table (wrapping arithmetic), `None` for f32 tables.
+    pub fn box_sum_u32(&self, width: u32, r: Rect) -> Option<[u32; 4]> {
+        let GpuTable::U32(t) = self else { return None };
+        let w = width as usize;
+        let at = |x: i64, y: i64| {
+            if x < 0 || y < 0 { [0u32; 4] } else { t[y as usize * w + x as usize] }
+        };
+        let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
+        let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
+        Some(std::array::from_fn(|i| d[i].wrapping_sub(b[i]).wrapping_sub(c[i]).wrapping_add(a[i])))
+    }
+}
+
+/// Error of box averages against the f64 reference of the original (unquantised) input.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BoxError {
+    /// Largest absolute error over all boxes and channels.
+    pub max_abs: f64,
+    /// Root mean square error over all boxes and channels.
+    pub rms: f64,
+    /// Boxes measured.
+    pub boxes: usize,
+}
+
+/// Measures a GPU table's box averages against the f64 reference over `rects`.
+pub fn box_error(
+    reference: &SatF64,
+    table: &GpuTable<'_>,
+    width: u32,
+    rects: &[Rect],
+    offset: f32,
+) -> BoxError {
+    let mut max_abs = 0.0f64;
+    let mut sq = 0.0f64;
+    for &r in rects {
+        let want = reference.box_sum(r);
+        let got = table.box_average(width, r, offset);
+        for c in 0..4 {
+            let e = got[c] - want[c] / r.area() as f64;
+            // A NaN must count as the worst error, not vanish in `max`.
+            let e = if e.is_finite() { e.abs() } else { f64::INFINITY };
+            max_abs = max_abs.max(e);
+            sq += e * e;
+        }
+    }
+    let n = (rects.len() * 4).max(1) as f64;
+    BoxError { max_abs, rms: (sq / n).sqrt(), boxes: rects.len() }
+}
+
+/// The offset the given precision mode subtracts on the GPU (0 where it subtracts none).
+pub fn offset_for(precision: Precision, offset: f32) -> f32 {
+    if precision == Precision::F32Offset { offset } else { 0.0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn f64_box_sums_match_brute_force() {
+        let (w, h) = (37, 23);
+        let t = random_texels(w, h, 7);
+        let sat = SatF64::build(w, h, &t, |v| v as f64);
+        for r in random_rects(w, h, 200, 3) {
+            let mut want = [0.0f64; 4];
+            for y in r.y0..=r.y1 {
+                for x in r.x0..=r.x1 {
+                    for c in 0..4 {
+                        want[c] += t[(y * w + x) as usize][c] as f64;
+                    }
+                }
+            }
+            let got = sat.box_sum(r);
+            for c in 0..4 {
+                assert!((got[c] - want[c]).abs() < 1e-9, "{r:?} {c}");
+            }
+        }
+    }
+
+    #[test]
+    fn an_exact_f32_table_has_only_rounding_error() {
+        let (w, h) = (64, 16);
+        let t = random_texels(w, h, 11);
+        let sat = SatF64::build(w, h, &t, |v| v as f64);
+        let gpu: Vec<[f32; 4]> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| sat.at(x, y).map(|v| v as f32))
+            .collect();
+        let e = box_error(&sat, &GpuTable::F32(&gpu), w, &random_rects(w, h, 300, 5), 0.0);
+        assert!(e.max_abs < 1e-3 && e.max_abs > 0.0, "{e:?}");
+    }
+
+    #[test]
+    fn nan_in_a_table_is_infinite_error() {
+        let (w, h) = (8, 8);
+        let t = random_texels(w, h, 1);
+        let sat = SatF64::build(w, h, &t, |v| v as f64);
+        let gpu = vec![[f32::NAN; 4]; 64];
+        let e = box_error(&sat, &GpuTable::F32(&gpu), w, &random_rects(w, h, 10, 2), 0.0);
+        assert!(e.max_abs.is_infinite());
+    }
+}

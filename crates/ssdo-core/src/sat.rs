@@ -1,0 +1,398 @@
+//! The summed-area-table family: its knobs, their names, and the constraints on them.
+
+use crate::error::{ParseError, Refusal};
+use crate::limits::DeviceLimits;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Smallest tile: below 64 elements a workgroup does too little work to pay for its barriers.
+pub const MIN_TILE: u32 = 64;
+/// Largest tile the space enumerates: beyond the paper's 2048 (its D3D11 limit), for
+/// algorithms whose workgroup memory does not grow with the tile.
+pub const MAX_TILE: u32 = 8192;
+/// Elements per invocation the space enumerates: the paper uses 2.
+pub const PER_INVOCATION: &[u32] = &[2, 4, 8];
+/// `LOG_BANKS` values for the GPU Gems 3 padding: 8, 16 and 32 banks.
+pub const LOG_BANKS: &[u32] = &[3, 4, 5];
+/// Invocations per workgroup of the serial column pass: one column each, 64 columns a group
+/// so that adjacent invocations read adjacent texels of a row.
+pub const SERIAL_COLUMN_GROUP: u32 = 64;
+/// Bytes of one table element: a vec4 of 32-bit values in every precision mode.
+pub const ELEMENT_BYTES: u32 = 16;
+/// Fixed-point scale of the u32 mode: 16 bits, so a box of up to 65,536 texels sums exactly
+/// in wrapping u32 arithmetic.
+pub const FIXED_SCALE: f32 = 65535.0;
+/// Offset subtracted in the f32-offset mode: inputs are normalised to [0, 1], so 0.5 centres
+/// them and partial sums random-walk around zero instead of growing with the image.
+pub const DEFAULT_OFFSET: f32 = 0.5;
+
+/// How a workgroup scans one tile of a line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScanAlgorithm {
+    /// The paper's work-efficient Blelloch up-sweep/down-sweep over the whole tile in workgroup memory.
+    Blelloch,
+    /// Each invocation scans its elements serially in registers; a Blelloch tree scans the
+    /// per-invocation totals only (workgroup memory does not grow with elements per invocation).
+    Raking,
+    /// Serial per invocation, then subgroup exclusive adds, then one scan of the subgroup totals.
+    Subgroup,
+}
+
+/// Bank-conflict padding of workgroup-memory indices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum BankPadding {
+    /// No padding.
+    None,
+    /// GPU Gems 3 ch. 39: `i + (i >> LOG_BANKS) + (i >> 2*LOG_BANKS)` (the operator order the
+    /// paper's code got wrong).
+    Gems {
+        /// log2 of the number of memory banks.
+        log_banks: u32,
+    },
+}
+
+/// Which textures one dispatch scans.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InputSet {
+    /// One vec4 texture.
+    One,
+    /// Two vec4 textures at once (normal+depth and colour, as the paper does).
+    Two,
+}
+
+/// Number format of the table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Precision {
+    /// Plain f32 sums.
+    F32,
+    /// f32 sums of `value - offset`: keeps corner values small, so box sums lose fewer bits.
+    F32Offset,
+    /// 16-bit fixed point summed in wrapping u32: box sums exact for boxes up to 65,536 texels.
+    FixedU32,
+}
+
+/// How the column pass runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ColumnPass {
+    /// The row kernel again, one workgroup per column (the paper's scheme).
+    Tree,
+    /// One invocation per column walking down it; adjacent invocations read adjacent texels.
+    Serial,
+}
+
+/// One summed-area-table variant: every structural knob of its row and column passes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct SatVariant {
+    /// Elements one workgroup scans at a time; lines longer than a tile carry a running sum.
+    pub tile: u32,
+    /// Elements each invocation loads and scans.
+    pub per_invocation: u32,
+    /// The tile scan.
+    pub scan: ScanAlgorithm,
+    /// Workgroup-memory padding of the tree part of the scan.
+    pub padding: BankPadding,
+    /// One or two input textures.
+    pub inputs: InputSet,
+    /// Number format.
+    pub precision: Precision,
+    /// Column strategy.
+    pub columns: ColumnPass,
+}
+
+impl Default for SatVariant {
+    /// The default: fits the WebGPU default limits (256 invocations, 16 KiB) and was the
+    /// fastest portable row scheme on lavapipe in `cargo xtask bench`.
+    fn default() -> Self {
+        SatVariant {
+            tile: 1024,
+            per_invocation: 4,
+            scan: ScanAlgorithm::Raking,
+            padding: BankPadding::None,
+            inputs: InputSet::One,
+            precision: Precision::F32Offset,
+            columns: ColumnPass::Serial,
+        }
+    }
+}
+
+impl InputSet {
+    /// Number of textures.
+    pub fn count(self) -> u32 {
+        match self {
+            InputSet::One => 1,
+            InputSet::Two => 2,
+        }
+    }
+}
+
+impl BankPadding {
+    /// The padded index of `i`.
+    pub fn pad(self, i: u32) -> u32 {
+        match self {
+            BankPadding::None => i,
+            BankPadding::Gems { log_banks } => i + (i >> log_banks) + (i >> (2 * log_banks)),
+        }
+    }
+
+    /// log2 of the bank count, 0 when unpadded (the template's switch).
+    pub fn log_banks(self) -> u32 {
+        match self {
+            BankPadding::None => 0,
+            BankPadding::Gems { log_banks } => log_banks,
+        }
+    }
+}
+
+impl SatVariant {
+    /// Invocations per workgroup of the tile scan.
+    pub fn workgroup_size(&self) -> u32 {
+        self.tile / self.per_invocation.max(1)
+    }
+
+    /// Entries of the tree the workgroup scans in shared memory (before padding), per input.
+    pub fn tree_len(&self) -> u32 {
+        match self.scan {
+            ScanAlgorithm::Blelloch => self.tile,
+            ScanAlgorithm::Raking => self.workgroup_size(),
+            ScanAlgorithm::Subgroup => 0,
+        }
+    }
+
+    /// Workgroup-array length per input, including padding.
+    pub fn shared_len(&self) -> u32 {
+        match self.scan {
+            ScanAlgorithm::Subgroup => self.subgroup_slots(4),
+            _ => {
+                let n = self.tree_len();
+                self.padding.pad(n - 1) + 1
+            }
+        }
+    }
+
+    /// Slots for subgroup totals, sized for the smallest subgroup the device may use.
+    fn subgroup_slots(&self, min_subgroup_size: u32) -> u32 {
+        self.workgroup_size().div_ceil(min_subgroup_size.max(1))
+    }
+
+    /// Workgroup memory of the tile-scan pass, in bytes: the arrays, the running sum and the
+    /// tile total, per input.
+    pub fn workgroup_bytes(&self) -> u32 {
+        (self.shared_len() + 2) * ELEMENT_BYTES * self.inputs.count()
+    }
+
+    /// Passes per table: rows then columns.
+    pub fn passes(&self) -> &'static [&'static str] {
+        &["rows", "columns"]
+    }
+
+    /// Structural constraints that hold on every device.
+    pub fn check_structure(&self) -> Result<(), Refusal> {
+        if !self.tile.is_power_of_two() || !(MIN_TILE..=MAX_TILE).contains(&self.tile) {
+            return Err(Refusal::new(
+                "tile",
+                self.tile,
+                format!("a power of two in {MIN_TILE}..={MAX_TILE}"),
+            ));
+        }
+        if !PER_INVOCATION.contains(&self.per_invocation) {
+            return Err(Refusal::new("per_invocation", self.per_invocation, "one of 2, 4, 8"));
+        }
+        if let BankPadding::Gems { log_banks } = self.padding {
+            if !LOG_BANKS.contains(&log_banks) {
+                return Err(Refusal::new("log_banks", log_banks, "one of 3, 4, 5"));
+            }
+            if self.scan == ScanAlgorithm::Subgroup {
+                return Err(Refusal::new(
+                    "padding",
+                    self.padding_token(),
+                    "nopad with the subgroup scan (it has no shared-memory tree to pad)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Every constraint: structure, then the device's limits.
+    pub fn check(&self, limits: &DeviceLimits) -> Result<(), Refusal> {
+        self.check_structure()?;
+        let wg = self.workgroup_size();
+        let max_wg = limits.max_invocations_per_workgroup.min(limits.max_workgroup_size_x);
+        if wg > max_wg {
+            return Err(Refusal::new(
+                "tile / per_invocation",
+                format!("{} / {} = {wg} invocations", self.tile, self.per_invocation),
+                format!("at most {max_wg} invocations per workgroup on {}", limits.source),
+            ));
+        }
+        if self.scan == ScanAlgorithm::Subgroup && !limits.subgroups {
+            return Err(Refusal::new(
+                "scan",
+                "subgroup",
+                format!("a device with subgroup operations; {} has none", limits.source),
+            ));
+        }
+        let bytes = match self.scan {
+            ScanAlgorithm::Subgroup => {
+                (self.subgroup_slots(limits.min_subgroup_size) + 2)
+                    * ELEMENT_BYTES
+                    * self.inputs.count()
+            }
+            _ => self.workgroup_bytes(),
+        };
+        if bytes > limits.max_workgroup_storage_bytes {
+            return Err(Refusal::new(
+                "workgroup memory",
+                format!("{bytes} bytes"),
+                format!(
+                    "at most {} bytes on {}",
+                    limits.max_workgroup_storage_bytes, limits.source
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn padding_token(&self) -> String {
+        match self.padding {
+            BankPadding::None => "nopad".into(),
+            BankPadding::Gems { log_banks } => format!("gems{log_banks}"),
+        }
+    }
+
+    /// The stable name: `sat-t{tile}-e{per}-{scan}-{pad}-x{inputs}-{precision}-col{columns}`.
+    pub fn name(&self) -> String {
+        let scan = match self.scan {
+            ScanAlgorithm::Blelloch => "blelloch",
+            ScanAlgorithm::Raking => "raking",
+            ScanAlgorithm::Subgroup => "subgroup",
+        };
+        let precision = match self.precision {
+            Precision::F32 => "f32",
+            Precision::F32Offset => "f32off",
+            Precision::FixedU32 => "u32fix",
+        };
+        let columns = match self.columns {
+            ColumnPass::Tree => "coltree",
+            ColumnPass::Serial => "colserial",
+        };
+        format!(
+            "sat-t{}-e{}-{scan}-{}-x{}-{precision}-{columns}",
+            self.tile,
+            self.per_invocation,
+            self.padding_token(),
+            self.inputs.count()
+        )
+    }
+
+    /// Parses a name written by [`SatVariant::name`]. Parsing checks only the form; call
+    /// [`SatVariant::check`] for the limits.
+    pub fn parse(name: &str) -> Result<Self, ParseError> {
+        const FORM: &str = "expected sat-t<TILE>-e<2|4|8>-<blelloch|raking|subgroup>-\
+            <nopad|gems3|gems4|gems5>-<x1|x2>-<f32|f32off|u32fix>-<coltree|colserial>, \
+            e.g. sat-t1024-e4-raking-nopad-x1-f32off-colserial";
+        let err = |reason: String| ParseError { name: name.into(), reason };
+        let parts: Vec<&str> = name.split('-').collect();
+        if parts.len() != 8 || parts[0] != "sat" {
+            return Err(err(FORM.into()));
+        }
+        let number = |part: &str, prefix: &str, knob: &str| -> Result<u32, ParseError> {
+            part.strip_prefix(prefix)
+                .and_then(|n| n.parse().ok())
+                .ok_or_else(|| err(format!("bad {knob} `{part}`; {FORM}")))
+        };
+        let tile = number(parts[1], "t", "tile")?;
+        let per_invocation = number(parts[2], "e", "elements per invocation")?;
+        let scan = match parts[3] {
+            "blelloch" => ScanAlgorithm::Blelloch,
+            "raking" => ScanAlgorithm::Raking,
+            "subgroup" => ScanAlgorithm::Subgroup,
+            other => return Err(err(format!("bad scan `{other}`; {FORM}"))),
+        };
+        let padding = match parts[4] {
+            "nopad" => BankPadding::None,
+            other => BankPadding::Gems { log_banks: number(other, "gems", "padding")? },
+        };
+        let inputs = match parts[5] {
+            "x1" => InputSet::One,
+            "x2" => InputSet::Two,
+            other => return Err(err(format!("bad inputs `{other}`; {FORM}"))),
+        };
+        let precision = match parts[6] {
+            "f32" => Precision::F32,
+            "f32off" => Precision::F32Offset,
+            "u32fix" => Precision::FixedU32,
+            other => return Err(err(format!("bad precision `{other}`; {FORM}"))),
+        };
+        let columns = match parts[7] {
+            "coltree" => ColumnPass::Tree,
+            "colserial" => ColumnPass::Serial,
+            other => return Err(err(format!("bad column pass `{other}`; {FORM}"))),
+        };
+        Ok(SatVariant { tile, per_invocation, scan, padding, inputs, precision, columns })
+    }
+}
+
+impl fmt::Display for SatVariant {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip() {
+        for v in crate::space::sat_space() {
+            assert_eq!(SatVariant::parse(&v.name()).unwrap(), v);
+        }
+    }
+
+    #[test]
+    fn gems_padding_is_the_intended_operator_order() {
+        let p = BankPadding::Gems { log_banks: 4 };
+        // (n >> 4) + (n >> 8), not n >> (4 + n) >> 8 as in the paper's code.
+        assert_eq!(p.pad(0), 0);
+        assert_eq!(p.pad(16), 17);
+        assert_eq!(p.pad(256), 256 + 16 + 1);
+        assert_eq!(p.pad(2047), 2047 + 127 + 7);
+    }
+
+    #[test]
+    fn refusals_name_knob_value_and_limit() {
+        let v = SatVariant { tile: 1000, ..Default::default() };
+        let r = v.check(&DeviceLimits::lavapipe()).unwrap_err();
+        assert_eq!(r.knob, "tile");
+        assert_eq!(r.value, "1000");
+        assert!(r.limit.contains("power of two"), "{r}");
+
+        let v = SatVariant { tile: 2048, per_invocation: 2, ..Default::default() };
+        let r = v.check(&DeviceLimits::webgpu()).unwrap_err();
+        assert!(r.to_string().contains("1024 invocations"), "{r}");
+        assert!(r.to_string().contains("at most 256"), "{r}");
+
+        let v = SatVariant {
+            tile: 2048,
+            per_invocation: 2,
+            scan: ScanAlgorithm::Blelloch,
+            padding: BankPadding::Gems { log_banks: 4 },
+            ..Default::default()
+        };
+        let r = v.check(&DeviceLimits::lavapipe()).unwrap_err();
+        assert_eq!(r.knob, "workgroup memory", "{r}");
+    }
+
+    #[test]
+    fn bad_names_say_what_is_accepted() {
+        let e = SatVariant::parse("sat-t1024-e4-quick-nopad-x1-f32-coltree").unwrap_err();
+        assert!(e.reason.contains("bad scan `quick`"), "{e}");
+        assert!(e.reason.contains("blelloch|raking|subgroup"), "{e}");
+        assert!(SatVariant::parse("nonsense").is_err());
+    }
+}

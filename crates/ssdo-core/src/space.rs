@@ -1,0 +1,124 @@
+//! The knob space: every variant worth generating, and the curated set shipped in `shaders/`.
+
+use crate::sat::{
+    BankPadding, ColumnPass, InputSet, LOG_BANKS, MAX_TILE, MIN_TILE, PER_INVOCATION, Precision,
+    SatVariant, ScanAlgorithm,
+};
+use crate::variant::Variant;
+
+/// Tile widths the space enumerates: powers of two from `MIN_TILE` to `MAX_TILE`.
+pub fn tiles() -> impl Iterator<Item = u32> {
+    (MIN_TILE.trailing_zeros()..=MAX_TILE.trailing_zeros()).map(|s| 1u32 << s)
+}
+
+/// Every structurally meaningful SAT variant (device limits not yet applied).
+pub fn sat_space() -> Vec<SatVariant> {
+    let mut out = Vec::new();
+    for tile in tiles() {
+        for &per_invocation in PER_INVOCATION {
+            for scan in [ScanAlgorithm::Blelloch, ScanAlgorithm::Raking, ScanAlgorithm::Subgroup] {
+                let paddings: Vec<BankPadding> = match scan {
+                    ScanAlgorithm::Subgroup => vec![BankPadding::None],
+                    _ => std::iter::once(BankPadding::None)
+                        .chain(LOG_BANKS.iter().map(|&log_banks| BankPadding::Gems { log_banks }))
+                        .collect(),
+                };
+                for padding in paddings {
+                    for inputs in [InputSet::One, InputSet::Two] {
+                        for precision in [Precision::F32, Precision::F32Offset, Precision::FixedU32]
+                        {
+                            for columns in [ColumnPass::Tree, ColumnPass::Serial] {
+                                out.push(SatVariant {
+                                    tile,
+                                    per_invocation,
+                                    scan,
+                                    padding,
+                                    inputs,
+                                    precision,
+                                    columns,
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Every variant of every method.
+pub fn all() -> Vec<Variant> {
+    sat_space().into_iter().map(Variant::Sat).collect()
+}
+
+/// The curated set written to `shaders/`: the default, the paper's configuration (fixed and
+/// as its code ran), and the variants that won somewhere, in each precision mode.
+pub fn curated() -> Vec<Variant> {
+    let base = SatVariant::default();
+    let mut out = Vec::new();
+    let shapes = [
+        // The default: portable (fits WebGPU's default limits).
+        base,
+        // The paper's scheme: Blelloch, 2 per invocation, tile 512, padded, tree columns.
+        SatVariant {
+            tile: 512,
+            per_invocation: 2,
+            scan: ScanAlgorithm::Blelloch,
+            padding: BankPadding::Gems { log_banks: 4 },
+            columns: ColumnPass::Tree,
+            ..base
+        },
+        // The paper's code as it ran: its padding macro evaluated to zero.
+        SatVariant {
+            tile: 512,
+            per_invocation: 2,
+            scan: ScanAlgorithm::Blelloch,
+            padding: BankPadding::None,
+            columns: ColumnPass::Tree,
+            ..base
+        },
+        // Wide tiles for big rows on devices with 1024 invocations.
+        SatVariant { tile: 2048, per_invocation: 2, scan: ScanAlgorithm::Raking, ..base },
+        SatVariant { tile: 4096, per_invocation: 8, scan: ScanAlgorithm::Raking, ..base },
+        // Subgroup scan where the device has subgroups.
+        SatVariant { tile: 1024, per_invocation: 4, scan: ScanAlgorithm::Subgroup, ..base },
+        SatVariant { tile: 2048, per_invocation: 8, scan: ScanAlgorithm::Subgroup, ..base },
+    ];
+    for shape in shapes {
+        for precision in [Precision::F32, Precision::F32Offset, Precision::FixedU32] {
+            for inputs in [InputSet::One, InputSet::Two] {
+                out.push(Variant::Sat(SatVariant { precision, inputs, ..shape }));
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::limits::DeviceLimits;
+    use std::collections::HashSet;
+
+    #[test]
+    fn space_is_large_unique_and_mostly_fits_lavapipe() {
+        let all = sat_space();
+        let names: HashSet<String> = all.iter().map(|v| v.name()).collect();
+        assert_eq!(names.len(), all.len(), "names must be unique");
+        let fits = all.iter().filter(|v| v.check(&DeviceLimits::lavapipe()).is_ok()).count();
+        assert!(fits >= 200, "only {fits} variants fit lavapipe");
+        assert!(fits < all.len(), "some variants must be refused by lavapipe's limits");
+    }
+
+    #[test]
+    fn curated_variants_are_structurally_valid_and_unique() {
+        let c = curated();
+        let names: HashSet<String> = c.iter().map(|v| v.name()).collect();
+        assert_eq!(names.len(), c.len());
+        for v in &c {
+            let Variant::Sat(s) = v;
+            s.check_structure().unwrap();
+        }
+    }
+}
