@@ -1,1 +1,104 @@
-fn main() {}
+//! `cargo xtask`: the project's own commands (codegen, validate, bench, test, demo).
+
+mod codegen;
+mod provision;
+mod validate;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::{Command, ExitCode};
+
+#[derive(Parser)]
+#[command(about = "Project tasks: codegen, validate, bench, test, demo")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Subcommand)]
+enum Task {
+    /// Write the curated shader set into shaders/ (WGSL, SPIR-V, manifest.json).
+    Codegen {
+        /// Regenerate in memory and fail, naming each stale file, if shaders/ differs.
+        #[arg(long)]
+        check: bool,
+    },
+    /// Run the whole variant space through naga and spirv-val.
+    Validate {
+        /// Also write a JSON report here.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+    /// Sweep the SAT space on the GPU at 1280x720, 1920x1080 and 4096x2160 (runs `ssdo bench`).
+    Bench {
+        /// Extra arguments for `ssdo bench` (e.g. `--sizes 640x360 --repeats 5`).
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+    /// The test command: provision lavapipe and spirv-val, check shaders/, validate the space,
+    /// run every test with an adapter required.
+    Test {
+        /// Extra arguments for `cargo test`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+    /// The main job: provision a driver, then run `ssdo demo` on the built-in default input.
+    Demo {
+        /// Extra arguments for `ssdo demo`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+}
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+}
+
+fn cargo() -> Command {
+    let mut c = Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));
+    c.current_dir(root());
+    c
+}
+
+fn run(mut c: Command, what: &str) -> Result<(), String> {
+    eprintln!("xtask: {what}");
+    let status = c.status().map_err(|e| format!("{what}: {e}"))?;
+    if status.success() { Ok(()) } else { Err(format!("{what} failed ({status})")) }
+}
+
+fn ssdo(args: &[&str], extra: &[String]) -> Command {
+    let mut c = cargo();
+    c.args(["run", "--quiet", "-p", "ssdo-cli", "--bin", "ssdo", "--"]).args(args).args(extra);
+    c
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.task {
+        Task::Codegen { check } => provision::ensure(false, true).and_then(|()| codegen::run(check)),
+        Task::Validate { json } => provision::ensure(false, true).and_then(|()| validate::run(json.as_deref())),
+        Task::Bench { args } => provision::ensure(true, false).and_then(|()| {
+            let mut base = vec!["bench", "sat"];
+            if !args.iter().any(|a| a == "--sizes") {
+                base.extend(["--sizes", "1280x720,1920x1080,4096x2160"]);
+            }
+            run(ssdo(&base, &args), "ssdo bench sat (SAT space sweep)")
+        }),
+        Task::Test { args } => provision::ensure(true, true).and_then(|()| {
+            codegen::run(true)?;
+            validate::run(None)?;
+            let mut c = cargo();
+            c.args(["test", "--workspace"]).args(&args).env("SSDO_REQUIRE_ADAPTER", "1");
+            run(c, "cargo test --workspace (SSDO_REQUIRE_ADAPTER=1: GPU tests fail without an adapter)")
+        }),
+        Task::Demo { args } => provision::ensure(true, false).and_then(|()| run(ssdo(&["demo"], &args), "ssdo demo")),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,1 +1,15 @@
-//! ssdo-codegen
+//! Code generation: tera templates to WGSL for each variant's passes, naga parsing and
+//! validation, SPIR-V output, `spirv-val`, and the manifest of the shipped shader set.
+
+pub mod check;
+pub mod error;
+pub mod manifest;
+pub mod render;
+pub mod spirv;
+pub mod spirv_val;
+mod templates;
+
+pub use check::{ModuleReport, VariantReport, check_all, check_variant};
+pub use error::CodegenError;
+pub use render::{Module, render, render_copy};
+pub use spirv_val::{SpirvVal, SpirvTarget};

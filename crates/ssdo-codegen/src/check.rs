@@ -1,0 +1,152 @@
+//! One variant through the whole pipeline: render, naga, SPIR-V for each target, spirv-val.
+
+use crate::error::CodegenError;
+use crate::render::{Module, render};
+use crate::spirv::{validate, write};
+use crate::spirv_val::{SpirvTarget, SpirvVal};
+use serde::Serialize;
+use sha2::{Digest, Sha256};
+use ssdo_core::Variant;
+
+/// The outcome of one module.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModuleReport {
+    /// Pass name.
+    pub pass: &'static str,
+    /// SHA-256 of the WGSL text, first 16 hex digits.
+    pub wgsl_hash: String,
+    /// `Ok` when naga parsed and validated it.
+    pub naga: Result<(), String>,
+    /// spirv-val on SPIR-V 1.6 for Vulkan 1.3 (`None` when spirv-val was not run).
+    pub vulkan1_3: Option<Result<(), String>>,
+    /// spirv-val on the oldest target the module can run on (Vulkan 1.0, or 1.1 with subgroups).
+    pub baseline: Option<(SpirvTarget, Result<(), String>)>,
+}
+
+impl ModuleReport {
+    /// Whether every check that ran passed.
+    pub fn passed(&self) -> bool {
+        self.naga.is_ok()
+            && self.vulkan1_3.as_ref().is_none_or(|r| r.is_ok())
+            && self.baseline.as_ref().is_none_or(|(_, r)| r.is_ok())
+    }
+}
+
+/// The outcome of one variant.
+#[derive(Debug, Clone, Serialize)]
+pub struct VariantReport {
+    /// Variant name.
+    pub name: String,
+    /// One entry per pass, or the render/refusal error.
+    pub modules: Result<Vec<ModuleReport>, String>,
+}
+
+impl VariantReport {
+    /// Whether naga accepted every module.
+    pub fn naga_passed(&self) -> bool {
+        self.modules.as_ref().is_ok_and(|m| m.iter().all(|m| m.naga.is_ok()))
+    }
+
+    /// Whether spirv-val accepted every module on every target it ran on.
+    pub fn spirv_val_passed(&self) -> bool {
+        self.modules.as_ref().is_ok_and(|m| {
+            m.iter().all(|m| {
+                matches!(m.vulkan1_3, Some(Ok(())))
+                    && matches!(m.baseline, Some((_, Ok(()))))
+            })
+        })
+    }
+}
+
+/// First 16 hex digits of the SHA-256 of a text.
+pub fn short_hash(text: &str) -> String {
+    Sha256::digest(text.as_bytes())[..8].iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// SPIR-V of a module for a target, after naga validation.
+pub fn spirv_for(m: &Module, target: SpirvTarget) -> Result<Vec<u32>, CodegenError> {
+    write(m, &validate(m)?, target)
+}
+
+/// Checks one module: naga, then SPIR-V and spirv-val for Vulkan 1.3 and the baseline.
+pub fn check_module(m: &Module, spirv_val: Option<&SpirvVal>) -> ModuleReport {
+    let wgsl_hash = short_hash(&m.wgsl);
+    let validated = match validate(m) {
+        Ok(v) => v,
+        Err(e) => {
+            return ModuleReport {
+                pass: m.pass,
+                wgsl_hash,
+                naga: Err(e.to_string()),
+                vulkan1_3: None,
+                baseline: None,
+            };
+        }
+    };
+    let run = |target: SpirvTarget| -> Result<(), String> {
+        let words = write(m, &validated, target).map_err(|e| e.to_string())?;
+        spirv_val.expect("checked by caller").validate(&words, target)
+    };
+    let (vulkan1_3, baseline) = match spirv_val {
+        None => (None, None),
+        Some(_) => {
+            let base = SpirvTarget::baseline(m.subgroups);
+            (Some(run(SpirvTarget::Vulkan1_3)), Some((base, run(base))))
+        }
+    };
+    ModuleReport { pass: m.pass, wgsl_hash, naga: Ok(()), vulkan1_3, baseline }
+}
+
+/// Renders and checks every pass of a variant.
+pub fn check_variant(v: &Variant, spirv_val: Option<&SpirvVal>) -> VariantReport {
+    VariantReport {
+        name: v.name(),
+        modules: render(v)
+            .map(|mods| mods.iter().map(|m| check_module(m, spirv_val)).collect())
+            .map_err(|e| e.to_string()),
+    }
+}
+
+/// Checks many variants on `threads` threads, checking each distinct module once (many
+/// variants share a column pass). `progress(done, total)` is called as variants finish.
+pub fn check_all(
+    variants: &[Variant],
+    spirv_val: Option<&SpirvVal>,
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Vec<VariantReport> {
+    use std::collections::HashMap;
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    let cache: Mutex<HashMap<String, ModuleReport>> = Mutex::new(HashMap::new());
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<VariantReport>>> = Mutex::new(vec![None; variants.len()]);
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(v) = variants.get(i) else { break };
+                    let modules = render(v).map_err(|e| e.to_string()).map(|mods| {
+                        mods.iter()
+                            .map(|m| {
+                                let key = format!("{}:{}", m.pass, short_hash(&m.wgsl));
+                                if let Some(r) = cache.lock().unwrap().get(&key) {
+                                    return r.clone();
+                                }
+                                let r = check_module(m, spirv_val);
+                                cache.lock().unwrap().insert(key, r.clone());
+                                r
+                            })
+                            .collect()
+                    });
+                    results.lock().unwrap()[i] = Some(VariantReport { name: v.name(), modules });
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, variants.len());
+                }
+            });
+        }
+    });
+    results.into_inner().unwrap().into_iter().map(|r| r.expect("every index visited")).collect()
+}

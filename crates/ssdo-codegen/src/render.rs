@@ -1,0 +1,137 @@
+//! Variant -> template context -> WGSL, one module per pass.
+
+use crate::error::CodegenError;
+use crate::templates::tera;
+use serde::Serialize;
+use ssdo_core::sat::SERIAL_COLUMN_GROUP;
+use ssdo_core::uniforms::{SatParams, UniformBlock};
+use ssdo_core::{ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Variant};
+use std::error::Error as _;
+
+/// One generated shader module: one pass of one variant.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Module {
+    /// Name of the variant it belongs to (`copy-x1` for the bandwidth floor).
+    pub variant: String,
+    /// Pass name: `rows`, `columns` or `copy`.
+    pub pass: &'static str,
+    /// Entry point.
+    pub entry: &'static str,
+    /// Whether the module uses subgroup operations (SPIR-V 1.3 / Vulkan 1.1 at least).
+    pub subgroups: bool,
+    /// The WGSL text.
+    pub wgsl: String,
+}
+
+impl Module {
+    /// File stem in `shaders/`: `{variant}.{pass}`.
+    pub fn stem(&self) -> String {
+        format!("{}.{}", self.variant, self.pass)
+    }
+}
+
+/// The template context shared by the SAT templates: everything a template may read.
+#[derive(Serialize)]
+struct SatContext {
+    name: String,
+    pass: &'static str,
+    params: String,
+    elem: &'static str,
+    precision: &'static str,
+    inputs: u32,
+    rows: bool,
+    wg: u32,
+    tile: u32,
+    epi: u32,
+    tree_len: u32,
+    log_banks: u32,
+    shared_len: u32,
+    scan: &'static str,
+    group: u32,
+}
+
+fn context(v: &SatVariant, pass: &'static str, rows: bool) -> SatContext {
+    SatContext {
+        name: v.name(),
+        pass,
+        params: SatParams::wgsl(),
+        elem: match v.precision {
+            Precision::FixedU32 => "vec4<u32>",
+            _ => "vec4<f32>",
+        },
+        precision: match v.precision {
+            Precision::F32 => "f32",
+            Precision::F32Offset => "f32off",
+            Precision::FixedU32 => "u32fix",
+        },
+        inputs: v.inputs.count(),
+        rows,
+        wg: v.workgroup_size(),
+        tile: v.tile,
+        epi: v.per_invocation,
+        tree_len: v.tree_len(),
+        log_banks: v.padding.log_banks(),
+        shared_len: v.shared_len(),
+        scan: match v.scan {
+            ScanAlgorithm::Blelloch => "blelloch",
+            ScanAlgorithm::Raking => "raking",
+            ScanAlgorithm::Subgroup => "subgroup",
+        },
+        group: SERIAL_COLUMN_GROUP,
+    }
+}
+
+fn render_one(
+    template: &'static str,
+    ctx: &SatContext,
+    pass: &'static str,
+    subgroups: bool,
+) -> Result<Module, CodegenError> {
+    let c = tera::Context::from_serialize(ctx).map_err(|e| template_error(&ctx.name, template, &e))?;
+    let wgsl = tera().render(template, &c).map_err(|e| template_error(&ctx.name, template, &e))?;
+    Ok(Module { variant: ctx.name.clone(), pass, entry: "main", subgroups, wgsl })
+}
+
+fn template_error(variant: &str, template: &'static str, e: &tera::Error) -> CodegenError {
+    let mut message = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        message.push_str(&format!(": {s}"));
+        source = s.source();
+    }
+    CodegenError::Template { variant: variant.into(), template, message }
+}
+
+/// Renders every pass of a variant. Refuses structurally invalid variants before rendering.
+pub fn render(variant: &Variant) -> Result<Vec<Module>, CodegenError> {
+    let Variant::Sat(v) = variant;
+    v.check_structure()
+        .map_err(|refusal| CodegenError::Refused { variant: v.name(), refusal })?;
+    let subgroups = v.scan == ScanAlgorithm::Subgroup;
+    let rows = render_one("sat_lines.wgsl.tera", &context(v, "rows", true), "rows", subgroups)?;
+    let columns = match v.columns {
+        ColumnPass::Tree => {
+            render_one("sat_lines.wgsl.tera", &context(v, "columns", false), "columns", subgroups)?
+        }
+        ColumnPass::Serial => render_one(
+            "sat_columns_serial.wgsl.tera",
+            &context(v, "columns", false),
+            "columns",
+            false,
+        )?,
+    };
+    Ok(vec![rows, columns])
+}
+
+/// Renders the copy kernel (the bandwidth floor) for one or two inputs.
+pub fn render_copy(inputs: InputSet) -> Result<Module, CodegenError> {
+    let v = SatVariant { inputs, precision: Precision::F32, ..SatVariant::default() };
+    let mut ctx = context(&v, "copy", true);
+    ctx.name = copy_name(inputs);
+    render_one("copy.wgsl.tera", &ctx, "copy", false)
+}
+
+/// Name of the copy kernel for an input set.
+pub fn copy_name(inputs: InputSet) -> String {
+    format!("copy-x{}", inputs.count())
+}
