@@ -1,1 +1,130 @@
-fn main() {}
+//! `ssdo`: run, check and benchmark SSDO shader variants on a real adapter.
+
+mod bench;
+mod sat_cmd;
+
+use clap::{Parser, Subcommand};
+use ssdo_core::{DeviceLimits, Variant};
+use ssdo_wgpu::GpuError;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "ssdo", version, about = "Generate, run, measure and tune SSDO shader variants on wgpu")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Build one SAT variant's table over seeded random input, check it against the f64
+    /// reference and time it against the copy kernel.
+    Sat(sat_cmd::SatArgs),
+    /// Benchmark families of variants (`ssdo bench sat`).
+    Bench(bench::BenchArgs),
+    /// List the adapters this machine offers.
+    Adapters,
+    /// List the variant space, with why each variant is refused on a device or preset.
+    Variants {
+        /// Limits preset (webgpu, lavapipe, desktop); default: the first adapter's real limits.
+        #[arg(long)]
+        limits: Option<String>,
+        /// Show only variants that fit.
+        #[arg(long)]
+        fit: bool,
+    },
+    /// The main job: the default SAT variant and the paper's scheme at 1920x1080, side by side.
+    Demo {
+        /// Adapter name (substring, case-insensitive).
+        #[arg(long)]
+        adapter: Option<String>,
+    },
+}
+
+/// An error and the exit code it maps to.
+pub struct Failure {
+    code: u8,
+    message: String,
+}
+
+impl Failure {
+    /// Bad input from the user: exit code 2.
+    pub fn input(message: impl ToString) -> Self {
+        Failure { code: 2, message: message.to_string() }
+    }
+}
+
+impl From<GpuError> for Failure {
+    fn from(e: GpuError) -> Self {
+        let code = match e {
+            GpuError::NoAdapter { .. } => 3,
+            GpuError::UnknownAdapter { .. } | GpuError::Refused { .. } | GpuError::Size { .. } => 2,
+            _ => 1,
+        };
+        Failure { code, message: e.to_string() }
+    }
+}
+
+fn variants(limits: Option<String>, fit: bool) -> Result<(), Failure> {
+    let limits = match limits {
+        Some(name) => DeviceLimits::preset(&name).map_err(Failure::input)?,
+        None => ssdo_wgpu::GpuContext::new(None)?.limits,
+    };
+    let mut fits = 0;
+    let all = ssdo_core::space::all();
+    for v in &all {
+        match v.check(&limits) {
+            Ok(()) => {
+                fits += 1;
+                println!("{v}");
+            }
+            Err(r) if !fit => println!("{v}  refused: {r}"),
+            Err(_) => {}
+        }
+    }
+    eprintln!("{fits} of {} variants fit {}", all.len(), limits.source);
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Sat(args) => sat_cmd::run(&args),
+        Command::Bench(args) => bench::run(&args),
+        Command::Adapters => {
+            let names = ssdo_wgpu::context::adapter_names();
+            if names.is_empty() {
+                Err(GpuError::NoAdapter { hint: ssdo_wgpu::context::DRIVER_HINT.into() }.into())
+            } else {
+                for n in &names {
+                    let ctx = ssdo_wgpu::GpuContext::new(Some(n))?;
+                    println!("{n}\n{}", serde_json::to_string_pretty(&ctx.limits).expect("serialises"));
+                }
+                Ok(())
+            }
+        }
+        Command::Variants { limits, fit } => variants(limits, fit),
+        Command::Demo { adapter } => sat_cmd::demo(adapter.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+/// Parses a variant name for `--variant`.
+pub fn parse_variant(name: &str) -> Result<ssdo_core::SatVariant, Failure> {
+    match Variant::parse(name).map_err(Failure::input)? {
+        Variant::Sat(v) => Ok(v),
+    }
+}
+
+/// Parses `WIDTHxHEIGHT`.
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("size `{s}` must be WIDTHxHEIGHT, e.g. 1920x1080"))?;
+    let n = |t: &str| t.trim().parse::<u32>().map_err(|_| format!("size `{s}`: `{t}` is not a whole number"));
+    Ok((n(w)?, n(h)?))
+}

@@ -76,6 +76,7 @@ fn context(v: &SatVariant, pass: &'static str, rows: bool) -> SatContext {
             ScanAlgorithm::Blelloch => "blelloch",
             ScanAlgorithm::Raking => "raking",
             ScanAlgorithm::Subgroup => "subgroup",
+            ScanAlgorithm::Serial => "serial",
         },
         group: SERIAL_COLUMN_GROUP,
     }

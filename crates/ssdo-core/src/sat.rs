@@ -37,6 +37,9 @@ pub enum ScanAlgorithm {
     Raking,
     /// Serial per invocation, then subgroup exclusive adds, then one scan of the subgroup totals.
     Subgroup,
+    /// No tree: each invocation walks a whole line, `per_invocation` elements a step; a
+    /// workgroup takes `tile / per_invocation` lines. No barriers at all.
+    Serial,
 }
 
 /// Bank-conflict padding of workgroup-memory indices.
@@ -159,7 +162,7 @@ impl SatVariant {
         match self.scan {
             ScanAlgorithm::Blelloch => self.tile,
             ScanAlgorithm::Raking => self.workgroup_size(),
-            ScanAlgorithm::Subgroup => 0,
+            ScanAlgorithm::Subgroup | ScanAlgorithm::Serial => 0,
         }
     }
 
@@ -167,6 +170,8 @@ impl SatVariant {
     pub fn shared_len(&self) -> u32 {
         match self.scan {
             ScanAlgorithm::Subgroup => self.subgroup_slots(4),
+            // WGSL has no zero-length arrays; the serial scan leaves its one slot unused.
+            ScanAlgorithm::Serial => 1,
             _ => {
                 let n = self.tree_len();
                 self.padding.pad(n - 1) + 1
@@ -206,13 +211,20 @@ impl SatVariant {
             if !LOG_BANKS.contains(&log_banks) {
                 return Err(Refusal::new("log_banks", log_banks, "one of 3, 4, 5"));
             }
-            if self.scan == ScanAlgorithm::Subgroup {
+            if matches!(self.scan, ScanAlgorithm::Subgroup | ScanAlgorithm::Serial) {
                 return Err(Refusal::new(
                     "padding",
                     self.padding_token(),
-                    "nopad with the subgroup scan (it has no shared-memory tree to pad)",
+                    "nopad with the subgroup and serial scans (they have no shared-memory tree to pad)",
                 ));
             }
+        }
+        if self.scan == ScanAlgorithm::Serial && self.columns == ColumnPass::Tree {
+            return Err(Refusal::new(
+                "columns",
+                "coltree",
+                "colserial with the serial scan (a serial tree column pass is the serial column pass)",
+            ));
         }
         Ok(())
     }
@@ -270,6 +282,7 @@ impl SatVariant {
             ScanAlgorithm::Blelloch => "blelloch",
             ScanAlgorithm::Raking => "raking",
             ScanAlgorithm::Subgroup => "subgroup",
+            ScanAlgorithm::Serial => "serial",
         };
         let precision = match self.precision {
             Precision::F32 => "f32",
@@ -292,7 +305,7 @@ impl SatVariant {
     /// Parses a name written by [`SatVariant::name`]. Parsing checks only the form; call
     /// [`SatVariant::check`] for the limits.
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        const FORM: &str = "expected sat-t<TILE>-e<2|4|8>-<blelloch|raking|subgroup>-\
+        const FORM: &str = "expected sat-t<TILE>-e<2|4|8>-<blelloch|raking|subgroup|serial>-\
             <nopad|gems3|gems4|gems5>-<x1|x2>-<f32|f32off|u32fix>-<coltree|colserial>, \
             e.g. sat-t1024-e4-raking-nopad-x1-f32off-colserial";
         let err = |reason: String| ParseError { name: name.into(), reason };
@@ -311,6 +324,7 @@ impl SatVariant {
             "blelloch" => ScanAlgorithm::Blelloch,
             "raking" => ScanAlgorithm::Raking,
             "subgroup" => ScanAlgorithm::Subgroup,
+            "serial" => ScanAlgorithm::Serial,
             other => return Err(err(format!("bad scan `{other}`; {FORM}"))),
         };
         let padding = match parts[4] {
@@ -392,7 +406,7 @@ mod tests {
     fn bad_names_say_what_is_accepted() {
         let e = SatVariant::parse("sat-t1024-e4-quick-nopad-x1-f32-coltree").unwrap_err();
         assert!(e.reason.contains("bad scan `quick`"), "{e}");
-        assert!(e.reason.contains("blelloch|raking|subgroup"), "{e}");
+        assert!(e.reason.contains("blelloch|raking|subgroup|serial"), "{e}");
         assert!(SatVariant::parse("nonsense").is_err());
     }
 }

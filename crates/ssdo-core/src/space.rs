@@ -16,9 +16,14 @@ pub fn sat_space() -> Vec<SatVariant> {
     let mut out = Vec::new();
     for tile in tiles() {
         for &per_invocation in PER_INVOCATION {
-            for scan in [ScanAlgorithm::Blelloch, ScanAlgorithm::Raking, ScanAlgorithm::Subgroup] {
+            for scan in [
+                ScanAlgorithm::Blelloch,
+                ScanAlgorithm::Raking,
+                ScanAlgorithm::Subgroup,
+                ScanAlgorithm::Serial,
+            ] {
                 let paddings: Vec<BankPadding> = match scan {
-                    ScanAlgorithm::Subgroup => vec![BankPadding::None],
+                    ScanAlgorithm::Subgroup | ScanAlgorithm::Serial => vec![BankPadding::None],
                     _ => std::iter::once(BankPadding::None)
                         .chain(LOG_BANKS.iter().map(|&log_banks| BankPadding::Gems { log_banks }))
                         .collect(),
@@ -28,6 +33,9 @@ pub fn sat_space() -> Vec<SatVariant> {
                         for precision in [Precision::F32, Precision::F32Offset, Precision::FixedU32]
                         {
                             for columns in [ColumnPass::Tree, ColumnPass::Serial] {
+                                if scan == ScanAlgorithm::Serial && columns == ColumnPass::Tree {
+                                    continue;
+                                }
                                 out.push(SatVariant {
                                     tile,
                                     per_invocation,

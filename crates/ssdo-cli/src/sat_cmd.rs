@@ -1,0 +1,135 @@
+//! `ssdo sat` and `ssdo demo`.
+
+use crate::{Failure, parse_size, parse_variant};
+use clap::Args;
+use ssdo_core::SatVariant;
+use ssdo_wgpu::GpuContext;
+use ssdo_wgpu::measure::{MeasureOptions, SatMeasurement, measure};
+
+/// Arguments of `ssdo sat`.
+#[derive(Args)]
+pub struct SatArgs {
+    /// Variant name (see `ssdo variants`); default: the default variant.
+    #[arg(long)]
+    variant: Option<String>,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1920x1080", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Adapter name (substring, case-insensitive); default: the first adapter.
+    #[arg(long)]
+    adapter: Option<String>,
+    /// Seed of the random input and boxes.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Untimed runs before timing.
+    #[arg(long, default_value_t = 2)]
+    warmup: usize,
+    /// Timed runs.
+    #[arg(long, default_value_t = 9)]
+    repeats: usize,
+    /// Random boxes for the error.
+    #[arg(long, default_value_t = 4096)]
+    boxes: usize,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The JSON document of `ssdo sat --json`.
+#[derive(serde::Serialize)]
+struct SatReport<'a> {
+    adapter: &'a str,
+    variant: &'a str,
+    width: u32,
+    height: u32,
+    timing: &'a str,
+    gpu_ms_median: f64,
+    gpu_ms_min: f64,
+    gpu_ms_max: f64,
+    rows_ms_median: f64,
+    columns_ms_median: f64,
+    copy_ms_median: f64,
+    sat_over_copy: f64,
+    max_abs_error: f64,
+    rms_error: f64,
+    boxes: usize,
+    runs: usize,
+}
+
+fn report<'a>(adapter: &'a str, m: &'a SatMeasurement) -> SatReport<'a> {
+    SatReport {
+        adapter,
+        variant: &m.variant,
+        width: m.width,
+        height: m.height,
+        timing: m.timing,
+        gpu_ms_median: m.gpu_ms.median,
+        gpu_ms_min: m.gpu_ms.min,
+        gpu_ms_max: m.gpu_ms.max,
+        rows_ms_median: m.rows_ms.median,
+        columns_ms_median: m.columns_ms.median,
+        copy_ms_median: m.copy_ms.median,
+        sat_over_copy: m.gpu_ms.median / m.copy_ms.median,
+        max_abs_error: m.error.max_abs,
+        rms_error: m.error.rms,
+        boxes: m.error.boxes,
+        runs: m.gpu_ms.runs,
+    }
+}
+
+fn print_table(adapter: &str, rows: &[SatMeasurement]) {
+    println!("adapter: {adapter}   timing: {}", rows.first().map_or("-", |m| m.timing));
+    println!(
+        "{:<48} {:>10} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>10}",
+        "variant", "size", "sat ms", "spread", "rows ms", "cols ms", "÷copy", "max err", "rms err"
+    );
+    for m in rows {
+        println!(
+            "{:<48} {:>10} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>7.2} {:>10.2e} {:>10.2e}",
+            m.variant,
+            format!("{}x{}", m.width, m.height),
+            m.gpu_ms.median,
+            m.gpu_ms.max - m.gpu_ms.min,
+            m.rows_ms.median,
+            m.columns_ms.median,
+            m.gpu_ms.median / m.copy_ms.median,
+            m.error.max_abs,
+            m.error.rms
+        );
+    }
+    if let Some(m) = rows.first() {
+        println!("copy kernel (bandwidth floor): {:.3} ms median over {} runs", m.copy_ms.median, m.copy_ms.runs);
+    }
+}
+
+/// Runs `ssdo sat`.
+pub fn run(args: &SatArgs) -> Result<(), Failure> {
+    let variant = match &args.variant {
+        Some(name) => parse_variant(name)?,
+        None => SatVariant::default(),
+    };
+    let ctx = GpuContext::new(args.adapter.as_deref())?;
+    let opts = MeasureOptions { seed: args.seed, warmup: args.warmup, repeats: args.repeats.max(1), boxes: args.boxes.max(1) };
+    let (w, h) = args.size;
+    let m = measure(&ctx, variant, w, h, &opts)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report(ctx.name(), &m)).expect("serialises"));
+    } else {
+        print_table(ctx.name(), std::slice::from_ref(&m));
+    }
+    Ok(())
+}
+
+/// Runs `ssdo demo`: the default variant beside the paper's scheme, at 1920x1080.
+pub fn demo(adapter: Option<&str>) -> Result<(), Failure> {
+    let ctx = GpuContext::new(adapter)?;
+    let paper = parse_variant("sat-t512-e2-blelloch-gems4-x1-f32-coltree")?;
+    let opts = MeasureOptions::default();
+    let mut rows = Vec::new();
+    for v in [SatVariant::default(), paper] {
+        eprintln!("measuring {v} at 1920x1080 ...");
+        rows.push(measure(&ctx, v, 1920, 1080, &opts)?);
+    }
+    print_table(ctx.name(), &rows);
+    Ok(())
+}

@@ -1,0 +1,118 @@
+//! Adapter choice and device creation with the adapter's own limits and the features the
+//! variants can use (timestamps, subgroups).
+
+use crate::error::GpuError;
+use ssdo_core::DeviceLimits;
+
+/// How to get a Vulkan driver where none is installed.
+pub const DRIVER_HINT: &str = "install a Vulkan driver (Debian/Ubuntu: `apt-get install -y mesa-vulkan-drivers` \
+     for Mesa lavapipe, a CPU driver), or run `cargo xtask demo`, which installs it where it can";
+
+/// A device and queue, with what the variants need to know about them.
+pub struct GpuContext {
+    /// The adapter.
+    pub adapter: wgpu::Adapter,
+    /// The device, created with the adapter's own limits.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// Adapter information.
+    pub info: wgpu::AdapterInfo,
+    /// The limits the constraints check against.
+    pub limits: DeviceLimits,
+}
+
+/// Names of every adapter this machine offers.
+pub fn adapter_names() -> Vec<String> {
+    let instance = instance();
+    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
+        .iter()
+        .map(|a| a.get_info().name)
+        .collect()
+}
+
+fn instance() -> wgpu::Instance {
+    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+}
+
+/// Converts wgpu's limits and features into the plain struct the constraints use.
+pub fn device_limits(info: &wgpu::AdapterInfo, limits: &wgpu::Limits, features: wgpu::Features) -> DeviceLimits {
+    DeviceLimits {
+        source: info.name.clone(),
+        max_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
+        max_workgroup_size_x: limits.max_compute_workgroup_size_x,
+        max_workgroup_storage_bytes: limits.max_compute_workgroup_storage_size,
+        max_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
+        max_texture_dimension_2d: limits.max_texture_dimension_2d,
+        max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size as u64,
+        max_buffer_size: limits.max_buffer_size,
+        subgroups: features.contains(wgpu::Features::SUBGROUP),
+        min_subgroup_size: info.subgroup_min_size.max(4),
+        timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
+    }
+}
+
+impl GpuContext {
+    /// Opens the first adapter, or the first whose name contains `name` (case-insensitive).
+    pub fn new(name: Option<&str>) -> Result<Self, GpuError> {
+        let instance = instance();
+        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        if adapters.is_empty() {
+            return Err(GpuError::NoAdapter { hint: DRIVER_HINT.into() });
+        }
+        let adapter = match name {
+            None => adapters.into_iter().next().expect("non-empty"),
+            Some(want) => {
+                let lower = want.to_lowercase();
+                let available: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+                adapters
+                    .into_iter()
+                    .find(|a| a.get_info().name.to_lowercase().contains(&lower))
+                    .ok_or_else(|| GpuError::UnknownAdapter {
+                        name: want.into(),
+                        available: available.join(", "),
+                    })?
+            }
+        };
+        let info = adapter.get_info();
+        let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SUBGROUP;
+        let features = adapter.features() & wanted;
+        let adapter_limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("ssdo"),
+            required_features: features,
+            required_limits: adapter_limits.clone(),
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
+        let limits = device_limits(&info, &device.limits(), device.features());
+        Ok(GpuContext { adapter, device, queue, info, limits })
+    }
+
+    /// The adapter's name.
+    pub fn name(&self) -> &str {
+        &self.info.name
+    }
+
+    /// Runs `f` inside a validation + out-of-memory error scope and turns a caught error
+    /// into [`GpuError::Wgpu`].
+    pub fn scoped<T>(&self, doing: &str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let out = f();
+        let v = pollster::block_on(validation.pop());
+        let o = pollster::block_on(oom.pop());
+        match v.or(o) {
+            Some(e) => Err(GpuError::Wgpu { doing: doing.into(), message: e.to_string() }),
+            None => Ok(out),
+        }
+    }
+
+    /// Blocks until all submitted work is done.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| GpuError::Wgpu { doing: "waiting for the GPU".into(), message: e.to_string() })
+    }
+}

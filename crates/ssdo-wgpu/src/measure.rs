@@ -1,0 +1,193 @@
+//! One SAT variant measured end to end: seeded input, build, readback, error against the f64
+//! reference, and GPU time interleaved with the copy kernel over the same input.
+
+use crate::context::GpuContext;
+use crate::copy::CopyPass;
+use crate::error::GpuError;
+use crate::sat::SatPass;
+use crate::timer::Timer;
+use serde::Serialize;
+use ssdo_core::reference::{BoxError, GpuTable, SatF64, box_error, offset_for, random_rects, random_texels};
+use ssdo_core::sat::DEFAULT_OFFSET;
+use ssdo_core::{Precision, SatVariant};
+use std::time::Instant;
+
+/// Median and spread of repeated timings, in milliseconds.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Stats {
+    /// Median.
+    pub median: f64,
+    /// Smallest.
+    pub min: f64,
+    /// Largest.
+    pub max: f64,
+    /// Runs.
+    pub runs: usize,
+}
+
+impl Stats {
+    /// Summarises samples (at least one).
+    pub fn of(samples: &[f64]) -> Self {
+        let mut s = samples.to_vec();
+        s.sort_by(f64::total_cmp);
+        let n = s.len();
+        let median = if n % 2 == 1 { s[n / 2] } else { 0.5 * (s[n / 2 - 1] + s[n / 2]) };
+        Stats { median, min: s[0], max: s[n - 1], runs: n }
+    }
+}
+
+/// How a measurement was taken.
+#[derive(Debug, Clone, Serialize)]
+pub struct SatMeasurement {
+    /// Variant name.
+    pub variant: String,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// `timestamps` (GPU timestamp queries) or `wall-clock` (fallback: submit to completion).
+    pub timing: &'static str,
+    /// Rows + columns.
+    pub gpu_ms: Stats,
+    /// Rows pass alone.
+    pub rows_ms: Stats,
+    /// Columns pass alone.
+    pub columns_ms: Stats,
+    /// The copy kernel over the same input.
+    pub copy_ms: Stats,
+    /// Box-average error against the f64 reference of the unquantised input (plane 0 and, for
+    /// two inputs, the worst of both).
+    pub error: BoxError,
+}
+
+/// Options of a measurement.
+#[derive(Debug, Clone, Copy)]
+pub struct MeasureOptions {
+    /// Seed of the input and of the boxes.
+    pub seed: u64,
+    /// Untimed runs first.
+    pub warmup: usize,
+    /// Timed runs.
+    pub repeats: usize,
+    /// Random boxes for the error.
+    pub boxes: usize,
+}
+
+impl Default for MeasureOptions {
+    fn default() -> Self {
+        MeasureOptions { seed: 1, warmup: 2, repeats: 9, boxes: 4096 }
+    }
+}
+
+/// Seeded inputs of a variant: one texel set per input texture.
+pub fn inputs(variant: &SatVariant, width: u32, height: u32, seed: u64) -> Vec<Vec<[f32; 4]>> {
+    (0..variant.inputs.count() as u64).map(|k| random_texels(width, height, seed.wrapping_add(k * 7919))).collect()
+}
+
+/// Reads a table plane back and measures its error against the reference.
+pub fn table_error(
+    ctx: &GpuContext,
+    pass: &SatPass,
+    texels: &[Vec<[f32; 4]>],
+    width: u32,
+    height: u32,
+    opts: &MeasureOptions,
+) -> Result<BoxError, GpuError> {
+    let v = pass.variant();
+    let plane = width as usize * height as usize;
+    let rects = random_rects(width, height, opts.boxes, opts.seed ^ 0x5eed);
+    let offset = offset_for(v.precision, DEFAULT_OFFSET);
+    let mut worst: Option<BoxError> = None;
+    let all = crate::readback::read_bytes(ctx, pass.table(), crate::sat::table_bytes(&v, width, height), "SAT table")?;
+    for (k, t) in texels.iter().enumerate() {
+        let bytes = &all[k * plane * 16..(k + 1) * plane * 16];
+        let reference = SatF64::build(width, height, t, |x| x as f64);
+        let e = match v.precision {
+            Precision::FixedU32 => {
+                let table: Vec<[u32; 4]> = bytemuck::pod_collect_to_vec(bytes);
+                box_error(&reference, &GpuTable::U32(&table), width, &rects, offset)
+            }
+            _ => {
+                let table: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(bytes);
+                box_error(&reference, &GpuTable::F32(&table), width, &rects, offset)
+            }
+        };
+        worst = Some(match worst {
+            Some(w) if w.max_abs >= e.max_abs => w,
+            _ => e,
+        });
+    }
+    Ok(worst.expect("at least one input"))
+}
+
+/// Builds, checks and times one variant.
+pub fn measure(ctx: &GpuContext, variant: SatVariant, width: u32, height: u32, opts: &MeasureOptions) -> Result<SatMeasurement, GpuError> {
+    crate::sat::check_size(&variant, &ctx.limits, width, height)?;
+    let texels = inputs(&variant, width, height, opts.seed);
+    let textures: Vec<wgpu::Texture> = texels
+        .iter()
+        .map(|t| crate::texture::upload_rgba32f(ctx, "ssdo sat input", width, height, t))
+        .collect::<Result<_, _>>()?;
+    let views: Vec<wgpu::TextureView> = textures.iter().map(|t| t.create_view(&Default::default())).collect();
+    let view_refs: Vec<&wgpu::TextureView> = views.iter().collect();
+    let sat = SatPass::new(ctx, variant, &view_refs, width, height)?;
+    let copy = CopyPass::new(ctx, &view_refs, width, height)?;
+    let timer = Timer::new(ctx, 3);
+
+    let (mut gpu, mut rows, mut cols, mut copies) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for run in 0..opts.warmup + opts.repeats.max(1) {
+        let timed = run >= opts.warmup;
+        match &timer {
+            Some(t) => {
+                let mut enc = ctx.device.create_command_encoder(&Default::default());
+                // Alternate the order so neither kernel always runs on a warm cache.
+                if run % 2 == 0 {
+                    copy.encode(&mut enc, Some((t, 0)));
+                    sat.encode(&mut enc, Some((t, 1)));
+                } else {
+                    sat.encode(&mut enc, Some((t, 1)));
+                    copy.encode(&mut enc, Some((t, 0)));
+                }
+                t.resolve(&mut enc);
+                ctx.queue.submit([enc.finish()]);
+                let ns = t.read_ns(ctx)?;
+                if timed {
+                    copies.push(Timer::span_ms(&ns, 0, 0));
+                    rows.push(Timer::span_ms(&ns, 1, 1));
+                    cols.push(Timer::span_ms(&ns, 2, 2));
+                    gpu.push(Timer::span_ms(&ns, 1, 2));
+                }
+            }
+            None => {
+                let time = |f: &dyn Fn(&mut wgpu::CommandEncoder)| -> Result<f64, GpuError> {
+                    let mut enc = ctx.device.create_command_encoder(&Default::default());
+                    f(&mut enc);
+                    let start = Instant::now();
+                    ctx.queue.submit([enc.finish()]);
+                    ctx.wait()?;
+                    Ok(start.elapsed().as_secs_f64() * 1e3)
+                };
+                let c = time(&|e| copy.encode(e, None))?;
+                let s = time(&|e| sat.encode(e, None))?;
+                if timed {
+                    copies.push(c);
+                    gpu.push(s);
+                    rows.push(f64::NAN);
+                    cols.push(f64::NAN);
+                }
+            }
+        }
+    }
+    let error = table_error(ctx, &sat, &texels, width, height, opts)?;
+    Ok(SatMeasurement {
+        variant: variant.name(),
+        width,
+        height,
+        timing: if timer.is_some() { "timestamps" } else { "wall-clock" },
+        gpu_ms: Stats::of(&gpu),
+        rows_ms: Stats::of(&rows),
+        columns_ms: Stats::of(&cols),
+        copy_ms: Stats::of(&copies),
+        error,
+    })
+}

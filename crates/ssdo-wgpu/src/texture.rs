@@ -1,0 +1,55 @@
+//! Input textures: upload of RGBA f32 texels.
+
+use crate::context::GpuContext;
+use crate::error::GpuError;
+
+/// Checks an image size against zero and the device's texture limit.
+pub fn check_size(ctx: &GpuContext, width: u32, height: u32) -> Result<(), GpuError> {
+    let max = ctx.limits.max_texture_dimension_2d;
+    for (what, v) in [("width", width), ("height", height)] {
+        if v == 0 || v > max {
+            return Err(GpuError::Size {
+                what,
+                value: v.to_string(),
+                limit: format!("1..={max} (max_texture_dimension_2d of {})", ctx.name()),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Uploads row-major RGBA texels as an `rgba32float` texture that shaders can load.
+pub fn upload_rgba32f(
+    ctx: &GpuContext,
+    label: &str,
+    width: u32,
+    height: u32,
+    texels: &[[f32; 4]],
+) -> Result<wgpu::Texture, GpuError> {
+    check_size(ctx, width, height)?;
+    assert_eq!(texels.len(), width as usize * height as usize, "texel count must be width * height");
+    ctx.scoped("uploading an input texture", || {
+        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        ctx.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            bytemuck::cast_slice(texels),
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(width * 16), rows_per_image: Some(height) },
+            wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        );
+        texture
+    })
+}
