@@ -91,7 +91,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Sat(args) => sat_cmd::run(&args),
         Command::Bench(args) => bench::run(&args),
-        Command::Adapters => {
+        Command::Adapters => (|| {
             let names = ssdo_wgpu::context::adapter_names();
             if names.is_empty() {
                 Err(GpuError::NoAdapter { hint: ssdo_wgpu::context::DRIVER_HINT.into() }.into())
@@ -102,7 +102,7 @@ fn main() -> ExitCode {
                 }
                 Ok(())
             }
-        }
+        })(),
         Command::Variants { limits, fit } => variants(limits, fit),
         Command::Demo { adapter } => sat_cmd::demo(adapter.as_deref()),
     };
