@@ -6,7 +6,7 @@ use crate::render::{Module, render, render_copy};
 use crate::spirv::validate;
 use crate::spirv_val::{SpirvTarget, SpirvVal, bytemuck_words};
 use serde::Serialize;
-use ssdo_core::{InputSet, Variant};
+use ssdo_core::{InputSet, Storage, Variant};
 
 /// The manifest written beside the shaders.
 #[derive(Debug, Serialize)]
@@ -117,8 +117,13 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
         };
         add(v.name(), Some(v), requires, render(&v)?)?;
     }
-    for inputs in [InputSet::One, InputSet::Two] {
-        let m = render_copy(inputs)?;
+    for (inputs, storage) in [
+        (InputSet::One, Storage::Buffer),
+        (InputSet::Two, Storage::Buffer),
+        (InputSet::One, Storage::Texture),
+        (InputSet::Two, Storage::Texture),
+    ] {
+        let m = render_copy(inputs, storage)?;
         let requires = Requires {
             invocations_per_workgroup: 64,
             workgroup_storage_bytes: 0,

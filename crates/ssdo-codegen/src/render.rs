@@ -5,7 +5,7 @@ use crate::templates::tera;
 use serde::Serialize;
 use ssdo_core::sat::SERIAL_COLUMN_GROUP;
 use ssdo_core::uniforms::{SatParams, UniformBlock};
-use ssdo_core::{ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Variant};
+use ssdo_core::{ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage, Variant};
 use std::error::Error as _;
 
 /// One generated shader module: one pass of one variant.
@@ -37,9 +37,12 @@ struct SatContext {
     pass: &'static str,
     params: String,
     elem: &'static str,
+    format: &'static str,
+    sampled: &'static str,
     precision: &'static str,
     inputs: u32,
     rows: bool,
+    texture: bool,
     wg: u32,
     tile: u32,
     epi: u32,
@@ -59,6 +62,14 @@ fn context(v: &SatVariant, pass: &'static str, rows: bool) -> SatContext {
             Precision::FixedU32 => "vec4<u32>",
             _ => "vec4<f32>",
         },
+        format: match v.precision {
+            Precision::FixedU32 => "rgba32uint",
+            _ => "rgba32float",
+        },
+        sampled: match v.precision {
+            Precision::FixedU32 => "u32",
+            _ => "f32",
+        },
         precision: match v.precision {
             Precision::F32 => "f32",
             Precision::F32Offset => "f32off",
@@ -66,6 +77,7 @@ fn context(v: &SatVariant, pass: &'static str, rows: bool) -> SatContext {
         },
         inputs: v.inputs.count(),
         rows,
+        texture: v.storage == Storage::Texture,
         wg: v.workgroup_size(),
         tile: v.tile,
         epi: v.per_invocation,
@@ -124,15 +136,16 @@ pub fn render(variant: &Variant) -> Result<Vec<Module>, CodegenError> {
     Ok(vec![rows, columns])
 }
 
-/// Renders the copy kernel (the bandwidth floor) for one or two inputs.
-pub fn render_copy(inputs: InputSet) -> Result<Module, CodegenError> {
-    let v = SatVariant { inputs, precision: Precision::F32, ..SatVariant::default() };
+/// Renders the copy kernel (the bandwidth floor) for one or two inputs and an output kind.
+pub fn render_copy(inputs: InputSet, storage: Storage) -> Result<Module, CodegenError> {
+    let v = SatVariant { inputs, storage, precision: Precision::F32, ..SatVariant::default() };
     let mut ctx = context(&v, "copy", true);
-    ctx.name = copy_name(inputs);
+    ctx.name = copy_name(inputs, storage);
     render_one("copy.wgsl.tera", &ctx, "copy", false)
 }
 
-/// Name of the copy kernel for an input set.
-pub fn copy_name(inputs: InputSet) -> String {
-    format!("copy-x{}", inputs.count())
+/// Name of the copy kernel for an input set and output kind, e.g. `copy-x1-buf`.
+pub fn copy_name(inputs: InputSet, storage: Storage) -> String {
+    let s = if storage == Storage::Buffer { "buf" } else { "tex" };
+    format!("copy-x{}-{s}", inputs.count())
 }

@@ -5,6 +5,7 @@ use std::sync::OnceLock;
 /// `(name, text)` of every template and shared snippet.
 const SOURCES: &[(&str, &str)] = &[
     ("sat/header.wgsl", include_str!("../../../templates/sat/header.wgsl")),
+    ("sat/sources.wgsl", include_str!("../../../templates/sat/sources.wgsl")),
     ("sat/to_elem.wgsl", include_str!("../../../templates/sat/to_elem.wgsl")),
     ("sat_lines.wgsl.tera", include_str!("../../../templates/sat_lines.wgsl.tera")),
     ("sat_columns_serial.wgsl.tera", include_str!("../../../templates/sat_columns_serial.wgsl.tera")),

@@ -4,7 +4,7 @@
 use proptest::prelude::*;
 use ssdo_codegen::{CodegenError, render, spirv};
 use ssdo_core::space::sat_space;
-use ssdo_core::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Variant};
+use ssdo_core::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage, Variant};
 
 fn naga_ok_or_refused(v: SatVariant) -> Result<(), String> {
     match render(&Variant::Sat(v)) {
@@ -38,8 +38,9 @@ fn any_variant() -> impl Strategy<Value = SatVariant> {
         prop_oneof![Just(InputSet::One), Just(InputSet::Two)],
         prop_oneof![Just(Precision::F32), Just(Precision::F32Offset), Just(Precision::FixedU32)],
         prop_oneof![Just(ColumnPass::Tree), Just(ColumnPass::Serial)],
+        prop_oneof![Just(Storage::Buffer), Just(Storage::Texture)],
     )
-        .prop_map(|(tile, per_invocation, scan, padding, inputs, precision, columns)| SatVariant {
+        .prop_map(|(tile, per_invocation, scan, padding, inputs, precision, columns, storage)| SatVariant {
             tile,
             per_invocation,
             scan,
@@ -47,6 +48,7 @@ fn any_variant() -> impl Strategy<Value = SatVariant> {
             inputs,
             precision,
             columns,
+            storage,
         })
 }
 

@@ -11,5 +11,5 @@ pub mod variant;
 
 pub use error::{ParseError, Refusal};
 pub use limits::DeviceLimits;
-pub use sat::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm};
+pub use sat::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
 pub use variant::Variant;

@@ -27,22 +27,32 @@ impl Rect {
 }
 
 /// `count` random boxes inside a `width x height` image, half of them small (up to 32 texels a
-/// side, as SSDO reads) and half of any size; deterministic for a seed.
-pub fn random_rects(width: u32, height: u32, count: usize, seed: u64) -> Vec<Rect> {
+/// side, as SSDO reads) and half of any size up to `max_area` texels; deterministic for a seed.
+pub fn random_rects(width: u32, height: u32, count: usize, seed: u64, max_area: u64) -> Vec<Rect> {
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
     (0..count)
         .map(|i| {
-            let span = |rng: &mut Pcg64Mcg, n: u32| {
+            let span = |rng: &mut Pcg64Mcg, n: u32, cap: u64| {
                 let max = if i % 2 == 0 { n.min(32) } else { n };
+                let max = (max as u64).min(cap.max(1)) as u32;
                 let len = rng.random_range(1..=max);
                 let a = rng.random_range(0..=n - len);
                 (a, a + len - 1)
             };
-            let (x0, x1) = span(&mut rng, width);
-            let (y0, y1) = span(&mut rng, height);
+            let (x0, x1) = span(&mut rng, width, max_area);
+            let (y0, y1) = span(&mut rng, height, max_area / (x1 - x0 + 1) as u64);
             Rect { x0, y0, x1, y1 }
         })
         .collect()
+}
+
+/// The largest box the given precision mode sums exactly (u32: 65,536 texels of 16-bit values
+/// stay below 2^32); unbounded for f32 modes, whose error grows with the table instead.
+pub fn max_box_texels(precision: Precision) -> u64 {
+    match precision {
+        Precision::FixedU32 => crate::sat::MAX_EXACT_BOX_TEXELS,
+        _ => u64::MAX,
+    }
 }
 
 /// Seeded random RGBA texels in [0, 1): a smooth ramp plus noise, so that both the sums and
@@ -211,7 +221,7 @@ mod tests {
         let (w, h) = (37, 23);
         let t = random_texels(w, h, 7);
         let sat = SatF64::build(w, h, &t, |v| v as f64);
-        for r in random_rects(w, h, 200, 3) {
+        for r in random_rects(w, h, 200, 3, u64::MAX) {
             let mut want = [0.0f64; 4];
             for y in r.y0..=r.y1 {
                 for x in r.x0..=r.x1 {
@@ -236,7 +246,7 @@ mod tests {
             .flat_map(|y| (0..w).map(move |x| (x, y)))
             .map(|(x, y)| sat.at(x, y).map(|v| v as f32))
             .collect();
-        let e = box_error(&sat, &GpuTable::F32(&gpu), w, &random_rects(w, h, 300, 5), 0.0);
+        let e = box_error(&sat, &GpuTable::F32(&gpu), w, &random_rects(w, h, 300, 5, u64::MAX), 0.0);
         assert!(e.max_abs < 1e-3 && e.max_abs > 0.0, "{e:?}");
     }
 
@@ -246,7 +256,7 @@ mod tests {
         let t = random_texels(w, h, 1);
         let sat = SatF64::build(w, h, &t, |v| v as f64);
         let gpu = vec![[f32::NAN; 4]; 64];
-        let e = box_error(&sat, &GpuTable::F32(&gpu), w, &random_rects(w, h, 10, 2), 0.0);
+        let e = box_error(&sat, &GpuTable::F32(&gpu), w, &random_rects(w, h, 10, 2, u64::MAX), 0.0);
         assert!(e.max_abs.is_infinite());
     }
 }

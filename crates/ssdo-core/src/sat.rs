@@ -22,6 +22,8 @@ pub const ELEMENT_BYTES: u32 = 16;
 /// Fixed-point scale of the u32 mode: 16 bits, so a box of up to 65,536 texels sums exactly
 /// in wrapping u32 arithmetic.
 pub const FIXED_SCALE: f32 = 65535.0;
+/// Largest box whose sum the u32 mode gives exactly: 65,536 x 65,535 < 2^32.
+pub const MAX_EXACT_BOX_TEXELS: u64 = 65536;
 /// Offset subtracted in the f32-offset mode: inputs are normalised to [0, 1], so 0.5 centres
 /// them and partial sums random-walk around zero instead of growing with the image.
 pub const DEFAULT_OFFSET: f32 = 0.5;
@@ -88,6 +90,18 @@ pub enum ColumnPass {
     Serial,
 }
 
+/// Where the table lives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Storage {
+    /// A storage buffer, one plane per input; the column pass works in place. Bounded by
+    /// `max_storage_buffer_binding_size` (128 MiB on lavapipe: 2048x4096 texels).
+    Buffer,
+    /// A 2D array texture, one layer per input (rows write an intermediate texture that the
+    /// columns read); bounded only by the texture size limit.
+    Texture,
+}
+
 /// One summed-area-table variant: every structural knob of its row and column passes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct SatVariant {
@@ -105,20 +119,24 @@ pub struct SatVariant {
     pub precision: Precision,
     /// Column strategy.
     pub columns: ColumnPass,
+    /// Buffer or texture output.
+    pub storage: Storage,
 }
 
 impl Default for SatVariant {
-    /// The default: fits the WebGPU default limits (256 invocations, 16 KiB) and was the
-    /// fastest portable row scheme on lavapipe in `cargo xtask bench`.
+    /// The default: fits the WebGPU default limits (32 invocations, no workgroup memory) and
+    /// was the fastest scheme on lavapipe at 1920x1080 in `cargo xtask bench` (barrier-free
+    /// serial rows and columns; on wide GPUs the tree and subgroup scans expose more parallelism).
     fn default() -> Self {
         SatVariant {
-            tile: 1024,
-            per_invocation: 4,
-            scan: ScanAlgorithm::Raking,
+            tile: 64,
+            per_invocation: 2,
+            scan: ScanAlgorithm::Serial,
             padding: BankPadding::None,
             inputs: InputSet::One,
             precision: Precision::F32Offset,
             columns: ColumnPass::Serial,
+            storage: Storage::Buffer,
         }
     }
 }
@@ -276,7 +294,7 @@ impl SatVariant {
         }
     }
 
-    /// The stable name: `sat-t{tile}-e{per}-{scan}-{pad}-x{inputs}-{precision}-col{columns}`.
+    /// The stable name: `sat-t{tile}-e{per}-{scan}-{pad}-x{inputs}-{precision}-col{columns}-{buf|tex}`.
     pub fn name(&self) -> String {
         let scan = match self.scan {
             ScanAlgorithm::Blelloch => "blelloch",
@@ -293,8 +311,12 @@ impl SatVariant {
             ColumnPass::Tree => "coltree",
             ColumnPass::Serial => "colserial",
         };
+        let storage = match self.storage {
+            Storage::Buffer => "buf",
+            Storage::Texture => "tex",
+        };
         format!(
-            "sat-t{}-e{}-{scan}-{}-x{}-{precision}-{columns}",
+            "sat-t{}-e{}-{scan}-{}-x{}-{precision}-{columns}-{storage}",
             self.tile,
             self.per_invocation,
             self.padding_token(),
@@ -306,11 +328,11 @@ impl SatVariant {
     /// [`SatVariant::check`] for the limits.
     pub fn parse(name: &str) -> Result<Self, ParseError> {
         const FORM: &str = "expected sat-t<TILE>-e<2|4|8>-<blelloch|raking|subgroup|serial>-\
-            <nopad|gems3|gems4|gems5>-<x1|x2>-<f32|f32off|u32fix>-<coltree|colserial>, \
-            e.g. sat-t1024-e4-raking-nopad-x1-f32off-colserial";
+            <nopad|gems3|gems4|gems5>-<x1|x2>-<f32|f32off|u32fix>-<coltree|colserial>-<buf|tex>, \
+            e.g. sat-t64-e2-serial-nopad-x1-f32off-colserial-buf";
         let err = |reason: String| ParseError { name: name.into(), reason };
         let parts: Vec<&str> = name.split('-').collect();
-        if parts.len() != 8 || parts[0] != "sat" {
+        if parts.len() != 9 || parts[0] != "sat" {
             return Err(err(FORM.into()));
         }
         let number = |part: &str, prefix: &str, knob: &str| -> Result<u32, ParseError> {
@@ -347,7 +369,12 @@ impl SatVariant {
             "colserial" => ColumnPass::Serial,
             other => return Err(err(format!("bad column pass `{other}`; {FORM}"))),
         };
-        Ok(SatVariant { tile, per_invocation, scan, padding, inputs, precision, columns })
+        let storage = match parts[8] {
+            "buf" => Storage::Buffer,
+            "tex" => Storage::Texture,
+            other => return Err(err(format!("bad storage `{other}`; {FORM}"))),
+        };
+        Ok(SatVariant { tile, per_invocation, scan, padding, inputs, precision, columns, storage })
     }
 }
 
@@ -404,7 +431,7 @@ mod tests {
 
     #[test]
     fn bad_names_say_what_is_accepted() {
-        let e = SatVariant::parse("sat-t1024-e4-quick-nopad-x1-f32-coltree").unwrap_err();
+        let e = SatVariant::parse("sat-t1024-e4-quick-nopad-x1-f32-coltree-buf").unwrap_err();
         assert!(e.reason.contains("bad scan `quick`"), "{e}");
         assert!(e.reason.contains("blelloch|raking|subgroup|serial"), "{e}");
         assert!(SatVariant::parse("nonsense").is_err());

@@ -2,7 +2,7 @@
 
 use crate::sat::{
     BankPadding, ColumnPass, InputSet, LOG_BANKS, MAX_TILE, MIN_TILE, PER_INVOCATION, Precision,
-    SatVariant, ScanAlgorithm,
+    SatVariant, ScanAlgorithm, Storage,
 };
 use crate::variant::Variant;
 
@@ -36,15 +36,18 @@ pub fn sat_space() -> Vec<SatVariant> {
                                 if scan == ScanAlgorithm::Serial && columns == ColumnPass::Tree {
                                     continue;
                                 }
-                                out.push(SatVariant {
-                                    tile,
-                                    per_invocation,
-                                    scan,
-                                    padding,
-                                    inputs,
-                                    precision,
-                                    columns,
-                                });
+                                for storage in [Storage::Buffer, Storage::Texture] {
+                                    out.push(SatVariant {
+                                        tile,
+                                        per_invocation,
+                                        scan,
+                                        padding,
+                                        inputs,
+                                        precision,
+                                        columns,
+                                        storage,
+                                    });
+                                }
                             }
                         }
                     }
@@ -86,12 +89,13 @@ pub fn curated() -> Vec<Variant> {
             columns: ColumnPass::Tree,
             ..base
         },
-        // Wide tiles for big rows on devices with 1024 invocations.
-        SatVariant { tile: 2048, per_invocation: 2, scan: ScanAlgorithm::Raking, ..base },
+        // Raking: workgroup memory independent of elements per invocation; wide tiles.
+        SatVariant { tile: 1024, per_invocation: 4, scan: ScanAlgorithm::Raking, ..base },
         SatVariant { tile: 4096, per_invocation: 8, scan: ScanAlgorithm::Raking, ..base },
         // Subgroup scan where the device has subgroups.
         SatVariant { tile: 1024, per_invocation: 4, scan: ScanAlgorithm::Subgroup, ..base },
-        SatVariant { tile: 2048, per_invocation: 8, scan: ScanAlgorithm::Subgroup, ..base },
+        // Texture output: no storage-binding size limit (4096x4096 and beyond).
+        SatVariant { storage: Storage::Texture, ..base },
     ];
     for shape in shapes {
         for precision in [Precision::F32, Precision::F32Offset, Precision::FixedU32] {

@@ -77,20 +77,20 @@ uniform_block! {
         pub width: u32,
         /// Image height in texels.
         pub height: u32,
-        /// Texels per input plane (`width * height`); plane `k` of the table starts at `k * plane`.
-        pub plane: u32,
         /// Unused; keeps `offset` 16-byte aligned.
-        pub _pad: u32,
+        pub _pad0: u32,
+        /// Unused; keeps `offset` 16-byte aligned.
+        pub _pad1: u32,
         /// Subtracted from every texel in the f32-offset mode.
         pub offset: [f32; 4],
         /// Fixed-point scale of the u32 mode (`FIXED_SCALE`).
         pub fixed_scale: f32,
         /// Unused padding to a 16-byte multiple.
-        pub _pad1: u32,
-        /// Unused padding.
         pub _pad2: u32,
         /// Unused padding.
         pub _pad3: u32,
+        /// Unused padding.
+        pub _pad4: u32,
     }
 }
 
@@ -102,7 +102,7 @@ mod tests {
     fn sat_params_wgsl_lists_every_field_in_order() {
         let w = SatParams::wgsl();
         assert!(w.starts_with("struct SatParams {"));
-        let order: Vec<usize> = SatParams::FIELDS.iter().map(|f| w.find(f.0).unwrap()).collect();
+        let order: Vec<usize> = SatParams::FIELDS.iter().map(|f| w.find(&format!("    {}:", f.0)).unwrap()).collect();
         assert!(order.windows(2).all(|p| p[0] < p[1]));
         assert!(w.contains("offset: vec4<f32>,"));
         assert_eq!(SatParams::FIELDS[4].2, 16);

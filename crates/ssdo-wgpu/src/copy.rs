@@ -3,10 +3,10 @@
 
 use crate::context::GpuContext;
 use crate::error::GpuError;
-use crate::sat::{params, params_buffer};
+use crate::sat::{Table, array_view, params, params_buffer, storage_array};
 use crate::timer::Timer;
 use ssdo_codegen::render_copy;
-use ssdo_core::InputSet;
+use ssdo_core::{InputSet, Storage};
 
 /// The copy kernel bound to its inputs and an output buffer the size of a SAT table.
 pub struct CopyPass {
@@ -14,22 +14,39 @@ pub struct CopyPass {
     height: u32,
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
-    _output: wgpu::Buffer,
+    _output: Table,
 }
 
 impl CopyPass {
     /// Compiles the copy kernel for `inputs.len()` textures of `width x height`.
-    pub fn new(ctx: &GpuContext, inputs: &[&wgpu::TextureView], width: u32, height: u32) -> Result<Self, GpuError> {
+    pub fn new(ctx: &GpuContext, inputs: &[&wgpu::TextureView], storage: Storage, width: u32, height: u32) -> Result<Self, GpuError> {
         let set = if inputs.len() == 2 { InputSet::Two } else { InputSet::One };
-        let module = render_copy(set)?;
+        let module = render_copy(set, storage)?;
         ctx.scoped("creating the copy kernel", || {
             let params = params_buffer(ctx, &params(width, height));
-            let output = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("ssdo copy output"),
-                size: width as u64 * height as u64 * 16 * inputs.len() as u64,
-                usage: wgpu::BufferUsages::STORAGE,
-                mapped_at_creation: false,
-            });
+            let layers = inputs.len() as u32;
+            let (output, dst) = match storage {
+                Storage::Buffer => {
+                    let b = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("ssdo copy output"),
+                        size: width as u64 * height as u64 * 16 * layers as u64,
+                        usage: wgpu::BufferUsages::STORAGE,
+                        mapped_at_creation: false,
+                    });
+                    (Table::Buffer(b), None)
+                }
+                Storage::Texture => {
+                    let t = storage_array(ctx, "ssdo copy output", wgpu::TextureFormat::Rgba32Float, width, height, layers);
+                    let v = array_view(&t);
+                    let mid = storage_array(ctx, "ssdo copy unused", wgpu::TextureFormat::Rgba32Float, 1, 1, 1);
+                    (Table::Texture { table: t, mid }, Some(v))
+                }
+            };
+            let dst_resource = match (&output, &dst) {
+                (Table::Buffer(b), _) => b.as_entire_binding(),
+                (_, Some(v)) => wgpu::BindingResource::TextureView(v),
+                _ => unreachable!("texture outputs have a view"),
+            };
             let shader = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("ssdo copy"),
                 source: wgpu::ShaderSource::Wgsl(module.wgsl.as_str().into()),
@@ -44,7 +61,7 @@ impl CopyPass {
             });
             let mut entries = vec![
                 wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: dst_resource },
             ];
             for (i, view) in inputs.iter().enumerate() {
                 entries.push(wgpu::BindGroupEntry { binding: 2 + i as u32, resource: wgpu::BindingResource::TextureView(view) });

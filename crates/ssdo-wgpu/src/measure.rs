@@ -7,7 +7,7 @@ use crate::error::GpuError;
 use crate::sat::SatPass;
 use crate::timer::Timer;
 use serde::Serialize;
-use ssdo_core::reference::{BoxError, GpuTable, SatF64, box_error, offset_for, random_rects, random_texels};
+use ssdo_core::reference::{BoxError, GpuTable, SatF64, box_error, max_box_texels, offset_for, random_rects, random_texels};
 use ssdo_core::sat::DEFAULT_OFFSET;
 use ssdo_core::{Precision, SatVariant};
 use std::time::Instant;
@@ -95,10 +95,13 @@ pub fn table_error(
 ) -> Result<BoxError, GpuError> {
     let v = pass.variant();
     let plane = width as usize * height as usize;
-    let rects = random_rects(width, height, opts.boxes, opts.seed ^ 0x5eed);
+    let rects = random_rects(width, height, opts.boxes, opts.seed ^ 0x5eed, max_box_texels(v.precision));
     let offset = offset_for(v.precision, DEFAULT_OFFSET);
     let mut worst: Option<BoxError> = None;
-    let all = crate::readback::read_bytes(ctx, pass.table(), crate::sat::table_bytes(&v, width, height), "SAT table")?;
+    let all = match pass.table() {
+        crate::sat::Table::Buffer(b) => crate::readback::read_bytes(ctx, b, crate::sat::table_bytes(&v, width, height), "SAT table")?,
+        crate::sat::Table::Texture { table, .. } => crate::readback::read_texture_16b(ctx, table, "SAT table")?,
+    };
     for (k, t) in texels.iter().enumerate() {
         let bytes = &all[k * plane * 16..(k + 1) * plane * 16];
         let reference = SatF64::build(width, height, t, |x| x as f64);
@@ -131,63 +134,55 @@ pub fn measure(ctx: &GpuContext, variant: SatVariant, width: u32, height: u32, o
     let views: Vec<wgpu::TextureView> = textures.iter().map(|t| t.create_view(&Default::default())).collect();
     let view_refs: Vec<&wgpu::TextureView> = views.iter().collect();
     let sat = SatPass::new(ctx, variant, &view_refs, width, height)?;
-    let copy = CopyPass::new(ctx, &view_refs, width, height)?;
+    let copy = CopyPass::new(ctx, &view_refs, variant.storage, width, height)?;
     let timer = Timer::new(ctx, 3);
 
-    let (mut gpu, mut rows, mut cols, mut copies) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    // Each pass runs in a submission of its own, in an order that rotates every run: some
+    // drivers (lavapipe) write a pass's end timestamp before its work is done unless the
+    // work is waited for, so each submission is also timed on the wall clock and the
+    // timestamps are used only when they account for at least half of it.
+    let mut samples: [Vec<f64>; 3] = Default::default(); // copy, rows, columns
+    let mut walls: [Vec<f64>; 3] = Default::default();
     for run in 0..opts.warmup + opts.repeats.max(1) {
-        let timed = run >= opts.warmup;
-        match &timer {
-            Some(t) => {
-                let mut enc = ctx.device.create_command_encoder(&Default::default());
-                // Alternate the order so neither kernel always runs on a warm cache.
-                if run % 2 == 0 {
-                    copy.encode(&mut enc, Some((t, 0)));
-                    sat.encode(&mut enc, Some((t, 1)));
-                } else {
-                    sat.encode(&mut enc, Some((t, 1)));
-                    copy.encode(&mut enc, Some((t, 0)));
-                }
-                t.resolve(&mut enc);
-                ctx.queue.submit([enc.finish()]);
-                let ns = t.read_ns(ctx)?;
-                if timed {
-                    copies.push(Timer::span_ms(&ns, 0, 0));
-                    rows.push(Timer::span_ms(&ns, 1, 1));
-                    cols.push(Timer::span_ms(&ns, 2, 2));
-                    gpu.push(Timer::span_ms(&ns, 1, 2));
-                }
+        for step in 0..3 {
+            let which = (step + run) % 3;
+            let mut enc = ctx.device.create_command_encoder(&Default::default());
+            let pair = timer.as_ref().map(|t| (t, which as u32));
+            match which {
+                0 => copy.encode(&mut enc, pair),
+                i => sat.encode_pass(&mut enc, i as u32 - 1, pair),
             }
-            None => {
-                let time = |f: &dyn Fn(&mut wgpu::CommandEncoder)| -> Result<f64, GpuError> {
-                    let mut enc = ctx.device.create_command_encoder(&Default::default());
-                    f(&mut enc);
-                    let start = Instant::now();
-                    ctx.queue.submit([enc.finish()]);
-                    ctx.wait()?;
-                    Ok(start.elapsed().as_secs_f64() * 1e3)
-                };
-                let c = time(&|e| copy.encode(e, None))?;
-                let s = time(&|e| sat.encode(e, None))?;
-                if timed {
-                    copies.push(c);
-                    gpu.push(s);
-                    rows.push(f64::NAN);
-                    cols.push(f64::NAN);
+            if let Some(t) = &timer {
+                t.resolve(&mut enc);
+            }
+            let start = Instant::now();
+            ctx.queue.submit([enc.finish()]);
+            ctx.wait()?;
+            let wall = start.elapsed().as_secs_f64() * 1e3;
+            if run >= opts.warmup {
+                walls[which].push(wall);
+                if let Some(t) = &timer {
+                    let ns = t.read_ns(ctx)?;
+                    samples[which].push(Timer::span_ms(&ns, which as u32, which as u32));
                 }
             }
         }
     }
+    let plausible = timer.is_some()
+        && (0..3).all(|i| Stats::of(&samples[i]).median >= 0.5 * Stats::of(&walls[i]).median);
+    let chosen = if plausible { &samples } else { &walls };
+    let gpu: Vec<f64> = chosen[1].iter().zip(&chosen[2]).map(|(r, c)| r + c).collect();
+    let (copies, rows, cols) = (&chosen[0], &chosen[1], &chosen[2]);
     let error = table_error(ctx, &sat, &texels, width, height, opts)?;
     Ok(SatMeasurement {
         variant: variant.name(),
         width,
         height,
-        timing: if timer.is_some() { "timestamps" } else { "wall-clock" },
+        timing: if plausible { "timestamps" } else { "wall-clock" },
         gpu_ms: Stats::of(&gpu),
-        rows_ms: Stats::of(&rows),
-        columns_ms: Stats::of(&cols),
-        copy_ms: Stats::of(&copies),
+        rows_ms: Stats::of(rows),
+        columns_ms: Stats::of(cols),
+        copy_ms: Stats::of(copies),
         error,
     })
 }

@@ -35,3 +35,44 @@ pub fn read<T: bytemuck::Pod>(ctx: &GpuContext, buffer: &wgpu::Buffer, count: us
     let bytes = read_bytes(ctx, buffer, (count * size_of::<T>()) as u64, what)?;
     Ok(bytemuck::pod_collect_to_vec(&bytes))
 }
+
+/// Reads every layer of a 2D (array) texture with 16-byte texels into tightly packed,
+/// row-major bytes, layer after layer (rows are padded to 256 bytes on the GPU side only).
+pub fn read_texture_16b(ctx: &GpuContext, texture: &wgpu::Texture, what: &'static str) -> Result<Vec<u8>, GpuError> {
+    let size = texture.size();
+    let (w, h, layers) = (size.width as usize, size.height as usize, size.depth_or_array_layers as usize);
+    let row = w * 16;
+    let padded = row.div_ceil(256) * 256;
+    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("ssdo texture readback"),
+        size: (padded * h * layers) as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &staging,
+            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded as u32), rows_per_image: Some(h as u32) },
+        },
+        size,
+    );
+    ctx.queue.submit([encoder.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    staging.map_async(wgpu::MapMode::Read, .., move |r| {
+        let _ = tx.send(r);
+    });
+    ctx.wait()?;
+    rx.recv()
+        .map_err(|e| GpuError::Readback { what, message: e.to_string() })?
+        .map_err(|e| GpuError::Readback { what, message: e.to_string() })?;
+    let view = staging.get_mapped_range(..).map_err(|e| GpuError::Readback { what, message: e.to_string() })?;
+    let mut out = Vec::with_capacity(row * h * layers);
+    for r in 0..h * layers {
+        out.extend_from_slice(&view[r * padded..r * padded + row]);
+    }
+    drop(view);
+    staging.unmap();
+    Ok(out)
+}

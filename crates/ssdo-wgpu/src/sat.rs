@@ -8,19 +8,32 @@ use crate::timer::Timer;
 use ssdo_codegen::render;
 use ssdo_core::sat::{DEFAULT_OFFSET, ELEMENT_BYTES, FIXED_SCALE, SERIAL_COLUMN_GROUP};
 use ssdo_core::uniforms::SatParams;
-use ssdo_core::{ColumnPass, DeviceLimits, SatVariant, ScanAlgorithm, Variant};
+use ssdo_core::{ColumnPass, DeviceLimits, Precision, SatVariant, ScanAlgorithm, Storage, Variant};
 
 /// A compiled SAT variant bound to its inputs and output table.
 pub struct SatPass {
     variant: SatVariant,
     width: u32,
     height: u32,
-    table: wgpu::Buffer,
+    table: Table,
     rows: (wgpu::ComputePipeline, wgpu::BindGroup),
     columns: (wgpu::ComputePipeline, wgpu::BindGroup),
 }
 
-/// Bytes of the table for a variant at a size (all planes).
+/// Where a pass's table lives (the variant's `storage` knob).
+pub enum Table {
+    /// One row-major plane per input, `vec4<f32>` or `vec4<u32>` per texel.
+    Buffer(wgpu::Buffer),
+    /// A 2D array texture, one layer per input; `mid` holds the row pass's output.
+    Texture {
+        /// The finished table.
+        table: wgpu::Texture,
+        /// Row sums, read by the column pass.
+        mid: wgpu::Texture,
+    },
+}
+
+/// Bytes of the table for a variant at a size (all layers).
 pub fn table_bytes(v: &SatVariant, width: u32, height: u32) -> u64 {
     width as u64 * height as u64 * ELEMENT_BYTES as u64 * v.inputs.count() as u64
 }
@@ -51,12 +64,21 @@ pub fn check_size(v: &SatVariant, limits: &DeviceLimits, width: u32, height: u32
         }
     }
     let bytes = table_bytes(v, width, height);
-    let max_bytes = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
-    if bytes > max_bytes {
+    if v.storage == Storage::Buffer && bytes > limits.max_storage_buffer_binding_size {
         return Err(GpuError::Size {
             what: "table size",
             value: format!("{width}x{height}x{} planes x 16 B = {bytes} bytes", v.inputs.count()),
-            limit: format!("at most {max_bytes} bytes (max_storage_buffer_binding_size of {})", limits.source),
+            limit: format!(
+                "at most {} bytes in one storage buffer binding (max_storage_buffer_binding_size of {}); use a `-tex` variant",
+                limits.max_storage_buffer_binding_size, limits.source
+            ),
+        });
+    }
+    if bytes > limits.max_buffer_size {
+        return Err(GpuError::Size {
+            what: "table size",
+            value: format!("{width}x{height}x{} layers x 16 B = {bytes} bytes", v.inputs.count()),
+            limit: format!("at most {} bytes, the largest readable buffer (max_buffer_size of {})", limits.max_buffer_size, limits.source),
         });
     }
     let groups = dispatch(v, width, height);
@@ -90,11 +112,37 @@ pub fn params(width: u32, height: u32) -> SatParams {
     SatParams {
         width,
         height,
-        plane: width * height,
         offset: [DEFAULT_OFFSET; 4],
         fixed_scale: FIXED_SCALE,
         ..Default::default()
     }
+}
+
+/// The table's texel format for a precision mode.
+pub fn table_format(p: Precision) -> wgpu::TextureFormat {
+    match p {
+        Precision::FixedU32 => wgpu::TextureFormat::Rgba32Uint,
+        _ => wgpu::TextureFormat::Rgba32Float,
+    }
+}
+
+/// A `width x height` 2D array texture with `layers` layers that shaders write as storage.
+pub fn storage_array(ctx: &GpuContext, label: &str, format: wgpu::TextureFormat, width: u32, height: u32, layers: u32) -> wgpu::Texture {
+    ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width, height, depth_or_array_layers: layers },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+/// A view of every layer of an array texture.
+pub fn array_view(t: &wgpu::Texture) -> wgpu::TextureView {
+    t.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() })
 }
 
 /// A uniform buffer holding `p`.
@@ -137,24 +185,44 @@ impl SatPass {
         let name = variant.name();
         ctx.scoped(&format!("creating {name}"), || {
             let params = params_buffer(ctx, &params(width, height));
-            let table = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("ssdo sat table"),
-                size: table_bytes(&variant, width, height),
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let bind = |p: &wgpu::ComputePipeline, with_inputs: bool| {
+            let format = table_format(variant.precision);
+            let layers = variant.inputs.count();
+            let table = match variant.storage {
+                Storage::Buffer => Table::Buffer(ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("ssdo sat table"),
+                    size: table_bytes(&variant, width, height),
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                })),
+                Storage::Texture => Table::Texture {
+                    table: storage_array(ctx, "ssdo sat table", format, width, height, layers),
+                    mid: storage_array(ctx, "ssdo sat rows", format, width, height, layers),
+                },
+            };
+            let views = match &table {
+                Table::Buffer(_) => None,
+                Table::Texture { table, mid } => Some((array_view(table), array_view(mid))),
+            };
+            let bind = |p: &wgpu::ComputePipeline, rows: bool| {
+                let dst = match (&table, &views) {
+                    (Table::Buffer(b), _) => b.as_entire_binding(),
+                    (_, Some((t, m))) => wgpu::BindingResource::TextureView(if rows { m } else { t }),
+                    _ => unreachable!("texture tables have views"),
+                };
+                let srcs: Vec<&wgpu::TextureView> = match (&views, rows) {
+                    (_, true) => inputs.to_vec(),
+                    (Some((_, m)), false) => vec![m],
+                    (None, false) => vec![],
+                };
                 let mut entries = vec![
                     wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: table.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: dst },
                 ];
-                if with_inputs {
-                    for (i, view) in inputs.iter().enumerate() {
-                        entries.push(wgpu::BindGroupEntry {
-                            binding: 2 + i as u32,
-                            resource: wgpu::BindingResource::TextureView(view),
-                        });
-                    }
+                for (i, view) in srcs.into_iter().enumerate() {
+                    entries.push(wgpu::BindGroupEntry {
+                        binding: 2 + i as u32,
+                        resource: wgpu::BindingResource::TextureView(view),
+                    });
                 }
                 ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: None,
@@ -175,9 +243,9 @@ impl SatPass {
         self.variant
     }
 
-    /// The table: `inputs` planes of `width * height` vec4 (f32, or u32 in the fixed-point
-    /// mode), row-major, each entry the inclusive sum from the origin.
-    pub fn table(&self) -> &wgpu::Buffer {
+    /// The table: per input a `width x height` plane (buffer) or layer (texture) of vec4 f32
+    /// (u32 in the fixed-point mode), each texel the inclusive sum from the origin.
+    pub fn table(&self) -> &Table {
         &self.table
     }
 
@@ -189,16 +257,22 @@ impl SatPass {
     /// Encodes the row and column passes; with a timer, pass `first` times the rows and
     /// `first + 1` the columns.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&Timer, u32)>) {
-        let [row_groups, column_groups] = dispatch(&self.variant, self.width, self.height);
-        let passes = [("ssdo sat rows", &self.rows, row_groups), ("ssdo sat columns", &self.columns, column_groups)];
-        for (i, (label, (pipeline, bind), groups)) in passes.into_iter().enumerate() {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(label),
-                timestamp_writes: timer.map(|(t, first)| t.writes(first + i as u32)),
-            });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, bind, &[]);
-            pass.dispatch_workgroups(groups, 1, 1);
+        for i in 0..2 {
+            self.encode_pass(encoder, i, timer.map(|(t, first)| (t, first + i)));
         }
+    }
+
+    /// Encodes one pass (0: rows, 1: columns), timed as the given timer pair.
+    pub fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>) {
+        let groups = dispatch(&self.variant, self.width, self.height)[index as usize];
+        let (label, (pipeline, bind)) =
+            if index == 0 { ("ssdo sat rows", &self.rows) } else { ("ssdo sat columns", &self.columns) };
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(label),
+            timestamp_writes: timer.map(|(t, pair)| t.writes(pair)),
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, bind, &[]);
+        pass.dispatch_workgroups(groups, 1, 1);
     }
 }
