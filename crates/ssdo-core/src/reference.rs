@@ -115,9 +115,10 @@ impl SatF64 {
     }
 }
 
-/// The 16-bit fixed-point value the u32 mode stores for a texel value.
+/// The 16-bit fixed-point value the u32 mode stores for a texel value (ties to even, as
+/// WGSL `round` does).
 pub fn quantise(v: f32) -> u32 {
-    (v.clamp(0.0, 1.0) * FIXED_SCALE).round() as u32
+    (v.clamp(0.0, 1.0) * FIXED_SCALE).round_ties_even() as u32
 }
 
 /// A table read back from the GPU, one plane, row-major.
