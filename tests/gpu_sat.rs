@@ -25,16 +25,52 @@ fn tolerance(p: Precision) -> f64 {
 fn variants() -> Vec<SatVariant> {
     let mut out = Vec::new();
     let scans = [
-        (ScanAlgorithm::Blelloch, 2, BankPadding::Gems { log_banks: 4 }, ColumnPass::Tree),
-        (ScanAlgorithm::Raking, 8, BankPadding::Gems { log_banks: 3 }, ColumnPass::Serial),
-        (ScanAlgorithm::Subgroup, 4, BankPadding::None, ColumnPass::Tree),
-        (ScanAlgorithm::Serial, 2, BankPadding::None, ColumnPass::Serial),
+        (
+            ScanAlgorithm::Blelloch,
+            2,
+            BankPadding::Gems { log_banks: 4 },
+            ColumnPass::Tree,
+        ),
+        (
+            ScanAlgorithm::Raking,
+            8,
+            BankPadding::Gems { log_banks: 3 },
+            ColumnPass::Serial,
+        ),
+        (
+            ScanAlgorithm::Subgroup,
+            4,
+            BankPadding::None,
+            ColumnPass::Tree,
+        ),
+        (
+            ScanAlgorithm::Serial,
+            2,
+            BankPadding::None,
+            ColumnPass::Serial,
+        ),
     ];
     for (i, (scan, per_invocation, padding, columns)) in scans.into_iter().enumerate() {
-        for (j, precision) in [Precision::F32, Precision::F32Offset, Precision::FixedU32].into_iter().enumerate() {
+        for (j, precision) in [Precision::F32, Precision::F32Offset, Precision::FixedU32]
+            .into_iter()
+            .enumerate()
+        {
             for storage in [Storage::Buffer, Storage::Texture] {
-                let inputs = if (i + j) % 2 == 0 { InputSet::One } else { InputSet::Two };
-                out.push(SatVariant { tile: 64, per_invocation, scan, padding, inputs, precision, columns, storage });
+                let inputs = if (i + j) % 2 == 0 {
+                    InputSet::One
+                } else {
+                    InputSet::Two
+                };
+                out.push(SatVariant {
+                    tile: 64,
+                    per_invocation,
+                    scan,
+                    padding,
+                    inputs,
+                    precision,
+                    columns,
+                    storage,
+                });
             }
         }
     }
@@ -44,7 +80,12 @@ fn variants() -> Vec<SatVariant> {
 #[test]
 fn every_precision_and_scan_matches_the_f64_reference() {
     let Some(ctx) = gpu() else { return };
-    let opts = MeasureOptions { seed: 0xC0FFEE, warmup: 0, repeats: 1, boxes: 2048 };
+    let opts = MeasureOptions {
+        seed: 0xC0FFEE,
+        warmup: 0,
+        repeats: 1,
+        boxes: 2048,
+    };
     // 333: six 64-wide tiles per row; 5x300: five tiles down each column; 1000x3: sixteen.
     let sizes = [(333, 77), (5, 300), (1000, 3)];
     let mut failures = Vec::new();
@@ -55,11 +96,18 @@ fn every_precision_and_scan_matches_the_f64_reference() {
             continue;
         }
         for (k, &(w, h)) in sizes.iter().enumerate() {
-            let opts = MeasureOptions { seed: opts.seed + k as u64, ..opts };
+            let opts = MeasureOptions {
+                seed: opts.seed + k as u64,
+                ..opts
+            };
             let m = measure(&ctx, v, w, h, &opts).unwrap_or_else(|e| panic!("{v} at {w}x{h}: {e}"));
             ran += 1;
             if !(m.error.max_abs <= tolerance(v.precision)) {
-                failures.push(format!("{v} at {w}x{h}: max {:.3e} > {:.1e}", m.error.max_abs, tolerance(v.precision)));
+                failures.push(format!(
+                    "{v} at {w}x{h}: max {:.3e} > {:.1e}",
+                    m.error.max_abs,
+                    tolerance(v.precision)
+                ));
             }
         }
     }
@@ -83,13 +131,20 @@ fn u32_box_sums_are_exact_at_4096_squared() {
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     pass.encode(&mut enc, None);
     ctx.queue.submit([enc.finish()]);
-    let Table::Texture { table, .. } = pass.table() else { panic!("texture variant") };
+    let Table::Texture { table, .. } = pass.table() else {
+        panic!("texture variant")
+    };
     let bytes = ssdo_wgpu::readback::read_texture_16b(&ctx, table, "table").unwrap();
     let table: Vec<[u32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
     let gpu = GpuTable::U32(&table);
     let mut rects = random_rects(w, h, 300, 7, MAX_EXACT_BOX_TEXELS);
     // The corner farthest from the origin, where f32 tables are worst.
-    rects.push(ssdo_core::reference::Rect { x0: w - 256, y0: h - 256, x1: w - 1, y1: h - 1 });
+    rects.push(ssdo_core::reference::Rect {
+        x0: w - 256,
+        y0: h - 256,
+        x1: w - 1,
+        y1: h - 1,
+    });
     for r in rects {
         let mut want = [0u64; 4];
         for y in r.y0..=r.y1 {
@@ -108,7 +163,8 @@ fn u32_box_sums_are_exact_at_4096_squared() {
 #[test]
 fn device_limits_refuse_before_any_shader_is_built() {
     let Some(ctx) = gpu() else { return };
-    let tex = ssdo_wgpu::texture::upload_rgba32f(&ctx, "input", 8, 8, &random_texels(8, 8, 1)).unwrap();
+    let tex =
+        ssdo_wgpu::texture::upload_rgba32f(&ctx, "input", 8, 8, &random_texels(8, 8, 1)).unwrap();
     let view = tex.create_view(&Default::default());
     let too_big = SatVariant {
         tile: 8192,
@@ -117,7 +173,9 @@ fn device_limits_refuse_before_any_shader_is_built() {
         ..SatVariant::default()
     };
     match SatPass::new(&ctx, too_big, &[&view], 8, 8) {
-        Err(GpuError::Refused { refusal, .. }) => assert!(refusal.to_string().contains("invocations"), "{refusal}"),
+        Err(GpuError::Refused { refusal, .. }) => {
+            assert!(refusal.to_string().contains("invocations"), "{refusal}")
+        }
         other => panic!("expected a refusal, got {:?}", other.err()),
     }
     match SatPass::new(&ctx, SatVariant::default(), &[&view], 0, 8) {
@@ -125,9 +183,14 @@ fn device_limits_refuse_before_any_shader_is_built() {
         other => panic!("expected a size error, got {:?}", other.err()),
     }
     let huge = ctx.limits.max_texture_dimension_2d;
-    let buf = SatVariant { storage: Storage::Buffer, ..SatVariant::default() };
+    let buf = SatVariant {
+        storage: Storage::Buffer,
+        ..SatVariant::default()
+    };
     match SatPass::new(&ctx, buf, &[&view], huge, huge) {
-        Err(GpuError::Size { limit, .. }) => assert!(limit.contains("max_storage_buffer_binding_size"), "{limit}"),
+        Err(GpuError::Size { limit, .. }) => {
+            assert!(limit.contains("max_storage_buffer_binding_size"), "{limit}")
+        }
         other => panic!("expected a size error, got {:?}", other.err()),
     }
 }

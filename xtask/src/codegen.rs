@@ -10,7 +10,11 @@ pub fn run(check: bool) -> Result<(), String> {
     let files = generate(&spirv_val).map_err(|e| e.to_string())?;
     let dir = crate::root().join("shaders");
     let existing: BTreeSet<String> = std::fs::read_dir(&dir)
-        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
         .unwrap_or_default();
     let generated: BTreeSet<String> = files.iter().map(|f| f.name.clone()).collect();
     let mut stale = Vec::new();
@@ -32,7 +36,10 @@ pub fn run(check: bool) -> Result<(), String> {
         for s in &stale {
             eprintln!("stale: shaders/{s}");
         }
-        return Err(format!("{} stale file(s) in shaders/; run `cargo xtask codegen`", stale.len()));
+        return Err(format!(
+            "{} stale file(s) in shaders/; run `cargo xtask codegen`",
+            stale.len()
+        ));
     }
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     for name in existing.difference(&generated) {
@@ -42,6 +49,10 @@ pub fn run(check: bool) -> Result<(), String> {
         let path = dir.join(&f.name);
         std::fs::write(&path, &f.bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     }
-    eprintln!("xtask: wrote {} files to shaders/ ({} changed)", files.len(), stale.len());
+    eprintln!(
+        "xtask: wrote {} files to shaders/ ({} changed)",
+        files.len(),
+        stale.len()
+    );
     Ok(())
 }

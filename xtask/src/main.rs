@@ -52,24 +52,37 @@ enum Task {
 
 /// The workspace root.
 pub fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
 }
 
 fn cargo() -> Command {
     let mut c = Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));
     c.current_dir(root());
+    // Mesa's window-system code complains on every device open without it; compute needs none.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
     c
 }
 
 fn run(mut c: Command, what: &str) -> Result<(), String> {
     eprintln!("xtask: {what}");
     let status = c.status().map_err(|e| format!("{what}: {e}"))?;
-    if status.success() { Ok(()) } else { Err(format!("{what} failed ({status})")) }
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{what} failed ({status})"))
+    }
 }
 
 fn ssdo(args: &[&str], extra: &[String]) -> Command {
     let mut c = cargo();
-    c.args(["run", "--quiet", "-p", "ssdo-cli", "--bin", "ssdo", "--"]).args(args).args(extra);
+    c.args(["run", "--quiet", "-p", "ssdo-cli", "--bin", "ssdo", "--"])
+        .args(args)
+        .args(extra);
     c
 }
 

@@ -42,13 +42,19 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
     let failures: Vec<Failure> = reports
         .iter()
         .filter(|r| !(r.naga_passed() && r.spirv_val_passed()))
-        .map(|r| Failure { name: r.name.clone(), error: format!("{:?}", r.modules) })
+        .map(|r| Failure {
+            name: r.name.clone(),
+            error: format!("{:?}", r.modules),
+        })
         .collect();
     let fit = PRESET_NAMES
         .iter()
         .map(|&p| {
             let limits = DeviceLimits::preset(p).expect("listed preset");
-            (p.to_string(), variants.iter().filter(|v| v.check(&limits).is_ok()).count())
+            (
+                p.to_string(),
+                variants.iter().filter(|v| v.check(&limits).is_ok()).count(),
+            )
         })
         .collect();
     let report = Report {
@@ -75,5 +81,12 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
         let text = serde_json::to_string_pretty(&report).expect("report serialises");
         std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     }
-    if report.failures.is_empty() { Ok(()) } else { Err(format!("{} variants failed validation", report.failures.len())) }
+    if report.failures.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} variants failed validation",
+            report.failures.len()
+        ))
+    }
 }

@@ -1,12 +1,193 @@
-//! `ssdo bench sat`: sweeps SAT variants, best first.
-use crate::Failure;
-use clap::Args;
+//! `ssdo bench sat`: sweeps the SAT space on one adapter, best first.
+//!
+//! Stage 1 runs every shape (tile, elements per invocation, scan, padding, columns, storage)
+//! that fits the device at a small probe size, one input in the f32-offset mode, once each.
+//! Stage 2 re-measures the fastest shapes of each storage kind in every precision mode and
+//! input count at every size, with full repeats, and prints one table per size.
+
+use crate::{Failure, parse_size};
+use clap::{Args, Subcommand};
+use serde::Serialize;
+use ssdo_core::{InputSet, Precision, SatVariant, Storage, Variant};
+use ssdo_wgpu::GpuContext;
+use ssdo_wgpu::measure::{MeasureOptions, SatMeasurement, measure};
+use std::io::Write;
 
 /// Arguments of `ssdo bench`.
 #[derive(Args)]
-pub struct BenchArgs {}
+pub struct BenchArgs {
+    #[command(subcommand)]
+    family: Family,
+}
+
+#[derive(Subcommand)]
+enum Family {
+    /// Sweep summed-area-table variants.
+    Sat(SatBench),
+}
+
+#[derive(Args)]
+struct SatBench {
+    /// Sizes, comma-separated WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720,1920x1080,4096x2160", value_delimiter = ',', value_parser = parse_size)]
+    sizes: Vec<(u32, u32)>,
+    /// Size of the stage-1 probe over every shape.
+    #[arg(long, default_value = "640x360", value_parser = parse_size)]
+    probe: (u32, u32),
+    /// Shapes of each storage kind carried into stage 2.
+    #[arg(long, default_value_t = 4)]
+    keep: usize,
+    /// Timed runs in stage 2 (stage 1 runs each shape once).
+    #[arg(long, default_value_t = 7)]
+    repeats: usize,
+    /// Adapter name (substring).
+    #[arg(long)]
+    adapter: Option<String>,
+    /// Also write every measurement as JSON here.
+    #[arg(long)]
+    json: Option<std::path::PathBuf>,
+}
+
+#[derive(Serialize)]
+struct Row {
+    adapter: String,
+    stage: u32,
+    #[serde(flatten)]
+    m: SatMeasurement,
+    sat_over_copy: f64,
+}
 
 /// Runs a benchmark.
-pub fn run(_args: &BenchArgs) -> Result<(), Failure> {
-    Err(Failure::input("not yet"))
+pub fn run(args: &BenchArgs) -> Result<(), Failure> {
+    let Family::Sat(b) = &args.family;
+    if b.sizes.is_empty() {
+        return Err(Failure::input("--sizes is empty"));
+    }
+    let ctx = GpuContext::new(b.adapter.as_deref())?;
+    let (w0, h0) = b.probe;
+    let shapes: Vec<SatVariant> = ssdo_core::space::sat_space()
+        .into_iter()
+        .filter(|v| v.inputs == InputSet::One && v.precision == Precision::F32Offset)
+        .filter(|v| Variant::Sat(*v).check(&ctx.limits).is_ok())
+        .filter(|v| ssdo_wgpu::sat::check_size(v, &ctx.limits, w0, h0).is_ok())
+        .collect();
+    let quick = MeasureOptions {
+        warmup: 0,
+        repeats: 1,
+        boxes: 256,
+        ..Default::default()
+    };
+    let mut rows = Vec::new();
+    let mut stage1 = Vec::new();
+    for (i, v) in shapes.iter().enumerate() {
+        eprint!(
+            "\rstage 1 at {w0}x{h0}: [{}/{}] {v}        ",
+            i + 1,
+            shapes.len()
+        );
+        let _ = std::io::stderr().flush();
+        match measure(&ctx, *v, w0, h0, &quick) {
+            Ok(m) => stage1.push((*v, m)),
+            // A failing variant is timed as infinitely slow and reported, never dropped silently.
+            Err(e) => eprintln!("\n{v}: {e}"),
+        }
+    }
+    eprintln!();
+    stage1.sort_by(|a, b| a.1.gpu_ms.median.total_cmp(&b.1.gpu_ms.median));
+    let mut keep: Vec<SatVariant> = Vec::new();
+    for storage in [Storage::Buffer, Storage::Texture] {
+        keep.extend(
+            stage1
+                .iter()
+                .filter(|(v, _)| v.storage == storage)
+                .take(b.keep)
+                .map(|(v, _)| *v),
+        );
+    }
+    for (_, m) in &stage1 {
+        rows.push(Row {
+            adapter: ctx.name().into(),
+            stage: 1,
+            sat_over_copy: m.gpu_ms.median / m.copy_ms.median,
+            m: m.clone(),
+        });
+    }
+    let full = MeasureOptions {
+        warmup: 2,
+        repeats: b.repeats.max(1),
+        boxes: 4096,
+        ..Default::default()
+    };
+    for &(w, h) in &b.sizes {
+        let mut table = Vec::new();
+        let candidates: Vec<SatVariant> = keep
+            .iter()
+            .flat_map(|&s| {
+                [Precision::F32, Precision::F32Offset, Precision::FixedU32]
+                    .into_iter()
+                    .flat_map(move |precision| {
+                        [InputSet::One, InputSet::Two].map(|inputs| SatVariant {
+                            precision,
+                            inputs,
+                            ..s
+                        })
+                    })
+            })
+            .collect();
+        for (i, v) in candidates.iter().enumerate() {
+            if let Err(e) = ssdo_wgpu::sat::check_size(v, &ctx.limits, w, h) {
+                eprintln!("\r{v} skipped at {w}x{h}: {e}");
+                continue;
+            }
+            eprint!(
+                "\rstage 2 at {w}x{h}: [{}/{}] {v}        ",
+                i + 1,
+                candidates.len()
+            );
+            let _ = std::io::stderr().flush();
+            match measure(&ctx, *v, w, h, &full) {
+                Ok(m) => table.push(m),
+                Err(e) => eprintln!("\n{v}: {e}"),
+            }
+        }
+        eprintln!();
+        table.sort_by(|a, b| a.gpu_ms.median.total_cmp(&b.gpu_ms.median));
+        println!(
+            "\n{w}x{h} on {} ({} timing), best first:",
+            ctx.name(),
+            table.first().map_or("-", |m| m.timing)
+        );
+        println!(
+            "{:<52} {:>9} {:>9} {:>9} {:>7} {:>10} {:>10}",
+            "variant", "sat ms", "rows ms", "cols ms", "÷copy", "max err", "rms err"
+        );
+        for m in &table {
+            println!(
+                "{:<52} {:>9.3} {:>9.3} {:>9.3} {:>7.2} {:>10.2e} {:>10.2e}",
+                m.variant,
+                m.gpu_ms.median,
+                m.rows_ms.median,
+                m.columns_ms.median,
+                m.gpu_ms.median / m.copy_ms.median,
+                m.error.max_abs,
+                m.error.rms
+            );
+        }
+        for m in table {
+            rows.push(Row {
+                adapter: ctx.name().into(),
+                stage: 2,
+                sat_over_copy: m.gpu_ms.median / m.copy_ms.median,
+                m,
+            });
+        }
+    }
+    if let Some(path) = &b.json {
+        let text = serde_json::to_string_pretty(&rows).expect("serialises");
+        std::fs::write(path, text).map_err(|e| Failure {
+            code: 1,
+            message: format!("{}: {e}", path.display()),
+        })?;
+    }
+    Ok(())
 }

@@ -9,7 +9,11 @@ use ssdo_wgpu::GpuError;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "ssdo", version, about = "Generate, run, measure and tune SSDO shader variants on wgpu")]
+#[command(
+    name = "ssdo",
+    version,
+    about = "Generate, run, measure and tune SSDO shader variants on wgpu"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -43,14 +47,17 @@ enum Command {
 
 /// An error and the exit code it maps to.
 pub struct Failure {
-    code: u8,
-    message: String,
+    pub code: u8,
+    pub message: String,
 }
 
 impl Failure {
     /// Bad input from the user: exit code 2.
     pub fn input(message: impl ToString) -> Self {
-        Failure { code: 2, message: message.to_string() }
+        Failure {
+            code: 2,
+            message: message.to_string(),
+        }
     }
 }
 
@@ -61,7 +68,10 @@ impl From<GpuError> for Failure {
             GpuError::UnknownAdapter { .. } | GpuError::Refused { .. } | GpuError::Size { .. } => 2,
             _ => 1,
         };
-        Failure { code, message: e.to_string() }
+        Failure {
+            code,
+            message: e.to_string(),
+        }
     }
 }
 
@@ -94,11 +104,17 @@ fn main() -> ExitCode {
         Command::Adapters => (|| {
             let names = ssdo_wgpu::context::adapter_names();
             if names.is_empty() {
-                Err(GpuError::NoAdapter { hint: ssdo_wgpu::context::DRIVER_HINT.into() }.into())
+                Err(GpuError::NoAdapter {
+                    hint: ssdo_wgpu::context::DRIVER_HINT.into(),
+                }
+                .into())
             } else {
                 for n in &names {
                     let ctx = ssdo_wgpu::GpuContext::new(Some(n))?;
-                    println!("{n}\n{}", serde_json::to_string_pretty(&ctx.limits).expect("serialises"));
+                    println!(
+                        "{n}\n{}",
+                        serde_json::to_string_pretty(&ctx.limits).expect("serialises")
+                    );
                 }
                 Ok(())
             }
@@ -124,7 +140,13 @@ pub fn parse_variant(name: &str) -> Result<ssdo_core::SatVariant, Failure> {
 
 /// Parses `WIDTHxHEIGHT`.
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("size `{s}` must be WIDTHxHEIGHT, e.g. 1920x1080"))?;
-    let n = |t: &str| t.trim().parse::<u32>().map_err(|_| format!("size `{s}`: `{t}` is not a whole number"));
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size `{s}` must be WIDTHxHEIGHT, e.g. 1920x1080"))?;
+    let n = |t: &str| match t.trim().parse::<u32>() {
+        Ok(0) => Err(format!("size `{s}`: width and height must be at least 1")),
+        Ok(v) => Ok(v),
+        Err(_) => Err(format!("size `{s}`: `{t}` is not a whole number")),
+    };
     Ok((n(w)?, n(h)?))
 }

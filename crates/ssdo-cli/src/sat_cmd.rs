@@ -78,7 +78,10 @@ fn report<'a>(adapter: &'a str, m: &'a SatMeasurement) -> SatReport<'a> {
 }
 
 fn print_table(adapter: &str, rows: &[SatMeasurement]) {
-    println!("adapter: {adapter}   timing: {}", rows.first().map_or("-", |m| m.timing));
+    println!(
+        "adapter: {adapter}   timing: {}",
+        rows.first().map_or("-", |m| m.timing)
+    );
     println!(
         "{:<48} {:>10} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>10}",
         "variant", "size", "sat ms", "spread", "rows ms", "cols ms", "÷copy", "max err", "rms err"
@@ -98,7 +101,10 @@ fn print_table(adapter: &str, rows: &[SatMeasurement]) {
         );
     }
     if let Some(m) = rows.first() {
-        println!("copy kernel (bandwidth floor): {:.3} ms median over {} runs", m.copy_ms.median, m.copy_ms.runs);
+        println!(
+            "copy kernel (bandwidth floor): {:.3} ms median over {} runs",
+            m.copy_ms.median, m.copy_ms.runs
+        );
     }
 }
 
@@ -108,12 +114,24 @@ pub fn run(args: &SatArgs) -> Result<(), Failure> {
         Some(name) => parse_variant(name)?,
         None => SatVariant::default(),
     };
+    // Device-independent constraints first: no adapter is needed to refuse a bad tile.
+    variant
+        .check_structure()
+        .map_err(|r| Failure::input(format!("variant {variant} refused: {r}")))?;
     let ctx = GpuContext::new(args.adapter.as_deref())?;
-    let opts = MeasureOptions { seed: args.seed, warmup: args.warmup, repeats: args.repeats.max(1), boxes: args.boxes.max(1) };
+    let opts = MeasureOptions {
+        seed: args.seed,
+        warmup: args.warmup,
+        repeats: args.repeats.max(1),
+        boxes: args.boxes.max(1),
+    };
     let (w, h) = args.size;
     let m = measure(&ctx, variant, w, h, &opts)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report(ctx.name(), &m)).expect("serialises"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report(ctx.name(), &m)).expect("serialises")
+        );
     } else {
         print_table(ctx.name(), std::slice::from_ref(&m));
     }

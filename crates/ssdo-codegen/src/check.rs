@@ -44,15 +44,16 @@ pub struct VariantReport {
 impl VariantReport {
     /// Whether naga accepted every module.
     pub fn naga_passed(&self) -> bool {
-        self.modules.as_ref().is_ok_and(|m| m.iter().all(|m| m.naga.is_ok()))
+        self.modules
+            .as_ref()
+            .is_ok_and(|m| m.iter().all(|m| m.naga.is_ok()))
     }
 
     /// Whether spirv-val accepted every module on every target it ran on.
     pub fn spirv_val_passed(&self) -> bool {
         self.modules.as_ref().is_ok_and(|m| {
             m.iter().all(|m| {
-                matches!(m.vulkan1_3, Some(Ok(())))
-                    && matches!(m.baseline, Some((_, Ok(()))))
+                matches!(m.vulkan1_3, Some(Ok(()))) && matches!(m.baseline, Some((_, Ok(()))))
             })
         })
     }
@@ -60,7 +61,10 @@ impl VariantReport {
 
 /// First 16 hex digits of the SHA-256 of a text.
 pub fn short_hash(text: &str) -> String {
-    Sha256::digest(text.as_bytes())[..8].iter().map(|b| format!("{b:02x}")).collect()
+    Sha256::digest(text.as_bytes())[..8]
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// SPIR-V of a module for a target, after naga validation.
@@ -85,7 +89,9 @@ pub fn check_module(m: &Module, spirv_val: Option<&SpirvVal>) -> ModuleReport {
     };
     let run = |target: SpirvTarget| -> Result<(), String> {
         let words = write(m, &validated, target).map_err(|e| e.to_string())?;
-        spirv_val.expect("checked by caller").validate(&words, target)
+        spirv_val
+            .expect("checked by caller")
+            .validate(&words, target)
     };
     let (vulkan1_3, baseline) = match spirv_val {
         None => (None, None),
@@ -94,7 +100,13 @@ pub fn check_module(m: &Module, spirv_val: Option<&SpirvVal>) -> ModuleReport {
             (Some(run(SpirvTarget::Vulkan1_3)), Some((base, run(base))))
         }
     };
-    ModuleReport { pass: m.pass, wgsl_hash, naga: Ok(()), vulkan1_3, baseline }
+    ModuleReport {
+        pass: m.pass,
+        wgsl_hash,
+        naga: Ok(()),
+        vulkan1_3,
+        baseline,
+    }
 }
 
 /// Renders and checks every pass of a variant.
@@ -142,11 +154,19 @@ pub fn check_all(
                             })
                             .collect()
                     });
-                    results.lock().unwrap()[i] = Some(VariantReport { name: v.name(), modules });
+                    results.lock().unwrap()[i] = Some(VariantReport {
+                        name: v.name(),
+                        modules,
+                    });
                     progress(done.fetch_add(1, Ordering::Relaxed) + 1, variants.len());
                 }
             });
         }
     });
-    results.into_inner().unwrap().into_iter().map(|r| r.expect("every index visited")).collect()
+    results
+        .into_inner()
+        .unwrap()
+        .into_iter()
+        .map(|r| r.expect("every index visited"))
+        .collect()
 }

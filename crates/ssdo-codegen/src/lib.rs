@@ -12,4 +12,4 @@ mod templates;
 pub use check::{ModuleReport, VariantReport, check_all, check_variant};
 pub use error::CodegenError;
 pub use render::{Module, render, render_copy};
-pub use spirv_val::{SpirvVal, SpirvTarget};
+pub use spirv_val::{SpirvTarget, SpirvVal};

@@ -75,7 +75,10 @@ pub struct GeneratedFile {
 pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError> {
     let mut files = Vec::new();
     let mut entries = Vec::new();
-    let mut add = |name: String, knobs: Option<Variant>, requires: Requires, modules: Vec<Module>|
+    let mut add = |name: String,
+                   knobs: Option<Variant>,
+                   requires: Requires,
+                   modules: Vec<Module>|
      -> Result<(), CodegenError> {
         let mut out = Vec::new();
         for m in &modules {
@@ -92,8 +95,14 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
             let words = spirv_for(m, target)?;
             let wgsl = format!("{}.wgsl", m.stem());
             let spirv = format!("{}.spv", m.stem());
-            files.push(GeneratedFile { name: wgsl.clone(), bytes: m.wgsl.clone().into_bytes() });
-            files.push(GeneratedFile { name: spirv.clone(), bytes: bytemuck_words(&words) });
+            files.push(GeneratedFile {
+                name: wgsl.clone(),
+                bytes: m.wgsl.clone().into_bytes(),
+            });
+            files.push(GeneratedFile {
+                name: spirv.clone(),
+                bytes: bytemuck_words(&words),
+            });
             out.push(FileEntry {
                 pass: m.pass,
                 wgsl,
@@ -105,7 +114,12 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
                 spirv_val_baseline: true,
             });
         }
-        entries.push(Entry { name, knobs, requires, modules: out });
+        entries.push(Entry {
+            name,
+            knobs,
+            requires,
+            modules: out,
+        });
         Ok(())
     };
     for v in ssdo_core::space::curated() {
@@ -131,9 +145,15 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
         };
         add(m.variant.clone(), None, requires, vec![m])?;
     }
-    let manifest = Manifest { generator: "cargo xtask codegen (ssdo-codegen)", variants: entries };
+    let manifest = Manifest {
+        generator: "cargo xtask codegen (ssdo-codegen)",
+        variants: entries,
+    };
     let mut json = serde_json::to_string_pretty(&manifest).expect("manifest serialises");
     json.push('\n');
-    files.push(GeneratedFile { name: "manifest.json".into(), bytes: json.into_bytes() });
+    files.push(GeneratedFile {
+        name: "manifest.json".into(),
+        bytes: json.into_bytes(),
+    });
     Ok(files)
 }

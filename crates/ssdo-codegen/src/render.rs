@@ -100,9 +100,18 @@ fn render_one(
     pass: &'static str,
     subgroups: bool,
 ) -> Result<Module, CodegenError> {
-    let c = tera::Context::from_serialize(ctx).map_err(|e| template_error(&ctx.name, template, &e))?;
-    let wgsl = tera().render(template, &c).map_err(|e| template_error(&ctx.name, template, &e))?;
-    Ok(Module { variant: ctx.name.clone(), pass, entry: "main", subgroups, wgsl })
+    let c =
+        tera::Context::from_serialize(ctx).map_err(|e| template_error(&ctx.name, template, &e))?;
+    let wgsl = tera()
+        .render(template, &c)
+        .map_err(|e| template_error(&ctx.name, template, &e))?;
+    Ok(Module {
+        variant: ctx.name.clone(),
+        pass,
+        entry: "main",
+        subgroups,
+        wgsl,
+    })
 }
 
 fn template_error(variant: &str, template: &'static str, e: &tera::Error) -> CodegenError {
@@ -112,20 +121,35 @@ fn template_error(variant: &str, template: &'static str, e: &tera::Error) -> Cod
         message.push_str(&format!(": {s}"));
         source = s.source();
     }
-    CodegenError::Template { variant: variant.into(), template, message }
+    CodegenError::Template {
+        variant: variant.into(),
+        template,
+        message,
+    }
 }
 
 /// Renders every pass of a variant. Refuses structurally invalid variants before rendering.
 pub fn render(variant: &Variant) -> Result<Vec<Module>, CodegenError> {
     let Variant::Sat(v) = variant;
     v.check_structure()
-        .map_err(|refusal| CodegenError::Refused { variant: v.name(), refusal })?;
+        .map_err(|refusal| CodegenError::Refused {
+            variant: v.name(),
+            refusal,
+        })?;
     let subgroups = v.scan == ScanAlgorithm::Subgroup;
-    let rows = render_one("sat_lines.wgsl.tera", &context(v, "rows", true), "rows", subgroups)?;
+    let rows = render_one(
+        "sat_lines.wgsl.tera",
+        &context(v, "rows", true),
+        "rows",
+        subgroups,
+    )?;
     let columns = match v.columns {
-        ColumnPass::Tree => {
-            render_one("sat_lines.wgsl.tera", &context(v, "columns", false), "columns", subgroups)?
-        }
+        ColumnPass::Tree => render_one(
+            "sat_lines.wgsl.tera",
+            &context(v, "columns", false),
+            "columns",
+            subgroups,
+        )?,
         ColumnPass::Serial => render_one(
             "sat_columns_serial.wgsl.tera",
             &context(v, "columns", false),
@@ -138,7 +162,12 @@ pub fn render(variant: &Variant) -> Result<Vec<Module>, CodegenError> {
 
 /// Renders the copy kernel (the bandwidth floor) for one or two inputs and an output kind.
 pub fn render_copy(inputs: InputSet, storage: Storage) -> Result<Module, CodegenError> {
-    let v = SatVariant { inputs, storage, precision: Precision::F32, ..SatVariant::default() };
+    let v = SatVariant {
+        inputs,
+        storage,
+        precision: Precision::F32,
+        ..SatVariant::default()
+    };
     let mut ctx = context(&v, "copy", true);
     ctx.name = copy_name(inputs, storage);
     render_one("copy.wgsl.tera", &ctx, "copy", false)
@@ -146,6 +175,10 @@ pub fn render_copy(inputs: InputSet, storage: Storage) -> Result<Module, Codegen
 
 /// Name of the copy kernel for an input set and output kind, e.g. `copy-x1-buf`.
 pub fn copy_name(inputs: InputSet, storage: Storage) -> String {
-    let s = if storage == Storage::Buffer { "buf" } else { "tex" };
+    let s = if storage == Storage::Buffer {
+        "buf"
+    } else {
+        "tex"
+    };
     format!("copy-x{}-{s}", inputs.count())
 }

@@ -3,7 +3,9 @@
 use crate::error::CodegenError;
 use crate::render::Module;
 use crate::spirv_val::SpirvTarget;
-use naga::valid::{Capabilities, ModuleInfo, ShaderStages, SubgroupOperationSet, ValidationFlags, Validator};
+use naga::valid::{
+    Capabilities, ModuleInfo, ShaderStages, SubgroupOperationSet, ValidationFlags, Validator,
+};
 
 /// A module naga has parsed and validated.
 pub struct Validated {
@@ -23,7 +25,11 @@ pub fn validate(m: &Module) -> Result<Validated, CodegenError> {
     };
     let module = naga::front::wgsl::parse_str(&m.wgsl)
         .map_err(|e| fail(e.emit_to_string_with_path(&m.wgsl, &path)))?;
-    let caps = if m.subgroups { Capabilities::SUBGROUP } else { Capabilities::empty() };
+    let caps = if m.subgroups {
+        Capabilities::SUBGROUP
+    } else {
+        Capabilities::empty()
+    };
     let mut validator = Validator::new(ValidationFlags::all(), caps);
     if m.subgroups {
         validator

@@ -41,7 +41,11 @@ impl SpirvTarget {
 
     /// The oldest target a module can run on: Vulkan 1.1 with subgroups, else 1.0.
     pub fn baseline(subgroups: bool) -> Self {
-        if subgroups { SpirvTarget::Vulkan1_1 } else { SpirvTarget::Vulkan1_0 }
+        if subgroups {
+            SpirvTarget::Vulkan1_1
+        } else {
+            SpirvTarget::Vulkan1_0
+        }
     }
 }
 
@@ -69,9 +73,13 @@ impl SpirvVal {
         }
         let path = std::env::var_os("PATH")
             .and_then(|paths| {
-                std::env::split_paths(&paths).map(|d| d.join("spirv-val")).find(|p| p.is_file())
+                std::env::split_paths(&paths)
+                    .map(|d| d.join("spirv-val"))
+                    .find(|p| p.is_file())
             })
-            .ok_or_else(|| CodegenError::SpirvValMissing { hint: INSTALL_HINT.into() })?;
+            .ok_or_else(|| CodegenError::SpirvValMissing {
+                hint: INSTALL_HINT.into(),
+            })?;
         Ok(SpirvVal { path })
     }
 
@@ -88,8 +96,13 @@ impl SpirvVal {
             std::process::id(),
             COUNTER.fetch_add(1, Ordering::Relaxed)
         ));
-        std::fs::write(&file, bytemuck_words(words)).map_err(|e| format!("{}: {e}", file.display()))?;
-        let out = Command::new(&self.path).arg("--target-env").arg(target.env()).arg(&file).output();
+        std::fs::write(&file, bytemuck_words(words))
+            .map_err(|e| format!("{}: {e}", file.display()))?;
+        let out = Command::new(&self.path)
+            .arg("--target-env")
+            .arg(target.env())
+            .arg(&file)
+            .output();
         let _ = std::fs::remove_file(&file);
         let out = out.map_err(|e| format!("running {}: {e}", self.path.display()))?;
         if out.status.success() {

@@ -4,12 +4,30 @@ use std::sync::OnceLock;
 
 /// `(name, text)` of every template and shared snippet.
 const SOURCES: &[(&str, &str)] = &[
-    ("sat/header.wgsl", include_str!("../../../templates/sat/header.wgsl")),
-    ("sat/sources.wgsl", include_str!("../../../templates/sat/sources.wgsl")),
-    ("sat/to_elem.wgsl", include_str!("../../../templates/sat/to_elem.wgsl")),
-    ("sat_lines.wgsl.tera", include_str!("../../../templates/sat_lines.wgsl.tera")),
-    ("sat_columns_serial.wgsl.tera", include_str!("../../../templates/sat_columns_serial.wgsl.tera")),
-    ("copy.wgsl.tera", include_str!("../../../templates/copy.wgsl.tera")),
+    (
+        "sat/header.wgsl",
+        include_str!("../../../templates/sat/header.wgsl"),
+    ),
+    (
+        "sat/sources.wgsl",
+        include_str!("../../../templates/sat/sources.wgsl"),
+    ),
+    (
+        "sat/to_elem.wgsl",
+        include_str!("../../../templates/sat/to_elem.wgsl"),
+    ),
+    (
+        "sat_lines.wgsl.tera",
+        include_str!("../../../templates/sat_lines.wgsl.tera"),
+    ),
+    (
+        "sat_columns_serial.wgsl.tera",
+        include_str!("../../../templates/sat_columns_serial.wgsl.tera"),
+    ),
+    (
+        "copy.wgsl.tera",
+        include_str!("../../../templates/copy.wgsl.tera"),
+    ),
 ];
 
 /// The loaded template set, built once (autoescape off: this is WGSL, not HTML).

@@ -4,7 +4,9 @@
 use proptest::prelude::*;
 use ssdo_codegen::{CodegenError, render, spirv};
 use ssdo_core::space::sat_space;
-use ssdo_core::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage, Variant};
+use ssdo_core::{
+    BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage, Variant,
+};
 
 fn naga_ok_or_refused(v: SatVariant) -> Result<(), String> {
     match render(&Variant::Sat(v)) {
@@ -27,29 +29,47 @@ fn naga_ok_or_refused(v: SatVariant) -> Result<(), String> {
 
 fn any_variant() -> impl Strategy<Value = SatVariant> {
     (
-        prop_oneof![Just(32u32), Just(48), Just(64), Just(1000), Just(4096), 1u32..20000],
+        prop_oneof![
+            Just(32u32),
+            Just(48),
+            Just(64),
+            Just(1000),
+            Just(4096),
+            1u32..20000
+        ],
         prop_oneof![Just(1u32), Just(2), Just(3), Just(4), Just(8), Just(16)],
         prop_oneof![
             Just(ScanAlgorithm::Blelloch),
             Just(ScanAlgorithm::Raking),
             Just(ScanAlgorithm::Subgroup)
         ],
-        prop_oneof![Just(BankPadding::None), (0u32..8).prop_map(|log_banks| BankPadding::Gems { log_banks })],
+        prop_oneof![
+            Just(BankPadding::None),
+            (0u32..8).prop_map(|log_banks| BankPadding::Gems { log_banks })
+        ],
         prop_oneof![Just(InputSet::One), Just(InputSet::Two)],
-        prop_oneof![Just(Precision::F32), Just(Precision::F32Offset), Just(Precision::FixedU32)],
+        prop_oneof![
+            Just(Precision::F32),
+            Just(Precision::F32Offset),
+            Just(Precision::FixedU32)
+        ],
         prop_oneof![Just(ColumnPass::Tree), Just(ColumnPass::Serial)],
         prop_oneof![Just(Storage::Buffer), Just(Storage::Texture)],
     )
-        .prop_map(|(tile, per_invocation, scan, padding, inputs, precision, columns, storage)| SatVariant {
-            tile,
-            per_invocation,
-            scan,
-            padding,
-            inputs,
-            precision,
-            columns,
-            storage,
-        })
+        .prop_map(
+            |(tile, per_invocation, scan, padding, inputs, precision, columns, storage)| {
+                SatVariant {
+                    tile,
+                    per_invocation,
+                    scan,
+                    padding,
+                    inputs,
+                    precision,
+                    columns,
+                    storage,
+                }
+            },
+        )
 }
 
 proptest! {
@@ -62,7 +82,14 @@ proptest! {
 
 #[test]
 fn the_whole_enumerated_space_passes_naga() {
-    let failures: Vec<String> =
-        sat_space().into_iter().filter_map(|v| naga_ok_or_refused(v).err()).collect();
-    assert!(failures.is_empty(), "{} failures, first: {}", failures.len(), failures.first().unwrap());
+    let failures: Vec<String> = sat_space()
+        .into_iter()
+        .filter_map(|v| naga_ok_or_refused(v).err())
+        .collect();
+    assert!(
+        failures.is_empty(),
+        "{} failures, first: {}",
+        failures.len(),
+        failures.first().unwrap()
+    );
 }

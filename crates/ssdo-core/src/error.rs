@@ -17,13 +17,21 @@ pub struct Refusal {
 impl Refusal {
     /// A refusal of `knob = value` because it breaks `limit`.
     pub fn new(knob: &'static str, value: impl ToString, limit: impl ToString) -> Self {
-        Refusal { knob, value: value.to_string(), limit: limit.to_string() }
+        Refusal {
+            knob,
+            value: value.to_string(),
+            limit: limit.to_string(),
+        }
     }
 }
 
 impl fmt::Display for Refusal {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} = {} breaks the limit: {}", self.knob, self.value, self.limit)
+        write!(
+            f,
+            "{} = {} breaks the limit: {}",
+            self.knob, self.value, self.limit
+        )
     }
 }
 

@@ -66,7 +66,11 @@ pub fn random_texels(width: u32, height: u32, seed: u64) -> Vec<[f32; 4]> {
             let mut t = [0.0f32; 4];
             for (c, v) in t.iter_mut().enumerate() {
                 let noise: f32 = rng.random();
-                *v = if c == 3 { (0.25 + 0.5 * ramp + 0.25 * noise).min(0.999) } else { noise };
+                *v = if c == 3 {
+                    (0.25 + 0.5 * ramp + 0.25 * noise).min(0.999)
+                } else {
+                    noise
+                };
             }
             out.push(t);
         }
@@ -105,7 +109,12 @@ impl SatF64 {
     pub fn box_sum(&self, r: Rect) -> [f64; 4] {
         let s = self.width + 1;
         let at = |x: u32, y: u32| self.table[y as usize * s + x as usize];
-        let (a, b, c, d) = (at(r.x0, r.y0), at(r.x1 + 1, r.y0), at(r.x0, r.y1 + 1), at(r.x1 + 1, r.y1 + 1));
+        let (a, b, c, d) = (
+            at(r.x0, r.y0),
+            at(r.x1 + 1, r.y0),
+            at(r.x0, r.y1 + 1),
+            at(r.x1 + 1, r.y1 + 1),
+        );
         std::array::from_fn(|i| d[i] - b[i] - c[i] + a[i])
     }
 
@@ -139,20 +148,33 @@ impl GpuTable<'_> {
         match self {
             GpuTable::F32(t) => {
                 let at = |x: i64, y: i64| {
-                    if x < 0 || y < 0 { [0.0f32; 4] } else { t[idx(x as u32, y as u32)] }
-                };
-                let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
-                let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
-                std::array::from_fn(|i| ((d[i] - b[i]) - (c[i] - a[i])) as f64 / area + offset as f64)
-            }
-            GpuTable::U32(t) => {
-                let at = |x: i64, y: i64| {
-                    if x < 0 || y < 0 { [0u32; 4] } else { t[idx(x as u32, y as u32)] }
+                    if x < 0 || y < 0 {
+                        [0.0f32; 4]
+                    } else {
+                        t[idx(x as u32, y as u32)]
+                    }
                 };
                 let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
                 let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
                 std::array::from_fn(|i| {
-                    let sum = d[i].wrapping_sub(b[i]).wrapping_sub(c[i]).wrapping_add(a[i]);
+                    ((d[i] - b[i]) - (c[i] - a[i])) as f64 / area + offset as f64
+                })
+            }
+            GpuTable::U32(t) => {
+                let at = |x: i64, y: i64| {
+                    if x < 0 || y < 0 {
+                        [0u32; 4]
+                    } else {
+                        t[idx(x as u32, y as u32)]
+                    }
+                };
+                let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
+                let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
+                std::array::from_fn(|i| {
+                    let sum = d[i]
+                        .wrapping_sub(b[i])
+                        .wrapping_sub(c[i])
+                        .wrapping_add(a[i]);
                     sum as f64 / FIXED_SCALE as f64 / area
                 })
             }
@@ -164,11 +186,19 @@ impl GpuTable<'_> {
         let GpuTable::U32(t) = self else { return None };
         let w = width as usize;
         let at = |x: i64, y: i64| {
-            if x < 0 || y < 0 { [0u32; 4] } else { t[y as usize * w + x as usize] }
+            if x < 0 || y < 0 {
+                [0u32; 4]
+            } else {
+                t[y as usize * w + x as usize]
+            }
         };
         let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
         let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
-        Some(std::array::from_fn(|i| d[i].wrapping_sub(b[i]).wrapping_sub(c[i]).wrapping_add(a[i])))
+        Some(std::array::from_fn(|i| {
+            d[i].wrapping_sub(b[i])
+                .wrapping_sub(c[i])
+                .wrapping_add(a[i])
+        }))
     }
 }
 
@@ -199,18 +229,30 @@ pub fn box_error(
         for c in 0..4 {
             let e = got[c] - want[c] / r.area() as f64;
             // A NaN must count as the worst error, not vanish in `max`.
-            let e = if e.is_finite() { e.abs() } else { f64::INFINITY };
+            let e = if e.is_finite() {
+                e.abs()
+            } else {
+                f64::INFINITY
+            };
             max_abs = max_abs.max(e);
             sq += e * e;
         }
     }
     let n = (rects.len() * 4).max(1) as f64;
-    BoxError { max_abs, rms: (sq / n).sqrt(), boxes: rects.len() }
+    BoxError {
+        max_abs,
+        rms: (sq / n).sqrt(),
+        boxes: rects.len(),
+    }
 }
 
 /// The offset the given precision mode subtracts on the GPU (0 where it subtracts none).
 pub fn offset_for(precision: Precision, offset: f32) -> f32 {
-    if precision == Precision::F32Offset { offset } else { 0.0 }
+    if precision == Precision::F32Offset {
+        offset
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]
@@ -247,7 +289,13 @@ mod tests {
             .flat_map(|y| (0..w).map(move |x| (x, y)))
             .map(|(x, y)| sat.at(x, y).map(|v| v as f32))
             .collect();
-        let e = box_error(&sat, &GpuTable::F32(&gpu), w, &random_rects(w, h, 300, 5, u64::MAX), 0.0);
+        let e = box_error(
+            &sat,
+            &GpuTable::F32(&gpu),
+            w,
+            &random_rects(w, h, 300, 5, u64::MAX),
+            0.0,
+        );
         assert!(e.max_abs < 1e-3 && e.max_abs > 0.0, "{e:?}");
     }
 
@@ -257,7 +305,13 @@ mod tests {
         let t = random_texels(w, h, 1);
         let sat = SatF64::build(w, h, &t, |v| v as f64);
         let gpu = vec![[f32::NAN; 4]; 64];
-        let e = box_error(&sat, &GpuTable::F32(&gpu), w, &random_rects(w, h, 10, 2, u64::MAX), 0.0);
+        let e = box_error(
+            &sat,
+            &GpuTable::F32(&gpu),
+            w,
+            &random_rects(w, h, 10, 2, u64::MAX),
+            0.0,
+        );
         assert!(e.max_abs.is_infinite());
     }
 }

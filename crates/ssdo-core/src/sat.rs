@@ -223,7 +223,11 @@ impl SatVariant {
             ));
         }
         if !PER_INVOCATION.contains(&self.per_invocation) {
-            return Err(Refusal::new("per_invocation", self.per_invocation, "one of 2, 4, 8"));
+            return Err(Refusal::new(
+                "per_invocation",
+                self.per_invocation,
+                "one of 2, 4, 8",
+            ));
         }
         if let BankPadding::Gems { log_banks } = self.padding {
             if !LOG_BANKS.contains(&log_banks) {
@@ -251,19 +255,27 @@ impl SatVariant {
     pub fn check(&self, limits: &DeviceLimits) -> Result<(), Refusal> {
         self.check_structure()?;
         let wg = self.workgroup_size();
-        let max_wg = limits.max_invocations_per_workgroup.min(limits.max_workgroup_size_x);
+        let max_wg = limits
+            .max_invocations_per_workgroup
+            .min(limits.max_workgroup_size_x);
         if wg > max_wg {
             return Err(Refusal::new(
                 "tile / per_invocation",
                 format!("{} / {} = {wg} invocations", self.tile, self.per_invocation),
-                format!("at most {max_wg} invocations per workgroup on {}", limits.source),
+                format!(
+                    "at most {max_wg} invocations per workgroup on {}",
+                    limits.source
+                ),
             ));
         }
         if self.scan == ScanAlgorithm::Subgroup && !limits.subgroups {
             return Err(Refusal::new(
                 "scan",
                 "subgroup",
-                format!("a device with subgroup operations; {} has none", limits.source),
+                format!(
+                    "a device with subgroup operations; {} has none",
+                    limits.source
+                ),
             ));
         }
         let bytes = match self.scan {
@@ -330,7 +342,10 @@ impl SatVariant {
         const FORM: &str = "expected sat-t<TILE>-e<2|4|8>-<blelloch|raking|subgroup|serial>-\
             <nopad|gems3|gems4|gems5>-<x1|x2>-<f32|f32off|u32fix>-<coltree|colserial>-<buf|tex>, \
             e.g. sat-t64-e2-serial-nopad-x1-f32off-colserial-buf";
-        let err = |reason: String| ParseError { name: name.into(), reason };
+        let err = |reason: String| ParseError {
+            name: name.into(),
+            reason,
+        };
         let parts: Vec<&str> = name.split('-').collect();
         if parts.len() != 9 || parts[0] != "sat" {
             return Err(err(FORM.into()));
@@ -351,7 +366,9 @@ impl SatVariant {
         };
         let padding = match parts[4] {
             "nopad" => BankPadding::None,
-            other => BankPadding::Gems { log_banks: number(other, "gems", "padding")? },
+            other => BankPadding::Gems {
+                log_banks: number(other, "gems", "padding")?,
+            },
         };
         let inputs = match parts[5] {
             "x1" => InputSet::One,
@@ -374,7 +391,16 @@ impl SatVariant {
             "tex" => Storage::Texture,
             other => return Err(err(format!("bad storage `{other}`; {FORM}"))),
         };
-        Ok(SatVariant { tile, per_invocation, scan, padding, inputs, precision, columns, storage })
+        Ok(SatVariant {
+            tile,
+            per_invocation,
+            scan,
+            padding,
+            inputs,
+            precision,
+            columns,
+            storage,
+        })
     }
 }
 
@@ -407,13 +433,20 @@ mod tests {
 
     #[test]
     fn refusals_name_knob_value_and_limit() {
-        let v = SatVariant { tile: 1000, ..Default::default() };
+        let v = SatVariant {
+            tile: 1000,
+            ..Default::default()
+        };
         let r = v.check(&DeviceLimits::lavapipe()).unwrap_err();
         assert_eq!(r.knob, "tile");
         assert_eq!(r.value, "1000");
         assert!(r.limit.contains("power of two"), "{r}");
 
-        let v = SatVariant { tile: 2048, per_invocation: 2, ..Default::default() };
+        let v = SatVariant {
+            tile: 2048,
+            per_invocation: 2,
+            ..Default::default()
+        };
         let r = v.check(&DeviceLimits::webgpu()).unwrap_err();
         assert!(r.to_string().contains("1024 invocations"), "{r}");
         assert!(r.to_string().contains("at most 256"), "{r}");

@@ -25,7 +25,11 @@ pub fn sat_space() -> Vec<SatVariant> {
                 let paddings: Vec<BankPadding> = match scan {
                     ScanAlgorithm::Subgroup | ScanAlgorithm::Serial => vec![BankPadding::None],
                     _ => std::iter::once(BankPadding::None)
-                        .chain(LOG_BANKS.iter().map(|&log_banks| BankPadding::Gems { log_banks }))
+                        .chain(
+                            LOG_BANKS
+                                .iter()
+                                .map(|&log_banks| BankPadding::Gems { log_banks }),
+                        )
                         .collect(),
                 };
                 for padding in paddings {
@@ -90,17 +94,39 @@ pub fn curated() -> Vec<Variant> {
             ..base
         },
         // Raking: workgroup memory independent of elements per invocation; wide tiles.
-        SatVariant { tile: 1024, per_invocation: 4, scan: ScanAlgorithm::Raking, ..base },
-        SatVariant { tile: 4096, per_invocation: 8, scan: ScanAlgorithm::Raking, ..base },
+        SatVariant {
+            tile: 1024,
+            per_invocation: 4,
+            scan: ScanAlgorithm::Raking,
+            ..base
+        },
+        SatVariant {
+            tile: 4096,
+            per_invocation: 8,
+            scan: ScanAlgorithm::Raking,
+            ..base
+        },
         // Subgroup scan where the device has subgroups.
-        SatVariant { tile: 1024, per_invocation: 4, scan: ScanAlgorithm::Subgroup, ..base },
+        SatVariant {
+            tile: 1024,
+            per_invocation: 4,
+            scan: ScanAlgorithm::Subgroup,
+            ..base
+        },
         // Texture output: no storage-binding size limit (4096x4096 and beyond).
-        SatVariant { storage: Storage::Texture, ..base },
+        SatVariant {
+            storage: Storage::Texture,
+            ..base
+        },
     ];
     for shape in shapes {
         for precision in [Precision::F32, Precision::F32Offset, Precision::FixedU32] {
             for inputs in [InputSet::One, InputSet::Two] {
-                out.push(Variant::Sat(SatVariant { precision, inputs, ..shape }));
+                out.push(Variant::Sat(SatVariant {
+                    precision,
+                    inputs,
+                    ..shape
+                }));
             }
         }
     }
@@ -118,9 +144,15 @@ mod tests {
         let all = sat_space();
         let names: HashSet<String> = all.iter().map(|v| v.name()).collect();
         assert_eq!(names.len(), all.len(), "names must be unique");
-        let fits = all.iter().filter(|v| v.check(&DeviceLimits::lavapipe()).is_ok()).count();
+        let fits = all
+            .iter()
+            .filter(|v| v.check(&DeviceLimits::lavapipe()).is_ok())
+            .count();
         assert!(fits >= 200, "only {fits} variants fit lavapipe");
-        assert!(fits < all.len(), "some variants must be refused by lavapipe's limits");
+        assert!(
+            fits < all.len(),
+            "some variants must be refused by lavapipe's limits"
+        );
     }
 
     #[test]

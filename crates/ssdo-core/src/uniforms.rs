@@ -102,7 +102,10 @@ mod tests {
     fn sat_params_wgsl_lists_every_field_in_order() {
         let w = SatParams::wgsl();
         assert!(w.starts_with("struct SatParams {"));
-        let order: Vec<usize> = SatParams::FIELDS.iter().map(|f| w.find(&format!("    {}:", f.0)).unwrap()).collect();
+        let order: Vec<usize> = SatParams::FIELDS
+            .iter()
+            .map(|f| w.find(&format!("    {}:", f.0)).unwrap())
+            .collect();
         assert!(order.windows(2).all(|p| p[0] < p[1]));
         assert!(w.contains("offset: vec4<f32>,"));
         assert_eq!(SatParams::FIELDS[4].2, 16);

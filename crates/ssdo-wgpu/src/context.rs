@@ -36,7 +36,11 @@ fn instance() -> wgpu::Instance {
 }
 
 /// Converts wgpu's limits and features into the plain struct the constraints use.
-pub fn device_limits(info: &wgpu::AdapterInfo, limits: &wgpu::Limits, features: wgpu::Features) -> DeviceLimits {
+pub fn device_limits(
+    info: &wgpu::AdapterInfo,
+    limits: &wgpu::Limits,
+    features: wgpu::Features,
+) -> DeviceLimits {
     DeviceLimits {
         source: info.name.clone(),
         max_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
@@ -58,7 +62,9 @@ impl GpuContext {
         let instance = instance();
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
         if adapters.is_empty() {
-            return Err(GpuError::NoAdapter { hint: DRIVER_HINT.into() });
+            return Err(GpuError::NoAdapter {
+                hint: DRIVER_HINT.into(),
+            });
         }
         let adapter = match name {
             None => adapters.into_iter().next().expect("non-empty"),
@@ -84,9 +90,18 @@ impl GpuContext {
             required_limits: adapter_limits.clone(),
             ..Default::default()
         }))
-        .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
+        .map_err(|e| GpuError::RequestDevice {
+            adapter: info.name.clone(),
+            message: e.to_string(),
+        })?;
         let limits = device_limits(&info, &device.limits(), device.features());
-        Ok(GpuContext { adapter, device, queue, info, limits })
+        Ok(GpuContext {
+            adapter,
+            device,
+            queue,
+            info,
+            limits,
+        })
     }
 
     /// The adapter's name.
@@ -103,7 +118,10 @@ impl GpuContext {
         let v = pollster::block_on(validation.pop());
         let o = pollster::block_on(oom.pop());
         match v.or(o) {
-            Some(e) => Err(GpuError::Wgpu { doing: doing.into(), message: e.to_string() }),
+            Some(e) => Err(GpuError::Wgpu {
+                doing: doing.into(),
+                message: e.to_string(),
+            }),
             None => Ok(out),
         }
     }
@@ -113,6 +131,9 @@ impl GpuContext {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map(|_| ())
-            .map_err(|e| GpuError::Wgpu { doing: "waiting for the GPU".into(), message: e.to_string() })
+            .map_err(|e| GpuError::Wgpu {
+                doing: "waiting for the GPU".into(),
+                message: e.to_string(),
+            })
     }
 }

@@ -19,8 +19,18 @@ pub struct CopyPass {
 
 impl CopyPass {
     /// Compiles the copy kernel for `inputs.len()` textures of `width x height`.
-    pub fn new(ctx: &GpuContext, inputs: &[&wgpu::TextureView], storage: Storage, width: u32, height: u32) -> Result<Self, GpuError> {
-        let set = if inputs.len() == 2 { InputSet::Two } else { InputSet::One };
+    pub fn new(
+        ctx: &GpuContext,
+        inputs: &[&wgpu::TextureView],
+        storage: Storage,
+        width: u32,
+        height: u32,
+    ) -> Result<Self, GpuError> {
+        let set = if inputs.len() == 2 {
+            InputSet::Two
+        } else {
+            InputSet::One
+        };
         let module = render_copy(set, storage)?;
         ctx.scoped("creating the copy kernel", || {
             let params = params_buffer(ctx, &params(width, height));
@@ -36,9 +46,23 @@ impl CopyPass {
                     (Table::Buffer(b), None)
                 }
                 Storage::Texture => {
-                    let t = storage_array(ctx, "ssdo copy output", wgpu::TextureFormat::Rgba32Float, width, height, layers);
+                    let t = storage_array(
+                        ctx,
+                        "ssdo copy output",
+                        wgpu::TextureFormat::Rgba32Float,
+                        width,
+                        height,
+                        layers,
+                    );
                     let v = array_view(&t);
-                    let mid = storage_array(ctx, "ssdo copy unused", wgpu::TextureFormat::Rgba32Float, 1, 1, 1);
+                    let mid = storage_array(
+                        ctx,
+                        "ssdo copy unused",
+                        wgpu::TextureFormat::Rgba32Float,
+                        1,
+                        1,
+                        1,
+                    );
                     (Table::Texture { table: t, mid }, Some(v))
                 }
             };
@@ -47,31 +71,50 @@ impl CopyPass {
                 (_, Some(v)) => wgpu::BindingResource::TextureView(v),
                 _ => unreachable!("texture outputs have a view"),
             };
-            let shader = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("ssdo copy"),
-                source: wgpu::ShaderSource::Wgsl(module.wgsl.as_str().into()),
-            });
-            let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("ssdo copy"),
-                layout: None,
-                module: &shader,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+            let shader = ctx
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("ssdo copy"),
+                    source: wgpu::ShaderSource::Wgsl(module.wgsl.as_str().into()),
+                });
+            let pipeline = ctx
+                .device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("ssdo copy"),
+                    layout: None,
+                    module: &shader,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
             let mut entries = vec![
-                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: dst_resource },
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: dst_resource,
+                },
             ];
             for (i, view) in inputs.iter().enumerate() {
-                entries.push(wgpu::BindGroupEntry { binding: 2 + i as u32, resource: wgpu::BindingResource::TextureView(view) });
+                entries.push(wgpu::BindGroupEntry {
+                    binding: 2 + i as u32,
+                    resource: wgpu::BindingResource::TextureView(view),
+                });
             }
             let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: None,
                 layout: &pipeline.get_bind_group_layout(0),
                 entries: &entries,
             });
-            CopyPass { width, height, pipeline, bind, _output: output }
+            CopyPass {
+                width,
+                height,
+                pipeline,
+                bind,
+                _output: output,
+            }
         })
     }
 

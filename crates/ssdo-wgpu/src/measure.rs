@@ -7,7 +7,9 @@ use crate::error::GpuError;
 use crate::sat::SatPass;
 use crate::timer::Timer;
 use serde::Serialize;
-use ssdo_core::reference::{BoxError, GpuTable, SatF64, box_error, max_box_texels, offset_for, random_rects, random_texels};
+use ssdo_core::reference::{
+    BoxError, GpuTable, SatF64, box_error, max_box_texels, offset_for, random_rects, random_texels,
+};
 use ssdo_core::sat::DEFAULT_OFFSET;
 use ssdo_core::{Precision, SatVariant};
 use std::time::Instant;
@@ -31,8 +33,17 @@ impl Stats {
         let mut s = samples.to_vec();
         s.sort_by(f64::total_cmp);
         let n = s.len();
-        let median = if n % 2 == 1 { s[n / 2] } else { 0.5 * (s[n / 2 - 1] + s[n / 2]) };
-        Stats { median, min: s[0], max: s[n - 1], runs: n }
+        let median = if n % 2 == 1 {
+            s[n / 2]
+        } else {
+            0.5 * (s[n / 2 - 1] + s[n / 2])
+        };
+        Stats {
+            median,
+            min: s[0],
+            max: s[n - 1],
+            runs: n,
+        }
     }
 }
 
@@ -75,13 +86,20 @@ pub struct MeasureOptions {
 
 impl Default for MeasureOptions {
     fn default() -> Self {
-        MeasureOptions { seed: 1, warmup: 2, repeats: 9, boxes: 4096 }
+        MeasureOptions {
+            seed: 1,
+            warmup: 2,
+            repeats: 9,
+            boxes: 4096,
+        }
     }
 }
 
 /// Seeded inputs of a variant: one texel set per input texture.
 pub fn inputs(variant: &SatVariant, width: u32, height: u32, seed: u64) -> Vec<Vec<[f32; 4]>> {
-    (0..variant.inputs.count() as u64).map(|k| random_texels(width, height, seed.wrapping_add(k * 7919))).collect()
+    (0..variant.inputs.count() as u64)
+        .map(|k| random_texels(width, height, seed.wrapping_add(k * 7919)))
+        .collect()
 }
 
 /// Reads a table plane back and measures its error against the reference.
@@ -95,12 +113,25 @@ pub fn table_error(
 ) -> Result<BoxError, GpuError> {
     let v = pass.variant();
     let plane = width as usize * height as usize;
-    let rects = random_rects(width, height, opts.boxes, opts.seed ^ 0x5eed, max_box_texels(v.precision));
+    let rects = random_rects(
+        width,
+        height,
+        opts.boxes,
+        opts.seed ^ 0x5eed,
+        max_box_texels(v.precision),
+    );
     let offset = offset_for(v.precision, DEFAULT_OFFSET);
     let mut worst: Option<BoxError> = None;
     let all = match pass.table() {
-        crate::sat::Table::Buffer(b) => crate::readback::read_bytes(ctx, b, crate::sat::table_bytes(&v, width, height), "SAT table")?,
-        crate::sat::Table::Texture { table, .. } => crate::readback::read_texture_16b(ctx, table, "SAT table")?,
+        crate::sat::Table::Buffer(b) => crate::readback::read_bytes(
+            ctx,
+            b,
+            crate::sat::table_bytes(&v, width, height),
+            "SAT table",
+        )?,
+        crate::sat::Table::Texture { table, .. } => {
+            crate::readback::read_texture_16b(ctx, table, "SAT table")?
+        }
     };
     for (k, t) in texels.iter().enumerate() {
         let bytes = &all[k * plane * 16..(k + 1) * plane * 16];
@@ -124,14 +155,23 @@ pub fn table_error(
 }
 
 /// Builds, checks and times one variant.
-pub fn measure(ctx: &GpuContext, variant: SatVariant, width: u32, height: u32, opts: &MeasureOptions) -> Result<SatMeasurement, GpuError> {
+pub fn measure(
+    ctx: &GpuContext,
+    variant: SatVariant,
+    width: u32,
+    height: u32,
+    opts: &MeasureOptions,
+) -> Result<SatMeasurement, GpuError> {
     crate::sat::check_size(&variant, &ctx.limits, width, height)?;
     let texels = inputs(&variant, width, height, opts.seed);
     let textures: Vec<wgpu::Texture> = texels
         .iter()
         .map(|t| crate::texture::upload_rgba32f(ctx, "ssdo sat input", width, height, t))
         .collect::<Result<_, _>>()?;
-    let views: Vec<wgpu::TextureView> = textures.iter().map(|t| t.create_view(&Default::default())).collect();
+    let views: Vec<wgpu::TextureView> = textures
+        .iter()
+        .map(|t| t.create_view(&Default::default()))
+        .collect();
     let view_refs: Vec<&wgpu::TextureView> = views.iter().collect();
     let sat = SatPass::new(ctx, variant, &view_refs, width, height)?;
     let copy = CopyPass::new(ctx, &view_refs, variant.storage, width, height)?;
@@ -171,14 +211,22 @@ pub fn measure(ctx: &GpuContext, variant: SatVariant, width: u32, height: u32, o
     let plausible = timer.is_some()
         && (0..3).all(|i| Stats::of(&samples[i]).median >= 0.5 * Stats::of(&walls[i]).median);
     let chosen = if plausible { &samples } else { &walls };
-    let gpu: Vec<f64> = chosen[1].iter().zip(&chosen[2]).map(|(r, c)| r + c).collect();
+    let gpu: Vec<f64> = chosen[1]
+        .iter()
+        .zip(&chosen[2])
+        .map(|(r, c)| r + c)
+        .collect();
     let (copies, rows, cols) = (&chosen[0], &chosen[1], &chosen[2]);
     let error = table_error(ctx, &sat, &texels, width, height, opts)?;
     Ok(SatMeasurement {
         variant: variant.name(),
         width,
         height,
-        timing: if plausible { "timestamps" } else { "wall-clock" },
+        timing: if plausible {
+            "timestamps"
+        } else {
+            "wall-clock"
+        },
         gpu_ms: Stats::of(&gpu),
         rows_ms: Stats::of(rows),
         columns_ms: Stats::of(cols),

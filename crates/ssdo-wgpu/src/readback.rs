@@ -4,7 +4,12 @@ use crate::context::GpuContext;
 use crate::error::GpuError;
 
 /// Copies `size` bytes of `buffer` into host memory, in its own submission.
-pub fn read_bytes(ctx: &GpuContext, buffer: &wgpu::Buffer, size: u64, what: &'static str) -> Result<Vec<u8>, GpuError> {
+pub fn read_bytes(
+    ctx: &GpuContext,
+    buffer: &wgpu::Buffer,
+    size: u64,
+    what: &'static str,
+) -> Result<Vec<u8>, GpuError> {
     let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("ssdo readback"),
         size,
@@ -20,27 +25,49 @@ pub fn read_bytes(ctx: &GpuContext, buffer: &wgpu::Buffer, size: u64, what: &'st
     });
     ctx.wait()?;
     rx.recv()
-        .map_err(|e| GpuError::Readback { what, message: e.to_string() })?
-        .map_err(|e| GpuError::Readback { what, message: e.to_string() })?;
+        .map_err(|e| GpuError::Readback {
+            what,
+            message: e.to_string(),
+        })?
+        .map_err(|e| GpuError::Readback {
+            what,
+            message: e.to_string(),
+        })?;
     let bytes = staging
         .get_mapped_range(..)
-        .map_err(|e| GpuError::Readback { what, message: e.to_string() })?
+        .map_err(|e| GpuError::Readback {
+            what,
+            message: e.to_string(),
+        })?
         .to_vec();
     staging.unmap();
     Ok(bytes)
 }
 
 /// Reads a buffer of plain values.
-pub fn read<T: bytemuck::Pod>(ctx: &GpuContext, buffer: &wgpu::Buffer, count: usize, what: &'static str) -> Result<Vec<T>, GpuError> {
+pub fn read<T: bytemuck::Pod>(
+    ctx: &GpuContext,
+    buffer: &wgpu::Buffer,
+    count: usize,
+    what: &'static str,
+) -> Result<Vec<T>, GpuError> {
     let bytes = read_bytes(ctx, buffer, (count * size_of::<T>()) as u64, what)?;
     Ok(bytemuck::pod_collect_to_vec(&bytes))
 }
 
 /// Reads every layer of a 2D (array) texture with 16-byte texels into tightly packed,
 /// row-major bytes, layer after layer (rows are padded to 256 bytes on the GPU side only).
-pub fn read_texture_16b(ctx: &GpuContext, texture: &wgpu::Texture, what: &'static str) -> Result<Vec<u8>, GpuError> {
+pub fn read_texture_16b(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    what: &'static str,
+) -> Result<Vec<u8>, GpuError> {
     let size = texture.size();
-    let (w, h, layers) = (size.width as usize, size.height as usize, size.depth_or_array_layers as usize);
+    let (w, h, layers) = (
+        size.width as usize,
+        size.height as usize,
+        size.depth_or_array_layers as usize,
+    );
     let row = w * 16;
     let padded = row.div_ceil(256) * 256;
     let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
@@ -51,10 +78,19 @@ pub fn read_texture_16b(ctx: &GpuContext, texture: &wgpu::Texture, what: &'stati
     });
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
         wgpu::TexelCopyBufferInfo {
             buffer: &staging,
-            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded as u32), rows_per_image: Some(h as u32) },
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded as u32),
+                rows_per_image: Some(h as u32),
+            },
         },
         size,
     );
@@ -65,9 +101,20 @@ pub fn read_texture_16b(ctx: &GpuContext, texture: &wgpu::Texture, what: &'stati
     });
     ctx.wait()?;
     rx.recv()
-        .map_err(|e| GpuError::Readback { what, message: e.to_string() })?
-        .map_err(|e| GpuError::Readback { what, message: e.to_string() })?;
-    let view = staging.get_mapped_range(..).map_err(|e| GpuError::Readback { what, message: e.to_string() })?;
+        .map_err(|e| GpuError::Readback {
+            what,
+            message: e.to_string(),
+        })?
+        .map_err(|e| GpuError::Readback {
+            what,
+            message: e.to_string(),
+        })?;
+    let view = staging
+        .get_mapped_range(..)
+        .map_err(|e| GpuError::Readback {
+            what,
+            message: e.to_string(),
+        })?;
     let mut out = Vec::with_capacity(row * h * layers);
     for r in 0..h * layers {
         out.extend_from_slice(&view[r * padded..r * padded + row]);

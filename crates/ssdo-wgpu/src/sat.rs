@@ -52,7 +52,12 @@ pub fn dispatch(v: &SatVariant, width: u32, height: u32) -> [u32; 2] {
 }
 
 /// Checks sizes against the device before anything is created.
-pub fn check_size(v: &SatVariant, limits: &DeviceLimits, width: u32, height: u32) -> Result<(), GpuError> {
+pub fn check_size(
+    v: &SatVariant,
+    limits: &DeviceLimits,
+    width: u32,
+    height: u32,
+) -> Result<(), GpuError> {
     let max = limits.max_texture_dimension_2d;
     for (what, n) in [("width", width), ("height", height)] {
         if n == 0 || n > max {
@@ -67,7 +72,10 @@ pub fn check_size(v: &SatVariant, limits: &DeviceLimits, width: u32, height: u32
     if v.storage == Storage::Buffer && bytes > limits.max_storage_buffer_binding_size {
         return Err(GpuError::Size {
             what: "table size",
-            value: format!("{width}x{height}x{} planes x 16 B = {bytes} bytes", v.inputs.count()),
+            value: format!(
+                "{width}x{height}x{} planes x 16 B = {bytes} bytes",
+                v.inputs.count()
+            ),
             limit: format!(
                 "at most {} bytes in one storage buffer binding (max_storage_buffer_binding_size of {}); use a `-tex` variant",
                 limits.max_storage_buffer_binding_size, limits.source
@@ -77,34 +85,49 @@ pub fn check_size(v: &SatVariant, limits: &DeviceLimits, width: u32, height: u32
     if bytes > limits.max_buffer_size {
         return Err(GpuError::Size {
             what: "table size",
-            value: format!("{width}x{height}x{} layers x 16 B = {bytes} bytes", v.inputs.count()),
-            limit: format!("at most {} bytes, the largest readable buffer (max_buffer_size of {})", limits.max_buffer_size, limits.source),
+            value: format!(
+                "{width}x{height}x{} layers x 16 B = {bytes} bytes",
+                v.inputs.count()
+            ),
+            limit: format!(
+                "at most {} bytes, the largest readable buffer (max_buffer_size of {})",
+                limits.max_buffer_size, limits.source
+            ),
         });
     }
     let groups = dispatch(v, width, height);
-    if let Some(&g) = groups.iter().find(|&&g| g > limits.max_workgroups_per_dimension) {
+    if let Some(&g) = groups
+        .iter()
+        .find(|&&g| g > limits.max_workgroups_per_dimension)
+    {
         return Err(GpuError::Size {
             what: "workgroups per dispatch",
             value: g.to_string(),
-            limit: format!("at most {} (max_compute_workgroups_per_dimension)", limits.max_workgroups_per_dimension),
+            limit: format!(
+                "at most {} (max_compute_workgroups_per_dimension)",
+                limits.max_workgroups_per_dimension
+            ),
         });
     }
     Ok(())
 }
 
 fn pipeline(ctx: &GpuContext, label: &str, wgsl: &str) -> wgpu::ComputePipeline {
-    let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(label),
-        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-    });
-    ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(label),
-        layout: None,
-        module: &module,
-        entry_point: Some("main"),
-        compilation_options: Default::default(),
-        cache: None,
-    })
+    let module = ctx
+        .device
+        .create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+        });
+    ctx.device
+        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: None,
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        })
 }
 
 /// The uniform block for a size, with the default offset and fixed-point scale.
@@ -127,22 +150,38 @@ pub fn table_format(p: Precision) -> wgpu::TextureFormat {
 }
 
 /// A `width x height` 2D array texture with `layers` layers that shaders write as storage.
-pub fn storage_array(ctx: &GpuContext, label: &str, format: wgpu::TextureFormat, width: u32, height: u32, layers: u32) -> wgpu::Texture {
+pub fn storage_array(
+    ctx: &GpuContext,
+    label: &str,
+    format: wgpu::TextureFormat,
+    width: u32,
+    height: u32,
+    layers: u32,
+) -> wgpu::Texture {
     ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
-        size: wgpu::Extent3d { width, height, depth_or_array_layers: layers },
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: layers,
+        },
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format,
-        usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        usage: wgpu::TextureUsages::STORAGE_BINDING
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
     })
 }
 
 /// A view of every layer of an array texture.
 pub fn array_view(t: &wgpu::Texture) -> wgpu::TextureView {
-    t.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() })
+    t.create_view(&wgpu::TextureViewDescriptor {
+        dimension: Some(wgpu::TextureViewDimension::D2Array),
+        ..Default::default()
+    })
 }
 
 /// A uniform buffer holding `p`.
@@ -168,11 +207,13 @@ impl SatPass {
         width: u32,
         height: u32,
     ) -> Result<Self, GpuError> {
-        variant.check(&ctx.limits).map_err(|refusal| GpuError::Refused {
-            variant: variant.name(),
-            adapter: ctx.name().into(),
-            refusal,
-        })?;
+        variant
+            .check(&ctx.limits)
+            .map_err(|refusal| GpuError::Refused {
+                variant: variant.name(),
+                adapter: ctx.name().into(),
+                refusal,
+            })?;
         check_size(&variant, &ctx.limits, width, height)?;
         if inputs.len() != variant.inputs.count() as usize {
             return Err(GpuError::Size {
@@ -188,12 +229,14 @@ impl SatPass {
             let format = table_format(variant.precision);
             let layers = variant.inputs.count();
             let table = match variant.storage {
-                Storage::Buffer => Table::Buffer(ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("ssdo sat table"),
-                    size: table_bytes(&variant, width, height),
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                })),
+                Storage::Buffer => {
+                    Table::Buffer(ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("ssdo sat table"),
+                        size: table_bytes(&variant, width, height),
+                        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                        mapped_at_creation: false,
+                    }))
+                }
                 Storage::Texture => Table::Texture {
                     table: storage_array(ctx, "ssdo sat table", format, width, height, layers),
                     mid: storage_array(ctx, "ssdo sat rows", format, width, height, layers),
@@ -206,7 +249,9 @@ impl SatPass {
             let bind = |p: &wgpu::ComputePipeline, rows: bool| {
                 let dst = match (&table, &views) {
                     (Table::Buffer(b), _) => b.as_entire_binding(),
-                    (_, Some((t, m))) => wgpu::BindingResource::TextureView(if rows { m } else { t }),
+                    (_, Some((t, m))) => {
+                        wgpu::BindingResource::TextureView(if rows { m } else { t })
+                    }
                     _ => unreachable!("texture tables have views"),
                 };
                 let srcs: Vec<&wgpu::TextureView> = match (&views, rows) {
@@ -215,8 +260,14 @@ impl SatPass {
                     (None, false) => vec![],
                 };
                 let mut entries = vec![
-                    wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: dst },
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: params.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: dst,
+                    },
                 ];
                 for (i, view) in srcs.into_iter().enumerate() {
                     entries.push(wgpu::BindGroupEntry {
@@ -234,7 +285,14 @@ impl SatPass {
             let cols_p = pipeline(ctx, &format!("{name} columns"), &modules[1].wgsl);
             let rows = (rows_p.clone(), bind(&rows_p, true));
             let columns = (cols_p.clone(), bind(&cols_p, false));
-            SatPass { variant, width, height, table, rows, columns }
+            SatPass {
+                variant,
+                width,
+                height,
+                table,
+                rows,
+                columns,
+            }
         })
     }
 
@@ -263,10 +321,18 @@ impl SatPass {
     }
 
     /// Encodes one pass (0: rows, 1: columns), timed as the given timer pair.
-    pub fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>) {
+    pub fn encode_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        index: u32,
+        timer: Option<(&Timer, u32)>,
+    ) {
         let groups = dispatch(&self.variant, self.width, self.height)[index as usize];
-        let (label, (pipeline, bind)) =
-            if index == 0 { ("ssdo sat rows", &self.rows) } else { ("ssdo sat columns", &self.columns) };
+        let (label, (pipeline, bind)) = if index == 0 {
+            ("ssdo sat rows", &self.rows)
+        } else {
+            ("ssdo sat columns", &self.columns)
+        };
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some(label),
             timestamp_writes: timer.map(|(t, pair)| t.writes(pair)),

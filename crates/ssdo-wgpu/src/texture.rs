@@ -27,11 +27,19 @@ pub fn upload_rgba32f(
     texels: &[[f32; 4]],
 ) -> Result<wgpu::Texture, GpuError> {
     check_size(ctx, width, height)?;
-    assert_eq!(texels.len(), width as usize * height as usize, "texel count must be width * height");
+    assert_eq!(
+        texels.len(),
+        width as usize * height as usize,
+        "texel count must be width * height"
+    );
     ctx.scoped("uploading an input texture", || {
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some(label),
-            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -47,8 +55,16 @@ pub fn upload_rgba32f(
                 aspect: wgpu::TextureAspect::All,
             },
             bytemuck::cast_slice(texels),
-            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(width * 16), rows_per_image: Some(height) },
-            wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(width * 16),
+                rows_per_image: Some(height),
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
         );
         texture
     })

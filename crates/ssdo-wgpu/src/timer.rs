@@ -28,7 +28,12 @@ impl Timer {
             usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        Some(Timer { queries, resolve, pairs, period_ns: ctx.queue.get_timestamp_period() as f64 })
+        Some(Timer {
+            queries,
+            resolve,
+            pairs,
+            period_ns: ctx.queue.get_timestamp_period() as f64,
+        })
     }
 
     /// The timestamp writes for pass `pair`.
@@ -49,7 +54,8 @@ impl Timer {
     /// Reads the raw timestamps, in ns, after the resolving submission (the copy goes in a
     /// submission of its own: Vulkan can read zeros otherwise).
     pub fn read_ns(&self, ctx: &GpuContext) -> Result<Vec<f64>, GpuError> {
-        let raw: Vec<u64> = crate::readback::read(ctx, &self.resolve, self.pairs as usize * 2, "timestamps")?;
+        let raw: Vec<u64> =
+            crate::readback::read(ctx, &self.resolve, self.pairs as usize * 2, "timestamps")?;
         Ok(raw.iter().map(|&t| t as f64 * self.period_ns).collect())
     }
 

@@ -1,0 +1,137 @@
+//! The `ssdo` binary on bad input: a clear message and exit code, never a panic.
+
+use std::process::{Command, Output};
+
+fn ssdo(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_ssdo"));
+    c.args(args).env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("ssdo runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn no_panic(o: &Output) {
+    assert!(!stderr(o).contains("panicked"), "{}", stderr(o));
+}
+
+fn has_adapter() -> bool {
+    let ok = ssdo(&["adapters"], &[]).status.success();
+    if !ok && std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() {
+        panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
+    }
+    ok
+}
+
+#[test]
+fn tile_not_a_power_of_two_is_refused_with_the_limit() {
+    let o = ssdo(
+        &[
+            "sat",
+            "--variant",
+            "sat-t1000-e2-serial-nopad-x1-f32off-colserial-buf",
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("tile = 1000") && stderr(&o).contains("power of two"),
+        "{}",
+        stderr(&o)
+    );
+    no_panic(&o);
+}
+
+#[test]
+fn unknown_variant_name_says_the_accepted_form() {
+    let o = ssdo(&["sat", "--variant", "sat-fast"], &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("expected sat-t<TILE>"),
+        "{}",
+        stderr(&o)
+    );
+    no_panic(&o);
+}
+
+#[test]
+fn zero_size_is_a_usage_error() {
+    let o = ssdo(&["sat", "--size", "0x100"], &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("at least 1"), "{}", stderr(&o));
+}
+
+#[test]
+fn no_adapter_at_all_says_how_to_get_one() {
+    let o = ssdo(
+        &["sat"],
+        &[
+            ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+            ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mesa-vulkan-drivers"), "{}", stderr(&o));
+    no_panic(&o);
+}
+
+#[test]
+fn unknown_adapter_and_oversized_image_name_the_limit() {
+    if !has_adapter() {
+        return;
+    }
+    let o = ssdo(&["sat", "--adapter", "no-such-gpu"], &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("available:"), "{}", stderr(&o));
+    let o = ssdo(&["sat", "--size", "100000x4"], &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("max_texture_dimension_2d"),
+        "{}",
+        stderr(&o)
+    );
+    let o = ssdo(
+        &[
+            "sat",
+            "--variant",
+            "sat-t8192-e2-blelloch-nopad-x1-f32-coltree-buf",
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("invocations per workgroup"),
+        "{}",
+        stderr(&o)
+    );
+    no_panic(&o);
+}
+
+#[test]
+fn sat_json_has_the_documented_fields() {
+    if !has_adapter() {
+        return;
+    }
+    let o = ssdo(
+        &["sat", "--size", "200x50", "--repeats", "2", "--json"],
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    for key in [
+        "gpu_ms_median",
+        "copy_ms_median",
+        "max_abs_error",
+        "rms_error",
+        "adapter",
+    ] {
+        assert!(
+            text.contains(&format!("\"{key}\"")),
+            "missing {key} in {text}"
+        );
+    }
+}

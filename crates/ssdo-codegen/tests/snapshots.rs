@@ -1,0 +1,145 @@
+//! Snapshots of the generated WGSL for a representative subset of the space: every value of
+//! every knob appears at least once (checked below), each module a snapshot of its own.
+
+use ssdo_codegen::{render, render_copy};
+use ssdo_core::space::tiles;
+use ssdo_core::{
+    BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage, Variant,
+};
+use std::collections::HashSet;
+
+fn subset() -> Vec<SatVariant> {
+    use BankPadding::{Gems, None as NoPad};
+    use ScanAlgorithm::*;
+    let v = |tile, per_invocation, scan, padding, inputs, precision, columns, storage| SatVariant {
+        tile,
+        per_invocation,
+        scan,
+        padding,
+        inputs,
+        precision,
+        columns,
+        storage,
+    };
+    vec![
+        v(
+            64,
+            2,
+            Serial,
+            NoPad,
+            InputSet::One,
+            Precision::F32Offset,
+            ColumnPass::Serial,
+            Storage::Buffer,
+        ),
+        v(
+            128,
+            4,
+            Blelloch,
+            Gems { log_banks: 3 },
+            InputSet::Two,
+            Precision::F32,
+            ColumnPass::Tree,
+            Storage::Texture,
+        ),
+        v(
+            256,
+            8,
+            Raking,
+            Gems { log_banks: 4 },
+            InputSet::One,
+            Precision::FixedU32,
+            ColumnPass::Tree,
+            Storage::Buffer,
+        ),
+        v(
+            512,
+            2,
+            Blelloch,
+            Gems { log_banks: 5 },
+            InputSet::One,
+            Precision::F32,
+            ColumnPass::Tree,
+            Storage::Buffer,
+        ),
+        v(
+            1024,
+            4,
+            Subgroup,
+            NoPad,
+            InputSet::Two,
+            Precision::FixedU32,
+            ColumnPass::Serial,
+            Storage::Texture,
+        ),
+        v(
+            2048,
+            8,
+            Raking,
+            NoPad,
+            InputSet::Two,
+            Precision::F32Offset,
+            ColumnPass::Serial,
+            Storage::Texture,
+        ),
+        v(
+            4096,
+            8,
+            Subgroup,
+            NoPad,
+            InputSet::One,
+            Precision::F32,
+            ColumnPass::Tree,
+            Storage::Buffer,
+        ),
+        v(
+            8192,
+            8,
+            Serial,
+            NoPad,
+            InputSet::Two,
+            Precision::FixedU32,
+            ColumnPass::Serial,
+            Storage::Texture,
+        ),
+    ]
+}
+
+#[test]
+fn subset_covers_every_knob_value() {
+    let s = subset();
+    let tiles_seen: HashSet<u32> = s.iter().map(|v| v.tile).collect();
+    assert!(
+        tiles().all(|t| tiles_seen.contains(&t)),
+        "a tile width is missing"
+    );
+    let count = |f: &dyn Fn(&SatVariant) -> String| s.iter().map(f).collect::<HashSet<_>>().len();
+    assert_eq!(
+        count(&|v| v.per_invocation.to_string()),
+        ssdo_core::sat::PER_INVOCATION.len()
+    );
+    assert_eq!(count(&|v| format!("{:?}", v.scan)), 4);
+    assert_eq!(
+        count(&|v| format!("{:?}", v.padding)),
+        1 + ssdo_core::sat::LOG_BANKS.len()
+    );
+    assert_eq!(count(&|v| format!("{:?}", v.inputs)), 2);
+    assert_eq!(count(&|v| format!("{:?}", v.precision)), 3);
+    assert_eq!(count(&|v| format!("{:?}", v.columns)), 2);
+    assert_eq!(count(&|v| format!("{:?}", v.storage)), 2);
+}
+
+#[test]
+fn generated_wgsl_snapshots() {
+    for v in subset() {
+        for m in render(&Variant::Sat(v)).unwrap() {
+            insta::assert_snapshot!(m.stem(), m.wgsl);
+        }
+    }
+    for inputs in [InputSet::One, InputSet::Two] {
+        for storage in [Storage::Buffer, Storage::Texture] {
+            let m = render_copy(inputs, storage).unwrap();
+            insta::assert_snapshot!(m.stem(), m.wgsl);
+        }
+    }
+}

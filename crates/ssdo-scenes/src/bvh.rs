@@ -1,0 +1,565 @@
+//! A bounding volume hierarchy over triangles (binned SAH, median split fallback).
+//!
+//! The hot loops use plain `f32` arithmetic so that unoptimised (dev) builds stay usable.
+
+use glam::Vec3;
+
+use crate::mesh::Triangle;
+
+/// A ray `origin + t * dir` (`dir` need not be unit length; `t` is in units of `dir`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ray {
+    /// Start point.
+    pub origin: Vec3,
+    /// Direction.
+    pub dir: Vec3,
+}
+
+/// The nearest intersection found along a ray.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hit {
+    /// Ray parameter of the hit.
+    pub t: f32,
+    /// Index of the hit triangle in the slice the BVH was built from.
+    pub triangle: u32,
+    /// Barycentric weight of the triangle's second vertex.
+    pub u: f32,
+    /// Barycentric weight of the triangle's third vertex.
+    pub v: f32,
+}
+
+/// A triangle prepared for Moller-Trumbore intersection.
+#[derive(Debug, Clone, Copy)]
+struct Packed {
+    v0: [f32; 3],
+    e1: [f32; 3],
+    e2: [f32; 3],
+}
+
+impl Packed {
+    fn new(p: &[Vec3; 3]) -> Self {
+        Packed {
+            v0: p[0].to_array(),
+            e1: (p[1] - p[0]).to_array(),
+            e2: (p[2] - p[0]).to_array(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    min: [f32; 3],
+    max: [f32; 3],
+    /// Leaf: first triangle; inner: index of the right child (the left child follows the node).
+    start: u32,
+    /// Number of triangles in a leaf, 0 for an inner node.
+    count: u32,
+}
+
+/// A BVH over a triangle list; build once, query from many threads.
+#[derive(Debug, Clone)]
+pub struct Bvh {
+    nodes: Vec<Node>,
+    tris: Vec<Packed>,
+    /// `order[i]` is the input index of `tris[i]`.
+    order: Vec<u32>,
+}
+
+const STACK: usize = 128;
+/// Past this depth the builder switches to median splits, which halve the count each level,
+/// so the tree depth stays far below `STACK`.
+const SAH_MAX_DEPTH: usize = 48;
+const BINS: usize = 12;
+const LEAF_MAX: usize = 4;
+
+#[inline(always)]
+fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+#[inline(always)]
+fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[inline(always)]
+fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Two-sided Moller-Trumbore; returns `(t, u, v)` for `t_min < t < t_max`.
+#[inline(always)]
+fn hit_packed(
+    tri: &Packed,
+    o: [f32; 3],
+    d: [f32; 3],
+    t_min: f32,
+    t_max: f32,
+) -> Option<(f32, f32, f32)> {
+    let p = cross(d, tri.e2);
+    let det = dot(tri.e1, p);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = sub(o, tri.v0);
+    let u = dot(s, p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = cross(s, tri.e1);
+    let v = dot(d, q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = dot(tri.e2, q) * inv;
+    if t > t_min && t < t_max {
+        Some((t, u, v))
+    } else {
+        None
+    }
+}
+
+/// `1 / x`, with zero mapped to a huge finite value of the same sign so the slab test never
+/// computes `0 * inf` (a ray lying in a box face plane); this only makes the box test
+/// conservative, the triangle tests stay exact.
+#[inline(always)]
+fn safe_inv(x: f32) -> f32 {
+    if x.abs() > 1e-20 {
+        1.0 / x
+    } else {
+        1e20f32.copysign(x)
+    }
+}
+
+/// Entry distance of the ray into the box, or `None` if it misses within `(t_min, t_max)`.
+#[inline(always)]
+fn slab(node: &Node, o: [f32; 3], inv: [f32; 3], t_min: f32, t_max: f32) -> Option<f32> {
+    let mut lo = t_min;
+    let mut hi = t_max;
+    for a in 0..3 {
+        let t1 = (node.min[a] - o[a]) * inv[a];
+        let t2 = (node.max[a] - o[a]) * inv[a];
+        lo = lo.max(t1.min(t2));
+        hi = hi.min(t1.max(t2));
+    }
+    if lo <= hi { Some(lo) } else { None }
+}
+
+/// Nearest hit by testing every triangle (the reference the BVH must agree with).
+pub fn intersect_brute(triangles: &[Triangle], ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+    let (o, d) = (ray.origin.to_array(), ray.dir.to_array());
+    let mut best: Option<Hit> = None;
+    let mut t_max = t_max;
+    for (i, tri) in triangles.iter().enumerate() {
+        if let Some((t, u, v)) = hit_packed(&Packed::new(&tri.positions), o, d, t_min, t_max) {
+            t_max = t;
+            best = Some(Hit {
+                t,
+                triangle: i as u32,
+                u,
+                v,
+            });
+        }
+    }
+    best
+}
+
+struct BuildItem {
+    min: Vec3,
+    max: Vec3,
+    centroid: Vec3,
+    index: u32,
+}
+
+impl Bvh {
+    /// Builds a BVH over `triangles` (their positions only).
+    pub fn new(triangles: &[Triangle]) -> Bvh {
+        let mut items: Vec<BuildItem> = triangles
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let [a, b, c] = t.positions;
+                let min = a.min(b).min(c);
+                let max = a.max(b).max(c);
+                BuildItem {
+                    min,
+                    max,
+                    centroid: (min + max) * 0.5,
+                    index: i as u32,
+                }
+            })
+            .collect();
+        let mut bvh = Bvh {
+            nodes: Vec::with_capacity(2 * triangles.len().max(1)),
+            tris: Vec::new(),
+            order: Vec::new(),
+        };
+        if !items.is_empty() {
+            bvh.build_at(&mut items, 0, 0);
+        }
+        bvh.order = items.iter().map(|it| it.index).collect();
+        bvh.tris = bvh
+            .order
+            .iter()
+            .map(|&i| Packed::new(&triangles[i as usize].positions))
+            .collect();
+        bvh
+    }
+
+    /// Number of triangles indexed.
+    pub fn triangle_count(&self) -> usize {
+        self.order.len()
+    }
+
+    /// Number of nodes (a rough measure of the tree's size).
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Builds the subtree over `items` (reordering them); `offset` is `items[0]`'s position.
+    fn build_at(&mut self, items: &mut [BuildItem], offset: usize, depth: usize) -> usize {
+        let (mut min, mut max) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+        let (mut cmin, mut cmax) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+        for it in items.iter() {
+            min = min.min(it.min);
+            max = max.max(it.max);
+            cmin = cmin.min(it.centroid);
+            cmax = cmax.max(it.centroid);
+        }
+        let node_index = self.nodes.len();
+        self.nodes.push(Node {
+            min: min.to_array(),
+            max: max.to_array(),
+            start: offset as u32,
+            count: items.len() as u32,
+        });
+        if items.len() <= LEAF_MAX {
+            return node_index;
+        }
+        let extent = cmax - cmin;
+        let axis = if extent.x >= extent.y && extent.x >= extent.z {
+            0
+        } else if extent.y >= extent.z {
+            1
+        } else {
+            2
+        };
+        if extent[axis] <= 0.0 {
+            // All centroids coincide: no split can separate them.
+            return node_index;
+        }
+        let sah = if depth < SAH_MAX_DEPTH {
+            sah_split(items, axis, cmin[axis], extent[axis])
+        } else {
+            None
+        };
+        let mid = sah.unwrap_or_else(|| {
+            let mid = items.len() / 2;
+            items.select_nth_unstable_by(mid, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
+            mid
+        });
+        let (left, right) = items.split_at_mut(mid);
+        self.nodes[node_index].count = 0;
+        self.build_at(left, offset, depth + 1);
+        let right_index = self.build_at(right, offset + mid, depth + 1);
+        self.nodes[node_index].start = right_index as u32;
+        node_index
+    }
+
+    /// The nearest hit with `t_min < t < t_max`, if any.
+    pub fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let o = ray.origin.to_array();
+        let d = ray.dir.to_array();
+        let inv = [safe_inv(d[0]), safe_inv(d[1]), safe_inv(d[2])];
+        let mut best: Option<(f32, u32, f32, f32)> = None;
+        let mut t_max = t_max;
+        let mut stack = [0u32; STACK];
+        let mut sp = 0usize;
+        slab(&self.nodes[0], o, inv, t_min, t_max)?;
+        let mut node = 0usize;
+        loop {
+            let n = &self.nodes[node];
+            if n.count > 0 {
+                let start = n.start as usize;
+                for i in start..start + n.count as usize {
+                    if let Some((t, u, v)) = hit_packed(&self.tris[i], o, d, t_min, t_max) {
+                        t_max = t;
+                        best = Some((t, i as u32, u, v));
+                    }
+                }
+            } else {
+                let (l, r) = (node + 1, n.start as usize);
+                let tl = slab(&self.nodes[l], o, inv, t_min, t_max);
+                let tr = slab(&self.nodes[r], o, inv, t_min, t_max);
+                match (tl, tr) {
+                    (Some(a), Some(b)) => {
+                        let (near, far) = if a <= b { (l, r) } else { (r, l) };
+                        stack[sp] = far as u32;
+                        sp += 1;
+                        node = near;
+                        continue;
+                    }
+                    (Some(_), None) => {
+                        node = l;
+                        continue;
+                    }
+                    (None, Some(_)) => {
+                        node = r;
+                        continue;
+                    }
+                    (None, None) => {}
+                }
+            }
+            // Pop the next subtree that can still hold a nearer hit.
+            loop {
+                if sp == 0 {
+                    return best.map(|(t, i, u, v)| Hit {
+                        t,
+                        triangle: self.order[i as usize],
+                        u,
+                        v,
+                    });
+                }
+                sp -= 1;
+                let candidate = stack[sp] as usize;
+                if slab(&self.nodes[candidate], o, inv, t_min, t_max).is_some() {
+                    node = candidate;
+                    break;
+                }
+            }
+        }
+    }
+
+    /// True when anything lies along the ray with `t_min < t < t_max` (any-hit, early exit).
+    pub fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        if self.nodes.is_empty() {
+            return false;
+        }
+        let o = ray.origin.to_array();
+        let d = ray.dir.to_array();
+        let inv = [safe_inv(d[0]), safe_inv(d[1]), safe_inv(d[2])];
+        let mut stack = [0u32; STACK];
+        let mut sp = 0usize;
+        stack[sp] = 0;
+        sp += 1;
+        while sp > 0 {
+            sp -= 1;
+            let index = stack[sp] as usize;
+            let n = &self.nodes[index];
+            if slab(n, o, inv, t_min, t_max).is_none() {
+                continue;
+            }
+            if n.count > 0 {
+                let start = n.start as usize;
+                for i in start..start + n.count as usize {
+                    if hit_packed(&self.tris[i], o, d, t_min, t_max).is_some() {
+                        return true;
+                    }
+                }
+            } else {
+                // The left child directly follows its parent; `start` is the right child.
+                stack[sp] = n.start;
+                stack[sp + 1] = (index + 1) as u32;
+                sp += 2;
+            }
+        }
+        false
+    }
+}
+
+/// Binned SAH: partitions `items` along `axis` and returns the split position, or `None`
+/// when no split beats keeping a leaf (or the bins cannot separate the items).
+fn sah_split(items: &mut [BuildItem], axis: usize, cmin: f32, extent: f32) -> Option<usize> {
+    let mut counts = [0usize; BINS];
+    let mut bounds = [(Vec3::INFINITY, Vec3::NEG_INFINITY); BINS];
+    let scale = BINS as f32 / extent;
+    let bin_of = |c: f32| (((c - cmin) * scale) as usize).min(BINS - 1);
+    for it in items.iter() {
+        let b = bin_of(it.centroid[axis]);
+        counts[b] += 1;
+        bounds[b].0 = bounds[b].0.min(it.min);
+        bounds[b].1 = bounds[b].1.max(it.max);
+    }
+    let area = |lo: Vec3, hi: Vec3| {
+        let e = (hi - lo).max(Vec3::ZERO);
+        e.x * e.y + e.y * e.z + e.z * e.x
+    };
+    // Sweep from the right to get the cost of every right-hand side.
+    let mut right_cost = [0.0f32; BINS];
+    let (mut lo, mut hi, mut n) = (Vec3::INFINITY, Vec3::NEG_INFINITY, 0usize);
+    for b in (1..BINS).rev() {
+        lo = lo.min(bounds[b].0);
+        hi = hi.max(bounds[b].1);
+        n += counts[b];
+        right_cost[b] = if n > 0 { area(lo, hi) * n as f32 } else { 0.0 };
+    }
+    let (mut lo, mut hi, mut n) = (Vec3::INFINITY, Vec3::NEG_INFINITY, 0usize);
+    let mut best: Option<(f32, usize)> = None;
+    for b in 0..BINS - 1 {
+        lo = lo.min(bounds[b].0);
+        hi = hi.max(bounds[b].1);
+        n += counts[b];
+        if n == 0 || n == items.len() {
+            continue;
+        }
+        let cost = area(lo, hi) * n as f32 + right_cost[b + 1];
+        if best.is_none_or(|(c, _)| cost < c) {
+            best = Some((cost, b));
+        }
+    }
+    let (_, split_bin) = best?;
+    // Partition in place: items in bins <= split_bin first.
+    let mut i = 0;
+    let mut j = items.len();
+    while i < j {
+        if bin_of(items[i].centroid[axis]) <= split_bin {
+            i += 1;
+        } else {
+            j -= 1;
+            items.swap(i, j);
+        }
+    }
+    if i == 0 || i == items.len() {
+        return None;
+    }
+    Some(i)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::{mix64, unit_f32};
+
+    struct Rng(u64);
+    impl Rng {
+        fn f(&mut self) -> f32 {
+            self.0 = mix64(self.0);
+            unit_f32(self.0)
+        }
+        fn v(&mut self, lo: f32, hi: f32) -> Vec3 {
+            Vec3::new(self.f(), self.f(), self.f()) * (hi - lo) + Vec3::splat(lo)
+        }
+        fn dir(&mut self) -> Vec3 {
+            loop {
+                let d = self.v(-1.0, 1.0);
+                if d.length_squared() > 1e-4 && d.length_squared() <= 1.0 {
+                    return d.normalize();
+                }
+            }
+        }
+    }
+
+    fn soup(rng: &mut Rng, n: usize) -> Vec<Triangle> {
+        (0..n)
+            .map(|_| {
+                let c = rng.v(-5.0, 5.0);
+                let size = 0.05 + rng.f() * 1.5;
+                Triangle {
+                    positions: [
+                        c + rng.v(-size, size),
+                        c + rng.v(-size, size),
+                        c + rng.v(-size, size),
+                    ],
+                    normals: [Vec3::Y; 3],
+                    albedo: Vec3::ONE,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn nearest_hit_matches_brute_force_on_random_soup() {
+        let mut rng = Rng(0xB0B);
+        let tris = soup(&mut rng, 600);
+        let bvh = Bvh::new(&tris);
+        assert_eq!(bvh.triangle_count(), 600);
+        let mut hits = 0;
+        for _ in 0..400 {
+            let ray = Ray {
+                origin: rng.v(-7.0, 7.0),
+                dir: rng.dir(),
+            };
+            let t_max = if rng.f() < 0.3 { 3.0 } else { f32::INFINITY };
+            let expected = intersect_brute(&tris, &ray, 0.0, t_max);
+            let got = bvh.intersect(&ray, 0.0, t_max);
+            assert_eq!(got, expected, "ray {ray:?}");
+            assert_eq!(bvh.occluded(&ray, 0.0, t_max), expected.is_some());
+            hits += expected.is_some() as usize;
+        }
+        assert!(hits > 50, "too few hits ({hits}) to be a meaningful test");
+    }
+
+    #[test]
+    fn nearest_hit_matches_brute_force_in_builtin_scenes() {
+        let mut rng = Rng(0xC0FFEE);
+        for name in crate::BUILTIN_NAMES {
+            let scene = crate::builtin(name).unwrap();
+            let tris = scene.triangles();
+            let bvh = Bvh::new(&tris);
+            let b = scene.bounds();
+            for _ in 0..200 {
+                let origin = b.min + (b.max - b.min) * Vec3::new(rng.f(), rng.f(), rng.f());
+                let ray = Ray {
+                    origin,
+                    dir: rng.dir(),
+                };
+                let expected = intersect_brute(&tris, &ray, 1e-4, f32::INFINITY);
+                let got = bvh.intersect(&ray, 1e-4, f32::INFINITY);
+                // Shared edges can tie; the distance must agree exactly either way.
+                assert_eq!(got.map(|h| h.t), expected.map(|h| h.t), "{name}: {ray:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn empty_bvh_never_hits() {
+        let bvh = Bvh::new(&[]);
+        let ray = Ray {
+            origin: Vec3::ZERO,
+            dir: Vec3::X,
+        };
+        assert!(bvh.intersect(&ray, 0.0, f32::INFINITY).is_none());
+        assert!(!bvh.occluded(&ray, 0.0, f32::INFINITY));
+    }
+
+    #[test]
+    fn axis_aligned_rays_hit_axis_aligned_boxes() {
+        let tris: Vec<Triangle> = {
+            let m = crate::shapes::cuboid(Vec3::ZERO, Vec3::ONE);
+            m.indices
+                .iter()
+                .map(|t| Triangle {
+                    positions: t.map(|i| m.positions[i as usize]),
+                    normals: [Vec3::Y; 3],
+                    albedo: Vec3::ONE,
+                })
+                .collect()
+        };
+        let bvh = Bvh::new(&tris);
+        // Ray along +x lying exactly in the box's z = 0 face plane (0 * inf in a naive slab test).
+        let ray = Ray {
+            origin: Vec3::new(-1.0, 0.5, 0.0),
+            dir: Vec3::X,
+        };
+        assert_eq!(
+            bvh.intersect(&ray, 0.0, f32::INFINITY).map(|h| h.t),
+            intersect_brute(&tris, &ray, 0.0, f32::INFINITY).map(|h| h.t)
+        );
+        let ray = Ray {
+            origin: Vec3::new(0.5, 5.0, 0.5),
+            dir: Vec3::NEG_Y,
+        };
+        assert_eq!(
+            bvh.intersect(&ray, 0.0, f32::INFINITY).map(|h| h.t),
+            Some(4.0)
+        );
+    }
+}
