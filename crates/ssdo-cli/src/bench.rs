@@ -40,6 +40,9 @@ struct SatBench {
     /// Timed runs in stage 2 (stage 1 runs each shape once).
     #[arg(long, default_value_t = 7)]
     repeats: usize,
+    /// Only shapes whose name contains this (e.g. `serial`, `-tex`).
+    #[arg(long)]
+    filter: Option<String>,
     /// Adapter name (substring).
     #[arg(long)]
     adapter: Option<String>,
@@ -64,10 +67,22 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         return Err(Failure::input("--sizes is empty"));
     }
     let ctx = GpuContext::new(b.adapter.as_deref())?;
+    if b.sizes
+        .iter()
+        .chain([&b.probe])
+        .any(|&(w, h)| w == 0 || h == 0)
+    {
+        return Err(Failure::input("sizes must be at least 1x1"));
+    }
     let (w0, h0) = b.probe;
     let shapes: Vec<SatVariant> = ssdo_core::space::sat_space()
         .into_iter()
         .filter(|v| v.inputs == InputSet::One && v.precision == Precision::F32Offset)
+        .filter(|v| {
+            b.filter
+                .as_ref()
+                .is_none_or(|f| v.name().contains(f.as_str()))
+        })
         .filter(|v| Variant::Sat(*v).check(&ctx.limits).is_ok())
         .filter(|v| ssdo_wgpu::sat::check_size(v, &ctx.limits, w0, h0).is_ok())
         .collect();
@@ -123,15 +138,13 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         let candidates: Vec<SatVariant> = keep
             .iter()
             .flat_map(|&s| {
-                [Precision::F32, Precision::F32Offset, Precision::FixedU32]
-                    .into_iter()
-                    .flat_map(move |precision| {
-                        [InputSet::One, InputSet::Two].map(|inputs| SatVariant {
-                            precision,
-                            inputs,
-                            ..s
-                        })
+                Precision::ALL.into_iter().flat_map(move |precision| {
+                    [InputSet::One, InputSet::Two].map(|inputs| SatVariant {
+                        precision,
+                        inputs,
+                        ..s
                     })
+                })
             })
             .collect();
         for (i, v) in candidates.iter().enumerate() {

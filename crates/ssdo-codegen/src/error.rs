@@ -43,6 +43,16 @@ pub enum CodegenError {
         /// naga's message.
         message: String,
     },
+    /// `spirv-val` rejected the SPIR-V naga wrote.
+    #[error("spirv-val rejected {variant} ({pass} pass): {message}")]
+    SpirvValRejected {
+        /// Variant name.
+        variant: String,
+        /// Pass name.
+        pass: String,
+        /// spirv-val's report for each target.
+        message: String,
+    },
     /// `spirv-val` is not installed.
     #[error("spirv-val not found: {hint}")]
     SpirvValMissing {

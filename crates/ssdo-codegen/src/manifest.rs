@@ -85,10 +85,13 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
             let report = check_module(m, Some(spirv_val));
             if !report.passed() {
                 validate(m)?; // surfaces naga's own error when that is the cause
-                return Err(CodegenError::Naga {
+                return Err(CodegenError::SpirvValRejected {
                     variant: m.variant.clone(),
                     pass: m.pass.into(),
-                    message: format!("spirv-val rejected it: {report:?}"),
+                    message: format!(
+                        "vulkan1.3: {:?}; baseline: {:?}",
+                        report.vulkan1_3, report.baseline
+                    ),
                 });
             }
             let target = SpirvTarget::baseline(m.subgroups);

@@ -70,11 +70,7 @@ fn context(v: &SatVariant, pass: &'static str, rows: bool) -> SatContext {
             Precision::FixedU32 => "u32",
             _ => "f32",
         },
-        precision: match v.precision {
-            Precision::F32 => "f32",
-            Precision::F32Offset => "f32off",
-            Precision::FixedU32 => "u32fix",
-        },
+        precision: v.precision.token(),
         inputs: v.inputs.count(),
         rows,
         texture: v.storage == Storage::Texture,
@@ -84,12 +80,7 @@ fn context(v: &SatVariant, pass: &'static str, rows: bool) -> SatContext {
         tree_len: v.tree_len(),
         log_banks: v.padding.log_banks(),
         shared_len: v.shared_len(),
-        scan: match v.scan {
-            ScanAlgorithm::Blelloch => "blelloch",
-            ScanAlgorithm::Raking => "raking",
-            ScanAlgorithm::Subgroup => "subgroup",
-            ScanAlgorithm::Serial => "serial",
-        },
+        scan: v.scan.token(),
         group: SERIAL_COLUMN_GROUP,
     }
 }

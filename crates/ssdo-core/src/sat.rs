@@ -141,6 +141,40 @@ impl Default for SatVariant {
     }
 }
 
+impl ScanAlgorithm {
+    /// Every scan, in name order.
+    pub const ALL: [ScanAlgorithm; 4] = [
+        ScanAlgorithm::Blelloch,
+        ScanAlgorithm::Raking,
+        ScanAlgorithm::Subgroup,
+        ScanAlgorithm::Serial,
+    ];
+
+    /// The word used in variant names and templates.
+    pub fn token(self) -> &'static str {
+        match self {
+            ScanAlgorithm::Blelloch => "blelloch",
+            ScanAlgorithm::Raking => "raking",
+            ScanAlgorithm::Subgroup => "subgroup",
+            ScanAlgorithm::Serial => "serial",
+        }
+    }
+}
+
+impl Precision {
+    /// Every precision mode, in name order.
+    pub const ALL: [Precision; 3] = [Precision::F32, Precision::F32Offset, Precision::FixedU32];
+
+    /// The word used in variant names and templates.
+    pub fn token(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F32Offset => "f32off",
+            Precision::FixedU32 => "u32fix",
+        }
+    }
+}
+
 impl InputSet {
     /// Number of textures.
     pub fn count(self) -> u32 {
@@ -206,11 +240,6 @@ impl SatVariant {
     /// tile total, per input.
     pub fn workgroup_bytes(&self) -> u32 {
         (self.shared_len() + 2) * ELEMENT_BYTES * self.inputs.count()
-    }
-
-    /// Passes per table: rows then columns.
-    pub fn passes(&self) -> &'static [&'static str] {
-        &["rows", "columns"]
     }
 
     /// Structural constraints that hold on every device.
@@ -308,17 +337,7 @@ impl SatVariant {
 
     /// The stable name: `sat-t{tile}-e{per}-{scan}-{pad}-x{inputs}-{precision}-col{columns}-{buf|tex}`.
     pub fn name(&self) -> String {
-        let scan = match self.scan {
-            ScanAlgorithm::Blelloch => "blelloch",
-            ScanAlgorithm::Raking => "raking",
-            ScanAlgorithm::Subgroup => "subgroup",
-            ScanAlgorithm::Serial => "serial",
-        };
-        let precision = match self.precision {
-            Precision::F32 => "f32",
-            Precision::F32Offset => "f32off",
-            Precision::FixedU32 => "u32fix",
-        };
+        let (scan, precision) = (self.scan.token(), self.precision.token());
         let columns = match self.columns {
             ColumnPass::Tree => "coltree",
             ColumnPass::Serial => "colserial",
@@ -357,13 +376,10 @@ impl SatVariant {
         };
         let tile = number(parts[1], "t", "tile")?;
         let per_invocation = number(parts[2], "e", "elements per invocation")?;
-        let scan = match parts[3] {
-            "blelloch" => ScanAlgorithm::Blelloch,
-            "raking" => ScanAlgorithm::Raking,
-            "subgroup" => ScanAlgorithm::Subgroup,
-            "serial" => ScanAlgorithm::Serial,
-            other => return Err(err(format!("bad scan `{other}`; {FORM}"))),
-        };
+        let scan = ScanAlgorithm::ALL
+            .into_iter()
+            .find(|s| s.token() == parts[3])
+            .ok_or_else(|| err(format!("bad scan `{}`; {FORM}", parts[3])))?;
         let padding = match parts[4] {
             "nopad" => BankPadding::None,
             other => BankPadding::Gems {
@@ -375,12 +391,10 @@ impl SatVariant {
             "x2" => InputSet::Two,
             other => return Err(err(format!("bad inputs `{other}`; {FORM}"))),
         };
-        let precision = match parts[6] {
-            "f32" => Precision::F32,
-            "f32off" => Precision::F32Offset,
-            "u32fix" => Precision::FixedU32,
-            other => return Err(err(format!("bad precision `{other}`; {FORM}"))),
-        };
+        let precision = Precision::ALL
+            .into_iter()
+            .find(|p| p.token() == parts[6])
+            .ok_or_else(|| err(format!("bad precision `{}`; {FORM}", parts[6])))?;
         let columns = match parts[7] {
             "coltree" => ColumnPass::Tree,
             "colserial" => ColumnPass::Serial,

@@ -16,12 +16,7 @@ pub fn sat_space() -> Vec<SatVariant> {
     let mut out = Vec::new();
     for tile in tiles() {
         for &per_invocation in PER_INVOCATION {
-            for scan in [
-                ScanAlgorithm::Blelloch,
-                ScanAlgorithm::Raking,
-                ScanAlgorithm::Subgroup,
-                ScanAlgorithm::Serial,
-            ] {
+            for scan in ScanAlgorithm::ALL {
                 let paddings: Vec<BankPadding> = match scan {
                     ScanAlgorithm::Subgroup | ScanAlgorithm::Serial => vec![BankPadding::None],
                     _ => std::iter::once(BankPadding::None)
@@ -34,8 +29,7 @@ pub fn sat_space() -> Vec<SatVariant> {
                 };
                 for padding in paddings {
                     for inputs in [InputSet::One, InputSet::Two] {
-                        for precision in [Precision::F32, Precision::F32Offset, Precision::FixedU32]
-                        {
+                        for precision in Precision::ALL {
                             for columns in [ColumnPass::Tree, ColumnPass::Serial] {
                                 if scan == ScanAlgorithm::Serial && columns == ColumnPass::Tree {
                                     continue;
@@ -120,7 +114,7 @@ pub fn curated() -> Vec<Variant> {
         },
     ];
     for shape in shapes {
-        for precision in [Precision::F32, Precision::F32Offset, Precision::FixedU32] {
+        for precision in Precision::ALL {
             for inputs in [InputSet::One, InputSet::Two] {
                 out.push(Variant::Sat(SatVariant {
                     precision,
