@@ -91,13 +91,8 @@ fn main() -> ExitCode {
     let result = match cli.task {
         Task::Codegen { check } => provision::ensure(false, true).and_then(|()| codegen::run(check)),
         Task::Validate { json } => provision::ensure(false, true).and_then(|()| validate::run(json.as_deref())),
-        Task::Bench { args } => provision::ensure(true, false).and_then(|()| {
-            let mut base = vec!["bench", "sat"];
-            if !args.iter().any(|a| a == "--sizes") {
-                base.extend(["--sizes", "1280x720,1920x1080,4096x2160"]);
-            }
-            run(ssdo(&base, &args), "ssdo bench sat (SAT space sweep)")
-        }),
+        Task::Bench { args } => provision::ensure(true, false)
+            .and_then(|()| run(ssdo(&["bench", "sat"], &args), "ssdo bench sat (SAT space sweep)")),
         Task::Test { args } => provision::ensure(true, true).and_then(|()| {
             codegen::run(true)?;
             validate::run(None)?;

@@ -165,27 +165,8 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         }
         eprintln!();
         table.sort_by(|a, b| a.gpu_ms.median.total_cmp(&b.gpu_ms.median));
-        println!(
-            "\n{w}x{h} on {} ({} timing), best first:",
-            ctx.name(),
-            table.first().map_or("-", |m| m.timing)
-        );
-        println!(
-            "{:<52} {:>9} {:>9} {:>9} {:>7} {:>10} {:>10}",
-            "variant", "sat ms", "rows ms", "cols ms", "÷copy", "max err", "rms err"
-        );
-        for m in &table {
-            println!(
-                "{:<52} {:>9.3} {:>9.3} {:>9.3} {:>7.2} {:>10.2e} {:>10.2e}",
-                m.variant,
-                m.gpu_ms.median,
-                m.rows_ms.median,
-                m.columns_ms.median,
-                m.gpu_ms.median / m.copy_ms.median,
-                m.error.max_abs,
-                m.error.rms
-            );
-        }
+        println!("\n{w}x{h}, best first:");
+        crate::sat_cmd::print_table(ctx.name(), &table);
         for m in table {
             rows.push(Row {
                 adapter: ctx.name().into(),

@@ -77,33 +77,38 @@ fn report<'a>(adapter: &'a str, m: &'a SatMeasurement) -> SatReport<'a> {
     }
 }
 
-fn print_table(adapter: &str, rows: &[SatMeasurement]) {
+/// Prints measurements as a table: time, ratio to the copy kernel measured beside each
+/// one, error, and which clock timed it.
+pub(crate) fn print_table(adapter: &str, rows: &[SatMeasurement]) {
+    println!("adapter: {adapter}");
     println!(
-        "adapter: {adapter}   timing: {}",
-        rows.first().map_or("-", |m| m.timing)
-    );
-    println!(
-        "{:<48} {:>10} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>10}",
-        "variant", "size", "sat ms", "spread", "rows ms", "cols ms", "÷copy", "max err", "rms err"
+        "{:<52} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>10} {:>10}",
+        "variant",
+        "size",
+        "sat ms",
+        "spread",
+        "rows ms",
+        "cols ms",
+        "copy ms",
+        "÷copy",
+        "max err",
+        "rms err",
+        "clock"
     );
     for m in rows {
         println!(
-            "{:<48} {:>10} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>7.2} {:>10.2e} {:>10.2e}",
+            "{:<52} {:>10} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>7.2} {:>10.2e} {:>10.2e} {:>10}",
             m.variant,
             format!("{}x{}", m.width, m.height),
             m.gpu_ms.median,
             m.gpu_ms.max - m.gpu_ms.min,
             m.rows_ms.median,
             m.columns_ms.median,
+            m.copy_ms.median,
             m.gpu_ms.median / m.copy_ms.median,
             m.error.max_abs,
-            m.error.rms
-        );
-    }
-    if let Some(m) = rows.first() {
-        println!(
-            "copy kernel (bandwidth floor): {:.3} ms median over {} runs",
-            m.copy_ms.median, m.copy_ms.runs
+            m.error.rms,
+            m.timing
         );
     }
 }

@@ -24,8 +24,6 @@ pub struct DeviceLimits {
     pub max_buffer_size: u64,
     /// Whether subgroup operations in compute shaders are available (wgpu `Features::SUBGROUP`).
     pub subgroups: bool,
-    /// Smallest subgroup size the device may use (WebGPU guarantees at least 4).
-    pub min_subgroup_size: u32,
     /// Whether timestamp queries are available.
     pub timestamps: bool,
 }
@@ -46,7 +44,6 @@ impl DeviceLimits {
             max_storage_buffer_binding_size: 128 << 20,
             max_buffer_size: 256 << 20,
             subgroups: false,
-            min_subgroup_size: 4,
             timestamps: false,
         }
     }
@@ -63,7 +60,6 @@ impl DeviceLimits {
             max_storage_buffer_binding_size: (1 << 31) - 1,
             max_buffer_size: (1 << 31) - 1,
             subgroups: true,
-            min_subgroup_size: 8,
             timestamps: true,
         }
     }
@@ -80,7 +76,6 @@ impl DeviceLimits {
             max_storage_buffer_binding_size: (1 << 32) - 1,
             max_buffer_size: 1 << 40,
             subgroups: true,
-            min_subgroup_size: 4,
             timestamps: true,
         }
     }

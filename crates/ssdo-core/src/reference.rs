@@ -142,41 +142,17 @@ impl GpuTable<'_> {
     /// Box average as a consuming shader computes it: four corner reads and f32 (or
     /// wrapping u32) arithmetic, then the offset added back or the fixed point scaled.
     pub fn box_average(&self, width: u32, r: Rect, offset: f32) -> [f64; 4] {
-        let w = width as usize;
-        let idx = |x: u32, y: u32| y as usize * w + x as usize;
         let area = r.area() as f64;
         match self {
             GpuTable::F32(t) => {
-                let at = |x: i64, y: i64| {
-                    if x < 0 || y < 0 {
-                        [0.0f32; 4]
-                    } else {
-                        t[idx(x as u32, y as u32)]
-                    }
-                };
-                let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
-                let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
+                let [a, b, c, d] = corners(t, width, r);
                 std::array::from_fn(|i| {
                     ((d[i] - b[i]) - (c[i] - a[i])) as f64 / area + offset as f64
                 })
             }
-            GpuTable::U32(t) => {
-                let at = |x: i64, y: i64| {
-                    if x < 0 || y < 0 {
-                        [0u32; 4]
-                    } else {
-                        t[idx(x as u32, y as u32)]
-                    }
-                };
-                let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
-                let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
-                std::array::from_fn(|i| {
-                    let sum = d[i]
-                        .wrapping_sub(b[i])
-                        .wrapping_sub(c[i])
-                        .wrapping_add(a[i]);
-                    sum as f64 / FIXED_SCALE as f64 / area
-                })
+            GpuTable::U32(_) => {
+                let sum = self.box_sum_u32(width, r).expect("u32 table");
+                std::array::from_fn(|i| sum[i] as f64 / FIXED_SCALE as f64 / area)
             }
         }
     }
@@ -184,22 +160,27 @@ impl GpuTable<'_> {
     /// The raw box sum of a u32 table (wrapping arithmetic), `None` for f32 tables.
     pub fn box_sum_u32(&self, width: u32, r: Rect) -> Option<[u32; 4]> {
         let GpuTable::U32(t) = self else { return None };
-        let w = width as usize;
-        let at = |x: i64, y: i64| {
-            if x < 0 || y < 0 {
-                [0u32; 4]
-            } else {
-                t[y as usize * w + x as usize]
-            }
-        };
-        let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
-        let (a, b, c, d) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
+        let [a, b, c, d] = corners(t, width, r);
         Some(std::array::from_fn(|i| {
             d[i].wrapping_sub(b[i])
                 .wrapping_sub(c[i])
                 .wrapping_add(a[i])
         }))
     }
+}
+
+/// The four table entries a box query reads: above-left, above-right, below-left and the
+/// box's own bottom-right corner; zero outside the table.
+fn corners<T: Copy + Default>(t: &[[T; 4]], width: u32, r: Rect) -> [[T; 4]; 4] {
+    let at = |x: i64, y: i64| {
+        if x < 0 || y < 0 {
+            [T::default(); 4]
+        } else {
+            t[y as usize * width as usize + x as usize]
+        }
+    };
+    let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
+    [at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1)]
 }
 
 /// Error of box averages against the f64 reference of the original (unquantised) input.

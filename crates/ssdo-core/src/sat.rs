@@ -17,6 +17,9 @@ pub const LOG_BANKS: &[u32] = &[3, 4, 5];
 /// Invocations per workgroup of the serial column pass: one column each, 64 columns a group
 /// so that adjacent invocations read adjacent texels of a row.
 pub const SERIAL_COLUMN_GROUP: u32 = 64;
+/// Smallest subgroup size WebGPU allows; the subgroup scan's array is sized for it, so the
+/// generated shader does not depend on the device.
+pub const MIN_SUBGROUP_SIZE: u32 = 4;
 /// Bytes of one table element: a vec4 of 32-bit values in every precision mode.
 pub const ELEMENT_BYTES: u32 = 16;
 /// Fixed-point scale of the u32 mode: 16 bits, so a box of up to 65,536 texels sums exactly
@@ -175,6 +178,16 @@ impl Precision {
     }
 }
 
+impl Storage {
+    /// The word used in names: `buf` or `tex`.
+    pub fn token(self) -> &'static str {
+        match self {
+            Storage::Buffer => "buf",
+            Storage::Texture => "tex",
+        }
+    }
+}
+
 impl InputSet {
     /// Number of textures.
     pub fn count(self) -> u32 {
@@ -221,7 +234,8 @@ impl SatVariant {
     /// Workgroup-array length per input, including padding.
     pub fn shared_len(&self) -> u32 {
         match self.scan {
-            ScanAlgorithm::Subgroup => self.subgroup_slots(4),
+            // One slot per subgroup, sized for the smallest subgroup WebGPU allows.
+            ScanAlgorithm::Subgroup => self.workgroup_size().div_ceil(MIN_SUBGROUP_SIZE),
             // WGSL has no zero-length arrays; the serial scan leaves its one slot unused.
             ScanAlgorithm::Serial => 1,
             _ => {
@@ -229,11 +243,6 @@ impl SatVariant {
                 self.padding.pad(n - 1) + 1
             }
         }
-    }
-
-    /// Slots for subgroup totals, sized for the smallest subgroup the device may use.
-    fn subgroup_slots(&self, min_subgroup_size: u32) -> u32 {
-        self.workgroup_size().div_ceil(min_subgroup_size.max(1))
     }
 
     /// Workgroup memory of the tile-scan pass, in bytes: the arrays, the running sum and the
@@ -307,14 +316,7 @@ impl SatVariant {
                 ),
             ));
         }
-        let bytes = match self.scan {
-            ScanAlgorithm::Subgroup => {
-                (self.subgroup_slots(limits.min_subgroup_size) + 2)
-                    * ELEMENT_BYTES
-                    * self.inputs.count()
-            }
-            _ => self.workgroup_bytes(),
-        };
+        let bytes = self.workgroup_bytes();
         if bytes > limits.max_workgroup_storage_bytes {
             return Err(Refusal::new(
                 "workgroup memory",
@@ -342,10 +344,7 @@ impl SatVariant {
             ColumnPass::Tree => "coltree",
             ColumnPass::Serial => "colserial",
         };
-        let storage = match self.storage {
-            Storage::Buffer => "buf",
-            Storage::Texture => "tex",
-        };
+        let storage = self.storage.token();
         format!(
             "sat-t{}-e{}-{scan}-{}-x{}-{precision}-{columns}-{storage}",
             self.tile,

@@ -4,7 +4,6 @@ use crate::error::{ParseError, Refusal};
 use crate::limits::DeviceLimits;
 use crate::sat::SatVariant;
 use serde::Serialize;
-use sha2::{Digest, Sha256};
 use std::fmt;
 
 /// One point of the knob space. Later methods (SSDO-A/B/C) join as further cases.
@@ -46,13 +45,6 @@ impl Variant {
         match self {
             Variant::Sat(v) => v.check(limits),
         }
-    }
-
-    /// A short hash of the knobs (stable across template edits; the codegen adds a hash of
-    /// the generated text for cache invalidation).
-    pub fn knob_hash(&self) -> String {
-        let digest = Sha256::digest(self.name().as_bytes());
-        digest[..8].iter().map(|b| format!("{b:02x}")).collect()
     }
 }
 

@@ -51,7 +51,6 @@ pub fn device_limits(
         max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size as u64,
         max_buffer_size: limits.max_buffer_size,
         subgroups: features.contains(wgpu::Features::SUBGROUP),
-        min_subgroup_size: info.subgroup_min_size.max(4),
         timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
     }
 }

@@ -3,22 +3,29 @@
 
 use crate::context::GpuContext;
 use crate::error::GpuError;
-use crate::sat::{Table, array_view, params, params_buffer, storage_array};
+use crate::sat::{array_view, bind_group, params, params_buffer, pipeline, storage_array};
 use crate::timer::Timer;
 use ssdo_codegen::render_copy;
 use ssdo_core::{InputSet, Storage};
 
-/// The copy kernel bound to its inputs and an output buffer the size of a SAT table.
+/// The copy kernel's output, kept alive with the pass.
+enum Output {
+    Buffer(wgpu::Buffer),
+    Texture(wgpu::TextureView),
+}
+
+/// The copy kernel bound to its inputs and an output of the same kind and size as a SAT table.
 pub struct CopyPass {
     width: u32,
     height: u32,
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
-    _output: Table,
+    _output: Output,
 }
 
 impl CopyPass {
-    /// Compiles the copy kernel for `inputs.len()` textures of `width x height`.
+    /// Compiles the copy kernel for `inputs.len()` (1 or 2) textures of `width x height`,
+    /// writing to a buffer or an array texture as `storage` says.
     pub fn new(
         ctx: &GpuContext,
         inputs: &[&wgpu::TextureView],
@@ -35,79 +42,27 @@ impl CopyPass {
         ctx.scoped("creating the copy kernel", || {
             let params = params_buffer(ctx, &params(width, height));
             let layers = inputs.len() as u32;
-            let (output, dst) = match storage {
+            let output = match storage {
                 Storage::Buffer => {
-                    let b = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    Output::Buffer(ctx.device.create_buffer(&wgpu::BufferDescriptor {
                         label: Some("ssdo copy output"),
                         size: width as u64 * height as u64 * 16 * layers as u64,
                         usage: wgpu::BufferUsages::STORAGE,
                         mapped_at_creation: false,
-                    });
-                    (Table::Buffer(b), None)
+                    }))
                 }
                 Storage::Texture => {
-                    let t = storage_array(
-                        ctx,
-                        "ssdo copy output",
-                        wgpu::TextureFormat::Rgba32Float,
-                        width,
-                        height,
-                        layers,
-                    );
-                    let v = array_view(&t);
-                    let mid = storage_array(
-                        ctx,
-                        "ssdo copy unused",
-                        wgpu::TextureFormat::Rgba32Float,
-                        1,
-                        1,
-                        1,
-                    );
-                    (Table::Texture { table: t, mid }, Some(v))
+                    let format = wgpu::TextureFormat::Rgba32Float;
+                    let t = storage_array(ctx, "ssdo copy output", format, width, height, layers);
+                    Output::Texture(array_view(&t))
                 }
             };
-            let dst_resource = match (&output, &dst) {
-                (Table::Buffer(b), _) => b.as_entire_binding(),
-                (_, Some(v)) => wgpu::BindingResource::TextureView(v),
-                _ => unreachable!("texture outputs have a view"),
+            let dst = match &output {
+                Output::Buffer(b) => b.as_entire_binding(),
+                Output::Texture(v) => wgpu::BindingResource::TextureView(v),
             };
-            let shader = ctx
-                .device
-                .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("ssdo copy"),
-                    source: wgpu::ShaderSource::Wgsl(module.wgsl.as_str().into()),
-                });
-            let pipeline = ctx
-                .device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("ssdo copy"),
-                    layout: None,
-                    module: &shader,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    cache: None,
-                });
-            let mut entries = vec![
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: params.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: dst_resource,
-                },
-            ];
-            for (i, view) in inputs.iter().enumerate() {
-                entries.push(wgpu::BindGroupEntry {
-                    binding: 2 + i as u32,
-                    resource: wgpu::BindingResource::TextureView(view),
-                });
-            }
-            let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: None,
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &entries,
-            });
+            let pipeline = pipeline(ctx, "ssdo copy", &module.wgsl);
+            let bind = bind_group(ctx, &pipeline, &params, dst, inputs);
             CopyPass {
                 width,
                 height,

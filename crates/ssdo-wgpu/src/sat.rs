@@ -58,16 +58,7 @@ pub fn check_size(
     width: u32,
     height: u32,
 ) -> Result<(), GpuError> {
-    let max = limits.max_texture_dimension_2d;
-    for (what, n) in [("width", width), ("height", height)] {
-        if n == 0 || n > max {
-            return Err(GpuError::Size {
-                what,
-                value: n.to_string(),
-                limit: format!("1..={max} (max_texture_dimension_2d of {})", limits.source),
-            });
-        }
-    }
+    crate::texture::check_dimensions(limits, width, height)?;
     let bytes = table_bytes(v, width, height);
     if v.storage == Storage::Buffer && bytes > limits.max_storage_buffer_binding_size {
         return Err(GpuError::Size {
@@ -112,7 +103,8 @@ pub fn check_size(
     Ok(())
 }
 
-fn pipeline(ctx: &GpuContext, label: &str, wgsl: &str) -> wgpu::ComputePipeline {
+/// A compute pipeline (entry `main`, layout derived from the shader) from WGSL.
+pub(crate) fn pipeline(ctx: &GpuContext, label: &str, wgsl: &str) -> wgpu::ComputePipeline {
     let module = ctx
         .device
         .create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -128,6 +120,37 @@ fn pipeline(ctx: &GpuContext, label: &str, wgsl: &str) -> wgpu::ComputePipeline 
             compilation_options: Default::default(),
             cache: None,
         })
+}
+
+/// The bind group every SAT-family shader uses: params at 0, the output at 1, sources from 2.
+pub(crate) fn bind_group(
+    ctx: &GpuContext,
+    pipeline: &wgpu::ComputePipeline,
+    params: &wgpu::Buffer,
+    dst: wgpu::BindingResource<'_>,
+    srcs: &[&wgpu::TextureView],
+) -> wgpu::BindGroup {
+    let mut entries = vec![
+        wgpu::BindGroupEntry {
+            binding: 0,
+            resource: params.as_entire_binding(),
+        },
+        wgpu::BindGroupEntry {
+            binding: 1,
+            resource: dst,
+        },
+    ];
+    for (i, view) in srcs.iter().enumerate() {
+        entries.push(wgpu::BindGroupEntry {
+            binding: 2 + i as u32,
+            resource: wgpu::BindingResource::TextureView(view),
+        });
+    }
+    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &entries,
+    })
 }
 
 /// The uniform block for a size, with the default offset and fixed-point scale.
@@ -259,27 +282,7 @@ impl SatPass {
                     (Some((_, m)), false) => vec![m],
                     (None, false) => vec![],
                 };
-                let mut entries = vec![
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: params.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: dst,
-                    },
-                ];
-                for (i, view) in srcs.into_iter().enumerate() {
-                    entries.push(wgpu::BindGroupEntry {
-                        binding: 2 + i as u32,
-                        resource: wgpu::BindingResource::TextureView(view),
-                    });
-                }
-                ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: None,
-                    layout: &p.get_bind_group_layout(0),
-                    entries: &entries,
-                })
+                bind_group(ctx, p, &params, dst, &srcs)
             };
             let rows_p = pipeline(ctx, &format!("{name} rows"), &modules[0].wgsl);
             let cols_p = pipeline(ctx, &format!("{name} columns"), &modules[1].wgsl);

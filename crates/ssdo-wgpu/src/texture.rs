@@ -2,16 +2,17 @@
 
 use crate::context::GpuContext;
 use crate::error::GpuError;
+use ssdo_core::DeviceLimits;
 
 /// Checks an image size against zero and the device's texture limit.
-pub fn check_size(ctx: &GpuContext, width: u32, height: u32) -> Result<(), GpuError> {
-    let max = ctx.limits.max_texture_dimension_2d;
+pub fn check_dimensions(limits: &DeviceLimits, width: u32, height: u32) -> Result<(), GpuError> {
+    let max = limits.max_texture_dimension_2d;
     for (what, v) in [("width", width), ("height", height)] {
         if v == 0 || v > max {
             return Err(GpuError::Size {
                 what,
                 value: v.to_string(),
-                limit: format!("1..={max} (max_texture_dimension_2d of {})", ctx.name()),
+                limit: format!("1..={max} (max_texture_dimension_2d of {})", limits.source),
             });
         }
     }
@@ -26,7 +27,7 @@ pub fn upload_rgba32f(
     height: u32,
     texels: &[[f32; 4]],
 ) -> Result<wgpu::Texture, GpuError> {
-    check_size(ctx, width, height)?;
+    check_dimensions(&ctx.limits, width, height)?;
     assert_eq!(
         texels.len(),
         width as usize * height as usize,
