@@ -18,3 +18,32 @@ pub fn gpu() -> Option<GpuContext> {
         }
     }
 }
+
+/// A synthetic G-buffer drawn fresh from `seed`, uploaded, with its mips built on the GPU,
+/// and what the GPU holds read back (the input of every f64 reference).
+pub fn synthetic_gbuffer(
+    ctx: &GpuContext,
+    width: u32,
+    height: u32,
+    seed: u64,
+) -> (ssdo_wgpu::GBuffer, ssdo_core::gbuffer::GBufferData) {
+    let data = ssdo_core::gbuffer::synthetic(width, height, seed);
+    let g = ssdo_wgpu::GBuffer::new(ctx, width, height).expect("G-buffer");
+    g.upload(ctx, &data).expect("upload");
+    let back = g.read(ctx).expect("readback");
+    (g, back)
+}
+
+/// A seed that differs from run to run (printed so a failure can be replayed with
+/// `SSDO_TEST_SEED`).
+pub fn fresh_seed() -> u64 {
+    if let Some(s) = std::env::var("SSDO_TEST_SEED").ok().and_then(|s| s.parse().ok()) {
+        return s;
+    }
+    let s = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(1);
+    eprintln!("seed {s} (replay with SSDO_TEST_SEED={s})");
+    s
+}

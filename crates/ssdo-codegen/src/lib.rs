@@ -3,13 +3,18 @@
 
 pub mod check;
 pub mod error;
+pub mod fixed;
 pub mod manifest;
 pub mod render;
 pub mod spirv;
+pub mod ssdo_a;
+pub mod ssdo_b;
+pub mod ssdo_c;
 pub mod spirv_val;
 mod templates;
 
 pub use check::{ModuleReport, VariantReport, check_all, check_variant};
 pub use error::CodegenError;
-pub use render::{Module, render, render_copy};
+pub use fixed::{render_gbuffer, render_mip};
+pub use render::{Module, render, render_copy, render_template};
 pub use spirv_val::{SpirvTarget, SpirvVal};

@@ -5,7 +5,9 @@ use crate::error::CodegenError;
 use crate::render::{Module, render, render_copy};
 use crate::spirv::validate;
 use crate::spirv_val::{SpirvTarget, SpirvVal, bytemuck_words};
+use crate::fixed::{render_gbuffer, render_mip};
 use serde::Serialize;
+use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::{InputSet, Storage, Variant};
 
 /// The manifest written beside the shaders.
@@ -70,6 +72,25 @@ pub struct GeneratedFile {
     pub bytes: Vec<u8>,
 }
 
+/// What a device must offer for a variant: the largest workgroup among its passes.
+pub fn requires(v: &Variant) -> Requires {
+    let image = IMAGE_WORKGROUP[0] * IMAGE_WORKGROUP[1];
+    let sat = |s: &ssdo_core::SatVariant, at_least: u32| Requires {
+        invocations_per_workgroup: s.workgroup_size().max(at_least),
+        workgroup_storage_bytes: s.workgroup_bytes(),
+        subgroups: s.scan == ssdo_core::ScanAlgorithm::Subgroup,
+    };
+    match v {
+        Variant::Sat(s) => sat(s, 0),
+        Variant::B(b) => sat(&b.sat, image),
+        Variant::A(_) | Variant::C(_) => Requires {
+            invocations_per_workgroup: image,
+            workgroup_storage_bytes: 0,
+            subgroups: false,
+        },
+    }
+}
+
 /// Generates the curated set in memory: WGSL, SPIR-V and the manifest. Fails on the first
 /// module that does not validate.
 pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError> {
@@ -126,14 +147,14 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
         Ok(())
     };
     for v in ssdo_core::space::curated() {
-        let Variant::Sat(s) = v;
-        let requires = Requires {
-            invocations_per_workgroup: s.workgroup_size(),
-            workgroup_storage_bytes: s.workgroup_bytes(),
-            subgroups: s.scan == ssdo_core::ScanAlgorithm::Subgroup,
-        };
-        add(v.name(), Some(v), requires, render(&v)?)?;
+        add(v.name(), Some(v), requires(&v), render(&v)?)?;
     }
+    let image = Requires {
+        invocations_per_workgroup: IMAGE_WORKGROUP[0] * IMAGE_WORKGROUP[1],
+        workgroup_storage_bytes: 0,
+        subgroups: false,
+    };
+    add("gbuffer".into(), None, image, vec![render_gbuffer()?, render_mip()?])?;
     for (inputs, storage) in [
         (InputSet::One, Storage::Buffer),
         (InputSet::Two, Storage::Buffer),

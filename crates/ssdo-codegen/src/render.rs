@@ -91,21 +91,32 @@ fn render_one(
     pass: &'static str,
     subgroups: bool,
 ) -> Result<Module, CodegenError> {
-    let c =
-        tera::Context::from_serialize(ctx).map_err(|e| template_error(&ctx.name, template, &e))?;
+    render_template(template, ctx, &ctx.name, pass, "main", subgroups)
+}
+
+/// Renders one template with a serialisable context into a module of `variant`.
+pub fn render_template(
+    template: &'static str,
+    ctx: &impl Serialize,
+    variant: &str,
+    pass: &'static str,
+    entry: &'static str,
+    subgroups: bool,
+) -> Result<Module, CodegenError> {
+    let c = tera::Context::from_serialize(ctx).map_err(|e| template_error(variant, template, &e))?;
     let wgsl = tera()
         .render(template, &c)
-        .map_err(|e| template_error(&ctx.name, template, &e))?;
+        .map_err(|e| template_error(variant, template, &e))?;
     Ok(Module {
-        variant: ctx.name.clone(),
+        variant: variant.into(),
         pass,
-        entry: "main",
+        entry,
         subgroups,
         wgsl,
     })
 }
 
-fn template_error(variant: &str, template: &'static str, e: &tera::Error) -> CodegenError {
+pub(crate) fn template_error(variant: &str, template: &'static str, e: &tera::Error) -> CodegenError {
     let mut message = e.to_string();
     let mut source = e.source();
     while let Some(s) = source {
@@ -121,12 +132,21 @@ fn template_error(variant: &str, template: &'static str, e: &tera::Error) -> Cod
 
 /// Renders every pass of a variant. Refuses structurally invalid variants before rendering.
 pub fn render(variant: &Variant) -> Result<Vec<Module>, CodegenError> {
-    let Variant::Sat(v) = variant;
-    v.check_structure()
+    variant
+        .check_structure()
         .map_err(|refusal| CodegenError::Refused {
-            variant: v.name(),
+            variant: variant.name(),
             refusal,
         })?;
+    match variant {
+        Variant::Sat(v) => render_sat(v),
+        Variant::A(v) => crate::ssdo_a::render(v),
+        Variant::B(v) => crate::ssdo_b::render(v),
+        Variant::C(v) => crate::ssdo_c::render(v),
+    }
+}
+
+fn render_sat(v: &SatVariant) -> Result<Vec<Module>, CodegenError> {
     let subgroups = v.scan == ScanAlgorithm::Subgroup;
     let rows = render_one(
         "sat_lines.wgsl.tera",

@@ -54,7 +54,9 @@ pub fn write(m: &Module, v: &Validated, target: SpirvTarget) -> Result<Vec<u32>,
         shader_stage: naga::ShaderStage::Compute,
         entry_point: m.entry.into(),
     };
-    naga::back::spv::write_vec(&v.module, &v.info, &options, Some(&pipeline)).map_err(|e| {
+    // Compute passes are written for their one entry point; the raster module keeps both stages.
+    let pipeline = (m.entry == "main").then_some(&pipeline);
+    naga::back::spv::write_vec(&v.module, &v.info, &options, pipeline).map_err(|e| {
         let (a, b) = target.spirv_version();
         CodegenError::Spirv {
             variant: m.variant.clone(),

@@ -30,13 +30,29 @@ const SOURCES: &[(&str, &str)] = &[
     ),
 ];
 
+/// Templates every method shares.
+const SHARED: &[(&str, &str)] = &[
+    ("ssdo/sky.wgsl", include_str!("../../../templates/ssdo/sky.wgsl")),
+    ("ssdo/common.wgsl", include_str!("../../../templates/ssdo/common.wgsl")),
+    ("ssdo/statvo.wgsl", include_str!("../../../templates/ssdo/statvo.wgsl")),
+    ("mip.wgsl.tera", include_str!("../../../templates/mip.wgsl.tera")),
+    ("gbuffer.wgsl.tera", include_str!("../../../templates/gbuffer.wgsl.tera")),
+];
+
 /// The loaded template set, built once (autoescape off: this is WGSL, not HTML).
 pub(crate) fn tera() -> &'static tera::Tera {
     static TERA: OnceLock<tera::Tera> = OnceLock::new();
     TERA.get_or_init(|| {
         let mut t = tera::Tera::new();
         t.autoescape_on(Vec::<&str>::new());
-        t.add_raw_templates(SOURCES.iter().copied())
+        let all = SOURCES
+            .iter()
+            .chain(SHARED)
+            .chain(crate::ssdo_a::TEMPLATES)
+            .chain(crate::ssdo_b::TEMPLATES)
+            .chain(crate::ssdo_c::TEMPLATES)
+            .copied();
+        t.add_raw_templates(all)
             .expect("the embedded templates parse (checked by the snapshot tests)");
         t
     })

@@ -2,14 +2,34 @@
 //! CPU f64 references. No GPU dependency: everything here runs and tests on any machine.
 
 pub mod error;
+pub mod gbuffer;
+pub mod image_pass;
 pub mod limits;
+pub mod method;
+pub mod projection;
+pub mod output;
 pub mod reference;
+pub mod reference_a;
+pub mod reference_b;
+pub mod reference_c;
 pub mod sat;
+pub mod settings;
 pub mod space;
+pub mod ssdo_a;
+pub mod ssdo_b;
+pub mod ssdo_c;
+pub mod statvo;
 pub mod uniforms;
 pub mod variant;
 
 pub use error::{ParseError, Refusal};
 pub use limits::DeviceLimits;
+pub use method::Method;
+pub use output::{MethodOutput, OutputError};
+pub use projection::Projection;
+pub use settings::{FrameInfo, SsdoParams, SsdoSettings};
+pub use ssdo_a::{AVariant, Rotation};
+pub use ssdo_b::BVariant;
+pub use ssdo_c::CVariant;
 pub use sat::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
 pub use variant::Variant;

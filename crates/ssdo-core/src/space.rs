@@ -58,7 +58,26 @@ pub fn sat_space() -> Vec<SatVariant> {
 
 /// Every variant of every method.
 pub fn all() -> Vec<Variant> {
-    sat_space().into_iter().map(Variant::Sat).collect()
+    let mut out: Vec<Variant> = sat_space().into_iter().map(Variant::Sat).collect();
+    out.extend(crate::ssdo_a::AVariant::space().into_iter().map(Variant::A));
+    out.extend(crate::ssdo_b::BVariant::space().into_iter().map(Variant::B));
+    out.extend(crate::ssdo_c::CVariant::space().into_iter().map(Variant::C));
+    out
+}
+
+/// The curated method variants: each method's default preset, plus the layer counts the
+/// pictures compare (B with 1 layer shows StatVO's halos) and the blur-free A.
+pub fn curated_methods() -> Vec<Variant> {
+    use crate::ssdo_a::AVariant;
+    use crate::ssdo_b::BVariant;
+    use crate::ssdo_c::CVariant;
+    vec![
+        Variant::A(AVariant::default()),
+        Variant::A(AVariant { blur: 0, ..AVariant::default() }),
+        Variant::B(BVariant::default()),
+        Variant::B(BVariant { layers: 1, ..BVariant::default() }),
+        Variant::C(CVariant::default()),
+    ]
 }
 
 /// The curated set written to `shaders/`: the default, the paper's configuration (fixed and
@@ -124,6 +143,7 @@ pub fn curated() -> Vec<Variant> {
             }
         }
     }
+    out.extend(curated_methods());
     out
 }
 
@@ -155,8 +175,7 @@ mod tests {
         let names: HashSet<String> = c.iter().map(|v| v.name()).collect();
         assert_eq!(names.len(), c.len());
         for v in &c {
-            let Variant::Sat(s) = v;
-            s.check_structure().unwrap();
+            v.check_structure().unwrap();
         }
     }
 }

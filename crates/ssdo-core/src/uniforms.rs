@@ -22,6 +22,10 @@ impl WgslType for [f32; 4] {
     const WGSL: &'static str = "vec4<f32>";
     const SIZE: usize = 16;
 }
+impl WgslType for [[f32; 4]; 4] {
+    const WGSL: &'static str = "mat4x4<f32>";
+    const SIZE: usize = 64;
+}
 impl WgslType for [u32; 4] {
     const WGSL: &'static str = "vec4<u32>";
     const SIZE: usize = 16;
@@ -91,6 +95,22 @@ uniform_block! {
         pub _pad3: u32,
         /// Unused padding.
         pub _pad4: u32,
+    }
+}
+
+uniform_block! {
+    /// Per-frame uniforms of the G-buffer raster pass.
+    pub struct RasterParams {
+        /// World to view (column-major).
+        pub view: [[f32; 4]; 4],
+        /// View to clip (column-major, wgpu depth range 0..1).
+        pub proj: [[f32; 4]; 4],
+        /// Unit view-space direction towards the sun (w = 0).
+        pub light_dir: [f32; 4],
+        /// Sun colour (w = 0).
+        pub light_color: [f32; 4],
+        /// Sky colour (w = 0).
+        pub sky_color: [f32; 4],
     }
 }
 

@@ -4,14 +4,24 @@
 pub mod context;
 pub mod copy;
 pub mod error;
+pub mod gbuffer;
 pub mod measure;
+pub mod output;
+pub mod pass;
 pub mod readback;
 pub mod sat;
 pub mod texture;
 pub mod timer;
+pub mod util;
+pub mod ssdo_a;
+pub mod ssdo_b;
+pub mod ssdo_c;
 
 pub use context::GpuContext;
 pub use copy::CopyPass;
 pub use error::GpuError;
+pub use gbuffer::{GBuffer, GBufferViews};
+pub use output::Output;
+pub use pass::SsdoPass;
 pub use sat::SatPass;
 pub use timer::Timer;

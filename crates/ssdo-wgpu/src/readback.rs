@@ -67,19 +67,31 @@ pub fn read_texture_16b(
     texture: &wgpu::Texture,
     what: &'static str,
 ) -> Result<Vec<u8>, GpuError> {
-    let size = texture.size();
+    read_texture_level(ctx, texture, 0, 16, what)
+}
+
+/// Reads mip `level` of every layer of a 2D (array) texture with `texel_bytes`-byte texels
+/// into tightly packed, row-major bytes, layer after layer.
+pub fn read_texture_level(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    level: u32,
+    texel_bytes: usize,
+    what: &'static str,
+) -> Result<Vec<u8>, GpuError> {
+    let size = texture.size().mip_level_size(level, texture.dimension());
     let (w, h, layers) = (
         size.width as usize,
         size.height as usize,
         size.depth_or_array_layers as usize,
     );
-    let row = w * 16;
+    let row = w * texel_bytes;
     let padded = row.div_ceil(256) * 256;
     let staged = read_staged(ctx, (padded * h * layers) as u64, what, |enc, staging| {
         enc.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture,
-                mip_level: 0,
+                mip_level: level,
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
             },
@@ -98,5 +110,43 @@ pub fn read_texture_16b(
         .chunks(padded)
         .flat_map(|r| &r[..row])
         .copied()
+        .collect())
+}
+
+/// Reads mip `level` of an `rgba32float` texture as texels.
+pub fn read_rgba32f(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    level: u32,
+    what: &'static str,
+) -> Result<Vec<[f32; 4]>, GpuError> {
+    Ok(bytemuck::pod_collect_to_vec(&read_texture_level(ctx, texture, level, 16, what)?))
+}
+
+/// Reads mip `level` of an `rgba16float` texture as f32 texels.
+pub fn read_rgba16f(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    level: u32,
+    what: &'static str,
+) -> Result<Vec<[f32; 4]>, GpuError> {
+    let bytes = read_texture_level(ctx, texture, level, 8, what)?;
+    let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&bytes);
+    Ok(halves
+        .chunks_exact(4)
+        .map(|c| [0, 1, 2, 3].map(|k| half::f16::from_bits(c[k]).to_f32()))
+        .collect())
+}
+
+/// Reads an `rgba8unorm` texture as f32 texels in [0, 1].
+pub fn read_rgba8(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    what: &'static str,
+) -> Result<Vec<[f32; 4]>, GpuError> {
+    let bytes = read_texture_level(ctx, texture, 0, 4, what)?;
+    Ok(bytes
+        .chunks_exact(4)
+        .map(|c| [0, 1, 2, 3].map(|k| c[k] as f32 / 255.0))
         .collect())
 }

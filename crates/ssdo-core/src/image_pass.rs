@@ -1,0 +1,38 @@
+//! Constants shared by every per-pixel pass of the methods.
+
+/// Workgroup of every per-pixel compute pass: 8x8 = 64 invocations, a multiple of every
+/// subgroup size and within WebGPU's default limits (256 invocations), so no method pass
+/// can be refused for its workgroup.
+pub const IMAGE_WORKGROUP: [u32; 2] = [8, 8];
+
+/// Deepest G-buffer mip level a method may read (the paper reads 1; 2 halves it again).
+pub const MAX_MIP: u32 = 2;
+
+/// Workgroups that cover a `width x height` image with [`IMAGE_WORKGROUP`].
+pub fn image_groups(width: u32, height: u32) -> [u32; 2] {
+    [
+        width.div_ceil(IMAGE_WORKGROUP[0]),
+        height.div_ceil(IMAGE_WORKGROUP[1]),
+    ]
+}
+
+/// Size of mip `level` of a `width x height` image (wgpu's rule: halve, floor, at least 1).
+pub fn mip_size(width: u32, height: u32, level: u32) -> (u32, u32) {
+    ((width >> level).max(1), (height >> level).max(1))
+}
+
+/// Refuses a device whose workgroup limits are below the 8x8 image workgroup.
+pub fn check_image_workgroup(limits: &crate::DeviceLimits) -> Result<(), crate::Refusal> {
+    let n = IMAGE_WORKGROUP[0] * IMAGE_WORKGROUP[1];
+    if n > limits.max_invocations_per_workgroup || IMAGE_WORKGROUP[0] > limits.max_workgroup_size_x {
+        return Err(crate::Refusal::new(
+            "image workgroup",
+            format!("{}x{}", IMAGE_WORKGROUP[0], IMAGE_WORKGROUP[1]),
+            format!(
+                "at most {} invocations (max_compute_invocations_per_workgroup of {})",
+                limits.max_invocations_per_workgroup, limits.source
+            ),
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,88 @@
+//! What every method writes, on the CPU, and how a GPU result is compared with its f64
+//! reference.
+
+use serde::Serialize;
+
+/// A method's output: `color` holds the final colour (rgb) and the visibility (a, in
+/// [0, 1], 1 = unoccluded); `indirect` holds the indirect bounce (rgb; a = 0). Row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodOutput {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Final colour and visibility.
+    pub color: Vec<[f32; 4]>,
+    /// Indirect bounce.
+    pub indirect: Vec<[f32; 4]>,
+}
+
+/// The difference between two outputs, over every channel of both textures.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct OutputError {
+    /// Root mean square difference.
+    pub rms: f64,
+    /// Largest absolute difference.
+    pub max_abs: f64,
+    /// Fraction of pixels with any channel differing by more than `tolerance`.
+    pub outlier_fraction: f64,
+    /// The per-channel tolerance `outlier_fraction` counts against.
+    pub tolerance: f64,
+    /// Pixels where either side is NaN or infinite.
+    pub non_finite: usize,
+}
+
+impl OutputError {
+    /// Compares `gpu` with `reference` at a per-channel `tolerance`.
+    pub fn between(gpu: &MethodOutput, reference: &MethodOutput, tolerance: f64) -> Self {
+        assert_eq!((gpu.width, gpu.height), (reference.width, reference.height));
+        let (mut sq, mut max_abs, mut outliers, mut non_finite, mut count) = (0.0, 0.0f64, 0usize, 0usize, 0usize);
+        for i in 0..gpu.color.len() {
+            let mut worst = 0.0f64;
+            let mut finite = true;
+            for (a, b) in [(&gpu.color[i], &reference.color[i]), (&gpu.indirect[i], &reference.indirect[i])] {
+                for k in 0..4 {
+                    if !a[k].is_finite() || !b[k].is_finite() {
+                        finite = false;
+                        continue;
+                    }
+                    let d = (a[k] as f64 - b[k] as f64).abs();
+                    sq += d * d;
+                    count += 1;
+                    worst = worst.max(d);
+                }
+            }
+            if !finite {
+                non_finite += 1;
+            }
+            max_abs = max_abs.max(worst);
+            if worst > tolerance || !finite {
+                outliers += 1;
+            }
+        }
+        OutputError {
+            rms: (sq / count.max(1) as f64).sqrt(),
+            max_abs,
+            outlier_fraction: outliers as f64 / gpu.color.len().max(1) as f64,
+            tolerance,
+            non_finite,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn error_counts_outliers_and_non_finite_pixels() {
+        let a = MethodOutput { width: 2, height: 1, color: vec![[0.0; 4], [1.0; 4]], indirect: vec![[0.0; 4]; 2] };
+        let mut b = a.clone();
+        b.color[1][0] = 1.5;
+        b.indirect[0][2] = f32::NAN;
+        let e = OutputError::between(&a, &b, 0.1);
+        assert_eq!(e.non_finite, 1);
+        assert_eq!(e.outlier_fraction, 1.0);
+        assert!((e.max_abs - 0.5).abs() < 1e-12);
+    }
+}

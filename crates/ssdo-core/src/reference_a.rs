@@ -1,0 +1,1 @@
+//! SSDO-A in f64: the reference its GPU passes are tested against.

@@ -1,0 +1,1 @@
+//! SSDO-B in f64: the reference its GPU passes are tested against.

@@ -1,0 +1,1 @@
+//! SSDO-C in f64: the reference its GPU passes are tested against.

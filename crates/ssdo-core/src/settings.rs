@@ -1,0 +1,149 @@
+//! The scalar knobs every method reads at run time (uniforms, not template parameters), with
+//! the reason for each default, and the uniform block they become.
+
+use crate::uniform_block;
+use serde::{Deserialize, Serialize};
+
+/// Scalar parameters of the methods. Each default carries its reason.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SsdoSettings {
+    /// World-space radius of A's hemisphere and of B's and C's depth box (half extent).
+    pub radius: f32,
+    /// A sample is occluded only if it lies this fraction of the radius behind the depth
+    /// buffer: keeps a plane from occluding itself through depth quantisation.
+    pub depth_bias: f32,
+    /// Brightness factor `A` of eq. 8 (B, C) and the scale of A's sky occlusion.
+    pub occlusion_strength: f32,
+    /// Scale of the indirect bounce (A_s of eq. 6 for A; the factor of eq. 9 for B, C).
+    pub indirect_strength: f32,
+    /// Exponent `p` of eq. 7 (the directional factor).
+    pub directional_power: f32,
+    /// Largest box half size, in texels of the table's mip level (B).
+    pub box_max_texels: f32,
+    /// Relative depth difference at which an aware-blur tap's weight falls to 1/e.
+    pub blur_depth_sigma: f32,
+    /// Exponent of the normal weight `max(n . n', 0)^k` of the aware blurs.
+    pub blur_normal_power: f32,
+    /// Relative depth difference between the mip and full resolution beyond which C's edge
+    /// fix drops occlusion.
+    pub edge_threshold: f32,
+}
+
+impl Default for SsdoSettings {
+    fn default() -> Self {
+        SsdoSettings {
+            // About a tenth of the built-in rooms and the size of their small objects:
+            // contact creases, not room-scale darkening.
+            radius: 0.6,
+            // 5% of the radius: above f32 depth noise at the far plane of the built-in scenes.
+            depth_bias: 0.05,
+            // 1 = the equations as written.
+            occlusion_strength: 1.0,
+            // 1 = the equations as written.
+            indirect_strength: 1.0,
+            // The authors' 5.5 hides StatVO on every lit surface; 2 keeps the coupling to
+            // the light direction while creases on lit floors stay visible.
+            directional_power: 2.0,
+            // 32 texels of mip 1 = 64 pixels: bounds the box near the camera, where the
+            // world radius covers most of the screen.
+            box_max_texels: 32.0,
+            // 5%: a step between objects is cut, the depth slope of a tilted plane is not.
+            blur_depth_sigma: 0.05,
+            // 8: taps across a 45 degree crease keep 6% of their weight.
+            blur_normal_power: 8.0,
+            // 10%: the jagged mip-1 outline of a near object over a far wall differs by
+            // far more; a tilted plane by far less.
+            edge_threshold: 0.1,
+        }
+    }
+}
+
+uniform_block! {
+    /// Per-frame uniforms of every method pass, built by [`SsdoParams::new`].
+    pub struct SsdoParams {
+        /// Full-resolution width.
+        pub width: u32,
+        /// Full-resolution height.
+        pub height: u32,
+        /// Unused; keeps the vectors aligned.
+        pub _pad0: u32,
+        /// Unused; keeps the vectors aligned.
+        pub _pad1: u32,
+        /// Projection: (P[0][0], P[1][1], near, far) of a symmetric perspective.
+        pub proj: [f32; 4],
+        /// Unit view-space direction towards the sun (w = 0).
+        pub light_dir: [f32; 4],
+        /// Sun colour (irradiance at normal incidence; w = 0).
+        pub light_color: [f32; 4],
+        /// Sky colour (uniform radiance; w = 0).
+        pub sky_color: [f32; 4],
+        /// [`SsdoSettings::radius`].
+        pub radius: f32,
+        /// [`SsdoSettings::depth_bias`].
+        pub depth_bias: f32,
+        /// [`SsdoSettings::occlusion_strength`].
+        pub occlusion_strength: f32,
+        /// [`SsdoSettings::indirect_strength`].
+        pub indirect_strength: f32,
+        /// [`SsdoSettings::directional_power`].
+        pub directional_power: f32,
+        /// [`SsdoSettings::box_max_texels`].
+        pub box_max_texels: f32,
+        /// [`SsdoSettings::blur_depth_sigma`].
+        pub blur_depth_sigma: f32,
+        /// [`SsdoSettings::blur_normal_power`].
+        pub blur_normal_power: f32,
+        /// [`SsdoSettings::edge_threshold`].
+        pub edge_threshold: f32,
+        /// Unused padding.
+        pub _pad2: u32,
+        /// Unused padding.
+        pub _pad3: u32,
+        /// Unused padding.
+        pub _pad4: u32,
+    }
+}
+
+/// What the methods need to know about the camera and lights of a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameInfo {
+    /// Full-resolution width.
+    pub width: u32,
+    /// Full-resolution height.
+    pub height: u32,
+    /// The projection.
+    pub projection: crate::projection::Projection,
+    /// Unit view-space direction towards the sun.
+    pub light_dir: [f32; 3],
+    /// Sun colour.
+    pub light_color: [f32; 3],
+    /// Sky colour.
+    pub sky_color: [f32; 3],
+}
+
+impl SsdoParams {
+    /// The uniform block of one frame.
+    pub fn new(frame: &FrameInfo, s: &SsdoSettings) -> Self {
+        let v4 = |v: [f32; 3]| [v[0], v[1], v[2], 0.0];
+        let p = frame.projection;
+        SsdoParams {
+            width: frame.width,
+            height: frame.height,
+            proj: [p.p00, p.p11, p.near, p.far],
+            light_dir: v4(frame.light_dir),
+            light_color: v4(frame.light_color),
+            sky_color: v4(frame.sky_color),
+            radius: s.radius,
+            depth_bias: s.depth_bias,
+            occlusion_strength: s.occlusion_strength,
+            indirect_strength: s.indirect_strength,
+            directional_power: s.directional_power,
+            box_max_texels: s.box_max_texels,
+            blur_depth_sigma: s.blur_depth_sigma,
+            blur_normal_power: s.blur_normal_power,
+            edge_threshold: s.edge_threshold,
+            ..Default::default()
+        }
+    }
+}

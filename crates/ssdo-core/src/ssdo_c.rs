@@ -1,0 +1,129 @@
+//! SSDO-C's knobs: blur kernel size, input mip level, the edge fix.
+
+use crate::error::{ParseError, Refusal};
+use crate::image_pass::MAX_MIP;
+use crate::limits::DeviceLimits;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Kernel sizes the space enumerates (taps per direction of the separable Gaussian).
+pub const KERNELS: &[u32] = &[3, 5, 7, 9];
+
+/// One SSDO-C variant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct CVariant {
+    /// Taps per direction of the separable depth- and normal-aware Gaussian.
+    pub kernel: u32,
+    /// G-buffer mip level the blur reads (0 = full resolution).
+    pub mip: u32,
+    /// Cut occlusion where the mip's depth and the full-resolution depth disagree.
+    pub edge_fix: bool,
+}
+
+impl Default for CVariant {
+    /// The paper's configuration: a 5x5 kernel over mip 1, with the edge fix.
+    fn default() -> Self {
+        CVariant {
+            kernel: 5,
+            mip: 1,
+            edge_fix: true,
+        }
+    }
+}
+
+impl CVariant {
+    /// Stable name, e.g. `ssdo-c-k5-m1-edge`.
+    pub fn name(&self) -> String {
+        format!(
+            "ssdo-c-k{}-m{}-{}",
+            self.kernel,
+            self.mip,
+            if self.edge_fix { "edge" } else { "noedge" }
+        )
+    }
+
+    /// Compute dispatches per frame: horizontal blur, vertical blur, shading.
+    pub fn dispatches(&self) -> u32 {
+        3
+    }
+
+    /// Checks the knobs against the space's rules.
+    pub fn check_structure(&self) -> Result<(), Refusal> {
+        if !KERNELS.contains(&self.kernel) {
+            return Err(Refusal::new("kernel", self.kernel, format!("one of {KERNELS:?}")));
+        }
+        if self.mip > MAX_MIP {
+            return Err(Refusal::new("mip", self.mip, format!("0..={MAX_MIP}")));
+        }
+        Ok(())
+    }
+
+    /// Checks against a device: the 8x8 image workgroup fits every WebGPU device.
+    pub fn check(&self, limits: &DeviceLimits) -> Result<(), Refusal> {
+        self.check_structure()?;
+        crate::image_pass::check_image_workgroup(limits)
+    }
+
+    /// Parses a name written by [`CVariant::name`].
+    pub fn parse(name: &str) -> Result<Self, ParseError> {
+        let bad = |reason: &str| ParseError {
+            name: name.into(),
+            reason: format!("{reason}; expected ssdo-c-k{{kernel}}-m{{mip}}-{{edge|noedge}}"),
+        };
+        let rest = name.strip_prefix("ssdo-c-").ok_or_else(|| bad("no ssdo-c- prefix"))?;
+        let parts: Vec<&str> = rest.split('-').collect();
+        let [k, m, e] = parts[..] else {
+            return Err(bad("wrong number of fields"));
+        };
+        let num = |p: &str, prefix: &str, what: &str| {
+            p.strip_prefix(prefix)
+                .and_then(|n| n.parse::<u32>().ok())
+                .ok_or_else(|| bad(&format!("bad {what} field `{p}`")))
+        };
+        let edge_fix = match e {
+            "edge" => true,
+            "noedge" => false,
+            _ => return Err(bad(&format!("bad edge field `{e}`"))),
+        };
+        Ok(CVariant {
+            kernel: num(k, "k", "kernel")?,
+            mip: num(m, "m", "mip")?,
+            edge_fix,
+        })
+    }
+
+    /// Every SSDO-C variant.
+    pub fn space() -> Vec<CVariant> {
+        let mut out = Vec::new();
+        for &kernel in KERNELS {
+            for mip in 0..=MAX_MIP {
+                for edge_fix in [false, true] {
+                    out.push(CVariant { kernel, mip, edge_fix });
+                }
+            }
+        }
+        out
+    }
+}
+
+impl fmt::Display for CVariant {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_bad_knobs_are_named() {
+        for v in CVariant::space() {
+            assert_eq!(CVariant::parse(&v.name()).unwrap(), v);
+        }
+        let r = CVariant { kernel: 4, ..Default::default() }.check_structure().unwrap_err();
+        assert_eq!(r.knob, "kernel");
+        let r = CVariant { mip: 3, ..Default::default() }.check_structure().unwrap_err();
+        assert_eq!(r.knob, "mip");
+    }
+}

@@ -1,0 +1,95 @@
+//! StatVO shading shared by SSDO-B and SSDO-C (eq. 2, 7, 8, 9), in f64: the mirror of
+//! `templates/ssdo/statvo.wgsl`, line for line.
+
+use crate::settings::SsdoParams;
+
+/// Eq. 2 with the depth box `[z - r, z + r]`: `v = (z_B - mu) / (z_B - z_T)`; psi keeps
+/// `v` in [0, 1] and is 0 outside; a flat surface has `v = 1/2`, so the occlusion is
+/// `saturate(2 psi - 1)`.
+pub fn statvo(z: f64, mu: f64, r: f64) -> f64 {
+    let v = (z + r - mu) / (2.0 * r);
+    let psi = if (0.0..=1.0).contains(&v) { v } else { 0.0 };
+    (2.0 * psi - 1.0).clamp(0.0, 1.0)
+}
+
+/// Eq. 7: `D = saturate((1 - max(n_avg . L, 0))^p)`.
+pub fn directional(n_avg: [f64; 3], light: [f64; 3], p: f64) -> f64 {
+    (1.0 - dot(n_avg, light).max(0.0)).powf(p).clamp(0.0, 1.0)
+}
+
+/// rho of eq. 9: hue turned by 180 degrees, `max + min - x` per channel.
+pub fn hue_flip(c: [f64; 3]) -> [f64; 3] {
+    let hi = c[0].max(c[1]).max(c[2]);
+    let lo = c[0].min(c[1]).min(c[2]);
+    c.map(|x| hi + lo - x)
+}
+
+/// One shaded pixel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shaded {
+    /// Final colour.
+    pub color: [f64; 3],
+    /// Visibility in [0, 1].
+    pub visibility: f64,
+    /// Indirect bounce.
+    pub indirect: [f64; 3],
+}
+
+/// Eq. 8 and 9 for one pixel (see the WGSL for the formulas).
+pub fn shade(params: &SsdoParams, c: [f64; 3], occ: f64, d: f64, c_avg: [f64; 3]) -> Shaded {
+    let lc = [0, 1, 2].map(|k| params.light_color[k] as f64);
+    let len = dot(lc, lc).sqrt();
+    let tint = if len > 0.0 {
+        lc.map(|v| v / len * 1.7320508f32 as f64)
+    } else {
+        [1.0; 3]
+    };
+    let w = (params.occlusion_strength as f64 * d * occ).clamp(0.0, 1.0);
+    let bleed = hue_flip([0, 1, 2].map(|k| (c[k] - c_avg[k]).clamp(0.0, 1.0)));
+    let s = params.indirect_strength as f64 * (1.0 - d) * (1.0 - occ);
+    let indirect = [0, 1, 2].map(|k| s * bleed[k] * c_avg[k] * lc[k]);
+    let direct = [0, 1, 2].map(|k| c[k] + (c[k] * (1.0 - occ) * tint[k] - c[k]) * w);
+    Shaded {
+        color: [0, 1, 2].map(|k| direct[k] + indirect[k]),
+        visibility: 1.0 - w * occ,
+        indirect,
+    }
+}
+
+/// Dot product.
+pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flat_is_unoccluded_creases_are_and_far_foreground_is_not() {
+        assert_eq!(statvo(5.0, 5.0, 0.5), 0.0);
+        assert!((statvo(5.0, 4.8, 0.5) - 0.4).abs() < 1e-12);
+        assert_eq!(statvo(5.0, 3.0, 0.5), 0.0);
+        assert_eq!(statvo(5.0, 5.4, 0.5), 0.0);
+    }
+
+    #[test]
+    fn hue_flip_turns_red_to_cyan_and_keeps_grey() {
+        assert_eq!(hue_flip([1.0, 0.0, 0.0]), [0.0, 1.0, 1.0]);
+        assert_eq!(hue_flip([0.3, 0.3, 0.3]), [0.3, 0.3, 0.3]);
+    }
+
+    #[test]
+    fn no_occlusion_leaves_the_colour_alone_under_white_light() {
+        let p = SsdoParams {
+            light_color: [2.0, 2.0, 2.0, 0.0],
+            occlusion_strength: 1.0,
+            indirect_strength: 1.0,
+            ..Default::default()
+        };
+        let s = shade(&p, [0.5, 0.4, 0.3], 0.0, 1.0, [0.5, 0.4, 0.3]);
+        assert!((s.color[0] - 0.5).abs() < 1e-12 && s.visibility == 1.0);
+        let dark = shade(&p, [0.5, 0.4, 0.3], 0.8, 1.0, [0.5, 0.4, 0.3]);
+        assert!(dark.color[0] < 0.2 && dark.visibility < 0.5);
+    }
+}

@@ -1,0 +1,25 @@
+//! The interface every method pass offers an engine: create from a device, a variant and the
+//! G-buffer's views; set the frame's uniforms; encode into the engine's own encoder; resize.
+
+use crate::context::GpuContext;
+use crate::error::GpuError;
+use crate::gbuffer::GBufferViews;
+use crate::output::Output;
+use crate::timer::Timer;
+use ssdo_core::SsdoParams;
+
+/// One method's passes, compiled and bound.
+pub trait SsdoPass {
+    /// The variant's stable name.
+    fn variant_name(&self) -> String;
+    /// Names of the compute dispatches in the order `encode` records them (one timer pair each).
+    fn pass_names(&self) -> Vec<String>;
+    /// Writes the frame's uniforms (camera, lights, scalar settings).
+    fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams);
+    /// Records every dispatch; with a timer, dispatch `i` is timed as pair `first + i`.
+    fn encode(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&Timer, u32)>);
+    /// The output textures.
+    fn output(&self) -> &Output;
+    /// Rebinds to a G-buffer of another size (recreates size-dependent resources).
+    fn resize(&mut self, ctx: &GpuContext, gbuffer: &GBufferViews) -> Result<(), GpuError>;
+}

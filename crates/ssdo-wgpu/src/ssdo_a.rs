@@ -1,0 +1,1 @@
+//! SSDO-A on the GPU: the pass an engine embeds.

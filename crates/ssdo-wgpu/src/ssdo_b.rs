@@ -1,0 +1,1 @@
+//! SSDO-B on the GPU: the pass an engine embeds.

@@ -1,0 +1,1 @@
+//! SSDO-C on the GPU: the pass an engine embeds.

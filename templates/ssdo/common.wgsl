@@ -1,0 +1,18 @@
+// Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
+// View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
+{{ params }}
+@group(0) @binding(0) var<uniform> params: SsdoParams;
+
+{% include "ssdo/sky.wgsl" %}
+// View-space position seen through continuous pixel coordinate `p` at depth `z`, in an image of `size`.
+fn view_position(p: vec2<f32>, z: f32, size: vec2<f32>) -> vec3<f32> {
+    let ndc = vec2(2.0 * p.x / size.x - 1.0, 1.0 - 2.0 * p.y / size.y);
+    return vec3(ndc.x * z / params.proj.x, ndc.y * z / params.proj.y, -z);
+}
+
+// Continuous pixel coordinate of a view-space point with -q.z > 0.
+fn project(q: vec3<f32>, size: vec2<f32>) -> vec2<f32> {
+    let z = -q.z;
+    let ndc = vec2(params.proj.x * q.x / z, params.proj.y * q.y / z);
+    return vec2((ndc.x + 1.0) * 0.5 * size.x, (1.0 - ndc.y) * 0.5 * size.y);
+}

@@ -1,0 +1,50 @@
+// StatVO shading shared by SSDO-B and SSDO-C (eq. 2, 7, 8, 9); mirrored in f64 by
+// ssdo_core::statvo. Needs ssdo/common.wgsl (params) first.
+
+// Eq. 2 with the depth box [z - r, z + r] around the pixel: v = (z_B - mu) / (z_B - z_T).
+// psi keeps v in [0, 1] and drops to 0 outside (mean behind the box, or a foreground
+// object beyond it); a flat surface has v = 1/2, so occlusion = saturate(2 psi - 1).
+fn statvo(z: f32, mu: f32, r: f32) -> f32 {
+    let v = (z + r - mu) / (2.0 * r);
+    let psi = select(0.0, v, v >= 0.0 && v <= 1.0);
+    return clamp(2.0 * psi - 1.0, 0.0, 1.0);
+}
+
+// Eq. 7: D = saturate((1 - max(n_avg . L, 0))^p).
+fn directional(n_avg: vec3<f32>, light: vec3<f32>, p: f32) -> f32 {
+    return clamp(pow(1.0 - max(dot(n_avg, light), 0.0), p), 0.0, 1.0);
+}
+
+// rho of eq. 9: the hue of saturate(c_x - c_avg) turned by 180 degrees in HSV, which for
+// non-negative rgb is max + min - x per channel (value and saturation kept).
+fn hue_flip(c: vec3<f32>) -> vec3<f32> {
+    let hi = max(c.x, max(c.y, c.z));
+    let lo = min(c.x, min(c.y, c.z));
+    return vec3(hi + lo) - c;
+}
+
+struct Shaded {
+    color: vec3<f32>,
+    visibility: f32,
+    indirect: vec3<f32>,
+}
+
+// Eq. 8 and 9 for one pixel: `c` its direct-lit colour, `occ` = statvo(), `d` = directional(),
+// `c_avg` the average colour around it.
+// Direct: the darkening weight w = saturate(A D occ) blends c towards c (1 - occ) t, where
+// t = L_c / |L_c| * sqrt(3) is the light's tint scaled so white light does not darken by itself.
+// Indirect: I = strength * rho(saturate(c - c_avg)) * c_avg * L_c * (1 - D) * (1 - occ).
+fn shade(c: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
+    let lc = params.light_color.xyz;
+    let len = length(lc);
+    let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
+    let w = clamp(params.occlusion_strength * d * occ, 0.0, 1.0);
+    let direct = mix(c, c * (1.0 - occ) * tint, w);
+    let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
+    let indirect = params.indirect_strength * bleed * c_avg * lc * (1.0 - d) * (1.0 - occ);
+    var out: Shaded;
+    out.color = direct + indirect;
+    out.visibility = 1.0 - w * occ;
+    out.indirect = indirect;
+    return out;
+}
