@@ -131,10 +131,14 @@ fn main() -> ExitCode {
     }
 }
 
-/// Parses a variant name for `--variant`.
+/// Parses a SAT variant name for `ssdo sat --variant`.
 pub fn parse_variant(name: &str) -> Result<ssdo_core::SatVariant, Failure> {
     match Variant::parse(name).map_err(Failure::input)? {
         Variant::Sat(v) => Ok(v),
+        other => Err(Failure::input(format!(
+            "`{name}` is an {} variant; `ssdo sat` takes a `sat-` variant (see `ssdo variants`)",
+            other.method()
+        ))),
     }
 }
 
