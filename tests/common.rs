@@ -47,3 +47,17 @@ pub fn fresh_seed() -> u64 {
     eprintln!("seed {s} (replay with SSDO_TEST_SEED={s})");
     s
 }
+
+/// A built-in scene rasterised at a size, with its mips, what the GPU holds read back, and
+/// the frame the methods need.
+pub fn scene_gbuffer(
+    ctx: &GpuContext,
+    name: &str,
+    width: u32,
+    height: u32,
+) -> (ssdo_wgpu::GBuffer, ssdo_core::gbuffer::GBufferData, ssdo_core::FrameInfo) {
+    let scene = ssdo_scenes::builtin(name).expect("built-in scene");
+    let (g, frame) = ssdo_wgpu::render_scene(ctx, &scene, width, height).expect("raster");
+    let back = g.read(ctx).expect("readback");
+    (g, back, frame.info)
+}

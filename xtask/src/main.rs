@@ -29,9 +29,10 @@ enum Task {
         #[arg(long)]
         json: Option<PathBuf>,
     },
-    /// Sweep the SAT space on the GPU at 1280x720, 1920x1080 and 4096x2160 (runs `ssdo bench`).
+    /// Benchmark none, SSDO-A, B and C on the default scene at 1280x720 (runs `ssdo bench`);
+    /// `cargo xtask bench -- sat` sweeps the SAT space instead.
     Bench {
-        /// Extra arguments for `ssdo bench` (e.g. `--sizes 640x360 --repeats 5`).
+        /// Extra arguments for `ssdo bench` (e.g. `--size 1920x1080`, or `sat --sizes 640x360`).
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
@@ -92,7 +93,7 @@ fn main() -> ExitCode {
         Task::Codegen { check } => provision::ensure(false, true).and_then(|()| codegen::run(check)),
         Task::Validate { json } => provision::ensure(false, true).and_then(|()| validate::run(json.as_deref())),
         Task::Bench { args } => provision::ensure(true, false)
-            .and_then(|()| run(ssdo(&["bench", "sat"], &args), "ssdo bench sat (SAT space sweep)")),
+            .and_then(|()| run(ssdo(&["bench"], &args), "ssdo bench (methods; `-- sat` sweeps the SAT space)")),
         Task::Test { args } => provision::ensure(true, true).and_then(|()| {
             codegen::run(true)?;
             validate::run(None)?;

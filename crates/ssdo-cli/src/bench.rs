@@ -1,4 +1,5 @@
-//! `ssdo bench sat`: sweeps the SAT space on one adapter, best first.
+//! `ssdo bench sat`: sweeps the SAT space on one adapter, best first. (`ssdo bench` alone
+//! benchmarks the methods: see `bench_methods`.)
 //!
 //! Stage 1 runs every shape (tile, elements per invocation, scan, padding, columns, storage)
 //! that fits the device at a small probe size, one input in the f32-offset mode, once each.
@@ -13,15 +14,20 @@ use ssdo_wgpu::GpuContext;
 use ssdo_wgpu::measure::{MeasureOptions, SatMeasurement, measure};
 use std::io::Write;
 
-/// Arguments of `ssdo bench`.
+/// Arguments of `ssdo bench`: the methods by default, or a family's sweep.
 #[derive(Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct BenchArgs {
     #[command(subcommand)]
-    family: Family,
+    family: Option<Family>,
+    #[command(flatten)]
+    methods: crate::bench_methods::MethodBench,
 }
 
 #[derive(Subcommand)]
 enum Family {
+    /// none, SSDO-A, B and C on one G-buffer (the default).
+    Methods(crate::bench_methods::MethodBench),
     /// Sweep summed-area-table variants.
     Sat(SatBench),
 }
@@ -62,7 +68,14 @@ struct Row {
 
 /// Runs a benchmark.
 pub fn run(args: &BenchArgs) -> Result<(), Failure> {
-    let Family::Sat(b) = &args.family;
+    match &args.family {
+        None => crate::bench_methods::run(&args.methods),
+        Some(Family::Methods(m)) => crate::bench_methods::run(m),
+        Some(Family::Sat(b)) => run_sat(b),
+    }
+}
+
+fn run_sat(b: &SatBench) -> Result<(), Failure> {
     if b.sizes.is_empty() {
         return Err(Failure::input("--sizes is empty"));
     }

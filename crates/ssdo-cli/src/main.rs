@@ -1,6 +1,9 @@
 //! `ssdo`: run, check and benchmark SSDO shader variants on a real adapter.
 
 mod bench;
+mod bench_methods;
+mod picture;
+mod render_cmd;
 mod sat_cmd;
 
 use clap::{Parser, Subcommand};
@@ -24,7 +27,9 @@ enum Command {
     /// Build one SAT variant's table over seeded random input, check it against the f64
     /// reference and time it against the copy kernel.
     Sat(sat_cmd::SatArgs),
-    /// Benchmark families of variants (`ssdo bench sat`).
+    /// Rasterise a scene, run the methods on its G-buffer and write PNGs and a contact sheet.
+    Render(render_cmd::RenderArgs),
+    /// Benchmark the methods on one G-buffer (`ssdo bench`), or sweep SAT variants (`ssdo bench sat`).
     Bench(bench::BenchArgs),
     /// List the adapters this machine offers.
     Adapters,
@@ -37,11 +42,18 @@ enum Command {
         #[arg(long)]
         fit: bool,
     },
-    /// The main job: the default SAT variant and the paper's scheme at 1920x1080, side by side.
+    /// The main job: render the default scene with every method (PNGs and a contact sheet),
+    /// then benchmark the methods on it (table and JSON).
     Demo {
         /// Adapter name (substring, case-insensitive).
         #[arg(long)]
         adapter: Option<String>,
+        /// Frame size.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Output folder.
+        #[arg(long, default_value = "ssdo-out")]
+        out: std::path::PathBuf,
     },
 }
 
@@ -96,10 +108,35 @@ fn variants(limits: Option<String>, fit: bool) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `ssdo demo`: `ssdo render` then `ssdo bench` on the default scene.
+fn demo(adapter: Option<String>, size: (u32, u32), out: std::path::PathBuf) -> Result<(), Failure> {
+    use clap::Parser as _;
+    let size_arg = format!("{}x{}", size.0, size.1);
+    let mut render = vec!["render".to_string(), "--size".into(), size_arg.clone(), "--out".into()];
+    render.push(out.display().to_string());
+    let json = out.join(ssdo_scenes::DEFAULT_SCENE).join("bench.json");
+    let mut bench = vec!["bench".to_string(), "--size".into(), size_arg, "--json".into(), json.display().to_string()];
+    if let Some(a) = &adapter {
+        render.extend(["--adapter".into(), a.clone()]);
+        bench.extend(["--adapter".into(), a.clone()]);
+    }
+    for args in [render, bench] {
+        let cli = Cli::try_parse_from(std::iter::once("ssdo".to_string()).chain(args))
+            .map_err(|e| Failure { code: 1, message: e.to_string() })?;
+        match cli.command {
+            Command::Render(a) => render_cmd::run(&a)?,
+            Command::Bench(b) => bench::run(&b)?,
+            _ => unreachable!("built above"),
+        }
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sat(args) => sat_cmd::run(&args),
+        Command::Render(args) => render_cmd::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Adapters => (|| {
             let names = ssdo_wgpu::context::adapter_names();
@@ -120,7 +157,7 @@ fn main() -> ExitCode {
             }
         })(),
         Command::Variants { limits, fit } => variants(limits, fit),
-        Command::Demo { adapter } => sat_cmd::demo(adapter.as_deref()),
+        Command::Demo { adapter, size, out } => demo(adapter, size, out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

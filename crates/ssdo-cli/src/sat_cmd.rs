@@ -142,17 +142,3 @@ pub fn run(args: &SatArgs) -> Result<(), Failure> {
     }
     Ok(())
 }
-
-/// Runs `ssdo demo`: the default variant beside the paper's scheme, at 1920x1080.
-pub fn demo(adapter: Option<&str>) -> Result<(), Failure> {
-    let ctx = GpuContext::new(adapter)?;
-    let paper = parse_variant("sat-t512-e2-blelloch-gems4-x1-f32-coltree")?;
-    let opts = MeasureOptions::default();
-    let mut rows = Vec::new();
-    for v in [SatVariant::default(), paper] {
-        eprintln!("measuring {v} at 1920x1080 ...");
-        rows.push(measure(&ctx, v, 1920, 1080, &opts)?);
-    }
-    print_table(ctx.name(), &rows);
-    Ok(())
-}

@@ -1,17 +1,244 @@
-//! SSDO-A: variant -> template context -> WGSL, one module per pass.
+//! SSDO-A: variant -> template context -> WGSL, one module per pass: `sample`, and with the
+//! blur on `blur_h` and `blur_v` (the vertical pass composes the output).
 
 use crate::error::CodegenError;
-use crate::render::Module;
-use ssdo_core::AVariant;
+use crate::render::{Module, render_template};
+use serde::Serialize;
+use ssdo_core::image_pass::IMAGE_WORKGROUP;
+use ssdo_core::reference_a::{
+    DIST2_FLOOR_FRACTION, FALLBACK_NORMAL, blur_weights, interleaved_rotations, inverse_weight_sum,
+    kernel,
+};
+use ssdo_core::settings::SsdoParams;
+use ssdo_core::uniforms::UniformBlock;
+use ssdo_core::{AVariant, Rotation};
 
 /// The templates of this method: `(name, text)`.
-pub(crate) const TEMPLATES: &[(&str, &str)] = &[];
+pub(crate) const TEMPLATES: &[(&str, &str)] = &[
+    (
+        "ssdo_a_compose.wgsl.tera",
+        include_str!("../../../templates/ssdo_a_compose.wgsl.tera"),
+    ),
+    (
+        "ssdo_a_sample.wgsl.tera",
+        include_str!("../../../templates/ssdo_a_sample.wgsl.tera"),
+    ),
+    (
+        "ssdo_a_blur.wgsl.tera",
+        include_str!("../../../templates/ssdo_a_blur.wgsl.tera"),
+    ),
+];
 
-/// Renders every pass of an SSDO-A variant.
+/// Everything the SSDO-A templates read; the tables are WGSL literals already.
+#[derive(Serialize)]
+struct AContext {
+    name: String,
+    pass: &'static str,
+    params: String,
+    wg_x: u32,
+    wg_y: u32,
+    samples: u32,
+    kernel: Vec<String>,
+    inv_weight_sum: String,
+    dist2_floor_fraction: String,
+    fallback_normal: String,
+    rotation: &'static str,
+    rotations: Vec<String>,
+    blur: bool,
+    horizontal: bool,
+    taps: u32,
+    weights: Vec<String>,
+}
+
+/// A WGSL `f32` literal that parses back to exactly `v` (Rust's shortest round-trip digits;
+/// naga parses `f`-suffixed literals with `str::parse::<f32>`).
+pub fn f32_literal(v: f32) -> String {
+    format!("{v:?}f")
+}
+
+fn vec_literal(v: &[f32]) -> String {
+    let parts: Vec<String> = v.iter().map(|&c| f32_literal(c)).collect();
+    format!("vec{}({})", v.len(), parts.join(", "))
+}
+
+fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
+    let k = kernel(v.samples);
+    AContext {
+        name: v.name(),
+        pass,
+        params: SsdoParams::wgsl(),
+        wg_x: IMAGE_WORKGROUP[0],
+        wg_y: IMAGE_WORKGROUP[1],
+        samples: v.samples,
+        kernel: k.iter().map(|s| vec_literal(s)).collect(),
+        inv_weight_sum: f32_literal(inverse_weight_sum(&k) as f32),
+        dist2_floor_fraction: f32_literal(DIST2_FLOOR_FRACTION as f32),
+        fallback_normal: vec_literal(&FALLBACK_NORMAL.map(|c| c as f32)),
+        rotation: match v.rotation {
+            Rotation::None => "none",
+            Rotation::Interleaved4 => "interleaved",
+            Rotation::Hash => "hash",
+        },
+        rotations: interleaved_rotations()
+            .iter()
+            .map(|r| vec_literal(r))
+            .collect(),
+        blur: v.blur > 0,
+        horizontal,
+        taps: v.blur,
+        weights: blur_weights(v.blur).into_iter().map(f32_literal).collect(),
+    }
+}
+
+/// Renders every pass of an SSDO-A variant (refusing structurally invalid ones).
 pub fn render(v: &AVariant) -> Result<Vec<Module>, CodegenError> {
-    Err(CodegenError::Template {
-        variant: v.name(),
-        template: "ssdo_a",
-        message: "SSDO-A templates are not written yet".into(),
-    })
+    v.check_structure()
+        .map_err(|refusal| CodegenError::Refused {
+            variant: v.name(),
+            refusal,
+        })?;
+    let name = v.name();
+    let one = |template: &'static str, pass: &'static str, horizontal: bool| {
+        render_template(
+            template,
+            &context(v, pass, horizontal),
+            &name,
+            pass,
+            "main",
+            false,
+        )
+    };
+    let mut out = vec![one("ssdo_a_sample.wgsl.tera", "sample", false)?];
+    if v.blur > 0 {
+        out.push(one("ssdo_a_blur.wgsl.tera", "blur_h", true)?);
+        out.push(one("ssdo_a_blur.wgsl.tera", "blur_v", false)?);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::check::check_variant;
+    use crate::spirv::validate;
+    use ssdo_core::Variant;
+
+    #[test]
+    fn every_variant_renders_and_passes_naga() {
+        let space = AVariant::space();
+        assert_eq!(space.len(), 8 * 3 * 5);
+        for v in space {
+            let r = check_variant(&Variant::A(v), None);
+            assert!(r.naga_passed(), "{}: {:?}", v, r.modules);
+            let mods = r.modules.unwrap();
+            assert_eq!(mods.len() as u32, v.dispatches(), "{v}");
+            let passes: Vec<&str> = mods.iter().map(|m| m.pass).collect();
+            let want: &[&str] = if v.blur == 0 {
+                &["sample"]
+            } else {
+                &["sample", "blur_h", "blur_v"]
+            };
+            assert_eq!(passes, want, "{v}");
+        }
+    }
+
+    #[test]
+    fn refused_variants_name_the_knob() {
+        let e = render(&AVariant {
+            samples: 5,
+            ..Default::default()
+        })
+        .unwrap_err();
+        assert!(
+            matches!(e, CodegenError::Refused { ref refusal, .. } if refusal.knob == "samples"),
+            "{e}"
+        );
+    }
+
+    /// Every f32 literal of a naga constant's initializer, in source order.
+    fn literals(m: &naga::Module, e: naga::Handle<naga::Expression>, out: &mut Vec<f32>) {
+        match &m.global_expressions[e] {
+            naga::Expression::Literal(naga::Literal::F32(v)) => out.push(*v),
+            naga::Expression::Compose { components, .. } => {
+                for &c in components {
+                    literals(m, c, out);
+                }
+            }
+            naga::Expression::Constant(c) => literals(m, m.constants[*c].init, out),
+            other => panic!("unexpected constant expression {other:?}"),
+        }
+    }
+
+    fn constant(m: &naga::Module, name: &str) -> Vec<f32> {
+        let (_, c) = m
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no constant {name}"));
+        let mut out = Vec::new();
+        literals(m, c.init, &mut out);
+        out
+    }
+
+    #[test]
+    fn baked_tables_are_bit_identical_to_the_rust_ones() {
+        for samples in [4, 16, 64] {
+            for rotation in Rotation::ALL {
+                let v = AVariant {
+                    samples,
+                    rotation,
+                    blur: 9,
+                };
+                let mods = render(&v).unwrap();
+                let sample = validate(&mods[0]).unwrap().module;
+                let want: Vec<u32> = kernel(samples)
+                    .iter()
+                    .flatten()
+                    .map(|x| x.to_bits())
+                    .collect();
+                let got: Vec<u32> = constant(&sample, "KERNEL")
+                    .iter()
+                    .map(|x| x.to_bits())
+                    .collect();
+                assert_eq!(got, want, "{v}");
+                if rotation == Rotation::Interleaved4 {
+                    let want: Vec<u32> = interleaved_rotations()
+                        .iter()
+                        .flatten()
+                        .map(|x| x.to_bits())
+                        .collect();
+                    let got: Vec<u32> = constant(&sample, "ROTATIONS")
+                        .iter()
+                        .map(|x| x.to_bits())
+                        .collect();
+                    assert_eq!(got, want);
+                }
+                let blur = validate(&mods[1]).unwrap().module;
+                let want: Vec<u32> = blur_weights(9).iter().map(|x| x.to_bits()).collect();
+                let got: Vec<u32> = constant(&blur, "WEIGHTS")
+                    .iter()
+                    .map(|x| x.to_bits())
+                    .collect();
+                assert_eq!(got, want);
+            }
+        }
+    }
+
+    #[test]
+    fn literals_round_trip_awkward_values() {
+        for v in [
+            0.1f32,
+            -0.5,
+            1.0,
+            1e-7,
+            3.4e38,
+            -0.0,
+            0.33333334,
+            f32::MIN_POSITIVE,
+        ] {
+            let s = f32_literal(v);
+            let parsed: f32 = s.trim_end_matches('f').parse().unwrap();
+            assert_eq!(parsed.to_bits(), v.to_bits(), "{s}");
+        }
+    }
 }

@@ -1,17 +1,151 @@
-//! SSDO-C: variant -> template context -> WGSL, one module per pass.
+//! SSDO-C: variant -> template context -> WGSL, one module per pass: `blur_h` and `blur_v`
+//! (the aware Gaussian over mip `m`, along x then y) and `shade` (StatVO at full resolution).
 
 use crate::error::CodegenError;
-use crate::render::Module;
+use crate::render::{Module, render_template};
+use serde::Serialize;
 use ssdo_core::CVariant;
+use ssdo_core::SsdoParams;
+use ssdo_core::image_pass::IMAGE_WORKGROUP;
+use ssdo_core::reference_c::{
+    MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH, footprint_half_px, spatial_weights,
+};
+use ssdo_core::uniforms::UniformBlock;
 
 /// The templates of this method: `(name, text)`.
-pub(crate) const TEMPLATES: &[(&str, &str)] = &[];
+pub(crate) const TEMPLATES: &[(&str, &str)] = &[
+    (
+        "ssdo_c_mip.wgsl.tera",
+        include_str!("../../../templates/ssdo_c_mip.wgsl.tera"),
+    ),
+    (
+        "ssdo_c_blur.wgsl.tera",
+        include_str!("../../../templates/ssdo_c_blur.wgsl.tera"),
+    ),
+    (
+        "ssdo_c_shade.wgsl.tera",
+        include_str!("../../../templates/ssdo_c_shade.wgsl.tera"),
+    ),
+];
 
-/// Renders every pass of an SSDO-C variant.
+/// Everything the SSDO-C templates read.
+#[derive(Serialize)]
+struct CContext {
+    name: String,
+    pass: &'static str,
+    params: String,
+    wg_x: u32,
+    wg_y: u32,
+    mip: u32,
+    kernel: u32,
+    horizontal: bool,
+    axis: &'static str,
+    weights: String,
+    footprint_half_px: String,
+    edge_fix: bool,
+    min_depth_scale: String,
+    min_normal_length: String,
+}
+
+/// An f32 WGSL literal of `x`: the shortest text that reads back as the same f32.
+fn literal(x: f64) -> String {
+    format!("{:?}", x as f32)
+}
+
+fn context(v: &CVariant, pass: &'static str, horizontal: bool) -> CContext {
+    CContext {
+        name: v.name(),
+        pass,
+        params: SsdoParams::wgsl(),
+        wg_x: IMAGE_WORKGROUP[0],
+        wg_y: IMAGE_WORKGROUP[1],
+        mip: v.mip,
+        kernel: v.kernel,
+        horizontal,
+        axis: if horizontal { "1, 0" } else { "0, 1" },
+        weights: spatial_weights(v.kernel)
+            .into_iter()
+            .map(literal)
+            .collect::<Vec<_>>()
+            .join(", "),
+        footprint_half_px: literal(footprint_half_px(v)),
+        edge_fix: v.edge_fix,
+        min_depth_scale: literal(MIN_DEPTH_SCALE),
+        min_normal_length: literal(MIN_NORMAL_LENGTH),
+    }
+}
+
+/// Renders every pass of an SSDO-C variant, in dispatch order: `blur_h`, `blur_v`, `shade`.
 pub fn render(v: &CVariant) -> Result<Vec<Module>, CodegenError> {
-    Err(CodegenError::Template {
-        variant: v.name(),
-        template: "ssdo_c",
-        message: "SSDO-C templates are not written yet".into(),
-    })
+    let name = v.name();
+    let blur = |pass: &'static str, horizontal: bool| {
+        render_template(
+            "ssdo_c_blur.wgsl.tera",
+            &context(v, pass, horizontal),
+            &name,
+            pass,
+            "main",
+            false,
+        )
+    };
+    let shade = render_template(
+        "ssdo_c_shade.wgsl.tera",
+        &context(v, "shade", false),
+        &name,
+        "shade",
+        "main",
+        false,
+    )?;
+    Ok(vec![blur("blur_h", true)?, blur("blur_v", false)?, shade])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::check::check_variant;
+    use ssdo_core::Variant;
+
+    #[test]
+    fn ssdo_c_every_variant_renders_and_passes_naga() {
+        for v in CVariant::space() {
+            let report = check_variant(&Variant::C(v), None);
+            assert!(report.naga_passed(), "{v}: {:?}", report.modules);
+            let modules = render(&v).unwrap();
+            let passes: Vec<&str> = modules.iter().map(|m| m.pass).collect();
+            assert_eq!(passes, ["blur_h", "blur_v", "shade"], "{v}");
+            assert_eq!(modules.len() as u32, v.dispatches());
+            assert!(
+                modules
+                    .iter()
+                    .all(|m| !m.wgsl.contains("{{") && !m.wgsl.contains("{%"))
+            );
+        }
+    }
+
+    #[test]
+    fn ssdo_c_knobs_reach_the_wgsl() {
+        let v = CVariant {
+            kernel: 7,
+            mip: 2,
+            edge_fix: true,
+        };
+        let m = render(&v).unwrap();
+        assert!(m[0].wgsl.contains("const TAPS: i32 = 7;"), "{}", m[0].wgsl);
+        assert!(m[0].wgsl.contains("textureLoad") && !m[1].wgsl.contains("textureLoad"));
+        assert!(m[2].wgsl.contains("const MIP: u32 = 2u;"));
+        assert!(m[2].wgsl.contains("const FOOTPRINT_HALF_PX: f32 = 14.0;"));
+        assert!(m[2].wgsl.contains("params.edge_threshold"));
+        let off = render(&CVariant {
+            edge_fix: false,
+            ..v
+        })
+        .unwrap();
+        assert!(!off[2].wgsl.contains("params.edge_threshold"));
+        // The weights are the f64 reference's, centre 1 and symmetric.
+        let w = spatial_weights(7);
+        assert!(
+            m[0].wgsl
+                .contains(&format!("{}, 1.0, {}", literal(w[2]), literal(w[4])))
+        );
+    }
 }

@@ -14,7 +14,7 @@ use rand_pcg::Pcg64Mcg;
 
 /// True where the depth means "no geometry": not finite, or not in front of the camera.
 pub fn is_sky(depth: f32) -> bool {
-    !(depth > 0.0 && depth < f32::MAX)
+    !(depth > 0.0 && depth <= f32::MAX)
 }
 
 /// One mip level of the normal+depth and colour textures.
@@ -257,7 +257,7 @@ mod tests {
         for d in [0.0, -1.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
             assert!(is_sky(d), "{d}");
         }
-        assert!(!is_sky(0.01) && !is_sky(1e30));
+        assert!(!is_sky(0.01) && !is_sky(1e30) && !is_sky(f32::MAX));
     }
 
     #[test]

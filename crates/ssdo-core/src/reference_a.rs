@@ -1,1 +1,597 @@
-//! SSDO-A in f64: the reference its GPU passes are tested against.
+//! SSDO-A in f64: the reference its GPU passes are tested against, and the tables the shaders
+//! bake in (sample kernel, rotation pattern, blur weights), so GPU and CPU use bit-identical
+//! f32 values.
+//!
+//! The method (eq. 5 and 6 after Ritschel et al. 2009, a uniform sky as the environment):
+//! - sample pass: N hemisphere samples around each pixel's view-space position; a sample is
+//!   occluded when the depth buffer lies in front of it by more than the bias and by less than
+//!   the radius. Visibility is the cosine-weighted fraction of unoccluded samples; each
+//!   occluded sample's texel sends its direct colour back as a disc of area `pi r^2 / N`;
+//! - an optional separable depth- and normal-aware blur of (visibility, irradiance);
+//! - compose: `direct = c - albedo * sky * (1 - visibility)`, `indirect = albedo * irradiance`.
+
+use crate::gbuffer::{GBufferData, GBufferLevel, is_sky};
+use crate::output::MethodOutput;
+use crate::projection::Projection;
+use crate::settings::SsdoParams;
+use crate::ssdo_a::{AVariant, Rotation};
+
+/// Shortest sample offset, as a fraction of the radius: closer samples sit within a texel of
+/// the pixel and would only test the surface against its own depth.
+pub const MIN_SAMPLE_LENGTH: f64 = 0.1;
+
+/// Floor of `|d|^2` in eq. 6, as a fraction of `radius^2`: with `A_s = pi r^2 / N`, a sender
+/// nearer than `r / sqrt(2)` would subtend more than its share `2 pi / N` of the hemisphere
+/// and the bounce would create energy; at the floor eq. 6 equals the solid-angle estimate.
+pub const DIST2_FLOOR_FRACTION: f64 = 0.5;
+
+/// Gaussian sigma of the blur's spatial weights, as a fraction of its half width: the outer
+/// taps keep e^-2 = 13.5% of the centre's weight, so every tap counts and none dominates.
+pub const BLUR_SIGMA_FRACTION: f64 = 0.5;
+
+/// Normal used where a geometry texel's normal cannot be normalised (zero or not finite):
+/// facing the camera, the orientation every visible surface is closest to on average.
+pub const FALLBACK_NORMAL: [f64; 3] = [0.0, 0.0, 1.0];
+
+/// The 4x4 Bayer (ordered dither) matrix, `[y][x]`: neighbouring pixels get angles far apart.
+pub const BAYER4: [[u32; 4]; 4] = [[0, 8, 2, 10], [12, 4, 14, 6], [3, 11, 1, 9], [15, 7, 13, 5]];
+
+/// Radical inverse of `i` in `base` (van der Corput), in [0, 1).
+pub fn radical_inverse(base: u32, mut i: u32) -> f64 {
+    let (mut inv, mut f) = (0.0, 1.0 / base as f64);
+    while i > 0 {
+        inv += (i % base) as f64 * f;
+        i /= base;
+        f /= base as f64;
+    }
+    inv
+}
+
+/// The tangent-space sample kernel: `xyz` = offset in units of the radius (z along the
+/// normal), `w` = the sample direction's cosine to the normal (its weight in eq. 5).
+///
+/// Directions are Hammersley points mapped uniformly onto the hemisphere (`cos = (i + 0.5)
+/// / N`, azimuth from the base-2 radical inverse), so `sum(V cos) / sum(cos)` estimates eq. 5's
+/// cosine-weighted integral. Lengths come from the base-3 radical inverse `u` (uncorrelated
+/// with both direction coordinates) as `mix(MIN_SAMPLE_LENGTH, 1, u^2)`: samples crowd near
+/// P, where occluders matter most for contact shadows and 1/d^2 makes bounces strongest.
+pub fn kernel(samples: u32) -> Vec<[f32; 4]> {
+    let n = samples.max(1);
+    (0..n)
+        .map(|i| {
+            let cos = (i as f64 + 0.5) / n as f64;
+            let sin = (1.0 - cos * cos).sqrt();
+            let phi = std::f64::consts::TAU * radical_inverse(2, i);
+            let u = radical_inverse(3, i);
+            let len = MIN_SAMPLE_LENGTH + (1.0 - MIN_SAMPLE_LENGTH) * u * u;
+            [
+                (len * sin * phi.cos()) as f32,
+                (len * sin * phi.sin()) as f32,
+                (len * cos) as f32,
+                cos as f32,
+            ]
+        })
+        .collect()
+}
+
+/// `1 / sum(w)` over a kernel: turns the occluded weight into `1 - Vc`.
+pub fn inverse_weight_sum(kernel: &[[f32; 4]]) -> f64 {
+    1.0 / kernel.iter().map(|k| k[3] as f64).sum::<f64>()
+}
+
+/// The 16 (cos, sin) pairs of the interleaved rotation, indexed `(y % 4) * 4 + x % 4`:
+/// angle `2 pi (bayer + 0.5) / 16`.
+pub fn interleaved_rotations() -> [[f32; 2]; 16] {
+    std::array::from_fn(|i| {
+        let b = BAYER4[i / 4][i % 4];
+        let a = std::f64::consts::TAU * (b as f64 + 0.5) / 16.0;
+        [a.cos() as f32, a.sin() as f32]
+    })
+}
+
+/// PCG hash (Jarzynski and Olano 2020, "Hash Functions for GPU Rendering": the best quality
+/// per cost of the integer hashes they test), in u32 arithmetic as in WGSL.
+pub fn pcg(v: u32) -> u32 {
+    let state = v.wrapping_mul(747796405).wrapping_add(2891336453);
+    let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277803737);
+    (word >> 22) ^ word
+}
+
+/// The per-pixel hash of the `Hash` rotation: `pcg(x + pcg(y))`.
+pub fn pixel_hash(x: u32, y: u32) -> u32 {
+    pcg(x.wrapping_add(pcg(y)))
+}
+
+/// Top 24 bits of the hash as a fraction of a turn (exact in f32), in [0, 2 pi).
+pub fn hash_angle(x: u32, y: u32) -> f64 {
+    std::f64::consts::TAU * (pixel_hash(x, y) >> 8) as f64 / (1u32 << 24) as f64
+}
+
+/// (cos, sin) of pixel `(x, y)`'s kernel rotation about the normal.
+pub fn rotation(r: Rotation, x: u32, y: u32) -> [f64; 2] {
+    match r {
+        Rotation::None => [1.0, 0.0],
+        Rotation::Interleaved4 => {
+            interleaved_rotations()[((y % 4) * 4 + x % 4) as usize].map(f64::from)
+        }
+        Rotation::Hash => {
+            let a = hash_angle(x, y);
+            [a.cos(), a.sin()]
+        }
+    }
+}
+
+/// Spatial weights of a blur of `taps` taps (odd), offsets `-taps/2 ..= taps/2`: Gaussian with
+/// sigma `BLUR_SIGMA_FRACTION * taps/2`, centre weight exactly 1.
+pub fn blur_weights(taps: u32) -> Vec<f32> {
+    let half = (taps / 2) as i32;
+    let sigma = BLUR_SIGMA_FRACTION * half.max(1) as f64;
+    (-half..=half)
+        .map(|o| (-(o * o) as f64 / (2.0 * sigma * sigma)).exp() as f32)
+        .collect()
+}
+
+/// Duff et al. 2017's branchless orthonormal basis `(t, b)` around unit `n` (the sign is
+/// taken as `n.z >= 0`, as the shader's `select` does).
+pub fn basis(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let sign = if n[2] >= 0.0 { 1.0 } else { -1.0 };
+    let a = -1.0 / (sign + n[2]);
+    let b = n[0] * n[1] * a;
+    (
+        [1.0 + sign * n[0] * n[0] * a, sign * b, -sign * n[0]],
+        [b, sign + n[1] * n[1] * a, -n[1]],
+    )
+}
+
+/// The unit normal of a geometry texel, or [`FALLBACK_NORMAL`] where it has none.
+pub fn unit_normal(t: [f32; 4]) -> [f64; 3] {
+    let v = [t[0] as f64, t[1] as f64, t[2] as f64];
+    let l2 = dot(v, v);
+    if l2 > 0.0 && l2.is_finite() {
+        let s = 1.0 / l2.sqrt();
+        v.map(|c| c * s)
+    } else {
+        FALLBACK_NORMAL
+    }
+}
+
+/// What the sample pass writes per pixel: visibility and the bounce's irradiance factor
+/// `indirect_strength * A_s / pi * sum(L cos_s cos_r / max(d^2, floor))` (the albedo is
+/// applied when composing, so the blur does not smear texture detail). Sky: `(1, 0, 0, 0)`.
+pub type Raw = [f64; 4];
+
+/// The sample pass over level 0 (eq. 5 and 6, before composing).
+pub fn sample_pass(params: &SsdoParams, l0: &GBufferLevel, v: &AVariant) -> Vec<Raw> {
+    let (w, h) = (l0.width, l0.height);
+    let proj = projection(params);
+    let k = kernel(v.samples);
+    let inv_wsum = inverse_weight_sum(&k);
+    let r = params.radius as f64;
+    let near = params.proj[2] as f64;
+    let bias = params.depth_bias as f64 * r;
+    let floor = DIST2_FLOOR_FRACTION * r * r;
+    let area = params.indirect_strength as f64 * r * r / k.len() as f64;
+    let mut out = Vec::with_capacity(l0.nd.len());
+    for y in 0..h {
+        for x in 0..w {
+            let centre = l0.nd[l0.index(x, y)];
+            if is_sky(centre[3]) {
+                out.push([1.0, 0.0, 0.0, 0.0]);
+                continue;
+            }
+            let p = proj.pixel_position(x, y, centre[3] as f64, w, h);
+            let n = unit_normal(centre);
+            let (t0, b0) = basis(n);
+            let [c, s] = rotation(v.rotation, x, y);
+            let t = [0, 1, 2].map(|i| c * t0[i] + s * b0[i]);
+            let b = [0, 1, 2].map(|i| c * b0[i] - s * t0[i]);
+            let mut occ = 0.0;
+            let mut bounce = [0.0f64; 3];
+            for kk in &k {
+                let q = [0, 1, 2].map(|i| {
+                    p[i] + r * (t[i] * kk[0] as f64 + b[i] * kk[1] as f64 + n[i] * kk[2] as f64)
+                });
+                let qz = -q[2];
+                if qz <= near {
+                    continue;
+                }
+                let Some(sp) = proj.project(q, w, h) else {
+                    continue;
+                };
+                if !(sp[0] >= 0.0 && sp[1] >= 0.0 && sp[0] < w as f64 && sp[1] < h as f64) {
+                    continue;
+                }
+                let (tx, ty) = (sp[0] as u32, sp[1] as u32);
+                let sender = l0.nd[l0.index(tx, ty)];
+                let zs = sender[3] as f64;
+                if is_sky(sender[3]) || !(zs < qz - bias && qz - zs < r) {
+                    continue;
+                }
+                occ += kk[3] as f64;
+                let sp = proj.pixel_position(tx, ty, zs, w, h);
+                let d = [0, 1, 2].map(|i| sp[i] - p[i]);
+                let d2 = dot(d, d);
+                let inv_len = if d2 > 0.0 { 1.0 / d2.sqrt() } else { 0.0 };
+                let ns = [0, 1, 2].map(|i| sender[i] as f64);
+                let cos_r = positive(dot(n, d) * inv_len);
+                let cos_s = positive(-dot(ns, d) * inv_len);
+                let f = cos_r * cos_s / d2.max(floor);
+                let l = l0.color[l0.index(tx, ty)];
+                for i in 0..3 {
+                    bounce[i] += l[i] as f64 * f;
+                }
+            }
+            let vis = (1.0 - params.occlusion_strength as f64 * occ * inv_wsum).clamp(0.0, 1.0);
+            out.push([vis, area * bounce[0], area * bounce[1], area * bounce[2]]);
+        }
+    }
+    out
+}
+
+/// One direction of the geometry-aware blur over `src` (sky taps, off-image taps excluded;
+/// weights renormalised; sky pixels keep their value).
+pub fn blur_pass(
+    params: &SsdoParams,
+    l0: &GBufferLevel,
+    src: &[Raw],
+    taps: u32,
+    horizontal: bool,
+) -> Vec<Raw> {
+    let (w, h) = (l0.width as i64, l0.height as i64);
+    let weights = blur_weights(taps);
+    let half = (taps / 2) as i64;
+    let sigma = params.blur_depth_sigma as f64;
+    let power = params.blur_normal_power as f64;
+    let mut out = Vec::with_capacity(src.len());
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            let centre = l0.nd[i];
+            if is_sky(centre[3]) {
+                out.push(src[i]);
+                continue;
+            }
+            let z = centre[3] as f64;
+            let mut sum = [0.0f64; 4];
+            let mut wsum = 0.0;
+            for (j, &ws) in weights.iter().enumerate() {
+                let o = j as i64 - half;
+                let (qx, qy) = if horizontal { (x + o, y) } else { (x, y + o) };
+                if qx < 0 || qy < 0 || qx >= w || qy >= h {
+                    continue;
+                }
+                let qi = (qy * w + qx) as usize;
+                let tap = l0.nd[qi];
+                if is_sky(tap[3]) {
+                    continue;
+                }
+                let dz = (tap[3] as f64 - z) / (z * sigma);
+                let c = (0..3)
+                    .map(|k| centre[k] as f64 * tap[k] as f64)
+                    .sum::<f64>();
+                let wn = if c > 0.0 { c.powf(power) } else { 0.0 };
+                let wt = ws as f64 * (-dz * dz).exp() * wn;
+                for k in 0..4 {
+                    sum[k] += wt * src[qi][k];
+                }
+                wsum += wt;
+            }
+            out.push(if wsum > 0.0 {
+                sum.map(|s| s / wsum)
+            } else {
+                src[i]
+            });
+        }
+    }
+    out
+}
+
+/// Steps 5-7: the final colour, visibility and indirect bounce from (blurred) raw values.
+pub fn compose(params: &SsdoParams, data: &GBufferData, raw: &[Raw]) -> MethodOutput {
+    let l0 = &data.levels[0];
+    let sky = [0, 1, 2].map(|k| params.sky_color[k] as f64);
+    let mut color = Vec::with_capacity(raw.len());
+    let mut indirect = Vec::with_capacity(raw.len());
+    for (i, r) in raw.iter().enumerate() {
+        let c = l0.color[i];
+        if is_sky(l0.nd[i][3]) {
+            color.push([c[0], c[1], c[2], 1.0]);
+            indirect.push([0.0; 4]);
+            continue;
+        }
+        let a = data.albedo[i];
+        let vis = r[0].clamp(0.0, 1.0);
+        let ind = [0, 1, 2].map(|k| a[k] as f64 * r[k + 1]);
+        let col = [0, 1, 2].map(|k| c[k] as f64 - a[k] as f64 * sky[k] * (1.0 - vis) + ind[k]);
+        color.push([col[0] as f32, col[1] as f32, col[2] as f32, vis as f32]);
+        indirect.push([ind[0] as f32, ind[1] as f32, ind[2] as f32, 0.0]);
+    }
+    MethodOutput {
+        width: l0.width,
+        height: l0.height,
+        color,
+        indirect,
+    }
+}
+
+/// SSDO-A of one variant over a G-buffer (level 0 and the albedo; mips are not read).
+pub fn reference(params: &SsdoParams, data: &GBufferData, v: &AVariant) -> MethodOutput {
+    let l0 = &data.levels[0];
+    let mut raw = sample_pass(params, l0, v);
+    if v.blur > 0 {
+        raw = blur_pass(params, l0, &raw, v.blur, true);
+        raw = blur_pass(params, l0, &raw, v.blur, false);
+    }
+    compose(params, data, &raw)
+}
+
+/// The projection the uniforms describe.
+pub fn projection(params: &SsdoParams) -> Projection {
+    Projection {
+        p00: params.proj[0],
+        p11: params.proj[1],
+        near: params.proj[2],
+        far: params.proj[3],
+    }
+}
+
+fn positive(v: f64) -> f64 {
+    if v > 0.0 { v } else { 0.0 }
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gbuffer::{synthetic, synthetic_frame};
+    use crate::settings::SsdoSettings;
+
+    fn params(w: u32, h: u32) -> SsdoParams {
+        SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default())
+    }
+
+    /// A flat G-buffer facing the camera at depth `z`, grey albedo, colour = albedo * (sky + 1).
+    fn flat(w: u32, h: u32, z: f32) -> GBufferData {
+        let n = (w * h) as usize;
+        GBufferData {
+            albedo: vec![[0.5, 0.5, 0.5, 1.0]; n],
+            levels: vec![GBufferLevel {
+                width: w,
+                height: h,
+                nd: vec![[0.0, 0.0, 1.0, z]; n],
+                color: vec![[0.8, 0.8, 0.8, 1.0]; n],
+            }],
+        }
+    }
+
+    #[test]
+    fn kernel_lies_in_the_unit_hemisphere_with_cosine_weights() {
+        for &n in crate::ssdo_a::SAMPLE_COUNTS {
+            let k = kernel(n);
+            assert_eq!(k.len(), n as usize);
+            for s in &k {
+                let len = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt() as f64;
+                assert!(
+                    s[2] > 0.0 && len <= 1.0 + 1e-6 && len >= MIN_SAMPLE_LENGTH - 1e-6,
+                    "{s:?}"
+                );
+                // w is the cosine of the offset's direction
+                assert!((s[2] as f64 / len - s[3] as f64).abs() < 1e-5, "{s:?}");
+            }
+            // uniform directions: the mean cosine is 1/2
+            let mean = k.iter().map(|s| s[3] as f64).sum::<f64>() / n as f64;
+            assert!((mean - 0.5).abs() < 1e-6, "{mean}");
+            assert_eq!(kernel(n), k, "deterministic");
+        }
+    }
+
+    #[test]
+    fn basis_is_orthonormal_for_any_normal() {
+        for n in [
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+            [0.6, 0.0, 0.8],
+            [0.0, -1.0, 0.0],
+            [0.48, -0.6, -0.64],
+        ] {
+            let (t, b) = basis(n);
+            for (u, v, want) in [
+                (t, t, 1.0),
+                (b, b, 1.0),
+                (n, n, 1.0),
+                (t, b, 0.0),
+                (t, n, 0.0),
+                (b, n, 0.0),
+            ] {
+                assert!((dot(u, v) - want).abs() < 1e-12, "{n:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn rotations_cover_the_circle() {
+        let r = interleaved_rotations();
+        let mut angles: Vec<f64> = r
+            .iter()
+            .map(|c| {
+                (c[1] as f64)
+                    .atan2(c[0] as f64)
+                    .rem_euclid(std::f64::consts::TAU)
+            })
+            .collect();
+        angles.sort_by(f64::total_cmp);
+        for (i, a) in angles.iter().enumerate() {
+            let want = std::f64::consts::TAU * (i as f64 + 0.5) / 16.0;
+            assert!((a - want).abs() < 1e-6, "{i}: {a}");
+        }
+        // the hash spreads over the circle: every sixteenth of a turn is hit in a 32x32 block
+        let mut bins = [0u32; 16];
+        for y in 0..32 {
+            for x in 0..32 {
+                let a = hash_angle(x, y);
+                assert!((0.0..std::f64::consts::TAU).contains(&a));
+                bins[(a / std::f64::consts::TAU * 16.0) as usize] += 1;
+            }
+        }
+        assert!(bins.iter().all(|&b| b > 32), "{bins:?}");
+        assert_eq!(pcg(0), pcg(0));
+        assert_ne!(pixel_hash(1, 0), pixel_hash(0, 1));
+    }
+
+    #[test]
+    fn blur_weights_are_symmetric_gaussians_with_unit_centre() {
+        for &t in &crate::ssdo_a::BLUR_SIZES[1..] {
+            let w = blur_weights(t);
+            assert_eq!(w.len(), t as usize);
+            assert_eq!(w[t as usize / 2], 1.0);
+            assert!((w[0] as f64 - (-2.0f64).exp()).abs() < 1e-6, "{w:?}");
+            for j in 0..t as usize {
+                assert_eq!(w[j], w[t as usize - 1 - j]);
+            }
+        }
+    }
+
+    #[test]
+    fn a_flat_plane_facing_the_camera_is_unoccluded_and_unchanged() {
+        let data = flat(24, 16, 4.0);
+        let p = params(24, 16);
+        for rotation in Rotation::ALL {
+            for blur in [0, 5] {
+                let v = AVariant {
+                    samples: 16,
+                    rotation,
+                    blur,
+                };
+                let out = reference(&p, &data, &v);
+                for (c, i) in out.color.iter().zip(&out.indirect) {
+                    assert_eq!(c[3], 1.0, "{v}");
+                    assert!((c[0] - 0.8).abs() < 1e-6 && i[0] == 0.0, "{v}: {c:?} {i:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_wall_in_front_occludes_and_bounces_its_colour() {
+        // left half a far floor at z = 4, right half a red wall 0.3 nearer, facing left
+        let (w, h) = (64, 32);
+        let mut data = flat(w, h, 4.0);
+        let l = &mut data.levels[0];
+        for y in 0..h {
+            for x in w / 2..w {
+                let i = l.index(x, y);
+                l.nd[i] = [-1.0, 0.0, 0.0, 3.7];
+                l.color[i] = [1.0, 0.0, 0.0, 1.0];
+            }
+        }
+        let p = params(w, h);
+        let v = AVariant {
+            samples: 32,
+            rotation: Rotation::Interleaved4,
+            blur: 0,
+        };
+        let out = reference(&p, &data, &v);
+        let at = |x: u32, y: u32| (y * w + x) as usize;
+        let near_wall = out.color[at(w / 2 - 1, h / 2)];
+        let far = out.color[at(1, h / 2)];
+        assert!(near_wall[3] < 0.95, "{near_wall:?}");
+        assert!(far[3] > near_wall[3], "{far:?} {near_wall:?}");
+        let ind = out.indirect[at(w / 2 - 1, h / 2)];
+        assert!(ind[0] > 0.0 && ind[1] == 0.0 && ind[2] == 0.0, "{ind:?}");
+        for c in &out.color {
+            assert!(c.iter().all(|v| v.is_finite()) && (0.0..=1.0).contains(&c[3]));
+        }
+    }
+
+    #[test]
+    fn sky_and_nan_depth_follow_the_sky_convention() {
+        let mut data = synthetic(40, 30, 5);
+        let l = &mut data.levels[0];
+        for (i, d) in [
+            (l.index(20, 20), f32::NAN),
+            (l.index(21, 20), f32::INFINITY),
+            (l.index(22, 20), -1.0),
+        ] {
+            l.nd[i] = [f32::NAN, f32::NAN, f32::NAN, d];
+        }
+        let p = params(40, 30);
+        for blur in [0, 9] {
+            let out = reference(
+                &p,
+                &data,
+                &AVariant {
+                    blur,
+                    ..Default::default()
+                },
+            );
+            let l = &data.levels[0];
+            for i in 0..out.color.len() {
+                assert!(
+                    out.color[i]
+                        .iter()
+                        .chain(&out.indirect[i])
+                        .all(|v| v.is_finite()),
+                    "pixel {i}"
+                );
+                if is_sky(l.nd[i][3]) {
+                    let c = l.color[i];
+                    assert_eq!(out.color[i], [c[0], c[1], c[2], 1.0]);
+                    assert_eq!(out.indirect[i], [0.0; 4]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_blur_keeps_edges_and_smooths_noise() {
+        let data = synthetic(48, 32, 9);
+        let p = params(48, 32);
+        let l0 = &data.levels[0];
+        let noisy = sample_pass(
+            &p,
+            l0,
+            &AVariant {
+                samples: 8,
+                rotation: Rotation::Hash,
+                blur: 0,
+            },
+        );
+        let smooth = blur_pass(&p, l0, &blur_pass(&p, l0, &noisy, 9, true), 9, false);
+        let var = |r: &[Raw]| {
+            let vals: Vec<f64> = r
+                .iter()
+                .zip(&l0.nd)
+                .filter(|(_, t)| !is_sky(t[3]))
+                .map(|(v, _)| v[0])
+                .collect();
+            let m = vals.iter().sum::<f64>() / vals.len() as f64;
+            vals.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / vals.len() as f64
+        };
+        // neighbour differences shrink: the blur removes per-pixel noise
+        let rough = |r: &[Raw]| {
+            let mut s = 0.0;
+            for y in 0..32 {
+                for x in 0..47 {
+                    let (i, j) = (y * 48 + x, y * 48 + x + 1);
+                    if !is_sky(l0.nd[i][3]) && !is_sky(l0.nd[j][3]) {
+                        s += (r[i][0] - r[j][0]).abs();
+                    }
+                }
+            }
+            s
+        };
+        assert!(
+            rough(&smooth) < 0.7 * rough(&noisy),
+            "{} {}",
+            rough(&smooth),
+            rough(&noisy)
+        );
+        assert!(var(&smooth) > 0.0);
+        for v in &smooth {
+            assert!((0.0..=1.0).contains(&v[0]));
+        }
+    }
+}

@@ -1,1 +1,433 @@
 //! SSDO-B in f64: the reference its GPU passes are tested against.
+//!
+//! The algorithm, step by step as the shaders run it (`templates/ssdo_b_*.wgsl.tera`), at mip
+//! `m` of size `mw x mh`:
+//! 1. Prepare: the root layer's two table inputs, `(normal, depth)` and `(colour, 1)` for
+//!    non-sky texels, zeros for sky (NaN and inf never reach a table; alpha of input 1 counts
+//!    members: the paper's index SAT).
+//! 2. Box: half size `h = min(max(floor(s + 1/2), 1), box_max_texels, max(mw, mh))` texels with
+//!    `s = radius * pixels_per_unit(z, height) / 2^m` (round half up), clipped to the image.
+//! 3. Split, `log2(layers)` times: a texel of layer `L` goes to `L`'s first child when its
+//!    depth is below `L`'s box mean by more than [`SPLIT_MARGIN`] radii, else to the second
+//!    child. Only first children get a table; a second child's sums are its parent's minus
+//!    its first sibling's. Means divide by the layer's own count, not by the box area (the fix
+//!    for the paper's "holes", where the zeros of non-members dragged averages down).
+//! 4. Shade at full resolution: every final layer's box sums give `mu`, `n_avg`, `c_avg`;
+//!    StatVO shading per layer; layers blend by their share of the box's members.
+//!
+//! Layers are nodes of a binary tree in heap order: the root is 0, the children of node `i`
+//! are `2i + 1` (first) and `2i + 2` (second). Table 0 is the root's; table `t >= 1` is the
+//! first child `2t - 1`'s (so tables `2^j .. 2^(j+1)` are built after split level `j`), and
+//! the final layers are nodes `layers - 1 .. 2 layers - 1`.
+
+use crate::error::Refusal;
+use crate::gbuffer::{GBufferData, GBufferLevel, is_sky};
+use crate::image_pass::mip_size;
+use crate::output::MethodOutput;
+use crate::reference::{Rect, SatF64};
+use crate::settings::SsdoParams;
+use crate::ssdo_b::BVariant;
+use crate::statvo::{directional, shade, statvo};
+
+/// A texel counts as in front of its layer's mean only when it is nearer by this fraction of
+/// the radius: on a plane the mean equals the centre depth up to rounding, and a split decided
+/// by rounding noise would scatter a plane over layers (and differ between f32 and f64); a
+/// deviation this small moves StatVO's `v` by only 0.5%, so keeping it together loses nothing.
+pub const SPLIT_MARGIN: f64 = 0.01;
+
+/// Member counts are whole numbers; a layer whose box count is below one half is empty (the
+/// half absorbs any rounding of f32 corner sums).
+pub const MIN_COUNT: f64 = 0.5;
+
+/// A sum of unit normals shorter than this has no direction (the normals cancel); the average
+/// normal is then zero and the directional factor 1.
+pub const MIN_NORMAL_LENGTH: f64 = 1e-6;
+
+/// The box sums of one layer: normal + depth (`nd`) and colour + member count (`color`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sums {
+    /// Sum of normals (xyz) and depths (w).
+    pub nd: [f64; 4],
+    /// Sum of colours (rgb) and the member count (a).
+    pub color: [f64; 4],
+}
+
+impl Sums {
+    /// `self - other`, channel by channel.
+    pub fn minus(&self, other: &Sums) -> Sums {
+        Sums {
+            nd: std::array::from_fn(|k| self.nd[k] - other.nd[k]),
+            color: std::array::from_fn(|k| self.color[k] - other.color[k]),
+        }
+    }
+}
+
+/// The two f64 tables of one layer.
+pub struct Planes {
+    /// Table of normal + depth.
+    pub nd: SatF64,
+    /// Table of colour + membership.
+    pub color: SatF64,
+}
+
+impl Planes {
+    /// Builds both tables of the texels `keep` selects (the others count as zero).
+    pub fn build(width: u32, height: u32, input: &RootInput, keep: impl Fn(usize) -> bool) -> Self {
+        let mask = |src: &[[f32; 4]]| -> Vec<[f32; 4]> {
+            src.iter()
+                .enumerate()
+                .map(|(i, t)| if keep(i) { *t } else { [0.0; 4] })
+                .collect()
+        };
+        Planes {
+            nd: SatF64::build(width, height, &mask(&input.nd), |v| v as f64),
+            color: SatF64::build(width, height, &mask(&input.color), |v| v as f64),
+        }
+    }
+
+    /// Box sums over `r`.
+    pub fn sums(&self, r: Rect) -> Sums {
+        Sums {
+            nd: self.nd.box_sum(r),
+            color: self.color.box_sum(r),
+        }
+    }
+}
+
+/// The root layer's table inputs (step 1), row-major at the mip level.
+pub struct RootInput {
+    /// `(normal, depth)` of non-sky texels, zero for sky.
+    pub nd: Vec<[f32; 4]>,
+    /// `(colour, 1)` of non-sky texels, zero for sky.
+    pub color: Vec<[f32; 4]>,
+}
+
+impl RootInput {
+    /// Step 1 on one G-buffer level.
+    pub fn prepare(level: &GBufferLevel) -> Self {
+        let sky = |i: usize| is_sky(level.nd[i][3]);
+        let n = level.nd.len();
+        RootInput {
+            nd: (0..n).map(|i| if sky(i) { [0.0; 4] } else { level.nd[i] }).collect(),
+            color: (0..n)
+                .map(|i| {
+                    let c = level.color[i];
+                    if sky(i) { [0.0; 4] } else { [c[0], c[1], c[2], 1.0] }
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Step 2: the box half size, in texels of mip `mip` (`mw x mh`), for depth `z`.
+pub fn box_half(params: &SsdoParams, z: f64, mip: u32, mw: u32, mh: u32) -> u32 {
+    let ppu = params.proj[1] as f64 * params.height as f64 * 0.5 / z;
+    let s = params.radius as f64 * ppu / (1u32 << mip) as f64;
+    (s + 0.5)
+        .floor()
+        .max(1.0)
+        .min(params.box_max_texels as f64)
+        .min(mw.max(mh) as f64) as u32
+}
+
+/// The box of half size `h` around texel `(x, y)`, clipped to `mw x mh`.
+pub fn box_rect(x: u32, y: u32, h: u32, mw: u32, mh: u32) -> Rect {
+    Rect {
+        x0: x.saturating_sub(h),
+        y0: y.saturating_sub(h),
+        x1: (x + h).min(mw - 1),
+        y1: (y + h).min(mh - 1),
+    }
+}
+
+/// The adaptive layers of one frame (steps 1-3): every table, and each texel's final layer.
+pub struct Layers {
+    /// Width of the mip level.
+    pub width: u32,
+    /// Height of the mip level.
+    pub height: u32,
+    /// Number of final layers.
+    pub layers: u32,
+    /// Table `t` (see the module docs for which layer it sums).
+    pub tables: Vec<Planes>,
+    /// Final layer (heap node) of each texel, `None` for sky.
+    pub node: Vec<Option<u32>>,
+    /// The root inputs the tables were built from.
+    pub input: RootInput,
+}
+
+impl Layers {
+    /// Steps 1-3 on G-buffer level `mip` with `layers` final layers (a power of two).
+    pub fn build(level: &GBufferLevel, params: &SsdoParams, layers: u32, mip: u32) -> Self {
+        let (mw, mh) = (level.width, level.height);
+        let input = RootInput::prepare(level);
+        let mut node: Vec<Option<u32>> = input
+            .nd
+            .iter()
+            .map(|t| (!is_sky(t[3])).then_some(0))
+            .collect();
+        let mut layers_so_far = Layers {
+            width: mw,
+            height: mh,
+            layers,
+            tables: vec![Planes::build(mw, mh, &input, |_| true)],
+            node: Vec::new(),
+            input,
+        };
+        let margin = SPLIT_MARGIN * params.radius as f64;
+        for level in 0..layers.trailing_zeros() {
+            let next: Vec<Option<u32>> = (0..mh)
+                .flat_map(|y| (0..mw).map(move |x| (x, y)))
+                .map(|(x, y)| {
+                    let i = (y * mw + x) as usize;
+                    let h = node[i]?;
+                    let z = layers_so_far.input.nd[i][3] as f64;
+                    let r = box_rect(x, y, box_half(params, z, mip, mw, mh), mw, mh);
+                    let s = layers_so_far.node_sums(h, r);
+                    let mean = s.nd[3] / s.color[3].max(1.0);
+                    Some(if z < mean - margin { 2 * h + 1 } else { 2 * h + 2 })
+                })
+                .collect();
+            node = next;
+            for t in (1u32 << level)..(2u32 << level) {
+                let first = 2 * t - 1;
+                let table = Planes::build(mw, mh, &layers_so_far.input, |i| node[i] == Some(first));
+                layers_so_far.tables.push(table);
+            }
+        }
+        layers_so_far.node = node;
+        layers_so_far
+    }
+
+    /// Box sums of heap node `h` over `r`: a first child's (or the root's) own table, a second
+    /// child's parent minus its first sibling.
+    pub fn node_sums(&self, h: u32, r: Rect) -> Sums {
+        if h == 0 {
+            self.tables[0].sums(r)
+        } else if h % 2 == 1 {
+            self.tables[h.div_ceil(2) as usize].sums(r)
+        } else {
+            self.node_sums(h / 2 - 1, r).minus(&self.tables[(h / 2) as usize].sums(r))
+        }
+    }
+
+    /// Box sums of every final layer over `r`, layer 0 first.
+    pub fn leaf_sums(&self, r: Rect) -> Vec<Sums> {
+        (self.layers - 1..2 * self.layers - 1)
+            .map(|h| self.node_sums(h, r))
+            .collect()
+    }
+}
+
+/// One pixel's shading from its final layers' box sums (step 4); `None` when no layer has
+/// members (the pixel is then unoccluded).
+pub fn shade_layers(params: &SsdoParams, z: f64, c: [f64; 3], sums: &[Sums]) -> Option<crate::statvo::Shaded> {
+    let light = [0, 1, 2].map(|k| params.light_dir[k] as f64);
+    let (mut color, mut vis, mut indirect, mut total) = ([0.0f64; 3], 0.0f64, [0.0f64; 3], 0.0f64);
+    for s in sums {
+        let count = s.color[3];
+        if count < MIN_COUNT {
+            continue;
+        }
+        let mu = s.nd[3] / count;
+        let len = (s.nd[0] * s.nd[0] + s.nd[1] * s.nd[1] + s.nd[2] * s.nd[2]).sqrt();
+        let n = if len > MIN_NORMAL_LENGTH {
+            [0, 1, 2].map(|k| s.nd[k] / len)
+        } else {
+            [0.0; 3]
+        };
+        let c_avg = [0, 1, 2].map(|k| s.color[k] / count);
+        let occ = statvo(z, mu, params.radius as f64);
+        let d = directional(n, light, params.directional_power as f64);
+        let out = shade(params, c, occ, d, c_avg);
+        for k in 0..3 {
+            color[k] += count * out.color[k];
+            indirect[k] += count * out.indirect[k];
+        }
+        vis += count * out.visibility;
+        total += count;
+    }
+    (total > 0.0).then(|| crate::statvo::Shaded {
+        color: color.map(|v| v / total),
+        visibility: vis / total,
+        indirect: indirect.map(|v| v / total),
+    })
+}
+
+/// SSDO-B on a G-buffer (all levels, as read back from the GPU) with the frame's uniforms.
+/// Refuses variants that break the space's rules and G-buffers without level `v.mip`.
+pub fn ssdo_b(data: &GBufferData, params: &SsdoParams, v: &BVariant) -> Result<MethodOutput, Refusal> {
+    v.check_structure()?;
+    let Some(level) = data.levels.get(v.mip as usize) else {
+        return Err(Refusal::new(
+            "mip",
+            v.mip,
+            format!("a level the G-buffer has (it has {})", data.levels.len()),
+        ));
+    };
+    let l0 = &data.levels[0];
+    let (w, h) = (l0.width, l0.height);
+    let (mw, mh) = mip_size(w, h, v.mip);
+    if (level.width, level.height) != (mw, mh) {
+        return Err(Refusal::new(
+            "mip level size",
+            format!("{}x{}", level.width, level.height),
+            format!("{mw}x{mh}, mip {} of {w}x{h}", v.mip),
+        ));
+    }
+    let layers = Layers::build(level, params, v.layers, v.mip);
+    let mut out = MethodOutput {
+        width: w,
+        height: h,
+        color: Vec::with_capacity(l0.nd.len()),
+        indirect: Vec::with_capacity(l0.nd.len()),
+    };
+    for y in 0..h {
+        for x in 0..w {
+            let i = l0.index(x, y);
+            let c = l0.color[i];
+            let z = l0.nd[i][3];
+            let c3 = [c[0] as f64, c[1] as f64, c[2] as f64];
+            let shaded = if is_sky(z) {
+                None
+            } else {
+                let z = z as f64;
+                let (tx, ty) = ((x >> v.mip).min(mw - 1), (y >> v.mip).min(mh - 1));
+                let r = box_rect(tx, ty, box_half(params, z, v.mip, mw, mh), mw, mh);
+                shade_layers(params, z, c3, &layers.leaf_sums(r))
+            };
+            match shaded {
+                Some(s) => {
+                    out.color.push([s.color[0] as f32, s.color[1] as f32, s.color[2] as f32, s.visibility as f32]);
+                    out.indirect.push([s.indirect[0] as f32, s.indirect[1] as f32, s.indirect[2] as f32, 0.0]);
+                }
+                None => {
+                    out.color.push([c[0], c[1], c[2], 1.0]);
+                    out.indirect.push([0.0; 4]);
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gbuffer::{synthetic, synthetic_frame};
+    use crate::reference::random_rects;
+    use crate::settings::SsdoSettings;
+
+    fn params(w: u32, h: u32) -> SsdoParams {
+        SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default())
+    }
+
+    #[test]
+    fn derived_sums_equal_directly_built_tables() {
+        let (w, h) = (41, 29);
+        let data = synthetic(w, h, 17).with_reference_mips(1);
+        for mip in [0, 1] {
+            let level = &data.levels[mip as usize];
+            let (mw, mh) = (level.width, level.height);
+            let layers = Layers::build(level, &params(w, h), 8, mip);
+            let rects = random_rects(mw, mh, 200, 5, u64::MAX);
+            // Every node of the tree: a texel belongs to node n when its final layer descends from n.
+            for n in 0..15u32 {
+                let under = |mut leaf: u32| loop {
+                    if leaf == n {
+                        return true;
+                    }
+                    if leaf == 0 {
+                        return false;
+                    }
+                    leaf = (leaf - 1) / 2;
+                };
+                let direct = Planes::build(mw, mh, &layers.input, |i| layers.node[i].is_some_and(under));
+                for &r in &rects {
+                    let (a, b) = (layers.node_sums(n, r), direct.sums(r));
+                    for k in 0..4 {
+                        assert!((a.nd[k] - b.nd[k]).abs() < 1e-9, "node {n} {r:?} nd[{k}]");
+                        assert!((a.color[k] - b.color[k]).abs() < 1e-9, "node {n} {r:?} color[{k}]");
+                    }
+                }
+            }
+            // The layers split the G-buffer: some texels went to first children, some did not.
+            let leaves: std::collections::HashSet<u32> = layers.node.iter().flatten().copied().collect();
+            assert!(leaves.len() >= 2 && leaves.iter().all(|&l| (7..15).contains(&l)), "{leaves:?}");
+        }
+    }
+
+    #[test]
+    fn a_step_splits_into_near_and_far_layers_and_a_plane_stays_whole() {
+        let (w, h) = (40, 20);
+        let p = params(w, h);
+        let level = GBufferLevel {
+            width: w,
+            height: h,
+            nd: (0..w * h)
+                .map(|i| [0.0, 0.0, 1.0, if i % w < 20 { 2.0 } else { 2.5 }])
+                .collect(),
+            color: vec![[0.5, 0.5, 0.5, 1.0]; (w * h) as usize],
+        };
+        let layers = Layers::build(&level, &p, 2, 0);
+        for y in 0..h {
+            for x in 0..w {
+                let half = box_half(&p, level.nd[(y * w + x) as usize][3] as f64, 0, w, h);
+                let near_edge = x < 20 && x + half >= 20;
+                let want = if near_edge { 1 } else { 2 };
+                assert_eq!(layers.node[(y * w + x) as usize], Some(want), "texel ({x},{y})");
+            }
+        }
+    }
+
+    #[test]
+    fn a_fronto_parallel_plane_is_unoccluded() {
+        let (w, h) = (24, 16);
+        let mut data = synthetic(w, h, 3);
+        let l0 = &mut data.levels[0];
+        for t in &mut l0.nd {
+            *t = [0.0, 0.0, 1.0, 4.0];
+        }
+        let data = data.with_reference_mips(2);
+        for layers in [1, 2, 4, 8] {
+            let v = BVariant { layers, ..Default::default() };
+            let out = ssdo_b(&data, &params(w, h), &v).unwrap();
+            assert!(out.color.iter().all(|c| (c[3] - 1.0).abs() < 1e-6), "layers {layers}");
+        }
+    }
+
+    #[test]
+    fn nan_and_inf_depth_are_sky_and_creases_are_occluded() {
+        let (w, h) = (33, 21);
+        let mut data = synthetic(w, h, 9);
+        let l0 = &mut data.levels[0];
+        let bad: Vec<usize> = (0..l0.nd.len()).filter(|i| i % 7 == 3).collect();
+        for (j, &i) in bad.iter().enumerate() {
+            l0.nd[i] = [f32::NAN, f32::NAN, f32::NAN, if j % 2 == 0 { f32::NAN } else { f32::INFINITY }];
+        }
+        let data = data.with_reference_mips(2);
+        for mip in [0, 1, 2] {
+            let v = BVariant { mip, ..Default::default() };
+            let out = ssdo_b(&data, &params(w, h), &v).unwrap();
+            assert!(out.color.iter().chain(&out.indirect).all(|t| t.iter().all(|v| v.is_finite())));
+            for &i in &bad {
+                let c = data.levels[0].color[i];
+                assert_eq!(out.color[i], [c[0], c[1], c[2], 1.0]);
+                assert_eq!(out.indirect[i], [0.0; 4]);
+            }
+        }
+        // A synthetic scene has creases: some pixels lose visibility.
+        let clean = synthetic(w, h, 9).with_reference_mips(2);
+        let out = ssdo_b(&clean, &params(w, h), &BVariant::default()).unwrap();
+        assert!(out.color.iter().any(|c| c[3] < 0.95));
+    }
+
+    #[test]
+    fn missing_levels_and_bad_variants_are_refused() {
+        let data = synthetic(16, 8, 1);
+        let v = BVariant { mip: 1, ..Default::default() };
+        assert_eq!(ssdo_b(&data, &params(16, 8), &v).unwrap_err().knob, "mip");
+        let v = BVariant { layers: 3, mip: 0, ..Default::default() };
+        assert_eq!(ssdo_b(&data, &params(16, 8), &v).unwrap_err().knob, "layers");
+    }
+}

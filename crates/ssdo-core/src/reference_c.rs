@@ -1,1 +1,449 @@
 //! SSDO-C in f64: the reference its GPU passes are tested against.
+//!
+//! The mirror, step for step, of `templates/ssdo_c_blur.wgsl.tera` (run twice: along x, then
+//! along y) and `templates/ssdo_c_shade.wgsl.tera`:
+//!
+//! 1. **Blur** at mip `m` (`mip_size(w, h, m)` texels). Each pass averages `kernel` taps along
+//!    its axis. A tap at offset `j` weighs `g(j) * exp(-t^2) * (n . n')^k` with
+//!    `g(j) = exp(-j^2 / (2 sigma^2))`, `sigma = kernel / 4` texels ([`SPATIAL_SIGMA_PER_KERNEL`]),
+//!    `t = (z' - z) / max(z * blur_depth_sigma, MIN_DEPTH_SCALE)` and `k = blur_normal_power`,
+//!    all relative to the centre texel, whose weight is exactly 1. Taps facing away
+//!    (`n . n' <= 0`), sky taps and taps outside the image are skipped (weight 0: outside taps
+//!    are not clamped, so the edge texel does not count several times); the sums are divided by
+//!    the weight sum; the average normal is renormalised. A sky centre writes sky (all zeros).
+//!    The second pass reads the first pass's output, so its depth and normal weights compare
+//!    blurred values; it stores, per texel, `(c_avg, D)` with `D = directional(n_avg, light, p)`
+//!    (eq. 7) and `mu`; sky stores zeros.
+//! 2. **Shade** at full resolution. Sky pixels keep their colour (visibility 1, no indirect).
+//!    Otherwise `mu` is read by a bilinear lookup at the pixel centre (sky texels skipped, the
+//!    rest renormalised, clamped to the edge), and `(c_avg, D)` from the nearest texel
+//!    `min(x >> m, w_m - 1)`: a nearest `mu` would differ from a tilted plane's full-resolution
+//!    depth by half a texel of slope and stripe it with false occlusion; `c_avg` and `D` are
+//!    smooth, so their steps do not show, and the lookup reads 4 depths instead of 4 texels.
+//!    A lookup that finds only sky gives no occlusion. Else `r = h / pixels_per_unit(z)` with
+//!    the footprint half width `h = kernel / 2 * 2^m` pixels, `occ = statvo(z, mu, r)`, cut to
+//!    0 by the edge fix where `|z - mu| / z > edge_threshold`; then eq. 8 and 9. A sky nearest
+//!    texel gives `D = 0` and `c_avg = 0`, which leave the pixel's colour as it is (no
+//!    darkening; the bleed is scaled by `c_avg`), as `occ = 0, c_avg = c` would.
+
+use crate::error::Refusal;
+use crate::gbuffer::{GBufferData, GBufferLevel, is_sky};
+use crate::image_pass::mip_size;
+use crate::output::MethodOutput;
+use crate::settings::SsdoParams;
+use crate::ssdo_c::CVariant;
+use crate::statvo::{directional, dot, shade, statvo};
+
+/// Spatial sigma of the blur in texels per tap of the kernel: `sigma = kernel / 4`, so the
+/// footprint's half width `kernel / 2` (the `r` of StatVO) is two sigmas and the Gaussian's
+/// mass beyond the footprint is under 5%.
+pub const SPATIAL_SIGMA_PER_KERNEL: f64 = 0.25;
+
+/// Floor of the depth weight's scale `z * blur_depth_sigma`: a sigma of 0 (a user's setting)
+/// would make the centre tap's weight 0/0; with the floor it becomes a hard depth test.
+pub const MIN_DEPTH_SCALE: f64 = 1e-20;
+
+/// Shortest summed normal that is renormalised (the mip pass's rule); shorter sums, where
+/// normals cancel, give a zero normal instead of NaN.
+pub const MIN_NORMAL_LENGTH: f64 = 1e-12;
+
+/// One texel of a blurred buffer: normal (xyz) + depth (w), colour (rgba). Sky is all zeros.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Avg {
+    /// Average normal (unit, or zero) and average depth.
+    pub nd: [f64; 4],
+    /// Average colour.
+    pub color: [f64; 4],
+}
+
+/// The spatial weights of a kernel, offsets `-(kernel - 1) / 2 ..= (kernel - 1) / 2`, rounded
+/// to f32 as the shader holds them (the centre is 1).
+pub fn spatial_weights(kernel: u32) -> Vec<f64> {
+    let half = (kernel / 2) as i64;
+    let sigma = kernel as f64 * SPATIAL_SIGMA_PER_KERNEL;
+    (-half..=half)
+        .map(|j| (-((j * j) as f64) / (2.0 * sigma * sigma)).exp() as f32 as f64)
+        .collect()
+}
+
+/// Half width of the blur's footprint in full-resolution pixels: `kernel / 2` texels of mip `m`.
+pub fn footprint_half_px(v: &CVariant) -> f64 {
+    v.kernel as f64 * 0.5 * (1u32 << v.mip) as f64
+}
+
+/// The G-buffer level as the blur's first pass reads it: sky texels (non-finite depth
+/// included) become all zeros, so no non-finite value reaches the arithmetic.
+fn sanitise(level: &GBufferLevel) -> Vec<Avg> {
+    level
+        .nd
+        .iter()
+        .zip(&level.color)
+        .map(|(nd, c)| {
+            if is_sky(nd[3]) {
+                Avg::default()
+            } else {
+                Avg {
+                    nd: nd.map(f64::from),
+                    color: c.map(f64::from),
+                }
+            }
+        })
+        .collect()
+}
+
+/// One pass of the aware blur over a `width x height` buffer, along x or along y.
+fn blur_pass(
+    src: &[Avg],
+    width: u32,
+    height: u32,
+    kernel: u32,
+    horizontal: bool,
+    params: &SsdoParams,
+) -> Vec<Avg> {
+    let weights = spatial_weights(kernel);
+    let half = (kernel / 2) as i64;
+    let (w, h) = (width as i64, height as i64);
+    let mut out = vec![Avg::default(); src.len()];
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            let c = src[i];
+            if is_sky(c.nd[3] as f32) {
+                continue;
+            }
+            let inv_scale = 1.0 / (c.nd[3] * params.blur_depth_sigma as f64).max(MIN_DEPTH_SCALE);
+            let (mut nd, mut color, mut wsum) = (c.nd, c.color, 1.0);
+            for j in -half..=half {
+                let (qx, qy) = if horizontal { (x + j, y) } else { (x, y + j) };
+                if j == 0 || qx < 0 || qy < 0 || qx >= w || qy >= h {
+                    continue;
+                }
+                let t = src[(qy * w + qx) as usize];
+                if is_sky(t.nd[3] as f32) {
+                    continue;
+                }
+                let dz = (t.nd[3] - c.nd[3]) * inv_scale;
+                let cosine = dot3(c.nd, t.nd);
+                let wn = if cosine > 0.0 {
+                    cosine.powf(params.blur_normal_power as f64)
+                } else {
+                    0.0
+                };
+                let wt = weights[(j + half) as usize] * (-dz * dz).exp() * wn;
+                for k in 0..4 {
+                    nd[k] += wt * t.nd[k];
+                    color[k] += wt * t.color[k];
+                }
+                wsum += wt;
+            }
+            let n = [nd[0], nd[1], nd[2]];
+            let len = dot(n, n).sqrt();
+            let s = if len > MIN_NORMAL_LENGTH {
+                1.0 / len
+            } else {
+                0.0
+            };
+            out[i] = Avg {
+                nd: [n[0] * s, n[1] * s, n[2] * s, nd[3] / wsum],
+                color: color.map(|v| v / wsum),
+            };
+        }
+    }
+    out
+}
+
+/// Both blur passes over mip `v.mip` of a G-buffer: the buffer the shading pass reads.
+/// Refused for a variant outside the space, a G-buffer without level `v.mip`, or levels of
+/// the wrong size.
+pub fn blur(data: &GBufferData, v: &CVariant, params: &SsdoParams) -> Result<Vec<Avg>, Refusal> {
+    v.check_structure()?;
+    let level = data.levels.get(v.mip as usize).ok_or_else(|| {
+        Refusal::new(
+            "mip",
+            v.mip,
+            format!("below the G-buffer's {} levels", data.levels.len()),
+        )
+    })?;
+    let l0 = &data.levels[0];
+    let (w, h) = mip_size(l0.width, l0.height, v.mip);
+    for (k, l) in [(0, l0), (v.mip, level)] {
+        let want = mip_size(l0.width, l0.height, k);
+        let n = (want.0 * want.1) as usize;
+        if (l.width, l.height) != want || l.nd.len() != n || l.color.len() != n {
+            return Err(Refusal::new(
+                "G-buffer level",
+                format!("{k}: {}x{} with {} texels", l.width, l.height, l.nd.len()),
+                format!(
+                    "{}x{} with {n} normal+depth and colour texels",
+                    want.0, want.1
+                ),
+            ));
+        }
+    }
+    let across = blur_pass(&sanitise(level), w, h, v.kernel, true, params);
+    Ok(blur_pass(&across, w, h, v.kernel, false, params))
+}
+
+/// The bilinear lookup of the blurred depth at full-resolution pixel `(x, y)`: the four
+/// texels around the pixel centre's position at mip `mip`, clamped to the edge, sky texels
+/// skipped and the rest renormalised; `None` when all four are sky.
+fn lookup_depth(buffer: &[Avg], mip: u32, width: u32, height: u32, x: u32, y: u32) -> Option<f64> {
+    let (mw, mh) = mip_size(width, height, mip);
+    let scale = (1u32 << mip) as f64;
+    let q = [
+        (x as f64 + 0.5) / scale - 0.5,
+        (y as f64 + 0.5) / scale - 0.5,
+    ];
+    let base = q.map(f64::floor);
+    let f = [q[0] - base[0], q[1] - base[1]];
+    let (mut depth, mut wsum) = (0.0, 0.0);
+    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+        let tx = (base[0] as i64 + dx).clamp(0, mw as i64 - 1);
+        let ty = (base[1] as i64 + dy).clamp(0, mh as i64 - 1);
+        let wx = if dx == 0 { 1.0 - f[0] } else { f[0] };
+        let wy = if dy == 0 { 1.0 - f[1] } else { f[1] };
+        let mu = buffer[(ty * mw as i64 + tx) as usize].nd[3];
+        if is_sky(mu as f32) {
+            continue;
+        }
+        depth += wx * wy * mu;
+        wsum += wx * wy;
+    }
+    (wsum > 0.0).then(|| depth / wsum)
+}
+
+/// `(c_avg, D)` of the texel nearest to full-resolution pixel `(x, y)`; zeros for sky.
+fn nearest_color_d(
+    buffer: &[Avg],
+    v: &CVariant,
+    params: &SsdoParams,
+    width: u32,
+    height: u32,
+    x: u32,
+    y: u32,
+) -> ([f64; 3], f64) {
+    let (mw, mh) = mip_size(width, height, v.mip);
+    let (tx, ty) = ((x >> v.mip).min(mw - 1), (y >> v.mip).min(mh - 1));
+    let a = buffer[(ty * mw + tx) as usize];
+    if is_sky(a.nd[3] as f32) {
+        return ([0.0; 3], 0.0);
+    }
+    let light = [0, 1, 2].map(|k| params.light_dir[k] as f64);
+    let d = directional(
+        [a.nd[0], a.nd[1], a.nd[2]],
+        light,
+        params.directional_power as f64,
+    );
+    ([a.color[0], a.color[1], a.color[2]], d)
+}
+
+/// SSDO-C of a G-buffer (all levels, as read back from the GPU) with a frame's uniforms.
+/// Refused as [`blur`] is.
+pub fn ssdo_c(
+    data: &GBufferData,
+    params: &SsdoParams,
+    v: &CVariant,
+) -> Result<MethodOutput, Refusal> {
+    let blurred = blur(data, v, params)?;
+    let l0 = &data.levels[0];
+    let (width, height) = (l0.width, l0.height);
+    let half_px = footprint_half_px(v) as f32 as f64;
+    let mut color = Vec::with_capacity(l0.nd.len());
+    let mut indirect = Vec::with_capacity(l0.nd.len());
+    for y in 0..height {
+        for x in 0..width {
+            let i = l0.index(x, y);
+            let (nd, c) = (l0.nd[i], l0.color[i]);
+            if is_sky(nd[3]) {
+                color.push([c[0], c[1], c[2], 1.0]);
+                indirect.push([0.0; 4]);
+                continue;
+            }
+            let z = nd[3] as f64;
+            let c = [c[0] as f64, c[1] as f64, c[2] as f64];
+            let (c_avg, d) = nearest_color_d(&blurred, v, params, width, height, x, y);
+            let mut occ = 0.0;
+            if let Some(mu) = lookup_depth(&blurred, v.mip, width, height, x, y) {
+                let r = half_px * 2.0 * z / (params.proj[1] as f64 * height as f64);
+                occ = statvo(z, mu, r);
+                // Edge fix: the mip average straddles a silhouette (mip-m jaggies over a
+                // full-resolution edge), so its occlusion is not this pixel's.
+                if v.edge_fix && (z - mu).abs() / z > params.edge_threshold as f64 {
+                    occ = 0.0;
+                }
+            }
+            let s = shade(params, c, occ, d, c_avg);
+            color.push([
+                s.color[0] as f32,
+                s.color[1] as f32,
+                s.color[2] as f32,
+                s.visibility as f32,
+            ]);
+            indirect.push([
+                s.indirect[0] as f32,
+                s.indirect[1] as f32,
+                s.indirect[2] as f32,
+                0.0,
+            ]);
+        }
+    }
+    Ok(MethodOutput {
+        width,
+        height,
+        color,
+        indirect,
+    })
+}
+
+fn dot3(a: [f64; 4], b: [f64; 4]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gbuffer::{synthetic, synthetic_frame};
+    use crate::settings::SsdoSettings;
+
+    fn params(w: u32, h: u32) -> SsdoParams {
+        SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default())
+    }
+
+    /// A flat, fronto-parallel wall at depth `z` with one colour.
+    fn wall(w: u32, h: u32, z: f32) -> GBufferData {
+        let level = GBufferLevel {
+            width: w,
+            height: h,
+            nd: vec![[0.0, 0.0, 1.0, z]; (w * h) as usize],
+            color: vec![[0.4, 0.5, 0.6, 1.0]; (w * h) as usize],
+        };
+        GBufferData {
+            albedo: vec![[0.5; 4]; (w * h) as usize],
+            levels: vec![level],
+        }
+        .with_reference_mips(2)
+    }
+
+    #[test]
+    fn reference_c_weights_are_a_gaussian_of_a_quarter_kernel() {
+        let w = spatial_weights(5);
+        assert_eq!(w.len(), 5);
+        assert_eq!(w[2], 1.0);
+        // sigma = 1.25: exp(-4 / 3.125) at offset 2.
+        assert!((w[0] - (-1.28f64).exp()).abs() < 1e-7 && w[0] == w[4]);
+        assert_eq!(
+            footprint_half_px(&CVariant {
+                kernel: 7,
+                mip: 2,
+                edge_fix: false
+            }),
+            14.0
+        );
+    }
+
+    #[test]
+    fn reference_c_flat_wall_is_unoccluded_and_keeps_its_colour() {
+        let (w, h) = (24, 16);
+        let p = params(w, h);
+        for v in CVariant::space() {
+            let out = ssdo_c(&wall(w, h, 4.0), &p, &v).unwrap();
+            for (c, ind) in out.color.iter().zip(&out.indirect) {
+                assert!((c[3] - 1.0).abs() < 1e-6, "{v}: visibility {}", c[3]);
+                assert!(
+                    (c[0] - 0.4).abs() < 1e-6 && (c[2] - 0.6).abs() < 1e-6,
+                    "{v}: {c:?}"
+                );
+                assert!(ind.iter().all(|x| x.abs() < 1e-6), "{v}: indirect {ind:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn reference_c_blur_does_not_cross_depth_steps_or_sky() {
+        let (w, h) = (16, 8);
+        let mut g = wall(w, h, 4.0);
+        let l = &mut g.levels[0];
+        for y in 0..h {
+            for x in 0..w {
+                let i = l.index(x, y);
+                if x >= 8 {
+                    l.nd[i][3] = 2.0; // a step of half the depth: far beyond 5%
+                    l.color[i] = [1.0, 0.0, 0.0, 1.0];
+                }
+                if x == 0 {
+                    l.nd[i] = [f32::NAN, f32::NAN, f32::NAN, f32::NAN];
+                }
+            }
+        }
+        let p = params(w, h);
+        let v = CVariant {
+            kernel: 9,
+            mip: 0,
+            edge_fix: false,
+        };
+        let b = blur(&g, &v, &p).unwrap();
+        for y in 0..h as usize {
+            for x in 0..w as usize {
+                let a = b[y * w as usize + x];
+                assert!(a.nd.iter().chain(&a.color).all(|v| v.is_finite()));
+                let want = match x {
+                    0 => 0.0,
+                    1..8 => 4.0,
+                    _ => 2.0,
+                };
+                assert!((a.nd[3] - want).abs() < 1e-9, "({x},{y}): {}", a.nd[3]);
+                if x >= 8 {
+                    assert!((a.color[0] - 1.0).abs() < 1e-9 && a.color[2].abs() < 1e-9);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn reference_c_crease_is_occluded_and_nan_depth_is_sky() {
+        let (w, h) = (48, 32);
+        let mut g = synthetic(w, h, 7);
+        let l = &mut g.levels[0];
+        let nan = l.index(20, 20);
+        l.nd[nan] = [f32::NAN; 4];
+        let inf = l.index(21, 20);
+        l.nd[inf][3] = f32::INFINITY;
+        let g = g.with_reference_mips(2);
+        let p = params(w, h);
+        for v in CVariant::space() {
+            let out = ssdo_c(&g, &p, &v).unwrap();
+            assert!(
+                out.color
+                    .iter()
+                    .chain(&out.indirect)
+                    .all(|t| t.iter().all(|x| x.is_finite())),
+                "{v}"
+            );
+            for i in [nan, inf] {
+                let c = g.levels[0].color[i];
+                assert_eq!(out.color[i], [c[0], c[1], c[2], 1.0], "{v}");
+                assert_eq!(out.indirect[i], [0.0; 4], "{v}");
+            }
+            if v == CVariant::default() {
+                let occluded = out.color.iter().filter(|c| c[3] < 0.99).count();
+                assert!(occluded > 0, "{v}: no pixel is occluded");
+            }
+        }
+    }
+
+    #[test]
+    fn reference_c_refuses_missing_or_misshapen_levels_and_bad_knobs() {
+        let g = synthetic(8, 8, 1);
+        let r = ssdo_c(&g, &params(8, 8), &CVariant::default()).unwrap_err();
+        assert_eq!(r.knob, "mip");
+        let mut g = g.with_reference_mips(1);
+        g.levels[1].nd.pop();
+        let r = ssdo_c(&g, &params(8, 8), &CVariant::default()).unwrap_err();
+        assert_eq!(r.knob, "G-buffer level");
+        let bad = CVariant {
+            kernel: 4,
+            ..CVariant::default()
+        };
+        assert_eq!(ssdo_c(&g, &params(8, 8), &bad).unwrap_err().knob, "kernel");
+    }
+}

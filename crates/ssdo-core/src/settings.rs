@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SsdoSettings {
-    /// World-space radius of A's hemisphere and of B's and C's depth box (half extent).
+    /// World-space radius of A's hemisphere and of B's depth box (half extent); C's box is
+    /// its blur footprint instead.
     pub radius: f32,
     /// A sample is occluded only if it lies this fraction of the radius behind the depth
     /// buffer: keeps a plane from occluding itself through depth quantisation.
@@ -23,8 +24,10 @@ pub struct SsdoSettings {
     pub box_max_texels: f32,
     /// Relative depth difference at which an aware-blur tap's weight falls to 1/e.
     pub blur_depth_sigma: f32,
-    /// Exponent of the normal weight `max(n . n', 0)^k` of the aware blurs.
+    /// Exponent of the normal weight `max(n . n', 0)^k` of SSDO-A's denoising blur.
     pub blur_normal_power: f32,
+    /// Exponent of the normal weight of SSDO-C's averaging blur (0 = depth-aware only).
+    pub average_normal_power: f32,
     /// Relative depth difference between the mip and full resolution beyond which C's edge
     /// fix drops occlusion.
     pub edge_threshold: f32,
@@ -52,6 +55,10 @@ impl Default for SsdoSettings {
             blur_depth_sigma: 0.05,
             // 8: taps across a 45 degree crease keep 6% of their weight.
             blur_normal_power: 8.0,
+            // 0: C's averages must reach across creases (a normal weight would cut exactly
+            // the neighbours whose depth makes the occlusion); the authors' code loads the
+            // normal there but does not use it.
+            average_normal_power: 0.0,
             // 10%: the jagged mip-1 outline of a near object over a far wall differs by
             // far more; a tilted plane by far less.
             edge_threshold: 0.1,
@@ -96,8 +103,8 @@ uniform_block! {
         pub blur_normal_power: f32,
         /// [`SsdoSettings::edge_threshold`].
         pub edge_threshold: f32,
-        /// Unused padding.
-        pub _pad2: u32,
+        /// [`SsdoSettings::average_normal_power`].
+        pub average_normal_power: f32,
         /// Unused padding.
         pub _pad3: u32,
         /// Unused padding.
@@ -143,6 +150,7 @@ impl SsdoParams {
             blur_depth_sigma: s.blur_depth_sigma,
             blur_normal_power: s.blur_normal_power,
             edge_threshold: s.edge_threshold,
+            average_normal_power: s.average_normal_power,
             ..Default::default()
         }
     }

@@ -103,6 +103,21 @@ impl GpuContext {
         })
     }
 
+    /// Wraps an engine's own adapter, device and queue, so the passes run on its device.
+    /// The constraints check against the device's limits and features as the engine
+    /// created it (request the adapter's own limits for the widest choice of variants).
+    pub fn from_device(adapter: wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue) -> Self {
+        let info = adapter.get_info();
+        let limits = device_limits(&info, &device.limits(), device.features());
+        GpuContext {
+            adapter,
+            device,
+            queue,
+            info,
+            limits,
+        }
+    }
+
     /// The adapter's name.
     pub fn name(&self) -> &str {
         &self.info.name

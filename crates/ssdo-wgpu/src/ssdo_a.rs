@@ -1,1 +1,247 @@
-//! SSDO-A on the GPU: the pass an engine embeds.
+//! SSDO-A on the GPU: the pass an engine embeds. One sampling dispatch (eq. 5 and 6), then,
+//! with the blur on, a horizontal and a vertical geometry-aware blur; the last dispatch writes
+//! the [`Output`].
+
+use crate::context::GpuContext;
+use crate::error::GpuError;
+use crate::gbuffer::GBufferViews;
+use crate::output::Output;
+use crate::pass::SsdoPass;
+use crate::texture::check_dimensions;
+use crate::timer::Timer;
+use crate::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
+use ssdo_codegen::ssdo_a::render;
+use ssdo_core::gbuffer::synthetic_frame;
+use ssdo_core::image_pass::image_groups;
+use ssdo_core::{AVariant, SsdoParams, SsdoSettings};
+
+/// Bytes of one texel of the (visibility, irradiance) intermediates: a `vec4<f32>`.
+const RAW_TEXEL_BYTES: u64 = 16;
+
+/// SSDO-A compiled for one variant and bound to a G-buffer.
+pub struct SsdoA {
+    variant: AVariant,
+    params: wgpu::Buffer,
+    /// `(pass name, pipeline)` in dispatch order.
+    pipelines: Vec<(&'static str, wgpu::ComputePipeline)>,
+    sized: Sized,
+}
+
+/// Everything that depends on the G-buffer's size and views.
+struct Sized {
+    width: u32,
+    height: u32,
+    output: Output,
+    /// One bind group per pipeline.
+    binds: Vec<wgpu::BindGroup>,
+}
+
+impl SsdoA {
+    /// Compiles `variant` for this device and binds it to `gbuffer`. Refuses variants and
+    /// sizes the device cannot run before any shader reaches the driver. The uniforms hold a
+    /// placeholder frame until [`SsdoPass::set_frame`] is called.
+    pub fn new(
+        ctx: &GpuContext,
+        variant: AVariant,
+        gbuffer: &GBufferViews,
+    ) -> Result<Self, GpuError> {
+        variant
+            .check(&ctx.limits)
+            .map_err(|refusal| GpuError::Refused {
+                variant: variant.name(),
+                adapter: ctx.name().into(),
+                refusal,
+            })?;
+        check_views(ctx, gbuffer)?;
+        let modules = render(&variant)?;
+        let name = variant.name();
+        let placeholder = SsdoParams::new(
+            &synthetic_frame(gbuffer.width, gbuffer.height),
+            &SsdoSettings::default(),
+        );
+        let (params, pipelines) = ctx.scoped(&format!("creating {name}"), || {
+            let params = uniform_buffer(ctx, &format!("{name} params"), &placeholder);
+            let pipelines: Vec<_> = modules
+                .iter()
+                .map(|m| {
+                    (
+                        m.pass,
+                        compute_pipeline(ctx, &format!("{name} {}", m.pass), &m.wgsl),
+                    )
+                })
+                .collect();
+            (params, pipelines)
+        })?;
+        let sized = Sized::new(ctx, &name, &params, &pipelines, gbuffer)?;
+        Ok(SsdoA {
+            variant,
+            params,
+            pipelines,
+            sized,
+        })
+    }
+
+    /// The variant.
+    pub fn variant(&self) -> AVariant {
+        self.variant
+    }
+}
+
+/// Refuses views without level 0 and sizes beyond the device's texture or buffer limits.
+fn check_views(ctx: &GpuContext, g: &GBufferViews) -> Result<(), GpuError> {
+    check_dimensions(&ctx.limits, g.width, g.height)?;
+    if g.nd.is_empty() || g.color.is_empty() {
+        return Err(GpuError::Size {
+            what: "G-buffer levels",
+            value: format!("{} nd, {} colour", g.nd.len(), g.color.len()),
+            limit: "at least level 0 of each".into(),
+        });
+    }
+    let bytes = g.width as u64 * g.height as u64 * RAW_TEXEL_BYTES;
+    if bytes > ctx.limits.max_storage_buffer_binding_size {
+        return Err(GpuError::Size {
+            what: "blur intermediate",
+            value: format!("{}x{} x 16 B = {bytes} bytes", g.width, g.height),
+            limit: format!(
+                "at most {} bytes in one storage buffer binding (max_storage_buffer_binding_size of {})",
+                ctx.limits.max_storage_buffer_binding_size, ctx.limits.source
+            ),
+        });
+    }
+    Ok(())
+}
+
+impl Sized {
+    fn new(
+        ctx: &GpuContext,
+        name: &str,
+        params: &wgpu::Buffer,
+        pipelines: &[(&'static str, wgpu::ComputePipeline)],
+        g: &GBufferViews,
+    ) -> Result<Self, GpuError> {
+        ctx.scoped(
+            &format!("binding {name} to a {}x{} G-buffer", g.width, g.height),
+            || {
+                let output = Output::new(ctx, g.width, g.height);
+                let raw = |label: &str| {
+                    ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some(label),
+                        size: g.width as u64 * g.height as u64 * RAW_TEXEL_BYTES,
+                        usage: wgpu::BufferUsages::STORAGE,
+                        mapped_at_creation: false,
+                    })
+                };
+                // Bindings in the templates' order. Without blur, sample: params, nd 0, colour 0,
+                // albedo, output colour, output indirect. With blur, sample: params, nd 0,
+                // colour 0, sampled; blur_h: params, nd 0, sampled, rows; blur_v: params, nd 0,
+                // rows, colour 0, albedo, output colour, output indirect.
+                use wgpu::BindingResource::TextureView as T;
+                let u = params.as_entire_binding();
+                let (nd, color, albedo) = (&g.nd[0], &g.color[0], &g.albedo);
+                let (out_c, out_i) = (&output.color_view, &output.indirect_view);
+                let binds = if pipelines.len() == 1 {
+                    let p = &pipelines[0].1;
+                    vec![bind_group(
+                        ctx,
+                        name,
+                        p,
+                        &[u, T(nd), T(color), T(albedo), T(out_c), T(out_i)],
+                    )]
+                } else {
+                    let (sampled, rows) = (
+                        raw(&format!("{name} sampled")),
+                        raw(&format!("{name} rows")),
+                    );
+                    let (s, h, v) = (&pipelines[0].1, &pipelines[1].1, &pipelines[2].1);
+                    vec![
+                        bind_group(
+                            ctx,
+                            name,
+                            s,
+                            &[u.clone(), T(nd), T(color), sampled.as_entire_binding()],
+                        ),
+                        bind_group(
+                            ctx,
+                            name,
+                            h,
+                            &[
+                                u.clone(),
+                                T(nd),
+                                sampled.as_entire_binding(),
+                                rows.as_entire_binding(),
+                            ],
+                        ),
+                        bind_group(
+                            ctx,
+                            name,
+                            v,
+                            &[
+                                u,
+                                T(nd),
+                                rows.as_entire_binding(),
+                                T(color),
+                                T(albedo),
+                                T(out_c),
+                                T(out_i),
+                            ],
+                        ),
+                    ]
+                };
+                Sized {
+                    width: g.width,
+                    height: g.height,
+                    output,
+                    binds,
+                }
+            },
+        )
+    }
+}
+
+impl SsdoPass for SsdoA {
+    fn variant_name(&self) -> String {
+        self.variant.name()
+    }
+
+    fn pass_names(&self) -> Vec<String> {
+        self.pipelines.iter().map(|(p, _)| p.to_string()).collect()
+    }
+
+    fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams) {
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+    }
+
+    fn encode(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&Timer, u32)>) {
+        let groups = image_groups(self.sized.width, self.sized.height);
+        for (i, ((pass, pipeline), bind)) in
+            self.pipelines.iter().zip(&self.sized.binds).enumerate()
+        {
+            let label = format!("ssdo-a {pass}");
+            dispatch(
+                encoder,
+                &label,
+                pipeline,
+                bind,
+                groups,
+                timer.map(|(t, first)| (t, first + i as u32)),
+            );
+        }
+    }
+
+    fn output(&self) -> &Output {
+        &self.sized.output
+    }
+
+    /// Keeps the pipelines and the uniforms; call `set_frame` with the new size's frame.
+    fn resize(&mut self, ctx: &GpuContext, gbuffer: &GBufferViews) -> Result<(), GpuError> {
+        check_views(ctx, gbuffer)?;
+        self.sized = Sized::new(
+            ctx,
+            &self.variant.name(),
+            &self.params,
+            &self.pipelines,
+            gbuffer,
+        )?;
+        Ok(())
+    }
+}

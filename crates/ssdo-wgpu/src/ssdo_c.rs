@@ -1,1 +1,255 @@
-//! SSDO-C on the GPU: the pass an engine embeds.
+//! SSDO-C on the GPU: the pass an engine embeds. Three dispatches a frame: the aware blur of
+//! G-buffer mip `m` along x (`blur_h`, textures to a buffer of normal+depth and colour) and
+//! along y (`blur_v`, to a buffer of (c_avg, D) and one of mu), then StatVO shading at full
+//! resolution (`shade`, into [`Output`]).
+
+use crate::context::GpuContext;
+use crate::error::GpuError;
+use crate::gbuffer::GBufferViews;
+use crate::output::Output;
+use crate::pass::SsdoPass;
+use crate::timer::Timer;
+use crate::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
+use ssdo_core::image_pass::{image_groups, mip_size};
+use ssdo_core::{CVariant, Refusal, SsdoParams, Variant};
+
+/// Bytes of one texel of the x pass's output: normal+depth and colour, two `vec4<f32>`.
+const AVG_BYTES: u64 = 32;
+/// Bytes of one texel of the y pass's colour output: (c_avg, D), one `vec4<f32>`.
+const COLOR_D_BYTES: u64 = 16;
+/// Bytes of one texel of the y pass's depth output: mu, one `f32`.
+const DEPTH_BYTES: u64 = 4;
+
+/// SSDO-C compiled for one variant and bound to one G-buffer.
+pub struct SsdoC {
+    variant: CVariant,
+    names: Vec<String>,
+    params: wgpu::Buffer,
+    pipelines: [wgpu::ComputePipeline; 3],
+    bound: Bound,
+}
+
+/// Everything that depends on the G-buffer's size.
+struct Bound {
+    width: u32,
+    height: u32,
+    mip: (u32, u32),
+    binds: [wgpu::BindGroup; 3],
+    output: Output,
+    _buffers: [wgpu::Buffer; 3],
+}
+
+impl SsdoC {
+    /// Compiles `variant` for this device and binds it to `gbuffer`. Refuses a variant the
+    /// device cannot run, or a G-buffer without mip `variant.mip`, before any shader is built.
+    pub fn new(
+        ctx: &GpuContext,
+        variant: CVariant,
+        gbuffer: &GBufferViews,
+    ) -> Result<Self, GpuError> {
+        let refused = |refusal: Refusal| GpuError::Refused {
+            variant: variant.name(),
+            adapter: ctx.name().into(),
+            refusal,
+        };
+        variant.check(&ctx.limits).map_err(refused)?;
+        check_gbuffer(ctx, &variant, gbuffer)?;
+        let modules = ssdo_codegen::render(&Variant::C(variant))?;
+        let name = variant.name();
+        let (params, pipelines) = ctx.scoped(&format!("creating {name}"), || {
+            let params = uniform_buffer(ctx, "ssdo-c params", &SsdoParams::default());
+            let pipelines = [0, 1, 2].map(|i| {
+                let m = &modules[i];
+                compute_pipeline(ctx, &format!("{name} {}", m.pass), &m.wgsl)
+            });
+            (params, pipelines)
+        })?;
+        let bound = bind(ctx, &variant, &params, &pipelines, gbuffer)?;
+        Ok(SsdoC {
+            variant,
+            names: modules.iter().map(|m| m.pass.to_string()).collect(),
+            params,
+            pipelines,
+            bound,
+        })
+    }
+
+    /// The variant.
+    pub fn variant(&self) -> CVariant {
+        self.variant
+    }
+
+    /// Records dispatch `index` alone (0 `blur_h`, 1 `blur_v`, 2 `shade`; others record
+    /// nothing), timed as the given timer pair.
+    pub fn encode_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        index: u32,
+        timer: Option<(&Timer, u32)>,
+    ) {
+        let b = &self.bound;
+        let i = index as usize;
+        let groups = match index {
+            0 | 1 => image_groups(b.mip.0, b.mip.1),
+            2 => image_groups(b.width, b.height),
+            _ => return,
+        };
+        dispatch(
+            encoder,
+            &format!("ssdo-c {}", self.names[i]),
+            &self.pipelines[i],
+            &b.binds[i],
+            groups,
+            timer,
+        );
+    }
+}
+
+/// Checks that the G-buffer has the variant's mip level and that the largest blurred buffer
+/// (the x pass's) fits one storage binding.
+fn check_gbuffer(ctx: &GpuContext, v: &CVariant, g: &GBufferViews) -> Result<(), GpuError> {
+    let levels = g.nd.len().min(g.color.len());
+    if v.mip as usize >= levels {
+        return Err(GpuError::Refused {
+            variant: v.name(),
+            adapter: ctx.name().into(),
+            refusal: Refusal::new(
+                "mip",
+                v.mip,
+                format!(
+                    "below the {levels} levels of the {}x{} G-buffer",
+                    g.width, g.height
+                ),
+            ),
+        });
+    }
+    let (mw, mh) = mip_size(g.width, g.height, v.mip);
+    let bytes = mw as u64 * mh as u64 * AVG_BYTES;
+    let limit = ctx
+        .limits
+        .max_storage_buffer_binding_size
+        .min(ctx.limits.max_buffer_size);
+    if bytes > limit {
+        return Err(GpuError::Size {
+            what: "SSDO-C blurred buffer",
+            value: format!("{mw}x{mh} texels x {AVG_BYTES} B = {bytes} bytes"),
+            limit: format!(
+                "at most {limit} bytes (max_storage_buffer_binding_size of {}); use a deeper mip",
+                ctx.limits.source
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Creates the size-dependent resources: the three blurred buffers, the output, the bind groups.
+fn bind(
+    ctx: &GpuContext,
+    v: &CVariant,
+    params: &wgpu::Buffer,
+    pipelines: &[wgpu::ComputePipeline; 3],
+    g: &GBufferViews,
+) -> Result<Bound, GpuError> {
+    let m = v.mip as usize;
+    let (mw, mh) = mip_size(g.width, g.height, v.mip);
+    ctx.scoped(
+        &format!(
+            "binding {} to a {}x{} G-buffer",
+            v.name(),
+            g.width,
+            g.height
+        ),
+        || {
+            let buffer = |label, texel: u64| {
+                ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size: mw as u64 * mh as u64 * texel,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                })
+            };
+            let across = buffer("ssdo-c blur x", AVG_BYTES);
+            let color_d = buffer("ssdo-c blurred colour and D", COLOR_D_BYTES);
+            let depth = buffer("ssdo-c blurred depth", DEPTH_BYTES);
+            let output = Output::new(ctx, g.width, g.height);
+            let uniforms = params.as_entire_binding();
+            use wgpu::BindingResource::TextureView as Tex;
+            let binds = [
+                bind_group(
+                    ctx,
+                    "ssdo-c blur_h",
+                    &pipelines[0],
+                    &[
+                        uniforms.clone(),
+                        Tex(&g.nd[m]),
+                        Tex(&g.color[m]),
+                        across.as_entire_binding(),
+                    ],
+                ),
+                bind_group(
+                    ctx,
+                    "ssdo-c blur_v",
+                    &pipelines[1],
+                    &[
+                        uniforms.clone(),
+                        across.as_entire_binding(),
+                        color_d.as_entire_binding(),
+                        depth.as_entire_binding(),
+                    ],
+                ),
+                bind_group(
+                    ctx,
+                    "ssdo-c shade",
+                    &pipelines[2],
+                    &[
+                        uniforms,
+                        Tex(&g.nd[0]),
+                        Tex(&g.color[0]),
+                        color_d.as_entire_binding(),
+                        depth.as_entire_binding(),
+                        Tex(&output.color_view),
+                        Tex(&output.indirect_view),
+                    ],
+                ),
+            ];
+            Bound {
+                width: g.width,
+                height: g.height,
+                mip: (mw, mh),
+                binds,
+                output,
+                _buffers: [across, color_d, depth],
+            }
+        },
+    )
+}
+
+impl SsdoPass for SsdoC {
+    fn variant_name(&self) -> String {
+        self.variant.name()
+    }
+
+    fn pass_names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+
+    fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams) {
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+    }
+
+    fn encode(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&Timer, u32)>) {
+        for i in 0..3 {
+            self.encode_pass(encoder, i, timer.map(|(t, first)| (t, first + i)));
+        }
+    }
+
+    fn output(&self) -> &Output {
+        &self.bound.output
+    }
+
+    fn resize(&mut self, ctx: &GpuContext, gbuffer: &GBufferViews) -> Result<(), GpuError> {
+        check_gbuffer(ctx, &self.variant, gbuffer)?;
+        self.bound = bind(ctx, &self.variant, &self.params, &self.pipelines, gbuffer)?;
+        Ok(())
+    }
+}

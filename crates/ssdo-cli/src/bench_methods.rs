@@ -1,0 +1,213 @@
+//! `ssdo bench` (methods): none, A, B and C on one G-buffer, interleaved, with per-pass
+//! times, dispatches per frame, the ratios B/A and C/A beside the paper's, and each
+//! method's error against its f64 reference.
+
+use crate::render_cmd::{MethodArgs, SceneArgs};
+use crate::{Failure, parse_size};
+use clap::Args;
+use serde::Serialize;
+use ssdo_core::{Method, OutputError, SsdoParams, Variant};
+use ssdo_wgpu::method_measure::{MethodTiming, measure_methods};
+use ssdo_wgpu::{GpuContext, SsdoPass, methods};
+use std::io::Write;
+use std::path::PathBuf;
+
+/// The paper's technique times (Table 1, ms_R): A 0.91, B 2.41, C 0.12 ms.
+const PAPER_MS: [(Method, f64); 3] = [(Method::A, 0.91), (Method::B, 2.41), (Method::C, 0.12)];
+/// Per-channel tolerance of the outlier count in the error column.
+const ERROR_TOLERANCE: f64 = 1e-3;
+
+/// Arguments of `ssdo bench` for the methods.
+#[derive(Args, Clone)]
+pub struct MethodBench {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub methods: MethodArgs,
+    /// Frame size.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Untimed runs first.
+    #[arg(long, default_value_t = 3)]
+    pub warmup: usize,
+    /// Timed runs.
+    #[arg(long, default_value_t = 11)]
+    pub repeats: usize,
+    /// Skip the f64 references (no error column).
+    #[arg(long)]
+    pub no_error: bool,
+    /// Adapter name (substring).
+    #[arg(long)]
+    pub adapter: Option<String>,
+    /// Also write the results as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// One method's row of the JSON report.
+#[derive(Serialize)]
+struct Row {
+    method: &'static str,
+    variant: Option<String>,
+    dispatches: u32,
+    timing: &'static str,
+    gpu_ms_median: f64,
+    gpu_ms_min: f64,
+    gpu_ms_max: f64,
+    runs: usize,
+    ratio_to_a: Option<f64>,
+    paper_ratio_to_a: Option<f64>,
+    passes: Vec<ssdo_wgpu::method_measure::PassTiming>,
+    error: Option<OutputError>,
+}
+
+#[derive(Serialize)]
+struct Report {
+    adapter: String,
+    scene: String,
+    width: u32,
+    height: u32,
+    warmup: usize,
+    repeats: usize,
+    methods: Vec<Row>,
+}
+
+fn paper_ratio(m: Method) -> Option<f64> {
+    let a = PAPER_MS[0].1;
+    PAPER_MS.iter().find(|(k, _)| *k == m).map(|(_, ms)| ms / a)
+}
+
+/// Runs the method benchmark.
+pub fn run(b: &MethodBench) -> Result<(), Failure> {
+    let lineup = b.methods.lineup()?;
+    let scene = b.scene.load()?;
+    let settings = b.methods.settings()?;
+    let ctx = GpuContext::new(b.adapter.as_deref())?;
+    let (w, h) = b.size;
+    let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
+    let params = SsdoParams::new(&frame.info, &settings);
+    let mut passes: Vec<(Method, Variant, Box<dyn SsdoPass>)> = Vec::new();
+    for (m, v) in &lineup {
+        if let Some(v) = v {
+            let p = methods::create(&ctx, v, gbuffer.views())?;
+            p.set_frame(&ctx.queue, &params);
+            passes.push((*m, *v, p));
+        }
+    }
+    let refs: Vec<&dyn SsdoPass> = passes.iter().map(|(_, _, p)| p.as_ref()).collect();
+    eprintln!(
+        "benchmarking {} at {w}x{h} on {}: {} warm-up + {} timed runs, interleaved",
+        scene.name,
+        ctx.name(),
+        b.warmup,
+        b.repeats
+    );
+    let timings = measure_methods(&ctx, &refs, b.warmup, b.repeats, |r, n| {
+        eprint!("\rrun {}/{n}", r + 1);
+        let _ = std::io::stderr().flush();
+    })?;
+    eprintln!();
+    let data = if b.no_error { None } else { Some(gbuffer.read(&ctx)?) };
+    let mut rows = Vec::new();
+    let a_ms = passes
+        .iter()
+        .zip(&timings)
+        .find(|((m, _, _), _)| *m == Method::A)
+        .map(|(_, t)| t.total_ms.median);
+    if lineup.iter().any(|(m, _)| *m == Method::None) {
+        rows.push(Row {
+            method: Method::None.label(),
+            variant: None,
+            dispatches: 0,
+            timing: "none",
+            gpu_ms_median: 0.0,
+            gpu_ms_min: 0.0,
+            gpu_ms_max: 0.0,
+            runs: 0,
+            ratio_to_a: a_ms.map(|_| 0.0),
+            paper_ratio_to_a: Some(0.0),
+            passes: vec![],
+            error: None,
+        });
+    }
+    for ((m, v, p), t) in passes.iter().zip(timings) {
+        let error = match &data {
+            None => None,
+            Some(data) => {
+                eprint!("f64 reference of {v}... ");
+                let _ = std::io::stderr().flush();
+                let reference = ssdo_core::references::run(v, data, &params)
+                    .ok_or_else(|| Failure::input(format!("{v} has no f64 reference")))?;
+                let gpu = p.output().read(&ctx)?;
+                eprintln!("done");
+                Some(OutputError::between(&gpu, &reference, ERROR_TOLERANCE))
+            }
+        };
+        let MethodTiming { variant, dispatches, timing, total_ms, passes } = t;
+        rows.push(Row {
+            method: m.label(),
+            variant: Some(variant),
+            dispatches,
+            timing,
+            gpu_ms_median: total_ms.median,
+            gpu_ms_min: total_ms.min,
+            gpu_ms_max: total_ms.max,
+            runs: total_ms.runs,
+            ratio_to_a: a_ms.map(|a| total_ms.median / a),
+            paper_ratio_to_a: paper_ratio(*m),
+            passes,
+            error,
+        });
+    }
+    print_table(ctx.name(), &scene.name, w, h, &rows);
+    if let Some(path) = &b.json {
+        let report = Report {
+            adapter: ctx.name().into(),
+            scene: scene.name.clone(),
+            width: w,
+            height: h,
+            warmup: b.warmup,
+            repeats: b.repeats,
+            methods: rows,
+        };
+        let text = serde_json::to_string_pretty(&report).expect("serialises");
+        std::fs::write(path, text + "\n").map_err(|e| Failure {
+            code: 1,
+            message: format!("{}: {e}", path.display()),
+        })?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
+    println!("\n{scene} at {w}x{h} on {adapter} (medians; ratios against SSDO-A in this run)");
+    println!(
+        "{:<8} {:<56} {:>4} {:>10} {:>17} {:>6} {:>6} {:>22}",
+        "method", "variant", "disp", "ms", "min..max", "x A", "paper", "error rms / outliers"
+    );
+    for r in rows {
+        let ratio = r.ratio_to_a.map_or("-".into(), |x| format!("{x:.3}"));
+        let paper = r.paper_ratio_to_a.map_or("-".into(), |x| format!("{x:.2}"));
+        let err = r.error.map_or("-".into(), |e| {
+            format!("{:.1e} / {:.2}%", e.rms, 100.0 * e.outlier_fraction)
+        });
+        println!(
+            "{:<8} {:<56} {:>4} {:>10.3} {:>17} {:>6} {:>6} {:>22}",
+            r.method,
+            r.variant.as_deref().unwrap_or("-"),
+            r.dispatches,
+            r.gpu_ms_median,
+            format!("{:.3}..{:.3}", r.gpu_ms_min, r.gpu_ms_max),
+            ratio,
+            paper,
+            err
+        );
+        for p in &r.passes {
+            println!("{:<8}   {:<54} {:>4} {:>10.3}", "", p.name, "", p.ms.median);
+        }
+    }
+    if let Some(r) = rows.first().filter(|_| rows.len() > 1) {
+        println!("timing: {}", rows.iter().map(|r| r.timing).find(|t| *t != "none").unwrap_or(r.timing));
+    }
+}

@@ -1,0 +1,289 @@
+//! `ssdo render`: rasterise a scene, run the methods on its G-buffer, write PNGs and a
+//! labelled contact sheet.
+
+use crate::picture::{INDIRECT_GAIN, Picture, contact_sheet};
+use crate::{Failure, parse_size};
+use clap::Args;
+use glam::Vec3;
+use ssdo_core::{Method, MethodOutput, SsdoParams, SsdoSettings, Variant};
+use ssdo_scenes::{BUILTIN_NAMES, Scene};
+use ssdo_wgpu::{GpuContext, methods};
+use std::path::{Path, PathBuf};
+
+/// Which scene, seen how: shared by `ssdo render` and `ssdo bench`.
+#[derive(Args, Clone)]
+pub struct SceneArgs {
+    /// A built-in scene (cornell, contact, colonnade) or the path of an .obj or .toml scene file.
+    #[arg(long, default_value = ssdo_scenes::DEFAULT_SCENE)]
+    pub scene: String,
+    /// Camera eye `x,y,z` (default: the scene's camera, or a framing of its bounds).
+    #[arg(long, value_parser = parse_vec3)]
+    pub eye: Option<Vec3>,
+    /// Camera target `x,y,z`.
+    #[arg(long, value_parser = parse_vec3)]
+    pub target: Option<Vec3>,
+    /// Vertical field of view in degrees.
+    #[arg(long)]
+    pub fov: Option<f32>,
+    /// Direction towards the sun `x,y,z`.
+    #[arg(long, value_parser = parse_vec3)]
+    pub sun_dir: Option<Vec3>,
+    /// Sun colour `r,g,b` (linear).
+    #[arg(long, value_parser = parse_vec3)]
+    pub sun_color: Option<Vec3>,
+    /// Sky colour `r,g,b` (linear).
+    #[arg(long, value_parser = parse_vec3)]
+    pub sky: Option<Vec3>,
+}
+
+/// Which methods, with which variants and settings: shared by `ssdo render` and `ssdo bench`.
+#[derive(Args, Clone)]
+pub struct MethodArgs {
+    /// Methods, comma-separated: none, a, b, c, or all.
+    #[arg(long, default_value = "all", value_delimiter = ',')]
+    pub method: Vec<String>,
+    /// A variant to use instead of its method's default (repeatable), e.g. ssdo-a-s32-rothash-b9.
+    #[arg(long)]
+    pub variant: Vec<String>,
+    /// Shortcut: SSDO-B's layer count (1, 2, 4, 8).
+    #[arg(long)]
+    pub layers: Option<u32>,
+    /// Scalar settings as TOML (`radius = 0.8` ...); unnamed fields keep their defaults.
+    #[arg(long)]
+    pub settings: Option<PathBuf>,
+    /// World-space radius (overrides the settings file).
+    #[arg(long)]
+    pub radius: Option<f32>,
+}
+
+/// Arguments of `ssdo render`.
+#[derive(Args, Clone)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub methods: MethodArgs,
+    /// Image size.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Output folder (one subfolder per scene).
+    #[arg(long, default_value = "ssdo-out")]
+    pub out: PathBuf,
+    /// Adapter name (substring).
+    #[arg(long)]
+    pub adapter: Option<String>,
+}
+
+/// Parses `x,y,z` into a finite vector.
+pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f32>().map_err(|_| format!("`{t}` in `{s}` is not a number")))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vec3::new(x, y, z)),
+        [_, _, _] => Err(format!("`{s}` has a non-finite component")),
+        _ => Err(format!("`{s}` must be three comma-separated numbers, e.g. 0.5,1,0.3")),
+    }
+}
+
+/// Loads a scene by built-in name or path, printing the mesh loader's statistics.
+pub fn load_scene(spec: &str) -> Result<Scene, Failure> {
+    if BUILTIN_NAMES.contains(&spec) {
+        return ssdo_scenes::builtin(spec).map_err(Failure::input);
+    }
+    let path = Path::new(spec);
+    if path.extension().is_none() && !path.exists() {
+        return Err(Failure::input(format!(
+            "unknown scene `{spec}`; valid built-in scenes: {}, or the path of an .obj or .toml file",
+            BUILTIN_NAMES.join(", ")
+        )));
+    }
+    let (scene, stats) = ssdo_scenes::load_scene_with_stats(path).map_err(Failure::input)?;
+    eprintln!(
+        "loaded {}: {} triangles, {} degenerate triangles skipped",
+        path.display(),
+        scene.triangle_count(),
+        stats.degenerate_skipped
+    );
+    Ok(scene)
+}
+
+impl SceneArgs {
+    /// The scene with the command line's camera and light overrides applied.
+    pub fn load(&self) -> Result<Scene, Failure> {
+        let mut scene = load_scene(&self.scene)?;
+        apply_overrides(&mut scene, self)?;
+        Ok(scene)
+    }
+}
+
+impl MethodArgs {
+    /// The methods asked for with their variants.
+    pub fn lineup(&self) -> Result<Vec<(Method, Option<Variant>)>, Failure> {
+        lineup(&self.method, &self.variant, self.layers)
+    }
+
+    /// The scalar settings.
+    pub fn settings(&self) -> Result<SsdoSettings, Failure> {
+        settings(self.settings.as_deref(), self.radius)
+    }
+}
+
+/// Applies the command line's camera and light overrides.
+pub fn apply_overrides(scene: &mut Scene, a: &SceneArgs) -> Result<(), Failure> {
+    if let Some(e) = a.eye {
+        scene.camera.eye = e;
+    }
+    if let Some(t) = a.target {
+        scene.camera.target = t;
+    }
+    if let Some(f) = a.fov {
+        if !(f > 1.0 && f < 170.0) {
+            return Err(Failure::input(format!("--fov {f}: must be in (1, 170) degrees")));
+        }
+        scene.camera.fov_y_radians = f.to_radians();
+    }
+    if let Some(d) = a.sun_dir {
+        scene.sun = ssdo_scenes::DirectionalLight::new(d, scene.sun.color);
+    }
+    if let Some(c) = a.sun_color {
+        scene.sun.color = c;
+    }
+    if let Some(s) = a.sky {
+        scene.sky = s;
+    }
+    scene.camera.validate(&scene.name).map_err(Failure::input)
+}
+
+/// The scalar settings: defaults, then the settings file, then `--radius`.
+pub fn settings(path: Option<&Path>, radius: Option<f32>) -> Result<SsdoSettings, Failure> {
+    let mut s = match path {
+        None => SsdoSettings::default(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| Failure::input(format!("{}: {e}", p.display())))?;
+            toml::from_str(&text).map_err(|e| Failure::input(format!("{}: {e}", p.display())))?
+        }
+    };
+    if let Some(r) = radius {
+        s.radius = r;
+    }
+    if !(s.radius.is_finite() && s.radius > 0.0) {
+        return Err(Failure::input(format!("radius = {}: must be a finite number > 0", s.radius)));
+    }
+    Ok(s)
+}
+
+/// The methods asked for, in table order, each with its variant.
+pub fn lineup(
+    methods: &[String],
+    variants: &[String],
+    layers: Option<u32>,
+) -> Result<Vec<(Method, Option<Variant>)>, Failure> {
+    let mut wanted: Vec<Method> = Vec::new();
+    for m in methods {
+        if m.eq_ignore_ascii_case("all") {
+            wanted.extend(Method::ALL);
+        } else {
+            wanted.push(m.parse().map_err(Failure::input)?);
+        }
+    }
+    let mut out: Vec<(Method, Option<Variant>)> = Method::ALL
+        .into_iter()
+        .filter(|m| wanted.contains(m))
+        .map(|m| (m, methods::default_variant(m)))
+        .collect();
+    for name in variants {
+        let v = Variant::parse(name).map_err(Failure::input)?;
+        let m = methods::method_of(&v).ok_or_else(|| {
+            Failure::input(format!("`{name}` is a SAT variant; --variant takes ssdo-a-, ssdo-b- or ssdo-c- variants"))
+        })?;
+        match out.iter_mut().find(|(k, _)| *k == m) {
+            Some(slot) => slot.1 = Some(v),
+            None => out.push((m, Some(v))),
+        }
+    }
+    if let Some(l) = layers {
+        for (_, v) in out.iter_mut() {
+            if let Some(Variant::B(b)) = v {
+                b.layers = l;
+            }
+        }
+    }
+    for (_, v) in &out {
+        if let Some(v) = v {
+            v.check_structure()
+                .map_err(|r| Failure::input(format!("{v}: {r}")))?;
+        }
+    }
+    Ok(out)
+}
+
+/// The `none` output: the G-buffer's colour, visibility 1, no bounce.
+pub fn none_output(data: &ssdo_core::gbuffer::GBufferData) -> MethodOutput {
+    let l0 = &data.levels[0];
+    MethodOutput {
+        width: l0.width,
+        height: l0.height,
+        color: l0.color.iter().map(|c| [c[0], c[1], c[2], 1.0]).collect(),
+        indirect: vec![[0.0; 4]; l0.color.len()],
+    }
+}
+
+/// Runs `ssdo render`.
+pub fn run(a: &RenderArgs) -> Result<(), Failure> {
+    let lineup = a.methods.lineup()?;
+    let scene = a.scene.load()?;
+    let settings = a.methods.settings()?;
+    let ctx = GpuContext::new(a.adapter.as_deref())?;
+    let (w, h) = a.size;
+    eprintln!("rendering {} at {w}x{h} on {}", scene.name, ctx.name());
+    let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
+    let params = SsdoParams::new(&frame.info, &settings);
+    let data = gbuffer.read(&ctx)?;
+    let dir = a.out.join(&scene.name);
+    let mut finals = Vec::new();
+    let mut vis = Vec::new();
+    let mut ind = Vec::new();
+    for (method, variant) in &lineup {
+        let out = match variant {
+            None => none_output(&data),
+            Some(v) => {
+                let pass = methods::create(&ctx, v, gbuffer.views())?;
+                pass.set_frame(&ctx.queue, &params);
+                ctx.scoped(&format!("running {v}"), || {
+                    let mut enc = ctx.device.create_command_encoder(&Default::default());
+                    pass.encode(&mut enc, None);
+                    ctx.queue.submit([enc.finish()]);
+                })?;
+                ctx.wait()?;
+                pass.output().read(&ctx)?
+            }
+        };
+        let label = match variant {
+            Some(Variant::B(b)) => format!("{} ({} layer{})", method.label(), b.layers, if b.layers == 1 { "" } else { "s" }),
+            _ => method.label().to_string(),
+        };
+        let tag = method.token();
+        let pics = [
+            ("final", Picture::from_linear(w, h, &out.color, 1.0)),
+            ("visibility", Picture::grey(w, h, &out.color, 3)),
+            ("indirect", Picture::from_linear(w, h, &out.indirect, INDIRECT_GAIN)),
+        ];
+        for (kind, p) in &pics {
+            let path = dir.join(format!("{tag}-{kind}.png"));
+            p.save(&path)?;
+            println!("wrote {}", path.display());
+        }
+        let [f, v, i] = pics.map(|(_, p)| p);
+        finals.push((label.clone(), f));
+        vis.push((format!("{label} visibility"), v));
+        ind.push((format!("{label} indirect x{INDIRECT_GAIN}"), i));
+    }
+    let sheet = contact_sheet(&[finals, vis, ind]);
+    let path = dir.join("contact-sheet.png");
+    sheet.save(&path)?;
+    println!("wrote {}", path.display());
+    Ok(())
+}

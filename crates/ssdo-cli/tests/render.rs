@@ -1,0 +1,116 @@
+//! `ssdo render` and `ssdo bench` end to end: pictures written, bad scenes and methods
+//! refused with the valid choices, mesh errors with file and line, and a JSON report.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn ssdo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ssdo"))
+        .args(args)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .expect("ssdo runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn temp(tag: &str) -> PathBuf {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos())
+        .unwrap_or(0);
+    let d = std::env::temp_dir().join(format!("ssdo-cli-{tag}-{}-{nanos}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn has_adapter() -> bool {
+    let ok = ssdo(&["adapters"]).status.success();
+    if !ok && std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() {
+        panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
+    }
+    ok
+}
+
+#[test]
+fn unknown_scene_lists_the_builtin_scenes() {
+    let o = ssdo(&["render", "--scene", "kitchen"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("kitchen") && e.contains("cornell, contact, colonnade"), "{e}");
+}
+
+#[test]
+fn unknown_method_lists_the_valid_methods() {
+    let o = ssdo(&["render", "--method", "a,d"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("valid methods: none, a, b, c"), "{}", stderr(&o));
+}
+
+#[test]
+fn truncated_mesh_names_the_file_and_line_and_missing_files_the_path() {
+    let dir = temp("obj");
+    let path = dir.join("broken.obj");
+    std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n").unwrap();
+    let o = ssdo(&["render", "--scene", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("broken.obj:4"), "{}", stderr(&o));
+    let missing = dir.join("missing.obj");
+    let o = ssdo(&["render", "--scene", missing.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("missing.obj"), "{}", stderr(&o));
+}
+
+#[test]
+fn render_writes_every_picture_and_counts_degenerate_triangles() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = temp("render");
+    let obj = dir.join("tent.obj");
+    // Two real triangles and one degenerate (repeated vertex).
+    std::fs::write(
+        &obj,
+        "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nv 0 1 0\nf 1 2 5\nf 2 3 5\nf 3 3 4\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = ssdo(&["render", "--scene", obj.to_str().unwrap(), "--size", "64x40", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("1 degenerate triangles skipped"), "{}", stderr(&o));
+    for m in ["none", "a", "b", "c"] {
+        for k in ["final", "visibility", "indirect"] {
+            let p = out.join("tent").join(format!("{m}-{k}.png"));
+            assert!(p.is_file(), "{} missing", p.display());
+        }
+    }
+    let sheet = std::fs::read(out.join("tent").join("contact-sheet.png")).unwrap();
+    assert_eq!(&sheet[1..4], b"PNG");
+}
+
+#[test]
+fn bench_json_has_every_method_with_time_dispatches_and_error() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = temp("bench");
+    let json = dir.join("bench.json");
+    let o = ssdo(&["bench", "--size", "96x64", "--warmup", "0", "--repeats", "2", "--json", json.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let methods = v["methods"].as_array().unwrap();
+    let names: Vec<&str> = methods.iter().map(|m| m["method"].as_str().unwrap()).collect();
+    assert_eq!(names, ["none", "SSDO-A", "SSDO-B", "SSDO-C"]);
+    for m in &methods[1..] {
+        assert!(m["gpu_ms_median"].as_f64().unwrap() > 0.0, "{m}");
+        assert!(m["dispatches"].as_u64().unwrap() >= 1, "{m}");
+        let e = &m["error"];
+        assert_eq!(e["non_finite"].as_u64(), Some(0), "{m}");
+        assert!(e["rms"].as_f64().unwrap() < 1e-2, "{m}");
+    }
+    let b = &methods[2];
+    assert_eq!(b["dispatches"].as_u64(), Some(12));
+    assert!((b["paper_ratio_to_a"].as_f64().unwrap() - 2.648).abs() < 0.01);
+}

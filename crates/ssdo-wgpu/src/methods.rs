@@ -1,0 +1,52 @@
+//! Any method's pass from a `Variant`, and the `none` baseline, behind one type.
+
+use crate::context::GpuContext;
+use crate::error::GpuError;
+use crate::gbuffer::GBufferViews;
+use crate::pass::SsdoPass;
+use crate::{ssdo_a::SsdoA, ssdo_b::SsdoB, ssdo_c::SsdoC};
+use ssdo_core::{AVariant, BVariant, CVariant, Method, Refusal, Variant};
+
+/// The default variant of a method (`None` for the baseline, which has no passes).
+pub fn default_variant(method: Method) -> Option<Variant> {
+    match method {
+        Method::None => None,
+        Method::A => Some(Variant::A(AVariant::default())),
+        Method::B => Some(Variant::B(BVariant::default())),
+        Method::C => Some(Variant::C(CVariant::default())),
+    }
+}
+
+/// The method a variant belongs to, or `None` for a variant that is not a method (`sat-`).
+pub fn method_of(variant: &Variant) -> Option<Method> {
+    match variant {
+        Variant::A(_) => Some(Method::A),
+        Variant::B(_) => Some(Method::B),
+        Variant::C(_) => Some(Method::C),
+        Variant::Sat(_) => None,
+    }
+}
+
+/// Compiles and binds a method variant over a G-buffer.
+pub fn create(
+    ctx: &GpuContext,
+    variant: &Variant,
+    gbuffer: &GBufferViews,
+) -> Result<Box<dyn SsdoPass>, GpuError> {
+    Ok(match variant {
+        Variant::A(v) => Box::new(SsdoA::new(ctx, *v, gbuffer)?),
+        Variant::B(v) => Box::new(SsdoB::new(ctx, *v, gbuffer)?),
+        Variant::C(v) => Box::new(SsdoC::new(ctx, *v, gbuffer)?),
+        Variant::Sat(_) => {
+            return Err(GpuError::Refused {
+                variant: variant.name(),
+                adapter: ctx.name().into(),
+                refusal: Refusal::new(
+                    "method",
+                    "sat",
+                    "an SSDO method variant (ssdo-a-, ssdo-b-, ssdo-c-); SAT variants run with `ssdo sat`",
+                ),
+            });
+        }
+    })
+}

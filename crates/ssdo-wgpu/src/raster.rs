@@ -1,0 +1,255 @@
+//! The G-buffer raster pass: draws a scene's triangles into the G-buffer (normal + linear
+//! depth, albedo, direct-lit colour), then builds the mips the methods read.
+
+use crate::context::GpuContext;
+use crate::error::GpuError;
+use crate::gbuffer::{ALBEDO_FORMAT, COLOR_FORMAT, DEPTH_FORMAT, GBuffer, ND_FORMAT};
+use crate::util::uniform_buffer;
+use glam::{Mat4, Vec3};
+use ssdo_codegen::render_gbuffer;
+use ssdo_core::uniforms::RasterParams;
+use ssdo_core::{FrameInfo, Projection};
+use ssdo_scenes::{MeshData, Scene};
+use wgpu::util::DeviceExt;
+
+/// Bytes of one vertex: position, normal, albedo (3 x f32 each).
+const VERTEX_BYTES: u64 = 36;
+
+/// The camera and lights of one frame, for the raster pass and for the methods.
+#[derive(Debug, Clone, Copy)]
+pub struct SceneFrame {
+    /// The raster pass's uniforms.
+    pub raster: RasterParams,
+    /// What the methods need (projection, view-space light, sky).
+    pub info: FrameInfo,
+}
+
+impl SceneFrame {
+    /// The frame of a scene's own camera and lights at a size.
+    pub fn new(scene: &Scene, width: u32, height: u32) -> Self {
+        let cam = &scene.camera;
+        let aspect = width as f32 / height as f32;
+        let view = cam.view();
+        let proj = cam.projection(aspect);
+        let light = view.transform_vector3(scene.sun.direction).normalize_or(Vec3::Z);
+        let v4 = |v: Vec3| [v.x, v.y, v.z, 0.0];
+        SceneFrame {
+            raster: RasterParams {
+                view: view.to_cols_array_2d(),
+                proj: proj.to_cols_array_2d(),
+                light_dir: v4(light),
+                light_color: v4(scene.sun.color),
+                sky_color: v4(scene.sky),
+            },
+            info: FrameInfo {
+                width,
+                height,
+                projection: Projection {
+                    p00: proj.x_axis.x,
+                    p11: proj.y_axis.y,
+                    near: cam.near,
+                    far: cam.far,
+                },
+                light_dir: light.to_array(),
+                light_color: scene.sun.color.to_array(),
+                sky_color: scene.sky.to_array(),
+            },
+        }
+    }
+}
+
+/// A scene's geometry on the GPU and the pipeline that rasterises it.
+pub struct SceneRaster {
+    pipeline: wgpu::RenderPipeline,
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+    params: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+    sky: [f32; 3],
+}
+
+impl SceneRaster {
+    /// Uploads a scene's triangles and compiles the raster pipeline.
+    pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<Self, GpuError> {
+        Self::from_mesh(ctx, &scene.mesh_data(), scene.sky.to_array())
+    }
+
+    /// Uploads merged triangles (with per-vertex albedo) and compiles the raster pipeline.
+    pub fn from_mesh(ctx: &GpuContext, mesh: &MeshData, sky: [f32; 3]) -> Result<Self, GpuError> {
+        let module = render_gbuffer()?;
+        let interleaved: Vec<f32> = (0..mesh.vertex_count())
+            .flat_map(|i| {
+                let (p, n, a) = (mesh.positions[i], mesh.normals[i], mesh.albedo[i]);
+                [p[0], p[1], p[2], n[0], n[1], n[2], a[0], a[1], a[2]]
+            })
+            .collect();
+        let bytes = interleaved.len() as u64 * 4;
+        if bytes > ctx.limits.max_buffer_size {
+            return Err(GpuError::Size {
+                what: "vertex buffer",
+                value: format!("{bytes} bytes"),
+                limit: format!("at most {} bytes (max_buffer_size)", ctx.limits.max_buffer_size),
+            });
+        }
+        ctx.scoped("creating the G-buffer raster pass", || {
+            let shader = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("ssdo gbuffer raster"),
+                source: wgpu::ShaderSource::Wgsl(module.wgsl.as_str().into()),
+            });
+            let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3];
+            let target = |format| {
+                Some(wgpu::ColorTargetState {
+                    format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })
+            };
+            let pipeline = ctx.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("ssdo gbuffer raster"),
+                layout: None,
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: VERTEX_BYTES,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &attributes,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[target(ND_FORMAT), target(ALBEDO_FORMAT), target(COLOR_FORMAT)],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+            let vertices = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("ssdo scene vertices"),
+                contents: bytemuck::cast_slice(&interleaved),
+                usage: wgpu::BufferUsages::VERTEX,
+            });
+            let indices = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("ssdo scene indices"),
+                contents: bytemuck::cast_slice(&mesh.indices),
+                usage: wgpu::BufferUsages::INDEX,
+            });
+            let params = uniform_buffer(ctx, "ssdo raster params", &RasterParams::default());
+            let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("ssdo raster"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: params.as_entire_binding(),
+                }],
+            });
+            SceneRaster {
+                pipeline,
+                vertices,
+                indices,
+                index_count: mesh.indices.len() as u32,
+                params,
+                bind,
+                sky,
+            }
+        })
+    }
+
+    /// Writes the frame's camera and lights.
+    pub fn set_frame(&self, queue: &wgpu::Queue, frame: &SceneFrame) {
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&frame.raster));
+    }
+
+    /// Records the raster pass into level 0 of the G-buffer, then its mip pass.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, gbuffer: &GBuffer) {
+        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor {
+            base_mip_level: 0,
+            mip_level_count: Some(1),
+            ..Default::default()
+        });
+        let (nd, albedo, color, depth) = (
+            view(&gbuffer.nd),
+            view(&gbuffer.albedo),
+            view(&gbuffer.color),
+            view(&gbuffer.depth),
+        );
+        let [r, g, b] = self.sky.map(|v| v as f64);
+        let attachment = |v, clear| {
+            Some(wgpu::RenderPassColorAttachment {
+                view: v,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear),
+                    store: wgpu::StoreOp::Store,
+                },
+            })
+        };
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("ssdo gbuffer raster"),
+                color_attachments: &[
+                    attachment(&nd, wgpu::Color::TRANSPARENT),
+                    attachment(&albedo, wgpu::Color::BLACK),
+                    attachment(&color, wgpu::Color { r, g, b, a: 1.0 }),
+                ],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind, &[]);
+            pass.set_vertex_buffer(0, self.vertices.slice(..));
+            pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..self.index_count, 0, 0..1);
+        }
+        gbuffer.encode_mips(encoder, None);
+    }
+}
+
+/// Rasterises `scene` at a size into a new G-buffer and waits: returns the G-buffer and the
+/// frame (what a method's `set_frame` needs).
+pub fn render_scene(
+    ctx: &GpuContext,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+) -> Result<(GBuffer, SceneFrame), GpuError> {
+    let gbuffer = GBuffer::new(ctx, width, height)?;
+    let raster = SceneRaster::new(ctx, scene)?;
+    let frame = SceneFrame::new(scene, width, height);
+    raster.set_frame(&ctx.queue, &frame);
+    ctx.scoped("rasterising the G-buffer", || {
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        raster.encode(&mut encoder, &gbuffer);
+        ctx.queue.submit([encoder.finish()]);
+    })?;
+    ctx.wait()?;
+    Ok((gbuffer, frame))
+}
+
+/// `Mat4` re-exported for engines building a [`SceneFrame`] by hand.
+pub type Matrix = Mat4;

@@ -1,0 +1,204 @@
+//! SSDO-B on the GPU against its f64 reference (`ssdo_core::reference_b`), which builds its
+//! own f64 tables from the read-back G-buffer and makes its own layer decisions.
+//!
+//! Norm: `OutputError` over every channel of both outputs (colour, visibility, indirect).
+//! Tolerances: RMS <= 5e-3, and at most 1% of pixels with any channel off by more than 0.01.
+//! The outlier allowance exists because the method makes discontinuous decisions that f32
+//! and f64 can take differently near their thresholds: the box half size rounds to whole
+//! texels, a texel joins a first child only below its layer's mean by the split margin, and
+//! a layer with no members drops out of the blend; one flip changes a pixel's box or layer,
+//! and so its shading, by up to about 0.2, which also lifts the RMS (one such pixel in 64x48
+//! gives about 1.6e-3). Measured: synthetic G-buffers, 15 seeds x 17 comparisons: RMS <=
+//! 8.2e-5, largest difference 2.6e-3, no outliers; the three built-in scenes at 64x48, 45x31
+//! and 160x90, every layer count and mip: RMS <= 7.6e-4, at most 0.04% outliers (3 pixels).
+
+use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic_frame};
+use ssdo_core::reference_b::ssdo_b;
+use ssdo_core::{BVariant, FrameInfo, OutputError, Precision, SatVariant, ScanAlgorithm, SsdoParams, SsdoSettings};
+use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
+use ssdo_wgpu::ssdo_b::SsdoB;
+use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass};
+
+/// Largest RMS difference over all channels: room for a few flipped pixels, far below what a
+/// wrong box, offset or layer derivation gives (errors of 0.05 and more over whole regions).
+const RMS: f64 = 5e-3;
+/// Per-channel difference beyond which a pixel is an outlier: 4x the worst rounding measured.
+const TOLERANCE: f64 = 0.01;
+/// Largest fraction of outlier pixels (decision flips; see the module docs).
+const OUTLIERS: f64 = 0.01;
+
+/// Runs `variant` on `gbuffer`, compares with the reference on `data` (what the GPU holds,
+/// read back) and returns the GPU output.
+fn check(
+    ctx: &GpuContext,
+    gbuffer: &GBuffer,
+    data: &GBufferData,
+    frame: &FrameInfo,
+    variant: BVariant,
+    label: &str,
+) -> ssdo_core::MethodOutput {
+    let params = SsdoParams::new(frame, &SsdoSettings::default());
+    let pass = SsdoB::new(ctx, variant, gbuffer.views()).expect("SsdoB");
+    pass.set_frame(&ctx.queue, &params);
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    pass.encode(&mut encoder, None);
+    ctx.queue.submit([encoder.finish()]);
+    let got = pass.output().read(ctx).expect("readback");
+    let want = ssdo_b(data, &params, &variant).expect("reference");
+    let e = OutputError::between(&got, &want, TOLERANCE);
+    eprintln!("{label} {}: {e:?}", variant.name());
+    assert_eq!(e.non_finite, 0, "{label} {}: {e:?}", variant.name());
+    assert!(e.rms <= RMS, "{label} {}: {e:?}", variant.name());
+    assert!(e.outlier_fraction <= OUTLIERS, "{label} {}: {e:?}", variant.name());
+    // The comparison is not vacuous: the scene has occlusion somewhere.
+    assert!(want.color.iter().any(|c| c[3] < 0.97), "{label}: no occlusion in the reference");
+    got
+}
+
+fn with_precision(v: BVariant, precision: Precision) -> BVariant {
+    BVariant {
+        sat: SatVariant { precision, ..v.sat },
+        ..v
+    }
+}
+
+#[test]
+fn default_variant_matches_the_reference_at_even_and_odd_sizes() {
+    let Some(ctx) = gpu() else { return };
+    let seed = fresh_seed();
+    for (w, h) in [(64, 48), (45, 31)] {
+        let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
+        let frame = synthetic_frame(w, h);
+        for precision in [Precision::F32Offset, Precision::F32] {
+            let v = with_precision(BVariant::default(), precision);
+            check(&ctx, &g, &data, &frame, v, &format!("{w}x{h}"));
+        }
+    }
+}
+
+#[test]
+fn every_layer_count_and_mip_matches_the_reference() {
+    let Some(ctx) = gpu() else { return };
+    let seed = fresh_seed();
+    let (w, h) = (64, 48);
+    let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
+    let frame = synthetic_frame(w, h);
+    for layers in [1, 2, 8] {
+        for precision in [Precision::F32Offset, Precision::F32] {
+            let v = with_precision(BVariant { layers, ..Default::default() }, precision);
+            check(&ctx, &g, &data, &frame, v, "layers");
+        }
+    }
+    for mip in [0, 2] {
+        for precision in [Precision::F32Offset, Precision::F32] {
+            let v = with_precision(BVariant { mip, ..Default::default() }, precision);
+            check(&ctx, &g, &data, &frame, v, "mip");
+        }
+    }
+    // The tree-scan SAT shape of the space, at an odd size.
+    let (g, data) = synthetic_gbuffer(&ctx, 45, 31, seed);
+    let tree = BVariant::space()
+        .into_iter()
+        .find(|v| v.sat.scan == ScanAlgorithm::Blelloch)
+        .expect("the space has a tree-scan SAT");
+    let v = BVariant { sat: tree.sat, ..Default::default() };
+    check(&ctx, &g, &data, &synthetic_frame(45, 31), v, "blelloch");
+}
+
+#[test]
+fn nan_and_infinite_depth_are_sky_and_never_nan() {
+    let Some(ctx) = gpu() else { return };
+    let (w, h) = (45, 31);
+    let mut data = ssdo_core::gbuffer::synthetic(w, h, fresh_seed());
+    let l0 = &mut data.levels[0];
+    let mut bad = Vec::new();
+    for y in 12..20 {
+        for x in 10..30 {
+            if (x + y) % 3 == 0 {
+                let i = l0.index(x, y);
+                let z = if x % 2 == 0 { f32::NAN } else { f32::INFINITY };
+                l0.nd[i] = [f32::NAN, f32::NAN, f32::NAN, z];
+                bad.push(i);
+            }
+        }
+    }
+    let g = GBuffer::new(&ctx, w, h).unwrap();
+    g.upload(&ctx, &data).unwrap();
+    let back = g.read(&ctx).unwrap();
+    assert!(bad.iter().all(|&i| is_sky(back.levels[0].nd[i][3])));
+    let frame = synthetic_frame(w, h);
+    for mip in [0, 1] {
+        let v = BVariant { mip, ..Default::default() };
+        let got = check(&ctx, &g, &back, &frame, v, "nan");
+        for &i in &bad {
+            let c = back.levels[0].color[i];
+            assert_eq!(got.color[i], [c[0], c[1], c[2], 1.0], "pixel {i}");
+            assert_eq!(got.indirect[i], [0.0; 4], "pixel {i}");
+        }
+    }
+}
+
+#[test]
+fn pass_names_match_the_dispatch_count_and_resize_rebinds() {
+    let Some(ctx) = gpu() else { return };
+    let seed = fresh_seed();
+    let (g, _) = synthetic_gbuffer(&ctx, 32, 24, seed);
+    for layers in [1, 2, 4, 8] {
+        let v = BVariant { layers, ..Default::default() };
+        let pass = SsdoB::new(&ctx, v, g.views()).unwrap();
+        assert_eq!(pass.pass_names().len() as u32, v.dispatches(), "{}", v.name());
+    }
+    let mut pass = SsdoB::new(&ctx, BVariant::default(), g.views()).unwrap();
+    let (g2, data2) = synthetic_gbuffer(&ctx, 45, 31, seed);
+    pass.resize(&ctx, g2.views()).unwrap();
+    assert_eq!(pass.output().color.size().width, 45);
+    // The resized pass computes what a fresh one does.
+    let params = SsdoParams::new(&synthetic_frame(45, 31), &SsdoSettings::default());
+    pass.set_frame(&ctx.queue, &params);
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    pass.encode(&mut encoder, None);
+    ctx.queue.submit([encoder.finish()]);
+    let got = pass.output().read(&ctx).unwrap();
+    let want = ssdo_b(&data2, &params, &BVariant::default()).unwrap();
+    let e = OutputError::between(&got, &want, TOLERANCE);
+    assert!(e.non_finite == 0 && e.rms <= RMS && e.outlier_fraction <= OUTLIERS, "{e:?}");
+    // A G-buffer without the variant's mip level is refused, not a panic.
+    let tiny = GBuffer::new(&ctx, 1, 1).unwrap();
+    assert!(SsdoB::new(&ctx, BVariant { mip: 2, ..Default::default() }, tiny.views()).is_err());
+}
+
+#[test]
+#[ignore]
+fn tmp_timing() {
+    let Some(ctx) = gpu() else { return };
+    let (w, h) = (1280, 720);
+    let (g, _) = synthetic_gbuffer(&ctx, w, h, 5);
+    let frame = synthetic_frame(w, h);
+    let params = SsdoParams::new(&frame, &SsdoSettings::default());
+    let a = ssdo_wgpu::ssdo_a::SsdoA::new(&ctx, ssdo_core::AVariant::default(), g.views()).unwrap();
+    a.set_frame(&ctx.queue, &params);
+    let once = |f: &dyn Fn(&mut wgpu::CommandEncoder)| {
+        let mut e = ctx.device.create_command_encoder(&Default::default());
+        f(&mut e);
+        let t = std::time::Instant::now();
+        ctx.queue.submit([e.finish()]);
+        ctx.wait().unwrap();
+        t.elapsed().as_secs_f64() * 1e3
+    };
+    for v in [BVariant::default(), BVariant { layers: 8, ..Default::default() }, BVariant { mip: 0, ..Default::default() }, BVariant { layers: 1, ..Default::default() }] {
+        let b = SsdoB::new(&ctx, v, g.views()).unwrap();
+        b.set_frame(&ctx.queue, &params);
+        let (mut ta, mut tb) = (f64::MAX, f64::MAX);
+        for _ in 0..10 {
+            ta = ta.min(once(&|e| a.encode(e, None)));
+            tb = tb.min(once(&|e| b.encode(e, None)));
+        }
+        eprintln!("{}: min A {ta:.2} ms  B {tb:.2} ms  B/A {:.2}", v.name(), tb / ta);
+        if v == BVariant::default() {
+            for (i, n) in b.pass_names().iter().enumerate() {
+                let t = (0..7).map(|_| once(&|e| b.encode_pass(e, i as u32, None))).fold(f64::MAX, f64::min);
+                eprintln!("  {n}: {t:.2} ms");
+            }
+        }
+    }
+}

@@ -1,0 +1,253 @@
+//! SSDO-C on the GPU against its f64 reference (`ssdo_core::reference_c`), on synthetic
+//! G-buffers drawn fresh each run, for every kernel, mip level and edge-fix setting, at an even
+//! and an odd size; with NaN and +inf depth injected into level 0; after a resize.
+//!
+//! Norm: `OutputError` over every channel of both outputs. Bounds: no non-finite value, at
+//! most `OUTLIERS` = 0.3% of the pixels (4 of the 1,395 at 45x31) off by more than
+//! `TOLERANCE` = 1e-4 in any channel, and rms <= `RMS` = 0.02. Measured: 0 outliers, max
+//! |difference| 4e-6 and rms 1e-7 (f32 rounding). Outliers are allowed because the method holds
+//! discontinuous decisions that f32 and f64 can take differently at a pixel: StatVO's falloff
+//! (occlusion from up to 1 down to 0 where mu crosses z - r) and the edge fix's threshold;
+//! one such pixel moves up to 7 channels by up to about 1, so the rms bound is the one those
+//! outliers need (0.3% of pixels off by 0.5 in half their channels), and the tight check is
+//! the outlier count. Everything else (the aware weights, the bilinear depth lookup, eq. 7-9)
+//! is continuous. A texel-addressing slip of 0.05 texel already puts 7% of pixels out.
+
+use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic};
+use ssdo_core::reference_c::ssdo_c;
+use ssdo_core::{CVariant, FrameInfo, MethodOutput, OutputError, SsdoParams, SsdoSettings};
+use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
+use ssdo_wgpu::ssdo_c::SsdoC;
+use ssdo_wgpu::{GBuffer, GpuContext, GpuError, SsdoPass};
+
+/// Per-channel tolerance the outlier fraction counts against (25x the largest difference seen).
+const TOLERANCE: f64 = 1e-4;
+/// Largest rms difference: what the allowed outliers can add.
+const RMS: f64 = 0.02;
+/// Largest fraction of pixels beyond `TOLERANCE`: a few discontinuous decisions per image.
+const OUTLIERS: f64 = 0.003;
+
+/// The sizes every variant runs at: even, and odd (mips that drop a column and a row).
+const SIZES: [(u32, u32); 2] = [(64, 48), (45, 31)];
+
+/// The uniforms of a frame with the default settings.
+fn params(frame: &FrameInfo) -> SsdoParams {
+    SsdoParams::new(frame, &SsdoSettings::default())
+}
+
+/// Encodes one frame of `pass`, waits and reads the output back.
+fn run(ctx: &GpuContext, pass: &SsdoC, params: &SsdoParams) -> MethodOutput {
+    pass.set_frame(&ctx.queue, params);
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    pass.encode(&mut encoder, None);
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait().expect("frame");
+    pass.output().read(ctx).expect("readback")
+}
+
+/// Compares an output with the f64 reference on `data` and asserts the bounds.
+fn compare(
+    gpu: &MethodOutput,
+    data: &GBufferData,
+    params: &SsdoParams,
+    v: CVariant,
+    label: &str,
+) -> OutputError {
+    let cpu = ssdo_c(data, params, &v).expect("reference");
+    let e = OutputError::between(gpu, &cpu, TOLERANCE);
+    eprintln!("{label} {v}: {e:?}");
+    let gpu_finite = gpu
+        .color
+        .iter()
+        .chain(&gpu.indirect)
+        .all(|t| t.iter().all(|x| x.is_finite()));
+    assert!(
+        gpu_finite && e.non_finite == 0,
+        "{label} {v}: non-finite output ({e:?})"
+    );
+    assert!(e.rms <= RMS, "{label} {v}: rms {} > {RMS} ({e:?})", e.rms);
+    assert!(
+        e.outlier_fraction <= OUTLIERS,
+        "{label} {v}: outliers {} > {OUTLIERS} ({e:?})",
+        e.outlier_fraction
+    );
+    e
+}
+
+/// Runs `variant` on `gbuffer` (whose read-back contents are `data`) for `frame` and checks it
+/// against the f64 reference. Returns the error for further assertions.
+pub fn check(
+    ctx: &GpuContext,
+    gbuffer: &GBuffer,
+    data: &GBufferData,
+    frame: &FrameInfo,
+    variant: CVariant,
+    label: &str,
+) -> OutputError {
+    let pass = SsdoC::new(ctx, variant, gbuffer.views()).expect("SSDO-C pass");
+    let p = params(frame);
+    compare(&run(ctx, &pass, &p), data, &p, variant, label)
+}
+
+#[test]
+fn default_variant_matches_the_f64_reference() {
+    let Some(ctx) = gpu() else { return };
+    let seed = fresh_seed();
+    let (mut occluded, mut lit) = (0, 0);
+    for (w, h) in SIZES {
+        let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
+        let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
+        check(
+            &ctx,
+            &g,
+            &data,
+            &frame,
+            CVariant::default(),
+            &format!("synthetic {w}x{h}"),
+        );
+        // The comparison is not between two trivial images: the scene shows both effects.
+        let cpu = ssdo_c(&data, &params(&frame), &CVariant::default()).unwrap();
+        occluded += cpu.color.iter().filter(|c| c[3] < 0.99).count();
+        lit += cpu
+            .indirect
+            .iter()
+            .filter(|c| c[0] + c[1] + c[2] > 1e-3)
+            .count();
+    }
+    assert!(
+        occluded > 0 && lit > 0,
+        "{occluded} occluded and {lit} indirectly lit pixels"
+    );
+}
+
+#[test]
+fn every_kernel_mip_and_edge_fix_matches_the_f64_reference() {
+    let Some(ctx) = gpu() else { return };
+    let seed = fresh_seed();
+    let scenes: Vec<_> = SIZES
+        .iter()
+        .map(|&(w, h)| {
+            (
+                synthetic_gbuffer(&ctx, w, h, seed),
+                ssdo_core::gbuffer::synthetic_frame(w, h),
+            )
+        })
+        .collect();
+    for v in CVariant::space() {
+        for ((g, data), frame) in &scenes {
+            check(
+                &ctx,
+                g,
+                data,
+                frame,
+                v,
+                &format!("synthetic {}x{}", g.width, g.height),
+            );
+        }
+    }
+}
+
+#[test]
+fn nan_and_infinite_depth_are_sky_and_never_reach_the_output() {
+    let Some(ctx) = gpu() else { return };
+    let (w, h) = (45, 31);
+    let mut data = synthetic(w, h, fresh_seed());
+    let l0 = &mut data.levels[0];
+    let mut bad = Vec::new();
+    for y in 12..17 {
+        for x in 20..26 {
+            let i = l0.index(x, y);
+            let depth = if (x + y) % 2 == 0 {
+                f32::NAN
+            } else {
+                f32::INFINITY
+            };
+            l0.nd[i] = [f32::NAN, f32::NAN, f32::NAN, depth];
+            bad.push(i);
+        }
+    }
+    let g = GBuffer::new(&ctx, w, h).unwrap();
+    g.upload(&ctx, &data).unwrap();
+    let back = g.read(&ctx).unwrap();
+    assert!(bad.iter().all(|&i| is_sky(back.levels[0].nd[i][3])));
+    let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
+    let p = params(&frame);
+    for v in [
+        CVariant::default(),
+        CVariant {
+            kernel: 3,
+            mip: 0,
+            edge_fix: false,
+        },
+        CVariant {
+            kernel: 9,
+            mip: 2,
+            edge_fix: true,
+        },
+    ] {
+        let pass = SsdoC::new(&ctx, v, g.views()).unwrap();
+        let out = run(&ctx, &pass, &p);
+        compare(&out, &back, &p, v, "injected NaN/inf");
+        for &i in &bad {
+            let c = back.levels[0].color[i];
+            assert_eq!(
+                out.color[i],
+                [c[0], c[1], c[2], 1.0],
+                "{v}: pixel {i} is not sky"
+            );
+            assert_eq!(
+                out.indirect[i], [0.0; 4],
+                "{v}: pixel {i} has indirect light"
+            );
+        }
+    }
+}
+
+#[test]
+fn resize_rebinds_to_another_gbuffer() {
+    let Some(ctx) = gpu() else { return };
+    let seed = fresh_seed();
+    let v = CVariant {
+        kernel: 7,
+        ..CVariant::default()
+    };
+    let (g0, _) = synthetic_gbuffer(&ctx, SIZES[0].0, SIZES[0].1, seed);
+    let mut pass = SsdoC::new(&ctx, v, g0.views()).unwrap();
+    let (w, h) = SIZES[1];
+    let (g1, data) = synthetic_gbuffer(&ctx, w, h, seed ^ 1);
+    pass.resize(&ctx, g1.views()).unwrap();
+    let p = params(&ssdo_core::gbuffer::synthetic_frame(w, h));
+    let out = run(&ctx, &pass, &p);
+    assert_eq!((out.width, out.height), (w, h));
+    compare(&out, &data, &p, v, "after resize");
+}
+
+#[test]
+fn bad_variants_and_missing_mips_are_refused() {
+    let Some(ctx) = gpu() else { return };
+    let (g, _) = synthetic_gbuffer(&ctx, 16, 16, 1);
+    let bad = CVariant {
+        kernel: 4,
+        ..CVariant::default()
+    };
+    match SsdoC::new(&ctx, bad, g.views()) {
+        Err(GpuError::Refused { refusal, .. }) => assert_eq!(refusal.knob, "kernel"),
+        Err(e) => panic!("wrong error: {e}"),
+        Ok(_) => panic!("kernel 4 was accepted"),
+    }
+    // A 3x3 G-buffer has levels 0 and 1 only.
+    let (tiny, _) = synthetic_gbuffer(&ctx, 3, 3, 1);
+    let deep = CVariant {
+        mip: 2,
+        ..CVariant::default()
+    };
+    match SsdoC::new(&ctx, deep, tiny.views()) {
+        Err(GpuError::Refused { refusal, .. }) => assert_eq!(refusal.knob, "mip"),
+        Err(e) => panic!("wrong error: {e}"),
+        Ok(_) => panic!("mip 2 of a 3x3 G-buffer was accepted"),
+    }
+    let mut pass = SsdoC::new(&ctx, CVariant { mip: 1, ..deep }, tiny.views()).unwrap();
+    let mut pass2 = SsdoC::new(&ctx, deep, g.views()).unwrap();
+    assert!(pass2.resize(&ctx, tiny.views()).is_err());
+    assert!(pass.resize(&ctx, g.views()).is_ok());
+}
