@@ -2,15 +2,17 @@
 //! own f64 tables from the read-back G-buffer and makes its own layer decisions.
 //!
 //! Norm: `OutputError` over every channel of both outputs (colour, visibility, indirect).
-//! Tolerances: RMS <= 5e-3, and at most 1% of pixels with any channel off by more than 0.01.
+//! Tolerances: at most 1% of pixels with any channel off by more than 1e-3, and RMS <= 1e-2.
 //! The outlier allowance exists because the method makes discontinuous decisions that f32
 //! and f64 can take differently near their thresholds: the box half size rounds to whole
 //! texels, a texel joins a first child only below its layer's mean by the split margin, and
 //! a layer with no members drops out of the blend; one flip changes a pixel's box or layer,
-//! and so its shading, by up to about 0.2, which also lifts the RMS (one such pixel in 64x48
-//! gives about 1.6e-3). Measured: synthetic G-buffers, 15 seeds x 17 comparisons: RMS <=
-//! 8.2e-5, largest difference 2.6e-3, no outliers; the three built-in scenes at 64x48, 45x31
-//! and 160x90, every layer count and mip: RMS <= 7.6e-4, at most 0.04% outliers (3 pixels).
+//! and so its shading, by up to about 0.1, which also lifts the RMS. Measured on synthetic
+//! G-buffers over 35 fresh seeds x 18 comparisons: rounding alone stays below 1e-4 per
+//! channel; flips touched at most 0.33% of the pixels of a comparison (10 pixels, 8 layers;
+//! most comparisons have none), largest difference 0.11, RMS <= 2.5e-3. The three built-in
+//! scenes at 64x48, 45x31 and 160x90, every layer count and mip: RMS <= 7.6e-4, at most
+//! 0.42% outliers (160x90 at mip 0), largest difference 0.18.
 
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic_frame};
 use ssdo_core::reference_b::ssdo_b;
@@ -19,11 +21,12 @@ use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
 use ssdo_wgpu::ssdo_b::SsdoB;
 use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass};
 
-/// Largest RMS difference over all channels: room for a few flipped pixels, far below what a
-/// wrong box, offset or layer derivation gives (errors of 0.05 and more over whole regions).
-const RMS: f64 = 5e-3;
-/// Per-channel difference beyond which a pixel is an outlier: 4x the worst rounding measured.
-const TOLERANCE: f64 = 0.01;
+/// Largest RMS difference over all channels: what the outlier allowance implies (1% of the
+/// pixels off by 0.1 in half their channels gives 7e-3); the outlier count does the rest.
+const RMS: f64 = 1e-2;
+/// Per-channel difference beyond which a pixel is an outlier: 10x the rounding measured away
+/// from flips, so that any error spread over the image counts.
+const TOLERANCE: f64 = 1e-3;
 /// Largest fraction of outlier pixels (decision flips; see the module docs).
 const OUTLIERS: f64 = 0.01;
 
@@ -50,8 +53,9 @@ fn check(
     assert_eq!(e.non_finite, 0, "{label} {}: {e:?}", variant.name());
     assert!(e.rms <= RMS, "{label} {}: {e:?}", variant.name());
     assert!(e.outlier_fraction <= OUTLIERS, "{label} {}: {e:?}", variant.name());
-    // The comparison is not vacuous: the scene has occlusion somewhere.
-    assert!(want.color.iter().any(|c| c[3] < 0.97), "{label}: no occlusion in the reference");
+    // The comparison is not vacuous: the frame has occlusion somewhere (a crease, a contact).
+    let occluded = want.color.iter().filter(|c| c[3] < 0.999).count();
+    assert!(occluded > 0, "{label}: no occlusion in the reference");
     got
 }
 
@@ -95,8 +99,11 @@ fn every_layer_count_and_mip_matches_the_reference() {
             check(&ctx, &g, &data, &frame, v, "mip");
         }
     }
-    // The tree-scan SAT shape of the space, at an odd size.
+    // At an odd size the last mip texel also covers the pixels past the mip's end.
     let (g, data) = synthetic_gbuffer(&ctx, 45, 31, seed);
+    let v = BVariant { mip: 2, ..Default::default() };
+    check(&ctx, &g, &data, &synthetic_frame(45, 31), v, "odd mip 2");
+    // The tree-scan SAT shape of the space, at an odd size.
     let tree = BVariant::space()
         .into_iter()
         .find(|v| v.sat.scan == ScanAlgorithm::Blelloch)
@@ -165,40 +172,4 @@ fn pass_names_match_the_dispatch_count_and_resize_rebinds() {
     // A G-buffer without the variant's mip level is refused, not a panic.
     let tiny = GBuffer::new(&ctx, 1, 1).unwrap();
     assert!(SsdoB::new(&ctx, BVariant { mip: 2, ..Default::default() }, tiny.views()).is_err());
-}
-
-#[test]
-#[ignore]
-fn tmp_timing() {
-    let Some(ctx) = gpu() else { return };
-    let (w, h) = (1280, 720);
-    let (g, _) = synthetic_gbuffer(&ctx, w, h, 5);
-    let frame = synthetic_frame(w, h);
-    let params = SsdoParams::new(&frame, &SsdoSettings::default());
-    let a = ssdo_wgpu::ssdo_a::SsdoA::new(&ctx, ssdo_core::AVariant::default(), g.views()).unwrap();
-    a.set_frame(&ctx.queue, &params);
-    let once = |f: &dyn Fn(&mut wgpu::CommandEncoder)| {
-        let mut e = ctx.device.create_command_encoder(&Default::default());
-        f(&mut e);
-        let t = std::time::Instant::now();
-        ctx.queue.submit([e.finish()]);
-        ctx.wait().unwrap();
-        t.elapsed().as_secs_f64() * 1e3
-    };
-    for v in [BVariant::default(), BVariant { layers: 8, ..Default::default() }, BVariant { mip: 0, ..Default::default() }, BVariant { layers: 1, ..Default::default() }] {
-        let b = SsdoB::new(&ctx, v, g.views()).unwrap();
-        b.set_frame(&ctx.queue, &params);
-        let (mut ta, mut tb) = (f64::MAX, f64::MAX);
-        for _ in 0..10 {
-            ta = ta.min(once(&|e| a.encode(e, None)));
-            tb = tb.min(once(&|e| b.encode(e, None)));
-        }
-        eprintln!("{}: min A {ta:.2} ms  B {tb:.2} ms  B/A {:.2}", v.name(), tb / ta);
-        if v == BVariant::default() {
-            for (i, n) in b.pass_names().iter().enumerate() {
-                let t = (0..7).map(|_| once(&|e| b.encode_pass(e, i as u32, None))).fold(f64::MAX, f64::min);
-                eprintln!("  {n}: {t:.2} ms");
-            }
-        }
-    }
 }

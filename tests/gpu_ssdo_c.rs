@@ -147,6 +147,39 @@ fn every_kernel_mip_and_edge_fix_matches_the_f64_reference() {
     }
 }
 
+/// The averaging blur with a normal weight (`average_normal_power` 8; the default 0 takes the
+/// shader's other branch, which the tests above cover).
+#[test]
+fn normal_weighted_average_matches_the_f64_reference() {
+    let Some(ctx) = gpu() else { return };
+    let seed = fresh_seed();
+    for (w, h) in SIZES {
+        let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
+        let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
+        let settings = SsdoSettings {
+            average_normal_power: 8.0,
+            ..SsdoSettings::default()
+        };
+        let p = SsdoParams::new(&frame, &settings);
+        for v in [
+            CVariant::default(),
+            CVariant {
+                kernel: 9,
+                mip: 0,
+                edge_fix: false,
+            },
+        ] {
+            let pass = SsdoC::new(&ctx, v, g.views()).unwrap();
+            let label = format!("normal power 8 {w}x{h}");
+            compare(&run(&ctx, &pass, &p), &data, &p, v, &label);
+            // The weight reaches the output: power 0 differs somewhere.
+            let zero = ssdo_c(&data, &params(&frame), &v).unwrap();
+            let eight = ssdo_c(&data, &p, &v).unwrap();
+            assert!(OutputError::between(&zero, &eight, TOLERANCE).outlier_fraction > 0.0);
+        }
+    }
+}
+
 #[test]
 fn nan_and_infinite_depth_are_sky_and_never_reach_the_output() {
     let Some(ctx) = gpu() else { return };
@@ -251,3 +284,171 @@ fn bad_variants_and_missing_mips_are_refused() {
     assert!(pass2.resize(&ctx, tiny.views()).is_err());
     assert!(pass.resize(&ctx, g.views()).is_ok());
 }
+
+/// Wall-clock milliseconds of one submission recorded by `record`, after the GPU is idle.
+fn wall_ms(ctx: &GpuContext, record: impl FnOnce(&mut wgpu::CommandEncoder)) -> f64 {
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    record(&mut encoder);
+    let start = std::time::Instant::now();
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait().expect("frame");
+    start.elapsed().as_secs_f64() * 1e3
+}
+
+/// The median of some samples.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// SSDO-A and SSDO-C (defaults) interleaved in one process on the cornell scene at 1280x720:
+/// wall-clock medians of the whole method and of each of C's dispatches, C/A, and C's mean
+/// visibility with the default `average_normal_power` (0) and with 8 (the earlier weight).
+/// A quick look while tuning (`--ignored --nocapture`); the acceptance benchmark is the CLI's.
+#[test]
+#[ignore]
+fn timing_cornell_1280x720_against_a() {
+    let Some(ctx) = gpu() else { return };
+    let (w, h) = (1280, 720);
+    let scene = ssdo_scenes::builtin("cornell").expect("cornell");
+    let (g, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h).expect("raster");
+    let settings = SsdoSettings::default();
+    let p = SsdoParams::new(&frame.info, &settings);
+    let a = ssdo_wgpu::ssdo_a::SsdoA::new(&ctx, ssdo_core::AVariant::default(), g.views()).unwrap();
+    a.set_frame(&ctx.queue, &p);
+    let c = SsdoC::new(&ctx, CVariant::default(), g.views()).unwrap();
+    c.set_frame(&ctx.queue, &p);
+    let names = c.pass_names();
+    let (mut ta, mut tc) = (Vec::new(), Vec::new());
+    let mut tp = vec![Vec::new(); names.len()];
+    for run in 0..10 {
+        let ms_a = wall_ms(&ctx, |e| a.encode(e, None));
+        let ms_c = wall_ms(&ctx, |e| c.encode(e, None));
+        let ms_p: Vec<f64> = (0..names.len() as u32)
+            .map(|i| wall_ms(&ctx, |e| c.encode_pass(e, i, None)))
+            .collect();
+        if run >= 2 {
+            ta.push(ms_a);
+            tc.push(ms_c);
+            for (t, ms) in tp.iter_mut().zip(ms_p) {
+                t.push(ms);
+            }
+        }
+    }
+    let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    let (ma, mc) = (median(ta.clone()), median(tc.clone()));
+    eprintln!(
+        "median: A {ma:.1} ms  C {mc:.1} ms  C/A {:.3};  min: A {:.1} C {:.1} C/A {:.3}",
+        mc / ma,
+        min(&ta),
+        min(&tc),
+        min(&tc) / min(&ta)
+    );
+    for (n, t) in names.iter().zip(tp) {
+        eprintln!("  C {n}: median {:.1} ms, min {:.1}", median(t.clone()), min(&t));
+    }
+    for power in [0.0, 8.0] {
+        let p = SsdoParams::new(
+            &frame.info,
+            &SsdoSettings {
+                average_normal_power: power,
+                ..settings
+            },
+        );
+        c.set_frame(&ctx.queue, &p);
+        let out = run(&ctx, &c, &p);
+        let mean = out.color.iter().map(|t| t[3] as f64).sum::<f64>() / out.color.len() as f64;
+        let share = |below: f32| {
+            let n = out.color.iter().filter(|t| t[3] < below).count();
+            100.0 * n as f64 / out.color.len() as f64
+        };
+        let lowest = out.color.iter().map(|t| t[3]).fold(1.0, f32::min);
+        eprintln!(
+            "average_normal_power {power}: mean visibility {mean:.4}, min {lowest:.3}, \
+             {:.2}% of pixels below 0.99, {:.2}% below 0.9",
+            share(0.99),
+            share(0.9)
+        );
+    }
+}
+
+// SCRATCH-MICRO-BEGIN (temporary; removed before hand-off)
+#[test]
+#[ignore]
+fn scratch_micro() {
+    use ssdo_wgpu::util::{bind_group, compute_pipeline, dispatch};
+    let Some(ctx) = gpu() else { return };
+    let (w, h) = (1280u32, 720u32);
+    let scene = ssdo_scenes::builtin("cornell").expect("cornell");
+    let (g, _frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h).expect("raster");
+    let out = ssdo_wgpu::Output::new(&ctx, w, h);
+    let buf = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: (w * h) as u64 * 32,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let head = "@group(0) @binding(0) var o0: texture_storage_2d<rgba32float, write>;\n@group(0) @binding(1) var o1: texture_storage_2d<rgba32float, write>;\n@group(0) @binding(2) var<storage, read_write> b: array<vec4<f32>>;\n@group(0) @binding(3) var nd0: texture_2d<f32>;\n@group(0) @binding(4) var c0: texture_2d<f32>;\nconst W: u32 = 1280u;\n";
+    let kernels: Vec<(&str, String, u32)> = vec![
+        ("empty", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
+        ("store1tex", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { textureStore(o0, id.xy, vec4(f32(id.x))); if (id.x > 100000u) { textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
+        ("store2tex", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { textureStore(o0, id.xy, vec4(f32(id.x))); textureStore(o1, id.xy, vec4(f32(id.y))); if (id.x > 100000u) { b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
+        ("store2tex_2x2", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { for (var k = 0u; k < 4u; k++) { let p = id.xy * 2u + vec2(k & 1u, k >> 1u); textureStore(o0, p, vec4(f32(p.x))); textureStore(o1, p, vec4(f32(p.y))); } if (id.x > 100000u) { b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 2),
+        ("store2buf", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { let i = id.y * W + id.x; b[2u * i] = vec4(f32(id.x)); b[2u * i + 1u] = vec4(f32(id.y)); if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
+        ("load2tex", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { let s = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0); if (s.x == 12345.0) { b[0] = s; } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); } }".into(), 1),
+        ("load2tex_2x2", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { var s = vec4(0.0); for (var k = 0u; k < 4u; k++) { let p = id.xy * 2u + vec2(k & 1u, k >> 1u); s += textureLoad(nd0, p, 0) + textureLoad(c0, p, 0); } if (s.x == 12345.0) { b[0] = s; } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); } }".into(), 2),
+        ("load2+store2", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { let s = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0); textureStore(o0, id.xy, s); textureStore(o1, id.xy, s * 2.0); if (id.x > 100000u) { b[0] = s; } }".into(), 1),
+        ("load2+store2_2x2", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { for (var k = 0u; k < 4u; k++) { let p = id.xy * 2u + vec2(k & 1u, k >> 1u); let s = textureLoad(nd0, p, 0) + textureLoad(c0, p, 0); textureStore(o0, p, s); textureStore(o1, p, s * 2.0); } if (id.x > 100000u) { b[0] = vec4(1.0); } }".into(), 2),
+    ];
+    let pipes: Vec<_> = kernels
+        .iter()
+        .map(|(n, body, _)| {
+            let src = format!("{head}@compute @workgroup_size(8, 8)\n{body}");
+            let p = compute_pipeline(&ctx, n, &src);
+            let bg = bind_group(
+                &ctx,
+                n,
+                &p,
+                &[
+                    wgpu::BindingResource::TextureView(&out.color_view),
+                    wgpu::BindingResource::TextureView(&out.indirect_view),
+                    buf.as_entire_binding(),
+                    wgpu::BindingResource::TextureView(&g.views().nd[0]),
+                    wgpu::BindingResource::TextureView(&g.views().color[0]),
+                ],
+            );
+            (p, bg)
+        })
+        .collect();
+    let copy = |e: &mut wgpu::CommandEncoder| {
+        for (k, t) in [&out.color, &out.indirect].into_iter().enumerate() {
+            e.copy_buffer_to_texture(
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &buf,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: k as u64 * (w * h) as u64 * 16,
+                        bytes_per_row: Some(w * 16),
+                        rows_per_image: Some(h),
+                    },
+                },
+                t.as_image_copy(),
+                t.size(),
+            );
+        }
+    };
+    let mut times = vec![Vec::new(); kernels.len() + 1];
+    for _ in 0..7 {
+        for (i, ((p, bg), (_, _, s))) in pipes.iter().zip(&kernels).enumerate() {
+            times[i].push(wall_ms(&ctx, |e| {
+                dispatch(e, "x", p, bg, [w / 8 / s, h / 8 / s], None)
+            }));
+        }
+        times[kernels.len()].push(wall_ms(&ctx, |e| copy(e)));
+    }
+    for (i, t) in times.into_iter().enumerate() {
+        let n = kernels.get(i).map(|k| k.0).unwrap_or("copy2 buf->tex");
+        let min = t.iter().cloned().fold(f64::INFINITY, f64::min);
+        eprintln!("{n:>20}: median {:.1} min {min:.1} ms", median(t));
+    }
+}
+// SCRATCH-MICRO-END

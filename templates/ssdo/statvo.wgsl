@@ -2,12 +2,26 @@
 // ssdo_core::statvo. Needs ssdo/common.wgsl (params) first.
 
 // Eq. 2 with the depth box [z - r, z + r] around the pixel: v = (z_B - mu) / (z_B - z_T).
-// psi keeps v in [0, 1] and drops to 0 outside (mean behind the box, or a foreground
-// object beyond it); a flat surface has v = 1/2, so occlusion = saturate(2 psi - 1).
+// psi keeps v in [0, 1], clamps negative v (mean behind the box) to 0 and drops linearly to 0
+// over one more box depth beyond 1 (a foreground object past the box fades out instead of
+// cutting off); a flat surface has v = 1/2, so occlusion = saturate(2 psi - 1).
 fn statvo(z: f32, mu: f32, r: f32) -> f32 {
-    let v = (z + r - mu) / (2.0 * r);
-    let psi = select(0.0, v, v >= 0.0 && v <= 1.0);
-    return clamp(2.0 * psi - 1.0, 0.0, 1.0);
+    return occlusion_from_share(psi(volume_share(z, mu, r)));
+}
+
+// v of eq. 2: the share of the depth box [z - r, z + r] below the mean depth mu.
+fn volume_share(z: f32, mu: f32, r: f32) -> f32 {
+    return (z + r - mu) / (2.0 * r);
+}
+
+// psi of eq. 2 (see statvo).
+fn psi(v: f32) -> f32 {
+    return select(max(2.0 - v, 0.0), max(v, 0.0), v <= 1.0);
+}
+
+// Occlusion from a volume share: a half-space (flat surface) fills 1/2 of the box.
+fn occlusion_from_share(v: f32) -> f32 {
+    return clamp(2.0 * v - 1.0, 0.0, 1.0);
 }
 
 // Eq. 7: D = saturate((1 - max(n_avg . L, 0))^p).
@@ -31,14 +45,14 @@ struct Shaded {
 
 // Eq. 8 and 9 for one pixel: `c` its direct-lit colour, `occ` = statvo(), `d` = directional(),
 // `c_avg` the average colour around it.
-// Direct: the darkening weight w = saturate(A D occ) blends c towards c (1 - occ) t, where
+// Direct: the darkening weight w = saturate(A D occ) (A = params.brightness) blends c towards c (1 - occ) t, where
 // t = L_c / |L_c| * sqrt(3) is the light's tint scaled so white light does not darken by itself.
 // Indirect: I = strength * rho(saturate(c - c_avg)) * c_avg * L_c * (1 - D) * (1 - occ).
 fn shade(c: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
     let lc = params.light_color.xyz;
     let len = length(lc);
     let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
-    let w = clamp(params.occlusion_strength * d * occ, 0.0, 1.0);
+    let w = clamp(params.brightness * d * occ, 0.0, 1.0);
     let direct = mix(c, c * (1.0 - occ) * tint, w);
     let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
     let indirect = params.indirect_strength * bleed * c_avg * lc * (1.0 - d) * (1.0 - occ);

@@ -137,7 +137,8 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
                 eprint!("f64 reference of {v}... ");
                 let _ = std::io::stderr().flush();
                 let reference = ssdo_core::references::run(v, data, &params)
-                    .ok_or_else(|| Failure::input(format!("{v} has no f64 reference")))?;
+                    .ok_or_else(|| Failure::input(format!("{v} has no f64 reference")))?
+                    .map_err(|r| Failure::input(format!("{v}: {r}")))?;
                 let gpu = p.output().read(&ctx)?;
                 eprintln!("done");
                 Some(OutputError::between(&gpu, &reference, ERROR_TOLERANCE))

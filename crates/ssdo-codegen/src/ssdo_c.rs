@@ -28,6 +28,26 @@ pub(crate) const TEMPLATES: &[(&str, &str)] = &[
     ),
 ];
 
+/// Full-resolution pixels per shading invocation along each axis: a 2x2 block shares one
+/// mip-1 texel (its nearest (c_avg, D) and a 3x3 window of bilinear depth texels), and a
+/// quarter of the invocations pays a quarter of lavapipe's per-invocation cost.
+pub const SHADE_BLOCK: u32 = 2;
+
+/// The first texel of the bilinear depth footprint of full-resolution coordinate `x` at mip
+/// `mip` (the reference's `floor((x + 0.5) / 2^mip - 0.5)`).
+fn footprint_base(x: u32, mip: u32) -> i64 {
+    ((x as f64 + 0.5) / (1u32 << mip) as f64 - 0.5).floor() as i64
+}
+
+/// Where the footprint of a block's pixel `k` starts, in texels from its pixel 0's, along one
+/// axis. The same for every block (blocks start at multiples of [`SHADE_BLOCK`]; the unit test
+/// checks every block start over a few texels of each mip).
+pub fn footprint_starts(mip: u32) -> Vec<i64> {
+    (0..SHADE_BLOCK)
+        .map(|k| footprint_base(k, mip) - footprint_base(0, mip))
+        .collect()
+}
+
 /// Everything the SSDO-C templates read.
 #[derive(Serialize)]
 struct CContext {
@@ -43,6 +63,9 @@ struct CContext {
     weights: String,
     footprint_half_px: String,
     edge_fix: bool,
+    block: u32,
+    window: i64,
+    starts: String,
     min_depth_scale: String,
     min_normal_length: String,
 }
@@ -70,6 +93,14 @@ fn context(v: &CVariant, pass: &'static str, horizontal: bool) -> CContext {
             .join(", "),
         footprint_half_px: literal(footprint_half_px(v)),
         edge_fix: v.edge_fix,
+        block: SHADE_BLOCK,
+        // The last pixel's footprint ends one texel after it starts.
+        window: footprint_starts(v.mip).last().copied().unwrap_or(0) + 2,
+        starts: footprint_starts(v.mip)
+            .iter()
+            .map(|s| s.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
         min_depth_scale: literal(MIN_DEPTH_SCALE),
         min_normal_length: literal(MIN_NORMAL_LENGTH),
     }
@@ -120,6 +151,21 @@ mod tests {
                     .all(|m| !m.wgsl.contains("{{") && !m.wgsl.contains("{%"))
             );
         }
+    }
+
+    #[test]
+    fn ssdo_c_block_footprints_start_where_the_window_says() {
+        for mip in 0..=ssdo_core::image_pass::MAX_MIP {
+            let starts = footprint_starts(mip);
+            for first in (0..64).step_by(SHADE_BLOCK as usize) {
+                for (k, start) in starts.iter().enumerate() {
+                    let base = footprint_base(first + k as u32, mip);
+                    assert_eq!(base - footprint_base(first, mip), *start, "mip {mip} x {first}");
+                }
+            }
+        }
+        assert_eq!(footprint_starts(1), [0, 1]);
+        assert_eq!(footprint_starts(2), [0, 0]);
     }
 
     #[test]

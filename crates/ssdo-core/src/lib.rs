@@ -12,6 +12,7 @@ pub mod reference;
 pub mod reference_a;
 pub mod reference_b;
 pub mod reference_c;
+pub mod references;
 pub mod sat;
 pub mod settings;
 pub mod space;

@@ -12,8 +12,13 @@
 //!    child. Only first children get a table; a second child's sums are its parent's minus
 //!    its first sibling's. Means divide by the layer's own count, not by the box area (the fix
 //!    for the paper's "holes", where the zeros of non-members dragged averages down).
-//! 4. Shade at full resolution: every final layer's box sums give `mu`, `n_avg`, `c_avg`;
-//!    StatVO shading per layer; layers blend by their share of the box's members.
+//! 4. Shade at full resolution: every final layer's box sums give its mean depth and eq. 2's
+//!    `psi(v)`; these blend by the layers' share of the box's members and only then become
+//!    occlusion (`saturate(2 psi - 1)`), so a plane split into layers still fills half the
+//!    box (blending per-layer occlusion instead, the paper's order, darkens tilted planes in
+//!    bands), and a layer far in front (`psi = 0`) counts as empty space, not as an occluder
+//!    (no halo). Eq. 7-9 run once with the member-weighted average normal and colour, which
+//!    are the root's.
 //!
 //! Layers are nodes of a binary tree in heap order: the root is 0, the children of node `i`
 //! are `2i + 1` (first) and `2i + 2` (second). Table 0 is the root's; table `t >= 1` is the
@@ -27,7 +32,7 @@ use crate::output::MethodOutput;
 use crate::reference::{Rect, SatF64};
 use crate::settings::SsdoParams;
 use crate::ssdo_b::BVariant;
-use crate::statvo::{directional, shade, statvo};
+use crate::statvo::{directional, occlusion_from_share, psi, shade, volume_share};
 
 /// A texel counts as in front of its layer's mean only when it is nearer by this fraction of
 /// the radius: on a plane the mean equals the centre depth up to rounding, and a split decided
@@ -219,39 +224,41 @@ impl Layers {
     }
 }
 
-/// One pixel's shading from its final layers' box sums (step 4); `None` when no layer has
-/// members (the pixel is then unoccluded).
-pub fn shade_layers(params: &SsdoParams, z: f64, c: [f64; 3], sums: &[Sums]) -> Option<crate::statvo::Shaded> {
-    let light = [0, 1, 2].map(|k| params.light_dir[k] as f64);
-    let (mut color, mut vis, mut indirect, mut total) = ([0.0f64; 3], 0.0f64, [0.0f64; 3], 0.0f64);
-    for s in sums {
-        let count = s.color[3];
-        if count < MIN_COUNT {
+/// One pixel's shading (step 4) from the root's box sums and its final layers': eq. 2's
+/// `psi(v)` blended over the layers by member count before the half-space normalisation;
+/// eq. 7-9 once, with the root's (= the member-weighted) average normal and colour. `None`
+/// when the box has no members.
+pub fn shade_layers(
+    params: &SsdoParams,
+    z: f64,
+    c: [f64; 3],
+    root: &Sums,
+    leaves: &[Sums],
+) -> Option<crate::statvo::Shaded> {
+    let count = root.color[3];
+    if count < MIN_COUNT {
+        return None;
+    }
+    let (mut share, mut total) = (0.0f64, 0.0f64);
+    for s in leaves {
+        let n = s.color[3];
+        if n < MIN_COUNT {
             continue;
         }
-        let mu = s.nd[3] / count;
-        let len = (s.nd[0] * s.nd[0] + s.nd[1] * s.nd[1] + s.nd[2] * s.nd[2]).sqrt();
-        let n = if len > MIN_NORMAL_LENGTH {
-            [0, 1, 2].map(|k| s.nd[k] / len)
-        } else {
-            [0.0; 3]
-        };
-        let c_avg = [0, 1, 2].map(|k| s.color[k] / count);
-        let occ = statvo(z, mu, params.radius as f64);
-        let d = directional(n, light, params.directional_power as f64);
-        let out = shade(params, c, occ, d, c_avg);
-        for k in 0..3 {
-            color[k] += count * out.color[k];
-            indirect[k] += count * out.indirect[k];
-        }
-        vis += count * out.visibility;
-        total += count;
+        share += n * psi(volume_share(z, s.nd[3] / n, params.radius as f64));
+        total += n;
     }
-    (total > 0.0).then(|| crate::statvo::Shaded {
-        color: color.map(|v| v / total),
-        visibility: vis / total,
-        indirect: indirect.map(|v| v / total),
-    })
+    let occ = if total > 0.0 { occlusion_from_share(share / total) } else { 0.0 };
+    let light = [0, 1, 2].map(|k| params.light_dir[k] as f64);
+    let len = (root.nd[0] * root.nd[0] + root.nd[1] * root.nd[1] + root.nd[2] * root.nd[2]).sqrt();
+    let n = if len > MIN_NORMAL_LENGTH {
+        [0, 1, 2].map(|k| root.nd[k] / len)
+    } else {
+        [0.0; 3]
+    };
+    let d = directional(n, light, params.directional_power as f64);
+    let c_avg = [0, 1, 2].map(|k| root.color[k] / count);
+    Some(shade(params, c, occ, d, c_avg))
 }
 
 /// SSDO-B on a G-buffer (all levels, as read back from the GPU) with the frame's uniforms.
@@ -294,7 +301,7 @@ pub fn ssdo_b(data: &GBufferData, params: &SsdoParams, v: &BVariant) -> Result<M
                 let z = z as f64;
                 let (tx, ty) = ((x >> v.mip).min(mw - 1), (y >> v.mip).min(mh - 1));
                 let r = box_rect(tx, ty, box_half(params, z, v.mip, mw, mh), mw, mh);
-                shade_layers(params, z, c3, &layers.leaf_sums(r))
+                shade_layers(params, z, c3, &layers.node_sums(0, r), &layers.leaf_sums(r))
             };
             match shaded {
                 Some(s) => {

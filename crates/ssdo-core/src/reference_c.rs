@@ -6,9 +6,12 @@
 //! 1. **Blur** at mip `m` (`mip_size(w, h, m)` texels). Each pass averages `kernel` taps along
 //!    its axis. A tap at offset `j` weighs `g(j) * exp(-t^2) * (n . n')^k` with
 //!    `g(j) = exp(-j^2 / (2 sigma^2))`, `sigma = kernel / 4` texels ([`SPATIAL_SIGMA_PER_KERNEL`]),
-//!    `t = (z' - z) / max(z * blur_depth_sigma, MIN_DEPTH_SCALE)` and `k = blur_normal_power`,
-//!    all relative to the centre texel, whose weight is exactly 1. Taps facing away
-//!    (`n . n' <= 0`), sky taps and taps outside the image are skipped (weight 0: outside taps
+//!    `t = (z' - z) / max(z * blur_depth_sigma, MIN_DEPTH_SCALE)` and `k = average_normal_power`,
+//!    all relative to the centre texel, whose weight is exactly 1. With `k <= 0` (the default 0)
+//!    the normal plays no part at all (`(n . n')^k` is 1 and taps facing away are kept): the
+//!    average must reach across a crease, whose far side is what makes the occlusion. With
+//!    `k > 0` taps facing away (`n . n' <= 0`) are dropped. Sky taps and taps outside the image
+//!    are skipped (weight 0: outside taps
 //!    are not clamped, so the edge texel does not count several times); the sums are divided by
 //!    the weight sum; the average normal is renormalised. A sky centre writes sky (all zeros).
 //!    The second pass reads the first pass's output, so its depth and normal weights compare
@@ -101,6 +104,7 @@ fn blur_pass(
     params: &SsdoParams,
 ) -> Vec<Avg> {
     let weights = spatial_weights(kernel);
+    let power = params.average_normal_power as f64;
     let half = (kernel / 2) as i64;
     let (w, h) = (width as i64, height as i64);
     let mut out = vec![Avg::default(); src.len()];
@@ -123,13 +127,7 @@ fn blur_pass(
                     continue;
                 }
                 let dz = (t.nd[3] - c.nd[3]) * inv_scale;
-                let cosine = dot3(c.nd, t.nd);
-                let wn = if cosine > 0.0 {
-                    cosine.powf(params.blur_normal_power as f64)
-                } else {
-                    0.0
-                };
-                let wt = weights[(j + half) as usize] * (-dz * dz).exp() * wn;
+                let wt = weights[(j + half) as usize] * (-dz * dz).exp() * normal_weight(c.nd, t.nd, power);
                 for k in 0..4 {
                     nd[k] += wt * t.nd[k];
                     color[k] += wt * t.color[k];
@@ -295,8 +293,14 @@ pub fn ssdo_c(
     })
 }
 
-fn dot3(a: [f64; 4], b: [f64; 4]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+/// The normal weight of a tap: `max(n . n', 0)^k` for `k > 0`; 1 (no normal test at all)
+/// for `k <= 0`.
+fn normal_weight(centre: [f64; 4], tap: [f64; 4], k: f64) -> f64 {
+    if k <= 0.0 {
+        return 1.0;
+    }
+    let cosine = centre[0] * tap[0] + centre[1] * tap[1] + centre[2] * tap[2];
+    if cosine > 0.0 { cosine.powf(k) } else { 0.0 }
 }
 
 #[cfg(test)]
@@ -397,6 +401,39 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn reference_c_average_reaches_across_creases_unless_a_normal_power_is_set() {
+        // Texels 4.. face +x (a 90 degree crease with the camera-facing 0..4), one depth;
+        // texel 2 faces away from texel 1 (n . n' = -0.8).
+        let (w, h) = (8, 1);
+        let mut g = wall(w, h, 4.0);
+        let l = &mut g.levels[0];
+        for x in 4..w as usize {
+            l.nd[x] = [1.0, 0.0, 0.0, 4.0];
+        }
+        l.nd[2] = [0.0, 0.6, -0.8, 4.0];
+        let v = CVariant {
+            kernel: 3,
+            mip: 0,
+            edge_fix: false,
+        };
+        let blurred = |power: f32| {
+            let s = SsdoSettings {
+                average_normal_power: power,
+                ..SsdoSettings::default()
+            };
+            blur(&g, &v, &SsdoParams::new(&synthetic_frame(w, h), &s)).unwrap()
+        };
+        let depth_only = blurred(0.0);
+        let n = depth_only[3].nd;
+        assert!(n[0] > 0.2 && n[2] > 0.2, "power 0 did not cross the crease: {n:?}");
+        let n = depth_only[1].nd;
+        assert!(n[1] > 0.05, "power 0 dropped the facing-away tap: {n:?}");
+        let weighted = blurred(8.0);
+        assert_eq!(weighted[3].nd[0], 0.0, "power 8 crossed a 90 degree crease");
+        assert_eq!(weighted[1].nd, [0.0, 0.0, 1.0, 4.0], "power 8 kept a facing-away tap");
     }
 
     #[test]

@@ -14,8 +14,10 @@ pub struct SsdoSettings {
     /// A sample is occluded only if it lies this fraction of the radius behind the depth
     /// buffer: keeps a plane from occluding itself through depth quantisation.
     pub depth_bias: f32,
-    /// Brightness factor `A` of eq. 8 (B, C) and the scale of A's sky occlusion.
+    /// Scale of SSDO-A's sky occlusion (1 - visibility).
     pub occlusion_strength: f32,
+    /// Brightness factor `A` of eq. 8: the darkening weight of SSDO-B and SSDO-C.
+    pub brightness: f32,
     /// Scale of the indirect bounce (A_s of eq. 6 for A; the factor of eq. 9 for B, C).
     pub indirect_strength: f32,
     /// Exponent `p` of eq. 7 (the directional factor).
@@ -41,13 +43,17 @@ impl Default for SsdoSettings {
             radius: 0.6,
             // 5% of the radius: above f32 depth noise at the far plane of the built-in scenes.
             depth_bias: 0.05,
-            // 1 = the equations as written.
+            // 1 = eq. 5 as written.
             occlusion_strength: 1.0,
+            // Eq. 8 darkens by A * D * occ^2; at A = 1 a half-occluded crease on a sunlit
+            // floor loses 5% of its light. 3 makes creases read as in the paper's figures
+            // (20-50%) and still saturates only in fully enclosed corners.
+            brightness: 3.0,
             // 1 = the equations as written.
             indirect_strength: 1.0,
-            // The authors' 5.5 hides StatVO on every lit surface; 2 keeps the coupling to
-            // the light direction while creases on lit floors stay visible.
-            directional_power: 2.0,
+            // The authors' 5.5 hides StatVO on every lit surface; 1 keeps the coupling to
+            // the light direction (D = 1 - n.L) while creases on lit floors stay visible.
+            directional_power: 1.0,
             // 32 texels of mip 1 = 64 pixels: bounds the box near the camera, where the
             // world radius covers most of the screen.
             box_max_texels: 32.0,
@@ -105,8 +111,8 @@ uniform_block! {
         pub edge_threshold: f32,
         /// [`SsdoSettings::average_normal_power`].
         pub average_normal_power: f32,
-        /// Unused padding.
-        pub _pad3: u32,
+        /// [`SsdoSettings::brightness`].
+        pub brightness: f32,
         /// Unused padding.
         pub _pad4: u32,
     }
@@ -151,6 +157,7 @@ impl SsdoParams {
             blur_normal_power: s.blur_normal_power,
             edge_threshold: s.edge_threshold,
             average_normal_power: s.average_normal_power,
+            brightness: s.brightness,
             ..Default::default()
         }
     }

@@ -3,13 +3,27 @@
 
 use crate::settings::SsdoParams;
 
-/// Eq. 2 with the depth box `[z - r, z + r]`: `v = (z_B - mu) / (z_B - z_T)`; psi keeps
-/// `v` in [0, 1] and is 0 outside; a flat surface has `v = 1/2`, so the occlusion is
-/// `saturate(2 psi - 1)`.
+/// Eq. 2 with the depth box `[z - r, z + r]`: `v = (z_B - mu) / (z_B - z_T)`; [`psi`] keeps
+/// `v` in [0, 1], clamps negative `v` to 0 and fades to 0 over one more box depth beyond 1; a
+/// flat surface has `v = 1/2`, so the occlusion is `saturate(2 psi - 1)`.
 pub fn statvo(z: f64, mu: f64, r: f64) -> f64 {
-    let v = (z + r - mu) / (2.0 * r);
-    let psi = if (0.0..=1.0).contains(&v) { v } else { 0.0 };
-    (2.0 * psi - 1.0).clamp(0.0, 1.0)
+    occlusion_from_share(psi(volume_share(z, mu, r)))
+}
+
+/// `v` of eq. 2: the share of the depth box `[z - r, z + r]` below the mean depth `mu`.
+pub fn volume_share(z: f64, mu: f64, r: f64) -> f64 {
+    (z + r - mu) / (2.0 * r)
+}
+
+/// psi of eq. 2: `max(v, 0)` up to 1, then `max(2 - v, 0)` (a linear drop over one box depth,
+/// so a foreground object just past the box fades out rather than cutting off).
+pub fn psi(v: f64) -> f64 {
+    if v <= 1.0 { v.max(0.0) } else { (2.0 - v).max(0.0) }
+}
+
+/// Occlusion from a volume share: a half-space (flat surface) fills 1/2 of the box.
+pub fn occlusion_from_share(v: f64) -> f64 {
+    (2.0 * v - 1.0).clamp(0.0, 1.0)
 }
 
 /// Eq. 7: `D = saturate((1 - max(n_avg . L, 0))^p)`.
@@ -44,7 +58,7 @@ pub fn shade(params: &SsdoParams, c: [f64; 3], occ: f64, d: f64, c_avg: [f64; 3]
     } else {
         [1.0; 3]
     };
-    let w = (params.occlusion_strength as f64 * d * occ).clamp(0.0, 1.0);
+    let w = (params.brightness as f64 * d * occ).clamp(0.0, 1.0);
     let bleed = hue_flip([0, 1, 2].map(|k| (c[k] - c_avg[k]).clamp(0.0, 1.0)));
     let s = params.indirect_strength as f64 * (1.0 - d) * (1.0 - occ);
     let indirect = [0, 1, 2].map(|k| s * bleed[k] * c_avg[k] * lc[k]);
@@ -70,6 +84,8 @@ mod tests {
         assert_eq!(statvo(5.0, 5.0, 0.5), 0.0);
         assert!((statvo(5.0, 4.8, 0.5) - 0.4).abs() < 1e-12);
         assert_eq!(statvo(5.0, 3.0, 0.5), 0.0);
+        // just past the box the foreground fades: v = 1.2 -> psi = 0.8 -> occlusion 0.6
+        assert!((statvo(5.0, 4.3, 0.5) - 0.6).abs() < 1e-12);
         assert_eq!(statvo(5.0, 5.4, 0.5), 0.0);
     }
 
@@ -83,7 +99,7 @@ mod tests {
     fn no_occlusion_leaves_the_colour_alone_under_white_light() {
         let p = SsdoParams {
             light_color: [2.0, 2.0, 2.0, 0.0],
-            occlusion_strength: 1.0,
+            brightness: 1.0,
             indirect_strength: 1.0,
             ..Default::default()
         };

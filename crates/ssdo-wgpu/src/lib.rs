@@ -6,6 +6,8 @@ pub mod copy;
 pub mod error;
 pub mod gbuffer;
 pub mod measure;
+pub mod method_measure;
+pub mod methods;
 pub mod output;
 pub mod pass;
 pub mod raster;

@@ -16,8 +16,14 @@ pub trait SsdoPass {
     fn pass_names(&self) -> Vec<String>;
     /// Writes the frame's uniforms (camera, lights, scalar settings).
     fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams);
-    /// Records every dispatch; with a timer, dispatch `i` is timed as pair `first + i`.
-    fn encode(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&Timer, u32)>);
+    /// Records dispatch `index` alone (`0..pass_names().len()`), timed as the given pair.
+    fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>);
+    /// Records every dispatch in order; with a timer, dispatch `i` is timed as pair `first + i`.
+    fn encode(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&Timer, u32)>) {
+        for i in 0..self.pass_names().len() as u32 {
+            self.encode_pass(encoder, i, timer.map(|(t, first)| (t, first + i)));
+        }
+    }
     /// The output textures.
     fn output(&self) -> &Output;
     /// Rebinds to a G-buffer of another size (recreates size-dependent resources).

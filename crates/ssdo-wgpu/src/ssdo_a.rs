@@ -211,21 +211,10 @@ impl SsdoPass for SsdoA {
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
     }
 
-    fn encode(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&Timer, u32)>) {
+    fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>) {
         let groups = image_groups(self.sized.width, self.sized.height);
-        for (i, ((pass, pipeline), bind)) in
-            self.pipelines.iter().zip(&self.sized.binds).enumerate()
-        {
-            let label = format!("ssdo-a {pass}");
-            dispatch(
-                encoder,
-                &label,
-                pipeline,
-                bind,
-                groups,
-                timer.map(|(t, first)| (t, first + i as u32)),
-            );
-        }
+        let ((pass, pipeline), bind) = (&self.pipelines[index as usize], &self.sized.binds[index as usize]);
+        dispatch(encoder, &format!("ssdo-a {pass}"), pipeline, bind, groups, timer);
     }
 
     fn output(&self) -> &Output {

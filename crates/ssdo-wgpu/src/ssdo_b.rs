@@ -371,6 +371,10 @@ impl SsdoB {
 }
 
 impl SsdoPass for SsdoB {
+    fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>) {
+        SsdoB::encode_pass(self, encoder, index, timer)
+    }
+
     fn variant_name(&self) -> String {
         self.variant.name()
     }

@@ -10,6 +10,7 @@ use crate::output::Output;
 use crate::pass::SsdoPass;
 use crate::timer::Timer;
 use crate::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
+use ssdo_codegen::ssdo_c::SHADE_BLOCK;
 use ssdo_core::image_pass::{image_groups, mip_size};
 use ssdo_core::{CVariant, Refusal, SsdoParams, Variant};
 
@@ -91,7 +92,7 @@ impl SsdoC {
         let i = index as usize;
         let groups = match index {
             0 | 1 => image_groups(b.mip.0, b.mip.1),
-            2 => image_groups(b.width, b.height),
+            2 => image_groups(b.width.div_ceil(SHADE_BLOCK), b.height.div_ceil(SHADE_BLOCK)),
             _ => return,
         };
         dispatch(
@@ -225,6 +226,10 @@ fn bind(
 }
 
 impl SsdoPass for SsdoC {
+    fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>) {
+        SsdoC::encode_pass(self, encoder, index, timer)
+    }
+
     fn variant_name(&self) -> String {
         self.variant.name()
     }
