@@ -173,3 +173,16 @@ fn pass_names_match_the_dispatch_count_and_resize_rebinds() {
     let tiny = GBuffer::new(&ctx, 1, 1).unwrap();
     assert!(SsdoB::new(&ctx, BVariant { mip: 2, ..Default::default() }, tiny.views()).is_err());
 }
+
+/// Every built-in scene, rasterised at 96x64 (real creases, contacts and the colonnade's
+/// discontinuities), with 1, 4 and 8 layers, under the same bounds as the synthetic inputs.
+#[test]
+fn every_builtin_scene_matches_the_reference() {
+    let Some(ctx) = gpu() else { return };
+    for name in ssdo_scenes::BUILTIN_NAMES {
+        let (g, data, frame) = ssdo_tests::scene_gbuffer(&ctx, name, 96, 64);
+        for layers in [1, 4, 8] {
+            check(&ctx, &g, &data, &frame, BVariant { layers, ..BVariant::default() }, name);
+        }
+    }
+}

@@ -321,18 +321,26 @@ fn timing_cornell_1280x720_against_a() {
     let names = c.pass_names();
     let (mut ta, mut tc) = (Vec::new(), Vec::new());
     let mut tp = vec![Vec::new(); names.len()];
-    for run in 0..10 {
+    // A takes several times as long as C: one run of A per CPASSES runs of C (the minimum
+    // over many runs is the estimate least disturbed by other work on the machine).
+    const RUNS: usize = 12;
+    const CPASSES: usize = 4;
+    for run in 0..RUNS {
         let ms_a = wall_ms(&ctx, |e| a.encode(e, None));
-        let ms_c = wall_ms(&ctx, |e| c.encode(e, None));
-        let ms_p: Vec<f64> = (0..names.len() as u32)
-            .map(|i| wall_ms(&ctx, |e| c.encode_pass(e, i, None)))
-            .collect();
+        for _ in 0..CPASSES {
+            let ms_c = wall_ms(&ctx, |e| c.encode(e, None));
+            let ms_p: Vec<f64> = (0..names.len() as u32)
+                .map(|i| wall_ms(&ctx, |e| c.encode_pass(e, i, None)))
+                .collect();
+            if run >= 2 {
+                tc.push(ms_c);
+                for (t, ms) in tp.iter_mut().zip(ms_p) {
+                    t.push(ms);
+                }
+            }
+        }
         if run >= 2 {
             ta.push(ms_a);
-            tc.push(ms_c);
-            for (t, ms) in tp.iter_mut().zip(ms_p) {
-                t.push(ms);
-            }
         }
     }
     let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
@@ -357,6 +365,8 @@ fn timing_cornell_1280x720_against_a() {
         );
         c.set_frame(&ctx.queue, &p);
         let out = run(&ctx, &c, &p);
+        let cpu = ssdo_c(&g.read(&ctx).unwrap(), &p, &CVariant::default()).unwrap();
+        eprintln!("  against the f64 reference: {:?}", OutputError::between(&out, &cpu, TOLERANCE));
         let mean = out.color.iter().map(|t| t[3] as f64).sum::<f64>() / out.color.len() as f64;
         let share = |below: f32| {
             let n = out.color.iter().filter(|t| t[3] < below).count();
@@ -390,20 +400,21 @@ fn scratch_micro() {
     });
     let head = "@group(0) @binding(0) var o0: texture_storage_2d<rgba32float, write>;\n@group(0) @binding(1) var o1: texture_storage_2d<rgba32float, write>;\n@group(0) @binding(2) var<storage, read_write> b: array<vec4<f32>>;\n@group(0) @binding(3) var nd0: texture_2d<f32>;\n@group(0) @binding(4) var c0: texture_2d<f32>;\nconst W: u32 = 1280u;\n";
     let kernels: Vec<(&str, String, u32)> = vec![
-        ("empty", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
-        ("store1tex", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { textureStore(o0, id.xy, vec4(f32(id.x))); if (id.x > 100000u) { textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
-        ("store2tex", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { textureStore(o0, id.xy, vec4(f32(id.x))); textureStore(o1, id.xy, vec4(f32(id.y))); if (id.x > 100000u) { b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
-        ("store2tex_2x2", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { for (var k = 0u; k < 4u; k++) { let p = id.xy * 2u + vec2(k & 1u, k >> 1u); textureStore(o0, p, vec4(f32(p.x))); textureStore(o1, p, vec4(f32(p.y))); } if (id.x > 100000u) { b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 2),
-        ("store2buf", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { let i = id.y * W + id.x; b[2u * i] = vec4(f32(id.x)); b[2u * i + 1u] = vec4(f32(id.y)); if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
-        ("load2tex", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { let s = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0); if (s.x == 12345.0) { b[0] = s; } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); } }".into(), 1),
-        ("load2tex_2x2", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { var s = vec4(0.0); for (var k = 0u; k < 4u; k++) { let p = id.xy * 2u + vec2(k & 1u, k >> 1u); s += textureLoad(nd0, p, 0) + textureLoad(c0, p, 0); } if (s.x == 12345.0) { b[0] = s; } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); } }".into(), 2),
-        ("load2+store2", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { let s = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0); textureStore(o0, id.xy, s); textureStore(o1, id.xy, s * 2.0); if (id.x > 100000u) { b[0] = s; } }".into(), 1),
-        ("load2+store2_2x2", "fn main(@builtin(global_invocation_id) id: vec3<u32>) { for (var k = 0u; k < 4u; k++) { let p = id.xy * 2u + vec2(k & 1u, k >> 1u); let s = textureLoad(nd0, p, 0) + textureLoad(c0, p, 0); textureStore(o0, p, s); textureStore(o1, p, s * 2.0); } if (id.x > 100000u) { b[0] = vec4(1.0); } }".into(), 2),
+        ("empty", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
+        ("empty_quarter", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 2),
+        ("empty16x16_quarter", "@compute @workgroup_size(16, 16) fn main(@builtin(global_invocation_id) id: vec3<u32>) { if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 2),
+        ("empty32x8_quarter", "@compute @workgroup_size(32, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 2),
+        ("store2buf", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { let i = id.y * W + id.x; b[2u * i] = vec4(f32(id.x)); b[2u * i + 1u] = vec4(f32(id.y)); if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
+        ("store2buf_2x2", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { for (var k = 0u; k < 4u; k++) { let p = id.xy * 2u + vec2(k & 1u, k >> 1u); let i = p.y * W + p.x; b[2u * i] = vec4(f32(p.x)); b[2u * i + 1u] = vec4(f32(p.y)); } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 2),
+        ("store2buf_2x1", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { for (var k = 0u; k < 2u; k++) { let p = vec2(id.x * 2u + k, id.y); let i = p.y * W + p.x; b[2u * i] = vec4(f32(p.x)); b[2u * i + 1u] = vec4(f32(p.y)); } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 0),
+        ("load2tex", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { let s = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0); if (s.x == 12345.0) { b[0] = s; } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); } }".into(), 1),
+        ("loadbuf2", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { let i = id.y * W + id.x; let s = b[2u * i] + b[2u * i + 1u]; if (s.x == 12345.0) { b[0] = s; } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
+        ("exp2x4", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { var s = f32(id.x) * 0.001; for (var k = 0; k < 4; k++) { s = exp2(-s * s) + s; } if (s == 12345.0) { b[0] = vec4(s); } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
     ];
     let pipes: Vec<_> = kernels
         .iter()
         .map(|(n, body, _)| {
-            let src = format!("{head}@compute @workgroup_size(8, 8)\n{body}");
+            let src = format!("{head}{body}");
             let p = compute_pipeline(&ctx, n, &src);
             let bg = bind_group(
                 &ctx,
@@ -438,9 +449,10 @@ fn scratch_micro() {
     };
     let mut times = vec![Vec::new(); kernels.len() + 1];
     for _ in 0..7 {
-        for (i, ((p, bg), (_, _, s))) in pipes.iter().zip(&kernels).enumerate() {
+        for (i, ((p, bg), (n, _, s))) in pipes.iter().zip(&kernels).enumerate() {
             times[i].push(wall_ms(&ctx, |e| {
-                dispatch(e, "x", p, bg, [w / 8 / s, h / 8 / s], None)
+                let g = match (*n, *s) { ("empty16x16_quarter", _) => [w / 32, h / 32], ("empty32x8_quarter", _) => [w / 64, h / 16], (_, 0) => [w / 16, h / 8], _ => [w / 8 / s, h / 8 / s] };
+                dispatch(e, "x", p, bg, g, None)
             }));
         }
         times[kernels.len()].push(wall_ms(&ctx, |e| copy(e)));
@@ -452,3 +464,24 @@ fn scratch_micro() {
     }
 }
 // SCRATCH-MICRO-END
+// SCRATCH2-BEGIN
+#[test]
+#[ignore]
+fn scratch_raster_determinism() {
+    let Some(ctx) = gpu() else { return };
+    let scene = ssdo_scenes::builtin("cornell").expect("cornell");
+    let read = || {
+        let (g, _) = ssdo_wgpu::render_scene(&ctx, &scene, 1280, 720).unwrap();
+        g.read(&ctx).unwrap()
+    };
+    let a = read();
+    for _ in 0..3 {
+        let b = read();
+        for (k, (la, lb)) in a.levels.iter().zip(&b.levels).enumerate() {
+            let nd = la.nd.iter().zip(&lb.nd).filter(|(x, y)| x.iter().zip(y.iter()).any(|(p, q)| p.to_bits() != q.to_bits())).count();
+            let sky = la.nd.iter().filter(|x| is_sky(x[3])).count();
+            eprintln!("level {k}: {nd} nd texels differ, sky {sky}");
+        }
+    }
+}
+// SCRATCH2-END

@@ -66,9 +66,15 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
         failures,
     };
     let fit_text: Vec<String> = report.fit.iter().map(|(k, v)| format!("{k} {v}")).collect();
+    let mut per_method: BTreeMap<&str, usize> = BTreeMap::new();
+    for v in &variants {
+        *per_method.entry(v.method()).or_default() += 1;
+    }
+    let method_text: Vec<String> = per_method.iter().map(|(k, v)| format!("{k} {v}")).collect();
     println!(
-        "validate: {} variants, naga passed {}, spirv-val passed {} (vulkan1.3 + baseline), {} failures; fit per preset: {}",
+        "validate: {} variants ({}), naga passed {}, spirv-val passed {} (vulkan1.3 + baseline), {} failures; fit per preset: {}",
         report.variants,
+        method_text.join(", "),
         report.naga_passed,
         report.spirv_val_passed,
         report.failures.len(),

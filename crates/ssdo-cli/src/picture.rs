@@ -146,7 +146,7 @@ mod tests {
         assert_eq!(srgb(1.0), 255);
         assert_eq!(srgb(7.0), 255);
         assert_eq!(srgb(f32::NAN), 0);
-        assert_eq!(srgb(0.214), 128); // sRGB mid grey
+        assert_eq!(srgb(0.2158605), 128); // linear value of sRGB 128/255
     }
 
     #[test]

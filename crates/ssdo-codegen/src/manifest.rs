@@ -146,7 +146,17 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
         });
         Ok(())
     };
-    for v in ssdo_core::space::curated() {
+    let mut curated = ssdo_core::space::curated();
+    // SSDO-B's tables are built by its SAT variant: ship that too.
+    for v in curated.clone() {
+        if let Variant::B(b) = v {
+            let sat = Variant::Sat(b.sat);
+            if !curated.contains(&sat) {
+                curated.push(sat);
+            }
+        }
+    }
+    for v in curated {
         add(v.name(), Some(v), requires(&v), render(&v)?)?;
     }
     let image = Requires {

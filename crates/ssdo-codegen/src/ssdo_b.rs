@@ -22,8 +22,9 @@ pub(crate) const TEMPLATES: &[(&str, &str)] = &[
 /// Pass names of the split levels (at most 8 layers: three levels).
 const SPLIT_PASSES: [&str; 3] = ["split0", "split1", "split2"];
 
-/// Binding of the shade pass's first table (after the uniforms, nd, colour and the two outputs).
-pub const SHADE_FIRST_TABLE: u32 = 5;
+/// Binding of the shade pass's first table (after the uniforms, nd, colour, the two outputs
+/// and the mip's normal + depth).
+pub const SHADE_FIRST_TABLE: u32 = 6;
 
 /// Where a split pass expects its resources: binding 0 = uniforms, 1 = root normal + depth,
 /// 2 = root colour + count, 3 = the masked inputs, then the layer ids, then its tables.

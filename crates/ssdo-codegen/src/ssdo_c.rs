@@ -31,7 +31,17 @@ pub(crate) const TEMPLATES: &[(&str, &str)] = &[
 /// Full-resolution pixels per shading invocation along each axis: a 2x2 block shares one
 /// mip-1 texel (its nearest (c_avg, D) and a 3x3 window of bilinear depth texels), and a
 /// quarter of the invocations pays a quarter of lavapipe's per-invocation cost.
-pub const SHADE_BLOCK: u32 = 2;
+pub const SHADE_BLOCK: [u32; 2] = [2, 2];
+
+/// Texels each blur invocation averages along the blur's axis, sliding one window of `kernel`
+/// texels: a source texel is loaded `(BLUR_RUN + kernel - 1) / BLUR_RUN` times instead of
+/// `kernel` times, and lavapipe pays its per-invocation cost once per run.
+pub const BLUR_RUN: u32 = 16;
+
+/// Texels per row of the shading pass's output buffers are padded to a multiple of this:
+/// 256 bytes (WebGPU's `bytes_per_row` alignment of buffer-to-texture copies) of 16-byte
+/// `rgba32float` texels.
+pub const OUTPUT_ROW_TEXELS: u32 = 16;
 
 /// The first texel of the bilinear depth footprint of full-resolution coordinate `x` at mip
 /// `mip` (the reference's `floor((x + 0.5) / 2^mip - 0.5)`).
@@ -43,7 +53,7 @@ fn footprint_base(x: u32, mip: u32) -> i64 {
 /// axis. The same for every block (blocks start at multiples of [`SHADE_BLOCK`]; the unit test
 /// checks every block start over a few texels of each mip).
 pub fn footprint_starts(mip: u32) -> Vec<i64> {
-    (0..SHADE_BLOCK)
+    (0..SHADE_BLOCK[0].max(SHADE_BLOCK[1]))
         .map(|k| footprint_base(k, mip) - footprint_base(0, mip))
         .collect()
 }
@@ -60,12 +70,16 @@ struct CContext {
     kernel: u32,
     horizontal: bool,
     axis: &'static str,
+    run: u32,
     weights: String,
     footprint_half_px: String,
     edge_fix: bool,
-    block: u32,
+    block_x: u32,
+    block_y: u32,
     window: i64,
     starts: String,
+    pixels: Vec<[i64; 4]>,
+    row_texels: u32,
     min_depth_scale: String,
     min_normal_length: String,
 }
@@ -86,6 +100,7 @@ fn context(v: &CVariant, pass: &'static str, horizontal: bool) -> CContext {
         kernel: v.kernel,
         horizontal,
         axis: if horizontal { "1, 0" } else { "0, 1" },
+        run: BLUR_RUN,
         weights: spatial_weights(v.kernel)
             .into_iter()
             .map(literal)
@@ -93,7 +108,8 @@ fn context(v: &CVariant, pass: &'static str, horizontal: bool) -> CContext {
             .join(", "),
         footprint_half_px: literal(footprint_half_px(v)),
         edge_fix: v.edge_fix,
-        block: SHADE_BLOCK,
+        block_x: SHADE_BLOCK[0],
+        block_y: SHADE_BLOCK[1],
         // The last pixel's footprint ends one texel after it starts.
         window: footprint_starts(v.mip).last().copied().unwrap_or(0) + 2,
         starts: footprint_starts(v.mip)
@@ -101,6 +117,17 @@ fn context(v: &CVariant, pass: &'static str, horizontal: bool) -> CContext {
             .map(|s| s.to_string())
             .collect::<Vec<_>>()
             .join(", "),
+        row_texels: OUTPUT_ROW_TEXELS,
+        pixels: {
+            let st = footprint_starts(v.mip);
+            let mut out = Vec::new();
+            for y in 0..SHADE_BLOCK[1] as usize {
+                for x in 0..SHADE_BLOCK[0] as usize {
+                    out.push([x as i64, y as i64, st[x], st[y]]);
+                }
+            }
+            out
+        },
         min_depth_scale: literal(MIN_DEPTH_SCALE),
         min_normal_length: literal(MIN_NORMAL_LENGTH),
     }
@@ -157,7 +184,7 @@ mod tests {
     fn ssdo_c_block_footprints_start_where_the_window_says() {
         for mip in 0..=ssdo_core::image_pass::MAX_MIP {
             let starts = footprint_starts(mip);
-            for first in (0..64).step_by(SHADE_BLOCK as usize) {
+            for first in (0..64).step_by(SHADE_BLOCK[0].max(SHADE_BLOCK[1]) as usize) {
                 for (k, start) in starts.iter().enumerate() {
                     let base = footprint_base(first + k as u32, mip);
                     assert_eq!(base - footprint_base(first, mip), *start, "mip {mip} x {first}");

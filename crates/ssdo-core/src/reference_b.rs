@@ -12,7 +12,10 @@
 //!    child. Only first children get a table; a second child's sums are its parent's minus
 //!    its first sibling's. Means divide by the layer's own count, not by the box area (the fix
 //!    for the paper's "holes", where the zeros of non-members dragged averages down).
-//! 4. Shade at full resolution: every final layer's box sums give its mean depth and eq. 2's
+//! 4. Shade, one mip texel at a time: the texel's box (half size from the texel's own depth,
+//!    or its first pixel's where the texel is sky) gives every final layer's box sums once,
+//!    shared by the full-resolution pixels that map to the texel. Each layer's mean depth and
+//!    the pixel's own depth give eq. 2's
 //!    `psi(v)`; these blend by the layers' share of the box's members and only then become
 //!    occlusion (`saturate(2 psi - 1)`), so a plane split into layers still fills half the
 //!    box (blending per-layer occlusion instead, the paper's order, darkens tilted planes in
@@ -299,9 +302,17 @@ pub fn ssdo_b(data: &GBufferData, params: &SsdoParams, v: &BVariant) -> Result<M
                 None
             } else {
                 let z = z as f64;
+                // The box belongs to the mip texel: sized by its depth, or by the depth of its
+                // first pixel where the texel is sky (the extra row/column of odd sizes).
                 let (tx, ty) = ((x >> v.mip).min(mw - 1), (y >> v.mip).min(mh - 1));
-                let r = box_rect(tx, ty, box_half(params, z, v.mip, mw, mh), mw, mh);
-                shade_layers(params, z, c3, &layers.node_sums(0, r), &layers.leaf_sums(r))
+                let zq = level.nd[(ty * mw + tx) as usize][3];
+                let z_box = if is_sky(zq) { l0.nd[l0.index(tx << v.mip, ty << v.mip)][3] } else { zq };
+                if is_sky(z_box) {
+                    None
+                } else {
+                    let r = box_rect(tx, ty, box_half(params, z_box as f64, v.mip, mw, mh), mw, mh);
+                    shade_layers(params, z, c3, &layers.node_sums(0, r), &layers.leaf_sums(r))
+                }
             };
             match shaded {
                 Some(s) => {

@@ -40,8 +40,6 @@ pub struct SsdoB {
 
 /// Everything that depends on the G-buffer's size.
 struct Frame {
-    width: u32,
-    height: u32,
     mip_width: u32,
     mip_height: u32,
     /// The first children's inputs, one slot (two layers) each; zeroed before every split.
@@ -260,6 +258,7 @@ impl Frame {
                 wgpu::BindingResource::TextureView(&g.color[0]),
                 wgpu::BindingResource::TextureView(&output.color_view),
                 wgpu::BindingResource::TextureView(&output.indirect_view),
+                wgpu::BindingResource::TextureView(&root_nd_view),
             ];
             debug_assert_eq!(res.len() as u32, SHADE_FIRST_TABLE);
             res.extend(buffers.iter().map(|b| b.as_entire_binding()));
@@ -267,8 +266,6 @@ impl Frame {
             (prepare, splits, shade, output)
         })?;
         Ok(Frame {
-            width: g.width,
-            height: g.height,
             mip_width: mw,
             mip_height: mh,
             masked,
@@ -350,14 +347,7 @@ impl SsdoB {
                 f.zero_slots(encoder, 2 << j);
                 dispatch(encoder, "ssdo-b split", &self.splits[j], &f.splits[j], mip_groups, timer)
             }
-            Step::Shade => dispatch(
-                encoder,
-                "ssdo-b shade",
-                &self.shade,
-                &f.shade,
-                image_groups(f.width, f.height),
-                timer,
-            ),
+            Step::Shade => dispatch(encoder, "ssdo-b shade", &self.shade, &f.shade, mip_groups, timer),
         }
     }
 

@@ -1,7 +1,8 @@
 //! SSDO-C on the GPU: the pass an engine embeds. Three dispatches a frame: the aware blur of
 //! G-buffer mip `m` along x (`blur_h`, textures to a buffer of normal+depth and colour) and
 //! along y (`blur_v`, to a buffer of (c_avg, D) and one of mu), then StatVO shading at full
-//! resolution (`shade`, into [`Output`]).
+//! resolution (`shade`, 2x2 pixels per invocation, into two buffers copied into [`Output`];
+//! the copies are recorded and timed with the shading dispatch).
 
 use crate::context::GpuContext;
 use crate::error::GpuError;
@@ -10,7 +11,7 @@ use crate::output::Output;
 use crate::pass::SsdoPass;
 use crate::timer::Timer;
 use crate::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
-use ssdo_codegen::ssdo_c::SHADE_BLOCK;
+use ssdo_codegen::ssdo_c::{BLUR_RUN, OUTPUT_ROW_TEXELS, SHADE_BLOCK};
 use ssdo_core::image_pass::{image_groups, mip_size};
 use ssdo_core::{CVariant, Refusal, SsdoParams, Variant};
 
@@ -20,6 +21,14 @@ const AVG_BYTES: u64 = 32;
 const COLOR_D_BYTES: u64 = 16;
 /// Bytes of one texel of the y pass's depth output: mu, one `f32`.
 const DEPTH_BYTES: u64 = 4;
+/// Bytes of one texel of the shading pass's output buffers (and of [`Output`]'s textures).
+const OUTPUT_BYTES: u32 = 16;
+const _: () = assert!(OUTPUT_ROW_TEXELS * OUTPUT_BYTES % wgpu::COPY_BYTES_PER_ROW_ALIGNMENT == 0);
+
+/// Bytes per row of the shading pass's output buffers: `width` texels padded for the copy.
+fn output_row_bytes(width: u32) -> u64 {
+    width.div_ceil(OUTPUT_ROW_TEXELS) as u64 * (OUTPUT_ROW_TEXELS * OUTPUT_BYTES) as u64
+}
 
 /// SSDO-C compiled for one variant and bound to one G-buffer.
 pub struct SsdoC {
@@ -37,6 +46,8 @@ struct Bound {
     mip: (u32, u32),
     binds: [wgpu::BindGroup; 3],
     output: Output,
+    /// The shading pass's colour and indirect rows, copied into `output`.
+    shaded: [wgpu::Buffer; 2],
     _buffers: [wgpu::Buffer; 3],
 }
 
@@ -80,8 +91,8 @@ impl SsdoC {
         self.variant
     }
 
-    /// Records dispatch `index` alone (0 `blur_h`, 1 `blur_v`, 2 `shade`; others record
-    /// nothing), timed as the given timer pair.
+    /// Records dispatch `index` alone (0 `blur_h`, 1 `blur_v`, 2 `shade` with its copies into
+    /// the output; others record nothing), timed as the given timer pair.
     pub fn encode_pass(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -90,24 +101,79 @@ impl SsdoC {
     ) {
         let b = &self.bound;
         let i = index as usize;
-        let groups = match index {
-            0 | 1 => image_groups(b.mip.0, b.mip.1),
-            2 => image_groups(b.width.div_ceil(SHADE_BLOCK), b.height.div_ceil(SHADE_BLOCK)),
-            _ => return,
-        };
-        dispatch(
-            encoder,
-            &format!("ssdo-c {}", self.names[i]),
-            &self.pipelines[i],
-            &b.binds[i],
-            groups,
-            timer,
-        );
+        let label = format!("ssdo-c {}", self.names.get(i).map_or("", String::as_str));
+        match index {
+            0 | 1 => {
+                let (w, h) = b.mip;
+                let groups = if index == 0 {
+                    image_groups(w.div_ceil(BLUR_RUN), h)
+                } else {
+                    image_groups(w, h.div_ceil(BLUR_RUN))
+                };
+                dispatch(encoder, &label, &self.pipelines[i], &b.binds[i], groups, timer);
+            }
+            2 => {
+                let groups = image_groups(
+                    b.width.div_ceil(SHADE_BLOCK[0]),
+                    b.height.div_ceil(SHADE_BLOCK[1]),
+                );
+                timed(encoder, &label, timer, |encoder| {
+                    dispatch(encoder, &label, &self.pipelines[i], &b.binds[i], groups, None);
+                    for (buffer, texture) in b.shaded.iter().zip([&b.output.color, &b.output.indirect]) {
+                        copy_rows(encoder, buffer, texture);
+                    }
+                });
+            }
+            _ => {}
+        }
     }
 }
 
-/// Checks that the G-buffer has the variant's mip level and that the largest blurred buffer
-/// (the x pass's) fits one storage binding.
+/// Records `record` between two empty compute passes that write the timer pair's begin and
+/// end timestamps, so that the pair also covers the copies `record` makes.
+fn timed(
+    encoder: &mut wgpu::CommandEncoder,
+    label: &str,
+    timer: Option<(&Timer, u32)>,
+    record: impl FnOnce(&mut wgpu::CommandEncoder),
+) {
+    let mark = |encoder: &mut wgpu::CommandEncoder, begin: bool| {
+        if let Some((t, pair)) = timer {
+            let w = t.writes(pair);
+            encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(label),
+                timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
+                    query_set: w.query_set,
+                    beginning_of_pass_write_index: w.beginning_of_pass_write_index.filter(|_| begin),
+                    end_of_pass_write_index: w.end_of_pass_write_index.filter(|_| !begin),
+                }),
+            });
+        }
+    };
+    mark(encoder, true);
+    record(encoder);
+    mark(encoder, false);
+}
+
+/// Copies padded rows of `rgba32float` texels from `buffer` into all of `texture`.
+fn copy_rows(encoder: &mut wgpu::CommandEncoder, buffer: &wgpu::Buffer, texture: &wgpu::Texture) {
+    let size = texture.size();
+    encoder.copy_buffer_to_texture(
+        wgpu::TexelCopyBufferInfo {
+            buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(output_row_bytes(size.width) as u32),
+                rows_per_image: Some(size.height),
+            },
+        },
+        texture.as_image_copy(),
+        size,
+    );
+}
+
+/// Checks that the G-buffer has the variant's mip level and that the largest buffers (the x
+/// pass's and the shading pass's outputs) fit one storage binding.
 fn check_gbuffer(ctx: &GpuContext, v: &CVariant, g: &GBufferViews) -> Result<(), GpuError> {
     let levels = g.nd.len().min(g.color.len());
     if v.mip as usize >= levels {
@@ -125,25 +191,42 @@ fn check_gbuffer(ctx: &GpuContext, v: &CVariant, g: &GBufferViews) -> Result<(),
         });
     }
     let (mw, mh) = mip_size(g.width, g.height, v.mip);
-    let bytes = mw as u64 * mh as u64 * AVG_BYTES;
     let limit = ctx
         .limits
         .max_storage_buffer_binding_size
         .min(ctx.limits.max_buffer_size);
-    if bytes > limit {
-        return Err(GpuError::Size {
-            what: "SSDO-C blurred buffer",
-            value: format!("{mw}x{mh} texels x {AVG_BYTES} B = {bytes} bytes"),
-            limit: format!(
-                "at most {limit} bytes (max_storage_buffer_binding_size of {}); use a deeper mip",
-                ctx.limits.source
-            ),
-        });
+    let blurred = mw as u64 * mh as u64 * AVG_BYTES;
+    let shaded = output_row_bytes(g.width) * g.height as u64;
+    for (what, bytes, value, hint) in [
+        (
+            "SSDO-C blurred buffer",
+            blurred,
+            format!("{mw}x{mh} texels x {AVG_BYTES} B = {blurred} bytes"),
+            "; use a deeper mip",
+        ),
+        (
+            "SSDO-C shaded rows",
+            shaded,
+            format!("{}x{} texels (rows padded) = {shaded} bytes", g.width, g.height),
+            "",
+        ),
+    ] {
+        if bytes > limit {
+            return Err(GpuError::Size {
+                what,
+                value,
+                limit: format!(
+                    "at most {limit} bytes (max_storage_buffer_binding_size of {}){hint}",
+                    ctx.limits.source
+                ),
+            });
+        }
     }
     Ok(())
 }
 
-/// Creates the size-dependent resources: the three blurred buffers, the output, the bind groups.
+/// Creates the size-dependent resources: the blurred and shaded buffers, the output, the bind
+/// groups.
 fn bind(
     ctx: &GpuContext,
     v: &CVariant,
@@ -161,17 +244,23 @@ fn bind(
             g.height
         ),
         || {
-            let buffer = |label, texel: u64| {
+            let buffer = |label, size: u64| {
                 ctx.device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
-                    size: mw as u64 * mh as u64 * texel,
+                    size,
                     usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                     mapped_at_creation: false,
                 })
             };
-            let across = buffer("ssdo-c blur x", AVG_BYTES);
-            let color_d = buffer("ssdo-c blurred colour and D", COLOR_D_BYTES);
-            let depth = buffer("ssdo-c blurred depth", DEPTH_BYTES);
+            let texels = mw as u64 * mh as u64;
+            let across = buffer("ssdo-c blur x", texels * AVG_BYTES);
+            let color_d = buffer("ssdo-c blurred colour and D", texels * COLOR_D_BYTES);
+            let depth = buffer("ssdo-c blurred depth", texels * DEPTH_BYTES);
+            let rows = output_row_bytes(g.width) * g.height as u64;
+            let shaded = [
+                buffer("ssdo-c shaded colour", rows),
+                buffer("ssdo-c shaded indirect", rows),
+            ];
             let output = Output::new(ctx, g.width, g.height);
             let uniforms = params.as_entire_binding();
             use wgpu::BindingResource::TextureView as Tex;
@@ -208,8 +297,8 @@ fn bind(
                         Tex(&g.color[0]),
                         color_d.as_entire_binding(),
                         depth.as_entire_binding(),
-                        Tex(&output.color_view),
-                        Tex(&output.indirect_view),
+                        shaded[0].as_entire_binding(),
+                        shaded[1].as_entire_binding(),
                     ],
                 ),
             ];
@@ -219,6 +308,7 @@ fn bind(
                 mip: (mw, mh),
                 binds,
                 output,
+                shaded,
                 _buffers: [across, color_d, depth],
             }
         },
