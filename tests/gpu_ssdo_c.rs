@@ -354,6 +354,9 @@ fn timing_cornell_1280x720_against_a() {
     );
     for (n, t) in names.iter().zip(tp) {
         eprintln!("  C {n}: median {:.1} ms, min {:.1}", median(t.clone()), min(&t));
+        if std::env::var_os("SSDO_TIMING_SAMPLES").is_some() {
+            eprintln!("    {:?}", t.iter().map(|x| (x * 10.0).round() / 10.0).collect::<Vec<_>>());
+        }
     }
     for power in [0.0, 8.0] {
         let p = SsdoParams::new(
@@ -394,22 +397,19 @@ fn scratch_micro() {
     let out = ssdo_wgpu::Output::new(&ctx, w, h);
     let buf = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: None,
-        size: (w * h) as u64 * 32,
+        size: (w * h) as u64 * 64,
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
-    let head = "@group(0) @binding(0) var o0: texture_storage_2d<rgba32float, write>;\n@group(0) @binding(1) var o1: texture_storage_2d<rgba32float, write>;\n@group(0) @binding(2) var<storage, read_write> b: array<vec4<f32>>;\n@group(0) @binding(3) var nd0: texture_2d<f32>;\n@group(0) @binding(4) var c0: texture_2d<f32>;\nconst W: u32 = 1280u;\n";
+    let sampler = ctx.device.create_sampler(&Default::default());
+    let head = "@group(0) @binding(0) var o0: texture_storage_2d<rgba32float, write>;\n@group(0) @binding(1) var o1: texture_storage_2d<rgba32float, write>;\n@group(0) @binding(2) var<storage, read_write> b: array<vec4<f32>>;\n@group(0) @binding(3) var nd0: texture_2d<f32>;\n@group(0) @binding(4) var c0: texture_2d<f32>;\n@group(0) @binding(5) var smp: sampler;\nconst W: u32 = 1280u;\n";
+    let tail = "if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0) + textureGather(0, c0, smp, vec2(0.0));} }";
     let kernels: Vec<(&str, String, u32)> = vec![
-        ("empty", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
-        ("empty_quarter", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 2),
-        ("empty16x16_quarter", "@compute @workgroup_size(16, 16) fn main(@builtin(global_invocation_id) id: vec3<u32>) { if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 2),
-        ("empty32x8_quarter", "@compute @workgroup_size(32, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 2),
-        ("store2buf", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { let i = id.y * W + id.x; b[2u * i] = vec4(f32(id.x)); b[2u * i + 1u] = vec4(f32(id.y)); if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
-        ("store2buf_2x2", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { for (var k = 0u; k < 4u; k++) { let p = id.xy * 2u + vec2(k & 1u, k >> 1u); let i = p.y * W + p.x; b[2u * i] = vec4(f32(p.x)); b[2u * i + 1u] = vec4(f32(p.y)); } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 2),
-        ("store2buf_2x1", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { for (var k = 0u; k < 2u; k++) { let p = vec2(id.x * 2u + k, id.y); let i = p.y * W + p.x; b[2u * i] = vec4(f32(p.x)); b[2u * i + 1u] = vec4(f32(p.y)); } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 0),
-        ("load2tex", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { let s = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0); if (s.x == 12345.0) { b[0] = s; } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); } }".into(), 1),
-        ("loadbuf2", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { let i = id.y * W + id.x; let s = b[2u * i] + b[2u * i + 1u]; if (s.x == 12345.0) { b[0] = s; } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
-        ("exp2x4", "@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) { var s = f32(id.x) * 0.001; for (var k = 0; k < 4; k++) { s = exp2(-s * s) + s; } if (s == 12345.0) { b[0] = vec4(s); } if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0);} }".into(), 1),
+        ("empty", format!("@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) {{ {tail}"), 1),
+        ("store2tex", format!("@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) {{ textureStore(o0, id.xy, vec4(f32(id.x))); textureStore(o1, id.xy, vec4(f32(id.y))); {tail}"), 1),
+        ("store2tex_2x2", format!("@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) {{ let p = id.xy * 2u; textureStore(o0, p, vec4(f32(p.x))); textureStore(o1, p, vec4(f32(p.y))); textureStore(o0, p + vec2(1u, 0u), vec4(f32(p.x))); textureStore(o1, p + vec2(1u, 0u), vec4(f32(p.y))); textureStore(o0, p + vec2(0u, 1u), vec4(f32(p.x))); textureStore(o1, p + vec2(0u, 1u), vec4(f32(p.y))); textureStore(o0, p + vec2(1u, 1u), vec4(f32(p.x))); textureStore(o1, p + vec2(1u, 1u), vec4(f32(p.y))); {tail}"), 2),
+        ("store2buf", format!("@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) {{ let i = id.y * W + id.x; b[i] = vec4(f32(id.x)); b[i + 921600u] = vec4(f32(id.y)); {tail}"), 1),
+        ("store2buf_2x2", format!("@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) {{ let p = id.xy * 2u; let i = p.y * W + p.x; b[i] = vec4(f32(p.x)); b[i + 921600u] = vec4(f32(p.y)); b[i + 1u] = vec4(f32(p.x)); b[i + 921601u] = vec4(f32(p.y)); b[i + W] = vec4(f32(p.x)); b[i + W + 921600u] = vec4(f32(p.y)); b[i + W + 1u] = vec4(f32(p.x)); b[i + W + 921601u] = vec4(f32(p.y)); {tail}"), 2),
     ];
     let pipes: Vec<_> = kernels
         .iter()
@@ -426,6 +426,7 @@ fn scratch_micro() {
                     buf.as_entire_binding(),
                     wgpu::BindingResource::TextureView(&g.views().nd[0]),
                     wgpu::BindingResource::TextureView(&g.views().color[0]),
+                    wgpu::BindingResource::Sampler(&sampler),
                 ],
             );
             (p, bg)
@@ -448,7 +449,7 @@ fn scratch_micro() {
         }
     };
     let mut times = vec![Vec::new(); kernels.len() + 1];
-    for _ in 0..7 {
+    for _ in 0..15 {
         for (i, ((p, bg), (n, _, s))) in pipes.iter().zip(&kernels).enumerate() {
             times[i].push(wall_ms(&ctx, |e| {
                 let g = match (*n, *s) { ("empty16x16_quarter", _) => [w / 32, h / 32], ("empty32x8_quarter", _) => [w / 64, h / 16], (_, 0) => [w / 16, h / 8], _ => [w / 8 / s, h / 8 / s] };
@@ -485,3 +486,89 @@ fn scratch_raster_determinism() {
     }
 }
 // SCRATCH2-END
+// SCRATCH3-BEGIN
+#[test]
+#[ignore]
+fn scratch_shade_ab() {
+    use ssdo_wgpu::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
+    let Some(ctx) = gpu() else { return };
+    let (w, h) = (1280u32, 720u32);
+    let scene = ssdo_scenes::builtin("cornell").expect("cornell");
+    let (g, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h).expect("raster");
+    let v = CVariant::default();
+    let p = SsdoParams::new(&frame.info, &SsdoSettings::default());
+    let params = uniform_buffer(&ctx, "p", &p);
+    let modules = ssdo_codegen::render(&ssdo_core::Variant::C(v)).unwrap();
+    std::fs::write("/tmp/ab_shade_current.wgsl", &modules[2].wgsl).unwrap();
+    std::fs::write("/tmp/ab_blur_h_current.wgsl", &modules[0].wgsl).unwrap();
+    std::fs::write("/tmp/ab_blur_v_current.wgsl", &modules[1].wgsl).unwrap();
+    let (mw, mh) = (w / 2, h / 2);
+    let buf = |size: u64| {
+        ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        })
+    };
+    let texels = (mw * mh) as u64;
+    let across = buf(texels * 32);
+    let color_d = buf(texels * 16);
+    let depth = buf(texels * 4);
+    let pitch = w.div_ceil(16) * 16;
+    let outs = [buf(pitch as u64 * h as u64 * 16), buf(pitch as u64 * h as u64 * 16)];
+    let output = ssdo_wgpu::Output::new(&ctx, w, h);
+    use wgpu::BindingResource::TextureView as Tex;
+    let u = params.as_entire_binding();
+    let bh = compute_pipeline(&ctx, "bh", &modules[0].wgsl);
+    let bv = compute_pipeline(&ctx, "bv", &modules[1].wgsl);
+    let gbh = bind_group(&ctx, "bh", &bh, &[u.clone(), Tex(&g.views().nd[1]), Tex(&g.views().color[1]), across.as_entire_binding()]);
+    let gbv = bind_group(&ctx, "bv", &bv, &[u.clone(), across.as_entire_binding(), color_d.as_entire_binding(), depth.as_entire_binding()]);
+    wall_ms(&ctx, |e| {
+        dispatch(e, "bh", &bh, &gbh, image_groups_(mw.div_ceil(8), mh), None);
+        dispatch(e, "bv", &bv, &gbv, image_groups_(mw, mh.div_ceil(8)), None);
+    });
+    let files: Vec<String> = std::env::var("SSDO_AB").unwrap_or_default().split(',').filter(|s| !s.is_empty()).map(String::from).collect();
+    let block: u32 = std::env::var("SSDO_AB_BLOCK").ok().and_then(|s| s.parse().ok()).unwrap_or(2);
+    let variants: Vec<_> = files
+        .iter()
+        .map(|f| {
+            let src = std::fs::read_to_string(f).unwrap();
+            let pl = compute_pipeline(&ctx, f, &src);
+            let bg = bind_group(&ctx, f, &pl, &[u.clone(), Tex(&g.views().nd[0]), Tex(&g.views().color[0]), color_d.as_entire_binding(), depth.as_entire_binding(), outs[0].as_entire_binding(), outs[1].as_entire_binding()]);
+            (pl, bg)
+        })
+        .collect();
+    let copy = |e: &mut wgpu::CommandEncoder| {
+        for (b, t) in outs.iter().zip([&output.color, &output.indirect]) {
+            e.copy_buffer_to_texture(
+                wgpu::TexelCopyBufferInfo { buffer: b, layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(pitch * 16), rows_per_image: Some(h) } },
+                t.as_image_copy(),
+                t.size(),
+            );
+        }
+    };
+    let mut times = vec![Vec::new(); variants.len()];
+    let mut copies = Vec::new();
+    for _ in 0..25 {
+        for (i, (pl, bg)) in variants.iter().enumerate() {
+            let (bx, by) = if files[i].contains("_b1") { (1, 1) } else if files[i].contains("_v2") { (1, 2) } else if files[i].contains("_v4") { (1, 4) } else { (block, block) };
+            times[i].push(wall_ms(&ctx, |e| dispatch(e, "s", pl, bg, image_groups_(w.div_ceil(bx), h.div_ceil(by)), None)));
+        }
+        copies.push(wall_ms(&ctx, |e| copy(e)));
+    }
+    let base = times.first().cloned();
+    for (f, t) in files.iter().zip(&times) {
+        let ratio = base.as_ref().map(|b| median(t.iter().zip(b).map(|(x, y)| x / y).collect())).unwrap_or(1.0);
+        eprintln!("{f:>40}: median {:.2} min {:.2} ms, paired ratio to first {ratio:.3}", median(t.clone()), t.iter().cloned().fold(f64::INFINITY, f64::min));
+        if std::env::var_os("SSDO_TIMING_SAMPLES").is_some() {
+            eprintln!("    {:?}", t.iter().map(|x| (x * 10.0).round() / 10.0).collect::<Vec<_>>());
+        }
+    }
+    eprintln!("copies: median {:.2} min {:.2}", median(copies.clone()), copies.iter().cloned().fold(f64::INFINITY, f64::min));
+}
+
+fn image_groups_(w: u32, h: u32) -> [u32; 2] {
+    ssdo_core::image_pass::image_groups(w, h)
+}
+// SCRATCH3-END

@@ -194,15 +194,22 @@ pub fn lineup(
         .filter(|m| wanted.contains(m))
         .map(|m| (m, methods::default_variant(m)))
         .collect();
+    // The first --variant of a method replaces its default; further ones are added beside it.
+    let mut replaced: Vec<Method> = Vec::new();
     for name in variants {
         let v = Variant::parse(name).map_err(Failure::input)?;
         let m = methods::method_of(&v).ok_or_else(|| {
             Failure::input(format!("`{name}` is a SAT variant; --variant takes ssdo-a-, ssdo-b- or ssdo-c- variants"))
         })?;
-        match out.iter_mut().find(|(k, _)| *k == m) {
-            Some(slot) => slot.1 = Some(v),
+        match out.iter().position(|(k, _)| *k == m) {
+            Some(i) if !replaced.contains(&m) => out[i].1 = Some(v),
+            Some(i) => {
+                let last = out.iter().rposition(|(k, _)| *k == m).unwrap_or(i);
+                out.insert(last + 1, (m, Some(v)));
+            }
             None => out.push((m, Some(v))),
         }
+        replaced.push(m);
     }
     if let Some(l) = layers {
         for (_, v) in out.iter_mut() {
@@ -261,11 +268,19 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
                 pass.output().read(&ctx)?
             }
         };
+        let repeated = lineup.iter().filter(|(m, _)| m == method).count() > 1;
         let label = match variant {
             Some(Variant::B(b)) => format!("{} ({} layer{})", method.label(), b.layers, if b.layers == 1 { "" } else { "s" }),
+            Some(v @ (Variant::A(_) | Variant::C(_))) if repeated => {
+                format!("{} ({})", method.label(), &v.name()["ssdo-a-".len()..])
+            }
             _ => method.label().to_string(),
         };
-        let tag = method.token();
+        // Files are named by method, or by variant where a method appears more than once.
+        let tag = match variant {
+            Some(v) if lineup.iter().filter(|(m, _)| m == method).count() > 1 => v.name(),
+            _ => method.token().to_string(),
+        };
         let pics = [
             ("final", Picture::from_linear(w, h, &out.color, 1.0)),
             ("visibility", Picture::grey(w, h, &out.color, 3)),

@@ -29,14 +29,15 @@ pub(crate) const TEMPLATES: &[(&str, &str)] = &[
 ];
 
 /// Full-resolution pixels per shading invocation along each axis: a 2x2 block shares one
-/// mip-1 texel (its nearest (c_avg, D) and a 3x3 window of bilinear depth texels), and a
-/// quarter of the invocations pays a quarter of lavapipe's per-invocation cost.
-pub const SHADE_BLOCK: [u32; 2] = [2, 2];
+/// mip-1 texel (its nearest (c_avg, D) and a 3x3 window of blurred depths, 9 loads instead of
+/// 16), and a quarter of the invocations pays lavapipe's per-invocation cost. The shading
+/// template is written for exactly this block.
+pub const SHADE_BLOCK: u32 = 2;
 
 /// Texels each blur invocation averages along the blur's axis, sliding one window of `kernel`
 /// texels: a source texel is loaded `(BLUR_RUN + kernel - 1) / BLUR_RUN` times instead of
 /// `kernel` times, and lavapipe pays its per-invocation cost once per run.
-pub const BLUR_RUN: u32 = 16;
+pub const BLUR_RUN: u32 = 8;
 
 /// Texels per row of the shading pass's output buffers are padded to a multiple of this:
 /// 256 bytes (WebGPU's `bytes_per_row` alignment of buffer-to-texture copies) of 16-byte
@@ -49,13 +50,20 @@ fn footprint_base(x: u32, mip: u32) -> i64 {
     ((x as f64 + 0.5) / (1u32 << mip) as f64 - 0.5).floor() as i64
 }
 
-/// Where the footprint of a block's pixel `k` starts, in texels from its pixel 0's, along one
-/// axis. The same for every block (blocks start at multiples of [`SHADE_BLOCK`]; the unit test
-/// checks every block start over a few texels of each mip).
-pub fn footprint_starts(mip: u32) -> Vec<i64> {
-    (0..SHADE_BLOCK[0].max(SHADE_BLOCK[1]))
-        .map(|k| footprint_base(k, mip) - footprint_base(0, mip))
-        .collect()
+/// Where the footprint of a block's second pixel starts, in texels from its first pixel's,
+/// along one axis: the same for every block, since blocks start at even coordinates (the unit
+/// test checks every block over a few texels of each mip).
+pub fn second_footprint_start(mip: u32) -> i64 {
+    footprint_base(1, mip) - footprint_base(0, mip)
+}
+
+/// One tap of the blur's window: its variable's index, its offset from the centre, its
+/// spatial weight as a WGSL literal.
+#[derive(Serialize)]
+struct Tap {
+    index: usize,
+    offset: i64,
+    weight: String,
 }
 
 /// Everything the SSDO-C templates read.
@@ -68,17 +76,14 @@ struct CContext {
     wg_y: u32,
     mip: u32,
     kernel: u32,
+    half: u32,
     horizontal: bool,
     axis: &'static str,
     run: u32,
-    weights: String,
+    taps: Vec<Tap>,
     footprint_half_px: String,
     edge_fix: bool,
-    block_x: u32,
-    block_y: u32,
-    window: i64,
-    starts: String,
-    pixels: Vec<[i64; 4]>,
+    second: i64,
     row_texels: u32,
     min_depth_scale: String,
     min_normal_length: String,
@@ -90,6 +95,7 @@ fn literal(x: f64) -> String {
 }
 
 fn context(v: &CVariant, pass: &'static str, horizontal: bool) -> CContext {
+    let half = v.kernel / 2;
     CContext {
         name: v.name(),
         pass,
@@ -98,36 +104,23 @@ fn context(v: &CVariant, pass: &'static str, horizontal: bool) -> CContext {
         wg_y: IMAGE_WORKGROUP[1],
         mip: v.mip,
         kernel: v.kernel,
+        half,
         horizontal,
         axis: if horizontal { "1, 0" } else { "0, 1" },
         run: BLUR_RUN,
-        weights: spatial_weights(v.kernel)
+        taps: spatial_weights(v.kernel)
             .into_iter()
-            .map(literal)
-            .collect::<Vec<_>>()
-            .join(", "),
+            .enumerate()
+            .map(|(index, g)| Tap {
+                index,
+                offset: index as i64 - half as i64,
+                weight: literal(g),
+            })
+            .collect(),
         footprint_half_px: literal(footprint_half_px(v)),
         edge_fix: v.edge_fix,
-        block_x: SHADE_BLOCK[0],
-        block_y: SHADE_BLOCK[1],
-        // The last pixel's footprint ends one texel after it starts.
-        window: footprint_starts(v.mip).last().copied().unwrap_or(0) + 2,
-        starts: footprint_starts(v.mip)
-            .iter()
-            .map(|s| s.to_string())
-            .collect::<Vec<_>>()
-            .join(", "),
+        second: second_footprint_start(v.mip),
         row_texels: OUTPUT_ROW_TEXELS,
-        pixels: {
-            let st = footprint_starts(v.mip);
-            let mut out = Vec::new();
-            for y in 0..SHADE_BLOCK[1] as usize {
-                for x in 0..SHADE_BLOCK[0] as usize {
-                    out.push([x as i64, y as i64, st[x], st[y]]);
-                }
-            }
-            out
-        },
         min_depth_scale: literal(MIN_DEPTH_SCALE),
         min_normal_length: literal(MIN_NORMAL_LENGTH),
     }
@@ -183,16 +176,13 @@ mod tests {
     #[test]
     fn ssdo_c_block_footprints_start_where_the_window_says() {
         for mip in 0..=ssdo_core::image_pass::MAX_MIP {
-            let starts = footprint_starts(mip);
-            for first in (0..64).step_by(SHADE_BLOCK[0].max(SHADE_BLOCK[1]) as usize) {
-                for (k, start) in starts.iter().enumerate() {
-                    let base = footprint_base(first + k as u32, mip);
-                    assert_eq!(base - footprint_base(first, mip), *start, "mip {mip} x {first}");
-                }
+            let second = second_footprint_start(mip);
+            for first in (0..64).step_by(SHADE_BLOCK as usize) {
+                let start = footprint_base(first + 1, mip) - footprint_base(first, mip);
+                assert_eq!(start, second, "mip {mip}, block at {first}");
             }
         }
-        assert_eq!(footprint_starts(1), [0, 1]);
-        assert_eq!(footprint_starts(2), [0, 0]);
+        assert_eq!((0..3).map(second_footprint_start).collect::<Vec<_>>(), [1, 1, 0]);
     }
 
     #[test]
@@ -205,8 +195,10 @@ mod tests {
         let m = render(&v).unwrap();
         assert!(m[0].wgsl.contains("const TAPS: i32 = 7;"), "{}", m[0].wgsl);
         assert!(m[0].wgsl.contains("textureLoad") && !m[1].wgsl.contains("textureLoad"));
+        assert!(m[0].wgsl.contains("var t6 = fetch(") && !m[0].wgsl.contains("var t7"));
         assert!(m[2].wgsl.contains("const MIP: u32 = 2u;"));
         assert!(m[2].wgsl.contains("const FOOTPRINT_HALF_PX: f32 = 14.0;"));
+        assert!(m[2].wgsl.contains("const SECOND: i32 = 0;"));
         assert!(m[2].wgsl.contains("params.edge_threshold"));
         let off = render(&CVariant {
             edge_fix: false,
@@ -214,11 +206,12 @@ mod tests {
         })
         .unwrap();
         assert!(!off[2].wgsl.contains("params.edge_threshold"));
-        // The weights are the f64 reference's, centre 1 and symmetric.
+        // The weights are the f64 reference's, symmetric, and the centre is no tap.
         let w = spatial_weights(7);
-        assert!(
-            m[0].wgsl
-                .contains(&format!("{}, 1.0, {}", literal(w[2]), literal(w[4])))
-        );
+        for (k, g) in [(2, w[2]), (4, w[4])] {
+            let tap = format!("add_tap(&acc, centre, inv_scale, t{k}, {});", literal(g));
+            assert!(m[0].wgsl.contains(&tap), "{tap}");
+        }
+        assert!(!m[0].wgsl.contains("t3, "));
     }
 }

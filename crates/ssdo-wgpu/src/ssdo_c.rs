@@ -114,8 +114,8 @@ impl SsdoC {
             }
             2 => {
                 let groups = image_groups(
-                    b.width.div_ceil(SHADE_BLOCK[0]),
-                    b.height.div_ceil(SHADE_BLOCK[1]),
+                    b.width.div_ceil(SHADE_BLOCK),
+                    b.height.div_ceil(SHADE_BLOCK),
                 );
                 timed(encoder, &label, timer, |encoder| {
                     dispatch(encoder, &label, &self.pipelines[i], &b.binds[i], groups, None);
