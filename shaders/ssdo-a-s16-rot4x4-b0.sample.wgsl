@@ -54,16 +54,30 @@ fn project(q: vec3<f32>, size: vec2<f32>) -> vec2<f32> {
 @group(0) @binding(1) var nd: texture_2d<f32>;
 @group(0) @binding(2) var color: texture_2d<f32>;
 @group(0) @binding(3) var albedo: texture_2d<f32>;
-@group(0) @binding(4) var out_color: texture_storage_2d<rgba32float, write>;
-@group(0) @binding(5) var out_indirect: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(4) var<storage, read_write> out_color: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read_write> out_indirect: array<vec4<f32>>;
 
 // SSDO-A steps 5-7: compose the output from visibility and the bounce's irradiance factor.
 // Needs ssdo/common.wgsl and the pass's `color`, `albedo`, `out_color`, `out_indirect`.
+// A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass)
+// with rows padded to ROW_TEXELS texels, copied into the output textures after the pass (on
+// lavapipe a buffer store plus the copy costs about half a textureStore).
+const ROW_TEXELS: u32 = 16u;
+
+fn pitch() -> u32 {
+    return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
+}
+
+fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
+    let o = p.y * pitch() + p.x;
+    out_color[o] = color;
+    out_indirect[o] = indirect;
+}
+
 
 // Sky (no geometry): the G-buffer colour as it is, fully visible, no bounce.
 fn store_sky(p: vec2<u32>) {
-    textureStore(out_color, p, vec4(textureLoad(color, p, 0).rgb, 1.0));
-    textureStore(out_indirect, p, vec4(0.0));
+    store_output(p, vec4(textureLoad(color, p, 0).rgb, 1.0), vec4(0.0));
 }
 
 // The G-buffer colour holds albedo * sky unoccluded, so occlusion removes
@@ -72,8 +86,7 @@ fn compose(p: vec2<u32>, visibility: f32, irradiance: vec3<f32>) {
     let a = textureLoad(albedo, p, 0).rgb;
     let indirect = a * irradiance;
     let direct = textureLoad(color, p, 0).rgb - a * params.sky_color.rgb * (1.0 - visibility);
-    textureStore(out_color, p, vec4(direct + indirect, visibility));
-    textureStore(out_indirect, p, vec4(indirect, 0.0));
+    store_output(p, vec4(direct + indirect, visibility), vec4(indirect, 0.0));
 }
 
 const SAMPLES = 16u;

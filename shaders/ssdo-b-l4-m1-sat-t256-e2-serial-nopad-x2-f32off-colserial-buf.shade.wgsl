@@ -215,13 +215,28 @@ fn heap_sums(b: Box) -> array<Sums, NODES> {
     return s;
 }
 
+// A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass)
+// with rows padded to ROW_TEXELS texels, copied into the output textures after the pass (on
+// lavapipe a buffer store plus the copy costs about half a textureStore).
+const ROW_TEXELS: u32 = 16u;
+
+fn pitch() -> u32 {
+    return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
+}
+
+fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
+    let o = p.y * pitch() + p.x;
+    out_color[o] = color;
+    out_indirect[o] = indirect;
+}
+
 const MIN_COUNT: f32 = 0.5;                 // ssdo_core::reference_b::MIN_COUNT
 const MIN_NORMAL_LENGTH: f32 = 1e-6; // ssdo_core::reference_b::MIN_NORMAL_LENGTH
 
 @group(0) @binding(1) var nd0: texture_2d<f32>;
 @group(0) @binding(2) var color0: texture_2d<f32>;
-@group(0) @binding(3) var out_color: texture_storage_2d<rgba32float, write>;
-@group(0) @binding(4) var out_indirect: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(3) var<storage, read_write> out_color: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> out_indirect: array<vec4<f32>>;
 // The root layer's normal + depth at MIP (sky = 0): sizes each texel's box.
 @group(0) @binding(5) var nd_mip: texture_2d<f32>;
 
@@ -309,8 +324,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                 color = vec4(shaded.color, shaded.visibility);
                 indirect = vec4(shaded.indirect, 0.0);
             }
-            textureStore(out_color, p, color);
-            textureStore(out_indirect, p, indirect);
+            store_output(p, color, indirect);
         }
     }
 }

@@ -7,6 +7,8 @@
 // leaves the normal out entirely, so the average reaches across creases; with k > 0 a tap
 // facing away (n . n' <= 0) weighs 0. A sky tap and a tap outside the image weigh 0. The sums
 // are renormalised and the average normal too. A sky centre writes sky (zeros).
+// Each invocation blurs a run of RUN texels along the axis with a sliding window of TAPS
+// texels, so a source texel is loaded about once per run instead of once per tap.
 // Mirrored in f64 by ssdo_core::reference_c::blur_pass.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
@@ -151,62 +153,94 @@ fn store(i: u32, a: Avg) {
     dst[i] = a;
 }
 
-// A G-buffer texel; sky texels (NaN and inf depth included) become zeros, so no non-finite
-// value reaches the arithmetic.
-fn fetch(p: vec2<u32>, size: vec2<u32>) -> Avg {
+// A G-buffer texel (clamped to the image); sky texels (NaN and inf depth included) become
+// zeros, so no non-finite value reaches the arithmetic.
+fn load(p: vec2<u32>, size: vec2<u32>) -> Avg {
     let nd = textureLoad(src_nd, p, 0);
     let sky = is_sky(nd.w);
     return Avg(select(nd, vec4(0.0), sky), select(textureLoad(src_color, p, 0), vec4(0.0), sky));
 }
 
-// Taps per direction, and the spatial Gaussian at offsets -HALF..=HALF
-// (sigma = kernel / 4 texels: the footprint's half width kernel / 2 is two sigmas).
+// A texel for the window: outside the image it is sky (zeros), which weighs 0 as a tap.
+fn fetch(q: vec2<i32>, size: vec2<u32>) -> Avg {
+    let last = vec2<i32>(size) - 1;
+    let t = load(vec2<u32>(clamp(q, vec2(0), last)), size);
+    let inside = all(q >= vec2(0)) && all(q <= last);
+    return Avg(select(vec4(0.0), t.nd, inside), select(vec4(0.0), t.color, inside));
+}
+
+// Taps per direction (the window t0..t4, centre t2).
 const TAPS: i32 = 5;
 const HALF: i32 = TAPS / 2;
-const SPATIAL = array<f32, TAPS>(0.2780373, 0.726149, 1.0, 0.726149, 0.2780373);
 // The blur's axis.
 const AXIS = vec2<i32>(1, 0);
+// Texels per invocation along the axis.
+const RUN: i32 = 16;
 // Floor of z * blur_depth_sigma: a sigma of 0 makes the depth weight a hard test, not 0/0.
 const MIN_DEPTH_SCALE: f32 = 1e-20;
 // log2(e): exp(x) = exp2(x * LOG2_E).
 const LOG2_E: f32 = 1.442695;
 
+// The running sums of one texel's average.
+struct Acc {
+    sum: Avg,
+    wsum: f32,
+}
+
+// Adds tap `t` with spatial weight `g` (the Gaussian at its offset, sigma = kernel / 4
+// texels) to the average around `centre`, whose depth scale is 1 / `inv_scale`.
+fn add_tap(acc: ptr<function, Acc>, centre: Avg, inv_scale: f32, t: Avg, g: f32) {
+    let dz = (t.nd.w - centre.nd.w) * inv_scale;
+    // exp(-dz^2), times cosine^k in the same exp2 when the normal weight is on.
+    var e = -dz * dz * LOG2_E;
+    var keep = !is_sky(t.nd.w);
+    if (params.average_normal_power > 0.0) {
+        let cosine = dot(centre.nd.xyz, t.nd.xyz);
+        e += params.average_normal_power * log2(cosine);
+        keep = keep && cosine > 0.0;
+    }
+    let w = select(0.0, g * exp2(e), keep);
+    (*acc).sum.nd += w * t.nd;
+    (*acc).sum.color += w * t.color;
+    (*acc).wsum += w;
+}
+
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = mip_size();
-    if (id.x >= size.x || id.y >= size.y) {
+    // The run's first texel: invocations step RUN texels along the axis.
+    let first = vec2<i32>(id.xy) * (vec2(1) + AXIS * (RUN - 1));
+    if (any(first >= vec2<i32>(size))) {
         return;
     }
-    let centre = fetch(id.xy, size);
-    let i = id.y * size.x + id.x;
-    if (is_sky(centre.nd.w)) {
-        store(i, Avg(vec4(0.0), vec4(0.0)));
-        return;
-    }
-    let inv_scale = 1.0 / max(centre.nd.w * params.blur_depth_sigma, MIN_DEPTH_SCALE);
-    let last = vec2<i32>(size) - 1;
-    var sum = centre;
-    var wsum = 1.0;
-    for (var k = 0; k < TAPS; k++) {
-        if (k == HALF) {
-            continue;
+    // The sliding window, one variable per tap: t{k} is the texel at offset k - HALF from the
+    // centre. Primed for the texel before the run's first (its t0 is never read).
+    var t0: Avg;
+    var t1 = fetch(first + AXIS * -2, size);
+    var t2 = fetch(first + AXIS * -1, size);
+    var t3 = fetch(first + AXIS * 0, size);
+    var t4 = fetch(first + AXIS * 1, size);
+    let end = min(RUN, dot(vec2<i32>(size) - first, AXIS));
+    for (var n = 0; n < end; n++) {
+        let c = first + AXIS * n;
+        // Slide one texel along the axis.
+        t0 = t1;
+        t1 = t2;
+        t2 = t3;
+        t3 = t4;
+        t4 = fetch(c + AXIS * HALF, size);
+        let centre = t2;
+        let inv_scale = 1.0 / max(centre.nd.w * params.blur_depth_sigma, MIN_DEPTH_SCALE);
+        var acc = Acc(centre, 1.0);
+        add_tap(&acc, centre, inv_scale, t0, 0.2780373);
+        add_tap(&acc, centre, inv_scale, t1, 0.726149);
+        add_tap(&acc, centre, inv_scale, t3, 0.726149);
+        add_tap(&acc, centre, inv_scale, t4, 0.2780373);
+        let i = u32(c.y) * size.x + u32(c.x);
+        if (is_sky(centre.nd.w)) {
+            store(i, Avg(vec4(0.0), vec4(0.0)));
+        } else {
+            store(i, average(acc.sum, acc.wsum));
         }
-        let q = vec2<i32>(id.xy) + AXIS * (k - HALF);
-        let inside = all(q >= vec2(0)) && all(q <= last);
-        let t = fetch(vec2<u32>(clamp(q, vec2(0), last)), size);
-        let dz = (t.nd.w - centre.nd.w) * inv_scale;
-        // exp(-dz^2), times cosine^k in the same exp2 when the normal weight is on.
-        var e = -dz * dz * LOG2_E;
-        var keep = inside && !is_sky(t.nd.w);
-        if (params.average_normal_power > 0.0) {
-            let cosine = dot(centre.nd.xyz, t.nd.xyz);
-            e += params.average_normal_power * log2(cosine);
-            keep = keep && cosine > 0.0;
-        }
-        let w = select(0.0, SPATIAL[k] * exp2(e), keep);
-        sum.nd += w * t.nd;
-        sum.color += w * t.color;
-        wsum += w;
     }
-    store(i, average(sum, wsum));
 }

@@ -5,10 +5,12 @@
 // slope inside each texel and stripe tilted planes with false occlusion); c_avg and D from
 // the nearest texel (smooth quantities, where the steps do not show). The depth box half
 // extent r is the world size of the blur's footprint at the pixel's depth. Sky pixels keep
-// their colour. Each invocation shades a BLOCK x BLOCK block of pixels, which share their
-// mip texels: one load of each depth texel in the window of their bilinear footprints and,
-// at mip >= 1, one load of the nearest (c_avg, D). The arithmetic per pixel is the per-pixel
-// definition's. Mirrored in f64 by ssdo_core::reference_c::ssdo_c.
+// their colour. Each invocation shades a column of COLUMN pixels, which share rows of their
+// bilinear footprints and (at mip >= 1) nearest texels; a column, not a square block, and
+// workgroups along a row, so that neighbouring invocations (lavapipe runs 8 side by side)
+// read and write neighbouring texels of the same few rows. The arithmetic per pixel is the
+// per-pixel definition's.
+// Mirrored in f64 by ssdo_core::reference_c::ssdo_c.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 struct SsdoParams {
@@ -131,24 +133,21 @@ fn mip_size() -> vec2<u32> {
 @group(0) @binding(3) var<storage, read> blurred_color: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read> blurred_depth: array<f32>;
 // The outputs, row by row with rows of `pitch()` texels: the pass copies them into the output
-// textures (on lavapipe a storage-buffer store and a copy cost a third of a texture store).
+// textures (on lavapipe a storage-buffer store and a copy cost about half a texture store).
 @group(0) @binding(5) var<storage, read_write> out_color: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read_write> out_indirect: array<vec4<f32>>;
 
+// Half width of the blur's footprint in full-resolution pixels: kernel / 2 texels of mip MIP.
+const FOOTPRINT_HALF_PX: f32 = 5.0;
 // Output rows are padded to a multiple of this many texels (the copy's row alignment).
 const ROW_TEXELS: u32 = 16u;
+// Pixels per invocation, in a column.
+const COLUMN: u32 = 4u;
+
+// Texels per output row.
 fn pitch() -> u32 {
     return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
 }
-
-// Half width of the blur's footprint in full-resolution pixels: kernel / 2 texels of mip MIP.
-const FOOTPRINT_HALF_PX: f32 = 5.0;
-// Pixels per invocation along each axis.
-const BLOCK: u32 = 2u;
-// Mip texels along each axis of the window that holds the bilinear footprints of a block's
-// pixels, and where the footprint of the block's pixel k (along an axis) starts in it.
-const WINDOW: i32 = 3;
-const START = array<i32, BLOCK>(0, 1);
 
 // The first texel of the bilinear footprint of pixel `p`: below the pixel centre's position.
 fn footprint_base(p: vec2<u32>) -> vec2<i32> {
@@ -161,71 +160,84 @@ fn nearest(p: vec2<u32>, size: vec2<i32>) -> i32 {
     return t.y * size.x + t.x;
 }
 
-@compute @workgroup_size(8, 8)
+// The blurred depths of texels `t` and `t + (1, 0)`, clamped to the edge.
+fn depth_pair(t: vec2<i32>, size: vec2<i32>) -> vec2<f32> {
+    let a = clamp(t, vec2(0), size - 1);
+    let b = clamp(t + vec2(1, 0), vec2(0), size - 1);
+    return vec2(blurred_depth[a.y * size.x + a.x], blurred_depth[b.y * size.x + b.x]);
+}
+
+// One pixel's two output texels.
+struct Pixel {
+    color: vec4<f32>,
+    indirect: vec4<f32>,
+}
+
+// Shades pixel `p` from the depths `mus` ((0,0), (1,0), (0,1), (1,1)) of its bilinear footprint and the nearest texel's
+// (c_avg, D) `avg`. Sky is chosen by select at the end, so a NaN or inf depth stays in
+// results that are dropped.
+fn shade_pixel(p: vec2<u32>, mus: vec4<f32>, avg: vec4<f32>) -> Pixel {
+    let z_raw = textureLoad(nd0, p, 0).w;
+    let c = textureLoad(color0, p, 0).rgb;
+    let sky = is_sky(z_raw);
+    let z = select(z_raw, 1.0, sky);
+    // The bilinear lookup of mu at the pixel centre, sky texels skipped; a footprint of sky
+    // only gives no occlusion.
+    let q = (vec2<f32>(p) + 0.5) / f32(1u << MIP) - 0.5;
+    let f = q - floor(q);
+    let g = 1.0 - f;
+    let sky_mu = vec4(is_sky(mus.x), is_sky(mus.y), is_sky(mus.z), is_sky(mus.w));
+    let w = select(vec4(g.x * g.y, f.x * g.y, g.x * f.y, f.x * f.y), vec4(0.0), sky_mu);
+    let weight = dot(w, vec4(1.0));
+    let mu = dot(w, mus) / weight;
+    let r = FOOTPRINT_HALF_PX * 2.0 * z / (params.proj.y * f32(params.height));
+    var occ = select(0.0, statvo(z, mu, r), weight > 0.0);
+    // Edge fix: the mip average straddles a silhouette (mip-1 jaggies over a
+    // full-resolution edge), so its occlusion is not this pixel's.
+    occ = select(occ, 0.0, abs(z - mu) / z > params.edge_threshold);
+    let s = shade(c, occ, avg.w, avg.rgb);
+    return Pixel(
+        select(vec4(s.color, s.visibility), vec4(c, 1.0), sky),
+        select(vec4(s.indirect, 0.0), vec4(0.0), sky),
+    );
+}
+
+// Stores pixel `p`'s output texels.
+fn store(p: vec2<u32>, s: Pixel) {
+    let o = p.y * pitch() + p.x;
+    out_color[o] = s.color;
+    out_indirect[o] = s.indirect;
+}
+
+@compute @workgroup_size(64, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let dims = vec2(params.width, params.height);
-    let first = id.xy * BLOCK;
-    if (any(first >= dims)) {
+    let p = vec2(id.x, id.y * COLUMN);
+    if (any(p >= vec2(params.width, params.height))) {
         return;
     }
     let size = vec2<i32>(mip_size());
-    // The blurred depths of the window, clamped to the edge as each pixel's lookup is.
-    let origin = footprint_base(first);
-    var window: array<f32, WINDOW * WINDOW>;
-    for (var j = 0; j < WINDOW; j++) {
-        for (var i = 0; i < WINDOW; i++) {
-            let t = clamp(origin + vec2(i, j), vec2(0), size - 1);
-            window[j * WINDOW + i] = blurred_depth[t.y * size.x + t.x];
-        }
+    // The rows of blurred depths under the column's footprints, and its nearest texels.
+    let b = footprint_base(p);
+    let r0 = depth_pair(b + vec2(0, 0), size);
+    let r1 = depth_pair(b + vec2(0, 1), size);
+    let r2 = depth_pair(b + vec2(0, 2), size);
+    let r3 = depth_pair(b + vec2(0, 3), size);
+    let a0 = blurred_color[nearest(p + vec2(0u, 0u), size)];
+    let a1 = blurred_color[nearest(p + vec2(0u, 2u), size)];
+    if (p.y + 0u < params.height) {
+        let q = p + vec2(0u, 0u);
+        store(q, shade_pixel(q, vec4(r0, r1), a0));
     }
-    // At mip >= 1 the whole block has one nearest texel.
-    let block_avg = blurred_color[nearest(first, size)];
-    for (var k = 0u; k < BLOCK * BLOCK; k++) {
-        let d = vec2(k % BLOCK, k / BLOCK);
-        let p = first + d;
-        if (any(p >= dims)) {
-            continue;
-        }
-        let nd = textureLoad(nd0, p, 0);
-        let c = textureLoad(color0, p, 0).rgb;
-        let o = p.y * pitch() + p.x;
-        if (is_sky(nd.w)) {
-            out_color[o] = vec4(c, 1.0);
-            out_indirect[o] = vec4(0.0);
-            continue;
-        }
-        var avg = block_avg;
-        if (MIP == 0u) {
-            avg = blurred_color[nearest(p, size)];
-        }
-        // The bilinear lookup of mu: four texels around the pixel centre's position, sky
-        // texels skipped; none found gives no occlusion.
-        let q = (vec2<f32>(p) + 0.5) / f32(1u << MIP) - 0.5;
-        let f = q - floor(q);
-        let start = vec2(START[d.x], START[d.y]);
-        var depth = 0.0;
-        var weight = 0.0;
-        for (var t = 0u; t < 4u; t++) {
-            let e = vec2(t & 1u, t >> 1u);
-            let at = start + vec2<i32>(e);
-            let mu = window[at.y * WINDOW + at.x];
-            let fw = select(1.0 - f, f, e == vec2(1u));
-            let w = select(fw.x * fw.y, 0.0, is_sky(mu));
-            depth += w * mu;
-            weight += w;
-        }
-        let z = nd.w;
-        var occ = 0.0;
-        if (weight > 0.0) {
-            let mu = depth / weight;
-            let r = FOOTPRINT_HALF_PX * 2.0 * z / (params.proj.y * f32(params.height));
-            occ = statvo(z, mu, r);
-            // Edge fix: the mip average straddles a silhouette (mip-1 jaggies over a
-            // full-resolution edge), so its occlusion is not this pixel's.
-            occ = select(occ, 0.0, abs(z - mu) / z > params.edge_threshold);
-        }
-        let s = shade(c, occ, avg.w, avg.rgb);
-        out_color[o] = vec4(s.color, s.visibility);
-        out_indirect[o] = vec4(s.indirect, 0.0);
+    if (p.y + 1u < params.height) {
+        let q = p + vec2(0u, 1u);
+        store(q, shade_pixel(q, vec4(r1, r2), a0));
+    }
+    if (p.y + 2u < params.height) {
+        let q = p + vec2(0u, 2u);
+        store(q, shade_pixel(q, vec4(r1, r2), a1));
+    }
+    if (p.y + 3u < params.height) {
+        let q = p + vec2(0u, 3u);
+        store(q, shade_pixel(q, vec4(r2, r3), a1));
     }
 }

@@ -1,11 +1,12 @@
 //! SSDO-C on the GPU against its f64 reference (`ssdo_core::reference_c`), on synthetic
 //! G-buffers drawn fresh each run, for every kernel, mip level and edge-fix setting, at an even
-//! and an odd size; with NaN and +inf depth injected into level 0; after a resize.
+//! and an odd size; with the averaging blur's normal weight on; with NaN and +inf depth
+//! injected into level 0; after a resize.
 //!
 //! Norm: `OutputError` over every channel of both outputs. Bounds: no non-finite value, at
 //! most `OUTLIERS` = 0.3% of the pixels (4 of the 1,395 at 45x31) off by more than
-//! `TOLERANCE` = 1e-4 in any channel, and rms <= `RMS` = 0.02. Measured: 0 outliers, max
-//! |difference| 4e-6 and rms 1e-7 (f32 rounding). Outliers are allowed because the method holds
+//! `TOLERANCE` = 1e-4 in any channel, and rms <= `RMS` = 0.02. Measured over three runs of
+//! every test: 0 outliers, max |difference| 8e-6 and rms 1.2e-7 (f32 rounding). Outliers are allowed because the method holds
 //! discontinuous decisions that f32 and f64 can take differently at a pixel: StatVO's falloff
 //! (occlusion from up to 1 down to 0 where mu crosses z - r) and the edge fix's threshold;
 //! one such pixel moves up to 7 channels by up to about 1, so the rms bound is the one those
@@ -353,11 +354,35 @@ fn timing_cornell_1280x720_against_a() {
         min(&tc) / min(&ta)
     );
     for (n, t) in names.iter().zip(tp) {
-        eprintln!("  C {n}: median {:.1} ms, min {:.1}", median(t.clone()), min(&t));
-        if std::env::var_os("SSDO_TIMING_SAMPLES").is_some() {
-            eprintln!("    {:?}", t.iter().map(|x| (x * 10.0).round() / 10.0).collect::<Vec<_>>());
-        }
+        eprintln!(
+            "  C {n}: median {:.1} ms, min {:.1}",
+            median(t.clone()),
+            min(&t)
+        );
     }
+    // The GPU timer's view of one frame (the shading pair also covers the output copies).
+    if let Some(timer) = ssdo_wgpu::Timer::new(&ctx, names.len() as u32) {
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        c.encode(&mut encoder, Some((&timer, 0)));
+        timer.resolve(&mut encoder);
+        ctx.queue.submit([encoder.finish()]);
+        ctx.wait().expect("frame");
+        let ns = timer.read_ns(&ctx).expect("timestamps");
+        let spans: Vec<String> = (0..names.len() as u32)
+            .map(|i| {
+                format!(
+                    "{} {:.1} ms",
+                    names[i as usize],
+                    ssdo_wgpu::Timer::span_ms(&ns, i, i)
+                )
+            })
+            .collect();
+        eprintln!("  GPU timer: {}", spans.join(", "));
+    }
+    let data = g.read(&ctx).expect("readback");
+    let geometry: Vec<usize> = (0..data.levels[0].nd.len())
+        .filter(|&i| !is_sky(data.levels[0].nd[i][3]))
+        .collect();
     for power in [0.0, 8.0] {
         let p = SsdoParams::new(
             &frame.info,
@@ -368,207 +393,45 @@ fn timing_cornell_1280x720_against_a() {
         );
         c.set_frame(&ctx.queue, &p);
         let out = run(&ctx, &c, &p);
-        let cpu = ssdo_c(&g.read(&ctx).unwrap(), &p, &CVariant::default()).unwrap();
-        eprintln!("  against the f64 reference: {:?}", OutputError::between(&out, &cpu, TOLERANCE));
+        compare(&out, &data, &p, CVariant::default(), "cornell 1280x720");
         let mean = out.color.iter().map(|t| t[3] as f64).sum::<f64>() / out.color.len() as f64;
+        let on_geometry = geometry
+            .iter()
+            .map(|&i| out.color[i][3] as f64)
+            .sum::<f64>()
+            / geometry.len() as f64;
         let share = |below: f32| {
             let n = out.color.iter().filter(|t| t[3] < below).count();
             100.0 * n as f64 / out.color.len() as f64
         };
-        let lowest = out.color.iter().map(|t| t[3]).fold(1.0, f32::min);
         eprintln!(
-            "average_normal_power {power}: mean visibility {mean:.4}, min {lowest:.3}, \
-             {:.2}% of pixels below 0.99, {:.2}% below 0.9",
+            "average_normal_power {power}: mean visibility {mean:.4} ({on_geometry:.4} over the \
+             {:.0}% non-sky pixels), {:.2}% of pixels below 0.99, {:.2}% below 0.9",
+            100.0 * geometry.len() as f64 / out.color.len() as f64,
             share(0.99),
             share(0.9)
         );
     }
 }
 
-// SCRATCH-MICRO-BEGIN (temporary; removed before hand-off)
+/// Every built-in scene, rasterised at 96x64, for the default and the kernel/mip extremes,
+/// under the same bounds as the synthetic inputs; the scenes must also show some occlusion.
 #[test]
-#[ignore]
-fn scratch_micro() {
-    use ssdo_wgpu::util::{bind_group, compute_pipeline, dispatch};
+fn every_builtin_scene_matches_the_reference() {
     let Some(ctx) = gpu() else { return };
-    let (w, h) = (1280u32, 720u32);
-    let scene = ssdo_scenes::builtin("cornell").expect("cornell");
-    let (g, _frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h).expect("raster");
-    let out = ssdo_wgpu::Output::new(&ctx, w, h);
-    let buf = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-        label: None,
-        size: (w * h) as u64 * 64,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    let sampler = ctx.device.create_sampler(&Default::default());
-    let head = "@group(0) @binding(0) var o0: texture_storage_2d<rgba32float, write>;\n@group(0) @binding(1) var o1: texture_storage_2d<rgba32float, write>;\n@group(0) @binding(2) var<storage, read_write> b: array<vec4<f32>>;\n@group(0) @binding(3) var nd0: texture_2d<f32>;\n@group(0) @binding(4) var c0: texture_2d<f32>;\n@group(0) @binding(5) var smp: sampler;\nconst W: u32 = 1280u;\n";
-    let tail = "if (id.x > 100000u) { textureStore(o0, id.xy, vec4(0.0)); textureStore(o1, id.xy, vec4(0.0)); b[0] = textureLoad(nd0, id.xy, 0) + textureLoad(c0, id.xy, 0) + textureGather(0, c0, smp, vec2(0.0));} }";
-    let kernels: Vec<(&str, String, u32)> = vec![
-        ("empty", format!("@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) {{ {tail}"), 1),
-        ("store2tex", format!("@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) {{ textureStore(o0, id.xy, vec4(f32(id.x))); textureStore(o1, id.xy, vec4(f32(id.y))); {tail}"), 1),
-        ("store2tex_2x2", format!("@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) {{ let p = id.xy * 2u; textureStore(o0, p, vec4(f32(p.x))); textureStore(o1, p, vec4(f32(p.y))); textureStore(o0, p + vec2(1u, 0u), vec4(f32(p.x))); textureStore(o1, p + vec2(1u, 0u), vec4(f32(p.y))); textureStore(o0, p + vec2(0u, 1u), vec4(f32(p.x))); textureStore(o1, p + vec2(0u, 1u), vec4(f32(p.y))); textureStore(o0, p + vec2(1u, 1u), vec4(f32(p.x))); textureStore(o1, p + vec2(1u, 1u), vec4(f32(p.y))); {tail}"), 2),
-        ("store2buf", format!("@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) {{ let i = id.y * W + id.x; b[i] = vec4(f32(id.x)); b[i + 921600u] = vec4(f32(id.y)); {tail}"), 1),
-        ("store2buf_2x2", format!("@compute @workgroup_size(8, 8) fn main(@builtin(global_invocation_id) id: vec3<u32>) {{ let p = id.xy * 2u; let i = p.y * W + p.x; b[i] = vec4(f32(p.x)); b[i + 921600u] = vec4(f32(p.y)); b[i + 1u] = vec4(f32(p.x)); b[i + 921601u] = vec4(f32(p.y)); b[i + W] = vec4(f32(p.x)); b[i + W + 921600u] = vec4(f32(p.y)); b[i + W + 1u] = vec4(f32(p.x)); b[i + W + 921601u] = vec4(f32(p.y)); {tail}"), 2),
-    ];
-    let pipes: Vec<_> = kernels
-        .iter()
-        .map(|(n, body, _)| {
-            let src = format!("{head}{body}");
-            let p = compute_pipeline(&ctx, n, &src);
-            let bg = bind_group(
-                &ctx,
-                n,
-                &p,
-                &[
-                    wgpu::BindingResource::TextureView(&out.color_view),
-                    wgpu::BindingResource::TextureView(&out.indirect_view),
-                    buf.as_entire_binding(),
-                    wgpu::BindingResource::TextureView(&g.views().nd[0]),
-                    wgpu::BindingResource::TextureView(&g.views().color[0]),
-                    wgpu::BindingResource::Sampler(&sampler),
-                ],
-            );
-            (p, bg)
-        })
-        .collect();
-    let copy = |e: &mut wgpu::CommandEncoder| {
-        for (k, t) in [&out.color, &out.indirect].into_iter().enumerate() {
-            e.copy_buffer_to_texture(
-                wgpu::TexelCopyBufferInfo {
-                    buffer: &buf,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: k as u64 * (w * h) as u64 * 16,
-                        bytes_per_row: Some(w * 16),
-                        rows_per_image: Some(h),
-                    },
-                },
-                t.as_image_copy(),
-                t.size(),
-            );
-        }
-    };
-    let mut times = vec![Vec::new(); kernels.len() + 1];
-    for _ in 0..15 {
-        for (i, ((p, bg), (n, _, s))) in pipes.iter().zip(&kernels).enumerate() {
-            times[i].push(wall_ms(&ctx, |e| {
-                let g = match (*n, *s) { ("empty16x16_quarter", _) => [w / 32, h / 32], ("empty32x8_quarter", _) => [w / 64, h / 16], (_, 0) => [w / 16, h / 8], _ => [w / 8 / s, h / 8 / s] };
-                dispatch(e, "x", p, bg, g, None)
-            }));
-        }
-        times[kernels.len()].push(wall_ms(&ctx, |e| copy(e)));
-    }
-    for (i, t) in times.into_iter().enumerate() {
-        let n = kernels.get(i).map(|k| k.0).unwrap_or("copy2 buf->tex");
-        let min = t.iter().cloned().fold(f64::INFINITY, f64::min);
-        eprintln!("{n:>20}: median {:.1} min {min:.1} ms", median(t));
-    }
-}
-// SCRATCH-MICRO-END
-// SCRATCH2-BEGIN
-#[test]
-#[ignore]
-fn scratch_raster_determinism() {
-    let Some(ctx) = gpu() else { return };
-    let scene = ssdo_scenes::builtin("cornell").expect("cornell");
-    let read = || {
-        let (g, _) = ssdo_wgpu::render_scene(&ctx, &scene, 1280, 720).unwrap();
-        g.read(&ctx).unwrap()
-    };
-    let a = read();
-    for _ in 0..3 {
-        let b = read();
-        for (k, (la, lb)) in a.levels.iter().zip(&b.levels).enumerate() {
-            let nd = la.nd.iter().zip(&lb.nd).filter(|(x, y)| x.iter().zip(y.iter()).any(|(p, q)| p.to_bits() != q.to_bits())).count();
-            let sky = la.nd.iter().filter(|x| is_sky(x[3])).count();
-            eprintln!("level {k}: {nd} nd texels differ, sky {sky}");
+    for name in ssdo_scenes::BUILTIN_NAMES {
+        let (g, data, frame) = ssdo_tests::scene_gbuffer(&ctx, name, 96, 64);
+        for v in [
+            CVariant::default(),
+            CVariant { kernel: 3, mip: 0, edge_fix: false },
+            CVariant { kernel: 9, mip: 2, edge_fix: true },
+        ] {
+            check(&ctx, &g, &data, &frame, v, name);
+            if v == CVariant::default() {
+                let pass = SsdoC::new(&ctx, v, g.views()).expect("SSDO-C pass");
+                let out = run(&ctx, &pass, &params(&frame));
+                assert!(out.color.iter().any(|c| c[3] < 0.99), "{name}: nothing occluded");
+            }
         }
     }
 }
-// SCRATCH2-END
-// SCRATCH3-BEGIN
-#[test]
-#[ignore]
-fn scratch_shade_ab() {
-    use ssdo_wgpu::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
-    let Some(ctx) = gpu() else { return };
-    let (w, h) = (1280u32, 720u32);
-    let scene = ssdo_scenes::builtin("cornell").expect("cornell");
-    let (g, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h).expect("raster");
-    let v = CVariant::default();
-    let p = SsdoParams::new(&frame.info, &SsdoSettings::default());
-    let params = uniform_buffer(&ctx, "p", &p);
-    let modules = ssdo_codegen::render(&ssdo_core::Variant::C(v)).unwrap();
-    std::fs::write("/tmp/ab_shade_current.wgsl", &modules[2].wgsl).unwrap();
-    std::fs::write("/tmp/ab_blur_h_current.wgsl", &modules[0].wgsl).unwrap();
-    std::fs::write("/tmp/ab_blur_v_current.wgsl", &modules[1].wgsl).unwrap();
-    let (mw, mh) = (w / 2, h / 2);
-    let buf = |size: u64| {
-        ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: None,
-            size,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        })
-    };
-    let texels = (mw * mh) as u64;
-    let across = buf(texels * 32);
-    let color_d = buf(texels * 16);
-    let depth = buf(texels * 4);
-    let pitch = w.div_ceil(16) * 16;
-    let outs = [buf(pitch as u64 * h as u64 * 16), buf(pitch as u64 * h as u64 * 16)];
-    let output = ssdo_wgpu::Output::new(&ctx, w, h);
-    use wgpu::BindingResource::TextureView as Tex;
-    let u = params.as_entire_binding();
-    let bh = compute_pipeline(&ctx, "bh", &modules[0].wgsl);
-    let bv = compute_pipeline(&ctx, "bv", &modules[1].wgsl);
-    let gbh = bind_group(&ctx, "bh", &bh, &[u.clone(), Tex(&g.views().nd[1]), Tex(&g.views().color[1]), across.as_entire_binding()]);
-    let gbv = bind_group(&ctx, "bv", &bv, &[u.clone(), across.as_entire_binding(), color_d.as_entire_binding(), depth.as_entire_binding()]);
-    wall_ms(&ctx, |e| {
-        dispatch(e, "bh", &bh, &gbh, image_groups_(mw.div_ceil(8), mh), None);
-        dispatch(e, "bv", &bv, &gbv, image_groups_(mw, mh.div_ceil(8)), None);
-    });
-    let files: Vec<String> = std::env::var("SSDO_AB").unwrap_or_default().split(',').filter(|s| !s.is_empty()).map(String::from).collect();
-    let block: u32 = std::env::var("SSDO_AB_BLOCK").ok().and_then(|s| s.parse().ok()).unwrap_or(2);
-    let variants: Vec<_> = files
-        .iter()
-        .map(|f| {
-            let src = std::fs::read_to_string(f).unwrap();
-            let pl = compute_pipeline(&ctx, f, &src);
-            let bg = bind_group(&ctx, f, &pl, &[u.clone(), Tex(&g.views().nd[0]), Tex(&g.views().color[0]), color_d.as_entire_binding(), depth.as_entire_binding(), outs[0].as_entire_binding(), outs[1].as_entire_binding()]);
-            (pl, bg)
-        })
-        .collect();
-    let copy = |e: &mut wgpu::CommandEncoder| {
-        for (b, t) in outs.iter().zip([&output.color, &output.indirect]) {
-            e.copy_buffer_to_texture(
-                wgpu::TexelCopyBufferInfo { buffer: b, layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(pitch * 16), rows_per_image: Some(h) } },
-                t.as_image_copy(),
-                t.size(),
-            );
-        }
-    };
-    let mut times = vec![Vec::new(); variants.len()];
-    let mut copies = Vec::new();
-    for _ in 0..25 {
-        for (i, (pl, bg)) in variants.iter().enumerate() {
-            let (bx, by) = if files[i].contains("_b1") { (1, 1) } else if files[i].contains("_v2") { (1, 2) } else if files[i].contains("_v4") { (1, 4) } else { (block, block) };
-            times[i].push(wall_ms(&ctx, |e| dispatch(e, "s", pl, bg, image_groups_(w.div_ceil(bx), h.div_ceil(by)), None)));
-        }
-        copies.push(wall_ms(&ctx, |e| copy(e)));
-    }
-    let base = times.first().cloned();
-    for (f, t) in files.iter().zip(&times) {
-        let ratio = base.as_ref().map(|b| median(t.iter().zip(b).map(|(x, y)| x / y).collect())).unwrap_or(1.0);
-        eprintln!("{f:>40}: median {:.2} min {:.2} ms, paired ratio to first {ratio:.3}", median(t.clone()), t.iter().cloned().fold(f64::INFINITY, f64::min));
-        if std::env::var_os("SSDO_TIMING_SAMPLES").is_some() {
-            eprintln!("    {:?}", t.iter().map(|x| (x * 10.0).round() / 10.0).collect::<Vec<_>>());
-        }
-    }
-    eprintln!("copies: median {:.2} min {:.2}", median(copies.clone()), copies.iter().cloned().fold(f64::INFINITY, f64::min));
-}
-
-fn image_groups_(w: u32, h: u32) -> [u32; 2] {
-    ssdo_core::image_pass::image_groups(w, h)
-}
-// SCRATCH3-END

@@ -48,6 +48,7 @@ struct AContext {
     horizontal: bool,
     taps: u32,
     weights: Vec<String>,
+    row_texels: u32,
 }
 
 /// A WGSL `f32` literal that parses back to exactly `v` (Rust's shortest round-trip digits;
@@ -87,6 +88,7 @@ fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
         horizontal,
         taps: v.blur,
         weights: blur_weights(v.blur).into_iter().map(f32_literal).collect(),
+        row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
     }
 }
 

@@ -92,6 +92,7 @@ struct BContext {
     split_margin: String,
     min_count: String,
     min_normal_length: String,
+    row_texels: u32,
 }
 
 /// A WGSL float literal.
@@ -139,6 +140,7 @@ fn context(v: &BVariant, tables: u32, first_table: u32) -> BContext {
         split_margin: float(SPLIT_MARGIN),
         min_count: float(MIN_COUNT),
         min_normal_length: float(MIN_NORMAL_LENGTH),
+        row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
     }
 }
 

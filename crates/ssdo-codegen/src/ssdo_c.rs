@@ -28,33 +28,65 @@ pub(crate) const TEMPLATES: &[(&str, &str)] = &[
     ),
 ];
 
-/// Full-resolution pixels per shading invocation along each axis: a 2x2 block shares one
-/// mip-1 texel (its nearest (c_avg, D) and a 3x3 window of blurred depths, 9 loads instead of
-/// 16), and a quarter of the invocations pays lavapipe's per-invocation cost. The shading
-/// template is written for exactly this block.
-pub const SHADE_BLOCK: u32 = 2;
+/// Full-resolution pixels each shading invocation shades, in a column: they share rows of
+/// their bilinear footprints (4 rows of blurred depths for 4 pixels at mip 1, instead of 8)
+/// and nearest texels (2 instead of 4). Measured on lavapipe at 1280x720: 2x2 blocks and
+/// 8-pixel columns are slower, 4 is 11% faster than 2 and 25% faster than 1. A multiple of
+/// 2^MAX_MIP, so every column starts on a texel boundary of every mip.
+pub const SHADE_ROWS: u32 = 4;
+
+/// Workgroup of the passes whose invocations walk down columns (`blur_v`, `shade`): the 64
+/// invocations of [`IMAGE_WORKGROUP`], all along one row, so that a workgroup touches a few
+/// image rows (memory pages) at a time instead of 8 times as many; measured on lavapipe, this
+/// makes the shading dispatch 20-40% faster. WebGPU guarantees 256 along x.
+pub const ROW_WORKGROUP: [u32; 2] = [64, 1];
+
+/// The workgroup of each pass in dispatch order: `blur_h`'s invocations walk along rows and
+/// keep [`IMAGE_WORKGROUP`] (a row-long workgroup measured no faster there).
+pub const PASS_WORKGROUPS: [[u32; 2]; 3] = [IMAGE_WORKGROUP, ROW_WORKGROUP, ROW_WORKGROUP];
 
 /// Texels each blur invocation averages along the blur's axis, sliding one window of `kernel`
 /// texels: a source texel is loaded `(BLUR_RUN + kernel - 1) / BLUR_RUN` times instead of
 /// `kernel` times, and lavapipe pays its per-invocation cost once per run.
-pub const BLUR_RUN: u32 = 8;
+pub const BLUR_RUN: u32 = 16;
 
-/// Texels per row of the shading pass's output buffers are padded to a multiple of this:
-/// 256 bytes (WebGPU's `bytes_per_row` alignment of buffer-to-texture copies) of 16-byte
-/// `rgba32float` texels.
-pub const OUTPUT_ROW_TEXELS: u32 = 16;
+pub use ssdo_core::image_pass::OUTPUT_ROW_TEXELS;
 
-/// The first texel of the bilinear depth footprint of full-resolution coordinate `x` at mip
-/// `mip` (the reference's `floor((x + 0.5) / 2^mip - 0.5)`).
-fn footprint_base(x: u32, mip: u32) -> i64 {
-    ((x as f64 + 0.5) / (1u32 << mip) as f64 - 0.5).floor() as i64
+/// The first row of the bilinear depth footprint of full-resolution row `y` at mip `mip` (the
+/// reference's `floor((y + 0.5) / 2^mip - 0.5)`).
+fn footprint_base(y: u32, mip: u32) -> i64 {
+    ((y as f64 + 0.5) / (1u32 << mip) as f64 - 0.5).floor() as i64
 }
 
-/// Where the footprint of a block's second pixel starts, in texels from its first pixel's,
-/// along one axis: the same for every block, since blocks start at even coordinates (the unit
-/// test checks every block over a few texels of each mip).
-pub fn second_footprint_start(mip: u32) -> i64 {
-    footprint_base(1, mip) - footprint_base(0, mip)
+/// One pixel of a shading column: its row in the column, the first row of its footprint in
+/// the column's rows of depths, and which of the column's nearest texels it uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct ColumnPixel {
+    /// Row below the column's first pixel.
+    pub row: u32,
+    /// First footprint row, in rows below the first pixel's first footprint row.
+    pub start: i64,
+    /// Index into the column's nearest texels.
+    pub nearest: u32,
+}
+
+/// The pixels of a shading column at mip `mip`. The same for every column, since columns start
+/// at multiples of [`SHADE_ROWS`] (the unit test checks a few texels of each mip).
+pub fn column_pixels(mip: u32) -> Vec<ColumnPixel> {
+    (0..SHADE_ROWS)
+        .map(|row| ColumnPixel {
+            row,
+            start: footprint_base(row, mip) - footprint_base(0, mip),
+            nearest: row >> mip,
+        })
+        .collect()
+}
+
+/// Rows below the column's first pixel of the column's nearest texels (one per texel row).
+fn column_nearest(mip: u32) -> Vec<u32> {
+    (0..SHADE_ROWS.div_ceil(1 << mip))
+        .map(|k| k << mip)
+        .collect()
 }
 
 /// One tap of the blur's window: its variable's index, its offset from the centre, its
@@ -83,7 +115,10 @@ struct CContext {
     taps: Vec<Tap>,
     footprint_half_px: String,
     edge_fix: bool,
-    second: i64,
+    column: u32,
+    rows: Vec<i64>,
+    nearest: Vec<u32>,
+    pixels: Vec<ColumnPixel>,
     row_texels: u32,
     min_depth_scale: String,
     min_normal_length: String,
@@ -94,14 +129,15 @@ fn literal(x: f64) -> String {
     format!("{:?}", x as f32)
 }
 
-fn context(v: &CVariant, pass: &'static str, horizontal: bool) -> CContext {
+fn context(v: &CVariant, index: usize, pass: &'static str, horizontal: bool) -> CContext {
     let half = v.kernel / 2;
+    let [wg_x, wg_y] = PASS_WORKGROUPS[index];
     CContext {
         name: v.name(),
         pass,
         params: SsdoParams::wgsl(),
-        wg_x: IMAGE_WORKGROUP[0],
-        wg_y: IMAGE_WORKGROUP[1],
+        wg_x,
+        wg_y,
         mip: v.mip,
         kernel: v.kernel,
         half,
@@ -119,7 +155,10 @@ fn context(v: &CVariant, pass: &'static str, horizontal: bool) -> CContext {
             .collect(),
         footprint_half_px: literal(footprint_half_px(v)),
         edge_fix: v.edge_fix,
-        second: second_footprint_start(v.mip),
+        column: SHADE_ROWS,
+        rows: (0..column_pixels(v.mip).last().map_or(0, |p| p.start) + 2).collect(),
+        nearest: column_nearest(v.mip),
+        pixels: column_pixels(v.mip),
         row_texels: OUTPUT_ROW_TEXELS,
         min_depth_scale: literal(MIN_DEPTH_SCALE),
         min_normal_length: literal(MIN_NORMAL_LENGTH),
@@ -129,10 +168,10 @@ fn context(v: &CVariant, pass: &'static str, horizontal: bool) -> CContext {
 /// Renders every pass of an SSDO-C variant, in dispatch order: `blur_h`, `blur_v`, `shade`.
 pub fn render(v: &CVariant) -> Result<Vec<Module>, CodegenError> {
     let name = v.name();
-    let blur = |pass: &'static str, horizontal: bool| {
+    let blur = |index: usize, pass: &'static str, horizontal: bool| {
         render_template(
             "ssdo_c_blur.wgsl.tera",
-            &context(v, pass, horizontal),
+            &context(v, index, pass, horizontal),
             &name,
             pass,
             "main",
@@ -141,13 +180,17 @@ pub fn render(v: &CVariant) -> Result<Vec<Module>, CodegenError> {
     };
     let shade = render_template(
         "ssdo_c_shade.wgsl.tera",
-        &context(v, "shade", false),
+        &context(v, 2, "shade", false),
         &name,
         "shade",
         "main",
         false,
     )?;
-    Ok(vec![blur("blur_h", true)?, blur("blur_v", false)?, shade])
+    Ok(vec![
+        blur(0, "blur_h", true)?,
+        blur(1, "blur_v", false)?,
+        shade,
+    ])
 }
 
 #[cfg(test)]
@@ -174,15 +217,31 @@ mod tests {
     }
 
     #[test]
-    fn ssdo_c_block_footprints_start_where_the_window_says() {
+    fn ssdo_c_column_pixels_are_the_same_in_every_column() {
+        assert_eq!(SHADE_ROWS % (1 << ssdo_core::image_pass::MAX_MIP), 0);
         for mip in 0..=ssdo_core::image_pass::MAX_MIP {
-            let second = second_footprint_start(mip);
-            for first in (0..64).step_by(SHADE_BLOCK as usize) {
-                let start = footprint_base(first + 1, mip) - footprint_base(first, mip);
-                assert_eq!(start, second, "mip {mip}, block at {first}");
+            let column = column_pixels(mip);
+            let nearest = column_nearest(mip);
+            for first in (0..64).step_by(SHADE_ROWS as usize) {
+                for px in &column {
+                    let y = first + px.row;
+                    let start = footprint_base(y, mip) - footprint_base(first, mip);
+                    assert_eq!(start, px.start, "mip {mip}, row {y}");
+                    // The pixel's nearest texel row is the one its shared load reads.
+                    let shared = first + nearest[px.nearest as usize];
+                    assert_eq!(y >> mip, shared >> mip, "mip {mip}, row {y}");
+                }
             }
         }
-        assert_eq!((0..3).map(second_footprint_start).collect::<Vec<_>>(), [1, 1, 0]);
+        let starts = |mip| {
+            column_pixels(mip)
+                .iter()
+                .map(|p| p.start)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(starts(1), [0, 1, 1, 2]);
+        assert_eq!(starts(2), [0, 0, 1, 1]);
+        assert_eq!(column_nearest(1), [0, 2]);
     }
 
     #[test]
@@ -198,7 +257,10 @@ mod tests {
         assert!(m[0].wgsl.contains("var t6 = fetch(") && !m[0].wgsl.contains("var t7"));
         assert!(m[2].wgsl.contains("const MIP: u32 = 2u;"));
         assert!(m[2].wgsl.contains("const FOOTPRINT_HALF_PX: f32 = 14.0;"));
-        assert!(m[2].wgsl.contains("const SECOND: i32 = 0;"));
+        // Mip 2: footprint rows 0..3, one nearest texel per column of 4.
+        assert!(m[2].wgsl.contains("let r2 = ") && !m[2].wgsl.contains("let r3 = "));
+        assert!(m[2].wgsl.contains("let a0 = ") && !m[2].wgsl.contains("let a1 = "));
+        assert!(m[2].wgsl.contains("@workgroup_size(64, 1)"));
         assert!(m[2].wgsl.contains("params.edge_threshold"));
         let off = render(&CVariant {
             edge_fix: false,

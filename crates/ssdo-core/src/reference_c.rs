@@ -127,7 +127,9 @@ fn blur_pass(
                     continue;
                 }
                 let dz = (t.nd[3] - c.nd[3]) * inv_scale;
-                let wt = weights[(j + half) as usize] * (-dz * dz).exp() * normal_weight(c.nd, t.nd, power);
+                let wt = weights[(j + half) as usize]
+                    * (-dz * dz).exp()
+                    * normal_weight(c.nd, t.nd, power);
                 for k in 0..4 {
                     nd[k] += wt * t.nd[k];
                     color[k] += wt * t.color[k];
@@ -428,12 +430,19 @@ mod tests {
         };
         let depth_only = blurred(0.0);
         let n = depth_only[3].nd;
-        assert!(n[0] > 0.2 && n[2] > 0.2, "power 0 did not cross the crease: {n:?}");
+        assert!(
+            n[0] > 0.2 && n[2] > 0.2,
+            "power 0 did not cross the crease: {n:?}"
+        );
         let n = depth_only[1].nd;
         assert!(n[1] > 0.05, "power 0 dropped the facing-away tap: {n:?}");
         let weighted = blurred(8.0);
         assert_eq!(weighted[3].nd[0], 0.0, "power 8 crossed a 90 degree crease");
-        assert_eq!(weighted[1].nd, [0.0, 0.0, 1.0, 4.0], "power 8 kept a facing-away tap");
+        assert_eq!(
+            weighted[1].nd,
+            [0.0, 0.0, 1.0, 4.0],
+            "power 8 kept a facing-away tap"
+        );
     }
 
     #[test]

@@ -26,6 +26,7 @@ pub trait SsdoPass {
     }
     /// The output textures.
     fn output(&self) -> &Output;
-    /// Rebinds to a G-buffer of another size (recreates size-dependent resources).
+    /// Rebinds to a G-buffer of another size (recreates size-dependent resources); the
+    /// uniforms are kept, so call `set_frame` with the new size's frame before encoding.
     fn resize(&mut self, ctx: &GpuContext, gbuffer: &GBufferViews) -> Result<(), GpuError>;
 }

@@ -5,7 +5,7 @@
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::gbuffer::GBufferViews;
-use crate::output::Output;
+use crate::output::{Output, OutputStaging, timed};
 use crate::pass::SsdoPass;
 use crate::texture::check_dimensions;
 use crate::timer::Timer;
@@ -32,6 +32,8 @@ struct Sized {
     width: u32,
     height: u32,
     output: Output,
+    /// The final pass's padded rows, copied into `output`.
+    staging: OutputStaging,
     /// One bind group per pipeline.
     binds: Vec<wgpu::BindGroup>,
 }
@@ -97,11 +99,11 @@ fn check_views(ctx: &GpuContext, g: &GBufferViews) -> Result<(), GpuError> {
             limit: "at least level 0 of each".into(),
         });
     }
-    let bytes = g.width as u64 * g.height as u64 * RAW_TEXEL_BYTES;
+    let bytes = (g.width as u64 * g.height as u64 * RAW_TEXEL_BYTES).max(OutputStaging::bytes(g.width, g.height));
     if bytes > ctx.limits.max_storage_buffer_binding_size {
         return Err(GpuError::Size {
-            what: "blur intermediate",
-            value: format!("{}x{} x 16 B = {bytes} bytes", g.width, g.height),
+            what: "blur intermediate or output rows",
+            value: format!("{}x{} x 16 B (rows padded) = {bytes} bytes", g.width, g.height),
             limit: format!(
                 "at most {} bytes in one storage buffer binding (max_storage_buffer_binding_size of {})",
                 ctx.limits.max_storage_buffer_binding_size, ctx.limits.source
@@ -123,6 +125,7 @@ impl Sized {
             &format!("binding {name} to a {}x{} G-buffer", g.width, g.height),
             || {
                 let output = Output::new(ctx, g.width, g.height);
+                let staging = OutputStaging::new(ctx, g.width, g.height);
                 let raw = |label: &str| {
                     ctx.device.create_buffer(&wgpu::BufferDescriptor {
                         label: Some(label),
@@ -138,14 +141,14 @@ impl Sized {
                 use wgpu::BindingResource::TextureView as T;
                 let u = params.as_entire_binding();
                 let (nd, color, albedo) = (&g.nd[0], &g.color[0], &g.albedo);
-                let (out_c, out_i) = (&output.color_view, &output.indirect_view);
+                let (out_c, out_i) = (staging.color.as_entire_binding(), staging.indirect.as_entire_binding());
                 let binds = if pipelines.len() == 1 {
                     let p = &pipelines[0].1;
                     vec![bind_group(
                         ctx,
                         name,
                         p,
-                        &[u, T(nd), T(color), T(albedo), T(out_c), T(out_i)],
+                        &[u, T(nd), T(color), T(albedo), out_c, out_i],
                     )]
                 } else {
                     let (sampled, rows) = (
@@ -181,8 +184,8 @@ impl Sized {
                                 rows.as_entire_binding(),
                                 T(color),
                                 T(albedo),
-                                T(out_c),
-                                T(out_i),
+                                out_c,
+                                out_i,
                             ],
                         ),
                     ]
@@ -191,6 +194,7 @@ impl Sized {
                     width: g.width,
                     height: g.height,
                     output,
+                    staging,
                     binds,
                 }
             },
@@ -213,8 +217,19 @@ impl SsdoPass for SsdoA {
 
     fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>) {
         let groups = image_groups(self.sized.width, self.sized.height);
-        let ((pass, pipeline), bind) = (&self.pipelines[index as usize], &self.sized.binds[index as usize]);
-        dispatch(encoder, &format!("ssdo-a {pass}"), pipeline, bind, groups, timer);
+        let Some(((pass, pipeline), bind)) = self.pipelines.get(index as usize).zip(self.sized.binds.get(index as usize)) else {
+            return;
+        };
+        let label = format!("ssdo-a {pass}");
+        if index as usize + 1 < self.pipelines.len() {
+            dispatch(encoder, &label, pipeline, bind, groups, timer);
+            return;
+        }
+        // The final pass writes padded rows; the copy into the output belongs to it.
+        timed(encoder, &label, timer, |encoder| {
+            dispatch(encoder, &label, pipeline, bind, groups, None);
+            self.sized.staging.encode_copy(encoder, &self.sized.output);
+        });
     }
 
     fn output(&self) -> &Output {

@@ -13,7 +13,7 @@
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::gbuffer::GBufferViews;
-use crate::output::Output;
+use crate::output::{Output, OutputStaging, timed};
 use crate::pass::SsdoPass;
 use crate::sat::{SatPass, Table, array_view};
 use crate::texture::check_dimensions;
@@ -52,6 +52,8 @@ struct Frame {
     splits: Vec<wgpu::BindGroup>,
     shade: wgpu::BindGroup,
     output: Output,
+    /// The shade pass's padded rows, copied into `output`.
+    staging: OutputStaging,
 }
 
 /// A view of one layer of an array texture, as the 2D texture a SAT pass reads.
@@ -221,7 +223,7 @@ impl Frame {
             }
         }
         let buffers = sats.iter().map(table_buffer).collect::<Result<Vec<_>, _>>()?;
-        let (prepare, splits, shade, output) = ctx.scoped("binding SSDO-B", || {
+        let (prepare, splits, shade, output, staging) = ctx.scoped("binding SSDO-B", || {
             let mut res = vec![
                 params.as_entire_binding(),
                 wgpu::BindingResource::TextureView(&g.nd[m]),
@@ -252,18 +254,19 @@ impl Frame {
                 })
                 .collect();
             let output = Output::new(ctx, g.width, g.height);
+            let staging = OutputStaging::new(ctx, g.width, g.height);
             let mut res = vec![
                 params.as_entire_binding(),
                 wgpu::BindingResource::TextureView(&g.nd[0]),
                 wgpu::BindingResource::TextureView(&g.color[0]),
-                wgpu::BindingResource::TextureView(&output.color_view),
-                wgpu::BindingResource::TextureView(&output.indirect_view),
+                staging.color.as_entire_binding(),
+                staging.indirect.as_entire_binding(),
                 wgpu::BindingResource::TextureView(&root_nd_view),
             ];
             debug_assert_eq!(res.len() as u32, SHADE_FIRST_TABLE);
             res.extend(buffers.iter().map(|b| b.as_entire_binding()));
             let shade = bind_group(ctx, "ssdo-b shade", shade, &res);
-            (prepare, splits, shade, output)
+            (prepare, splits, shade, output, staging)
         })?;
         Ok(Frame {
             mip_width: mw,
@@ -275,6 +278,7 @@ impl Frame {
             splits,
             shade,
             output,
+            staging,
         })
     }
 
@@ -347,7 +351,11 @@ impl SsdoB {
                 f.zero_slots(encoder, 2 << j);
                 dispatch(encoder, "ssdo-b split", &self.splits[j], &f.splits[j], mip_groups, timer)
             }
-            Step::Shade => dispatch(encoder, "ssdo-b shade", &self.shade, &f.shade, mip_groups, timer),
+            // The shade pass writes padded rows; the copy into the output belongs to it.
+            Step::Shade => timed(encoder, "ssdo-b shade", timer, |encoder| {
+                dispatch(encoder, "ssdo-b shade", &self.shade, &f.shade, mip_groups, None);
+                f.staging.encode_copy(encoder, &f.output);
+            }),
         }
     }
 

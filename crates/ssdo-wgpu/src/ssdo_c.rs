@@ -1,19 +1,21 @@
 //! SSDO-C on the GPU: the pass an engine embeds. Three dispatches a frame: the aware blur of
 //! G-buffer mip `m` along x (`blur_h`, textures to a buffer of normal+depth and colour) and
 //! along y (`blur_v`, to a buffer of (c_avg, D) and one of mu), then StatVO shading at full
-//! resolution (`shade`, 2x2 pixels per invocation, into two buffers copied into [`Output`];
-//! the copies are recorded and timed with the shading dispatch).
+//! resolution (`shade`, a column of pixels per invocation, into two buffers that are copied into
+//! [`Output`]; the copies are recorded and timed with the shading dispatch).
 
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::gbuffer::GBufferViews;
-use crate::output::Output;
+use crate::output::{Output, OutputStaging, timed};
 use crate::pass::SsdoPass;
 use crate::timer::Timer;
 use crate::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
-use ssdo_codegen::ssdo_c::{BLUR_RUN, OUTPUT_ROW_TEXELS, SHADE_BLOCK};
-use ssdo_core::image_pass::{image_groups, mip_size};
-use ssdo_core::{CVariant, Refusal, SsdoParams, Variant};
+use ssdo_codegen::ssdo_c::{
+    BLUR_RUN, PASS_WORKGROUPS, ROW_WORKGROUP, SHADE_ROWS,
+};
+use ssdo_core::image_pass::mip_size;
+use ssdo_core::{CVariant, DeviceLimits, Refusal, SsdoParams, Variant};
 
 /// Bytes of one texel of the x pass's output: normal+depth and colour, two `vec4<f32>`.
 const AVG_BYTES: u64 = 32;
@@ -21,15 +23,6 @@ const AVG_BYTES: u64 = 32;
 const COLOR_D_BYTES: u64 = 16;
 /// Bytes of one texel of the y pass's depth output: mu, one `f32`.
 const DEPTH_BYTES: u64 = 4;
-/// Bytes of one texel of the shading pass's output buffers (and of [`Output`]'s textures).
-const OUTPUT_BYTES: u32 = 16;
-const _: () = assert!(OUTPUT_ROW_TEXELS * OUTPUT_BYTES % wgpu::COPY_BYTES_PER_ROW_ALIGNMENT == 0);
-
-/// Bytes per row of the shading pass's output buffers: `width` texels padded for the copy.
-fn output_row_bytes(width: u32) -> u64 {
-    width.div_ceil(OUTPUT_ROW_TEXELS) as u64 * (OUTPUT_ROW_TEXELS * OUTPUT_BYTES) as u64
-}
-
 /// SSDO-C compiled for one variant and bound to one G-buffer.
 pub struct SsdoC {
     variant: CVariant,
@@ -47,7 +40,7 @@ struct Bound {
     binds: [wgpu::BindGroup; 3],
     output: Output,
     /// The shading pass's colour and indirect rows, copied into `output`.
-    shaded: [wgpu::Buffer; 2],
+    shaded: OutputStaging,
     _buffers: [wgpu::Buffer; 3],
 }
 
@@ -65,6 +58,7 @@ impl SsdoC {
             refusal,
         };
         variant.check(&ctx.limits).map_err(refused)?;
+        check_row_workgroup(&ctx.limits).map_err(refused)?;
         check_gbuffer(ctx, &variant, gbuffer)?;
         let modules = ssdo_codegen::render(&Variant::C(variant))?;
         let name = variant.name();
@@ -102,74 +96,45 @@ impl SsdoC {
         let b = &self.bound;
         let i = index as usize;
         let label = format!("ssdo-c {}", self.names.get(i).map_or("", String::as_str));
-        match index {
-            0 | 1 => {
-                let (w, h) = b.mip;
-                let groups = if index == 0 {
-                    image_groups(w.div_ceil(BLUR_RUN), h)
-                } else {
-                    image_groups(w, h.div_ceil(BLUR_RUN))
-                };
-                dispatch(encoder, &label, &self.pipelines[i], &b.binds[i], groups, timer);
-            }
-            2 => {
-                let groups = image_groups(
-                    b.width.div_ceil(SHADE_BLOCK),
-                    b.height.div_ceil(SHADE_BLOCK),
-                );
-                timed(encoder, &label, timer, |encoder| {
-                    dispatch(encoder, &label, &self.pipelines[i], &b.binds[i], groups, None);
-                    for (buffer, texture) in b.shaded.iter().zip([&b.output.color, &b.output.indirect]) {
-                        copy_rows(encoder, buffer, texture);
-                    }
-                });
-            }
-            _ => {}
+        let (w, h) = b.mip;
+        // Invocations per pass: blur runs along x, runs along y, shading columns.
+        let invocations = match index {
+            0 => [w.div_ceil(BLUR_RUN), h],
+            1 => [w, h.div_ceil(BLUR_RUN)],
+            2 => [b.width, b.height.div_ceil(SHADE_ROWS)],
+            _ => return,
+        };
+        let wg = PASS_WORKGROUPS[i];
+        let groups = [
+            invocations[0].div_ceil(wg[0]),
+            invocations[1].div_ceil(wg[1]),
+        ];
+        let (pipeline, bind) = (&self.pipelines[i], &b.binds[i]);
+        if index < 2 {
+            dispatch(encoder, &label, pipeline, bind, groups, timer);
+            return;
         }
+        timed(encoder, &label, timer, |encoder| {
+            dispatch(encoder, &label, pipeline, bind, groups, None);
+            b.shaded.encode_copy(encoder, &b.output);
+        });
     }
 }
 
-/// Records `record` between two empty compute passes that write the timer pair's begin and
-/// end timestamps, so that the pair also covers the copies `record` makes.
-fn timed(
-    encoder: &mut wgpu::CommandEncoder,
-    label: &str,
-    timer: Option<(&Timer, u32)>,
-    record: impl FnOnce(&mut wgpu::CommandEncoder),
-) {
-    let mark = |encoder: &mut wgpu::CommandEncoder, begin: bool| {
-        if let Some((t, pair)) = timer {
-            let w = t.writes(pair);
-            encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(label),
-                timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
-                    query_set: w.query_set,
-                    beginning_of_pass_write_index: w.beginning_of_pass_write_index.filter(|_| begin),
-                    end_of_pass_write_index: w.end_of_pass_write_index.filter(|_| !begin),
-                }),
-            });
-        }
-    };
-    mark(encoder, true);
-    record(encoder);
-    mark(encoder, false);
-}
-
-/// Copies padded rows of `rgba32float` texels from `buffer` into all of `texture`.
-fn copy_rows(encoder: &mut wgpu::CommandEncoder, buffer: &wgpu::Buffer, texture: &wgpu::Texture) {
-    let size = texture.size();
-    encoder.copy_buffer_to_texture(
-        wgpu::TexelCopyBufferInfo {
-            buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(output_row_bytes(size.width) as u32),
-                rows_per_image: Some(size.height),
-            },
-        },
-        texture.as_image_copy(),
-        size,
-    );
+/// Refuses a device whose workgroups cannot be [`ROW_WORKGROUP`] (every WebGPU device can).
+fn check_row_workgroup(limits: &DeviceLimits) -> Result<(), Refusal> {
+    let [x, y] = ROW_WORKGROUP;
+    if x > limits.max_workgroup_size_x || x * y > limits.max_invocations_per_workgroup {
+        return Err(Refusal::new(
+            "row workgroup",
+            format!("{x}x{y}"),
+            format!(
+                "at most {} along x and {} invocations (limits of {})",
+                limits.max_workgroup_size_x, limits.max_invocations_per_workgroup, limits.source
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Checks that the G-buffer has the variant's mip level and that the largest buffers (the x
@@ -196,7 +161,7 @@ fn check_gbuffer(ctx: &GpuContext, v: &CVariant, g: &GBufferViews) -> Result<(),
         .max_storage_buffer_binding_size
         .min(ctx.limits.max_buffer_size);
     let blurred = mw as u64 * mh as u64 * AVG_BYTES;
-    let shaded = output_row_bytes(g.width) * g.height as u64;
+    let shaded = OutputStaging::bytes(g.width, g.height);
     for (what, bytes, value, hint) in [
         (
             "SSDO-C blurred buffer",
@@ -207,7 +172,10 @@ fn check_gbuffer(ctx: &GpuContext, v: &CVariant, g: &GBufferViews) -> Result<(),
         (
             "SSDO-C shaded rows",
             shaded,
-            format!("{}x{} texels (rows padded) = {shaded} bytes", g.width, g.height),
+            format!(
+                "{}x{} texels (rows padded) = {shaded} bytes",
+                g.width, g.height
+            ),
             "",
         ),
     ] {
@@ -256,11 +224,7 @@ fn bind(
             let across = buffer("ssdo-c blur x", texels * AVG_BYTES);
             let color_d = buffer("ssdo-c blurred colour and D", texels * COLOR_D_BYTES);
             let depth = buffer("ssdo-c blurred depth", texels * DEPTH_BYTES);
-            let rows = output_row_bytes(g.width) * g.height as u64;
-            let shaded = [
-                buffer("ssdo-c shaded colour", rows),
-                buffer("ssdo-c shaded indirect", rows),
-            ];
+            let shaded = OutputStaging::new(ctx, g.width, g.height);
             let output = Output::new(ctx, g.width, g.height);
             let uniforms = params.as_entire_binding();
             use wgpu::BindingResource::TextureView as Tex;
@@ -297,8 +261,8 @@ fn bind(
                         Tex(&g.color[0]),
                         color_d.as_entire_binding(),
                         depth.as_entire_binding(),
-                        shaded[0].as_entire_binding(),
-                        shaded[1].as_entire_binding(),
+                        shaded.color.as_entire_binding(),
+                        shaded.indirect.as_entire_binding(),
                     ],
                 ),
             ];
@@ -316,7 +280,12 @@ fn bind(
 }
 
 impl SsdoPass for SsdoC {
-    fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>) {
+    fn encode_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        index: u32,
+        timer: Option<(&Timer, u32)>,
+    ) {
         SsdoC::encode_pass(self, encoder, index, timer)
     }
 
