@@ -92,6 +92,9 @@ fn hue_flip(c: vec3<f32>) -> vec3<f32> {
     return vec3(hi + lo) - c;
 }
 
+// 1 / pi.
+const INV_PI: f32 = 0.31830988618;
+
 struct Shaded {
     color: vec3<f32>,
     visibility: f32,
@@ -102,7 +105,8 @@ struct Shaded {
 // `c_avg` the average colour around it.
 // Direct: the darkening weight w = saturate(A D occ) (A = params.brightness) blends c towards c (1 - occ) t, where
 // t = L_c / |L_c| * sqrt(3) is the light's tint scaled so white light does not darken by itself.
-// Indirect: I = strength * rho(saturate(c - c_avg)) * c_avg * L_c * (1 - D) * (1 - occ).
+// Indirect: I = strength * rho(saturate(c - c_avg)) * c_avg * L_c / pi * (1 - D) * (1 - occ):
+// L_c / pi is the light's radiance scale in the G-buffer's convention (direct = albedo E / pi).
 fn shade(c: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
     let lc = params.light_color.xyz;
     let len = length(lc);
@@ -110,7 +114,7 @@ fn shade(c: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
     let w = clamp(params.brightness * d * occ, 0.0, 1.0);
     let direct = mix(c, c * (1.0 - occ) * tint, w);
     let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
-    let indirect = params.indirect_strength * bleed * c_avg * lc * (1.0 - d) * (1.0 - occ);
+    let indirect = params.indirect_strength * bleed * c_avg * (lc * INV_PI) * (1.0 - d) * (1.0 - occ);
     var out: Shaded;
     out.color = direct + indirect;
     out.visibility = 1.0 - w * occ;
