@@ -56,6 +56,8 @@ struct Row {
     gpu_ms_max: f64,
     runs: usize,
     ratio_to_a: Option<f64>,
+    /// Ratio of the fastest runs: steadier than the medians' on a shared machine.
+    ratio_to_a_min: Option<f64>,
     paper_ratio_to_a: Option<f64>,
     passes: Vec<ssdo_wgpu::method_measure::PassTiming>,
     error: Option<OutputError>,
@@ -109,11 +111,13 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     eprintln!();
     let data = if b.no_error { None } else { Some(gbuffer.read(&ctx)?) };
     let mut rows = Vec::new();
-    let a_ms = passes
+    let a = passes
         .iter()
         .zip(&timings)
         .find(|((m, _, _), _)| *m == Method::A)
-        .map(|(_, t)| t.total_ms.median);
+        .map(|(_, t)| t.total_ms);
+    let a_ms = a.map(|s| s.median);
+    let a_min = a.map(|s| s.min);
     if lineup.iter().any(|(m, _)| *m == Method::None) {
         rows.push(Row {
             method: Method::None.label(),
@@ -125,6 +129,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             gpu_ms_max: 0.0,
             runs: 0,
             ratio_to_a: a_ms.map(|_| 0.0),
+            ratio_to_a_min: a_ms.map(|_| 0.0),
             paper_ratio_to_a: Some(0.0),
             passes: vec![],
             error: None,
@@ -155,6 +160,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             gpu_ms_max: total_ms.max,
             runs: total_ms.runs,
             ratio_to_a: a_ms.map(|a| total_ms.median / a),
+            ratio_to_a_min: a_min.map(|a| total_ms.min / a),
             paper_ratio_to_a: paper_ratio(*m),
             passes,
             error,
@@ -182,25 +188,27 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
 }
 
 fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
-    println!("\n{scene} at {w}x{h} on {adapter} (medians; ratios against SSDO-A in this run)");
+    println!("\n{scene} at {w}x{h} on {adapter} (medians; x A: ratio of medians, min xA: of the fastest runs, against SSDO-A in this run)");
     println!(
-        "{:<8} {:<56} {:>4} {:>10} {:>17} {:>6} {:>6} {:>22}",
-        "method", "variant", "disp", "ms", "min..max", "x A", "paper", "error rms / outliers"
+        "{:<8} {:<56} {:>4} {:>10} {:>17} {:>6} {:>6} {:>6} {:>22}",
+        "method", "variant", "disp", "ms", "min..max", "x A", "min xA", "paper", "error rms / outliers"
     );
     for r in rows {
         let ratio = r.ratio_to_a.map_or("-".into(), |x| format!("{x:.3}"));
+        let ratio_min = r.ratio_to_a_min.map_or("-".into(), |x| format!("{x:.3}"));
         let paper = r.paper_ratio_to_a.map_or("-".into(), |x| format!("{x:.2}"));
         let err = r.error.map_or("-".into(), |e| {
             format!("{:.1e} / {:.2}%", e.rms, 100.0 * e.outlier_fraction)
         });
         println!(
-            "{:<8} {:<56} {:>4} {:>10.3} {:>17} {:>6} {:>6} {:>22}",
+            "{:<8} {:<56} {:>4} {:>10.3} {:>17} {:>6} {:>6} {:>6} {:>22}",
             r.method,
             r.variant.as_deref().unwrap_or("-"),
             r.dispatches,
             r.gpu_ms_median,
             format!("{:.3}..{:.3}", r.gpu_ms_min, r.gpu_ms_max),
             ratio,
+            ratio_min,
             paper,
             err
         );

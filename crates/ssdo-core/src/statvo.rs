@@ -62,7 +62,7 @@ pub fn shade(params: &SsdoParams, c: [f64; 3], occ: f64, d: f64, c_avg: [f64; 3]
     let bleed = hue_flip([0, 1, 2].map(|k| (c[k] - c_avg[k]).clamp(0.0, 1.0)));
     let s = params.indirect_strength as f64 * (1.0 - d) * (1.0 - occ);
     // L_c / pi: the light's radiance scale in the G-buffer's convention (direct = albedo E / pi).
-    let indirect = [0, 1, 2].map(|k| s * bleed[k] * c_avg[k] * (lc[k] * 0.31830988618f32 as f64));
+    let indirect = [0, 1, 2].map(|k| s * bleed[k] * c_avg[k] * (lc[k] * std::f32::consts::FRAC_1_PI as f64));
     let direct = [0, 1, 2].map(|k| c[k] + (c[k] * (1.0 - occ) * tint[k] - c[k]) * w);
     Shaded {
         color: [0, 1, 2].map(|k| direct[k] + indirect[k]),
