@@ -20,7 +20,10 @@ pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// What a method pass binds: one view per mip level of `nd` and `color`, and `albedo`.
-/// An engine with its own G-buffer in these formats builds this from its own views.
+/// An engine with its own G-buffer in these formats builds this from its own views. Level 0
+/// may hold any depth (NaN and infinities are sky); levels 1.. must be sanitised the way
+/// [`GBuffer::encode_mips`] makes them (sky texels all zero), because SSDO-B builds its
+/// tables from them directly: run the toolkit's mip pass rather than an engine's own.
 pub struct GBufferViews {
     /// Full-resolution width.
     pub width: u32,
