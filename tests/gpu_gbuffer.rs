@@ -55,3 +55,18 @@ fn nan_and_infinite_depth_become_sky_in_the_mips() {
     }
     assert!(l1.nd.iter().all(|t| t.iter().all(|v| v.is_finite())));
 }
+
+#[test]
+fn upload_refuses_data_of_another_size_or_without_levels() {
+    let Some(ctx) = gpu() else { return };
+    let g = ssdo_wgpu::GBuffer::new(&ctx, 16, 8).unwrap();
+    let other = ssdo_core::gbuffer::synthetic(15, 8, fresh_seed());
+    let e = g.upload(&ctx, &other).unwrap_err().to_string();
+    assert!(e.contains("15x8") && e.contains("16x8"), "{e}");
+    let mut short = ssdo_core::gbuffer::synthetic(16, 8, 1);
+    short.albedo.pop();
+    let e = g.upload(&ctx, &short).unwrap_err().to_string();
+    assert!(e.contains("127 albedo texels") && e.contains("exactly 128"), "{e}");
+    let empty = GBufferData { albedo: vec![], levels: vec![] };
+    assert!(g.upload(&ctx, &empty).unwrap_err().to_string().contains("at least level 0"));
+}

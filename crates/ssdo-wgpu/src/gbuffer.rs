@@ -175,7 +175,23 @@ impl GBuffer {
 
     /// Uploads level 0 and the albedo of a CPU G-buffer, then builds the mips on the GPU.
     pub fn upload(&self, ctx: &GpuContext, data: &GBufferData) -> Result<(), GpuError> {
-        let l0 = &data.levels[0];
+        let Some(l0) = data.levels.first() else {
+            return Err(GpuError::Size {
+                what: "uploaded G-buffer levels",
+                value: "0".into(),
+                limit: "at least level 0".into(),
+            });
+        };
+        let texels = self.width as usize * self.height as usize;
+        for (what, len) in [("nd texels", l0.nd.len()), ("colour texels", l0.color.len()), ("albedo texels", data.albedo.len())] {
+            if len != texels {
+                return Err(GpuError::Size {
+                    what: "uploaded G-buffer",
+                    value: format!("{len} {what}"),
+                    limit: format!("exactly {texels} ({}x{})", self.width, self.height),
+                });
+            }
+        }
         if (l0.width, l0.height) != (self.width, self.height) {
             return Err(GpuError::Size {
                 what: "uploaded G-buffer",
