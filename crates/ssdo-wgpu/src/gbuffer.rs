@@ -182,6 +182,13 @@ impl GBuffer {
                 limit: "at least level 0".into(),
             });
         };
+        if (l0.width, l0.height) != (self.width, self.height) {
+            return Err(GpuError::Size {
+                what: "uploaded G-buffer",
+                value: format!("{}x{}", l0.width, l0.height),
+                limit: format!("the G-buffer's own {}x{}", self.width, self.height),
+            });
+        }
         let texels = self.width as usize * self.height as usize;
         for (what, len) in [("nd texels", l0.nd.len()), ("colour texels", l0.color.len()), ("albedo texels", data.albedo.len())] {
             if len != texels {
@@ -191,13 +198,6 @@ impl GBuffer {
                     limit: format!("exactly {texels} ({}x{})", self.width, self.height),
                 });
             }
-        }
-        if (l0.width, l0.height) != (self.width, self.height) {
-            return Err(GpuError::Size {
-                what: "uploaded G-buffer",
-                value: format!("{}x{}", l0.width, l0.height),
-                limit: format!("the G-buffer's own {}x{}", self.width, self.height),
-            });
         }
         let write = |texture: &wgpu::Texture, bytes: &[u8], texel: u32| {
             ctx.queue.write_texture(
