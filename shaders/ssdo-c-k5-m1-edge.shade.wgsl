@@ -132,6 +132,21 @@ fn mip_size() -> vec2<u32> {
     return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
 }
 
+// A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass)
+// with rows padded to ROW_TEXELS texels, copied into the output textures after the pass (on
+// lavapipe a buffer store plus the copy costs about half a textureStore).
+const ROW_TEXELS: u32 = 16u;
+
+fn pitch() -> u32 {
+    return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
+}
+
+fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
+    let o = p.y * pitch() + p.x;
+    out_color[o] = color;
+    out_indirect[o] = indirect;
+}
+
 @group(0) @binding(1) var nd0: texture_2d<f32>;
 @group(0) @binding(2) var color0: texture_2d<f32>;
 @group(0) @binding(3) var<storage, read> blurred_color: array<vec4<f32>>;
@@ -143,15 +158,8 @@ fn mip_size() -> vec2<u32> {
 
 // Half width of the blur's footprint in full-resolution pixels: kernel / 2 texels of mip MIP.
 const FOOTPRINT_HALF_PX: f32 = 5.0;
-// Output rows are padded to a multiple of this many texels (the copy's row alignment).
-const ROW_TEXELS: u32 = 16u;
 // Pixels per invocation, in a column.
 const COLUMN: u32 = 4u;
-
-// Texels per output row.
-fn pitch() -> u32 {
-    return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
-}
 
 // The first texel of the bilinear footprint of pixel `p`: below the pixel centre's position.
 fn footprint_base(p: vec2<u32>) -> vec2<i32> {
@@ -208,9 +216,7 @@ fn shade_pixel(p: vec2<u32>, mus: vec4<f32>, avg: vec4<f32>) -> Pixel {
 
 // Stores pixel `p`'s output texels.
 fn store(p: vec2<u32>, s: Pixel) {
-    let o = p.y * pitch() + p.x;
-    out_color[o] = s.color;
-    out_indirect[o] = s.indirect;
+    store_output(p, s.color, s.indirect);
 }
 
 @compute @workgroup_size(64, 1)
