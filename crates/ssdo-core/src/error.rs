@@ -46,3 +46,43 @@ pub struct ParseError {
     /// What is wrong with it, including the accepted forms.
     pub reason: String,
 }
+
+/// Reads the dash-separated fields of a method variant's name, with errors that quote the
+/// name and the accepted form.
+pub(crate) struct NameFields<'a> {
+    name: &'a str,
+    form: &'static str,
+    /// The fields after the prefix; the last one takes the rest of the name.
+    pub fields: Vec<&'a str>,
+}
+
+impl<'a> NameFields<'a> {
+    /// Splits `name` after `prefix` into exactly `count` fields.
+    pub fn split(name: &'a str, prefix: &str, count: usize, form: &'static str) -> Result<Self, ParseError> {
+        let mut me = NameFields { name, form, fields: Vec::new() };
+        let rest = name
+            .strip_prefix(prefix)
+            .ok_or_else(|| me.bad(&format!("no {prefix} prefix")))?;
+        me.fields = rest.splitn(count, '-').collect();
+        if me.fields.len() != count || me.fields.iter().any(|f| f.is_empty()) {
+            return Err(me.bad("wrong number of fields"));
+        }
+        Ok(me)
+    }
+
+    /// A parse error for this name.
+    pub fn bad(&self, reason: &str) -> ParseError {
+        ParseError {
+            name: self.name.into(),
+            reason: format!("{reason}; expected {}", self.form),
+        }
+    }
+
+    /// Field `i` as a number after its one-letter `tag` (`s16` -> 16).
+    pub fn number(&self, i: usize, tag: &str, what: &str) -> Result<u32, ParseError> {
+        let f = self.fields[i];
+        f.strip_prefix(tag)
+            .and_then(|n| n.parse::<u32>().ok())
+            .ok_or_else(|| self.bad(&format!("bad {what} field `{f}`")))
+    }
+}

@@ -1,6 +1,6 @@
 //! SSDO-A's knobs: sample count, per-pixel rotation pattern, the geometry-aware blur.
 
-use crate::error::{ParseError, Refusal};
+use crate::error::{NameFields, ParseError, Refusal};
 use crate::limits::DeviceLimits;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -103,28 +103,16 @@ impl AVariant {
 
     /// Parses a name written by [`AVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let bad = |reason: &str| ParseError {
-            name: name.into(),
-            reason: format!("{reason}; expected ssdo-a-s{{samples}}-{{rotnone|rot4x4|rothash}}-b{{blur}}"),
-        };
-        let rest = name.strip_prefix("ssdo-a-").ok_or_else(|| bad("no ssdo-a- prefix"))?;
-        let parts: Vec<&str> = rest.split('-').collect();
-        let [s, r, b] = parts[..] else {
-            return Err(bad("wrong number of fields"));
-        };
-        let num = |p: &str, prefix: &str, what: &str| {
-            p.strip_prefix(prefix)
-                .and_then(|n| n.parse::<u32>().ok())
-                .ok_or_else(|| bad(&format!("bad {what} field `{p}`")))
-        };
+        let n = NameFields::split(name, "ssdo-a-", 3, "ssdo-a-s{samples}-{rotnone|rot4x4|rothash}-b{blur}")?;
+        let r = n.fields[1];
         let rotation = Rotation::ALL
             .into_iter()
             .find(|x| x.token() == r)
-            .ok_or_else(|| bad(&format!("bad rotation `{r}`")))?;
+            .ok_or_else(|| n.bad(&format!("bad rotation `{r}`")))?;
         Ok(AVariant {
-            samples: num(s, "s", "samples")?,
+            samples: n.number(0, "s", "samples")?,
             rotation,
-            blur: num(b, "b", "blur")?,
+            blur: n.number(2, "b", "blur")?,
         })
     }
 

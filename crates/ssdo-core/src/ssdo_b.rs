@@ -1,7 +1,7 @@
 //! SSDO-B's knobs: adaptive layer count, input mip level, and the SAT variant that builds
 //! every table.
 
-use crate::error::{ParseError, Refusal};
+use crate::error::{NameFields, ParseError, Refusal};
 use crate::image_pass::MAX_MIP;
 use crate::limits::DeviceLimits;
 use crate::sat::{ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
@@ -106,26 +106,11 @@ impl BVariant {
 
     /// Parses a name written by [`BVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let bad = |reason: String| ParseError {
-            name: name.into(),
-            reason: format!("{reason}; expected ssdo-b-l{{layers}}-m{{mip}}-{{sat variant name}}"),
-        };
-        let rest = name
-            .strip_prefix("ssdo-b-")
-            .ok_or_else(|| bad("no ssdo-b- prefix".into()))?;
-        let mut parts = rest.splitn(3, '-');
-        let (Some(l), Some(m), Some(sat)) = (parts.next(), parts.next(), parts.next()) else {
-            return Err(bad("wrong number of fields".into()));
-        };
-        let num = |p: &str, prefix: &str, what: &str| {
-            p.strip_prefix(prefix)
-                .and_then(|n| n.parse::<u32>().ok())
-                .ok_or_else(|| bad(format!("bad {what} field `{p}`")))
-        };
-        let sat = SatVariant::parse(sat).map_err(|e| bad(e.reason))?;
+        let n = NameFields::split(name, "ssdo-b-", 3, "ssdo-b-l{layers}-m{mip}-{sat variant name}")?;
+        let sat = SatVariant::parse(n.fields[2]).map_err(|e| n.bad(&e.reason))?;
         Ok(BVariant {
-            layers: num(l, "l", "layers")?,
-            mip: num(m, "m", "mip")?,
+            layers: n.number(0, "l", "layers")?,
+            mip: n.number(1, "m", "mip")?,
             sat,
         })
     }

@@ -1,6 +1,6 @@
 //! SSDO-C's knobs: blur kernel size, input mip level, the edge fix.
 
-use crate::error::{ParseError, Refusal};
+use crate::error::{NameFields, ParseError, Refusal};
 use crate::image_pass::MAX_MIP;
 use crate::limits::DeviceLimits;
 use serde::{Deserialize, Serialize};
@@ -66,28 +66,15 @@ impl CVariant {
 
     /// Parses a name written by [`CVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let bad = |reason: &str| ParseError {
-            name: name.into(),
-            reason: format!("{reason}; expected ssdo-c-k{{kernel}}-m{{mip}}-{{edge|noedge}}"),
-        };
-        let rest = name.strip_prefix("ssdo-c-").ok_or_else(|| bad("no ssdo-c- prefix"))?;
-        let parts: Vec<&str> = rest.split('-').collect();
-        let [k, m, e] = parts[..] else {
-            return Err(bad("wrong number of fields"));
-        };
-        let num = |p: &str, prefix: &str, what: &str| {
-            p.strip_prefix(prefix)
-                .and_then(|n| n.parse::<u32>().ok())
-                .ok_or_else(|| bad(&format!("bad {what} field `{p}`")))
-        };
-        let edge_fix = match e {
+        let n = NameFields::split(name, "ssdo-c-", 3, "ssdo-c-k{kernel}-m{mip}-{edge|noedge}")?;
+        let edge_fix = match n.fields[2] {
             "edge" => true,
             "noedge" => false,
-            _ => return Err(bad(&format!("bad edge field `{e}`"))),
+            e => return Err(n.bad(&format!("bad edge field `{e}`"))),
         };
         Ok(CVariant {
-            kernel: num(k, "k", "kernel")?,
-            mip: num(m, "m", "mip")?,
+            kernel: n.number(0, "k", "kernel")?,
+            mip: n.number(1, "m", "mip")?,
             edge_fix,
         })
     }

@@ -103,24 +103,7 @@ pub fn check_size(
     Ok(())
 }
 
-/// A compute pipeline (entry `main`, layout derived from the shader) from WGSL.
-pub(crate) fn pipeline(ctx: &GpuContext, label: &str, wgsl: &str) -> wgpu::ComputePipeline {
-    let module = ctx
-        .device
-        .create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(label),
-            source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-        });
-    ctx.device
-        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(label),
-            layout: None,
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        })
-}
+pub(crate) use crate::util::compute_pipeline as pipeline;
 
 /// The bind group every SAT-family shader uses: params at 0, the output at 1, sources from 2.
 pub(crate) fn bind_group(
