@@ -5,7 +5,7 @@ use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::gbuffer::{ALBEDO_FORMAT, COLOR_FORMAT, DEPTH_FORMAT, GBuffer, ND_FORMAT};
 use crate::util::uniform_buffer;
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use ssdo_codegen::render_gbuffer;
 use ssdo_core::uniforms::RasterParams;
 use ssdo_core::{FrameInfo, Projection};
@@ -250,6 +250,3 @@ pub fn render_scene(
     ctx.wait()?;
     Ok((gbuffer, frame))
 }
-
-/// `Mat4` re-exported for engines building a [`SceneFrame`] by hand.
-pub type Matrix = Mat4;
