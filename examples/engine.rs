@@ -10,7 +10,8 @@ use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // 1. The engine's own device, created with the adapter's own limits.
-    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
     let adapter = pollster::block_on(instance.request_adapter(&Default::default()))?;
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("engine"),
@@ -63,7 +64,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     let out = pass.output().read(&ctx)?;
-    let mean_visibility = out.color.iter().map(|c| c[3] as f64).sum::<f64>() / out.color.len() as f64;
-    println!("{}: mean visibility {mean_visibility:.3} over the last frame", pass.variant_name());
+    let mean_visibility =
+        out.color.iter().map(|c| c[3] as f64).sum::<f64>() / out.color.len() as f64;
+    println!(
+        "{}: mean visibility {mean_visibility:.3} over the last frame",
+        pass.variant_name()
+    );
     Ok(())
 }

@@ -37,7 +37,10 @@ pub fn synthetic_gbuffer(
 /// A seed that differs from run to run (printed so a failure can be replayed with
 /// `SSDO_TEST_SEED`).
 pub fn fresh_seed() -> u64 {
-    if let Some(s) = std::env::var("SSDO_TEST_SEED").ok().and_then(|s| s.parse().ok()) {
+    if let Some(s) = std::env::var("SSDO_TEST_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+    {
         return s;
     }
     let s = std::time::SystemTime::now()
@@ -55,7 +58,11 @@ pub fn scene_gbuffer(
     name: &str,
     width: u32,
     height: u32,
-) -> (ssdo_wgpu::GBuffer, ssdo_core::gbuffer::GBufferData, ssdo_core::FrameInfo) {
+) -> (
+    ssdo_wgpu::GBuffer,
+    ssdo_core::gbuffer::GBufferData,
+    ssdo_core::FrameInfo,
+) {
     let scene = ssdo_scenes::builtin(name).expect("built-in scene");
     let (g, frame) = ssdo_wgpu::render_scene(ctx, &scene, width, height).expect("raster");
     let back = g.read(ctx).expect("readback");

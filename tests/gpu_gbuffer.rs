@@ -27,7 +27,10 @@ fn mip_levels_match_the_f64_downsampling_of_the_level_above() {
             assert_eq!((got.width, got.height), (want.width, want.height));
             // Colour is stored as f16: half an ulp at 2.0 is 2^-10.
             let d = max_diff(got, &want);
-            assert!(d < 1e-3, "{w}x{h} level {k}: max abs difference {d} >= 1e-3");
+            assert!(
+                d < 1e-3,
+                "{w}x{h} level {k}: max abs difference {d} >= 1e-3"
+            );
         }
     }
 }
@@ -40,7 +43,12 @@ fn nan_and_infinite_depth_become_sky_in_the_mips() {
     for y in 10..14 {
         for x in 10..14 {
             let i = l0.index(x, y);
-            l0.nd[i] = [f32::NAN, f32::NAN, f32::NAN, if x % 2 == 0 { f32::NAN } else { f32::INFINITY }];
+            l0.nd[i] = [
+                f32::NAN,
+                f32::NAN,
+                f32::NAN,
+                if x % 2 == 0 { f32::NAN } else { f32::INFINITY },
+            ];
         }
     }
     let g = ssdo_wgpu::GBuffer::new(&ctx, 32, 32).unwrap();
@@ -66,7 +74,18 @@ fn upload_refuses_data_of_another_size_or_without_levels() {
     let mut short = ssdo_core::gbuffer::synthetic(16, 8, 1);
     short.albedo.pop();
     let e = g.upload(&ctx, &short).unwrap_err().to_string();
-    assert!(e.contains("127 albedo texels") && e.contains("exactly 128"), "{e}");
-    let empty = GBufferData { albedo: vec![], levels: vec![] };
-    assert!(g.upload(&ctx, &empty).unwrap_err().to_string().contains("at least level 0"));
+    assert!(
+        e.contains("127 albedo texels") && e.contains("exactly 128"),
+        "{e}"
+    );
+    let empty = GBufferData {
+        albedo: vec![],
+        levels: vec![],
+    };
+    assert!(
+        g.upload(&ctx, &empty)
+            .unwrap_err()
+            .to_string()
+            .contains("at least level 0")
+    );
 }

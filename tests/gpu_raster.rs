@@ -16,7 +16,15 @@ fn raster_gbuffer_matches_the_ray_tracer_on_every_builtin_scene() {
     for name in BUILTIN_NAMES {
         let (_, data, _) = scene_gbuffer(&ctx, name, w, h);
         let scene = builtin(name).unwrap();
-        let gt = ground_truth(&scene, w, h, &GroundTruthParams { samples: 0, ..Default::default() });
+        let gt = ground_truth(
+            &scene,
+            w,
+            h,
+            &GroundTruthParams {
+                samples: 0,
+                ..Default::default()
+            },
+        );
         let l0 = &data.levels[0];
         let mut bad = 0;
         let mut hits = 0;
@@ -47,8 +55,15 @@ fn raster_gbuffer_matches_the_ray_tracer_on_every_builtin_scene() {
             }
         }
         let frac = bad as f64 / (w * h) as f64;
-        assert!(hits > (w * h) as usize / 2, "{name}: only {hits} pixels hit geometry");
-        assert!(frac < 0.03, "{name}: {bad} of {} pixels disagree ({frac:.4})", w * h);
+        assert!(
+            hits > (w * h) as usize / 2,
+            "{name}: only {hits} pixels hit geometry"
+        );
+        assert!(
+            frac < 0.03,
+            "{name}: {bad} of {} pixels disagree ({frac:.4})",
+            w * h
+        );
         assert!(l0.nd.iter().all(|t| t.iter().all(|v| v.is_finite())));
     }
 }

@@ -280,7 +280,13 @@ fn every_builtin_scene_matches_the_reference() {
     for name in ssdo_scenes::BUILTIN_NAMES {
         let (g, data, frame) = ssdo_tests::scene_gbuffer(&ctx, name, 96, 64);
         let out = check(&ctx, &g, &data, &frame, AVariant::default(), name);
-        assert!(out.color.iter().any(|c| c[3] < 0.9), "{name}: nothing occluded");
-        assert!(out.indirect.iter().any(|c| c[0] + c[1] + c[2] > 1e-3), "{name}: no bounce");
+        assert!(
+            out.color.iter().any(|c| c[3] < 0.9),
+            "{name}: nothing occluded"
+        );
+        assert!(
+            out.indirect.iter().any(|c| c[0] + c[1] + c[2] > 1e-3),
+            "{name}: no bounce"
+        );
     }
 }

@@ -16,7 +16,10 @@
 
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic_frame};
 use ssdo_core::reference_b::ssdo_b;
-use ssdo_core::{BVariant, FrameInfo, OutputError, Precision, SatVariant, ScanAlgorithm, SsdoParams, SsdoSettings};
+use ssdo_core::{
+    BVariant, FrameInfo, OutputError, Precision, SatVariant, ScanAlgorithm, SsdoParams,
+    SsdoSettings,
+};
 use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
 use ssdo_wgpu::ssdo_b::SsdoB;
 use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass};
@@ -52,7 +55,11 @@ fn check(
     eprintln!("{label} {}: {e:?}", variant.name());
     assert_eq!(e.non_finite, 0, "{label} {}: {e:?}", variant.name());
     assert!(e.rms <= RMS, "{label} {}: {e:?}", variant.name());
-    assert!(e.outlier_fraction <= OUTLIERS, "{label} {}: {e:?}", variant.name());
+    assert!(
+        e.outlier_fraction <= OUTLIERS,
+        "{label} {}: {e:?}",
+        variant.name()
+    );
     // The comparison is not vacuous: the frame has occlusion somewhere (a crease, a contact).
     let occluded = want.color.iter().filter(|c| c[3] < 0.999).count();
     assert!(occluded > 0, "{label}: no occlusion in the reference");
@@ -89,26 +96,44 @@ fn every_layer_count_and_mip_matches_the_reference() {
     let frame = synthetic_frame(w, h);
     for layers in [1, 2, 8] {
         for precision in [Precision::F32Offset, Precision::F32] {
-            let v = with_precision(BVariant { layers, ..Default::default() }, precision);
+            let v = with_precision(
+                BVariant {
+                    layers,
+                    ..Default::default()
+                },
+                precision,
+            );
             check(&ctx, &g, &data, &frame, v, "layers");
         }
     }
     for mip in [0, 2] {
         for precision in [Precision::F32Offset, Precision::F32] {
-            let v = with_precision(BVariant { mip, ..Default::default() }, precision);
+            let v = with_precision(
+                BVariant {
+                    mip,
+                    ..Default::default()
+                },
+                precision,
+            );
             check(&ctx, &g, &data, &frame, v, "mip");
         }
     }
     // At an odd size the last mip texel also covers the pixels past the mip's end.
     let (g, data) = synthetic_gbuffer(&ctx, 45, 31, seed);
-    let v = BVariant { mip: 2, ..Default::default() };
+    let v = BVariant {
+        mip: 2,
+        ..Default::default()
+    };
     check(&ctx, &g, &data, &synthetic_frame(45, 31), v, "odd mip 2");
     // The tree-scan SAT shape of the space, at an odd size.
     let tree = BVariant::space()
         .into_iter()
         .find(|v| v.sat.scan == ScanAlgorithm::Blelloch)
         .expect("the space has a tree-scan SAT");
-    let v = BVariant { sat: tree.sat, ..Default::default() };
+    let v = BVariant {
+        sat: tree.sat,
+        ..Default::default()
+    };
     check(&ctx, &g, &data, &synthetic_frame(45, 31), v, "blelloch");
 }
 
@@ -135,7 +160,10 @@ fn nan_and_infinite_depth_are_sky_and_never_nan() {
     assert!(bad.iter().all(|&i| is_sky(back.levels[0].nd[i][3])));
     let frame = synthetic_frame(w, h);
     for mip in [0, 1] {
-        let v = BVariant { mip, ..Default::default() };
+        let v = BVariant {
+            mip,
+            ..Default::default()
+        };
         let got = check(&ctx, &g, &back, &frame, v, "nan");
         for &i in &bad {
             let c = back.levels[0].color[i];
@@ -151,9 +179,17 @@ fn pass_names_match_the_dispatch_count_and_resize_rebinds() {
     let seed = fresh_seed();
     let (g, _) = synthetic_gbuffer(&ctx, 32, 24, seed);
     for layers in [1, 2, 4, 8] {
-        let v = BVariant { layers, ..Default::default() };
+        let v = BVariant {
+            layers,
+            ..Default::default()
+        };
         let pass = SsdoB::new(&ctx, v, g.views()).unwrap();
-        assert_eq!(pass.pass_names().len() as u32, v.dispatches(), "{}", v.name());
+        assert_eq!(
+            pass.pass_names().len() as u32,
+            v.dispatches(),
+            "{}",
+            v.name()
+        );
     }
     let mut pass = SsdoB::new(&ctx, BVariant::default(), g.views()).unwrap();
     let (g2, data2) = synthetic_gbuffer(&ctx, 45, 31, seed);
@@ -168,10 +204,23 @@ fn pass_names_match_the_dispatch_count_and_resize_rebinds() {
     let got = pass.output().read(&ctx).unwrap();
     let want = ssdo_b(&data2, &params, &BVariant::default()).unwrap();
     let e = OutputError::between(&got, &want, TOLERANCE);
-    assert!(e.non_finite == 0 && e.rms <= RMS && e.outlier_fraction <= OUTLIERS, "{e:?}");
+    assert!(
+        e.non_finite == 0 && e.rms <= RMS && e.outlier_fraction <= OUTLIERS,
+        "{e:?}"
+    );
     // A G-buffer without the variant's mip level is refused, not a panic.
     let tiny = GBuffer::new(&ctx, 1, 1).unwrap();
-    assert!(SsdoB::new(&ctx, BVariant { mip: 2, ..Default::default() }, tiny.views()).is_err());
+    assert!(
+        SsdoB::new(
+            &ctx,
+            BVariant {
+                mip: 2,
+                ..Default::default()
+            },
+            tiny.views()
+        )
+        .is_err()
+    );
 }
 
 /// Every built-in scene, rasterised at 96x64 (real creases, contacts and the colonnade's
@@ -182,7 +231,17 @@ fn every_builtin_scene_matches_the_reference() {
     for name in ssdo_scenes::BUILTIN_NAMES {
         let (g, data, frame) = ssdo_tests::scene_gbuffer(&ctx, name, 96, 64);
         for layers in [1, 4, 8] {
-            check(&ctx, &g, &data, &frame, BVariant { layers, ..BVariant::default() }, name);
+            check(
+                &ctx,
+                &g,
+                &data,
+                &frame,
+                BVariant {
+                    layers,
+                    ..BVariant::default()
+                },
+                name,
+            );
         }
     }
 }

@@ -423,14 +423,25 @@ fn every_builtin_scene_matches_the_reference() {
         let (g, data, frame) = ssdo_tests::scene_gbuffer(&ctx, name, 96, 64);
         for v in [
             CVariant::default(),
-            CVariant { kernel: 3, mip: 0, edge_fix: false },
-            CVariant { kernel: 9, mip: 2, edge_fix: true },
+            CVariant {
+                kernel: 3,
+                mip: 0,
+                edge_fix: false,
+            },
+            CVariant {
+                kernel: 9,
+                mip: 2,
+                edge_fix: true,
+            },
         ] {
             check(&ctx, &g, &data, &frame, v, name);
             if v == CVariant::default() {
                 let pass = SsdoC::new(&ctx, v, g.views()).expect("SSDO-C pass");
                 let out = run(&ctx, &pass, &params(&frame));
-                assert!(out.color.iter().any(|c| c[3] < 0.99), "{name}: nothing occluded");
+                assert!(
+                    out.color.iter().any(|c| c[3] < 0.99),
+                    "{name}: nothing occluded"
+                );
             }
         }
     }

@@ -109,7 +109,11 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
         let _ = std::io::stderr().flush();
     })?;
     eprintln!();
-    let data = if b.no_error { None } else { Some(gbuffer.read(&ctx)?) };
+    let data = if b.no_error {
+        None
+    } else {
+        Some(gbuffer.read(&ctx)?)
+    };
     let mut rows = Vec::new();
     let a = passes
         .iter()
@@ -149,7 +153,13 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
                 Some(OutputError::between(&gpu, &reference, ERROR_TOLERANCE))
             }
         };
-        let MethodTiming { variant, dispatches, timing, total_ms, passes } = t;
+        let MethodTiming {
+            variant,
+            dispatches,
+            timing,
+            total_ms,
+            passes,
+        } = t;
         rows.push(Row {
             method: m.label(),
             variant: Some(variant),
@@ -188,10 +198,20 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
 }
 
 fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
-    println!("\n{scene} at {w}x{h} on {adapter} (medians; x A: ratio of medians, min xA: of the fastest runs, against SSDO-A in this run)");
+    println!(
+        "\n{scene} at {w}x{h} on {adapter} (medians; x A: ratio of medians, min xA: of the fastest runs, against SSDO-A in this run)"
+    );
     println!(
         "{:<8} {:<56} {:>4} {:>10} {:>17} {:>6} {:>6} {:>6} {:>22}",
-        "method", "variant", "disp", "ms", "min..max", "x A", "min xA", "paper", "error rms / outliers"
+        "method",
+        "variant",
+        "disp",
+        "ms",
+        "min..max",
+        "x A",
+        "min xA",
+        "paper",
+        "error rms / outliers"
     );
     for r in rows {
         let ratio = r.ratio_to_a.map_or("-".into(), |x| format!("{x:.3}"));
@@ -217,6 +237,12 @@ fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
         }
     }
     if let Some(r) = rows.first().filter(|_| rows.len() > 1) {
-        println!("timing: {}", rows.iter().map(|r| r.timing).find(|t| *t != "none").unwrap_or(r.timing));
+        println!(
+            "timing: {}",
+            rows.iter()
+                .map(|r| r.timing)
+                .find(|t| *t != "none")
+                .unwrap_or(r.timing)
+        );
     }
 }

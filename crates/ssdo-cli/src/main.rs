@@ -112,17 +112,33 @@ fn variants(limits: Option<String>, fit: bool) -> Result<(), Failure> {
 fn demo(adapter: Option<String>, size: (u32, u32), out: std::path::PathBuf) -> Result<(), Failure> {
     use clap::Parser as _;
     let size_arg = format!("{}x{}", size.0, size.1);
-    let mut render = vec!["render".to_string(), "--size".into(), size_arg.clone(), "--out".into()];
+    let mut render = vec![
+        "render".to_string(),
+        "--size".into(),
+        size_arg.clone(),
+        "--out".into(),
+    ];
     render.push(out.display().to_string());
     let json = out.join(ssdo_scenes::DEFAULT_SCENE).join("bench.json");
-    let mut bench = vec!["bench".to_string(), "--size".into(), size_arg, "--json".into(), json.display().to_string()];
+    let mut bench = vec![
+        "bench".to_string(),
+        "--size".into(),
+        size_arg,
+        "--json".into(),
+        json.display().to_string(),
+    ];
     if let Some(a) = &adapter {
         render.extend(["--adapter".into(), a.clone()]);
         bench.extend(["--adapter".into(), a.clone()]);
     }
     for args in [render, bench] {
-        let cli = Cli::try_parse_from(std::iter::once("ssdo".to_string()).chain(args))
-            .map_err(|e| Failure { code: 1, message: e.to_string() })?;
+        let cli =
+            Cli::try_parse_from(std::iter::once("ssdo".to_string()).chain(args)).map_err(|e| {
+                Failure {
+                    code: 1,
+                    message: e.to_string(),
+                }
+            })?;
         match cli.command {
             Command::Render(a) => render_cmd::run(&a)?,
             Command::Bench(b) => bench::run(&b)?,

@@ -32,7 +32,11 @@ pub struct Picture {
 }
 
 fn srgb(v: f32) -> u8 {
-    let v = if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 };
+    let v = if v.is_finite() {
+        v.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let s = if v <= 0.003_130_8 {
         12.92 * v
     } else {
@@ -56,7 +60,11 @@ impl Picture {
         let rgb = texels
             .iter()
             .flat_map(|t| {
-                let v = if t[k].is_finite() { t[k].clamp(0.0, 1.0) } else { 0.0 };
+                let v = if t[k].is_finite() {
+                    t[k].clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
                 [(v * 255.0).round() as u8; 3]
             })
             .collect();
@@ -71,11 +79,17 @@ impl Picture {
                 message: format!("cannot create {}: {e}", dir.display()),
             })?;
         }
-        image::save_buffer(path, &self.rgb, self.width, self.height, image::ExtendedColorType::Rgb8)
-            .map_err(|e| Failure {
-                code: 1,
-                message: format!("cannot write {}: {e}", path.display()),
-            })
+        image::save_buffer(
+            path,
+            &self.rgb,
+            self.width,
+            self.height,
+            image::ExtendedColorType::Rgb8,
+        )
+        .map_err(|e| Failure {
+            code: 1,
+            message: format!("cannot write {}: {e}", path.display()),
+        })
     }
 
     fn put(&mut self, x: u32, y: u32, c: [u8; 3]) {
@@ -128,7 +142,11 @@ pub fn contact_sheet(rows: &[Vec<(String, Picture)>]) -> Picture {
             for y in 0..p.height {
                 for x in 0..p.width {
                     let i = ((y * p.width + x) * 3) as usize;
-                    sheet.put(x0 + x, y0 + LABEL_HEIGHT + y, [p.rgb[i], p.rgb[i + 1], p.rgb[i + 2]]);
+                    sheet.put(
+                        x0 + x,
+                        y0 + LABEL_HEIGHT + y,
+                        [p.rgb[i], p.rgb[i + 1], p.rgb[i + 2]],
+                    );
                 }
             }
         }
@@ -151,13 +169,20 @@ mod tests {
 
     #[test]
     fn contact_sheet_places_panels_and_draws_labels() {
-        let p = Picture { width: 10, height: 6, rgb: vec![200; 180] };
+        let p = Picture {
+            width: 10,
+            height: 6,
+            rgb: vec![200; 180],
+        };
         let sheet = contact_sheet(&[vec![("A".into(), p.clone()), ("B".into(), p)]]);
         assert_eq!(sheet.width, 2 * (10 + GAP) + GAP);
         let at = |x: u32, y: u32| sheet.rgb[((y * sheet.width + x) * 3) as usize];
         assert_eq!(at(GAP, GAP + LABEL_HEIGHT), 200);
         assert_eq!(at(0, 0), 24);
-        let lit = (0..LABEL_HEIGHT).flat_map(|y| (0..sheet.width).map(move |x| (x, y))).filter(|&(x, y)| at(x, y) == 235).count();
+        let lit = (0..LABEL_HEIGHT)
+            .flat_map(|y| (0..sheet.width).map(move |x| (x, y)))
+            .filter(|&(x, y)| at(x, y) == 235)
+            .count();
         assert!(lit > 10, "labels drawn: {lit} pixels");
     }
 }

@@ -78,12 +78,18 @@ pub struct RenderArgs {
 pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
     let v: Vec<f32> = s
         .split(',')
-        .map(|t| t.trim().parse::<f32>().map_err(|_| format!("`{t}` in `{s}` is not a number")))
+        .map(|t| {
+            t.trim()
+                .parse::<f32>()
+                .map_err(|_| format!("`{t}` in `{s}` is not a number"))
+        })
         .collect::<Result<_, _>>()?;
     match v[..] {
         [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vec3::new(x, y, z)),
         [_, _, _] => Err(format!("`{s}` has a non-finite component")),
-        _ => Err(format!("`{s}` must be three comma-separated numbers, e.g. 0.5,1,0.3")),
+        _ => Err(format!(
+            "`{s}` must be three comma-separated numbers, e.g. 0.5,1,0.3"
+        )),
     }
 }
 
@@ -140,7 +146,9 @@ pub fn apply_overrides(scene: &mut Scene, a: &SceneArgs) -> Result<(), Failure> 
     }
     if let Some(f) = a.fov {
         if !(f > 1.0 && f < 170.0) {
-            return Err(Failure::input(format!("--fov {f}: must be in (1, 170) degrees")));
+            return Err(Failure::input(format!(
+                "--fov {f}: must be in (1, 170) degrees"
+            )));
         }
         scene.camera.fov_y_radians = f.to_radians();
     }
@@ -170,7 +178,10 @@ pub fn settings(path: Option<&Path>, radius: Option<f32>) -> Result<SsdoSettings
         s.radius = r;
     }
     if !(s.radius.is_finite() && s.radius > 0.0) {
-        return Err(Failure::input(format!("radius = {}: must be a finite number > 0", s.radius)));
+        return Err(Failure::input(format!(
+            "radius = {}: must be a finite number > 0",
+            s.radius
+        )));
     }
     Ok(s)
 }
@@ -199,7 +210,9 @@ pub fn lineup(
     for name in variants {
         let v = Variant::parse(name).map_err(Failure::input)?;
         let m = methods::method_of(&v).ok_or_else(|| {
-            Failure::input(format!("`{name}` is a SAT variant; --variant takes ssdo-a-, ssdo-b- or ssdo-c- variants"))
+            Failure::input(format!(
+                "`{name}` is a SAT variant; --variant takes ssdo-a-, ssdo-b- or ssdo-c- variants"
+            ))
         })?;
         match out.iter().position(|(k, _)| *k == m) {
             Some(i) if !replaced.contains(&m) => out[i].1 = Some(v),
@@ -270,7 +283,12 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         };
         let repeated = lineup.iter().filter(|(m, _)| m == method).count() > 1;
         let label = match variant {
-            Some(Variant::B(b)) => format!("{} ({} layer{})", method.label(), b.layers, if b.layers == 1 { "" } else { "s" }),
+            Some(Variant::B(b)) => format!(
+                "{} ({} layer{})",
+                method.label(),
+                b.layers,
+                if b.layers == 1 { "" } else { "s" }
+            ),
             Some(v @ (Variant::A(_) | Variant::C(_))) if repeated => {
                 format!("{} ({})", method.label(), &v.name()["ssdo-a-".len()..])
             }
@@ -284,7 +302,10 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         let pics = [
             ("final", Picture::from_linear(w, h, &out.color, 1.0)),
             ("visibility", Picture::grey(w, h, &out.color, 3)),
-            ("indirect", Picture::from_linear(w, h, &out.indirect, INDIRECT_GAIN)),
+            (
+                "indirect",
+                Picture::from_linear(w, h, &out.indirect, INDIRECT_GAIN),
+            ),
         ];
         for (kind, p) in &pics {
             let path = dir.join(format!("{tag}-{kind}.png"));

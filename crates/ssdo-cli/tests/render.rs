@@ -39,14 +39,21 @@ fn unknown_scene_lists_the_builtin_scenes() {
     let o = ssdo(&["render", "--scene", "kitchen"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
-    assert!(e.contains("kitchen") && e.contains("cornell, contact, colonnade"), "{e}");
+    assert!(
+        e.contains("kitchen") && e.contains("cornell, contact, colonnade"),
+        "{e}"
+    );
 }
 
 #[test]
 fn unknown_method_lists_the_valid_methods() {
     let o = ssdo(&["render", "--method", "a,d"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("valid methods: none, a, b, c"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("valid methods: none, a, b, c"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
@@ -77,9 +84,21 @@ fn render_writes_every_picture_and_counts_degenerate_triangles() {
     )
     .unwrap();
     let out = dir.join("out");
-    let o = ssdo(&["render", "--scene", obj.to_str().unwrap(), "--size", "64x40", "--out", out.to_str().unwrap()]);
+    let o = ssdo(&[
+        "render",
+        "--scene",
+        obj.to_str().unwrap(),
+        "--size",
+        "64x40",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("1 degenerate triangles skipped"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("1 degenerate triangles skipped"),
+        "{}",
+        stderr(&o)
+    );
     for m in ["none", "a", "b", "c"] {
         for k in ["final", "visibility", "indirect"] {
             let p = out.join("tent").join(format!("{m}-{k}.png"));
@@ -97,11 +116,25 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
     }
     let dir = temp("bench");
     let json = dir.join("bench.json");
-    let o = ssdo(&["bench", "--size", "96x64", "--warmup", "0", "--repeats", "2", "--json", json.to_str().unwrap()]);
+    let o = ssdo(&[
+        "bench",
+        "--size",
+        "96x64",
+        "--warmup",
+        "0",
+        "--repeats",
+        "2",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let methods = v["methods"].as_array().unwrap();
-    let names: Vec<&str> = methods.iter().map(|m| m["method"].as_str().unwrap()).collect();
+    let names: Vec<&str> = methods
+        .iter()
+        .map(|m| m["method"].as_str().unwrap())
+        .collect();
     assert_eq!(names, ["none", "SSDO-A", "SSDO-B", "SSDO-C"]);
     for m in &methods[1..] {
         assert!(m["gpu_ms_median"].as_f64().unwrap() > 0.0, "{m}");

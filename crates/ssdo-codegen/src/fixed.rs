@@ -28,10 +28,24 @@ fn context(name: &str) -> FixedContext {
 
 /// The G-buffer raster pass (entry points `vs_main`, `fs_main`).
 pub fn render_gbuffer() -> Result<Module, CodegenError> {
-    render_template("gbuffer.wgsl.tera", &context("gbuffer"), "gbuffer", "raster", "vs_main", false)
+    render_template(
+        "gbuffer.wgsl.tera",
+        &context("gbuffer"),
+        "gbuffer",
+        "raster",
+        "vs_main",
+        false,
+    )
 }
 
 /// The mip pass (level k to k+1 of normal+depth and colour).
 pub fn render_mip() -> Result<Module, CodegenError> {
-    render_template("mip.wgsl.tera", &context("gbuffer"), "gbuffer", "mip", "main", false)
+    render_template(
+        "mip.wgsl.tera",
+        &context("gbuffer"),
+        "gbuffer",
+        "mip",
+        "main",
+        false,
+    )
 }

@@ -7,10 +7,10 @@ pub mod fixed;
 pub mod manifest;
 pub mod render;
 pub mod spirv;
+pub mod spirv_val;
 pub mod ssdo_a;
 pub mod ssdo_b;
 pub mod ssdo_c;
-pub mod spirv_val;
 mod templates;
 
 pub use check::{ModuleReport, VariantReport, check_all, check_variant};

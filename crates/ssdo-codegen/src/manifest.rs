@@ -2,10 +2,10 @@
 
 use crate::check::{check_module, short_hash, spirv_for};
 use crate::error::CodegenError;
+use crate::fixed::{render_gbuffer, render_mip};
 use crate::render::{Module, render, render_copy};
 use crate::spirv::validate;
 use crate::spirv_val::{SpirvTarget, SpirvVal, bytemuck_words};
-use crate::fixed::{render_gbuffer, render_mip};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::{InputSet, Storage, Variant};
@@ -164,7 +164,12 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
         workgroup_storage_bytes: 0,
         subgroups: false,
     };
-    add("gbuffer".into(), None, image, vec![render_gbuffer()?, render_mip()?])?;
+    add(
+        "gbuffer".into(),
+        None,
+        image,
+        vec![render_gbuffer()?, render_mip()?],
+    )?;
     for (inputs, storage) in [
         (InputSet::One, Storage::Buffer),
         (InputSet::Two, Storage::Buffer),

@@ -103,7 +103,8 @@ pub fn render_template(
     entry: &'static str,
     subgroups: bool,
 ) -> Result<Module, CodegenError> {
-    let c = tera::Context::from_serialize(ctx).map_err(|e| template_error(variant, template, &e))?;
+    let c =
+        tera::Context::from_serialize(ctx).map_err(|e| template_error(variant, template, &e))?;
     let wgsl = tera()
         .render(template, &c)
         .map_err(|e| template_error(variant, template, &e))?;
@@ -116,7 +117,11 @@ pub fn render_template(
     })
 }
 
-pub(crate) fn template_error(variant: &str, template: &'static str, e: &tera::Error) -> CodegenError {
+pub(crate) fn template_error(
+    variant: &str,
+    template: &'static str,
+    e: &tera::Error,
+) -> CodegenError {
     let mut message = e.to_string();
     let mut source = e.source();
     while let Some(s) = source {

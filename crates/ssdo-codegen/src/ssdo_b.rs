@@ -13,10 +13,22 @@ use ssdo_core::{BVariant, Precision};
 
 /// The templates of this method: `(name, text)`.
 pub(crate) const TEMPLATES: &[(&str, &str)] = &[
-    ("ssdo_b_tables.wgsl.tera", include_str!("../../../templates/ssdo_b_tables.wgsl.tera")),
-    ("ssdo_b_prepare.wgsl.tera", include_str!("../../../templates/ssdo_b_prepare.wgsl.tera")),
-    ("ssdo_b_split.wgsl.tera", include_str!("../../../templates/ssdo_b_split.wgsl.tera")),
-    ("ssdo_b_shade.wgsl.tera", include_str!("../../../templates/ssdo_b_shade.wgsl.tera")),
+    (
+        "ssdo_b_tables.wgsl.tera",
+        include_str!("../../../templates/ssdo_b_tables.wgsl.tera"),
+    ),
+    (
+        "ssdo_b_prepare.wgsl.tera",
+        include_str!("../../../templates/ssdo_b_prepare.wgsl.tera"),
+    ),
+    (
+        "ssdo_b_split.wgsl.tera",
+        include_str!("../../../templates/ssdo_b_split.wgsl.tera"),
+    ),
+    (
+        "ssdo_b_shade.wgsl.tera",
+        include_str!("../../../templates/ssdo_b_shade.wgsl.tera"),
+    ),
 ];
 
 /// Pass names of the split levels (at most 8 layers: three levels).
@@ -146,33 +158,52 @@ fn context(v: &BVariant, tables: u32, first_table: u32) -> BContext {
 
 /// Renders every pass of an SSDO-B variant.
 pub fn render(v: &BVariant) -> Result<Vec<Module>, CodegenError> {
-    v.check_structure().map_err(|refusal| CodegenError::Refused {
-        variant: v.name(),
-        refusal,
-    })?;
-    let name = v.name();
-    let one = |template, ctx: &BContext, pass| render_template(template, ctx, &name, pass, "main", false);
-    let mut out = vec![one("ssdo_b_prepare.wgsl.tera", &context(v, 0, 0), "prepare")?];
-    for level in 0..v.levels() {
-        let pass = SPLIT_PASSES.get(level as usize).ok_or_else(|| CodegenError::Template {
-            variant: name.clone(),
-            template: "ssdo_b_split.wgsl.tera",
-            message: format!("split level {level} has no pass name (at most {} levels)", SPLIT_PASSES.len()),
+    v.check_structure()
+        .map_err(|refusal| CodegenError::Refused {
+            variant: v.name(),
+            refusal,
         })?;
+    let name = v.name();
+    let one =
+        |template, ctx: &BContext, pass| render_template(template, ctx, &name, pass, "main", false);
+    let mut out = vec![one(
+        "ssdo_b_prepare.wgsl.tera",
+        &context(v, 0, 0),
+        "prepare",
+    )?];
+    for level in 0..v.levels() {
+        let pass = SPLIT_PASSES
+            .get(level as usize)
+            .ok_or_else(|| CodegenError::Template {
+                variant: name.clone(),
+                template: "ssdo_b_split.wgsl.tera",
+                message: format!(
+                    "split level {level} has no pass name (at most {} levels)",
+                    SPLIT_PASSES.len()
+                ),
+            })?;
         let layout = split_layout(v, level);
         let ctx = BContext {
             level,
             first_node: (1 << level) - 1,
             other_nodes: (1 << level..(2 << level) - 1).collect(),
             ids: layout.ids,
-            ids_access: if layout.writes_ids { "read_write" } else { "read" },
+            ids_access: if layout.writes_ids {
+                "read_write"
+            } else {
+                "read"
+            },
             reads_ids: layout.reads_ids,
             writes_ids: layout.writes_ids,
             ..context(v, layout.tables, layout.first_table)
         };
         out.push(one("ssdo_b_split.wgsl.tera", &ctx, pass)?);
     }
-    out.push(one("ssdo_b_shade.wgsl.tera", &context(v, v.tables(), SHADE_FIRST_TABLE), "shade")?);
+    out.push(one(
+        "ssdo_b_shade.wgsl.tera",
+        &context(v, v.tables(), SHADE_FIRST_TABLE),
+        "shade",
+    )?);
     Ok(out)
 }
 
@@ -194,19 +225,61 @@ mod tests {
 
     #[test]
     fn split_layouts_bind_ids_only_where_they_exist() {
-        let v = BVariant { layers: 8, ..Default::default() };
+        let v = BVariant {
+            layers: 8,
+            ..Default::default()
+        };
         let layout = |level| split_layout(&v, level);
-        assert_eq!(layout(0), SplitLayout { ids: Some(4), reads_ids: false, writes_ids: true, first_table: 5, tables: 1 });
-        assert_eq!(layout(1), SplitLayout { ids: Some(4), reads_ids: true, writes_ids: true, first_table: 5, tables: 2 });
-        assert_eq!(layout(2), SplitLayout { ids: Some(4), reads_ids: true, writes_ids: false, first_table: 5, tables: 4 });
-        let v = BVariant { layers: 2, ..Default::default() };
-        let none = SplitLayout { ids: None, reads_ids: false, writes_ids: false, first_table: 4, tables: 1 };
+        assert_eq!(
+            layout(0),
+            SplitLayout {
+                ids: Some(4),
+                reads_ids: false,
+                writes_ids: true,
+                first_table: 5,
+                tables: 1
+            }
+        );
+        assert_eq!(
+            layout(1),
+            SplitLayout {
+                ids: Some(4),
+                reads_ids: true,
+                writes_ids: true,
+                first_table: 5,
+                tables: 2
+            }
+        );
+        assert_eq!(
+            layout(2),
+            SplitLayout {
+                ids: Some(4),
+                reads_ids: true,
+                writes_ids: false,
+                first_table: 5,
+                tables: 4
+            }
+        );
+        let v = BVariant {
+            layers: 2,
+            ..Default::default()
+        };
+        let none = SplitLayout {
+            ids: None,
+            reads_ids: false,
+            writes_ids: false,
+            first_table: 4,
+            tables: 1,
+        };
         assert_eq!(split_layout(&v, 0), none);
     }
 
     #[test]
     fn refused_variants_render_nothing() {
-        let v = BVariant { layers: 16, ..Default::default() };
+        let v = BVariant {
+            layers: 16,
+            ..Default::default()
+        };
         assert!(matches!(render(&v), Err(CodegenError::Refused { .. })));
     }
 }

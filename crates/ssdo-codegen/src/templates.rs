@@ -32,12 +32,30 @@ const SOURCES: &[(&str, &str)] = &[
 
 /// Templates every method shares.
 const SHARED: &[(&str, &str)] = &[
-    ("ssdo/sky.wgsl", include_str!("../../../templates/ssdo/sky.wgsl")),
-    ("ssdo/common.wgsl", include_str!("../../../templates/ssdo/common.wgsl")),
-    ("ssdo/output.wgsl", include_str!("../../../templates/ssdo/output.wgsl")),
-    ("ssdo/statvo.wgsl", include_str!("../../../templates/ssdo/statvo.wgsl")),
-    ("mip.wgsl.tera", include_str!("../../../templates/mip.wgsl.tera")),
-    ("gbuffer.wgsl.tera", include_str!("../../../templates/gbuffer.wgsl.tera")),
+    (
+        "ssdo/sky.wgsl",
+        include_str!("../../../templates/ssdo/sky.wgsl"),
+    ),
+    (
+        "ssdo/common.wgsl",
+        include_str!("../../../templates/ssdo/common.wgsl"),
+    ),
+    (
+        "ssdo/output.wgsl",
+        include_str!("../../../templates/ssdo/output.wgsl"),
+    ),
+    (
+        "ssdo/statvo.wgsl",
+        include_str!("../../../templates/ssdo/statvo.wgsl"),
+    ),
+    (
+        "mip.wgsl.tera",
+        include_str!("../../../templates/mip.wgsl.tera"),
+    ),
+    (
+        "gbuffer.wgsl.tera",
+        include_str!("../../../templates/gbuffer.wgsl.tera"),
+    ),
 ];
 
 /// The loaded template set, built once (autoescape off: this is WGSL, not HTML).

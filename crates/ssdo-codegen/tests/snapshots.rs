@@ -156,35 +156,111 @@ fn method_subset() -> Vec<Variant> {
         .expect("a Blelloch SAT in the B space")
         .sat;
     vec![
-        Variant::A(AVariant { samples: 4, rotation: Rotation::None, blur: 0 }),
+        Variant::A(AVariant {
+            samples: 4,
+            rotation: Rotation::None,
+            blur: 0,
+        }),
         Variant::A(AVariant::default()),
-        Variant::A(AVariant { samples: 32, rotation: Rotation::Hash, blur: 9 }),
-        Variant::B(BVariant { layers: 1, mip: 0, sat: SatVariant { precision: Precision::F32, ..b.sat } }),
+        Variant::A(AVariant {
+            samples: 32,
+            rotation: Rotation::Hash,
+            blur: 9,
+        }),
+        Variant::B(BVariant {
+            layers: 1,
+            mip: 0,
+            sat: SatVariant {
+                precision: Precision::F32,
+                ..b.sat
+            },
+        }),
         Variant::B(b),
-        Variant::B(BVariant { layers: 8, mip: 2, sat: blelloch }),
+        Variant::B(BVariant {
+            layers: 8,
+            mip: 2,
+            sat: blelloch,
+        }),
         Variant::B(BVariant { layers: 2, ..b }),
-        Variant::C(CVariant { kernel: 3, mip: 0, edge_fix: false }),
+        Variant::C(CVariant {
+            kernel: 3,
+            mip: 0,
+            edge_fix: false,
+        }),
         Variant::C(CVariant::default()),
-        Variant::C(CVariant { kernel: 7, mip: 2, edge_fix: true }),
-        Variant::C(CVariant { kernel: 9, mip: 1, edge_fix: false }),
+        Variant::C(CVariant {
+            kernel: 7,
+            mip: 2,
+            edge_fix: true,
+        }),
+        Variant::C(CVariant {
+            kernel: 9,
+            mip: 1,
+            edge_fix: false,
+        }),
     ]
 }
 
 #[test]
 fn method_subset_covers_every_knob_value() {
     let vs = method_subset();
-    let a: Vec<_> = vs.iter().filter_map(|v| if let Variant::A(a) = v { Some(*a) } else { None }).collect();
-    let b: Vec<_> = vs.iter().filter_map(|v| if let Variant::B(b) = v { Some(*b) } else { None }).collect();
-    let c: Vec<_> = vs.iter().filter_map(|v| if let Variant::C(c) = v { Some(*c) } else { None }).collect();
+    let a: Vec<_> = vs
+        .iter()
+        .filter_map(|v| {
+            if let Variant::A(a) = v {
+                Some(*a)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let b: Vec<_> = vs
+        .iter()
+        .filter_map(|v| {
+            if let Variant::B(b) = v {
+                Some(*b)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let c: Vec<_> = vs
+        .iter()
+        .filter_map(|v| {
+            if let Variant::C(c) = v {
+                Some(*c)
+            } else {
+                None
+            }
+        })
+        .collect();
     let distinct = |xs: Vec<String>| xs.into_iter().collect::<HashSet<_>>().len();
-    assert_eq!(distinct(a.iter().map(|v| format!("{:?}", v.rotation)).collect()), 3);
-    assert_eq!(distinct(a.iter().map(|v| (v.blur > 0).to_string()).collect()), 2);
-    assert_eq!(distinct(b.iter().map(|v| v.layers.to_string()).collect()), ssdo_core::ssdo_b::LAYER_COUNTS.len());
+    assert_eq!(
+        distinct(a.iter().map(|v| format!("{:?}", v.rotation)).collect()),
+        3
+    );
+    assert_eq!(
+        distinct(a.iter().map(|v| (v.blur > 0).to_string()).collect()),
+        2
+    );
+    assert_eq!(
+        distinct(b.iter().map(|v| v.layers.to_string()).collect()),
+        ssdo_core::ssdo_b::LAYER_COUNTS.len()
+    );
     assert_eq!(distinct(b.iter().map(|v| v.mip.to_string()).collect()), 3);
-    assert_eq!(distinct(b.iter().map(|v| format!("{:?}", v.sat.precision)).collect()), 2);
-    assert_eq!(distinct(c.iter().map(|v| v.kernel.to_string()).collect()), ssdo_core::ssdo_c::KERNELS.len());
+    assert_eq!(
+        distinct(b.iter().map(|v| format!("{:?}", v.sat.precision)).collect()),
+        2
+    );
+    assert_eq!(
+        distinct(c.iter().map(|v| v.kernel.to_string()).collect()),
+        ssdo_core::ssdo_c::KERNELS.len()
+    );
     assert_eq!(distinct(c.iter().map(|v| v.mip.to_string()).collect()), 3);
-    assert_eq!(distinct(c.iter().map(|v| v.edge_fix.to_string()).collect()), 2);
+    assert_eq!(
+        distinct(c.iter().map(|v| v.edge_fix.to_string()).collect()),
+        2
+    );
 }
 
 #[test]
@@ -194,7 +270,10 @@ fn method_wgsl_snapshots() {
             insta::assert_snapshot!(m.stem(), m.wgsl);
         }
     }
-    for m in [ssdo_codegen::render_gbuffer().unwrap(), ssdo_codegen::render_mip().unwrap()] {
+    for m in [
+        ssdo_codegen::render_gbuffer().unwrap(),
+        ssdo_codegen::render_mip().unwrap(),
+    ] {
         insta::assert_snapshot!(m.stem(), m.wgsl);
     }
 }

@@ -58,8 +58,17 @@ pub(crate) struct NameFields<'a> {
 
 impl<'a> NameFields<'a> {
     /// Splits `name` after `prefix` into exactly `count` fields.
-    pub fn split(name: &'a str, prefix: &str, count: usize, form: &'static str) -> Result<Self, ParseError> {
-        let mut me = NameFields { name, form, fields: Vec::new() };
+    pub fn split(
+        name: &'a str,
+        prefix: &str,
+        count: usize,
+        form: &'static str,
+    ) -> Result<Self, ParseError> {
+        let mut me = NameFields {
+            name,
+            form,
+            fields: Vec::new(),
+        };
         let rest = name
             .strip_prefix(prefix)
             .ok_or_else(|| me.bad(&format!("no {prefix} prefix")))?;

@@ -155,14 +155,21 @@ pub fn synthetic(width: u32, height: u32, seed: u64) -> GBufferData {
     let boxes: Vec<Box2> = (0..4)
         .map(|_| {
             let (cx, cy) = (rng.random_range(0.1..0.9f32), rng.random_range(0.3..0.9f32));
-            let (hw, hh) = (rng.random_range(0.03..0.15f32), rng.random_range(0.03..0.2f32));
+            let (hw, hh) = (
+                rng.random_range(0.03..0.15f32),
+                rng.random_range(0.03..0.2f32),
+            );
             Box2 {
                 x0: cx - hw,
                 y0: cy - hh,
                 x1: cx + hw,
                 y1: cy + hh,
                 dz: rng.random_range(0.3..1.5),
-                n: normalise([rng.random_range(-0.4..0.4), rng.random_range(-0.4..0.4), 1.0]),
+                n: normalise([
+                    rng.random_range(-0.4..0.4),
+                    rng.random_range(-0.4..0.4),
+                    1.0,
+                ]),
                 albedo: [rng.random(), rng.random(), rng.random()],
             }
         })
@@ -172,7 +179,11 @@ pub fn synthetic(width: u32, height: u32, seed: u64) -> GBufferData {
         rng.random_range(0.5..0.8f32),
         rng.random_range(0.08..0.2f32),
     );
-    let plane_albedo = [rng.random_range(0.4..0.9), rng.random_range(0.4..0.9), rng.random_range(0.4..0.9)];
+    let plane_albedo = [
+        rng.random_range(0.4..0.9),
+        rng.random_range(0.4..0.9),
+        rng.random_range(0.4..0.9),
+    ];
     let sphere_albedo = [0.8f32, 0.25, 0.2];
     let shade = |n: [f32; 3], a: [f32; 3]| {
         let ndl = (n[0] * sun[0] + n[1] * sun[1] + n[2] * sun[2]).max(0.0);
@@ -188,7 +199,10 @@ pub fn synthetic(width: u32, height: u32, seed: u64) -> GBufferData {
     let mut color = Vec::new();
     for y in 0..height {
         for x in 0..width {
-            let (u, v) = ((x as f32 + 0.5) / width as f32, (y as f32 + 0.5) / height as f32);
+            let (u, v) = (
+                (x as f32 + 0.5) / width as f32,
+                (y as f32 + 0.5) / height as f32,
+            );
             if y < sky_rows {
                 albedo.push([0.0, 0.0, 0.0, 1.0]);
                 nd.push([0.0; 4]);

@@ -31,7 +31,8 @@ pub fn mip_size(width: u32, height: u32, level: u32) -> (u32, u32) {
 /// Refuses a device whose workgroup limits are below the 8x8 image workgroup.
 pub fn check_image_workgroup(limits: &crate::DeviceLimits) -> Result<(), crate::Refusal> {
     let n = IMAGE_WORKGROUP[0] * IMAGE_WORKGROUP[1];
-    if n > limits.max_invocations_per_workgroup || IMAGE_WORKGROUP[0] > limits.max_workgroup_size_x {
+    if n > limits.max_invocations_per_workgroup || IMAGE_WORKGROUP[0] > limits.max_workgroup_size_x
+    {
         return Err(crate::Refusal::new(
             "image workgroup",
             format!("{}x{}", IMAGE_WORKGROUP[0], IMAGE_WORKGROUP[1]),

@@ -36,11 +36,15 @@ impl OutputError {
     /// Compares `gpu` with `reference` at a per-channel `tolerance`.
     pub fn between(gpu: &MethodOutput, reference: &MethodOutput, tolerance: f64) -> Self {
         assert_eq!((gpu.width, gpu.height), (reference.width, reference.height));
-        let (mut sq, mut max_abs, mut outliers, mut non_finite, mut count) = (0.0, 0.0f64, 0usize, 0usize, 0usize);
+        let (mut sq, mut max_abs, mut outliers, mut non_finite, mut count) =
+            (0.0, 0.0f64, 0usize, 0usize, 0usize);
         for i in 0..gpu.color.len() {
             let mut worst = 0.0f64;
             let mut finite = true;
-            for (a, b) in [(&gpu.color[i], &reference.color[i]), (&gpu.indirect[i], &reference.indirect[i])] {
+            for (a, b) in [
+                (&gpu.color[i], &reference.color[i]),
+                (&gpu.indirect[i], &reference.indirect[i]),
+            ] {
                 for k in 0..4 {
                     if !a[k].is_finite() || !b[k].is_finite() {
                         finite = false;
@@ -76,7 +80,12 @@ mod tests {
 
     #[test]
     fn error_counts_outliers_and_non_finite_pixels() {
-        let a = MethodOutput { width: 2, height: 1, color: vec![[0.0; 4], [1.0; 4]], indirect: vec![[0.0; 4]; 2] };
+        let a = MethodOutput {
+            width: 2,
+            height: 1,
+            color: vec![[0.0; 4], [1.0; 4]],
+            indirect: vec![[0.0; 4]; 2],
+        };
         let mut b = a.clone();
         b.color[1][0] = 1.5;
         b.indirect[0][2] = f32::NAN;

@@ -116,11 +116,17 @@ impl RootInput {
         let sky = |i: usize| is_sky(level.nd[i][3]);
         let n = level.nd.len();
         RootInput {
-            nd: (0..n).map(|i| if sky(i) { [0.0; 4] } else { level.nd[i] }).collect(),
+            nd: (0..n)
+                .map(|i| if sky(i) { [0.0; 4] } else { level.nd[i] })
+                .collect(),
             color: (0..n)
                 .map(|i| {
                     let c = level.color[i];
-                    if sky(i) { [0.0; 4] } else { [c[0], c[1], c[2], 1.0] }
+                    if sky(i) {
+                        [0.0; 4]
+                    } else {
+                        [c[0], c[1], c[2], 1.0]
+                    }
                 })
                 .collect(),
         }
@@ -193,7 +199,11 @@ impl Layers {
                     let r = box_rect(x, y, box_half(params, z, mip, mw, mh), mw, mh);
                     let s = layers_so_far.node_sums(h, r);
                     let mean = s.nd[3] / s.color[3].max(1.0);
-                    Some(if z < mean - margin { 2 * h + 1 } else { 2 * h + 2 })
+                    Some(if z < mean - margin {
+                        2 * h + 1
+                    } else {
+                        2 * h + 2
+                    })
                 })
                 .collect();
             node = next;
@@ -215,7 +225,8 @@ impl Layers {
         } else if h % 2 == 1 {
             self.tables[h.div_ceil(2) as usize].sums(r)
         } else {
-            self.node_sums(h / 2 - 1, r).minus(&self.tables[(h / 2) as usize].sums(r))
+            self.node_sums(h / 2 - 1, r)
+                .minus(&self.tables[(h / 2) as usize].sums(r))
         }
     }
 
@@ -251,7 +262,11 @@ pub fn shade_layers(
         share += n * psi(volume_share(z, s.nd[3] / n, params.radius as f64));
         total += n;
     }
-    let occ = if total > 0.0 { occlusion_from_share(share / total) } else { 0.0 };
+    let occ = if total > 0.0 {
+        occlusion_from_share(share / total)
+    } else {
+        0.0
+    };
     let light = [0, 1, 2].map(|k| params.light_dir[k] as f64);
     let len = (root.nd[0] * root.nd[0] + root.nd[1] * root.nd[1] + root.nd[2] * root.nd[2]).sqrt();
     let n = if len > MIN_NORMAL_LENGTH {
@@ -266,7 +281,11 @@ pub fn shade_layers(
 
 /// SSDO-B on a G-buffer (all levels, as read back from the GPU) with the frame's uniforms.
 /// Refuses variants that break the space's rules and G-buffers without level `v.mip`.
-pub fn ssdo_b(data: &GBufferData, params: &SsdoParams, v: &BVariant) -> Result<MethodOutput, Refusal> {
+pub fn ssdo_b(
+    data: &GBufferData,
+    params: &SsdoParams,
+    v: &BVariant,
+) -> Result<MethodOutput, Refusal> {
     v.check_structure()?;
     let Some(level) = data.levels.get(v.mip as usize) else {
         return Err(Refusal::new(
@@ -306,18 +325,38 @@ pub fn ssdo_b(data: &GBufferData, params: &SsdoParams, v: &BVariant) -> Result<M
                 // first pixel where the texel is sky (the extra row/column of odd sizes).
                 let (tx, ty) = ((x >> v.mip).min(mw - 1), (y >> v.mip).min(mh - 1));
                 let zq = level.nd[(ty * mw + tx) as usize][3];
-                let z_box = if is_sky(zq) { l0.nd[l0.index(tx << v.mip, ty << v.mip)][3] } else { zq };
+                let z_box = if is_sky(zq) {
+                    l0.nd[l0.index(tx << v.mip, ty << v.mip)][3]
+                } else {
+                    zq
+                };
                 if is_sky(z_box) {
                     None
                 } else {
-                    let r = box_rect(tx, ty, box_half(params, z_box as f64, v.mip, mw, mh), mw, mh);
+                    let r = box_rect(
+                        tx,
+                        ty,
+                        box_half(params, z_box as f64, v.mip, mw, mh),
+                        mw,
+                        mh,
+                    );
                     shade_layers(params, z, c3, &layers.node_sums(0, r), &layers.leaf_sums(r))
                 }
             };
             match shaded {
                 Some(s) => {
-                    out.color.push([s.color[0] as f32, s.color[1] as f32, s.color[2] as f32, s.visibility as f32]);
-                    out.indirect.push([s.indirect[0] as f32, s.indirect[1] as f32, s.indirect[2] as f32, 0.0]);
+                    out.color.push([
+                        s.color[0] as f32,
+                        s.color[1] as f32,
+                        s.color[2] as f32,
+                        s.visibility as f32,
+                    ]);
+                    out.indirect.push([
+                        s.indirect[0] as f32,
+                        s.indirect[1] as f32,
+                        s.indirect[2] as f32,
+                        0.0,
+                    ]);
                 }
                 None => {
                     out.color.push([c[0], c[1], c[2], 1.0]);
@@ -360,18 +399,26 @@ mod tests {
                     }
                     leaf = (leaf - 1) / 2;
                 };
-                let direct = Planes::build(mw, mh, &layers.input, |i| layers.node[i].is_some_and(under));
+                let direct =
+                    Planes::build(mw, mh, &layers.input, |i| layers.node[i].is_some_and(under));
                 for &r in &rects {
                     let (a, b) = (layers.node_sums(n, r), direct.sums(r));
                     for k in 0..4 {
                         assert!((a.nd[k] - b.nd[k]).abs() < 1e-9, "node {n} {r:?} nd[{k}]");
-                        assert!((a.color[k] - b.color[k]).abs() < 1e-9, "node {n} {r:?} color[{k}]");
+                        assert!(
+                            (a.color[k] - b.color[k]).abs() < 1e-9,
+                            "node {n} {r:?} color[{k}]"
+                        );
                     }
                 }
             }
             // The layers split the G-buffer: some texels went to first children, some did not.
-            let leaves: std::collections::HashSet<u32> = layers.node.iter().flatten().copied().collect();
-            assert!(leaves.len() >= 2 && leaves.iter().all(|&l| (7..15).contains(&l)), "{leaves:?}");
+            let leaves: std::collections::HashSet<u32> =
+                layers.node.iter().flatten().copied().collect();
+            assert!(
+                leaves.len() >= 2 && leaves.iter().all(|&l| (7..15).contains(&l)),
+                "{leaves:?}"
+            );
         }
     }
 
@@ -393,7 +440,11 @@ mod tests {
                 let half = box_half(&p, level.nd[(y * w + x) as usize][3] as f64, 0, w, h);
                 let near_edge = x < 20 && x + half >= 20;
                 let want = if near_edge { 1 } else { 2 };
-                assert_eq!(layers.node[(y * w + x) as usize], Some(want), "texel ({x},{y})");
+                assert_eq!(
+                    layers.node[(y * w + x) as usize],
+                    Some(want),
+                    "texel ({x},{y})"
+                );
             }
         }
     }
@@ -408,9 +459,15 @@ mod tests {
         }
         let data = data.with_reference_mips(2);
         for layers in [1, 2, 4, 8] {
-            let v = BVariant { layers, ..Default::default() };
+            let v = BVariant {
+                layers,
+                ..Default::default()
+            };
             let out = ssdo_b(&data, &params(w, h), &v).unwrap();
-            assert!(out.color.iter().all(|c| (c[3] - 1.0).abs() < 1e-6), "layers {layers}");
+            assert!(
+                out.color.iter().all(|c| (c[3] - 1.0).abs() < 1e-6),
+                "layers {layers}"
+            );
         }
     }
 
@@ -421,13 +478,26 @@ mod tests {
         let l0 = &mut data.levels[0];
         let bad: Vec<usize> = (0..l0.nd.len()).filter(|i| i % 7 == 3).collect();
         for (j, &i) in bad.iter().enumerate() {
-            l0.nd[i] = [f32::NAN, f32::NAN, f32::NAN, if j % 2 == 0 { f32::NAN } else { f32::INFINITY }];
+            l0.nd[i] = [
+                f32::NAN,
+                f32::NAN,
+                f32::NAN,
+                if j % 2 == 0 { f32::NAN } else { f32::INFINITY },
+            ];
         }
         let data = data.with_reference_mips(2);
         for mip in [0, 1, 2] {
-            let v = BVariant { mip, ..Default::default() };
+            let v = BVariant {
+                mip,
+                ..Default::default()
+            };
             let out = ssdo_b(&data, &params(w, h), &v).unwrap();
-            assert!(out.color.iter().chain(&out.indirect).all(|t| t.iter().all(|v| v.is_finite())));
+            assert!(
+                out.color
+                    .iter()
+                    .chain(&out.indirect)
+                    .all(|t| t.iter().all(|v| v.is_finite()))
+            );
             for &i in &bad {
                 let c = data.levels[0].color[i];
                 assert_eq!(out.color[i], [c[0], c[1], c[2], 1.0]);
@@ -443,9 +513,19 @@ mod tests {
     #[test]
     fn missing_levels_and_bad_variants_are_refused() {
         let data = synthetic(16, 8, 1);
-        let v = BVariant { mip: 1, ..Default::default() };
+        let v = BVariant {
+            mip: 1,
+            ..Default::default()
+        };
         assert_eq!(ssdo_b(&data, &params(16, 8), &v).unwrap_err().knob, "mip");
-        let v = BVariant { layers: 3, mip: 0, ..Default::default() };
-        assert_eq!(ssdo_b(&data, &params(16, 8), &v).unwrap_err().knob, "layers");
+        let v = BVariant {
+            layers: 3,
+            mip: 0,
+            ..Default::default()
+        };
+        assert_eq!(
+            ssdo_b(&data, &params(16, 8), &v).unwrap_err().knob,
+            "layers"
+        );
     }
 }

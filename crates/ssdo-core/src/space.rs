@@ -73,9 +73,15 @@ pub fn curated_methods() -> Vec<Variant> {
     use crate::ssdo_c::CVariant;
     vec![
         Variant::A(AVariant::default()),
-        Variant::A(AVariant { blur: 0, ..AVariant::default() }),
+        Variant::A(AVariant {
+            blur: 0,
+            ..AVariant::default()
+        }),
         Variant::B(BVariant::default()),
-        Variant::B(BVariant { layers: 1, ..BVariant::default() }),
+        Variant::B(BVariant {
+            layers: 1,
+            ..BVariant::default()
+        }),
         Variant::C(CVariant::default()),
     ]
 }

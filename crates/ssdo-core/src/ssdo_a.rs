@@ -103,7 +103,12 @@ impl AVariant {
 
     /// Parses a name written by [`AVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let n = NameFields::split(name, "ssdo-a-", 3, "ssdo-a-s{samples}-{rotnone|rot4x4|rothash}-b{blur}")?;
+        let n = NameFields::split(
+            name,
+            "ssdo-a-",
+            3,
+            "ssdo-a-s{samples}-{rotnone|rot4x4|rothash}-b{blur}",
+        )?;
         let r = n.fields[1];
         let rotation = Rotation::ALL
             .into_iter()
@@ -150,9 +155,19 @@ mod tests {
             assert_eq!(AVariant::parse(&v.name()).unwrap(), v);
             v.check_structure().unwrap();
         }
-        let r = AVariant { samples: 10, ..Default::default() }.check_structure().unwrap_err();
+        let r = AVariant {
+            samples: 10,
+            ..Default::default()
+        }
+        .check_structure()
+        .unwrap_err();
         assert_eq!(r.knob, "samples");
-        let r = AVariant { blur: 4, ..Default::default() }.check_structure().unwrap_err();
+        let r = AVariant {
+            blur: 4,
+            ..Default::default()
+        }
+        .check_structure()
+        .unwrap_err();
         assert_eq!(r.knob, "blur");
         assert!(AVariant::parse("ssdo-a-s16-rotx-b5").is_err());
     }

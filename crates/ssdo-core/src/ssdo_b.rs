@@ -68,7 +68,11 @@ impl BVariant {
     /// Checks the knobs against the space's rules.
     pub fn check_structure(&self) -> Result<(), Refusal> {
         if !LAYER_COUNTS.contains(&self.layers) {
-            return Err(Refusal::new("layers", self.layers, format!("one of {LAYER_COUNTS:?}")));
+            return Err(Refusal::new(
+                "layers",
+                self.layers,
+                format!("one of {LAYER_COUNTS:?}"),
+            ));
         }
         if self.mip > MAX_MIP {
             return Err(Refusal::new("mip", self.mip, format!("0..={MAX_MIP}")));
@@ -106,7 +110,12 @@ impl BVariant {
 
     /// Parses a name written by [`BVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let n = NameFields::split(name, "ssdo-b-", 3, "ssdo-b-l{layers}-m{mip}-{sat variant name}")?;
+        let n = NameFields::split(
+            name,
+            "ssdo-b-",
+            3,
+            "ssdo-b-l{layers}-m{mip}-{sat variant name}",
+        )?;
         let sat = SatVariant::parse(n.fields[2]).map_err(|e| n.bad(&e.reason))?;
         Ok(BVariant {
             layers: n.number(0, "l", "layers")?,
@@ -120,7 +129,10 @@ impl BVariant {
         let base = BVariant::default();
         let sats = [
             base.sat,
-            SatVariant { precision: Precision::F32, ..base.sat },
+            SatVariant {
+                precision: Precision::F32,
+                ..base.sat
+            },
             SatVariant {
                 tile: 512,
                 scan: ScanAlgorithm::Blelloch,
@@ -158,7 +170,12 @@ mod tests {
             v.check_structure().unwrap();
         }
         assert_eq!(BVariant::default().dispatches(), 12);
-        let r = BVariant { layers: 3, ..Default::default() }.check_structure().unwrap_err();
+        let r = BVariant {
+            layers: 3,
+            ..Default::default()
+        }
+        .check_structure()
+        .unwrap_err();
         assert_eq!(r.knob, "layers");
         let mut v = BVariant::default();
         v.sat.inputs = InputSet::One;

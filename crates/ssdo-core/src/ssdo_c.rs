@@ -50,7 +50,11 @@ impl CVariant {
     /// Checks the knobs against the space's rules.
     pub fn check_structure(&self) -> Result<(), Refusal> {
         if !KERNELS.contains(&self.kernel) {
-            return Err(Refusal::new("kernel", self.kernel, format!("one of {KERNELS:?}")));
+            return Err(Refusal::new(
+                "kernel",
+                self.kernel,
+                format!("one of {KERNELS:?}"),
+            ));
         }
         if self.mip > MAX_MIP {
             return Err(Refusal::new("mip", self.mip, format!("0..={MAX_MIP}")));
@@ -85,7 +89,11 @@ impl CVariant {
         for &kernel in KERNELS {
             for mip in 0..=MAX_MIP {
                 for edge_fix in [false, true] {
-                    out.push(CVariant { kernel, mip, edge_fix });
+                    out.push(CVariant {
+                        kernel,
+                        mip,
+                        edge_fix,
+                    });
                 }
             }
         }
@@ -108,9 +116,19 @@ mod tests {
         for v in CVariant::space() {
             assert_eq!(CVariant::parse(&v.name()).unwrap(), v);
         }
-        let r = CVariant { kernel: 4, ..Default::default() }.check_structure().unwrap_err();
+        let r = CVariant {
+            kernel: 4,
+            ..Default::default()
+        }
+        .check_structure()
+        .unwrap_err();
         assert_eq!(r.knob, "kernel");
-        let r = CVariant { mip: 3, ..Default::default() }.check_structure().unwrap_err();
+        let r = CVariant {
+            mip: 3,
+            ..Default::default()
+        }
+        .check_structure()
+        .unwrap_err();
         assert_eq!(r.knob, "mip");
     }
 }

@@ -18,7 +18,11 @@ pub fn volume_share(z: f64, mu: f64, r: f64) -> f64 {
 /// psi of eq. 2: `max(v, 0)` up to 1, then `max(2 - v, 0)` (a linear drop over one box depth,
 /// so a foreground object just past the box fades out rather than cutting off).
 pub fn psi(v: f64) -> f64 {
-    if v <= 1.0 { v.max(0.0) } else { (2.0 - v).max(0.0) }
+    if v <= 1.0 {
+        v.max(0.0)
+    } else {
+        (2.0 - v).max(0.0)
+    }
 }
 
 /// Occlusion from a volume share: a half-space (flat surface) fills 1/2 of the box.
@@ -62,7 +66,8 @@ pub fn shade(params: &SsdoParams, c: [f64; 3], occ: f64, d: f64, c_avg: [f64; 3]
     let bleed = hue_flip([0, 1, 2].map(|k| (c[k] - c_avg[k]).clamp(0.0, 1.0)));
     let s = params.indirect_strength as f64 * (1.0 - d) * (1.0 - occ);
     // L_c / pi: the light's radiance scale in the G-buffer's convention (direct = albedo E / pi).
-    let indirect = [0, 1, 2].map(|k| s * bleed[k] * c_avg[k] * (lc[k] * std::f32::consts::FRAC_1_PI as f64));
+    let indirect =
+        [0, 1, 2].map(|k| s * bleed[k] * c_avg[k] * (lc[k] * std::f32::consts::FRAC_1_PI as f64));
     let direct = [0, 1, 2].map(|k| c[k] + (c[k] * (1.0 - occ) * tint[k] - c[k]) * w);
     Shaded {
         color: [0, 1, 2].map(|k| direct[k] + indirect[k]),

@@ -101,10 +101,42 @@ impl GBuffer {
         let levels = mip_levels(width, height);
         let module = render_mip()?;
         ctx.scoped("creating the G-buffer", || {
-            let nd = texture(ctx, "ssdo gbuffer nd", ND_FORMAT, width, height, levels, true);
-            let color = texture(ctx, "ssdo gbuffer color", COLOR_FORMAT, width, height, levels, true);
-            let albedo = texture(ctx, "ssdo gbuffer albedo", ALBEDO_FORMAT, width, height, 1, false);
-            let depth = texture(ctx, "ssdo gbuffer depth", DEPTH_FORMAT, width, height, 1, false);
+            let nd = texture(
+                ctx,
+                "ssdo gbuffer nd",
+                ND_FORMAT,
+                width,
+                height,
+                levels,
+                true,
+            );
+            let color = texture(
+                ctx,
+                "ssdo gbuffer color",
+                COLOR_FORMAT,
+                width,
+                height,
+                levels,
+                true,
+            );
+            let albedo = texture(
+                ctx,
+                "ssdo gbuffer albedo",
+                ALBEDO_FORMAT,
+                width,
+                height,
+                1,
+                false,
+            );
+            let depth = texture(
+                ctx,
+                "ssdo gbuffer depth",
+                DEPTH_FORMAT,
+                width,
+                height,
+                1,
+                false,
+            );
             let views = GBufferViews {
                 width,
                 height,
@@ -159,7 +191,11 @@ impl GBuffer {
     }
 
     /// Encodes the mip pass (levels 1.. from level 0), timed as pairs `first..` when given.
-    pub fn encode_mips(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&crate::Timer, u32)>) {
+    pub fn encode_mips(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        timer: Option<(&crate::Timer, u32)>,
+    ) {
         for (i, bind) in self.mip_binds.iter().enumerate() {
             let (w, h) = mip_size(self.width, self.height, i as u32 + 1);
             dispatch(
@@ -190,7 +226,11 @@ impl GBuffer {
             });
         }
         let texels = self.width as usize * self.height as usize;
-        for (what, len) in [("nd texels", l0.nd.len()), ("colour texels", l0.color.len()), ("albedo texels", data.albedo.len())] {
+        for (what, len) in [
+            ("nd texels", l0.nd.len()),
+            ("colour texels", l0.color.len()),
+            ("albedo texels", data.albedo.len()),
+        ] {
             if len != texels {
                 return Err(GpuError::Size {
                     what: "uploaded G-buffer",

@@ -13,12 +13,12 @@ pub mod pass;
 pub mod raster;
 pub mod readback;
 pub mod sat;
-pub mod texture;
-pub mod timer;
-pub mod util;
 pub mod ssdo_a;
 pub mod ssdo_b;
 pub mod ssdo_c;
+pub mod texture;
+pub mod timer;
+pub mod util;
 
 pub use context::GpuContext;
 pub use copy::CopyPass;

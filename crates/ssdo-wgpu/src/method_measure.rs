@@ -63,14 +63,21 @@ pub fn measure_methods(
     repeats: usize,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Vec<MethodTiming>, GpuError> {
-    let max_passes = methods.iter().map(|m| m.pass_names().len()).max().unwrap_or(1) as u32;
+    let max_passes = methods
+        .iter()
+        .map(|m| m.pass_names().len())
+        .max()
+        .unwrap_or(1) as u32;
     let timer = Timer::new(ctx, max_passes.max(1));
     let n = methods.len();
     let runs = warmup + repeats.max(1);
     // [method] -> samples
     let mut total_wall = vec![Vec::new(); n];
     let mut total_ts = vec![Vec::new(); n];
-    let mut pass_wall: Vec<Vec<Vec<f64>>> = methods.iter().map(|m| vec![Vec::new(); m.pass_names().len()]).collect();
+    let mut pass_wall: Vec<Vec<Vec<f64>>> = methods
+        .iter()
+        .map(|m| vec![Vec::new(); m.pass_names().len()])
+        .collect();
     let mut pass_ts = pass_wall.clone();
     for run in 0..runs {
         progress(run, runs);
@@ -78,7 +85,9 @@ pub fn measure_methods(
             let i = (step + run) % n;
             let m = methods[i];
             let k = m.pass_names().len() as u32;
-            let (wall, ns) = submit_timed(ctx, timer.as_ref(), |enc| m.encode(enc, timer.as_ref().map(|t| (t, 0))))?;
+            let (wall, ns) = submit_timed(ctx, timer.as_ref(), |enc| {
+                m.encode(enc, timer.as_ref().map(|t| (t, 0)))
+            })?;
             if run >= warmup {
                 total_wall[i].push(wall);
                 if let Some(ns) = ns {
@@ -86,7 +95,9 @@ pub fn measure_methods(
                 }
             }
             for p in 0..k {
-                let (wall, ns) = submit_timed(ctx, timer.as_ref(), |enc| m.encode_pass(enc, p, timer.as_ref().map(|t| (t, 0))))?;
+                let (wall, ns) = submit_timed(ctx, timer.as_ref(), |enc| {
+                    m.encode_pass(enc, p, timer.as_ref().map(|t| (t, 0)))
+                })?;
                 if run >= warmup {
                     pass_wall[i][p as usize].push(wall);
                     if let Some(ns) = ns {
@@ -108,16 +119,27 @@ pub fn measure_methods(
     Ok((0..n)
         .map(|i| {
             let names = methods[i].pass_names();
-            let (total, passes) = if plausible { (&total_ts[i], &pass_ts[i]) } else { (&total_wall[i], &pass_wall[i]) };
+            let (total, passes) = if plausible {
+                (&total_ts[i], &pass_ts[i])
+            } else {
+                (&total_wall[i], &pass_wall[i])
+            };
             MethodTiming {
                 variant: methods[i].variant_name(),
                 dispatches: names.len() as u32,
-                timing: if plausible { "timestamps" } else { "wall-clock" },
+                timing: if plausible {
+                    "timestamps"
+                } else {
+                    "wall-clock"
+                },
                 total_ms: Stats::of(total),
                 passes: names
                     .into_iter()
                     .zip(passes)
-                    .map(|(name, s)| PassTiming { name, ms: Stats::of(s) })
+                    .map(|(name, s)| PassTiming {
+                        name,
+                        ms: Stats::of(s),
+                    })
                     .collect(),
             }
         })

@@ -3,8 +3,8 @@
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::readback::read_rgba32f;
-use crate::util::storage_texture;
 use crate::timer::Timer;
+use crate::util::storage_texture;
 use ssdo_core::MethodOutput;
 use ssdo_core::image_pass::OUTPUT_ROW_TEXELS;
 
@@ -28,7 +28,8 @@ impl Output {
     /// Creates both textures.
     pub fn new(ctx: &GpuContext, width: u32, height: u32) -> Self {
         let color = storage_texture(ctx, "ssdo output color", OUTPUT_FORMAT, width, height, 1);
-        let indirect = storage_texture(ctx, "ssdo output indirect", OUTPUT_FORMAT, width, height, 1);
+        let indirect =
+            storage_texture(ctx, "ssdo output indirect", OUTPUT_FORMAT, width, height, 1);
         Output {
             color_view: color.create_view(&Default::default()),
             indirect_view: indirect.create_view(&Default::default()),
@@ -92,7 +93,10 @@ impl OutputStaging {
 
     /// Records the copies into the output textures.
     pub fn encode_copy(&self, encoder: &mut wgpu::CommandEncoder, output: &Output) {
-        for (buffer, texture) in [(&self.color, &output.color), (&self.indirect, &output.indirect)] {
+        for (buffer, texture) in [
+            (&self.color, &output.color),
+            (&self.indirect, &output.indirect),
+        ] {
             let size = texture.size();
             encoder.copy_buffer_to_texture(
                 wgpu::TexelCopyBufferInfo {

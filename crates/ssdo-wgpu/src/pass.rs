@@ -17,7 +17,12 @@ pub trait SsdoPass {
     /// Writes the frame's uniforms (camera, lights, scalar settings).
     fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams);
     /// Records dispatch `index` alone (`0..pass_names().len()`), timed as the given pair.
-    fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>);
+    fn encode_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        index: u32,
+        timer: Option<(&Timer, u32)>,
+    );
     /// Records every dispatch in order; with a timer, dispatch `i` is timed as pair `first + i`.
     fn encode(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&Timer, u32)>) {
         for i in 0..self.pass_names().len() as u32 {

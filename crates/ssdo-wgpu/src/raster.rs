@@ -31,7 +31,9 @@ impl SceneFrame {
         let aspect = width as f32 / height as f32;
         let view = cam.view();
         let proj = cam.projection(aspect);
-        let light = view.transform_vector3(scene.sun.direction).normalize_or(Vec3::Z);
+        let light = view
+            .transform_vector3(scene.sun.direction)
+            .normalize_or(Vec3::Z);
         let v4 = |v: Vec3| [v.x, v.y, v.z, 0.0];
         SceneFrame {
             raster: RasterParams {
@@ -89,15 +91,21 @@ impl SceneRaster {
             return Err(GpuError::Size {
                 what: "vertex buffer",
                 value: format!("{bytes} bytes"),
-                limit: format!("at most {} bytes (max_buffer_size)", ctx.limits.max_buffer_size),
+                limit: format!(
+                    "at most {} bytes (max_buffer_size)",
+                    ctx.limits.max_buffer_size
+                ),
             });
         }
         ctx.scoped("creating the G-buffer raster pass", || {
-            let shader = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("ssdo gbuffer raster"),
-                source: wgpu::ShaderSource::Wgsl(module.wgsl.as_str().into()),
-            });
-            let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3];
+            let shader = ctx
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("ssdo gbuffer raster"),
+                    source: wgpu::ShaderSource::Wgsl(module.wgsl.as_str().into()),
+                });
+            let attributes =
+                wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3];
             let target = |format| {
                 Some(wgpu::ColorTargetState {
                     format,
@@ -105,50 +113,60 @@ impl SceneRaster {
                     write_mask: wgpu::ColorWrites::ALL,
                 })
             };
-            let pipeline = ctx.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("ssdo gbuffer raster"),
-                layout: None,
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: VERTEX_BYTES,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &attributes,
-                    })],
-                },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: None,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &[target(ND_FORMAT), target(ALBEDO_FORMAT), target(COLOR_FORMAT)],
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
-            let vertices = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("ssdo scene vertices"),
-                contents: bytemuck::cast_slice(&interleaved),
-                usage: wgpu::BufferUsages::VERTEX,
-            });
-            let indices = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("ssdo scene indices"),
-                contents: bytemuck::cast_slice(&mesh.indices),
-                usage: wgpu::BufferUsages::INDEX,
-            });
+            let pipeline = ctx
+                .device
+                .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("ssdo gbuffer raster"),
+                    layout: None,
+                    vertex: wgpu::VertexState {
+                        module: &shader,
+                        entry_point: Some("vs_main"),
+                        compilation_options: Default::default(),
+                        buffers: &[Some(wgpu::VertexBufferLayout {
+                            array_stride: VERTEX_BYTES,
+                            step_mode: wgpu::VertexStepMode::Vertex,
+                            attributes: &attributes,
+                        })],
+                    },
+                    primitive: wgpu::PrimitiveState {
+                        cull_mode: None,
+                        ..Default::default()
+                    },
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        format: DEPTH_FORMAT,
+                        depth_write_enabled: Some(true),
+                        depth_compare: Some(wgpu::CompareFunction::Less),
+                        stencil: Default::default(),
+                        bias: Default::default(),
+                    }),
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &shader,
+                        entry_point: Some("fs_main"),
+                        compilation_options: Default::default(),
+                        targets: &[
+                            target(ND_FORMAT),
+                            target(ALBEDO_FORMAT),
+                            target(COLOR_FORMAT),
+                        ],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                });
+            let vertices = ctx
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("ssdo scene vertices"),
+                    contents: bytemuck::cast_slice(&interleaved),
+                    usage: wgpu::BufferUsages::VERTEX,
+                });
+            let indices = ctx
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("ssdo scene indices"),
+                    contents: bytemuck::cast_slice(&mesh.indices),
+                    usage: wgpu::BufferUsages::INDEX,
+                });
             let params = uniform_buffer(ctx, "ssdo raster params", &RasterParams::default());
             let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("ssdo raster"),
@@ -177,11 +195,13 @@ impl SceneRaster {
 
     /// Records the raster pass into level 0 of the G-buffer, then its mip pass.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, gbuffer: &GBuffer) {
-        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor {
-            base_mip_level: 0,
-            mip_level_count: Some(1),
-            ..Default::default()
-        });
+        let view = |t: &wgpu::Texture| {
+            t.create_view(&wgpu::TextureViewDescriptor {
+                base_mip_level: 0,
+                mip_level_count: Some(1),
+                ..Default::default()
+            })
+        };
         let (nd, albedo, color, depth) = (
             view(&gbuffer.nd),
             view(&gbuffer.albedo),

@@ -120,7 +120,9 @@ pub fn read_rgba32f(
     level: u32,
     what: &'static str,
 ) -> Result<Vec<[f32; 4]>, GpuError> {
-    Ok(bytemuck::pod_collect_to_vec(&read_texture_level(ctx, texture, level, 16, what)?))
+    Ok(bytemuck::pod_collect_to_vec(&read_texture_level(
+        ctx, texture, level, 16, what,
+    )?))
 }
 
 /// Reads mip `level` of an `rgba16float` texture as f32 texels.

@@ -99,11 +99,15 @@ fn check_views(ctx: &GpuContext, g: &GBufferViews) -> Result<(), GpuError> {
             limit: "at least level 0 of each".into(),
         });
     }
-    let bytes = (g.width as u64 * g.height as u64 * RAW_TEXEL_BYTES).max(OutputStaging::bytes(g.width, g.height));
+    let bytes = (g.width as u64 * g.height as u64 * RAW_TEXEL_BYTES)
+        .max(OutputStaging::bytes(g.width, g.height));
     if bytes > ctx.limits.max_storage_buffer_binding_size {
         return Err(GpuError::Size {
             what: "blur intermediate or output rows",
-            value: format!("{}x{} x 16 B (rows padded) = {bytes} bytes", g.width, g.height),
+            value: format!(
+                "{}x{} x 16 B (rows padded) = {bytes} bytes",
+                g.width, g.height
+            ),
             limit: format!(
                 "at most {} bytes in one storage buffer binding (max_storage_buffer_binding_size of {})",
                 ctx.limits.max_storage_buffer_binding_size, ctx.limits.source
@@ -141,7 +145,10 @@ impl Sized {
                 use wgpu::BindingResource::TextureView as T;
                 let u = params.as_entire_binding();
                 let (nd, color, albedo) = (&g.nd[0], &g.color[0], &g.albedo);
-                let (out_c, out_i) = (staging.color.as_entire_binding(), staging.indirect.as_entire_binding());
+                let (out_c, out_i) = (
+                    staging.color.as_entire_binding(),
+                    staging.indirect.as_entire_binding(),
+                );
                 let binds = if pipelines.len() == 1 {
                     let p = &pipelines[0].1;
                     vec![bind_group(
@@ -215,9 +222,18 @@ impl SsdoPass for SsdoA {
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
     }
 
-    fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>) {
+    fn encode_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        index: u32,
+        timer: Option<(&Timer, u32)>,
+    ) {
         let groups = image_groups(self.sized.width, self.sized.height);
-        let Some(((pass, pipeline), bind)) = self.pipelines.get(index as usize).zip(self.sized.binds.get(index as usize)) else {
+        let Some(((pass, pipeline), bind)) = self
+            .pipelines
+            .get(index as usize)
+            .zip(self.sized.binds.get(index as usize))
+        else {
             return;
         };
         let label = format!("ssdo-a {pass}");

@@ -108,7 +108,11 @@ fn table_buffer(s: &SatPass) -> Result<&wgpu::Buffer, GpuError> {
 impl SsdoB {
     /// Compiles `variant` for this device and binds it to `gbuffer`. Refuses variants the
     /// device cannot run and G-buffers without the variant's mip level.
-    pub fn new(ctx: &GpuContext, variant: BVariant, gbuffer: &GBufferViews) -> Result<Self, GpuError> {
+    pub fn new(
+        ctx: &GpuContext,
+        variant: BVariant,
+        gbuffer: &GBufferViews,
+    ) -> Result<Self, GpuError> {
         let refused = |refusal: Refusal| GpuError::Refused {
             variant: variant.name(),
             adapter: ctx.name().into(),
@@ -180,36 +184,43 @@ impl Frame {
         check_dimensions(&ctx.limits, g.width, g.height)?;
         let (mw, mh) = mip_size(g.width, g.height, v.mip);
         let levels = v.levels();
-        let (root_color, root_nd, masked, ids, zeros) = ctx.scoped("creating SSDO-B inputs", || {
-            let input = |label| storage_texture(ctx, label, INPUT_FORMAT, mw, mh, 1);
-            let root_color = input("ssdo-b root colour");
-            // Level 0 may hold NaN or inf: its sanitised copy; mips >= 1 are sanitised already.
-            let root_nd = (m == 0).then(|| input("ssdo-b root normal+depth"));
-            let masked = (levels > 0).then(|| masked_array(ctx, mw, mh, v.layers));
-            let ids = (levels >= 2).then(|| {
-                ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("ssdo-b layer ids"),
-                    size: mw as u64 * mh as u64 * 4,
-                    usage: wgpu::BufferUsages::STORAGE,
-                    mapped_at_creation: false,
-                })
-            });
-            let zeros = (levels > 0).then(|| {
-                ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("ssdo-b zeros"),
-                    size: padded_row(mw) as u64 * mh as u64,
-                    usage: wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                })
-            });
-            (root_color, root_nd, masked, ids, zeros)
-        })?;
+        let (root_color, root_nd, masked, ids, zeros) =
+            ctx.scoped("creating SSDO-B inputs", || {
+                let input = |label| storage_texture(ctx, label, INPUT_FORMAT, mw, mh, 1);
+                let root_color = input("ssdo-b root colour");
+                // Level 0 may hold NaN or inf: its sanitised copy; mips >= 1 are sanitised already.
+                let root_nd = (m == 0).then(|| input("ssdo-b root normal+depth"));
+                let masked = (levels > 0).then(|| masked_array(ctx, mw, mh, v.layers));
+                let ids = (levels >= 2).then(|| {
+                    ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("ssdo-b layer ids"),
+                        size: mw as u64 * mh as u64 * 4,
+                        usage: wgpu::BufferUsages::STORAGE,
+                        mapped_at_creation: false,
+                    })
+                });
+                let zeros = (levels > 0).then(|| {
+                    ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("ssdo-b zeros"),
+                        size: padded_row(mw) as u64 * mh as u64,
+                        usage: wgpu::BufferUsages::COPY_SRC,
+                        mapped_at_creation: false,
+                    })
+                });
+                (root_color, root_nd, masked, ids, zeros)
+            })?;
         let root_color_view = root_color.create_view(&Default::default());
         let root_nd_view = match &root_nd {
             Some(t) => t.create_view(&Default::default()),
             None => g.nd[m].clone(),
         };
-        let mut sats = vec![SatPass::new(ctx, v.sat, &[&root_nd_view, &root_color_view], mw, mh)?];
+        let mut sats = vec![SatPass::new(
+            ctx,
+            v.sat,
+            &[&root_nd_view, &root_color_view],
+            mw,
+            mh,
+        )?];
         // Split level j fills masked slots 0..2^j; each slot's table is a pass of its own
         // (tables 2^j + slot), and later levels overwrite the slots after they are summed.
         if let Some(masked) = &masked {
@@ -222,7 +233,10 @@ impl Frame {
                 }
             }
         }
-        let buffers = sats.iter().map(table_buffer).collect::<Result<Vec<_>, _>>()?;
+        let buffers = sats
+            .iter()
+            .map(table_buffer)
+            .collect::<Result<Vec<_>, _>>()?;
         let (prepare, splits, shade, output, staging) = ctx.scoped("binding SSDO-B", || {
             let mut res = vec![
                 params.as_entire_binding(),
@@ -249,7 +263,11 @@ impl Frame {
                         wgpu::BindingResource::TextureView(masked_array),
                     ];
                     res.extend(layout.ids.and(ids.as_ref()).map(|b| b.as_entire_binding()));
-                    res.extend(buffers[..layout.tables as usize].iter().map(|b| b.as_entire_binding()));
+                    res.extend(
+                        buffers[..layout.tables as usize]
+                            .iter()
+                            .map(|b| b.as_entire_binding()),
+                    );
                     bind_group(ctx, "ssdo-b split", pipeline, &res)
                 })
                 .collect();
@@ -284,7 +302,9 @@ impl Frame {
 
     /// Zeroes the first `layers` layers of the masked array (a split writes members only).
     fn zero_slots(&self, encoder: &mut wgpu::CommandEncoder, layers: u32) {
-        let (Some(masked), Some(zeros)) = (&self.masked, &self.zeros) else { return };
+        let (Some(masked), Some(zeros)) = (&self.masked, &self.zeros) else {
+            return;
+        };
         for layer in 0..layers {
             encoder.copy_buffer_to_texture(
                 wgpu::TexelCopyBufferInfo {
@@ -298,7 +318,11 @@ impl Frame {
                 wgpu::TexelCopyTextureInfo {
                     texture: masked,
                     mip_level: 0,
-                    origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: 0,
+                        z: layer,
+                    },
                     aspect: wgpu::TextureAspect::All,
                 },
                 wgpu::Extent3d {
@@ -345,15 +369,36 @@ impl SsdoB {
         let f = &self.frame;
         let mip_groups = image_groups(f.mip_width, f.mip_height);
         match step {
-            Step::Prepare => dispatch(encoder, "ssdo-b prepare", &self.prepare, &f.prepare, mip_groups, timer),
+            Step::Prepare => dispatch(
+                encoder,
+                "ssdo-b prepare",
+                &self.prepare,
+                &f.prepare,
+                mip_groups,
+                timer,
+            ),
             Step::Table(t, pass) => f.sats[t].encode_pass(encoder, pass, timer),
             Step::Split(j) => {
                 f.zero_slots(encoder, 2 << j);
-                dispatch(encoder, "ssdo-b split", &self.splits[j], &f.splits[j], mip_groups, timer)
+                dispatch(
+                    encoder,
+                    "ssdo-b split",
+                    &self.splits[j],
+                    &f.splits[j],
+                    mip_groups,
+                    timer,
+                )
             }
             // The shade pass writes padded rows; the copy into the output belongs to it.
             Step::Shade => timed(encoder, "ssdo-b shade", timer, |encoder| {
-                dispatch(encoder, "ssdo-b shade", &self.shade, &f.shade, mip_groups, None);
+                dispatch(
+                    encoder,
+                    "ssdo-b shade",
+                    &self.shade,
+                    &f.shade,
+                    mip_groups,
+                    None,
+                );
                 f.staging.encode_copy(encoder, &f.output);
             }),
         }
@@ -361,7 +406,12 @@ impl SsdoB {
 
     /// Records dispatch `index` of [`SsdoPass::pass_names`] alone (per-pass timing), timed as
     /// the given pair; an index past the last records nothing.
-    pub fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>) {
+    pub fn encode_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        index: u32,
+        timer: Option<(&Timer, u32)>,
+    ) {
         if let Some(&step) = self.steps().get(index as usize) {
             self.record(encoder, step, timer);
         }
@@ -369,7 +419,12 @@ impl SsdoB {
 }
 
 impl SsdoPass for SsdoB {
-    fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, index: u32, timer: Option<(&Timer, u32)>) {
+    fn encode_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        index: u32,
+        timer: Option<(&Timer, u32)>,
+    ) {
         SsdoB::encode_pass(self, encoder, index, timer)
     }
 

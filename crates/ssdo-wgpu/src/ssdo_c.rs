@@ -11,9 +11,7 @@ use crate::output::{Output, OutputStaging, timed};
 use crate::pass::SsdoPass;
 use crate::timer::Timer;
 use crate::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
-use ssdo_codegen::ssdo_c::{
-    BLUR_RUN, PASS_WORKGROUPS, ROW_WORKGROUP, SHADE_ROWS,
-};
+use ssdo_codegen::ssdo_c::{BLUR_RUN, PASS_WORKGROUPS, ROW_WORKGROUP, SHADE_ROWS};
 use ssdo_core::image_pass::mip_size;
 use ssdo_core::{CVariant, DeviceLimits, Refusal, SsdoParams, Variant};
 

@@ -52,7 +52,8 @@ pub fn uniform_buffer<T: bytemuck::Pod>(ctx: &GpuContext, label: &str, value: &T
         usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
-    ctx.queue.write_buffer(&buffer, 0, bytemuck::bytes_of(value));
+    ctx.queue
+        .write_buffer(&buffer, 0, bytemuck::bytes_of(value));
     buffer
 }
 
