@@ -130,8 +130,14 @@ fn shade(c: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
 // 2i + 1 and 2i + 2); table 0 sums the root, table t >= 1 the first child 2t - 1.
 @group(0) @binding(6) var<storage, read> table0: array<vec4<f32>>;
 
+// The G-buffer mip level a pass reads, and its size (wgpu's rule: halve, floor, at least 1).
 const MIP: u32 = 1u;
-const OFFSET: f32 = 0.5; // what the SAT subtracted from every texel (f32off), added back per box texel
+
+fn mip_size() -> vec2<u32> {
+    return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
+}
+
+const OFFSET: f32 = 0.5f; // what the SAT subtracted from every texel (f32off), added back per box texel
 
 // Box sums of one layer: normal xyz + depth, colour rgb + member count.
 struct Sums {
@@ -145,15 +151,10 @@ struct Box {
     hi: vec2<i32>,
 }
 
-// Size of the mip level (wgpu's rule: halve, floor, at least 1).
-fn mip_dims() -> vec2<u32> {
-    return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
-}
-
 // Box half size in mip texels for depth z: the radius in pixels at z, at mip MIP, rounded
 // half up, at least 1, at most box_max_texels and the image.
 fn box_half(z: f32) -> i32 {
-    let dims = mip_dims();
+    let dims = mip_size();
     let ppu = params.proj.y * f32(params.height) * 0.5 / z;
     let s = params.radius * ppu / f32(1u << MIP);
     let h = min(min(max(floor(s + 0.5), 1.0), params.box_max_texels), f32(max(dims.x, dims.y)));
@@ -162,7 +163,7 @@ fn box_half(z: f32) -> i32 {
 
 // The box of half size h around texel p, clipped to the image.
 fn box_at(p: vec2<i32>, h: i32) -> Box {
-    return Box(max(p - h, vec2(0)), min(p + h, vec2<i32>(mip_dims()) - 1));
+    return Box(max(p - h, vec2(0)), min(p + h, vec2<i32>(mip_size()) - 1));
 }
 
 fn load(t: u32, i: u32) -> vec4<f32> {
@@ -177,7 +178,7 @@ fn entry(t: u32, k: u32, x: i32, y: i32) -> vec4<f32> {
     if x < 0 || y < 0 {
         return vec4(0.0);
     }
-    let dims = mip_dims();
+    let dims = mip_size();
     return load(t, (k * dims.y + u32(y)) * dims.x + u32(x));
 }
 
@@ -222,8 +223,8 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
     out_indirect[o] = indirect;
 }
 
-const MIN_COUNT: f32 = 0.5;                 // ssdo_core::reference_b::MIN_COUNT
-const MIN_NORMAL_LENGTH: f32 = 1e-6; // ssdo_core::reference_b::MIN_NORMAL_LENGTH
+const MIN_COUNT: f32 = 0.5f;                 // ssdo_core::reference_b::MIN_COUNT
+const MIN_NORMAL_LENGTH: f32 = 1e-6f; // ssdo_core::reference_b::MIN_NORMAL_LENGTH
 
 @group(0) @binding(1) var nd0: texture_2d<f32>;
 @group(0) @binding(2) var color0: texture_2d<f32>;
@@ -272,7 +273,7 @@ fn layered_occlusion(t: Texel, z: f32) -> f32 {
 // maps to it (the last texel of a row or column also takes the pixels past 2^MIP * size).
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let dims = mip_dims();
+    let dims = mip_size();
     if any(id.xy >= dims) {
         return;
     }

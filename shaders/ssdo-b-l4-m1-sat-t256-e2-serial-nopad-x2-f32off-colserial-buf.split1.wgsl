@@ -62,8 +62,14 @@ fn project(q: vec3<f32>, size: vec2<f32>) -> vec2<f32> {
 @group(0) @binding(5) var<storage, read> table0: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read> table1: array<vec4<f32>>;
 
+// The G-buffer mip level a pass reads, and its size (wgpu's rule: halve, floor, at least 1).
 const MIP: u32 = 1u;
-const OFFSET: f32 = 0.5; // what the SAT subtracted from every texel (f32off), added back per box texel
+
+fn mip_size() -> vec2<u32> {
+    return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
+}
+
+const OFFSET: f32 = 0.5f; // what the SAT subtracted from every texel (f32off), added back per box texel
 
 // Box sums of one layer: normal xyz + depth, colour rgb + member count.
 struct Sums {
@@ -77,15 +83,10 @@ struct Box {
     hi: vec2<i32>,
 }
 
-// Size of the mip level (wgpu's rule: halve, floor, at least 1).
-fn mip_dims() -> vec2<u32> {
-    return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
-}
-
 // Box half size in mip texels for depth z: the radius in pixels at z, at mip MIP, rounded
 // half up, at least 1, at most box_max_texels and the image.
 fn box_half(z: f32) -> i32 {
-    let dims = mip_dims();
+    let dims = mip_size();
     let ppu = params.proj.y * f32(params.height) * 0.5 / z;
     let s = params.radius * ppu / f32(1u << MIP);
     let h = min(min(max(floor(s + 0.5), 1.0), params.box_max_texels), f32(max(dims.x, dims.y)));
@@ -94,7 +95,7 @@ fn box_half(z: f32) -> i32 {
 
 // The box of half size h around texel p, clipped to the image.
 fn box_at(p: vec2<i32>, h: i32) -> Box {
-    return Box(max(p - h, vec2(0)), min(p + h, vec2<i32>(mip_dims()) - 1));
+    return Box(max(p - h, vec2(0)), min(p + h, vec2<i32>(mip_size()) - 1));
 }
 
 fn load(t: u32, i: u32) -> vec4<f32> {
@@ -110,7 +111,7 @@ fn entry(t: u32, k: u32, x: i32, y: i32) -> vec4<f32> {
     if x < 0 || y < 0 {
         return vec4(0.0);
     }
-    let dims = mip_dims();
+    let dims = mip_size();
     return load(t, (k * dims.y + u32(y)) * dims.x + u32(x));
 }
 
@@ -143,7 +144,7 @@ fn heap_sums(b: Box) -> array<Sums, NODES> {
 }
 
 const FIRST_NODE: u32 = 1u;     // heap index of this level's first layer
-const SPLIT_MARGIN: f32 = 0.01; // ssdo_core::reference_b::SPLIT_MARGIN
+const SPLIT_MARGIN: f32 = 0.01f; // ssdo_core::reference_b::SPLIT_MARGIN
 
 @group(0) @binding(1) var root_nd: texture_2d<f32>;    // the root inputs: normal + depth,
 @group(0) @binding(2) var root_color: texture_2d<f32>; // colour + 1 (zeros for sky)
@@ -152,7 +153,7 @@ const SPLIT_MARGIN: f32 = 0.01; // ssdo_core::reference_b::SPLIT_MARGIN
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let dims = mip_dims();
+    let dims = mip_size();
     if any(id.xy >= dims) {
         return;
     }

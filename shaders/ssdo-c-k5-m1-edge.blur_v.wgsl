@@ -124,9 +124,9 @@ fn shade(c: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
     return out;
 }
 
-// The mip level SSDO-C blurs, and the size of its buffers there (wgpu's rule: halve, floor,
-// at least 1).
+// The G-buffer mip level a pass reads, and its size (wgpu's rule: halve, floor, at least 1).
 const MIP: u32 = 1u;
+
 fn mip_size() -> vec2<u32> {
     return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
 }
@@ -140,7 +140,7 @@ struct Avg {
 
 // Shortest summed normal that is renormalised (shorter sums, where normals cancel, give a
 // zero normal instead of NaN).
-const MIN_NORMAL_LENGTH: f32 = 1e-12;
+const MIN_NORMAL_LENGTH: f32 = 1e-12f;
 
 // A weighted sum divided by its weight, the normal renormalised.
 fn average(sum: Avg, wsum: f32) -> Avg {
@@ -181,7 +181,7 @@ const AXIS = vec2<i32>(0, 1);
 // Texels per invocation along the axis.
 const RUN: i32 = 16;
 // Floor of z * blur_depth_sigma: a sigma of 0 makes the depth weight a hard test, not 0/0.
-const MIN_DEPTH_SCALE: f32 = 1e-20;
+const MIN_DEPTH_SCALE: f32 = 1e-20f;
 // log2(e): exp(x) = exp2(x * LOG2_E).
 const LOG2_E: f32 = 1.442695;
 
@@ -236,10 +236,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let centre = t2;
         let inv_scale = 1.0 / max(centre.nd.w * params.blur_depth_sigma, MIN_DEPTH_SCALE);
         var acc = Acc(centre, 1.0);
-        add_tap(&acc, centre, inv_scale, t0, 0.2780373);
-        add_tap(&acc, centre, inv_scale, t1, 0.726149);
-        add_tap(&acc, centre, inv_scale, t3, 0.726149);
-        add_tap(&acc, centre, inv_scale, t4, 0.2780373);
+        add_tap(&acc, centre, inv_scale, t0, 0.2780373f);
+        add_tap(&acc, centre, inv_scale, t1, 0.726149f);
+        add_tap(&acc, centre, inv_scale, t3, 0.726149f);
+        add_tap(&acc, centre, inv_scale, t4, 0.2780373f);
         let i = u32(c.y) * size.x + u32(c.x);
         if (is_sky(centre.nd.w)) {
             store(i, Avg(vec4(0.0), vec4(0.0)));

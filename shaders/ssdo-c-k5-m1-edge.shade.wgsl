@@ -125,9 +125,9 @@ fn shade(c: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
     return out;
 }
 
-// The mip level SSDO-C blurs, and the size of its buffers there (wgpu's rule: halve, floor,
-// at least 1).
+// The G-buffer mip level a pass reads, and its size (wgpu's rule: halve, floor, at least 1).
 const MIP: u32 = 1u;
+
 fn mip_size() -> vec2<u32> {
     return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
 }
@@ -157,7 +157,7 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
 @group(0) @binding(6) var<storage, read_write> out_indirect: array<vec4<f32>>;
 
 // Half width of the blur's footprint in full-resolution pixels: kernel / 2 texels of mip MIP.
-const FOOTPRINT_HALF_PX: f32 = 5.0;
+const FOOTPRINT_HALF_PX: f32 = 5.0f;
 // Pixels per invocation, in a column.
 const COLUMN: u32 = 4u;
 

@@ -94,6 +94,12 @@ fn render_one(
     render_template(template, ctx, &ctx.name, pass, "main", subgroups)
 }
 
+/// A WGSL `f32` literal that parses back to exactly `v` (Rust's shortest round-trip digits;
+/// naga parses `f`-suffixed literals with `str::parse::<f32>`).
+pub fn f32_literal(v: f32) -> String {
+    format!("{v:?}f")
+}
+
 /// Renders one template with a serialisable context into a module of `variant`.
 pub fn render_template(
     template: &'static str,

@@ -51,11 +51,7 @@ struct AContext {
     row_texels: u32,
 }
 
-/// A WGSL `f32` literal that parses back to exactly `v` (Rust's shortest round-trip digits;
-/// naga parses `f`-suffixed literals with `str::parse::<f32>`).
-pub fn f32_literal(v: f32) -> String {
-    format!("{v:?}f")
-}
+pub use crate::render::f32_literal;
 
 fn vec_literal(v: &[f32]) -> String {
     let parts: Vec<String> = v.iter().map(|&c| f32_literal(c)).collect();

@@ -31,8 +31,14 @@ pub(crate) const TEMPLATES: &[(&str, &str)] = &[
     ),
 ];
 
-/// Pass names of the split levels (at most 8 layers: three levels).
+/// Pass names of the split levels, one per level of the largest layer count.
 const SPLIT_PASSES: [&str; 3] = ["split0", "split1", "split2"];
+// The names cover every level `LAYER_COUNTS` allows (`check_structure` runs before rendering).
+const _: () = assert!(
+    SPLIT_PASSES.len() as u32
+        == ssdo_core::ssdo_b::LAYER_COUNTS[ssdo_core::ssdo_b::LAYER_COUNTS.len() - 1]
+            .trailing_zeros()
+);
 
 /// Binding of the shade pass's first table (after the uniforms, nd, colour, the two outputs
 /// and the mip's normal + depth).
@@ -107,9 +113,9 @@ struct BContext {
     row_texels: u32,
 }
 
-/// A WGSL float literal.
+/// A WGSL float literal of `v` at the shader's f32 precision.
 fn float(v: f64) -> String {
-    format!("{v:?}")
+    crate::render::f32_literal(v as f32)
 }
 
 fn context(v: &BVariant, tables: u32, first_table: u32) -> BContext {
@@ -172,16 +178,7 @@ pub fn render(v: &BVariant) -> Result<Vec<Module>, CodegenError> {
         "prepare",
     )?];
     for level in 0..v.levels() {
-        let pass = SPLIT_PASSES
-            .get(level as usize)
-            .ok_or_else(|| CodegenError::Template {
-                variant: name.clone(),
-                template: "ssdo_b_split.wgsl.tera",
-                message: format!(
-                    "split level {level} has no pass name (at most {} levels)",
-                    SPLIT_PASSES.len()
-                ),
-            })?;
+        let pass = SPLIT_PASSES[level as usize];
         let layout = split_layout(v, level);
         let ctx = BContext {
             level,

@@ -15,10 +15,6 @@ use ssdo_core::uniforms::UniformBlock;
 /// The templates of this method: `(name, text)`.
 pub(crate) const TEMPLATES: &[(&str, &str)] = &[
     (
-        "ssdo_c_mip.wgsl.tera",
-        include_str!("../../../templates/ssdo_c_mip.wgsl.tera"),
-    ),
-    (
         "ssdo_c_blur.wgsl.tera",
         include_str!("../../../templates/ssdo_c_blur.wgsl.tera"),
     ),
@@ -38,8 +34,9 @@ pub const SHADE_ROWS: u32 = 4;
 /// Workgroup of the passes whose invocations walk down columns (`blur_v`, `shade`): the 64
 /// invocations of [`IMAGE_WORKGROUP`], all along one row, so that a workgroup touches a few
 /// image rows (memory pages) at a time instead of 8 times as many; measured on lavapipe, this
-/// makes the shading dispatch 20-40% faster. WebGPU guarantees 256 along x.
-pub const ROW_WORKGROUP: [u32; 2] = [64, 1];
+/// makes the shading dispatch 20-40% faster. Defined (and checked by `CVariant::check`) in
+/// ssdo-core.
+pub use ssdo_core::image_pass::ROW_WORKGROUP;
 
 /// The workgroup of each pass in dispatch order: `blur_h`'s invocations walk along rows and
 /// keep [`IMAGE_WORKGROUP`] (a row-long workgroup measured no faster there).
@@ -126,7 +123,7 @@ struct CContext {
 
 /// An f32 WGSL literal of `x`: the shortest text that reads back as the same f32.
 fn literal(x: f64) -> String {
-    format!("{:?}", x as f32)
+    crate::render::f32_literal(x as f32)
 }
 
 fn context(v: &CVariant, index: usize, pass: &'static str, horizontal: bool) -> CContext {
@@ -256,7 +253,7 @@ mod tests {
         assert!(m[0].wgsl.contains("textureLoad") && !m[1].wgsl.contains("textureLoad"));
         assert!(m[0].wgsl.contains("var t6 = fetch(") && !m[0].wgsl.contains("var t7"));
         assert!(m[2].wgsl.contains("const MIP: u32 = 2u;"));
-        assert!(m[2].wgsl.contains("const FOOTPRINT_HALF_PX: f32 = 14.0;"));
+        assert!(m[2].wgsl.contains("const FOOTPRINT_HALF_PX: f32 = 14.0f;"));
         // Mip 2: footprint rows 0..3, one nearest texel per column of 4.
         assert!(m[2].wgsl.contains("let r2 = ") && !m[2].wgsl.contains("let r3 = "));
         assert!(m[2].wgsl.contains("let a0 = ") && !m[2].wgsl.contains("let a1 = "));

@@ -41,6 +41,10 @@ const SHARED: &[(&str, &str)] = &[
         include_str!("../../../templates/ssdo/common.wgsl"),
     ),
     (
+        "ssdo/mip_level.wgsl",
+        include_str!("../../../templates/ssdo/mip_level.wgsl"),
+    ),
+    (
         "ssdo/output.wgsl",
         include_str!("../../../templates/ssdo/output.wgsl"),
     ),

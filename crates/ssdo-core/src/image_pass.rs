@@ -28,19 +28,31 @@ pub fn mip_size(width: u32, height: u32, level: u32) -> (u32, u32) {
     ((width >> level).max(1), (height >> level).max(1))
 }
 
-/// Refuses a device whose workgroup limits are below the 8x8 image workgroup.
-pub fn check_image_workgroup(limits: &crate::DeviceLimits) -> Result<(), crate::Refusal> {
-    let n = IMAGE_WORKGROUP[0] * IMAGE_WORKGROUP[1];
-    if n > limits.max_invocations_per_workgroup || IMAGE_WORKGROUP[0] > limits.max_workgroup_size_x
-    {
+/// Workgroup of the passes that walk down columns (SSDO-C's vertical blur and shading): 64
+/// along one row (WebGPU guarantees 256 along x), so a workgroup touches few image rows.
+pub const ROW_WORKGROUP: [u32; 2] = [64, 1];
+
+/// Refuses a device on which a `[x, y]` workgroup, named `what`, does not fit.
+pub fn check_workgroup(
+    limits: &crate::DeviceLimits,
+    what: &'static str,
+    [x, y]: [u32; 2],
+) -> Result<(), crate::Refusal> {
+    if x > limits.max_workgroup_size_x || x * y > limits.max_invocations_per_workgroup {
         return Err(crate::Refusal::new(
-            "image workgroup",
-            format!("{}x{}", IMAGE_WORKGROUP[0], IMAGE_WORKGROUP[1]),
+            what,
+            format!("{x}x{y}"),
             format!(
-                "at most {} invocations (max_compute_invocations_per_workgroup of {})",
-                limits.max_invocations_per_workgroup, limits.source
+                "at most {} along x and {} invocations (max_compute_workgroup_size_x and \
+                 max_compute_invocations_per_workgroup of {})",
+                limits.max_workgroup_size_x, limits.max_invocations_per_workgroup, limits.source
             ),
         ));
     }
     Ok(())
+}
+
+/// Refuses a device whose workgroup limits are below the 8x8 image workgroup.
+pub fn check_image_workgroup(limits: &crate::DeviceLimits) -> Result<(), crate::Refusal> {
+    check_workgroup(limits, "image workgroup", IMAGE_WORKGROUP)
 }

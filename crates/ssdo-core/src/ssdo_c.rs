@@ -62,10 +62,16 @@ impl CVariant {
         Ok(())
     }
 
-    /// Checks against a device: the 8x8 image workgroup fits every WebGPU device.
+    /// Checks against a device: the 8x8 image and 64x1 row workgroups (both fit every
+    /// WebGPU device).
     pub fn check(&self, limits: &DeviceLimits) -> Result<(), Refusal> {
         self.check_structure()?;
-        crate::image_pass::check_image_workgroup(limits)
+        crate::image_pass::check_image_workgroup(limits)?;
+        crate::image_pass::check_workgroup(
+            limits,
+            "row workgroup",
+            crate::image_pass::ROW_WORKGROUP,
+        )
     }
 
     /// Parses a name written by [`CVariant::name`].

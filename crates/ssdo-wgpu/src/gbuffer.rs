@@ -78,20 +78,7 @@ fn texture(
     if storage {
         usage |= wgpu::TextureUsages::STORAGE_BINDING;
     }
-    ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: mips,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage,
-        view_formats: &[],
-    })
+    crate::util::texture_2d(ctx, label, format, [width, height, 1], mips, usage)
 }
 
 impl GBuffer {

@@ -154,6 +154,29 @@ pub fn table_error(
     Ok(worst.expect("at least one input"))
 }
 
+/// Records `record` (and the timer's resolve) in an encoder of its own, submits it, waits,
+/// and returns the wall-clock milliseconds and the timer's timestamps.
+pub fn submit_timed(
+    ctx: &GpuContext,
+    timer: Option<&Timer>,
+    record: impl FnOnce(&mut wgpu::CommandEncoder),
+) -> Result<(f64, Option<Vec<f64>>), GpuError> {
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    record(&mut enc);
+    if let Some(t) = timer {
+        t.resolve(&mut enc);
+    }
+    let start = Instant::now();
+    ctx.queue.submit([enc.finish()]);
+    ctx.wait()?;
+    let wall = start.elapsed().as_secs_f64() * 1e3;
+    let ns = match timer {
+        Some(t) => Some(t.read_ns(ctx)?),
+        None => None,
+    };
+    Ok((wall, ns))
+}
+
 /// Builds, checks and times one variant.
 pub fn measure(
     ctx: &GpuContext,
@@ -186,23 +209,14 @@ pub fn measure(
     for run in 0..opts.warmup + opts.repeats.max(1) {
         for step in 0..3 {
             let which = (step + run) % 3;
-            let mut enc = ctx.device.create_command_encoder(&Default::default());
             let pair = timer.as_ref().map(|t| (t, which as u32));
-            match which {
-                0 => copy.encode(&mut enc, pair),
-                i => sat.encode_pass(&mut enc, i as u32 - 1, pair),
-            }
-            if let Some(t) = &timer {
-                t.resolve(&mut enc);
-            }
-            let start = Instant::now();
-            ctx.queue.submit([enc.finish()]);
-            ctx.wait()?;
-            let wall = start.elapsed().as_secs_f64() * 1e3;
+            let (wall, ns) = submit_timed(ctx, timer.as_ref(), |enc| match which {
+                0 => copy.encode(enc, pair),
+                i => sat.encode_pass(enc, i as u32 - 1, pair),
+            })?;
             if run >= opts.warmup {
                 walls[which].push(wall);
-                if let Some(t) = &timer {
-                    let ns = t.read_ns(ctx)?;
+                if let Some(ns) = ns {
                     samples[which].push(Timer::span_ms(&ns, which as u32, which as u32));
                 }
             }

@@ -4,11 +4,10 @@
 
 use crate::context::GpuContext;
 use crate::error::GpuError;
-use crate::measure::Stats;
+use crate::measure::{Stats, submit_timed};
 use crate::pass::SsdoPass;
 use crate::timer::Timer;
 use serde::Serialize;
-use std::time::Instant;
 
 /// One dispatch's time.
 #[derive(Debug, Clone, Serialize)]
@@ -32,27 +31,6 @@ pub struct MethodTiming {
     pub total_ms: Stats,
     /// Each dispatch alone.
     pub passes: Vec<PassTiming>,
-}
-
-fn submit_timed(
-    ctx: &GpuContext,
-    timer: Option<&Timer>,
-    record: impl FnOnce(&mut wgpu::CommandEncoder),
-) -> Result<(f64, Option<Vec<f64>>), GpuError> {
-    let mut enc = ctx.device.create_command_encoder(&Default::default());
-    record(&mut enc);
-    if let Some(t) = timer {
-        t.resolve(&mut enc);
-    }
-    let start = Instant::now();
-    ctx.queue.submit([enc.finish()]);
-    ctx.wait()?;
-    let wall = start.elapsed().as_secs_f64() * 1e3;
-    let ns = match timer {
-        Some(t) => Some(t.read_ns(ctx)?),
-        None => None,
-    };
-    Ok((wall, ns))
 }
 
 /// Times every pass after `warmup` untimed runs, `repeats` timed runs, interleaved.

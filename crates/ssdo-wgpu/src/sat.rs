@@ -164,22 +164,14 @@ pub fn storage_array(
     height: u32,
     layers: u32,
 ) -> wgpu::Texture {
-    ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: layers,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
+    crate::util::texture_2d(
+        ctx,
+        label,
         format,
-        usage: wgpu::TextureUsages::STORAGE_BINDING
-            | wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    })
+        [width, height, layers],
+        1,
+        crate::util::STORAGE_USAGE,
+    )
 }
 
 /// A view of every layer of an array texture.
@@ -192,14 +184,7 @@ pub fn array_view(t: &wgpu::Texture) -> wgpu::TextureView {
 
 /// A uniform buffer holding `p`.
 pub fn params_buffer(ctx: &GpuContext, p: &SatParams) -> wgpu::Buffer {
-    let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("ssdo sat params"),
-        size: size_of::<SatParams>() as u64,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    ctx.queue.write_buffer(&buffer, 0, bytemuck::bytes_of(p));
-    buffer
+    crate::util::uniform_buffer(ctx, "ssdo sat params", p)
 }
 
 impl SatPass {

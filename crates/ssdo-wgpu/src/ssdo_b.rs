@@ -75,22 +75,14 @@ fn padded_row(width: u32) -> u32 {
 /// The masked inputs: two layers per first child of the last split level, which every level
 /// reuses; copied into (zeroed) before each split.
 fn masked_array(ctx: &GpuContext, width: u32, height: u32, layers: u32) -> wgpu::Texture {
-    ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("ssdo-b masked inputs"),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: layers,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: INPUT_FORMAT,
-        usage: wgpu::TextureUsages::STORAGE_BINDING
-            | wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    })
+    crate::util::texture_2d(
+        ctx,
+        "ssdo-b masked inputs",
+        INPUT_FORMAT,
+        [width, height, layers],
+        1,
+        crate::util::STORAGE_USAGE,
+    )
 }
 
 /// The storage buffer of a SAT pass (every SSDO-B variant builds buffer tables).

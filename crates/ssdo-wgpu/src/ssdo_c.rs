@@ -11,9 +11,9 @@ use crate::output::{Output, OutputStaging, timed};
 use crate::pass::SsdoPass;
 use crate::timer::Timer;
 use crate::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
-use ssdo_codegen::ssdo_c::{BLUR_RUN, PASS_WORKGROUPS, ROW_WORKGROUP, SHADE_ROWS};
+use ssdo_codegen::ssdo_c::{BLUR_RUN, PASS_WORKGROUPS, SHADE_ROWS};
 use ssdo_core::image_pass::mip_size;
-use ssdo_core::{CVariant, DeviceLimits, Refusal, SsdoParams, Variant};
+use ssdo_core::{CVariant, Refusal, SsdoParams, Variant};
 
 /// Bytes of one texel of the x pass's output: normal+depth and colour, two `vec4<f32>`.
 const AVG_BYTES: u64 = 32;
@@ -56,7 +56,6 @@ impl SsdoC {
             refusal,
         };
         variant.check(&ctx.limits).map_err(refused)?;
-        check_row_workgroup(&ctx.limits).map_err(refused)?;
         check_gbuffer(ctx, &variant, gbuffer)?;
         let modules = ssdo_codegen::render(&Variant::C(variant))?;
         let name = variant.name();
@@ -117,22 +116,6 @@ impl SsdoC {
             b.shaded.encode_copy(encoder, &b.output);
         });
     }
-}
-
-/// Refuses a device whose workgroups cannot be [`ROW_WORKGROUP`] (every WebGPU device can).
-fn check_row_workgroup(limits: &DeviceLimits) -> Result<(), Refusal> {
-    let [x, y] = ROW_WORKGROUP;
-    if x > limits.max_workgroup_size_x || x * y > limits.max_invocations_per_workgroup {
-        return Err(Refusal::new(
-            "row workgroup",
-            format!("{x}x{y}"),
-            format!(
-                "at most {} along x and {} invocations (limits of {})",
-                limits.max_workgroup_size_x, limits.max_invocations_per_workgroup, limits.source
-            ),
-        ));
-    }
-    Ok(())
 }
 
 /// Checks that the G-buffer has the variant's mip level and that the largest buffers (the x

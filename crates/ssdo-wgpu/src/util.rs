@@ -57,6 +57,38 @@ pub fn uniform_buffer<T: bytemuck::Pod>(ctx: &GpuContext, label: &str, value: &T
     buffer
 }
 
+/// The usages of a texture that shaders write as storage, read as textures, and that copies
+/// read and write.
+pub const STORAGE_USAGE: wgpu::TextureUsages = wgpu::TextureUsages::STORAGE_BINDING
+    .union(wgpu::TextureUsages::TEXTURE_BINDING)
+    .union(wgpu::TextureUsages::COPY_SRC)
+    .union(wgpu::TextureUsages::COPY_DST);
+
+/// A 2D (array) texture of `layers` layers and `mips` levels: every texture the toolkit makes.
+pub fn texture_2d(
+    ctx: &GpuContext,
+    label: &str,
+    format: wgpu::TextureFormat,
+    [width, height, layers]: [u32; 3],
+    mips: u32,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: layers,
+        },
+        mip_level_count: mips,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
 /// A 2D texture with `mips` levels that shaders write as storage and read as textures.
 pub fn storage_texture(
     ctx: &GpuContext,
@@ -66,23 +98,7 @@ pub fn storage_texture(
     height: u32,
     mips: u32,
 ) -> wgpu::Texture {
-    ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: mips,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: wgpu::TextureUsages::STORAGE_BINDING
-            | wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_SRC
-            | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    })
+    texture_2d(ctx, label, format, [width, height, 1], mips, STORAGE_USAGE)
 }
 
 /// A view of one mip level of a 2D texture.
