@@ -54,24 +54,33 @@ fn project(q: vec3<f32>, size: vec2<f32>) -> vec2<f32> {
 @group(0) @binding(2) var<storage, read> src: array<vec4<f32>>;
 @group(0) @binding(3) var color: texture_2d<f32>;
 @group(0) @binding(4) var albedo: texture_2d<f32>;
-@group(0) @binding(5) var<storage, read_write> out_color: array<vec4<f32>>;
-@group(0) @binding(6) var<storage, read_write> out_indirect: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read_write> out_color: array<vec2<u32>>;
+@group(0) @binding(6) var<storage, read_write> out_indirect: array<vec2<u32>>;
 
 // SSDO-A steps 5-7: compose the output from visibility and the bounce's irradiance factor.
 // Needs ssdo/common.wgsl and the pass's `color`, `albedo`, `out_color`, `out_indirect`.
-// A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass)
-// with rows padded to ROW_TEXELS texels, copied into the output textures after the pass (on
-// lavapipe a buffer store plus the copy costs about half a textureStore).
-const ROW_TEXELS: u32 = 16u;
+// A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass,
+// one `vec2<u32>` of four packed f16 per texel) with rows padded to ROW_TEXELS texels, copied
+// into the rgba16float output textures after the pass (on lavapipe a buffer store plus the
+// copy costs about half a textureStore).
+const ROW_TEXELS: u32 = 32u;
+// Largest finite f16: values beyond it are clamped, since pack2x16float leaves them undefined.
+const F16_MAX: f32 = 65504.0;
 
 fn pitch() -> u32 {
     return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
 }
 
+// Four channels as f16, clamped to the finite range.
+fn pack_f16(v: vec4<f32>) -> vec2<u32> {
+    let c = clamp(v, vec4(-F16_MAX), vec4(F16_MAX));
+    return vec2(pack2x16float(c.xy), pack2x16float(c.zw));
+}
+
 fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
     let o = p.y * pitch() + p.x;
-    out_color[o] = color;
-    out_indirect[o] = indirect;
+    out_color[o] = pack_f16(color);
+    out_indirect[o] = pack_f16(indirect);
 }
 
 

@@ -220,19 +220,28 @@ fn heap_sums(b: Box) -> array<Sums, NODES> {
     return s;
 }
 
-// A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass)
-// with rows padded to ROW_TEXELS texels, copied into the output textures after the pass (on
-// lavapipe a buffer store plus the copy costs about half a textureStore).
-const ROW_TEXELS: u32 = 16u;
+// A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass,
+// one `vec2<u32>` of four packed f16 per texel) with rows padded to ROW_TEXELS texels, copied
+// into the rgba16float output textures after the pass (on lavapipe a buffer store plus the
+// copy costs about half a textureStore).
+const ROW_TEXELS: u32 = 32u;
+// Largest finite f16: values beyond it are clamped, since pack2x16float leaves them undefined.
+const F16_MAX: f32 = 65504.0;
 
 fn pitch() -> u32 {
     return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
 }
 
+// Four channels as f16, clamped to the finite range.
+fn pack_f16(v: vec4<f32>) -> vec2<u32> {
+    let c = clamp(v, vec4(-F16_MAX), vec4(F16_MAX));
+    return vec2(pack2x16float(c.xy), pack2x16float(c.zw));
+}
+
 fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
     let o = p.y * pitch() + p.x;
-    out_color[o] = color;
-    out_indirect[o] = indirect;
+    out_color[o] = pack_f16(color);
+    out_indirect[o] = pack_f16(indirect);
 }
 
 const MIN_COUNT: f32 = 0.5f;                 // ssdo_core::reference_b::MIN_COUNT
@@ -240,8 +249,8 @@ const MIN_NORMAL_LENGTH: f32 = 1e-6f; // ssdo_core::reference_b::MIN_NORMAL_LENG
 
 @group(0) @binding(1) var nd0: texture_2d<f32>;
 @group(0) @binding(2) var color0: texture_2d<f32>;
-@group(0) @binding(3) var<storage, read_write> out_color: array<vec4<f32>>;
-@group(0) @binding(4) var<storage, read_write> out_indirect: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read_write> out_color: array<vec2<u32>>;
+@group(0) @binding(4) var<storage, read_write> out_indirect: array<vec2<u32>>;
 // The root layer's normal + depth at MIP (sky = 0): sizes each texel's box.
 @group(0) @binding(5) var nd_mip: texture_2d<f32>;
 

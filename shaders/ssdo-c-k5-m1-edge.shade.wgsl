@@ -132,19 +132,28 @@ fn mip_size() -> vec2<u32> {
     return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
 }
 
-// A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass)
-// with rows padded to ROW_TEXELS texels, copied into the output textures after the pass (on
-// lavapipe a buffer store plus the copy costs about half a textureStore).
-const ROW_TEXELS: u32 = 16u;
+// A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass,
+// one `vec2<u32>` of four packed f16 per texel) with rows padded to ROW_TEXELS texels, copied
+// into the rgba16float output textures after the pass (on lavapipe a buffer store plus the
+// copy costs about half a textureStore).
+const ROW_TEXELS: u32 = 32u;
+// Largest finite f16: values beyond it are clamped, since pack2x16float leaves them undefined.
+const F16_MAX: f32 = 65504.0;
 
 fn pitch() -> u32 {
     return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
 }
 
+// Four channels as f16, clamped to the finite range.
+fn pack_f16(v: vec4<f32>) -> vec2<u32> {
+    let c = clamp(v, vec4(-F16_MAX), vec4(F16_MAX));
+    return vec2(pack2x16float(c.xy), pack2x16float(c.zw));
+}
+
 fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
     let o = p.y * pitch() + p.x;
-    out_color[o] = color;
-    out_indirect[o] = indirect;
+    out_color[o] = pack_f16(color);
+    out_indirect[o] = pack_f16(indirect);
 }
 
 @group(0) @binding(1) var nd0: texture_2d<f32>;
@@ -153,8 +162,8 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
 @group(0) @binding(4) var<storage, read> blurred_depth: array<f32>;
 // The outputs, row by row with rows of `pitch()` texels: the pass copies them into the output
 // textures (on lavapipe a storage-buffer store and a copy cost about half a texture store).
-@group(0) @binding(5) var<storage, read_write> out_color: array<vec4<f32>>;
-@group(0) @binding(6) var<storage, read_write> out_indirect: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read_write> out_color: array<vec2<u32>>;
+@group(0) @binding(6) var<storage, read_write> out_indirect: array<vec2<u32>>;
 
 // Half width of the blur's footprint in full-resolution pixels: kernel / 2 texels of mip MIP.
 const FOOTPRINT_HALF_PX: f32 = 5.0f;

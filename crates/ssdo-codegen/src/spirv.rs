@@ -25,11 +25,11 @@ pub fn validate(m: &Module) -> Result<Validated, CodegenError> {
     };
     let module = naga::front::wgsl::parse_str(&m.wgsl)
         .map_err(|e| fail(e.emit_to_string_with_path(&m.wgsl, &path)))?;
-    let caps = if m.subgroups {
-        Capabilities::SUBGROUP
-    } else {
-        Capabilities::empty()
-    };
+    // pack2x16float (the f16 outputs) is WebGPU core; naga gates it for old GL targets only.
+    let mut caps = Capabilities::SHADER_FLOAT16_IN_FLOAT32;
+    if m.subgroups {
+        caps |= Capabilities::SUBGROUP;
+    }
     let mut validator = Validator::new(ValidationFlags::all(), caps);
     if m.subgroups {
         validator

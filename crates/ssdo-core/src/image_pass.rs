@@ -6,11 +6,11 @@
 pub const IMAGE_WORKGROUP: [u32; 2] = [8, 8];
 
 /// Texels per row of a method's final output buffers are padded to a multiple of this: 256
-/// bytes (WebGPU's `bytes_per_row` alignment of buffer-to-texture copies) of 16-byte
-/// `rgba32float` texels. Final passes write storage buffers and copy them into the output
+/// bytes (WebGPU's `bytes_per_row` alignment of buffer-to-texture copies) of 8-byte
+/// `rgba16float` texels. Final passes write storage buffers and copy them into the output
 /// textures: on lavapipe a storage-buffer store plus the copy costs about half a
 /// `textureStore`.
-pub const OUTPUT_ROW_TEXELS: u32 = 16;
+pub const OUTPUT_ROW_TEXELS: u32 = 32;
 
 /// Deepest G-buffer mip level a method may read (the paper reads 1; 2 halves it again).
 pub const MAX_MIP: u32 = 2;

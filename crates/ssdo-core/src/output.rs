@@ -24,16 +24,18 @@ pub struct OutputError {
     pub rms: f64,
     /// Largest absolute difference.
     pub max_abs: f64,
-    /// Fraction of pixels with any channel differing by more than `tolerance`.
+    /// Fraction of pixels with any channel differing by more than `tolerance` beyond one f16
+    /// step (the GPU outputs are stored as f16, see [`f16_step`]).
     pub outlier_fraction: f64,
-    /// The per-channel tolerance `outlier_fraction` counts against.
+    /// The per-channel tolerance `outlier_fraction` counts against, on top of one f16 step.
     pub tolerance: f64,
     /// Pixels where either side is NaN or infinite.
     pub non_finite: usize,
 }
 
 impl OutputError {
-    /// Compares `gpu` with `reference` at a per-channel `tolerance`.
+    /// Compares `gpu` with `reference` at a per-channel `tolerance` plus one f16 step of the
+    /// larger magnitude (the rounding of the f16 output textures, whichever way the GPU rounds).
     pub fn between(gpu: &MethodOutput, reference: &MethodOutput, tolerance: f64) -> Self {
         assert_eq!((gpu.width, gpu.height), (reference.width, reference.height));
         let (mut sq, mut max_abs, mut outliers, mut non_finite, mut count) =
@@ -50,16 +52,17 @@ impl OutputError {
                         finite = false;
                         continue;
                     }
-                    let d = (a[k] as f64 - b[k] as f64).abs();
+                    let (a, b) = (a[k] as f64, b[k] as f64);
+                    let d = (a - b).abs();
                     sq += d * d;
                     count += 1;
-                    worst = worst.max(d);
+                    max_abs = max_abs.max(d);
+                    worst = worst.max(d - f16_step(a.abs().max(b.abs())));
                 }
             }
             if !finite {
                 non_finite += 1;
             }
-            max_abs = max_abs.max(worst);
             if worst > tolerance || !finite {
                 outliers += 1;
             }
@@ -74,9 +77,46 @@ impl OutputError {
     }
 }
 
+/// The spacing of f16 values at magnitude `x`: 2^(e - 10) for a normal f16 of exponent e, and
+/// 2^-24 (the subnormal spacing) below 2^-14.
+pub fn f16_step(x: f64) -> f64 {
+    let x = x.abs();
+    if x < (-14f64).exp2() {
+        (-24f64).exp2()
+    } else {
+        (x.log2().floor() - 10.0).exp2()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn f16_step_is_the_spacing_of_f16_values() {
+        assert_eq!(f16_step(1.0), 1.0 / 1024.0);
+        assert_eq!(f16_step(1.999), 1.0 / 1024.0);
+        assert_eq!(f16_step(-3.0), 2.0 / 1024.0);
+        assert_eq!(f16_step(1e-6), (-24f64).exp2());
+        assert_eq!(f16_step(0.0), (-24f64).exp2());
+    }
+
+    #[test]
+    fn error_allows_one_f16_step_and_no_more() {
+        let a = MethodOutput {
+            width: 1,
+            height: 1,
+            color: vec![[1.0; 4]],
+            indirect: vec![[0.0; 4]],
+        };
+        let mut b = a.clone();
+        b.color[0][1] = 1.0 + 1.0 / 1024.0;
+        assert_eq!(OutputError::between(&a, &b, 0.0).outlier_fraction, 0.0);
+        b.color[0][1] = 1.0 + 1.5 / 1024.0;
+        let e = OutputError::between(&a, &b, 1e-4);
+        assert_eq!(e.outlier_fraction, 1.0);
+        assert!((e.max_abs - 1.5 / 1024.0).abs() < 1e-9, "{e:?}");
+    }
 
     #[test]
     fn error_counts_outliers_and_non_finite_pixels() {

@@ -2,17 +2,20 @@
 
 use crate::context::GpuContext;
 use crate::error::GpuError;
-use crate::readback::read_rgba32f;
+use crate::readback::read_rgba16f;
 use crate::timer::Timer;
 use crate::util::storage_texture;
 use ssdo_core::MethodOutput;
 use ssdo_core::image_pass::OUTPUT_ROW_TEXELS;
 
-/// Format of both outputs: f32, so GPU and f64 reference compare without a storage rounding.
-pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// Format of both outputs: f16, an engine's usual HDR colour format. Against f32 it halves the
+/// output stores and copies (C's shading dispatch, copies included, measured about 5% faster
+/// on lavapipe); comparisons with the f64 references allow one f16 step
+/// ([`ssdo_core::output::F16_STEP`]).
+pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// A method's output: `color` = final colour (rgb) and visibility (a); `indirect` = the
-/// indirect bounce (rgb). Both full resolution, `rgba32float`, storage-writable.
+/// indirect bounce (rgb). Both full resolution, `rgba16float`, storage-writable.
 pub struct Output {
     /// Final colour and visibility.
     pub color: wgpu::Texture,
@@ -44,14 +47,14 @@ impl Output {
         Ok(MethodOutput {
             width: size.width,
             height: size.height,
-            color: read_rgba32f(ctx, &self.color, 0, "method colour")?,
-            indirect: read_rgba32f(ctx, &self.indirect, 0, "method indirect")?,
+            color: read_rgba16f(ctx, &self.color, 0, "method colour")?,
+            indirect: read_rgba16f(ctx, &self.indirect, 0, "method indirect")?,
         })
     }
 }
 
 /// Bytes of one output texel.
-const OUTPUT_BYTES: u32 = 16;
+const OUTPUT_BYTES: u32 = 8;
 // The padded rows meet the copy's `bytes_per_row` alignment.
 const _: () = assert!(OUTPUT_ROW_TEXELS * OUTPUT_BYTES % wgpu::COPY_BYTES_PER_ROW_ALIGNMENT == 0);
 
