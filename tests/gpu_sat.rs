@@ -102,7 +102,10 @@ fn every_precision_and_scan_matches_the_f64_reference() {
             };
             let m = measure(&ctx, v, w, h, &opts).unwrap_or_else(|e| panic!("{v} at {w}x{h}: {e}"));
             ran += 1;
-            if !(m.error.max_abs <= tolerance(v.precision)) {
+            // Negated so that a NaN error fails too.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let over = !(m.error.max_abs <= tolerance(v.precision));
+            if over {
                 failures.push(format!(
                     "{v} at {w}x{h}: max {:.3e} > {:.1e}",
                     m.error.max_abs,

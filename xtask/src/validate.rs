@@ -30,7 +30,7 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
     let variants = space::all();
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
     let progress = |done: usize, total: usize| {
-        if done % 250 == 0 || done == total {
+        if done.is_multiple_of(250) || done == total {
             eprint!("\rxtask: validated {done}/{total} variants");
             let _ = std::io::stderr().flush();
             if done == total {

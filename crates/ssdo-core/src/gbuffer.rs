@@ -88,8 +88,8 @@ pub fn downsample(parent: &GBufferLevel) -> GBufferLevel {
                 );
                 let i = parent.index(sx, sy);
                 taps += 1;
-                for k in 0..4 {
-                    c[k] += parent.color[i][k] as f64;
+                for (sum, v) in c.iter_mut().zip(parent.color[i]) {
+                    *sum += v as f64;
                 }
                 let t = parent.nd[i];
                 if !is_sky(t[3]) {

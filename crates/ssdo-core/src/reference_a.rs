@@ -375,7 +375,7 @@ mod tests {
             for s in &k {
                 let len = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt() as f64;
                 assert!(
-                    s[2] > 0.0 && len <= 1.0 + 1e-6 && len >= MIN_SAMPLE_LENGTH - 1e-6,
+                    s[2] > 0.0 && (MIN_SAMPLE_LENGTH - 1e-6..=1.0 + 1e-6).contains(&len),
                     "{s:?}"
                 );
                 // w is the cosine of the offset's direction

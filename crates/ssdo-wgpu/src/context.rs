@@ -48,7 +48,7 @@ pub fn device_limits(
         max_workgroup_storage_bytes: limits.max_compute_workgroup_storage_size,
         max_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
         max_texture_dimension_2d: limits.max_texture_dimension_2d,
-        max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size as u64,
+        max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
         max_buffer_size: limits.max_buffer_size,
         subgroups: features.contains(wgpu::Features::SUBGROUP),
         timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),

@@ -56,7 +56,8 @@ impl Output {
 /// Bytes of one output texel.
 const OUTPUT_BYTES: u32 = 8;
 // The padded rows meet the copy's `bytes_per_row` alignment.
-const _: () = assert!(OUTPUT_ROW_TEXELS * OUTPUT_BYTES % wgpu::COPY_BYTES_PER_ROW_ALIGNMENT == 0);
+const _: () =
+    assert!((OUTPUT_ROW_TEXELS * OUTPUT_BYTES).is_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT));
 
 /// Bytes per row of a final pass's output buffers: `width` texels padded for the copy.
 pub fn output_row_bytes(width: u32) -> u64 {
