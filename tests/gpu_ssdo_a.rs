@@ -17,8 +17,8 @@ use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
 use ssdo_wgpu::ssdo_a::SsdoA;
 use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass};
 
-/// Per-channel tolerance the outlier count uses: f32 arithmetic on values of order 1 drifts by
-/// about 1e-6; 1e-3 is far above that and far below one sample's weight (>= 1/32 of 2/N).
+/// Per-channel tolerance the outlier count uses, beyond one f16 step of the value (the outputs'
+/// storage rounding): f32 arithmetic on values of order 1 drifts by about 1e-6; 1e-3 is far above that and far below one sample's weight (>= 1/32 of 2/N).
 const TOLERANCE: f64 = 1e-3;
 /// Largest RMS difference over all channels: outliers included, they stay a small share.
 const RMS_MAX: f64 = 1e-3;
@@ -229,47 +229,6 @@ fn resize_rebinds_to_a_g_buffer_of_another_size() {
     assert_eq!((got.width, got.height), (64, 48));
     let e = OutputError::between(&got, &reference(&params, &data, &variant), TOLERANCE);
     assert_close(&e, "resized");
-}
-
-/// Milliseconds per pass at 1280x720 on this adapter (`--ignored --nocapture`; the acceptance
-/// benchmark is the CLI's, this is a quick look while tuning the shaders).
-#[test]
-#[ignore]
-fn timing_1280x720() {
-    let Some(ctx) = gpu() else { return };
-    let (w, h) = (1280, 720);
-    let (g, _, frame) = synthetic_case(&ctx, w, h, fresh_seed());
-    let params = SsdoParams::new(&frame, &SsdoSettings::default());
-    for variant in [
-        AVariant::default(),
-        AVariant {
-            blur: 0,
-            ..Default::default()
-        },
-    ] {
-        let pass = SsdoA::new(&ctx, variant, g.views()).unwrap();
-        pass.set_frame(&ctx.queue, &params);
-        let n = variant.dispatches();
-        let Some(timer) = ssdo_wgpu::Timer::new(&ctx, n) else {
-            return;
-        };
-        let (mut span, mut wall) = (f64::INFINITY, f64::INFINITY);
-        for _ in 0..5 {
-            let start = std::time::Instant::now();
-            let mut encoder = ctx.device.create_command_encoder(&Default::default());
-            pass.encode(&mut encoder, Some((&timer, 0)));
-            timer.resolve(&mut encoder);
-            ctx.queue.submit([encoder.finish()]);
-            ctx.wait().unwrap();
-            wall = wall.min(start.elapsed().as_secs_f64() * 1e3);
-            let ns = timer.read_ns(&ctx).unwrap();
-            span = span.min(ssdo_wgpu::Timer::span_ms(&ns, 0, n - 1));
-        }
-        eprintln!(
-            "{variant}: {:?} {span:.2} ms on the GPU timer, {wall:.2} ms wall",
-            pass.pass_names()
-        );
-    }
 }
 
 /// Every built-in scene, rasterised at 96x64, under the same bounds as the synthetic inputs;

@@ -27,8 +27,9 @@ use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass};
 /// Largest RMS difference over all channels: what the outlier allowance implies (1% of the
 /// pixels off by 0.1 in half their channels gives 7e-3); the outlier count does the rest.
 const RMS: f64 = 1e-2;
-/// Per-channel difference beyond which a pixel is an outlier: 10x the rounding measured away
-/// from flips, so that any error spread over the image counts.
+/// Per-channel difference, beyond one f16 step of the value (the outputs' storage rounding),
+/// past which a pixel is an outlier: 10x the f32 rounding measured away from flips, so that any
+/// error spread over the image counts.
 const TOLERANCE: f64 = 1e-3;
 /// Largest fraction of outlier pixels (decision flips; see the module docs).
 const OUTLIERS: f64 = 0.01;

@@ -5,8 +5,10 @@
 //!
 //! Norm: `OutputError` over every channel of both outputs. Bounds: no non-finite value, at
 //! most `OUTLIERS` = 0.3% of the pixels (4 of the 1,395 at 45x31) off by more than
-//! `TOLERANCE` = 1e-4 in any channel, and rms <= `RMS` = 0.02. Measured over three runs of
-//! every test: 0 outliers, max |difference| 8e-6 and rms 1.2e-7 (f32 rounding). Outliers are allowed because the method holds
+//! `TOLERANCE` = 1e-4 beyond one f16 step of the value (the outputs are rgba16float) in any
+//! channel, and rms <= `RMS` = 0.02. Measured: 0 outliers; the raw max |difference| is 4.4e-4
+//! and the rms 6.9e-5, both the f16 rounding of the outputs (with f32 outputs they were 8e-6
+//! and 1.2e-7). Outliers are allowed because the method holds
 //! discontinuous decisions that f32 and f64 can take differently at a pixel: StatVO's falloff
 //! (occlusion from up to 1 down to 0 where mu crosses z - r) and the edge fix's threshold;
 //! one such pixel moves up to 7 channels by up to about 1, so the rms bound is the one those
@@ -21,7 +23,8 @@ use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
 use ssdo_wgpu::ssdo_c::SsdoC;
 use ssdo_wgpu::{GBuffer, GpuContext, GpuError, SsdoPass};
 
-/// Per-channel tolerance the outlier fraction counts against (25x the largest difference seen).
+/// Per-channel tolerance beyond one f16 step that the outlier fraction counts against (12x the
+/// largest difference seen with f32 outputs).
 const TOLERANCE: f64 = 1e-4;
 /// Largest rms difference: what the allowed outliers can add.
 const RMS: f64 = 0.02;
@@ -284,134 +287,6 @@ fn bad_variants_and_missing_mips_are_refused() {
     let mut pass2 = SsdoC::new(&ctx, deep, g.views()).unwrap();
     assert!(pass2.resize(&ctx, tiny.views()).is_err());
     assert!(pass.resize(&ctx, g.views()).is_ok());
-}
-
-/// Wall-clock milliseconds of one submission recorded by `record`, after the GPU is idle.
-fn wall_ms(ctx: &GpuContext, record: impl FnOnce(&mut wgpu::CommandEncoder)) -> f64 {
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    record(&mut encoder);
-    let start = std::time::Instant::now();
-    ctx.queue.submit([encoder.finish()]);
-    ctx.wait().expect("frame");
-    start.elapsed().as_secs_f64() * 1e3
-}
-
-/// The median of some samples.
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-/// SSDO-A and SSDO-C (defaults) interleaved in one process on the cornell scene at 1280x720:
-/// wall-clock medians of the whole method and of each of C's dispatches, C/A, and C's mean
-/// visibility with the default `average_normal_power` (0) and with 8 (the earlier weight).
-/// A quick look while tuning (`--ignored --nocapture`); the acceptance benchmark is the CLI's.
-#[test]
-#[ignore]
-fn timing_cornell_1280x720_against_a() {
-    let Some(ctx) = gpu() else { return };
-    let (w, h) = (1280, 720);
-    let scene = ssdo_scenes::builtin("cornell").expect("cornell");
-    let (g, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h).expect("raster");
-    let settings = SsdoSettings::default();
-    let p = SsdoParams::new(&frame.info, &settings);
-    let a = ssdo_wgpu::ssdo_a::SsdoA::new(&ctx, ssdo_core::AVariant::default(), g.views()).unwrap();
-    a.set_frame(&ctx.queue, &p);
-    let c = SsdoC::new(&ctx, CVariant::default(), g.views()).unwrap();
-    c.set_frame(&ctx.queue, &p);
-    let names = c.pass_names();
-    let (mut ta, mut tc) = (Vec::new(), Vec::new());
-    let mut tp = vec![Vec::new(); names.len()];
-    // A takes several times as long as C: one run of A per CPASSES runs of C (the minimum
-    // over many runs is the estimate least disturbed by other work on the machine).
-    const RUNS: usize = 12;
-    const CPASSES: usize = 4;
-    for run in 0..RUNS {
-        let ms_a = wall_ms(&ctx, |e| a.encode(e, None));
-        for _ in 0..CPASSES {
-            let ms_c = wall_ms(&ctx, |e| c.encode(e, None));
-            let ms_p: Vec<f64> = (0..names.len() as u32)
-                .map(|i| wall_ms(&ctx, |e| c.encode_pass(e, i, None)))
-                .collect();
-            if run >= 2 {
-                tc.push(ms_c);
-                for (t, ms) in tp.iter_mut().zip(ms_p) {
-                    t.push(ms);
-                }
-            }
-        }
-        if run >= 2 {
-            ta.push(ms_a);
-        }
-    }
-    let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
-    let (ma, mc) = (median(ta.clone()), median(tc.clone()));
-    eprintln!(
-        "median: A {ma:.1} ms  C {mc:.1} ms  C/A {:.3};  min: A {:.1} C {:.1} C/A {:.3}",
-        mc / ma,
-        min(&ta),
-        min(&tc),
-        min(&tc) / min(&ta)
-    );
-    for (n, t) in names.iter().zip(tp) {
-        eprintln!(
-            "  C {n}: median {:.1} ms, min {:.1}",
-            median(t.clone()),
-            min(&t)
-        );
-    }
-    // The GPU timer's view of one frame (the shading pair also covers the output copies).
-    if let Some(timer) = ssdo_wgpu::Timer::new(&ctx, names.len() as u32) {
-        let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        c.encode(&mut encoder, Some((&timer, 0)));
-        timer.resolve(&mut encoder);
-        ctx.queue.submit([encoder.finish()]);
-        ctx.wait().expect("frame");
-        let ns = timer.read_ns(&ctx).expect("timestamps");
-        let spans: Vec<String> = (0..names.len() as u32)
-            .map(|i| {
-                format!(
-                    "{} {:.1} ms",
-                    names[i as usize],
-                    ssdo_wgpu::Timer::span_ms(&ns, i, i)
-                )
-            })
-            .collect();
-        eprintln!("  GPU timer: {}", spans.join(", "));
-    }
-    let data = g.read(&ctx).expect("readback");
-    let geometry: Vec<usize> = (0..data.levels[0].nd.len())
-        .filter(|&i| !is_sky(data.levels[0].nd[i][3]))
-        .collect();
-    for power in [0.0, 8.0] {
-        let p = SsdoParams::new(
-            &frame.info,
-            &SsdoSettings {
-                average_normal_power: power,
-                ..settings
-            },
-        );
-        c.set_frame(&ctx.queue, &p);
-        let out = run(&ctx, &c, &p);
-        compare(&out, &data, &p, CVariant::default(), "cornell 1280x720");
-        let mean = out.color.iter().map(|t| t[3] as f64).sum::<f64>() / out.color.len() as f64;
-        let on_geometry = geometry
-            .iter()
-            .map(|&i| out.color[i][3] as f64)
-            .sum::<f64>()
-            / geometry.len() as f64;
-        let share = |below: f32| {
-            let n = out.color.iter().filter(|t| t[3] < below).count();
-            100.0 * n as f64 / out.color.len() as f64
-        };
-        eprintln!(
-            "average_normal_power {power}: mean visibility {mean:.4} ({on_geometry:.4} over the \
-             {:.0}% non-sky pixels), {:.2}% of pixels below 0.99, {:.2}% below 0.9",
-            100.0 * geometry.len() as f64 / out.color.len() as f64,
-            share(0.99),
-            share(0.9)
-        );
-    }
 }
 
 /// Every built-in scene, rasterised at 96x64, for the default and the kernel/mip extremes,
