@@ -39,6 +39,23 @@ fn params(frame: &FrameInfo) -> SsdoParams {
     SsdoParams::new(frame, &SsdoSettings::default())
 }
 
+/// The default variant and the kernel/mip extremes, with the edge fix off and on.
+fn default_and_extremes() -> [CVariant; 3] {
+    [
+        CVariant::default(),
+        CVariant {
+            kernel: 3,
+            mip: 0,
+            edge_fix: false,
+        },
+        CVariant {
+            kernel: 9,
+            mip: 2,
+            edge_fix: true,
+        },
+    ]
+}
+
 /// Encodes one frame of `pass`, waits and reads the output back.
 fn run(ctx: &GpuContext, pass: &SsdoC, params: &SsdoParams) -> MethodOutput {
     pass.set_frame(&ctx.queue, params);
@@ -209,19 +226,7 @@ fn nan_and_infinite_depth_are_sky_and_never_reach_the_output() {
     assert!(bad.iter().all(|&i| is_sky(back.levels[0].nd[i][3])));
     let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
     let p = params(&frame);
-    for v in [
-        CVariant::default(),
-        CVariant {
-            kernel: 3,
-            mip: 0,
-            edge_fix: false,
-        },
-        CVariant {
-            kernel: 9,
-            mip: 2,
-            edge_fix: true,
-        },
-    ] {
+    for v in default_and_extremes() {
         let pass = SsdoC::new(&ctx, v, g.views()).unwrap();
         let out = run(&ctx, &pass, &p);
         compare(&out, &back, &p, v, "injected NaN/inf");
@@ -296,19 +301,7 @@ fn every_builtin_scene_matches_the_reference() {
     let Some(ctx) = gpu() else { return };
     for name in ssdo_scenes::BUILTIN_NAMES {
         let (g, data, frame) = ssdo_tests::scene_gbuffer(&ctx, name, 96, 64);
-        for v in [
-            CVariant::default(),
-            CVariant {
-                kernel: 3,
-                mip: 0,
-                edge_fix: false,
-            },
-            CVariant {
-                kernel: 9,
-                mip: 2,
-                edge_fix: true,
-            },
-        ] {
+        for v in default_and_extremes() {
             check(&ctx, &g, &data, &frame, v, name);
             if v == CVariant::default() {
                 let pass = SsdoC::new(&ctx, v, g.views()).expect("SSDO-C pass");

@@ -88,13 +88,8 @@ fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
     }
 }
 
-/// Renders every pass of an SSDO-A variant (refusing structurally invalid ones).
-pub fn render(v: &AVariant) -> Result<Vec<Module>, CodegenError> {
-    v.check_structure()
-        .map_err(|refusal| CodegenError::Refused {
-            variant: v.name(),
-            refusal,
-        })?;
+/// Renders every pass of an SSDO-A variant that `crate::render` has checked.
+pub(crate) fn render(v: &AVariant) -> Result<Vec<Module>, CodegenError> {
     let name = v.name();
     let one = |template: &'static str, pass: &'static str, horizontal: bool| {
         render_template(
@@ -142,10 +137,10 @@ mod tests {
 
     #[test]
     fn refused_variants_name_the_knob() {
-        let e = render(&AVariant {
+        let e = crate::render(&ssdo_core::Variant::A(AVariant {
             samples: 5,
             ..Default::default()
-        })
+        }))
         .unwrap_err();
         assert!(
             matches!(e, CodegenError::Refused { ref refusal, .. } if refusal.knob == "samples"),

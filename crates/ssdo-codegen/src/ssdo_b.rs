@@ -162,13 +162,8 @@ fn context(v: &BVariant, tables: u32, first_table: u32) -> BContext {
     }
 }
 
-/// Renders every pass of an SSDO-B variant.
-pub fn render(v: &BVariant) -> Result<Vec<Module>, CodegenError> {
-    v.check_structure()
-        .map_err(|refusal| CodegenError::Refused {
-            variant: v.name(),
-            refusal,
-        })?;
+/// Renders every pass of an SSDO-B variant that `crate::render` has checked.
+pub(crate) fn render(v: &BVariant) -> Result<Vec<Module>, CodegenError> {
     let name = v.name();
     let one =
         |template, ctx: &BContext, pass| render_template(template, ctx, &name, pass, "main", false);
@@ -277,6 +272,9 @@ mod tests {
             layers: 16,
             ..Default::default()
         };
-        assert!(matches!(render(&v), Err(CodegenError::Refused { .. })));
+        assert!(matches!(
+            crate::render(&ssdo_core::Variant::B(v)),
+            Err(CodegenError::Refused { .. })
+        ));
     }
 }

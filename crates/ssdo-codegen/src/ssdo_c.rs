@@ -162,8 +162,9 @@ fn context(v: &CVariant, index: usize, pass: &'static str, horizontal: bool) -> 
     }
 }
 
-/// Renders every pass of an SSDO-C variant, in dispatch order: `blur_h`, `blur_v`, `shade`.
-pub fn render(v: &CVariant) -> Result<Vec<Module>, CodegenError> {
+/// Renders every pass of an SSDO-C variant that `crate::render` has checked, in dispatch order:
+/// `blur_h`, `blur_v`, `shade`.
+pub(crate) fn render(v: &CVariant) -> Result<Vec<Module>, CodegenError> {
     let name = v.name();
     let blur = |index: usize, pass: &'static str, horizontal: bool| {
         render_template(

@@ -118,6 +118,19 @@ impl GpuContext {
         }
     }
 
+    /// The error for `variant`, refused on this adapter for `refusal`.
+    pub fn refused(
+        &self,
+        variant: impl std::fmt::Display,
+        refusal: ssdo_core::Refusal,
+    ) -> GpuError {
+        GpuError::Refused {
+            variant: variant.to_string(),
+            adapter: self.name().into(),
+            refusal,
+        }
+    }
+
     /// The adapter's name.
     pub fn name(&self) -> &str {
         &self.info.name

@@ -38,15 +38,14 @@ pub fn create(
         Variant::B(v) => Box::new(SsdoB::new(ctx, *v, gbuffer)?),
         Variant::C(v) => Box::new(SsdoC::new(ctx, *v, gbuffer)?),
         Variant::Sat(_) => {
-            return Err(GpuError::Refused {
-                variant: variant.name(),
-                adapter: ctx.name().into(),
-                refusal: Refusal::new(
+            return Err(ctx.refused(
+                variant,
+                Refusal::new(
                     "method",
                     "sat",
                     "an SSDO method variant (ssdo-a-, ssdo-b-, ssdo-c-); SAT variants run with `ssdo sat`",
                 ),
-            });
+            ));
         }
     })
 }

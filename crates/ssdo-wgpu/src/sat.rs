@@ -200,11 +200,7 @@ impl SatPass {
     ) -> Result<Self, GpuError> {
         variant
             .check(&ctx.limits)
-            .map_err(|refusal| GpuError::Refused {
-                variant: variant.name(),
-                adapter: ctx.name().into(),
-                refusal,
-            })?;
+            .map_err(|refusal| ctx.refused(variant, refusal))?;
         check_size(&variant, &ctx.limits, width, height)?;
         if inputs.len() != variant.inputs.count() as usize {
             return Err(GpuError::Size {

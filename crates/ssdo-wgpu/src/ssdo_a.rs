@@ -10,7 +10,7 @@ use crate::pass::SsdoPass;
 use crate::texture::check_dimensions;
 use crate::timer::Timer;
 use crate::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
-use ssdo_codegen::ssdo_a::render;
+use ssdo_codegen::render;
 use ssdo_core::gbuffer::synthetic_frame;
 use ssdo_core::image_pass::image_groups;
 use ssdo_core::{AVariant, SsdoParams, SsdoSettings};
@@ -49,13 +49,9 @@ impl SsdoA {
     ) -> Result<Self, GpuError> {
         variant
             .check(&ctx.limits)
-            .map_err(|refusal| GpuError::Refused {
-                variant: variant.name(),
-                adapter: ctx.name().into(),
-                refusal,
-            })?;
+            .map_err(|refusal| ctx.refused(variant, refusal))?;
         check_views(ctx, gbuffer)?;
-        let modules = render(&variant)?;
+        let modules = render(&ssdo_core::Variant::A(variant))?;
         let name = variant.name();
         let placeholder = SsdoParams::new(
             &synthetic_frame(gbuffer.width, gbuffer.height),

@@ -19,7 +19,7 @@ use crate::sat::{SatPass, Table, array_view};
 use crate::texture::check_dimensions;
 use crate::timer::Timer;
 use crate::util::{bind_group, compute_pipeline, dispatch, storage_texture, uniform_buffer};
-use ssdo_codegen::ssdo_b::{SHADE_FIRST_TABLE, render, split_layout};
+use ssdo_codegen::ssdo_b::{SHADE_FIRST_TABLE, split_layout};
 use ssdo_core::image_pass::{image_groups, mip_size};
 use ssdo_core::{BVariant, Refusal, SsdoParams};
 
@@ -105,11 +105,7 @@ impl SsdoB {
         variant: BVariant,
         gbuffer: &GBufferViews,
     ) -> Result<Self, GpuError> {
-        let refused = |refusal: Refusal| GpuError::Refused {
-            variant: variant.name(),
-            adapter: ctx.name().into(),
-            refusal,
-        };
+        let refused = |refusal: Refusal| ctx.refused(variant, refusal);
         variant.check(&ctx.limits).map_err(refused)?;
         let max_buffers = ctx.device.limits().max_storage_buffers_per_shader_stage;
         if variant.tables() > max_buffers {
@@ -123,7 +119,7 @@ impl SsdoB {
                 ),
             )));
         }
-        let modules = render(&variant)?;
+        let modules = ssdo_codegen::render(&ssdo_core::Variant::B(variant))?;
         let name = variant.name();
         let (params, prepare, splits, shade) = ctx.scoped(&format!("creating {name}"), || {
             let pipe = |i: usize| {

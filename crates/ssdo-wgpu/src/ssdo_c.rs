@@ -50,11 +50,7 @@ impl SsdoC {
         variant: CVariant,
         gbuffer: &GBufferViews,
     ) -> Result<Self, GpuError> {
-        let refused = |refusal: Refusal| GpuError::Refused {
-            variant: variant.name(),
-            adapter: ctx.name().into(),
-            refusal,
-        };
+        let refused = |refusal: Refusal| ctx.refused(variant, refusal);
         variant.check(&ctx.limits).map_err(refused)?;
         check_gbuffer(ctx, &variant, gbuffer)?;
         let modules = ssdo_codegen::render(&Variant::C(variant))?;
@@ -123,10 +119,9 @@ impl SsdoC {
 fn check_gbuffer(ctx: &GpuContext, v: &CVariant, g: &GBufferViews) -> Result<(), GpuError> {
     let levels = g.nd.len().min(g.color.len());
     if v.mip as usize >= levels {
-        return Err(GpuError::Refused {
-            variant: v.name(),
-            adapter: ctx.name().into(),
-            refusal: Refusal::new(
+        return Err(ctx.refused(
+            v,
+            Refusal::new(
                 "mip",
                 v.mip,
                 format!(
@@ -134,7 +129,7 @@ fn check_gbuffer(ctx: &GpuContext, v: &CVariant, g: &GBufferViews) -> Result<(),
                     g.width, g.height
                 ),
             ),
-        });
+        ));
     }
     let (mw, mh) = mip_size(g.width, g.height, v.mip);
     let limit = ctx
@@ -280,12 +275,6 @@ impl SsdoPass for SsdoC {
 
     fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams) {
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
-    }
-
-    fn encode(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&Timer, u32)>) {
-        for i in 0..3 {
-            self.encode_pass(encoder, i, timer.map(|(t, first)| (t, first + i)));
-        }
     }
 
     fn output(&self) -> &Output {
