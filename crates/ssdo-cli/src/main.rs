@@ -2,6 +2,7 @@
 
 mod bench;
 mod bench_methods;
+mod compare_cmd;
 mod picture;
 mod render_cmd;
 mod sat_cmd;
@@ -31,6 +32,9 @@ enum Command {
     Sat(sat_cmd::SatArgs),
     /// Rasterise a scene, run the methods on its G-buffer and write PNGs and a contact sheet.
     Render(render_cmd::RenderArgs),
+    /// Compare the methods with a ray-traced ground truth of the same view (visibility and
+    /// indirect bounce): table, JSON and a picture.
+    Compare(compare_cmd::CompareArgs),
     /// Benchmark the methods on one G-buffer (`ssdo bench`), or sweep SAT variants (`ssdo bench sat`).
     Bench(bench::BenchArgs),
     /// List the adapters this machine offers.
@@ -155,6 +159,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Sat(args) => sat_cmd::run(&args),
         Command::Render(args) => render_cmd::run(&args),
+        Command::Compare(args) => compare_cmd::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Adapters => (|| {
             let names = ssdo_wgpu::context::adapter_names();

@@ -251,6 +251,50 @@ pub fn none_output(data: &ssdo_core::gbuffer::GBufferData) -> MethodOutput {
     }
 }
 
+/// One frame of `variant` (or of `none`) on `gbuffer`, read back.
+pub fn run_method(
+    ctx: &GpuContext,
+    gbuffer: &ssdo_wgpu::GBuffer,
+    data: &ssdo_core::gbuffer::GBufferData,
+    params: &SsdoParams,
+    variant: Option<&Variant>,
+) -> Result<MethodOutput, Failure> {
+    let Some(v) = variant else {
+        return Ok(none_output(data));
+    };
+    let pass = methods::create(ctx, v, gbuffer.views())?;
+    pass.set_frame(&ctx.queue, params);
+    ctx.scoped(&format!("running {v}"), || {
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        pass.encode(&mut enc, None);
+        ctx.queue.submit([enc.finish()]);
+    })?;
+    ctx.wait()?;
+    Ok(pass.output().read(ctx)?)
+}
+
+/// A method's label in pictures and tables: B with its layer count, A and C with their
+/// variant where the lineup holds the method more than once.
+pub fn label(
+    lineup: &[(Method, Option<Variant>)],
+    method: Method,
+    variant: Option<&Variant>,
+) -> String {
+    let repeated = lineup.iter().filter(|(m, _)| *m == method).count() > 1;
+    match variant {
+        Some(Variant::B(b)) => format!(
+            "{} ({} layer{})",
+            method.label(),
+            b.layers,
+            if b.layers == 1 { "" } else { "s" }
+        ),
+        Some(v @ (Variant::A(_) | Variant::C(_))) if repeated => {
+            format!("{} ({})", method.label(), &v.name()["ssdo-a-".len()..])
+        }
+        _ => method.label().to_string(),
+    }
+}
+
 /// Runs `ssdo render`.
 pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     let lineup = a.methods.lineup()?;
@@ -267,33 +311,8 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     let mut vis = Vec::new();
     let mut ind = Vec::new();
     for (method, variant) in &lineup {
-        let out = match variant {
-            None => none_output(&data),
-            Some(v) => {
-                let pass = methods::create(&ctx, v, gbuffer.views())?;
-                pass.set_frame(&ctx.queue, &params);
-                ctx.scoped(&format!("running {v}"), || {
-                    let mut enc = ctx.device.create_command_encoder(&Default::default());
-                    pass.encode(&mut enc, None);
-                    ctx.queue.submit([enc.finish()]);
-                })?;
-                ctx.wait()?;
-                pass.output().read(&ctx)?
-            }
-        };
-        let repeated = lineup.iter().filter(|(m, _)| m == method).count() > 1;
-        let label = match variant {
-            Some(Variant::B(b)) => format!(
-                "{} ({} layer{})",
-                method.label(),
-                b.layers,
-                if b.layers == 1 { "" } else { "s" }
-            ),
-            Some(v @ (Variant::A(_) | Variant::C(_))) if repeated => {
-                format!("{} ({})", method.label(), &v.name()["ssdo-a-".len()..])
-            }
-            _ => method.label().to_string(),
-        };
+        let out = run_method(&ctx, &gbuffer, &data, &params, variant.as_ref())?;
+        let label = label(&lineup, *method, variant.as_ref());
         // Files are named by method, or by variant where a method appears more than once.
         let tag = match variant {
             Some(v) if lineup.iter().filter(|(m, _)| m == method).count() > 1 => v.name(),

@@ -1,5 +1,5 @@
-//! `ssdo render` and `ssdo bench` end to end: pictures written, bad scenes and methods
-//! refused with the valid choices, mesh errors with file and line, and a JSON report.
+//! `ssdo render`, `ssdo bench` and `ssdo compare` end to end: pictures written, bad scenes
+//! and methods refused with the valid choices, mesh errors with file and line, JSON reports.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -146,4 +146,64 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
     let b = &methods[2];
     assert_eq!(b["dispatches"].as_u64(), Some(12));
     assert!((b["paper_ratio_to_a"].as_f64().unwrap() - 2.648).abs() < 0.01);
+}
+
+#[test]
+fn compare_against_the_ray_tracer_on_every_builtin_scene() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = temp("compare");
+    for scene in ["cornell", "contact", "colonnade"] {
+        let json = dir.join(format!("{scene}.json"));
+        let o = ssdo(&[
+            "compare",
+            "--scene",
+            scene,
+            "--size",
+            "96x64",
+            "--samples",
+            "64",
+            "--out",
+            dir.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let methods = v["methods"].as_array().unwrap();
+        let names: Vec<&str> = methods
+            .iter()
+            .map(|m| m["method"].as_str().unwrap())
+            .collect();
+        assert_eq!(names, ["none", "SSDO-A", "SSDO-B", "SSDO-C"], "{scene}");
+        for m in methods {
+            assert!(m["pixels"].as_u64().unwrap() > 1000, "{scene}: {m}");
+            assert!(m["visibility_rms"].as_f64().unwrap().is_finite(), "{m}");
+            assert!(m["indirect_rms"].as_f64().unwrap().is_finite(), "{m}");
+        }
+        // `none` never darkens, so it has no correlation; A samples the same hemisphere as
+        // the ray tracer, so it must land its darkening where the truth's is (measured
+        // 0.74-0.76 at this size) and beat `none`'s error.
+        assert!(methods[0]["visibility_correlation"].is_null(), "{scene}");
+        let (none, a) = (&methods[0], &methods[1]);
+        assert!(
+            a["visibility_correlation"].as_f64().unwrap() > 0.5,
+            "{scene}: {a}"
+        );
+        assert!(
+            a["visibility_rms"].as_f64().unwrap() < none["visibility_rms"].as_f64().unwrap(),
+            "{scene}: {a} vs {none}"
+        );
+        let sheet = std::fs::read(dir.join(scene).join("truth-sheet.png")).unwrap();
+        assert_eq!(&sheet[1..4], b"PNG");
+    }
+}
+
+#[test]
+fn compare_refuses_zero_samples() {
+    let o = ssdo(&["compare", "--samples", "0"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--samples 0"), "{}", stderr(&o));
 }
