@@ -39,7 +39,8 @@ fn params(frame: &FrameInfo) -> SsdoParams {
     SsdoParams::new(frame, &SsdoSettings::default())
 }
 
-/// The default variant and the kernel/mip extremes, with the edge fix off and on.
+/// The default variant (mip 2) and the kernel extremes at mips 0 and 1, with the edge fix off
+/// and on: every mip level between them.
 fn default_and_extremes() -> [CVariant; 3] {
     [
         CVariant::default(),
@@ -50,7 +51,7 @@ fn default_and_extremes() -> [CVariant; 3] {
         },
         CVariant {
             kernel: 9,
-            mip: 2,
+            mip: 1,
             edge_fix: true,
         },
     ]
@@ -294,7 +295,7 @@ fn bad_variants_and_missing_mips_are_refused() {
     assert!(pass.resize(&ctx, g.views()).is_ok());
 }
 
-/// Every built-in scene, rasterised at 96x64, for the default and the kernel/mip extremes,
+/// Every built-in scene, rasterised at 96x64, for the variants of `default_and_extremes`,
 /// under the same bounds as the synthetic inputs; the scenes must also show some occlusion.
 #[test]
 fn every_builtin_scene_matches_the_reference() {

@@ -188,6 +188,11 @@ fn method_subset() -> Vec<Variant> {
             edge_fix: false,
         }),
         Variant::C(CVariant::default()),
+        // The default at mip 1, the level the paper's "second mip level" may also mean.
+        Variant::C(CVariant {
+            mip: 1,
+            ..CVariant::default()
+        }),
         Variant::C(CVariant {
             kernel: 7,
             mip: 2,

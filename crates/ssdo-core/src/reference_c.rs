@@ -480,16 +480,17 @@ mod tests {
     #[test]
     fn reference_c_refuses_missing_or_misshapen_levels_and_bad_knobs() {
         let g = synthetic(8, 8, 1);
-        let r = ssdo_c(&g, &params(8, 8), &CVariant::default()).unwrap_err();
+        let m1 = CVariant {
+            mip: 1,
+            ..CVariant::default()
+        };
+        let r = ssdo_c(&g, &params(8, 8), &m1).unwrap_err();
         assert_eq!(r.knob, "mip");
         let mut g = g.with_reference_mips(1);
         g.levels[1].nd.pop();
-        let r = ssdo_c(&g, &params(8, 8), &CVariant::default()).unwrap_err();
+        let r = ssdo_c(&g, &params(8, 8), &m1).unwrap_err();
         assert_eq!(r.knob, "G-buffer level");
-        let bad = CVariant {
-            kernel: 4,
-            ..CVariant::default()
-        };
+        let bad = CVariant { kernel: 4, ..m1 };
         assert_eq!(ssdo_c(&g, &params(8, 8), &bad).unwrap_err().knob, "kernel");
     }
 }

@@ -21,11 +21,13 @@ pub struct CVariant {
 }
 
 impl Default for CVariant {
-    /// The paper's configuration: a 5x5 kernel over mip 1, with the edge fix.
+    /// The paper's configuration: a 5x5 kernel over its "second mip level" (mip 2; the authors'
+    /// code takes the edge fix from mip 2 as well; `ssdo compare` at 1280x720 finds mip 2 closer
+    /// to the ray tracer than mip 1 on cornell and contact, farther on colonnade), edge fix on.
     fn default() -> Self {
         CVariant {
             kernel: 5,
-            mip: 1,
+            mip: 2,
             edge_fix: true,
         }
     }
