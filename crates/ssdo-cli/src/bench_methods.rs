@@ -7,6 +7,7 @@ use crate::{Failure, parse_size};
 use clap::Args;
 use serde::Serialize;
 use ssdo_core::{Method, OutputError, SsdoParams, Variant};
+use ssdo_wgpu::measure::Stats;
 use ssdo_wgpu::method_measure::{MethodTiming, measure_methods};
 use ssdo_wgpu::{GpuContext, SsdoPass, methods};
 use std::io::Write;
@@ -30,8 +31,9 @@ pub struct MethodBench {
     /// Untimed runs first.
     #[arg(long, default_value_t = 3)]
     pub warmup: usize,
-    /// Timed runs.
-    #[arg(long, default_value_t = 11)]
+    /// Timed runs. 21: on a shared 2-core machine that switches between a fast and a slow
+    /// mode, C/A then stayed within 0.112-0.116 over four runs; with 11 it ranged 0.10-0.16.
+    #[arg(long, default_value_t = 21)]
     pub repeats: usize,
     /// Skip the f64 references (no error column).
     #[arg(long)]
@@ -58,6 +60,9 @@ struct Row {
     ratio_to_a: Option<f64>,
     /// Ratio of the fastest runs: steadier than the medians' on a shared machine.
     ratio_to_a_min: Option<f64>,
+    /// Median over the runs of this method's time over A's in the same run: the machine's
+    /// speed changes between runs cancel in each ratio.
+    ratio_to_a_paired: Option<f64>,
     paper_ratio_to_a: Option<f64>,
     passes: Vec<ssdo_wgpu::method_measure::PassTiming>,
     error: Option<OutputError>,
@@ -119,9 +124,10 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
         .iter()
         .zip(&timings)
         .find(|((m, _, _), _)| *m == Method::A)
-        .map(|(_, t)| t.total_ms);
-    let a_ms = a.map(|s| s.median);
-    let a_min = a.map(|s| s.min);
+        .map(|(_, t)| t);
+    let a_ms = a.map(|s| s.total_ms.median);
+    let a_min = a.map(|s| s.total_ms.min);
+    let a_runs = a.map(|s| s.runs_ms.clone());
     if lineup.iter().any(|(m, _)| *m == Method::None) {
         rows.push(Row {
             method: Method::None.label(),
@@ -134,6 +140,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             runs: 0,
             ratio_to_a: a_ms.map(|_| 0.0),
             ratio_to_a_min: a_ms.map(|_| 0.0),
+            ratio_to_a_paired: a_ms.map(|_| 0.0),
             paper_ratio_to_a: Some(0.0),
             passes: vec![],
             error: None,
@@ -158,8 +165,13 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             dispatches,
             timing,
             total_ms,
+            runs_ms,
             passes,
         } = t;
+        let paired = a_runs.as_ref().map(|a| {
+            let ratios: Vec<f64> = runs_ms.iter().zip(a).map(|(m, a)| m / a).collect();
+            Stats::of(&ratios).median
+        });
         rows.push(Row {
             method: m.label(),
             variant: Some(variant),
@@ -171,6 +183,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             runs: total_ms.runs,
             ratio_to_a: a_ms.map(|a| total_ms.median / a),
             ratio_to_a_min: a_min.map(|a| total_ms.min / a),
+            ratio_to_a_paired: paired,
             paper_ratio_to_a: paper_ratio(*m),
             passes,
             error,
@@ -199,10 +212,10 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
 
 fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
     println!(
-        "\n{scene} at {w}x{h} on {adapter} (medians; x A: ratio of medians, min xA: of the fastest runs, against SSDO-A in this run)"
+        "\n{scene} at {w}x{h} on {adapter} (medians; x A: ratio of medians, min xA: of the fastest runs, pair xA: median of the ratios run by run, against SSDO-A in this run)"
     );
     println!(
-        "{:<8} {:<56} {:>4} {:>10} {:>17} {:>6} {:>6} {:>6} {:>22}",
+        "{:<8} {:<56} {:>4} {:>10} {:>17} {:>6} {:>6} {:>7} {:>6} {:>22}",
         "method",
         "variant",
         "disp",
@@ -210,18 +223,22 @@ fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
         "min..max",
         "x A",
         "min xA",
+        "pair xA",
         "paper",
         "error rms / outliers"
     );
     for r in rows {
         let ratio = r.ratio_to_a.map_or("-".into(), |x| format!("{x:.3}"));
         let ratio_min = r.ratio_to_a_min.map_or("-".into(), |x| format!("{x:.3}"));
+        let paired = r
+            .ratio_to_a_paired
+            .map_or("-".into(), |x| format!("{x:.3}"));
         let paper = r.paper_ratio_to_a.map_or("-".into(), |x| format!("{x:.2}"));
         let err = r.error.map_or("-".into(), |e| {
             format!("{:.1e} / {:.2}%", e.rms, 100.0 * e.outlier_fraction)
         });
         println!(
-            "{:<8} {:<56} {:>4} {:>10.3} {:>17} {:>6} {:>6} {:>6} {:>22}",
+            "{:<8} {:<56} {:>4} {:>10.3} {:>17} {:>6} {:>6} {:>7} {:>6} {:>22}",
             r.method,
             r.variant.as_deref().unwrap_or("-"),
             r.dispatches,
@@ -229,6 +246,7 @@ fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
             format!("{:.3}..{:.3}", r.gpu_ms_min, r.gpu_ms_max),
             ratio,
             ratio_min,
+            paired,
             paper,
             err
         );

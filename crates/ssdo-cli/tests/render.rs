@@ -143,6 +143,11 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
         assert_eq!(e["non_finite"].as_u64(), Some(0), "{m}");
         assert!(e["rms"].as_f64().unwrap() < 1e-2, "{m}");
     }
+    // Run-by-run ratios: A against itself is exactly 1 in every run; the others are positive.
+    assert_eq!(methods[1]["ratio_to_a_paired"].as_f64(), Some(1.0));
+    for m in &methods[2..] {
+        assert!(m["ratio_to_a_paired"].as_f64().unwrap() > 0.0, "{m}");
+    }
     let b = &methods[2];
     assert_eq!(b["dispatches"].as_u64(), Some(12));
     assert!((b["paper_ratio_to_a"].as_f64().unwrap() - 2.648).abs() < 0.01);

@@ -29,6 +29,9 @@ pub struct MethodTiming {
     pub timing: &'static str,
     /// The whole method in one submission.
     pub total_ms: Stats,
+    /// The samples behind `total_ms`, one per timed run in run order: run `r` of every method
+    /// falls in the same round, so ratios between methods can be taken run by run.
+    pub runs_ms: Vec<f64>,
     /// Each dispatch alone.
     pub passes: Vec<PassTiming>,
 }
@@ -111,6 +114,7 @@ pub fn measure_methods(
                     "wall-clock"
                 },
                 total_ms: Stats::of(total),
+                runs_ms: total.clone(),
                 passes: names
                     .into_iter()
                     .zip(passes)
