@@ -109,6 +109,20 @@ fn render_writes_every_picture_and_counts_degenerate_triangles() {
     assert_eq!(&sheet[1..4], b"PNG");
 }
 
+/// The `methods` of a successful run's JSON report, checked to be none, A, B and C in order.
+fn every_method(o: &Output, json: &std::path::Path, what: &str) -> Vec<serde_json::Value> {
+    assert!(o.status.success(), "{what}: {}", stderr(o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    let methods = v["methods"].as_array().unwrap().clone();
+    let names: Vec<&str> = methods
+        .iter()
+        .map(|m| m["method"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["none", "SSDO-A", "SSDO-B", "SSDO-C"], "{what}");
+    methods
+}
+
 #[test]
 fn bench_json_has_every_method_with_time_dispatches_and_error() {
     if !has_adapter() {
@@ -127,15 +141,7 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
         "--json",
         json.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    let methods = v["methods"].as_array().unwrap();
-    let names: Vec<&str> = methods
-        .iter()
-        .map(|m| m["method"].as_str().unwrap())
-        .collect();
-    assert_eq!(names, ["none", "SSDO-A", "SSDO-B", "SSDO-C"]);
+    let methods = every_method(&o, &json, "bench");
     for m in &methods[1..] {
         assert!(m["gpu_ms_median"].as_f64().unwrap() > 0.0, "{m}");
         assert!(m["dispatches"].as_u64().unwrap() >= 1, "{m}");
@@ -174,16 +180,8 @@ fn compare_against_the_ray_tracer_on_every_builtin_scene() {
             "--json",
             json.to_str().unwrap(),
         ]);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-        let methods = v["methods"].as_array().unwrap();
-        let names: Vec<&str> = methods
-            .iter()
-            .map(|m| m["method"].as_str().unwrap())
-            .collect();
-        assert_eq!(names, ["none", "SSDO-A", "SSDO-B", "SSDO-C"], "{scene}");
-        for m in methods {
+        let methods = every_method(&o, &json, scene);
+        for m in &methods {
             assert!(m["pixels"].as_u64().unwrap() > 1000, "{scene}: {m}");
             assert!(m["visibility_rms"].as_f64().unwrap().is_finite(), "{m}");
             assert!(m["indirect_rms"].as_f64().unwrap().is_finite(), "{m}");
