@@ -33,7 +33,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut width, mut height) = (640, 360);
     let mut gbuffer = GBuffer::new(&ctx, width, height)?;
     let mut pass = methods::create(&ctx, &variant, gbuffer.views())?;
-    let settings = SsdoSettings::default();
+    // The variant's method's defaults, at the scene's own radius.
+    let method = methods::method_of(&variant).unwrap_or(ssdo_core::Method::None);
+    let settings = SsdoSettings::for_method(method).with_scene_radius(scene.reach().0);
     let centre = scene.camera.target;
     let offset = scene.camera.eye - centre;
 

@@ -25,7 +25,7 @@ struct SsdoParams {
     edge_threshold: f32,
     average_normal_power: f32,
     brightness: f32,
-    _pad4: u32,
+    paper_shading: f32,
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;

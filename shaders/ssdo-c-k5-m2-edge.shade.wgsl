@@ -4,7 +4,8 @@
 // average depth mu by a bilinear lookup (a nearest one would step by half a texel of depth
 // slope inside each texel and stripe tilted planes with false occlusion); c_avg and D from
 // the nearest texel (smooth quantities, where the steps do not show). The depth box half
-// extent r is the world size of the blur's footprint at the pixel's depth. Sky pixels keep
+// extent is the radius r, capped by the world size of the blur's footprint at the pixel's
+// depth. Sky pixels keep
 // their colour. Each invocation shades a column of COLUMN pixels, which share rows of their
 // bilinear footprints and (at mip >= 1) nearest texels; a column, not a square block, and
 // workgroups along a row, so that neighbouring invocations (lavapipe runs 8 side by side)
@@ -33,7 +34,7 @@ struct SsdoParams {
     edge_threshold: f32,
     average_normal_power: f32,
     brightness: f32,
-    _pad4: u32,
+    paper_shading: f32,
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
@@ -104,24 +105,33 @@ struct Shaded {
     indirect: vec3<f32>,
 }
 
-// Eq. 8 and 9 for one pixel: `c` its direct-lit colour, `occ` = statvo(), `d` = directional(),
-// `c_avg` the average colour around it.
-// Direct: the darkening weight w = saturate(A D occ) (A = params.brightness) blends c towards c (1 - occ) t, where
-// t = L_c / |L_c| * sqrt(3) is the light's tint scaled so white light does not darken by itself.
-// Indirect: I = strength * rho(saturate(c - c_avg)) * c_avg * L_c / pi * (1 - D) * (1 - occ):
-// L_c / pi is the light's radiance scale in the G-buffer's convention (direct = albedo E / pi).
-fn shade(c: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
+// Eq. 7-9, or the light model, for one pixel: `c` its direct-lit colour, `a` its albedo,
+// `occ` = statvo(), `d` = directional(), `c_avg` the average colour around it.
+// Visibility V = 1 - saturate(k occ) (k = params.occlusion_strength): StatVO's, before any
+// light weighting. The light model (params.paper_shading = 0), as SSDO-A composes: the
+// G-buffer colour holds a * sky unoccluded, so occlusion removes a * sky * (1 - V); the
+// occluded share (1 - V) of the hemisphere radiates the neighbourhood's colour c_avg back,
+// I = strength * a * (1 - V) * c_avg.
+// The paper (paper_shading = 1): eq. 8's weight w = saturate(A D (1 - V)) (A =
+// params.brightness) blends c towards c V t, where t = L_c / |L_c| * sqrt(3) is the light's
+// tint scaled so white light does not darken by itself; eq. 9's
+// I = strength * rho(saturate(c - c_avg)) * c_avg * L_c / pi * (1 - D) * V, with L_c / pi the
+// light's radiance scale in the G-buffer's convention (direct = albedo E / pi).
+fn shade(c: vec3<f32>, a: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
+    let v = 1.0 - clamp(params.occlusion_strength * occ, 0.0, 1.0);
+    let model_direct = c - a * params.sky_color.rgb * (1.0 - v);
+    let model_indirect = params.indirect_strength * a * (1.0 - v) * c_avg;
     let lc = params.light_color.xyz;
     let len = length(lc);
     let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
-    let w = clamp(params.brightness * d * occ, 0.0, 1.0);
-    let direct = mix(c, c * (1.0 - occ) * tint, w);
+    let w = clamp(params.brightness * d * (1.0 - v), 0.0, 1.0);
+    let paper_direct = mix(c, c * v * tint, w);
     let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
-    let indirect = params.indirect_strength * bleed * c_avg * (lc * INV_PI) * (1.0 - d) * (1.0 - occ);
+    let paper_indirect = params.indirect_strength * bleed * c_avg * (lc * INV_PI) * (1.0 - d) * v;
     var out: Shaded;
-    out.color = direct + indirect;
-    out.visibility = 1.0 - w * occ;
-    out.indirect = indirect;
+    out.indirect = mix(model_indirect, paper_indirect, params.paper_shading);
+    out.color = mix(model_direct, paper_direct, params.paper_shading) + out.indirect;
+    out.visibility = v;
     return out;
 }
 
@@ -164,6 +174,7 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
 // textures (on lavapipe a storage-buffer store and a copy cost about half a texture store).
 @group(0) @binding(5) var<storage, read_write> out_color: array<vec2<u32>>;
 @group(0) @binding(6) var<storage, read_write> out_indirect: array<vec2<u32>>;
+@group(0) @binding(7) var albedo0: texture_2d<f32>;
 
 // Half width of the blur's footprint in full-resolution pixels: kernel / 2 texels of mip MIP.
 const FOOTPRINT_HALF_PX: f32 = 10.0f;
@@ -211,12 +222,14 @@ fn shade_pixel(p: vec2<u32>, mus: vec4<f32>, avg: vec4<f32>) -> Pixel {
     let w = select(vec4(g.x * g.y, f.x * g.y, g.x * f.y, f.x * f.y), vec4(0.0), sky_mu);
     let weight = dot(w, vec4(1.0));
     let mu = dot(w, mus) / weight;
-    let r = FOOTPRINT_HALF_PX * 2.0 * z / (params.proj.y * f32(params.height));
+    // The depth box: the radius, capped by the world size of the blur's footprint (C sees
+    // nothing beyond it, so a deeper box would only dilute what it does see).
+    let r = min(params.radius, FOOTPRINT_HALF_PX * 2.0 * z / (params.proj.y * f32(params.height)));
     var occ = select(0.0, statvo(z, mu, r), weight > 0.0);
     // Edge fix: the mip average straddles a silhouette (mip-2 jaggies over a
     // full-resolution edge), so its occlusion is not this pixel's.
     occ = select(occ, 0.0, abs(z - mu) / z > params.edge_threshold);
-    let s = shade(c, occ, avg.w, avg.rgb);
+    let s = shade(c, textureLoad(albedo0, p, 0).rgb, occ, avg.w, avg.rgb);
     return Pixel(
         select(vec4(s.color, s.visibility), vec4(c, 1.0), sky),
         select(vec4(s.indirect, 0.0), vec4(0.0), sky),

@@ -46,23 +46,32 @@ struct Shaded {
     indirect: vec3<f32>,
 }
 
-// Eq. 8 and 9 for one pixel: `c` its direct-lit colour, `occ` = statvo(), `d` = directional(),
-// `c_avg` the average colour around it.
-// Direct: the darkening weight w = saturate(A D occ) (A = params.brightness) blends c towards c (1 - occ) t, where
-// t = L_c / |L_c| * sqrt(3) is the light's tint scaled so white light does not darken by itself.
-// Indirect: I = strength * rho(saturate(c - c_avg)) * c_avg * L_c / pi * (1 - D) * (1 - occ):
-// L_c / pi is the light's radiance scale in the G-buffer's convention (direct = albedo E / pi).
-fn shade(c: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
+// Eq. 7-9, or the light model, for one pixel: `c` its direct-lit colour, `a` its albedo,
+// `occ` = statvo(), `d` = directional(), `c_avg` the average colour around it.
+// Visibility V = 1 - saturate(k occ) (k = params.occlusion_strength): StatVO's, before any
+// light weighting. The light model (params.paper_shading = 0), as SSDO-A composes: the
+// G-buffer colour holds a * sky unoccluded, so occlusion removes a * sky * (1 - V); the
+// occluded share (1 - V) of the hemisphere radiates the neighbourhood's colour c_avg back,
+// I = strength * a * (1 - V) * c_avg.
+// The paper (paper_shading = 1): eq. 8's weight w = saturate(A D (1 - V)) (A =
+// params.brightness) blends c towards c V t, where t = L_c / |L_c| * sqrt(3) is the light's
+// tint scaled so white light does not darken by itself; eq. 9's
+// I = strength * rho(saturate(c - c_avg)) * c_avg * L_c / pi * (1 - D) * V, with L_c / pi the
+// light's radiance scale in the G-buffer's convention (direct = albedo E / pi).
+fn shade(c: vec3<f32>, a: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
+    let v = 1.0 - clamp(params.occlusion_strength * occ, 0.0, 1.0);
+    let model_direct = c - a * params.sky_color.rgb * (1.0 - v);
+    let model_indirect = params.indirect_strength * a * (1.0 - v) * c_avg;
     let lc = params.light_color.xyz;
     let len = length(lc);
     let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
-    let w = clamp(params.brightness * d * occ, 0.0, 1.0);
-    let direct = mix(c, c * (1.0 - occ) * tint, w);
+    let w = clamp(params.brightness * d * (1.0 - v), 0.0, 1.0);
+    let paper_direct = mix(c, c * v * tint, w);
     let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
-    let indirect = params.indirect_strength * bleed * c_avg * (lc * INV_PI) * (1.0 - d) * (1.0 - occ);
+    let paper_indirect = params.indirect_strength * bleed * c_avg * (lc * INV_PI) * (1.0 - d) * v;
     var out: Shaded;
-    out.color = direct + indirect;
-    out.visibility = 1.0 - w * occ;
-    out.indirect = indirect;
+    out.indirect = mix(model_indirect, paper_indirect, params.paper_shading);
+    out.color = mix(model_direct, paper_direct, params.paper_shading) + out.indirect;
+    out.visibility = v;
     return out;
 }

@@ -6,7 +6,7 @@ use crate::render_cmd::{MethodArgs, SceneArgs};
 use crate::{Failure, parse_size};
 use clap::Args;
 use serde::Serialize;
-use ssdo_core::{Method, OutputError, SsdoParams, Variant};
+use ssdo_core::{Method, OutputError, Variant};
 use ssdo_wgpu::measure::Stats;
 use ssdo_wgpu::method_measure::{MethodTiming, measure_methods};
 use ssdo_wgpu::{GpuContext, SsdoPass, methods};
@@ -88,16 +88,15 @@ fn paper_ratio(m: Method) -> Option<f64> {
 pub fn run(b: &MethodBench) -> Result<(), Failure> {
     let lineup = b.methods.lineup()?;
     let scene = b.scene.load()?;
-    let settings = b.methods.settings()?;
+    let settings = b.methods.settings(&scene)?;
     let ctx = GpuContext::new(b.adapter.as_deref())?;
     let (w, h) = b.size;
     let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
-    let params = SsdoParams::new(&frame.info, &settings);
     let mut passes: Vec<(Method, Variant, Box<dyn SsdoPass>)> = Vec::new();
     for (m, v) in &lineup {
         if let Some(v) = v {
             let p = methods::create(&ctx, v, gbuffer.views())?;
-            p.set_frame(&ctx.queue, &params);
+            p.set_frame(&ctx.queue, &settings.params(&frame.info, *m));
             passes.push((*m, *v, p));
         }
     }
@@ -152,7 +151,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             Some(data) => {
                 eprint!("f64 reference of {v}... ");
                 let _ = std::io::stderr().flush();
-                let reference = ssdo_core::references::run(v, data, &params)
+                let reference = ssdo_core::references::run(v, data, &settings.params(&frame.info, *m))
                     .ok_or_else(|| Failure::input(format!("{v} has no f64 reference")))?
                     .map_err(|r| Failure::input(format!("{v}: {r}")))?;
                 let gpu = p.output().read(&ctx)?;

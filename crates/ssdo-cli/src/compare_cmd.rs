@@ -1,18 +1,54 @@
-//! `ssdo compare`: every method against the ray-traced ground truth of the same scene and
-//! camera (visibility and the indirect bounce), as a table, JSON and a picture.
+//! `ssdo compare`: every method against the ray-traced ground truth of the same scene, view
+//! and light model: final colour (RMSE, FLIP, SSIM), visibility and the indirect bounce, each
+//! beside "none", as a table, JSON and a picture.
 
+use crate::judge::{Judgement, TruthBudget, judge, truth_cache, truth_frame};
 use crate::picture::{INDIRECT_GAIN, Picture, contact_sheet};
 use crate::render_cmd::{MethodArgs, SceneArgs, label, run_method};
 use crate::{Failure, parse_size};
 use clap::Args;
 use serde::Serialize;
-use ssdo_core::SsdoParams;
-use ssdo_core::gbuffer::is_sky;
-use ssdo_core::truth::{Truth, TruthError, truth_noise};
-use ssdo_scenes::{GroundTruthParams, ground_truth};
+use ssdo_core::Method;
 use ssdo_wgpu::GpuContext;
 use std::path::PathBuf;
 use std::time::Instant;
+
+/// How the ground truth is traced: shared by `ssdo compare` and `ssdo fit`.
+#[derive(Args, Clone)]
+pub struct TruthArgs {
+    /// Hemisphere rays per pixel of the truth's first batch.
+    #[arg(long, default_value_t = 256)]
+    pub samples: u32,
+    /// Rays are added (doubling) until the truth's visibility noise, an RMS of per-pixel
+    /// standard errors, is at most this.
+    #[arg(long, default_value_t = ssdo_scenes::DEFAULT_TARGET_NOISE)]
+    pub noise: f32,
+    /// Never more rays per pixel than this (the report says when the noise target was missed).
+    #[arg(long, default_value_t = 2048)]
+    pub max_samples: u32,
+}
+
+impl TruthArgs {
+    /// The budget, checked.
+    pub fn budget(&self) -> Result<TruthBudget, Failure> {
+        if self.samples == 0 {
+            return Err(Failure::input(
+                "--samples 0: the ground truth needs at least 1 ray per pixel",
+            ));
+        }
+        if !(self.noise.is_finite() && self.noise >= 0.0) {
+            return Err(Failure::input(format!(
+                "--noise {}: must be a finite number >= 0",
+                self.noise
+            )));
+        }
+        Ok(TruthBudget {
+            samples: self.samples,
+            target_noise: self.noise,
+            max_samples: self.max_samples.max(self.samples),
+        })
+    }
+}
 
 /// Arguments of `ssdo compare`.
 #[derive(Args, Clone)]
@@ -21,13 +57,12 @@ pub struct CompareArgs {
     pub scene: SceneArgs,
     #[command(flatten)]
     pub methods: MethodArgs,
-    /// Image size: the ray tracer's cost grows with it (640x360 at 256 rays: about 4 s on 2 cores).
+    #[command(flatten)]
+    pub truth: TruthArgs,
+    /// Image size: the ray tracer's cost grows with it.
     #[arg(long, default_value = "640x360", value_parser = parse_size)]
     pub size: (u32, u32),
-    /// Hemisphere rays per pixel of the ground truth.
-    #[arg(long, default_value_t = 256)]
-    pub samples: u32,
-    /// Output folder (one subfolder per scene) for `truth-sheet.png`.
+    /// Output folder (one subfolder per scene) for `truth-sheet.png`, and the truth cache.
     #[arg(long, default_value = "ssdo-out")]
     pub out: PathBuf,
     /// Also write the results as JSON here.
@@ -44,133 +79,212 @@ struct Row {
     /// `none`, `SSDO-A`, `SSDO-B` or `SSDO-C`, as in `ssdo bench --json`.
     method: &'static str,
     variant: Option<String>,
-    #[serde(flatten)]
-    error: TruthError,
+    final_rmse: f64,
+    final_flip: f64,
+    final_ssim: f64,
+    visibility_rms: f64,
+    visibility_bias: f64,
+    visibility_correlation: Option<f64>,
+    indirect_rms: f64,
+    final_rmse_ratio_to_none: Option<f64>,
+    final_flip_ratio_to_none: Option<f64>,
+    visibility_rms_ratio_to_none: Option<f64>,
+    indirect_rms_ratio_to_none: Option<f64>,
+    pixels: usize,
 }
 
 /// The JSON report.
 #[derive(Serialize)]
 struct Report<'a> {
     scene: &'a str,
+    view: Option<&'a str>,
     adapter: &'a str,
     width: u32,
     height: u32,
-    truth_samples: u32,
     radius: f32,
-    truth_noise_rms: f64,
+    radius_source: &'a str,
+    truth_samples: u32,
+    truth_noise_rms: f32,
+    truth_noise_target: f32,
+    truth_noise_reached: bool,
     methods: Vec<Row>,
+}
+
+fn ratio(x: f64, none: Option<f64>) -> Option<f64> {
+    none.filter(|n| *n > 0.0).map(|n| x / n)
 }
 
 /// Runs `ssdo compare`.
 pub fn run(a: &CompareArgs) -> Result<(), Failure> {
-    if a.samples == 0 {
-        return Err(Failure::input(
-            "--samples 0: the ground truth needs at least 1 ray per pixel",
-        ));
+    let budget = a.truth.budget()?;
+    let mut lineup = a.methods.lineup()?;
+    // "none" is always a row: every ratio is to it.
+    if !lineup.iter().any(|(m, _)| *m == Method::None) {
+        lineup.insert(0, (Method::None, None));
     }
-    let lineup = a.methods.lineup()?;
     let scene = a.scene.load()?;
-    let settings = a.methods.settings()?;
+    let settings = a.methods.settings(&scene)?;
     let ctx = GpuContext::new(a.adapter.as_deref())?;
     let (w, h) = a.size;
-    eprintln!(
-        "ray-tracing the ground truth of {} at {w}x{h}, {} rays per pixel, radius {}",
-        scene.name, a.samples, settings.radius
-    );
-    let start = Instant::now();
-    let gt = ground_truth(
-        &scene,
-        w,
-        h,
-        &GroundTruthParams {
-            samples: a.samples,
-            radius: settings.radius,
-            ..Default::default()
-        },
-    );
-    eprintln!("ground truth in {:.1} s", start.elapsed().as_secs_f64());
     let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
-    let params = SsdoParams::new(&frame.info, &settings);
     let data = gbuffer.read(&ctx)?;
-    let compared: Vec<bool> = (0..gt.depth.len())
-        .map(|i| gt.is_hit(i) && !is_sky(data.levels[0].nd[i][3]))
-        .collect();
-    let indirect: Vec<[f32; 3]> = gt.indirect.iter().map(|v| v.to_array()).collect();
-    let truth = Truth {
-        visibility: &gt.visibility,
-        indirect: &indirect,
-        compared: &compared,
-        samples: a.samples,
+    let start = Instant::now();
+    let truth = truth_frame(
+        &truth_cache(&a.out),
+        &scene,
+        (w, h),
+        settings.reach.radius,
+        budget,
+        &data,
+    )?;
+    eprintln!(
+        "ground truth: {} rays per pixel, visibility noise {:.4} ({} the target {}), {:.1} s",
+        truth.samples,
+        truth.noise,
+        if truth.reached { "within" } else { "ABOVE" },
+        budget.target_noise,
+        start.elapsed().as_secs_f64()
+    );
+    let final_row = |label: String, rgb: &[[f32; 3]]| {
+        let texels: Vec<[f32; 4]> = rgb.iter().map(|c| [c[0], c[1], c[2], 1.0]).collect();
+        (label, Picture::from_linear(w, h, &texels, 1.0))
     };
-    let noise = truth_noise(&truth);
     let as_texels =
         |vis: &[f32]| -> Vec<[f32; 4]> { vis.iter().map(|&v| [0.0, 0.0, 0.0, v]).collect() };
-    let gt_indirect: Vec<[f32; 4]> = indirect.iter().map(|c| [c[0], c[1], c[2], 0.0]).collect();
-    let mut vis_row = vec![(
-        "ray-traced visibility".to_string(),
-        Picture::grey(w, h, &as_texels(&gt.visibility), 3),
+    let gt_indirect: Vec<[f32; 4]> = truth
+        .indirect
+        .iter()
+        .map(|c| [c[0], c[1], c[2], 0.0])
+        .collect();
+    let mut final_pics = vec![final_row("ray-traced final".into(), &truth.color)];
+    let mut flip_pics = vec![(
+        "FLIP error (white = 1)".to_string(),
+        Picture::grey(w, h, &as_texels(&vec![0.0; (w * h) as usize]), 3),
     )];
-    let mut ind_row = vec![(
+    let mut vis_pics = vec![(
+        "ray-traced visibility".to_string(),
+        Picture::grey(w, h, &as_texels(&truth.visibility), 3),
+    )];
+    let mut ind_pics = vec![(
         format!("ray-traced indirect x{INDIRECT_GAIN}"),
         Picture::from_linear(w, h, &gt_indirect, INDIRECT_GAIN),
     )];
-    let mut rows = Vec::new();
+    let mut judged: Vec<(String, Method, Option<String>, Judgement)> = Vec::new();
     for (method, variant) in &lineup {
+        let params = settings.params(&frame.info, *method);
         let out = run_method(&ctx, &gbuffer, &data, &params, variant.as_ref())?;
         let name = label(&lineup, *method, variant.as_ref());
-        vis_row.push((
+        let (j, flip_map) = judge(&out, &truth)?;
+        final_pics.push((name.clone(), Picture::from_linear(w, h, &out.color, 1.0)));
+        flip_pics.push((
+            format!("{name} FLIP"),
+            Picture::grey(w, h, &as_texels(&flip_map), 3),
+        ));
+        vis_pics.push((
             format!("{name} visibility"),
             Picture::grey(w, h, &out.color, 3),
         ));
-        ind_row.push((
+        ind_pics.push((
             format!("{name} indirect x{INDIRECT_GAIN}"),
             Picture::from_linear(w, h, &out.indirect, INDIRECT_GAIN),
         ));
-        rows.push((
-            name,
-            Row {
-                method: method.label(),
-                variant: variant.as_ref().map(|v| v.name()),
-                error: TruthError::between(&out, &truth),
-            },
-        ));
+        judged.push((name, *method, variant.as_ref().map(|v| v.name()), j));
     }
+    let none = judged
+        .iter()
+        .find(|(_, m, _, _)| *m == Method::None)
+        .map(|(_, _, _, j)| *j);
+    let rows: Vec<(String, Row)> = judged
+        .into_iter()
+        .map(|(name, method, variant, j)| {
+            let (f, t) = (j.final_error, j.truth_error);
+            let row = Row {
+                method: method.label(),
+                variant,
+                final_rmse: f.rmse,
+                final_flip: f.flip,
+                final_ssim: f.ssim,
+                visibility_rms: t.visibility_rms,
+                visibility_bias: t.visibility_bias,
+                visibility_correlation: t.visibility_correlation,
+                indirect_rms: t.indirect_rms,
+                final_rmse_ratio_to_none: ratio(f.rmse, none.map(|n| n.final_error.rmse)),
+                final_flip_ratio_to_none: ratio(f.flip, none.map(|n| n.final_error.flip)),
+                visibility_rms_ratio_to_none: ratio(
+                    t.visibility_rms,
+                    none.map(|n| n.truth_error.visibility_rms),
+                ),
+                indirect_rms_ratio_to_none: ratio(
+                    t.indirect_rms,
+                    none.map(|n| n.truth_error.indirect_rms),
+                ),
+                pixels: f.pixels,
+            };
+            (name, row)
+        })
+        .collect();
     println!(
-        "\n{} at {w}x{h} on {} against the ray tracer ({} rays per pixel, radius {}; {} of {} pixels compared)",
+        "\n{}{} at {w}x{h} on {} against the ray tracer ({} rays per pixel, radius {}; {} of {} pixels compared)",
         scene.name,
+        a.scene
+            .view
+            .as_ref()
+            .map_or(String::new(), |v| format!(" ({v})")),
         ctx.name(),
-        a.samples,
-        settings.radius,
-        compared.iter().filter(|c| **c).count(),
-        compared.len()
+        truth.samples,
+        settings.reach.radius,
+        truth.compared.iter().filter(|c| **c).count(),
+        truth.compared.len()
     );
     println!(
-        "{:<22} {:>10} {:>10} {:>8} {:>12}",
-        "method", "vis rms", "vis bias", "vis corr", "indirect rms"
+        "{:<22} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8}",
+        "method",
+        "rmse",
+        "xnone",
+        "FLIP",
+        "xnone",
+        "SSIM",
+        "vis rms",
+        "xnone",
+        "vis cor",
+        "ind rms"
     );
-    for (name, Row { error: e, .. }) in &rows {
-        let corr = e
-            .visibility_correlation
-            .map_or("-".to_string(), |c| format!("{c:.3}"));
+    let x = |r: Option<f64>| r.map_or("-".to_string(), |r| format!("{r:.3}"));
+    for (name, r) in &rows {
         println!(
-            "{name:<22} {:>10.4} {:>+10.4} {corr:>8} {:>12.4}",
-            e.visibility_rms, e.visibility_bias, e.indirect_rms
+            "{name:<22} {:>8.4} {:>7} {:>7.4} {:>7} {:>7.4} {:>7.4} {:>8} {:>7} {:>8.4}",
+            r.final_rmse,
+            x(r.final_rmse_ratio_to_none),
+            r.final_flip,
+            x(r.final_flip_ratio_to_none),
+            r.final_ssim,
+            r.visibility_rms,
+            x(r.visibility_rms_ratio_to_none),
+            x(r.visibility_correlation),
+            r.indirect_rms
         );
     }
-    println!("the truth's own sampling noise in visibility: rms {noise:.4}");
+    println!(
+        "the truth's own sampling noise in visibility: rms {:.4}",
+        truth.noise
+    );
     let dir = a.out.join(&scene.name);
     let path = dir.join("truth-sheet.png");
-    contact_sheet(&[vis_row, ind_row]).save(&path)?;
+    contact_sheet(&[final_pics, flip_pics, vis_pics, ind_pics]).save(&path)?;
     println!("wrote {}", path.display());
     if let Some(json) = &a.json {
         let report = Report {
             scene: &scene.name,
+            view: a.scene.view.as_deref(),
             adapter: ctx.name(),
             width: w,
             height: h,
-            truth_samples: a.samples,
-            radius: settings.radius,
-            truth_noise_rms: noise,
+            radius: settings.reach.radius,
+            radius_source: &settings.reach.source,
+            truth_samples: truth.samples,
+            truth_noise_rms: truth.noise,
+            truth_noise_target: budget.target_noise,
+            truth_noise_reached: truth.reached,
             methods: rows.into_iter().map(|(_, row)| row).collect(),
         };
         let text = serde_json::to_string_pretty(&report).map_err(Failure::input)?;

@@ -3,6 +3,7 @@
 mod bench;
 mod bench_methods;
 mod compare_cmd;
+mod judge;
 mod picture;
 mod render_cmd;
 mod sat_cmd;

@@ -5,7 +5,7 @@ use crate::picture::{INDIRECT_GAIN, Picture, contact_sheet};
 use crate::{Failure, parse_size};
 use clap::Args;
 use glam::Vec3;
-use ssdo_core::{Method, MethodOutput, SsdoParams, SsdoSettings, Variant};
+use ssdo_core::{FrameInfo, Method, MethodOutput, MethodSettings, SsdoParams, Variant};
 use ssdo_scenes::{BUILTIN_NAMES, Scene};
 use ssdo_wgpu::{GpuContext, methods};
 use std::path::{Path, PathBuf};
@@ -13,9 +13,15 @@ use std::path::{Path, PathBuf};
 /// Which scene, seen how: shared by `ssdo render` and `ssdo bench`.
 #[derive(Args, Clone)]
 pub struct SceneArgs {
-    /// A built-in scene (cornell, contact, colonnade) or the path of an .obj or .toml scene file.
+    /// A built-in scene (`ssdo scenes` lists them) or the path of an .obj or .toml scene file.
     #[arg(long, default_value = ssdo_scenes::DEFAULT_SCENE)]
     pub scene: String,
+    /// A named camera view of a built-in scene (default: its first view).
+    #[arg(long)]
+    pub view: Option<String>,
+    /// Put the scene on a ground plane under its bounds (for a single mesh).
+    #[arg(long)]
+    pub ground: bool,
     /// Camera eye `x,y,z` (default: the scene's camera, or a framing of its bounds).
     #[arg(long, value_parser = parse_vec3)]
     pub eye: Option<Vec3>,
@@ -48,10 +54,12 @@ pub struct MethodArgs {
     /// Shortcut: SSDO-B's layer count (1, 2, 4, 8).
     #[arg(long)]
     pub layers: Option<u32>,
-    /// Scalar settings as TOML (`radius = 0.8` ...); unnamed fields keep their defaults.
+    /// Scalar settings as TOML: top-level keys for every method (`radius = 0.8`), tables
+    /// `[a]`, `[b]`, `[c]` for one (as `ssdo fit` writes them); unnamed ones keep their defaults.
     #[arg(long)]
     pub settings: Option<PathBuf>,
-    /// World-space radius (overrides the settings file).
+    /// World-space radius r of every method and of the truth (overrides the settings file and
+    /// the scene's own radius).
     #[arg(long)]
     pub radius: Option<f32>,
 }
@@ -119,8 +127,54 @@ impl SceneArgs {
     /// The scene with the command line's camera and light overrides applied.
     pub fn load(&self) -> Result<Scene, Failure> {
         let mut scene = load_scene(&self.scene)?;
+        if self.ground {
+            scene = scene.with_ground();
+        }
+        if let Some(view) = &self.view {
+            if !BUILTIN_NAMES.contains(&self.scene.as_str()) {
+                return Err(Failure::input(format!(
+                    "--view {view}: only built-in scenes have named views; use --eye and --target for {}",
+                    self.scene
+                )));
+            }
+            let views = ssdo_scenes::views(&self.scene).map_err(Failure::input)?;
+            let Some(v) = views.iter().find(|v| v.name == *view) else {
+                let names: Vec<&str> = views.iter().map(|v| v.name.as_str()).collect();
+                return Err(Failure::input(format!(
+                    "unknown view `{view}` of {}; its views: {}",
+                    self.scene,
+                    names.join(", ")
+                )));
+            };
+            scene.camera = v.camera;
+        }
         apply_overrides(&mut scene, self)?;
         Ok(scene)
+    }
+}
+
+/// The radius every method and the truth use, and where it came from.
+#[derive(Debug, Clone)]
+pub struct Reach {
+    /// World units.
+    pub radius: f32,
+    /// Where it came from, for the console.
+    pub source: String,
+}
+
+/// The per-method settings of a run and the radius they share.
+#[derive(Debug, Clone)]
+pub struct RunSettings {
+    /// Each method's settings, radius included.
+    pub methods: MethodSettings,
+    /// The shared radius.
+    pub reach: Reach,
+}
+
+impl RunSettings {
+    /// The uniforms of `method` for `frame`.
+    pub fn params(&self, frame: &FrameInfo, method: Method) -> SsdoParams {
+        SsdoParams::new(frame, self.methods.get(method))
     }
 }
 
@@ -130,9 +184,11 @@ impl MethodArgs {
         lineup(&self.method, &self.variant, self.layers)
     }
 
-    /// The scalar settings.
-    pub fn settings(&self) -> Result<SsdoSettings, Failure> {
-        settings(self.settings.as_deref(), self.radius)
+    /// The per-method settings and the radius for `scene` (printed).
+    pub fn settings(&self, scene: &Scene) -> Result<RunSettings, Failure> {
+        let s = settings(self.settings.as_deref(), self.radius, scene)?;
+        eprintln!("radius {} ({})", s.reach.radius, s.reach.source);
+        Ok(s)
     }
 }
 
@@ -164,26 +220,78 @@ pub fn apply_overrides(scene: &mut Scene, a: &SceneArgs) -> Result<(), Failure> 
     scene.camera.validate(&scene.name).map_err(Failure::input)
 }
 
-/// The scalar settings: defaults, then the settings file, then `--radius`.
-pub fn settings(path: Option<&Path>, radius: Option<f32>) -> Result<SsdoSettings, Failure> {
-    let mut s = match path {
-        None => SsdoSettings::default(),
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| Failure::input(format!("{}: {e}", p.display())))?;
-            toml::from_str(&text).map_err(|e| Failure::input(format!("{}: {e}", p.display())))?
+/// The settings: each method's defaults, then the settings file (top-level keys for every
+/// method, `[a]`/`[b]`/`[c]` tables for one), then `--radius`; the radius, where neither names
+/// it, is the scene's ([`Scene::reach`]).
+pub fn settings(
+    path: Option<&Path>,
+    radius: Option<f32>,
+    scene: &Scene,
+) -> Result<RunSettings, Failure> {
+    let mut ms = MethodSettings::default();
+    let mut reach = None;
+    if let Some(p) = path {
+        let bad = |e: String| Failure::input(format!("{}: {e}", p.display()));
+        let text = std::fs::read_to_string(p).map_err(|e| bad(e.to_string()))?;
+        let table: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        let number = |key: &str, v: &toml::Value| match v {
+            toml::Value::Float(f) => Ok(*f as f32),
+            toml::Value::Integer(i) => Ok(*i as f32),
+            other => Err(bad(format!("`{key}` = {other:?}: must be a number"))),
+        };
+        for (key, value) in &table {
+            match (key.as_str(), value) {
+                (m @ ("a" | "b" | "c"), toml::Value::Table(t)) => {
+                    let method: Method = m.parse().map_err(Failure::input)?;
+                    for (k, v) in t {
+                        let x = number(k, v)?;
+                        ms.get_mut(method)
+                            .set(k, x)
+                            .map_err(|e| bad(format!("[{m}] {e}")))?;
+                    }
+                }
+                ("radius", v) => {
+                    reach = Some(Reach {
+                        radius: number(key, v)?,
+                        source: format!("from {}", p.display()),
+                    })
+                }
+                (k, v) => {
+                    let x = number(k, v)?;
+                    for m in [Method::A, Method::B, Method::C] {
+                        ms.get_mut(m).set(k, x).map_err(|e| bad(e.to_string()))?;
+                    }
+                }
+            }
         }
-    };
-    if let Some(r) = radius {
-        s.radius = r;
     }
-    if !(s.radius.is_finite() && s.radius > 0.0) {
+    if let Some(r) = radius {
+        reach = Some(Reach {
+            radius: r,
+            source: "--radius".into(),
+        });
+    }
+    let reach = reach.unwrap_or_else(|| {
+        let (r, source) = scene.reach();
+        let source = match source {
+            ssdo_scenes::ReachSource::Scene => format!("the scene {}'s own", scene.name),
+            ssdo_scenes::ReachSource::BoundsDiagonal => format!(
+                "{} of the scene's bounding-box diagonal",
+                ssdo_scenes::DEFAULT_RADIUS_FRACTION
+            ),
+        };
+        Reach { radius: r, source }
+    });
+    if !(reach.radius.is_finite() && reach.radius > 0.0) {
         return Err(Failure::input(format!(
-            "radius = {}: must be a finite number > 0",
-            s.radius
+            "radius = {} ({}): must be a finite number > 0",
+            reach.radius, reach.source
         )));
     }
-    Ok(s)
+    Ok(RunSettings {
+        methods: ms.with_scene_radius(reach.radius),
+        reach,
+    })
 }
 
 /// The methods asked for, in table order, each with its variant.
@@ -299,18 +407,18 @@ pub fn label(
 pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     let lineup = a.methods.lineup()?;
     let scene = a.scene.load()?;
-    let settings = a.methods.settings()?;
+    let settings = a.methods.settings(&scene)?;
     let ctx = GpuContext::new(a.adapter.as_deref())?;
     let (w, h) = a.size;
     eprintln!("rendering {} at {w}x{h} on {}", scene.name, ctx.name());
     let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
-    let params = SsdoParams::new(&frame.info, &settings);
     let data = gbuffer.read(&ctx)?;
     let dir = a.out.join(&scene.name);
     let mut finals = Vec::new();
     let mut vis = Vec::new();
     let mut ind = Vec::new();
     for (method, variant) in &lineup {
+        let params = settings.params(&frame.info, *method);
         let out = run_method(&ctx, &gbuffer, &data, &params, variant.as_ref())?;
         let label = label(&lineup, *method, variant.as_ref());
         // Files are named by method, or by variant where a method appears more than once.

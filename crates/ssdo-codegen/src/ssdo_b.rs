@@ -42,7 +42,7 @@ const _: () = assert!(
 
 /// Binding of the shade pass's first table (after the uniforms, nd, colour, the two outputs
 /// and the mip's normal + depth).
-pub const SHADE_FIRST_TABLE: u32 = 6;
+pub const SHADE_FIRST_TABLE: u32 = 7;
 
 /// Where a split pass expects its resources: binding 0 = uniforms, 1 = root normal + depth,
 /// 2 = root colour + count, 3 = the masked inputs, then the layer ids, then its tables.

@@ -21,6 +21,7 @@ pub mod ssdo_b;
 pub mod ssdo_c;
 pub mod statvo;
 pub mod truth;
+pub mod tuning;
 pub mod uniforms;
 pub mod variant;
 
@@ -31,6 +32,7 @@ pub use output::{MethodOutput, OutputError};
 pub use projection::Projection;
 pub use sat::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
 pub use settings::{FrameInfo, SsdoParams, SsdoSettings};
+pub use tuning::{MethodSettings, RANGES, SettingRange};
 pub use ssdo_a::{AVariant, Rotation};
 pub use ssdo_b::BVariant;
 pub use ssdo_c::CVariant;

@@ -246,6 +246,7 @@ pub fn shade_layers(
     params: &SsdoParams,
     z: f64,
     c: [f64; 3],
+    a: [f64; 3],
     root: &Sums,
     leaves: &[Sums],
 ) -> Option<crate::statvo::Shaded> {
@@ -276,7 +277,7 @@ pub fn shade_layers(
     };
     let d = directional(n, light, params.directional_power as f64);
     let c_avg = [0, 1, 2].map(|k| root.color[k] / count);
-    Some(shade(params, c, occ, d, c_avg))
+    Some(shade(params, c, a, occ, d, c_avg))
 }
 
 /// SSDO-B on a G-buffer (all levels, as read back from the GPU) with the frame's uniforms.
@@ -340,7 +341,9 @@ pub fn ssdo_b(
                         mw,
                         mh,
                     );
-                    shade_layers(params, z, c3, &layers.node_sums(0, r), &layers.leaf_sums(r))
+                    let al = data.albedo[i];
+                    let a = [al[0] as f64, al[1] as f64, al[2] as f64];
+                    shade_layers(params, z, c3, a, &layers.node_sums(0, r), &layers.leaf_sums(r))
                 }
             };
             match shaded {

@@ -264,7 +264,9 @@ pub fn ssdo_c(
             let (c_avg, d) = nearest_color_d(&blurred, v, params, width, height, x, y);
             let mut occ = 0.0;
             if let Some(mu) = lookup_depth(&blurred, v.mip, width, height, x, y) {
-                let r = half_px * 2.0 * z / (params.proj[1] as f64 * height as f64);
+                // The radius, capped by the footprint's world size (as the shader).
+                let r = (params.radius as f64)
+                    .min(half_px * 2.0 * z / (params.proj[1] as f64 * height as f64));
                 occ = statvo(z, mu, r);
                 // Edge fix: the mip average straddles a silhouette (mip-m jaggies over a
                 // full-resolution edge), so its occlusion is not this pixel's.
@@ -272,7 +274,9 @@ pub fn ssdo_c(
                     occ = 0.0;
                 }
             }
-            let s = shade(params, c, occ, d, c_avg);
+            let al = data.albedo[i];
+            let a = [al[0] as f64, al[1] as f64, al[2] as f64];
+            let s = shade(params, c, a, occ, d, c_avg);
             color.push([
                 s.color[0] as f32,
                 s.color[1] as f32,

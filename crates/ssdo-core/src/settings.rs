@@ -8,9 +8,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SsdoSettings {
-    /// World-space radius of A's hemisphere and of B's depth box (half extent); C's box is
-    /// its blur footprint instead.
+    /// World-space radius r of the occlusion every method and the ground truth reach: A's
+    /// hemisphere, B's box half extent, the cap on C's depth box. Front ends set it from the
+    /// scene ([`SsdoSettings::with_scene_radius`]).
     pub radius: f32,
+    /// The method's reach as a multiple of `radius` (fitted per method): a screen-space method
+    /// that sees only part of the neighbourhood may match the truth best at another scale.
+    pub radius_scale: f32,
     /// A sample is occluded only if it lies this fraction of the radius behind the depth
     /// buffer: keeps a plane from occluding itself through depth quantisation.
     pub depth_bias: f32,
@@ -33,6 +37,10 @@ pub struct SsdoSettings {
     /// Relative depth difference between the mip and full resolution beyond which C's edge
     /// fix drops occlusion.
     pub edge_threshold: f32,
+    /// B's and C's shading: 0 = the light model (the sky term scaled by StatVO's visibility,
+    /// the bounce radiating the neighbourhood's colour, as A does); 1 = the paper's eq. 8-9
+    /// (light-weighted darkening, hue-flipped bleeding); between: a blend of the two.
+    pub paper_shading: f32,
 }
 
 impl Default for SsdoSettings {
@@ -41,6 +49,8 @@ impl Default for SsdoSettings {
             // About a tenth of the built-in rooms and the size of their small objects:
             // contact creases, not room-scale darkening.
             radius: 0.6,
+            // 1: every method reaches the truth's radius until a fit says otherwise.
+            radius_scale: 1.0,
             // 5% of the radius: above f32 depth noise at the far plane of the built-in scenes.
             depth_bias: 0.05,
             // 1 = eq. 5 as written.
@@ -68,7 +78,22 @@ impl Default for SsdoSettings {
             // 10%: the jagged mip-1 outline of a near object over a far wall differs by
             // far more; a tilted plane by far less.
             edge_threshold: 0.1,
+            // 0: the light model the truth evaluates; eq. 8 darkens lit faces by a weight that
+            // depends on the light, which the sky's occlusion does not.
+            paper_shading: 0.0,
         }
+    }
+}
+
+impl SsdoSettings {
+    /// These settings with the world radius `r` (a scene's reach).
+    pub fn with_scene_radius(self, r: f32) -> Self {
+        SsdoSettings { radius: r, ..self }
+    }
+
+    /// The radius the methods use: `radius * radius_scale`.
+    pub fn method_radius(&self) -> f32 {
+        self.radius * self.radius_scale
     }
 }
 
@@ -91,7 +116,7 @@ uniform_block! {
         pub light_color: [f32; 4],
         /// Sky colour (uniform radiance; w = 0).
         pub sky_color: [f32; 4],
-        /// [`SsdoSettings::radius`].
+        /// [`SsdoSettings::method_radius`].
         pub radius: f32,
         /// [`SsdoSettings::depth_bias`].
         pub depth_bias: f32,
@@ -113,8 +138,8 @@ uniform_block! {
         pub average_normal_power: f32,
         /// [`SsdoSettings::brightness`].
         pub brightness: f32,
-        /// Unused padding.
-        pub _pad4: u32,
+        /// [`SsdoSettings::paper_shading`].
+        pub paper_shading: f32,
     }
 }
 
@@ -147,7 +172,7 @@ impl SsdoParams {
             light_dir: v4(frame.light_dir),
             light_color: v4(frame.light_color),
             sky_color: v4(frame.sky_color),
-            radius: s.radius,
+            radius: s.method_radius(),
             depth_bias: s.depth_bias,
             occlusion_strength: s.occlusion_strength,
             indirect_strength: s.indirect_strength,
@@ -158,6 +183,7 @@ impl SsdoParams {
             edge_threshold: s.edge_threshold,
             average_normal_power: s.average_normal_power,
             brightness: s.brightness,
+            paper_shading: s.paper_shading,
             ..Default::default()
         }
     }

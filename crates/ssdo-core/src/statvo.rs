@@ -53,25 +53,41 @@ pub struct Shaded {
     pub indirect: [f64; 3],
 }
 
-/// Eq. 8 and 9 for one pixel (see the WGSL for the formulas).
-pub fn shade(params: &SsdoParams, c: [f64; 3], occ: f64, d: f64, c_avg: [f64; 3]) -> Shaded {
-    let lc = [0, 1, 2].map(|k| params.light_color[k] as f64);
+/// Eq. 7-9, or the light model, for one pixel (see the WGSL for the formulas): `c` the
+/// direct colour, `a` the albedo.
+pub fn shade(
+    params: &SsdoParams,
+    c: [f64; 3],
+    a: [f64; 3],
+    occ: f64,
+    d: f64,
+    c_avg: [f64; 3],
+) -> Shaded {
+    let f = |x: f32| x as f64;
+    let v = 1.0 - (f(params.occlusion_strength) * occ).clamp(0.0, 1.0);
+    let sky = [0, 1, 2].map(|k| f(params.sky_color[k]));
+    let model_direct = [0, 1, 2].map(|k| c[k] - a[k] * sky[k] * (1.0 - v));
+    let model_indirect = [0, 1, 2].map(|k| f(params.indirect_strength) * a[k] * (1.0 - v) * c_avg[k]);
+    let lc = [0, 1, 2].map(|k| f(params.light_color[k]));
     let len = dot(lc, lc).sqrt();
     let tint = if len > 0.0 {
-        lc.map(|v| v / len * 1.7320508f32 as f64)
+        lc.map(|x| x / len * 1.7320508f32 as f64)
     } else {
         [1.0; 3]
     };
-    let w = (params.brightness as f64 * d * occ).clamp(0.0, 1.0);
+    let w = (f(params.brightness) * d * (1.0 - v)).clamp(0.0, 1.0);
+    let paper_direct = [0, 1, 2].map(|k| c[k] + (c[k] * v * tint[k] - c[k]) * w);
     let bleed = hue_flip([0, 1, 2].map(|k| (c[k] - c_avg[k]).clamp(0.0, 1.0)));
-    let s = params.indirect_strength as f64 * (1.0 - d) * (1.0 - occ);
+    let s = f(params.indirect_strength) * (1.0 - d) * v;
     // L_c / pi: the light's radiance scale in the G-buffer's convention (direct = albedo E / pi).
-    let indirect =
+    let paper_indirect =
         [0, 1, 2].map(|k| s * bleed[k] * c_avg[k] * (lc[k] * std::f32::consts::FRAC_1_PI as f64));
-    let direct = [0, 1, 2].map(|k| c[k] + (c[k] * (1.0 - occ) * tint[k] - c[k]) * w);
+    let t = f(params.paper_shading);
+    let mix = |x: f64, y: f64| x + (y - x) * t;
+    let indirect = [0, 1, 2].map(|k| mix(model_indirect[k], paper_indirect[k]));
     Shaded {
-        color: [0, 1, 2].map(|k| direct[k] + indirect[k]),
-        visibility: 1.0 - w * occ,
+        color: [0, 1, 2].map(|k| mix(model_direct[k], paper_direct[k]) + indirect[k]),
+        visibility: v,
         indirect,
     }
 }
@@ -102,16 +118,46 @@ mod tests {
     }
 
     #[test]
-    fn no_occlusion_leaves_the_colour_alone_under_white_light() {
+    fn paper_shading_leaves_the_colour_alone_without_occlusion_under_white_light() {
         let p = SsdoParams {
             light_color: [2.0, 2.0, 2.0, 0.0],
             brightness: 1.0,
             indirect_strength: 1.0,
+            occlusion_strength: 1.0,
+            paper_shading: 1.0,
             ..Default::default()
         };
-        let s = shade(&p, [0.5, 0.4, 0.3], 0.0, 1.0, [0.5, 0.4, 0.3]);
+        let a = [0.5; 3];
+        let s = shade(&p, [0.5, 0.4, 0.3], a, 0.0, 1.0, [0.5, 0.4, 0.3]);
         assert!((s.color[0] - 0.5).abs() < 1e-12 && s.visibility == 1.0);
-        let dark = shade(&p, [0.5, 0.4, 0.3], 0.8, 1.0, [0.5, 0.4, 0.3]);
-        assert!(dark.color[0] < 0.2 && dark.visibility < 0.5);
+        let dark = shade(&p, [0.5, 0.4, 0.3], a, 0.8, 1.0, [0.5, 0.4, 0.3]);
+        assert!(dark.color[0] < 0.2 && (dark.visibility - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_light_model_removes_the_occluded_sky_and_adds_the_bounce() {
+        let p = SsdoParams {
+            light_color: [2.0, 1.0, 0.5, 0.0],
+            sky_color: [0.2, 0.3, 0.4, 0.0],
+            brightness: 3.0,
+            indirect_strength: 0.5,
+            occlusion_strength: 2.0,
+            paper_shading: 0.0,
+            ..Default::default()
+        };
+        let (c, a, c_avg) = ([0.6, 0.5, 0.4], [0.5, 0.25, 0.8], [0.3, 0.2, 0.1]);
+        // occ 0.2 at strength 2: V = 0.6, whatever D and the light are.
+        for d in [0.0, 0.5, 1.0] {
+            let s = shade(&p, c, a, 0.2, d, c_avg);
+            assert!((s.visibility - 0.6).abs() < 1e-12);
+            for k in 0..3 {
+                let sky = p.sky_color[k] as f64;
+                let ind = 0.5 * a[k] * 0.4 * c_avg[k];
+                assert!((s.indirect[k] - ind).abs() < 1e-12);
+                assert!((s.color[k] - (c[k] - a[k] * sky * 0.4 + ind)).abs() < 1e-12);
+            }
+        }
+        // Saturated occlusion: visibility 0, never negative.
+        assert_eq!(shade(&p, c, a, 0.9, 0.5, c_avg).visibility, 0.0);
     }
 }

@@ -16,6 +16,7 @@ pub mod aabb;
 pub mod builtin;
 pub mod bvh;
 pub mod camera;
+pub mod catalog;
 pub mod error;
 pub mod ground_truth;
 pub mod mesh;
@@ -24,19 +25,28 @@ pub mod sampling;
 pub mod scene;
 pub mod scene_file;
 pub mod shapes;
+pub mod truth_cache;
 
 pub use aabb::Aabb;
 pub use builtin::{BUILTIN_NAMES, DEFAULT_SCENE, builtin};
 pub use bvh::{Bvh, Hit, Ray};
 pub use camera::Camera;
+pub use catalog::{CATALOG, CatalogEntry, Split, View, views};
 pub use error::{ObjErrorKind, SceneError};
+pub use ground_truth::{
+    AdaptiveTruth, DEFAULT_TARGET_NOISE, Progress, TRACER_VERSION, ground_truth_adaptive,
+    visibility_noise,
+};
 pub use ground_truth::{
     GroundTruth, GroundTruthParams, HemisphereResult, SurfaceHit, Tracer, ground_truth, to_srgb8,
 };
 pub use mesh::{Mesh, MeshData, Triangle};
 pub use obj::{LoadStats, load_obj, parse_obj};
-pub use scene::{DirectionalLight, Object, Scene};
+pub use scene::{
+    DEFAULT_RADIUS_FRACTION, DirectionalLight, GROUND_EXTENT, Object, ReachSource, Scene,
+};
 pub use scene_file::{load_scene, load_scene_with_stats, scene_from_spec};
+pub use truth_cache::{CacheOutcome, TruthCache, TruthCacheError};
 
 #[cfg(test)]
 pub(crate) mod test_util {

@@ -7,6 +7,7 @@ use crate::aabb::Aabb;
 use crate::camera::Camera;
 use crate::error::SceneError;
 use crate::mesh::{Mesh, MeshData, Triangle};
+use crate::shapes::quad;
 
 /// A directional light (the sun).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -51,9 +52,74 @@ pub struct Scene {
     pub sun: DirectionalLight,
     /// Linear-RGB radiance of the uniform sky.
     pub sky: Vec3,
+    /// World radius of the occlusion the scene is meant to be judged with; None: derive it from the bounds.
+    pub radius: Option<f32>,
+}
+
+/// Derived radius over bounds diagonal: about the scale of contact creases for a single object, 1/20 of its diagonal.
+pub const DEFAULT_RADIUS_FRACTION: f32 = 0.05;
+
+/// Side of the square [`Scene::with_ground`] adds, as a multiple of the larger of the
+/// scene's x and z extents.
+pub const GROUND_EXTENT: f32 = 3.0;
+
+/// Albedo of the quad [`Scene::with_ground`] adds.
+pub const GROUND_ALBEDO: Vec3 = Vec3::splat(0.6);
+
+/// Where [`Scene::reach`] took the occlusion radius from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum ReachSource {
+    /// The scene's own [`Scene::radius`] hint.
+    Scene,
+    /// [`DEFAULT_RADIUS_FRACTION`] of the bounds diagonal (1.0 for empty bounds).
+    BoundsDiagonal,
 }
 
 impl Scene {
+    /// The occlusion radius and where it came from.
+    pub fn reach(&self) -> (f32, ReachSource) {
+        if let Some(r) = self.radius {
+            return (r, ReachSource::Scene);
+        }
+        let d = self.bounds().diagonal();
+        let r = if d.is_finite() && d > 0.0 {
+            DEFAULT_RADIUS_FRACTION * d
+        } else {
+            1.0
+        };
+        (r, ReachSource::BoundsDiagonal)
+    }
+
+    /// This scene with a ground quad under its bounds, `GROUND_EXTENT` times its footprint wide.
+    ///
+    /// The quad, object "ground" with albedo [`GROUND_ALBEDO`], is square, horizontal, centred
+    /// under the bounds and lies 1e-4 of the diagonal below their bottom (so it does not
+    /// z-fight with a flat bottom face); its side is [`GROUND_EXTENT`] times the larger of the
+    /// x and z extents. The radius is pinned to [`Scene::reach`] of the scene without the
+    /// ground, so the ground does not inflate a derived radius. An empty scene gets a
+    /// `GROUND_EXTENT`-wide quad at the origin.
+    pub fn with_ground(mut self) -> Scene {
+        let (radius, _) = self.reach();
+        let b = self.bounds();
+        let (center, bottom, footprint) = if b.is_empty() || !b.diagonal().is_finite() {
+            (Vec3::ZERO, 0.0, 1.0)
+        } else {
+            let s = b.size();
+            let f = s.x.max(s.z);
+            let f = if f > 0.0 { f } else { b.diagonal().max(1.0) };
+            (b.center(), b.min.y - 1e-4 * b.diagonal(), f)
+        };
+        let side = GROUND_EXTENT * footprint;
+        let origin = Vec3::new(center.x - side * 0.5, bottom, center.z - side * 0.5);
+        self.objects.push(Object {
+            name: "ground".to_string(),
+            mesh: quad(origin, Vec3::Z * side, Vec3::X * side),
+            albedo: GROUND_ALBEDO,
+        });
+        self.radius = Some(radius);
+        self
+    }
+
     /// Total number of triangles over all objects.
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
@@ -153,6 +219,14 @@ impl Scene {
                 "sky colour must be finite and >= 0",
             ));
         }
+        if let Some(r) = self.radius
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(SceneError::invalid(
+                name,
+                format!("radius must be finite and > 0, found {r}"),
+            ));
+        }
         Ok(())
     }
 }
@@ -197,5 +271,88 @@ mod tests {
                 .iter()
                 .all(|p| b.contains(Vec3::from_array(*p)))
         );
+    }
+
+    #[test]
+    fn reach_prefers_the_hint_and_derives_from_the_bounds_otherwise() {
+        let mut scene = crate::builtin("contact").unwrap();
+        assert_eq!(scene.reach(), (0.6, ReachSource::Scene));
+        scene.radius = None;
+        let (r, src) = scene.reach();
+        assert_eq!(src, ReachSource::BoundsDiagonal);
+        let d = scene.bounds().diagonal();
+        assert!(
+            (r - DEFAULT_RADIUS_FRACTION * d).abs() < 1e-6 && d > 30.0,
+            "{r} {d}"
+        );
+        scene.objects.clear();
+        assert_eq!(scene.reach(), (1.0, ReachSource::BoundsDiagonal));
+
+        let mut scene = crate::builtin("contact").unwrap();
+        for bad in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+            scene.radius = Some(bad);
+            let err = scene.validate().unwrap_err().to_string();
+            assert!(err.contains("radius"), "{err}");
+        }
+        scene.radius = None;
+        scene.validate().unwrap();
+    }
+
+    #[test]
+    fn with_ground_adds_a_quad_under_the_bounds_and_keeps_the_rest() {
+        let mut scene = crate::builtin("contact").unwrap();
+        // Lift the scene off y = 0 and drop the floor, so the ground is the only base.
+        scene.objects.remove(0);
+        for o in &mut scene.objects {
+            for p in &mut o.mesh.positions {
+                *p += Vec3::new(3.0, 2.0, -1.0);
+            }
+        }
+        scene.radius = None;
+        let before = scene.clone();
+        let b = before.bounds();
+        let (derived, _) = before.reach();
+        let grounded = before.clone().with_ground();
+        assert_eq!(grounded.objects.len(), before.objects.len() + 1);
+        assert_eq!(grounded.objects[..before.objects.len()], before.objects[..]);
+        assert_eq!(
+            (&grounded.camera, &grounded.sun, grounded.sky),
+            (&before.camera, &before.sun, before.sky)
+        );
+        let ground = grounded.objects.last().unwrap();
+        assert_eq!(ground.name, "ground");
+        assert_eq!(ground.albedo, GROUND_ALBEDO);
+        ground.mesh.validate("ground").unwrap();
+        let gb = ground.mesh.bounds();
+        // Horizontal, just below the old bottom, facing up.
+        assert_eq!(gb.min.y, gb.max.y);
+        assert!(gb.max.y < b.min.y && gb.max.y > b.min.y - 1e-3 * b.diagonal());
+        assert!(ground.mesh.normals.iter().all(|&n| n == Vec3::Y));
+        // Centred under the bounds, GROUND_EXTENT times the larger footprint extent wide.
+        let s = b.size();
+        let side = GROUND_EXTENT * s.x.max(s.z);
+        let gs = gb.size();
+        assert!(
+            (gs.x - side).abs() < 1e-4 && (gs.z - side).abs() < 1e-4,
+            "{gs} vs {side}"
+        );
+        let (gc, c) = (gb.center(), b.center());
+        assert!((gc.x - c.x).abs() < 1e-4 && (gc.z - c.z).abs() < 1e-4);
+        assert!(
+            gb.min.x < b.min.x && gb.max.x > b.max.x && gb.min.z < b.min.z && gb.max.z > b.max.z
+        );
+        // The radius is that of the scene without the ground.
+        assert_eq!(grounded.reach(), (derived, ReachSource::Scene));
+        assert!(grounded.bounds().diagonal() > b.diagonal() * 1.5);
+        // A hint survives unchanged.
+        let hinted = crate::builtin("cornell").unwrap().with_ground();
+        hinted.validate().unwrap();
+        assert_eq!(hinted.radius, Some(0.6));
+        // An empty scene still gets a ground.
+        let mut empty = before.clone();
+        empty.objects.clear();
+        let empty = empty.with_ground();
+        assert_eq!(empty.objects.len(), 1);
+        assert_eq!(empty.radius, Some(1.0));
     }
 }

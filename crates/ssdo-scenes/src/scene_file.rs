@@ -7,6 +7,7 @@
 //! sky = [0.3, 0.38, 0.5]      # optional, linear RGB radiance
 //! ground = true               # optional: add a floor quad under the mesh
 //! ground_albedo = [0.6, 0.6, 0.6]
+//! radius = 0.25              # optional: occlusion radius to judge it with (finite, > 0)
 //!
 //! [camera]                    # optional; missing fields come from framing the bounds
 //! eye = [3.0, 2.0, 4.0]
@@ -52,6 +53,7 @@ struct SceneFile {
     sky: Option<[f32; 3]>,
     ground: Option<bool>,
     ground_albedo: Option<[f32; 3]>,
+    radius: Option<f32>,
     camera: Option<CameraSection>,
     sun: Option<SunSection>,
 }
@@ -104,6 +106,7 @@ pub fn load_scene_with_stats(path: impl AsRef<Path>) -> Result<(Scene, LoadStats
                 camera: Camera::frame(&bounds, DEFAULT_FOV_Y_RADIANS),
                 sun: DirectionalLight::new(DEFAULT_SUN_DIRECTION, DEFAULT_SUN_COLOR),
                 sky: DEFAULT_SKY,
+                radius: None,
             };
             (scene, stats)
         }
@@ -173,6 +176,14 @@ pub fn parse_scene_toml(
         return Err(file_error(path, "`albedo` must lie in [0, 1]"));
     }
     let sky = color(path, "sky", file.sky, DEFAULT_SKY)?;
+    if let Some(r) = file.radius
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(file_error(
+            path,
+            format!("`radius` must be finite and > 0, found {r}"),
+        ));
+    }
     let mesh_bounds = mesh.bounds();
     let mut objects = vec![Object {
         name: name.clone(),
@@ -216,6 +227,7 @@ pub fn parse_scene_toml(
         camera,
         sun: DirectionalLight::new(direction, sun_color),
         sky,
+        radius: file.radius,
     };
     Ok((scene, stats))
 }
@@ -284,6 +296,7 @@ f 1 4 3 2\nf 5 6 7 8\nf 1 5 8 4\nf 2 3 7 6\nf 4 8 7 3\nf 1 2 6 5
         assert_eq!(scene.name, "cube");
         assert_eq!(stats.triangles, 12);
         assert_eq!(scene.objects[0].albedo, DEFAULT_ALBEDO);
+        assert_eq!(scene.radius, None);
         assert!(sees_geometry(&scene));
         assert!(scene_from_spec(path.to_str().unwrap()).is_ok());
     }
@@ -328,6 +341,17 @@ color = [1.0, 1.0, 1.0]
         std::fs::write(&framed, "mesh = \"meshes/cube.obj\"\n").unwrap();
         let scene = load_scene(&framed).unwrap();
         assert!(sees_geometry(&scene));
+        assert_eq!(scene.radius, None);
+
+        // An optional occlusion radius.
+        let radius = dir.join("radius.toml");
+        std::fs::write(&radius, "mesh = \"meshes/cube.obj\"\nradius = 0.25\n").unwrap();
+        let scene = load_scene(&radius).unwrap();
+        assert_eq!(scene.radius, Some(0.25));
+        assert_eq!(scene.reach(), (0.25, crate::scene::ReachSource::Scene));
+        let radius = dir.join("radius_int.toml");
+        std::fs::write(&radius, "mesh = \"meshes/cube.obj\"\nradius = 2\n").unwrap();
+        assert_eq!(load_scene(&radius).unwrap().radius, Some(2.0));
     }
 
     #[test]
@@ -343,6 +367,11 @@ color = [1.0, 1.0, 1.0]
                 "sun.toml",
                 "mesh = \"cube.obj\"\n[sun]\ndirection = [0, 0, 0]\n",
             ),
+            ("radius0.toml", "mesh = \"cube.obj\"\nradius = 0.0\n"),
+            ("radius_neg.toml", "mesh = \"cube.obj\"\nradius = -0.5\n"),
+            ("radius_nan.toml", "mesh = \"cube.obj\"\nradius = nan\n"),
+            ("radius_inf.toml", "mesh = \"cube.obj\"\nradius = inf\n"),
+            ("radius_str.toml", "mesh = \"cube.obj\"\nradius = \"big\"\n"),
             (
                 "cam.toml",
                 "mesh = \"cube.obj\"\n[camera]\neye = [0, 1, 0]\ntarget = [0, 1, 0]\n",
@@ -354,7 +383,13 @@ color = [1.0, 1.0, 1.0]
             let err = load_scene(&path).unwrap_err();
             assert!(matches!(err, SceneError::SceneFile { .. }), "{name}: {err}");
             assert!(err.to_string().contains(name), "{name}: {err}");
+            if name.starts_with("radius") {
+                assert!(err.to_string().contains("radius"), "{name}: {err}");
+            }
         }
+        let path = dir.join("radius_neg.toml");
+        let err = load_scene(&path).unwrap_err().to_string();
+        assert!(err.contains("-0.5"), "{err}");
         // A broken mesh reports the OBJ file and its line.
         std::fs::write(dir.join("broken.obj"), "v 0 0 0\nf 1 2 3\n").unwrap();
         let path = dir.join("broken.toml");

@@ -1,8 +1,8 @@
-//! Procedural primitives: quads, boxes, UV spheres and cylinders.
+//! Procedural primitives: quads, boxes, UV spheres, cylinders, tori and heightfields.
 
 use std::f32::consts::{PI, TAU};
 
-use glam::{Mat4, Quat, Vec3};
+use glam::{Mat4, Quat, Vec2, Vec3};
 
 use crate::mesh::{Mesh, is_degenerate};
 
@@ -139,6 +139,65 @@ pub fn cylinder(base: Vec3, radius: f32, height: f32, segments: u32) -> Mesh {
     b.mesh
 }
 
+/// A torus lying flat (axis +y) around `center`, ring radius `major`, tube radius `minor`,
+/// smooth normals (`segments` around the ring, `sides` around the tube).
+pub fn torus(center: Vec3, major: f32, minor: f32, segments: u32, sides: u32) -> Mesh {
+    let segments = segments.max(3);
+    let sides = sides.max(3);
+    let mut b = Builder::default();
+    let mut grid = Vec::with_capacity(((segments + 1) * (sides + 1)) as usize);
+    for i in 0..=segments {
+        let phi = TAU * i as f32 / segments as f32;
+        let radial = Vec3::new(phi.cos(), 0.0, phi.sin());
+        for j in 0..=sides {
+            let theta = TAU * j as f32 / sides as f32;
+            let n = radial * theta.cos() + Vec3::Y * theta.sin();
+            grid.push(b.vertex(center + radial * major + n * minor, n));
+        }
+    }
+    let at = |i: u32, j: u32| grid[(i * (sides + 1) + j) as usize];
+    for i in 0..segments {
+        for j in 0..sides {
+            let (a, bb, c, d) = (at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j));
+            b.tri(a, bb, c);
+            b.tri(a, c, d);
+        }
+    }
+    b.mesh
+}
+
+/// An upward-facing heightfield: `nx` x `nz` quads over the x/z rectangle from `min` to
+/// `min + size` (both given as `(x, z)`), each vertex at `y = height(x, z)`, with smooth
+/// (area-weighted) vertex normals.
+pub fn heightfield(
+    min: Vec2,
+    size: Vec2,
+    nx: u32,
+    nz: u32,
+    height: impl Fn(f32, f32) -> f32,
+) -> Mesh {
+    let (nx, nz) = (nx.max(1), nz.max(1));
+    let mut mesh = Mesh::default();
+    for i in 0..=nx {
+        let x = min.x + size.x * i as f32 / nx as f32;
+        for j in 0..=nz {
+            let z = min.y + size.y * j as f32 / nz as f32;
+            mesh.positions.push(Vec3::new(x, height(x, z), z));
+        }
+    }
+    let at = |i: u32, j: u32| i * (nz + 1) + j;
+    for i in 0..nx {
+        for j in 0..nz {
+            // (+z, then +x) winding faces +y.
+            let (a, b, c, d) = (at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j));
+            mesh.indices.push([a, b, c]);
+            mesh.indices.push([a, c, d]);
+        }
+    }
+    mesh.compute_smooth_normals();
+    mesh
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -173,6 +232,11 @@ mod tests {
                 0.02,
             ),
             (cylinder(Vec3::ZERO, 0.5, 2.0, 64), PI * 0.25 * 2.0, 0.02),
+            (
+                torus(Vec3::new(0.5, 1.0, -2.0), 1.0, 0.25, 64, 32),
+                2.0 * PI * PI * 1.0 * 0.25 * 0.25,
+                0.02,
+            ),
         ];
         for (mesh, expected, tol) in cases {
             mesh.validate("shape").unwrap();
@@ -186,5 +250,28 @@ mod tests {
         let q = quad(Vec3::ZERO, Vec3::Z, Vec3::X);
         assert_eq!(q.normals, vec![Vec3::Y; 4]);
         assert!(wound_along_normals(&q));
+    }
+
+    #[test]
+    fn heightfield_follows_the_function_and_faces_up() {
+        let h = |x: f32, z: f32| 0.3 * (x * 1.3).sin() + 0.2 * (z * 0.7).cos();
+        let m = heightfield(Vec2::new(-2.0, -1.0), Vec2::new(4.0, 3.0), 20, 15, h);
+        m.validate("heightfield").unwrap();
+        assert_eq!(m.positions.len(), 21 * 16);
+        assert_eq!(m.triangle_count(), 2 * 20 * 15);
+        assert!(wound_along_normals(&m));
+        assert!(m.positions.iter().all(|p| (p.y - h(p.x, p.z)).abs() < 1e-6));
+        let b = m.bounds();
+        assert!((b.min.x + 2.0).abs() < 1e-6 && (b.max.z - 2.0).abs() < 1e-6);
+        // Smooth normals follow the analytic gradient away from the border.
+        let i = 10 * 16 + 7;
+        let p = m.positions[i];
+        let analytic =
+            Vec3::new(-0.39 * (p.x * 1.3).cos(), 1.0, 0.14 * (p.z * 0.7).sin()).normalize();
+        assert!(
+            m.normals[i].dot(analytic) > 0.995,
+            "{} vs {analytic}",
+            m.normals[i]
+        );
     }
 }

@@ -268,6 +268,7 @@ impl Frame {
                 staging.color.as_entire_binding(),
                 staging.indirect.as_entire_binding(),
                 wgpu::BindingResource::TextureView(&root_nd_view),
+                wgpu::BindingResource::TextureView(&g.albedo),
             ];
             debug_assert_eq!(res.len() as u32, SHADE_FIRST_TABLE);
             res.extend(buffers.iter().map(|b| b.as_entire_binding()));

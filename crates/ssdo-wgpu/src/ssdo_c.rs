@@ -239,6 +239,7 @@ fn bind(
                         depth.as_entire_binding(),
                         shaded.color.as_entire_binding(),
                         shaded.indirect.as_entire_binding(),
+                        Tex(&g.albedo),
                     ],
                 ),
             ];

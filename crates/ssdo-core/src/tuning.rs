@@ -1,0 +1,321 @@
+//! The numeric settings a fit or a sweep may change: each one's name, range and the methods
+//! it acts on, declared once; and the per-method defaults that fits produce.
+
+use crate::method::Method;
+use crate::settings::SsdoSettings;
+use serde::{Deserialize, Serialize};
+
+/// One tunable setting of [`SsdoSettings`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SettingRange {
+    /// The field's name (as in settings TOML files).
+    pub name: &'static str,
+    /// Smallest value searched.
+    pub lo: f32,
+    /// Largest value searched.
+    pub hi: f32,
+    /// Searched on a log scale (a multiplicative knob).
+    pub log: bool,
+    /// The methods whose output it changes.
+    pub methods: &'static [Method],
+    /// Why the range is what it is.
+    pub why: &'static str,
+}
+
+const A: &[Method] = &[Method::A];
+const B: &[Method] = &[Method::B];
+const C: &[Method] = &[Method::C];
+const AB_C: &[Method] = &[Method::A, Method::B, Method::C];
+const BC: &[Method] = &[Method::B, Method::C];
+const AC: &[Method] = &[Method::A, Method::C];
+
+/// Every tunable setting. `radius` itself is not here: it belongs to the scene (the truth uses
+/// it too); a method's reach is tuned through `radius_scale`.
+pub const RANGES: &[SettingRange] = &[
+    SettingRange {
+        name: "radius_scale",
+        lo: 0.25,
+        hi: 4.0,
+        log: true,
+        methods: AB_C,
+        why: "a quarter to four times the truth's reach: screen space sees only part of it",
+    },
+    SettingRange {
+        name: "occlusion_strength",
+        lo: 0.25,
+        hi: 4.0,
+        log: true,
+        methods: AB_C,
+        why: "StatVO's occlusion and A's sample count are estimates whose scale is unknown",
+    },
+    SettingRange {
+        name: "indirect_strength",
+        lo: 0.0,
+        hi: 2.0,
+        log: false,
+        methods: AB_C,
+        why: "0 (no bounce) to twice the equations' bounce",
+    },
+    SettingRange {
+        name: "depth_bias",
+        lo: 0.0,
+        hi: 0.3,
+        log: false,
+        methods: A,
+        why: "no bias up to 30% of the radius, beyond which creases vanish",
+    },
+    SettingRange {
+        name: "blur_depth_sigma",
+        lo: 0.005,
+        hi: 0.5,
+        log: true,
+        methods: AC,
+        why: "0.5% (cuts every slope) to 50% (crosses every step) of the depth",
+    },
+    SettingRange {
+        name: "blur_normal_power",
+        lo: 0.0,
+        hi: 32.0,
+        log: false,
+        methods: A,
+        why: "no normal test up to a cut at about 15 degrees",
+    },
+    SettingRange {
+        name: "average_normal_power",
+        lo: 0.0,
+        hi: 8.0,
+        log: false,
+        methods: C,
+        why: "no normal test up to the blur's own cut",
+    },
+    SettingRange {
+        name: "edge_threshold",
+        lo: 0.02,
+        hi: 1.0,
+        log: true,
+        methods: C,
+        why: "2% (drops most creases) to 100% (the edge fix off)",
+    },
+    SettingRange {
+        name: "box_max_texels",
+        lo: 4.0,
+        hi: 64.0,
+        log: true,
+        methods: B,
+        why: "a few texels up to the SAT's reach near the camera",
+    },
+    SettingRange {
+        name: "paper_shading",
+        lo: 0.0,
+        hi: 1.0,
+        log: false,
+        methods: BC,
+        why: "the light model (0) to the paper's eq. 8-9 (1)",
+    },
+    SettingRange {
+        name: "brightness",
+        lo: 0.5,
+        hi: 8.0,
+        log: true,
+        methods: BC,
+        why: "eq. 8's A: matters only with paper_shading > 0",
+    },
+    SettingRange {
+        name: "directional_power",
+        lo: 0.25,
+        hi: 8.0,
+        log: true,
+        methods: BC,
+        why: "eq. 7's p, the authors' 5.5 inside: matters only with paper_shading > 0",
+    },
+];
+
+/// An unknown setting name, or a value a setting cannot take.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SettingError {
+    /// Not a tunable setting.
+    #[error("unknown setting `{0}`; tunable settings: {names}", names = names())]
+    Unknown(String),
+    /// Not finite.
+    #[error("setting `{name}` = {value}: must be a finite number")]
+    NotFinite {
+        /// The setting.
+        name: String,
+        /// The value.
+        value: f32,
+    },
+}
+
+fn names() -> String {
+    RANGES.iter().map(|r| r.name).collect::<Vec<_>>().join(", ")
+}
+
+/// The range of setting `name`.
+pub fn range(name: &str) -> Result<&'static SettingRange, SettingError> {
+    RANGES
+        .iter()
+        .find(|r| r.name == name)
+        .ok_or_else(|| SettingError::Unknown(name.to_string()))
+}
+
+/// The ranges that change `method`'s output.
+pub fn ranges_for(method: Method) -> Vec<&'static SettingRange> {
+    RANGES.iter().filter(|r| r.methods.contains(&method)).collect()
+}
+
+impl SsdoSettings {
+    fn field(&mut self, name: &str) -> Result<&mut f32, SettingError> {
+        Ok(match name {
+            "radius" => &mut self.radius,
+            "radius_scale" => &mut self.radius_scale,
+            "depth_bias" => &mut self.depth_bias,
+            "occlusion_strength" => &mut self.occlusion_strength,
+            "brightness" => &mut self.brightness,
+            "indirect_strength" => &mut self.indirect_strength,
+            "directional_power" => &mut self.directional_power,
+            "box_max_texels" => &mut self.box_max_texels,
+            "blur_depth_sigma" => &mut self.blur_depth_sigma,
+            "blur_normal_power" => &mut self.blur_normal_power,
+            "average_normal_power" => &mut self.average_normal_power,
+            "edge_threshold" => &mut self.edge_threshold,
+            "paper_shading" => &mut self.paper_shading,
+            _ => return Err(SettingError::Unknown(name.to_string())),
+        })
+    }
+
+    /// The value of setting `name`.
+    pub fn get(&self, name: &str) -> Result<f32, SettingError> {
+        let mut copy = *self;
+        copy.field(name).map(|v| *v)
+    }
+
+    /// Sets setting `name` to `value` (finite).
+    pub fn set(&mut self, name: &str, value: f32) -> Result<(), SettingError> {
+        if !value.is_finite() {
+            return Err(SettingError::NotFinite {
+                name: name.to_string(),
+                value,
+            });
+        }
+        *self.field(name)? = value;
+        Ok(())
+    }
+
+    /// The defaults of `method`: [`SsdoSettings::default`] with the fitted values of
+    /// [`FITTED`] for that method (none has no settings of its own).
+    pub fn for_method(method: Method) -> SsdoSettings {
+        let mut s = SsdoSettings::default();
+        for (m, name, value) in FITTED {
+            if *m == method {
+                s.set(name, *value).expect("FITTED names tunable settings");
+            }
+        }
+        s
+    }
+}
+
+/// The shipped per-method values that `ssdo fit` found (docs/fit.md has the runs).
+pub const FITTED: &[(Method, &str, f32)] = &[];
+
+/// Settings per method, as front ends hand them to the passes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MethodSettings {
+    /// SSDO-A's.
+    pub a: SsdoSettings,
+    /// SSDO-B's.
+    pub b: SsdoSettings,
+    /// SSDO-C's.
+    pub c: SsdoSettings,
+}
+
+impl Default for MethodSettings {
+    fn default() -> Self {
+        MethodSettings {
+            a: SsdoSettings::for_method(Method::A),
+            b: SsdoSettings::for_method(Method::B),
+            c: SsdoSettings::for_method(Method::C),
+        }
+    }
+}
+
+impl MethodSettings {
+    /// The settings of `method` (none uses A's, which it ignores).
+    pub fn get(&self, method: Method) -> &SsdoSettings {
+        match method {
+            Method::None | Method::A => &self.a,
+            Method::B => &self.b,
+            Method::C => &self.c,
+        }
+    }
+
+    /// The settings of `method`, to change.
+    pub fn get_mut(&mut self, method: Method) -> &mut SsdoSettings {
+        match method {
+            Method::None | Method::A => &mut self.a,
+            Method::B => &mut self.b,
+            Method::C => &mut self.c,
+        }
+    }
+
+    /// Every method's settings with the world radius `r`.
+    pub fn with_scene_radius(mut self, r: f32) -> Self {
+        for m in [Method::A, Method::B, Method::C] {
+            self.get_mut(m).radius = r;
+        }
+        self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_range_names_a_field_and_holds_its_default() {
+        for r in RANGES {
+            assert!(r.lo < r.hi, "{}", r.name);
+            assert!(!r.log || r.lo > 0.0, "{}: log range through 0", r.name);
+            assert!(!r.methods.is_empty() && !r.why.is_empty());
+            for m in r.methods {
+                let v = SsdoSettings::for_method(*m).get(r.name).unwrap();
+                assert!(
+                    (r.lo..=r.hi).contains(&v),
+                    "{}: {m}'s default {v} outside {}..{}",
+                    r.name,
+                    r.lo,
+                    r.hi
+                );
+            }
+        }
+        for (m, name, _) in FITTED {
+            assert!(range(name).unwrap().methods.contains(m), "{m} {name}");
+        }
+    }
+
+    #[test]
+    fn set_and_get_round_trip_and_refuse_bad_names_and_values() {
+        let mut s = SsdoSettings::default();
+        for (i, r) in RANGES.iter().enumerate() {
+            let v = r.lo + (r.hi - r.lo) * (i as f32 + 1.0) / 20.0;
+            s.set(r.name, v).unwrap();
+            assert_eq!(s.get(r.name).unwrap(), v);
+        }
+        let msg = s.set("radious", 1.0).unwrap_err().to_string();
+        assert!(msg.contains("radious") && msg.contains("radius_scale"), "{msg}");
+        assert!(matches!(
+            s.set("depth_bias", f32::NAN),
+            Err(SettingError::NotFinite { .. })
+        ));
+        assert!(ranges_for(Method::A).iter().any(|r| r.name == "depth_bias"));
+        assert!(!ranges_for(Method::C).iter().any(|r| r.name == "depth_bias"));
+        assert!(ranges_for(Method::None).is_empty());
+    }
+
+    #[test]
+    fn method_settings_carry_one_radius_to_every_method() {
+        let m = MethodSettings::default().with_scene_radius(2.5);
+        for k in [Method::A, Method::B, Method::C] {
+            assert_eq!(m.get(k).radius, 2.5);
+        }
+    }
+}
