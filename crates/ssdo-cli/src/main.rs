@@ -3,6 +3,7 @@
 mod bench;
 mod bench_methods;
 mod compare_cmd;
+mod fit_cmd;
 mod judge;
 mod picture;
 mod render_cmd;
@@ -36,6 +37,11 @@ enum Command {
     /// Compare the methods with a ray-traced ground truth of the same view (visibility and
     /// indirect bounce): table, JSON and a picture.
     Compare(compare_cmd::CompareArgs),
+    /// Fit one method's numeric settings to the ray-traced truth on the training views
+    /// (final-colour FLIP), and report every view before and after.
+    Fit(fit_cmd::FitArgs),
+    /// List the built-in scenes: split, views, radius and what each exercises.
+    Scenes,
     /// Benchmark the methods on one G-buffer (`ssdo bench`), or sweep SAT variants (`ssdo bench sat`).
     Bench(bench::BenchArgs),
     /// List the adapters this machine offers.
@@ -115,6 +121,24 @@ fn variants(limits: Option<String>, fit: bool) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `ssdo scenes`: the catalog.
+fn scenes() -> Result<(), Failure> {
+    for e in ssdo_scenes::CATALOG {
+        let scene = ssdo_scenes::builtin(e.name).map_err(Failure::input)?;
+        let views = ssdo_scenes::views(e.name).map_err(Failure::input)?;
+        let names: Vec<&str> = views.iter().map(|v| v.name.as_str()).collect();
+        println!(
+            "{:<10} {:<9} radius {:<5} views {:<18} {}",
+            e.name,
+            format!("{:?}", e.split),
+            scene.reach().0,
+            names.join(","),
+            e.exercises
+        );
+    }
+    Ok(())
+}
+
 /// `ssdo demo`: `ssdo render` then `ssdo bench` on the default scene.
 fn demo(adapter: Option<String>, size: (u32, u32), out: std::path::PathBuf) -> Result<(), Failure> {
     use clap::Parser as _;
@@ -161,6 +185,8 @@ fn main() -> ExitCode {
         Command::Sat(args) => sat_cmd::run(&args),
         Command::Render(args) => render_cmd::run(&args),
         Command::Compare(args) => compare_cmd::run(&args),
+        Command::Fit(args) => fit_cmd::run(&args),
+        Command::Scenes => scenes(),
         Command::Bench(args) => bench::run(&args),
         Command::Adapters => (|| {
             let names = ssdo_wgpu::context::adapter_names();

@@ -2,3 +2,4 @@
 //! seeded search that fits the methods' numeric settings.
 
 pub mod metrics;
+pub mod fit;

@@ -1,0 +1,383 @@
+//! `ssdo fit`: fits one method's numeric settings to the ray-traced truth on the training
+//! views (final-colour FLIP), then reports every view, training and held-out apart, before
+//! and after. Held-out views are built only after the search has finished.
+
+use crate::compare_cmd::TruthArgs;
+use crate::judge::{Judgement, TruthFrame, judge, truth_cache, truth_frame};
+use crate::{Failure, parse_size};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use ssdo_core::tuning::ranges_for;
+use ssdo_core::{Method, MethodOutput, SsdoParams, SsdoSettings, Variant};
+use ssdo_scenes::{CATALOG, Split};
+use ssdo_tune::fit::{FitConfig, FitResult, fit};
+use ssdo_wgpu::{GpuContext, SsdoPass, methods};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `ssdo fit`.
+#[derive(Args, Clone)]
+pub struct FitArgs {
+    /// The method to fit: a, b or c.
+    #[arg(long)]
+    pub method: String,
+    /// The variant to fit (default: the method's default variant).
+    #[arg(long)]
+    pub variant: Option<String>,
+    /// Image size of every view (the truth's cost grows with it).
+    #[arg(long, default_value = "320x180", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Output folder: `fit-{method}.toml`, `fit-{method}.md`, `fit-{method}.json`, and the
+    /// truth cache under `cache/truth`.
+    #[arg(long, default_value = "ssdo-out")]
+    pub out: PathBuf,
+    /// Seed of the search.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Random points before the coordinate search.
+    #[arg(long, default_value_t = FitConfig::default().scatter)]
+    pub scatter: u32,
+    /// Rounds of coordinate search.
+    #[arg(long, default_value_t = FitConfig::default().rounds)]
+    pub rounds: u32,
+    /// Values per setting and round.
+    #[arg(long, default_value_t = FitConfig::default().steps)]
+    pub steps: u32,
+    /// Only these settings (comma-separated; default: every setting that acts on the method).
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
+    #[command(flatten)]
+    pub truth: TruthArgs,
+    /// Adapter name (substring).
+    #[arg(long)]
+    pub adapter: Option<String>,
+}
+
+/// One view of a built-in scene, ready to run: its G-buffer, truth and the method's pass.
+struct Case {
+    scene: &'static str,
+    view: String,
+    split: Split,
+    radius: f32,
+    frame: ssdo_core::FrameInfo,
+    truth: TruthFrame,
+    pass: Box<dyn SsdoPass>,
+    none: Judgement,
+    _gbuffer: ssdo_wgpu::GBuffer,
+}
+
+/// The views of every scene in `split`, ready to run `variant`.
+fn cases(
+    ctx: &GpuContext,
+    a: &FitArgs,
+    variant: &Variant,
+    split: Split,
+) -> Result<Vec<Case>, Failure> {
+    let budget = a.truth.budget()?;
+    let cache = truth_cache(&a.out);
+    let mut out = Vec::new();
+    for entry in CATALOG.iter().filter(|e| e.split == split) {
+        let base = ssdo_scenes::builtin(entry.name).map_err(Failure::input)?;
+        for view in ssdo_scenes::views(entry.name).map_err(Failure::input)? {
+            let mut scene = base.clone();
+            scene.camera = view.camera;
+            let radius = scene.reach().0;
+            let (gbuffer, frame) = ssdo_wgpu::render_scene(ctx, &scene, a.size.0, a.size.1)?;
+            let data = gbuffer.read(ctx)?;
+            let truth = truth_frame(&cache, &scene, a.size, radius, budget, &data)?;
+            if !truth.reached {
+                eprintln!(
+                    "note: {} ({}): truth noise {:.4} above the target {} at {} rays",
+                    entry.name, view.name, truth.noise, budget.target_noise, truth.samples
+                );
+            }
+            let none = judge(&crate::render_cmd::none_output(&data), &truth)?.0;
+            let pass = methods::create(ctx, variant, gbuffer.views())?;
+            out.push(Case {
+                scene: entry.name,
+                view: view.name.clone(),
+                split,
+                radius,
+                frame: frame.info,
+                truth,
+                pass,
+                none,
+                _gbuffer: gbuffer,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// One frame of `case`'s pass with settings `s` at the case's radius, read back.
+fn run_case(ctx: &GpuContext, case: &Case, s: &SsdoSettings) -> Result<MethodOutput, Failure> {
+    let params = SsdoParams::new(&case.frame, &s.with_scene_radius(case.radius));
+    case.pass.set_frame(&ctx.queue, &params);
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    case.pass.encode(&mut enc, None);
+    ctx.queue.submit([enc.finish()]);
+    ctx.wait()?;
+    Ok(case.pass.output().read(ctx)?)
+}
+
+/// Mean final FLIP of settings `s` over `cases`.
+fn mean_flip(ctx: &GpuContext, cases: &[Case], s: &SsdoSettings) -> Result<f64, Failure> {
+    let mut sum = 0.0;
+    for c in cases {
+        sum += judge(&run_case(ctx, c, s)?, &c.truth)?.0.final_error.flip;
+    }
+    Ok(sum / cases.len().max(1) as f64)
+}
+
+/// One report row: a view before and after.
+#[derive(Serialize)]
+struct ViewRow {
+    scene: &'static str,
+    view: String,
+    split: Split,
+    none: Judgement,
+    before: Judgement,
+    after: Judgement,
+}
+
+/// The JSON written beside the Markdown report.
+#[derive(Serialize)]
+struct FitReport<'a> {
+    method: &'static str,
+    variant: String,
+    adapter: &'a str,
+    width: u32,
+    height: u32,
+    config: FitConfig,
+    tuned: Vec<&'static str>,
+    start: SsdoSettings,
+    fitted: SsdoSettings,
+    train_flip_before: f64,
+    train_flip_after: f64,
+    trials: usize,
+    views: Vec<ViewRow>,
+}
+
+/// Runs `ssdo fit`.
+pub fn run(a: &FitArgs) -> Result<(), Failure> {
+    let method: Method = a.method.parse().map_err(Failure::input)?;
+    if method == Method::None {
+        return Err(Failure::input(
+            "--method none: none has no settings; fit a, b or c",
+        ));
+    }
+    let variant = match &a.variant {
+        Some(name) => {
+            let v = Variant::parse(name).map_err(Failure::input)?;
+            if methods::method_of(&v) != Some(method) {
+                return Err(Failure::input(format!(
+                    "--variant {name} is not an SSDO-{} variant",
+                    method.token().to_uppercase()
+                )));
+            }
+            v
+        }
+        None => methods::default_variant(method).expect("a, b and c have defaults"),
+    };
+    let mut ranges = ranges_for(method);
+    if !a.only.is_empty() {
+        for name in &a.only {
+            let r = ssdo_core::tuning::range(name).map_err(Failure::input)?;
+            if !r.methods.contains(&method) {
+                return Err(Failure::input(format!(
+                    "--only {name}: it does not act on {method}"
+                )));
+            }
+        }
+        ranges.retain(|r| a.only.iter().any(|n| n == r.name));
+    }
+    let config = FitConfig {
+        seed: a.seed,
+        scatter: a.scatter,
+        rounds: a.rounds,
+        steps: a.steps.max(2),
+        ..Default::default()
+    };
+    let ctx = GpuContext::new(a.adapter.as_deref())?;
+    eprintln!("fitting {variant} on the training views at {}x{}", a.size.0, a.size.1);
+    let train = cases(&ctx, a, &variant, Split::Train)?;
+    let start = SsdoSettings::for_method(method);
+    let total = 1 + config.scatter as u64 + (config.rounds * config.steps) as u64 * ranges.len() as u64;
+    let bar = ProgressBar::new(total).with_style(
+        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/~{len} trials ({elapsed})")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    let mut failure: Option<Failure> = None;
+    let result: FitResult = fit(
+        start,
+        &ranges,
+        &config,
+        |s| match mean_flip(&ctx, &train, s) {
+            Ok(v) => v,
+            Err(e) => {
+                failure.get_or_insert(e);
+                f64::INFINITY
+            }
+        },
+        |n, best| {
+            bar.set_position(n as u64);
+            bar.set_message(format!("best train FLIP {best:.5}"));
+        },
+    );
+    bar.finish_and_clear();
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    eprintln!(
+        "train FLIP {:.5} -> {:.5} in {} trials",
+        result.start_score,
+        result.best_score,
+        result.trials.len()
+    );
+    // Only now are the held-out views built.
+    let held_out = cases(&ctx, a, &variant, Split::HeldOut)?;
+    let mut views = Vec::new();
+    for c in train.iter().chain(&held_out) {
+        views.push(ViewRow {
+            scene: c.scene,
+            view: c.view.clone(),
+            split: c.split,
+            none: c.none,
+            before: judge(&run_case(&ctx, c, &start)?, &c.truth)?.0,
+            after: judge(&run_case(&ctx, c, &result.best)?, &c.truth)?.0,
+        });
+    }
+    let tuned: Vec<&'static str> = ranges.iter().map(|r| r.name).collect();
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| Failure::input(format!("{}: {e}", a.out.display())))?;
+    let stem = a.out.join(format!("fit-{}", method.token()));
+    let write = |ext: &str, text: String| -> Result<PathBuf, Failure> {
+        let path = stem.with_extension(ext);
+        std::fs::write(&path, text).map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+        println!("wrote {}", path.display());
+        Ok(path)
+    };
+    let mut toml = format!(
+        "# ssdo fit --method {} --seed {} at {}x{} on {}: train FLIP {:.5} -> {:.5}\n[{}]\n",
+        method.token(),
+        a.seed,
+        a.size.0,
+        a.size.1,
+        ctx.name(),
+        result.start_score,
+        result.best_score,
+        method.token()
+    );
+    for name in &tuned {
+        let v = result.best.get(name).expect("declared");
+        writeln!(toml, "{name} = {v}").expect("to a string");
+    }
+    write("toml", toml)?;
+    write("md", markdown(a, method, &variant, &ctx, &tuned, &start, &result, &views))?;
+    let report = FitReport {
+        method: method.label(),
+        variant: variant.name(),
+        adapter: ctx.name(),
+        width: a.size.0,
+        height: a.size.1,
+        config,
+        tuned,
+        start,
+        fitted: result.best,
+        train_flip_before: result.start_score,
+        train_flip_after: result.best_score,
+        trials: result.trials.len(),
+        views,
+    };
+    write(
+        "json",
+        serde_json::to_string_pretty(&report).map_err(Failure::input)?,
+    )?;
+    Ok(())
+}
+
+/// The Markdown report: settings before and after, then every view, train and held-out apart.
+#[allow(clippy::too_many_arguments)]
+fn markdown(
+    a: &FitArgs,
+    method: Method,
+    variant: &Variant,
+    ctx: &GpuContext,
+    tuned: &[&str],
+    start: &SsdoSettings,
+    result: &FitResult,
+    views: &[ViewRow],
+) -> String {
+    let mut s = String::new();
+    let w = &mut s;
+    let _ = writeln!(
+        w,
+        "# `ssdo fit --method {} --seed {} --size {}x{}`\n\nVariant `{variant}` on {}, {} trials. \
+         Objective: mean final-colour FLIP against the ray-traced truth over the training views.\n",
+        method.token(),
+        a.seed,
+        a.size.0,
+        a.size.1,
+        ctx.name(),
+        result.trials.len()
+    );
+    let _ = writeln!(w, "| setting | before | fitted |\n|---|---|---|");
+    for name in tuned {
+        let _ = writeln!(
+            w,
+            "| `{name}` | {} | {} |",
+            start.get(name).expect("declared"),
+            result.best.get(name).expect("declared")
+        );
+    }
+    for (split, title) in [(Split::Train, "Training views"), (Split::HeldOut, "Held-out views")] {
+        let _ = writeln!(
+            w,
+            "\n## {title}\n\n| scene | view | FLIP none | FLIP before | FLIP after | RMSE none | RMSE after | vis RMS after / none |\n|---|---|---|---|---|---|---|---|"
+        );
+        let rows: Vec<&ViewRow> = views.iter().filter(|v| v.split == split).collect();
+        for v in &rows {
+            let _ = writeln!(
+                w,
+                "| {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} |",
+                v.scene,
+                v.view,
+                v.none.final_error.flip,
+                v.before.final_error.flip,
+                v.after.final_error.flip,
+                v.none.final_error.rmse,
+                v.after.final_error.rmse,
+                v.after.truth_error.visibility_rms / v.none.truth_error.visibility_rms.max(1e-12)
+            );
+        }
+        let n = rows.len().max(1) as f64;
+        let mean = |f: &dyn Fn(&ViewRow) -> f64| rows.iter().map(|v| f(v)).sum::<f64>() / n;
+        let _ = writeln!(
+            w,
+            "| **mean** | | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} |",
+            mean(&|v| v.none.final_error.flip),
+            mean(&|v| v.before.final_error.flip),
+            mean(&|v| v.after.final_error.flip),
+            mean(&|v| v.none.final_error.rmse),
+            mean(&|v| v.after.final_error.rmse),
+            mean(&|v| v.after.truth_error.visibility_rms
+                / v.none.truth_error.visibility_rms.max(1e-12)),
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn training_and_held_out_scenes_are_disjoint_and_both_exist() {
+        let train: Vec<_> = CATALOG.iter().filter(|e| e.split == Split::Train).collect();
+        let held: Vec<_> = CATALOG.iter().filter(|e| e.split == Split::HeldOut).collect();
+        assert!(!train.is_empty() && !held.is_empty());
+        assert!(train.iter().all(|t| held.iter().all(|h| h.name != t.name)));
+    }
+}
