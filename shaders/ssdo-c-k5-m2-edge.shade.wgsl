@@ -178,6 +178,8 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
 
 // Half width of the blur's footprint in full-resolution pixels: kernel / 2 texels of mip MIP.
 const FOOTPRINT_HALF_PX: f32 = 10.0f;
+// ssdo_core::reference_c::UPSAMPLE_DEPTH_CUT.
+const UPSAMPLE_DEPTH_CUT: f32 = 2.0f;
 // Pixels per invocation, in a column.
 const COLUMN: u32 = 4u;
 
@@ -213,18 +215,20 @@ fn shade_pixel(p: vec2<u32>, mus: vec4<f32>, avg: vec4<f32>) -> Pixel {
     let c = textureLoad(color0, p, 0).rgb;
     let sky = is_sky(z_raw);
     let z = select(z_raw, 1.0, sky);
-    // The bilinear lookup of mu at the pixel centre, sky texels skipped; a footprint of sky
-    // only gives no occlusion.
+    // The depth box: the radius, capped by the world size of the blur's footprint (C sees
+    // nothing beyond it, so a deeper box would only dilute what it does see).
+    let r = min(params.radius, FOOTPRINT_HALF_PX * 2.0 * z / (params.proj.y * f32(params.height)));
+    // The depth-aware bilinear lookup of mu at the pixel centre: sky texels and texels more
+    // than UPSAMPLE_DEPTH_CUT boxes from z (another surface across a silhouette) are skipped,
+    // so no outline of the mip's texels is drawn along edges; none left gives no occlusion.
     let q = (vec2<f32>(p) + 0.5) / f32(1u << MIP) - 0.5;
     let f = q - floor(q);
     let g = 1.0 - f;
     let sky_mu = vec4(is_sky(mus.x), is_sky(mus.y), is_sky(mus.z), is_sky(mus.w));
-    let w = select(vec4(g.x * g.y, f.x * g.y, g.x * f.y, f.x * f.y), vec4(0.0), sky_mu);
+    let far = abs(mus - vec4(z)) > vec4(UPSAMPLE_DEPTH_CUT * r);
+    let w = select(vec4(g.x * g.y, f.x * g.y, g.x * f.y, f.x * f.y), vec4(0.0), sky_mu | far);
     let weight = dot(w, vec4(1.0));
     let mu = dot(w, mus) / weight;
-    // The depth box: the radius, capped by the world size of the blur's footprint (C sees
-    // nothing beyond it, so a deeper box would only dilute what it does see).
-    let r = min(params.radius, FOOTPRINT_HALF_PX * 2.0 * z / (params.proj.y * f32(params.height)));
     var occ = select(0.0, statvo(z, mu, r), weight > 0.0);
     // Edge fix: the mip average straddles a silhouette (mip-2 jaggies over a
     // full-resolution edge), so its occlusion is not this pixel's.

@@ -31,6 +31,11 @@ const RMS: f64 = 1e-2;
 /// past which a pixel is an outlier: 10x the f32 rounding measured away from flips, so that any
 /// error spread over the image counts.
 const TOLERANCE: f64 = 1e-3;
+/// The tolerance for plain-f32 tables (`Precision::F32`): their box means carry the table's
+/// cancellation error, which grows with the image (REFERENCES: SAT precision), and since B's
+/// bounce scales with the box's mean colour it reaches the output: measured up to 0.019 on a
+/// 64x48 frame at mip 0 (seed 1797337748546156579), against < 5e-4 with `F32Offset`.
+const F32_TOLERANCE: f64 = 3e-2;
 /// Largest fraction of outlier pixels (decision flips; see the module docs).
 const OUTLIERS: f64 = 0.01;
 
@@ -52,7 +57,12 @@ fn check(
     ctx.queue.submit([encoder.finish()]);
     let got = pass.output().read(ctx).expect("readback");
     let want = ssdo_b(data, &params, &variant).expect("reference");
-    let e = OutputError::between(&got, &want, TOLERANCE);
+    let tolerance = if variant.sat.precision == Precision::F32 {
+        F32_TOLERANCE
+    } else {
+        TOLERANCE
+    };
+    let e = OutputError::between(&got, &want, tolerance);
     eprintln!("{label} {}: {e:?}", variant.name());
     assert_eq!(e.non_finite, 0, "{label} {}: {e:?}", variant.name());
     assert!(e.rms <= RMS, "{label} {}: {e:?}", variant.name());

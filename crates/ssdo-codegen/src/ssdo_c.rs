@@ -8,7 +8,7 @@ use ssdo_core::CVariant;
 use ssdo_core::SsdoParams;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_c::{
-    MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH, footprint_half_px, spatial_weights,
+    MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT, footprint_half_px, spatial_weights,
 };
 use ssdo_core::uniforms::UniformBlock;
 
@@ -111,6 +111,7 @@ struct CContext {
     run: u32,
     taps: Vec<Tap>,
     footprint_half_px: String,
+    upsample_depth_cut: String,
     edge_fix: bool,
     column: u32,
     rows: Vec<i64>,
@@ -151,6 +152,7 @@ fn context(v: &CVariant, index: usize, pass: &'static str, horizontal: bool) -> 
             })
             .collect(),
         footprint_half_px: literal(footprint_half_px(v)),
+        upsample_depth_cut: literal(UPSAMPLE_DEPTH_CUT),
         edge_fix: v.edge_fix,
         column: SHADE_ROWS,
         rows: (0..column_pixels(v.mip).last().map_or(0, |p| p.start) + 2).collect(),

@@ -184,10 +184,27 @@ pub fn blur(data: &GBufferData, v: &CVariant, params: &SsdoParams) -> Result<Vec
     Ok(blur_pass(&across, w, h, v.kernel, false, params))
 }
 
-/// The bilinear lookup of the blurred depth at full-resolution pixel `(x, y)`: the four
-/// texels around the pixel centre's position at mip `mip`, clamped to the edge, sky texels
-/// skipped and the rest renormalised; `None` when all four are sky.
-fn lookup_depth(buffer: &[Avg], mip: u32, width: u32, height: u32, x: u32, y: u32) -> Option<f64> {
+/// How far, in depth boxes `r`, a blurred texel's depth may lie from the pixel's before the
+/// depth-aware upsampling drops it: beyond it the texel belongs to another surface across a
+/// silhouette (psi is 0 for it on its own), and mixing it in would draw an outline of false
+/// occlusion along the edge in steps of the mip's texels.
+pub const UPSAMPLE_DEPTH_CUT: f64 = 2.0;
+
+/// The depth-aware bilinear lookup of the blurred depth at full-resolution pixel `(x, y)` of
+/// depth `z` with depth box `r`: the four texels around the pixel centre's position at mip
+/// `mip`, clamped to the edge, sky texels and texels more than [`UPSAMPLE_DEPTH_CUT`] `r`
+/// from `z` skipped and the rest renormalised; `None` when none is left.
+#[allow(clippy::too_many_arguments)]
+fn lookup_depth(
+    buffer: &[Avg],
+    mip: u32,
+    width: u32,
+    height: u32,
+    x: u32,
+    y: u32,
+    z: f64,
+    r: f64,
+) -> Option<f64> {
     let (mw, mh) = mip_size(width, height, mip);
     let scale = (1u32 << mip) as f64;
     let q = [
@@ -203,7 +220,7 @@ fn lookup_depth(buffer: &[Avg], mip: u32, width: u32, height: u32, x: u32, y: u3
         let wx = if dx == 0 { 1.0 - f[0] } else { f[0] };
         let wy = if dy == 0 { 1.0 - f[1] } else { f[1] };
         let mu = buffer[(ty * mw as i64 + tx) as usize].nd[3];
-        if is_sky(mu as f32) {
+        if is_sky(mu as f32) || (mu - z).abs() > (UPSAMPLE_DEPTH_CUT as f32 as f64) * r {
             continue;
         }
         depth += wx * wy * mu;
@@ -263,10 +280,10 @@ pub fn ssdo_c(
             let c = [c[0] as f64, c[1] as f64, c[2] as f64];
             let (c_avg, d) = nearest_color_d(&blurred, v, params, width, height, x, y);
             let mut occ = 0.0;
-            if let Some(mu) = lookup_depth(&blurred, v.mip, width, height, x, y) {
-                // The radius, capped by the footprint's world size (as the shader).
-                let r = (params.radius as f64)
-                    .min(half_px * 2.0 * z / (params.proj[1] as f64 * height as f64));
+            // The radius, capped by the footprint's world size (as the shader).
+            let r = (params.radius as f64)
+                .min(half_px * 2.0 * z / (params.proj[1] as f64 * height as f64));
+            if let Some(mu) = lookup_depth(&blurred, v.mip, width, height, x, y, z, r) {
                 occ = statvo(z, mu, r);
                 // Edge fix: the mip average straddles a silhouette (mip-m jaggies over a
                 // full-resolution edge), so its occlusion is not this pixel's.
