@@ -28,6 +28,10 @@ struct SsdoParams {
     average_normal_power: f32,
     brightness: f32,
     paper_shading: f32,
+    normal_frame: f32,
+    _pad5: u32,
+    _pad6: u32,
+    _pad7: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;

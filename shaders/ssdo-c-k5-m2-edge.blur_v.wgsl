@@ -7,8 +7,9 @@
 // leaves the normal out entirely, so the average reaches across creases; with k > 0 a tap
 // facing away (n . n' <= 0) weighs 0. A sky tap and a tap outside the image weigh 0. The sums
 // are renormalised and the average normal too. A sky centre writes sky (zeros).
-// Each invocation blurs a run of RUN texels along the axis with a sliding window of TAPS
-// texels, so a source texel is loaded about once per run instead of once per tap.
+// The taps are tap_stride() texels apart, from the mip's own depth at the centre texel, so
+// the footprint reaches the radius r at every depth. Each invocation blurs a run of RUN
+// texels along the axis.
 // Mirrored in f64 by ssdo_core::reference_c::blur_pass.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
@@ -33,6 +34,10 @@ struct SsdoParams {
     average_normal_power: f32,
     brightness: f32,
     paper_shading: f32,
+    normal_frame: f32,
+    _pad5: u32,
+    _pad6: u32,
+    _pad7: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
@@ -141,10 +146,12 @@ fn mip_size() -> vec2<u32> {
 }
 
 
-// A texel of the x pass's output: normal (xyz, unit or zero) and depth (w), colour. Sky is zeros.
+// A texel of the x pass's output: normal (xyz, unit or zero) and depth (w), colour, and the
+// view-space position's x and y (the average of its taps'). Sky is zeros.
 struct Avg {
     nd: vec4<f32>,
     color: vec4<f32>,
+    pos: vec4<f32>,
 }
 
 // Shortest summed normal that is renormalised (shorter sums, where normals cancel, give a
@@ -155,19 +162,26 @@ const MIN_NORMAL_LENGTH: f32 = 1e-12f;
 fn average(sum: Avg, wsum: f32) -> Avg {
     let len = length(sum.nd.xyz);
     let n = select(vec3(0.0), sum.nd.xyz / len, len > MIN_NORMAL_LENGTH);
-    return Avg(vec4(n, sum.nd.w / wsum), sum.color / wsum);
+    return Avg(vec4(n, sum.nd.w / wsum), sum.color / wsum, sum.pos / wsum);
 }
 
 @group(0) @binding(1) var<storage, read> src: array<Avg>;
 @group(0) @binding(2) var<storage, read_write> dst_color: array<vec4<f32>>;
-@group(0) @binding(3) var<storage, read_write> dst_depth: array<f32>;
+@group(0) @binding(3) var<storage, read_write> dst_depth: array<vec4<f32>>;
+// The G-buffer's normal + depth at the mip: its depth sets the tap stride, as in the x pass.
+@group(0) @binding(4) var stride_nd: texture_2d<f32>;
 
-// What the shading pass reads: (c_avg, D of eq. 7 from the average normal) and the average
-// depth; sky is zeros (D = 0 and c_avg = 0 then leave a pixel's colour as it is).
+fn stride_depth(p: vec2<u32>) -> f32 {
+    return textureLoad(stride_nd, p, 0).w;
+}
+
+// What the shading pass reads: (c_avg, D of eq. 7 from the average normal), and the average
+// position's view x, y and depth; sky is zeros (D = 0 and c_avg = 0 then leave a pixel's
+// colour as it is).
 fn store(i: u32, a: Avg) {
     let d = directional(a.nd.xyz, params.light_dir.xyz, params.directional_power);
     dst_color[i] = select(vec4(a.color.rgb, d), vec4(0.0), is_sky(a.nd.w));
-    dst_depth[i] = a.nd.w;
+    dst_depth[i] = vec4(a.pos.xy, a.nd.w, 0.0);
 }
 
 fn load(p: vec2<u32>, size: vec2<u32>) -> Avg {
@@ -179,10 +193,14 @@ fn fetch(q: vec2<i32>, size: vec2<u32>) -> Avg {
     let last = vec2<i32>(size) - 1;
     let t = load(vec2<u32>(clamp(q, vec2(0), last)), size);
     let inside = all(q >= vec2(0)) && all(q <= last);
-    return Avg(select(vec4(0.0), t.nd, inside), select(vec4(0.0), t.color, inside));
+    return Avg(
+        select(vec4(0.0), t.nd, inside),
+        select(vec4(0.0), t.color, inside),
+        select(vec4(0.0), t.pos, inside),
+    );
 }
 
-// Taps per direction (the window t0..t4, centre t2).
+// Taps along the axis, the centre one included.
 const TAPS: i32 = 5;
 const HALF: i32 = TAPS / 2;
 // The blur's axis.
@@ -215,7 +233,27 @@ fn add_tap(acc: ptr<function, Acc>, centre: Avg, inv_scale: f32, t: Avg, g: f32)
     let w = select(0.0, g * exp2(e), keep);
     (*acc).sum.nd += w * t.nd;
     (*acc).sum.color += w * t.color;
+    (*acc).sum.pos += w * t.pos;
     (*acc).wsum += w;
+}
+
+// The tap spacing at depth z: ssdo_core::reference_c::tap_stride, the radius's size in texels
+// of MIP over the kernel's half width in taps, in [1, MAX_STRIDE].
+const MAX_STRIDE: f32 = 8.0f;
+fn tap_stride(z: f32) -> f32 {
+    let texels = params.radius * params.proj.y * f32(params.height) / (2.0 * z * f32(1u << MIP));
+    return clamp(texels / f32(max(HALF, 1)), 1.0, MAX_STRIDE);
+}
+
+// Adds tap `j` (spatial weight `g`) at `j * stride` texels from `c` along the axis: between
+// texels, its weight is split between the two (ssdo_core::reference_c::tap_split).
+fn add_split_tap(acc: ptr<function, Acc>, centre: Avg, inv_scale: f32, c: vec2<i32>, j: i32, stride: f32, g: f32, size: vec2<u32>) {
+    let pos = f32(j) * stride;
+    let lo = floor(pos);
+    let f = pos - lo;
+    let q = c + AXIS * i32(lo);
+    add_tap(acc, centre, inv_scale, fetch(q, size), g * (1.0 - f));
+    add_tap(acc, centre, inv_scale, fetch(q + AXIS, size), g * f);
 }
 
 @compute @workgroup_size(64, 1)
@@ -226,34 +264,22 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if (any(first >= vec2<i32>(size))) {
         return;
     }
-    // The sliding window, one variable per tap: t{k} is the texel at offset k - HALF from the
-    // centre. Primed for the texel before the run's first (its t0 is never read).
-    var t0: Avg;
-    var t1 = fetch(first + AXIS * -2, size);
-    var t2 = fetch(first + AXIS * -1, size);
-    var t3 = fetch(first + AXIS * 0, size);
-    var t4 = fetch(first + AXIS * 1, size);
     let end = min(RUN, dot(vec2<i32>(size) - first, AXIS));
     for (var n = 0; n < end; n++) {
         let c = first + AXIS * n;
-        // Slide one texel along the axis.
-        t0 = t1;
-        t1 = t2;
-        t2 = t3;
-        t3 = t4;
-        t4 = fetch(c + AXIS * HALF, size);
-        let centre = t2;
-        let inv_scale = 1.0 / max(centre.nd.w * params.blur_depth_sigma, MIN_DEPTH_SCALE);
-        var acc = Acc(centre, 1.0);
-        add_tap(&acc, centre, inv_scale, t0, 0.2780373f);
-        add_tap(&acc, centre, inv_scale, t1, 0.726149f);
-        add_tap(&acc, centre, inv_scale, t3, 0.726149f);
-        add_tap(&acc, centre, inv_scale, t4, 0.2780373f);
+        let centre = fetch(c, size);
         let i = u32(c.y) * size.x + u32(c.x);
         if (is_sky(centre.nd.w)) {
-            store(i, Avg(vec4(0.0), vec4(0.0)));
-        } else {
-            store(i, average(acc.sum, acc.wsum));
+            store(i, Avg(vec4(0.0), vec4(0.0), vec4(0.0)));
+            continue;
         }
+        let stride = tap_stride(stride_depth(vec2<u32>(c)));
+        let inv_scale = 1.0 / max(centre.nd.w * params.blur_depth_sigma, MIN_DEPTH_SCALE);
+        var acc = Acc(centre, 1.0);
+        add_split_tap(&acc, centre, inv_scale, c, -2, stride, 0.2780373f, size);
+        add_split_tap(&acc, centre, inv_scale, c, -1, stride, 0.726149f, size);
+        add_split_tap(&acc, centre, inv_scale, c, 1, stride, 0.726149f, size);
+        add_split_tap(&acc, centre, inv_scale, c, 2, stride, 0.2780373f, size);
+        store(i, average(acc.sum, acc.wsum));
     }
 }

@@ -35,6 +35,10 @@ struct SsdoParams {
     average_normal_power: f32,
     brightness: f32,
     paper_shading: f32,
+    normal_frame: f32,
+    _pad5: u32,
+    _pad6: u32,
+    _pad7: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
@@ -169,7 +173,8 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
 @group(0) @binding(1) var nd0: texture_2d<f32>;
 @group(0) @binding(2) var color0: texture_2d<f32>;
 @group(0) @binding(3) var<storage, read> blurred_color: array<vec4<f32>>;
-@group(0) @binding(4) var<storage, read> blurred_depth: array<f32>;
+// Per texel: the average view-space x, y and the average depth mu (w unused).
+@group(0) @binding(4) var<storage, read> blurred_depth: array<vec4<f32>>;
 // The outputs, row by row with rows of `pitch()` texels: the pass copies them into the output
 // textures (on lavapipe a storage-buffer store and a copy cost about half a texture store).
 @group(0) @binding(5) var<storage, read_write> out_color: array<vec2<u32>>;
@@ -178,6 +183,13 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
 
 // Half width of the blur's footprint in full-resolution pixels: kernel / 2 texels of mip MIP.
 const FOOTPRINT_HALF_PX: f32 = 10.0f;
+// The blur's tap spacing at depth z (as in the blur passes: ssdo_core::reference_c::tap_stride).
+const MAX_STRIDE: f32 = 8.0f;
+const HALF_TAPS: i32 = 2;
+fn tap_stride(z: f32) -> f32 {
+    let texels = params.radius * params.proj.y * f32(params.height) / (2.0 * z * f32(1u << MIP));
+    return clamp(texels / f32(max(HALF_TAPS, 1)), 1.0, MAX_STRIDE);
+}
 // ssdo_core::reference_c::UPSAMPLE_DEPTH_CUT.
 const UPSAMPLE_DEPTH_CUT: f32 = 2.0f;
 // Pixels per invocation, in a column.
@@ -194,11 +206,15 @@ fn nearest(p: vec2<u32>, size: vec2<i32>) -> i32 {
     return t.y * size.x + t.x;
 }
 
-// The blurred depths of texels `t` and `t + (1, 0)`, clamped to the edge.
-fn depth_pair(t: vec2<i32>, size: vec2<i32>) -> vec2<f32> {
+// The blurred (x, y, mu) of texels `t` and `t + (1, 0)`, clamped to the edge.
+struct Pair {
+    a: vec4<f32>,
+    b: vec4<f32>,
+}
+fn depth_pair(t: vec2<i32>, size: vec2<i32>) -> Pair {
     let a = clamp(t, vec2(0), size - 1);
     let b = clamp(t + vec2(1, 0), vec2(0), size - 1);
-    return vec2(blurred_depth[a.y * size.x + a.x], blurred_depth[b.y * size.x + b.x]);
+    return Pair(blurred_depth[a.y * size.x + a.x], blurred_depth[b.y * size.x + b.x]);
 }
 
 // One pixel's two output texels.
@@ -207,17 +223,19 @@ struct Pixel {
     indirect: vec4<f32>,
 }
 
-// Shades pixel `p` from the depths `mus` ((0,0), (1,0), (0,1), (1,1)) of its bilinear footprint and the nearest texel's
-// (c_avg, D) `avg`. Sky is chosen by select at the end, so a NaN or inf depth stays in
-// results that are dropped.
-fn shade_pixel(p: vec2<u32>, mus: vec4<f32>, avg: vec4<f32>) -> Pixel {
-    let z_raw = textureLoad(nd0, p, 0).w;
+// Shades pixel `p` from the rows `lo` ((0,0), (1,0)) and `hi` ((0,1), (1,1)) of its bilinear
+// footprint and the nearest texel's (c_avg, D) `avg`. Sky is chosen by select at the end, so
+// a NaN or inf depth stays in results that are dropped.
+fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
+    let mus = vec4(lo.a.z, lo.b.z, hi.a.z, hi.b.z);
+    let nd = textureLoad(nd0, p, 0);
+    let z_raw = nd.w;
     let c = textureLoad(color0, p, 0).rgb;
     let sky = is_sky(z_raw);
     let z = select(z_raw, 1.0, sky);
     // The depth box: the radius, capped by the world size of the blur's footprint (C sees
     // nothing beyond it, so a deeper box would only dilute what it does see).
-    let r = min(params.radius, FOOTPRINT_HALF_PX * 2.0 * z / (params.proj.y * f32(params.height)));
+    let r = min(params.radius, FOOTPRINT_HALF_PX * tap_stride(z) * 2.0 * z / (params.proj.y * f32(params.height)));
     // The depth-aware bilinear lookup of mu at the pixel centre: sky texels and texels more
     // than UPSAMPLE_DEPTH_CUT boxes from z (another surface across a silhouette) are skipped,
     // so no outline of the mip's texels is drawn along edges; none left gives no occlusion.
@@ -229,7 +247,19 @@ fn shade_pixel(p: vec2<u32>, mus: vec4<f32>, avg: vec4<f32>) -> Pixel {
     let w = select(vec4(g.x * g.y, f.x * g.y, g.x * f.y, f.x * f.y), vec4(0.0), sky_mu | far);
     let weight = dot(w, vec4(1.0));
     let mu = dot(w, mus) / weight;
-    var occ = select(0.0, statvo(z, mu, r), weight > 0.0);
+    // The neighbourhood's centroid and its height above the pixel's tangent plane.
+    let centroid = vec3(
+        dot(w, vec4(lo.a.x, lo.b.x, hi.a.x, hi.b.x)) / weight,
+        dot(w, vec4(lo.a.y, lo.b.y, hi.a.y, hi.b.y)) / weight,
+        -mu,
+    );
+    let full = vec2<f32>(f32(params.width), f32(params.height));
+    let height = dot(nd.xyz, centroid - view_position(vec2<f32>(p) + 0.5, z, full));
+    // Eq. 2 along the view ray (the paper), or along the normal (normal_frame = 1): the
+    // centroid of a plane lies on it, so a tilted plane never occludes itself.
+    let occ_view = statvo(z, mu, r);
+    let occ_normal = statvo(0.0, -height, r);
+    var occ = select(0.0, mix(occ_view, occ_normal, params.normal_frame), weight > 0.0);
     // Edge fix: the mip average straddles a silhouette (mip-2 jaggies over a
     // full-resolution edge), so its occlusion is not this pixel's.
     occ = select(occ, 0.0, abs(z - mu) / z > params.edge_threshold);
@@ -260,18 +290,18 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let a0 = blurred_color[nearest(p + vec2(0u, 0u), size)];
     if (p.y + 0u < params.height) {
         let q = p + vec2(0u, 0u);
-        store(q, shade_pixel(q, vec4(r0, r1), a0));
+        store(q, shade_pixel(q, r0, r1, a0));
     }
     if (p.y + 1u < params.height) {
         let q = p + vec2(0u, 1u);
-        store(q, shade_pixel(q, vec4(r0, r1), a0));
+        store(q, shade_pixel(q, r0, r1, a0));
     }
     if (p.y + 2u < params.height) {
         let q = p + vec2(0u, 2u);
-        store(q, shade_pixel(q, vec4(r1, r2), a0));
+        store(q, shade_pixel(q, r1, r2, a0));
     }
     if (p.y + 3u < params.height) {
         let q = p + vec2(0u, 3u);
-        store(q, shade_pixel(q, vec4(r1, r2), a0));
+        store(q, shade_pixel(q, r1, r2, a0));
     }
 }

@@ -8,7 +8,8 @@ use ssdo_core::CVariant;
 use ssdo_core::SsdoParams;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_c::{
-    MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT, footprint_half_px, spatial_weights,
+    MAX_STRIDE, MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT, footprint_half_px,
+    spatial_weights,
 };
 use ssdo_core::uniforms::UniformBlock;
 
@@ -112,6 +113,7 @@ struct CContext {
     taps: Vec<Tap>,
     footprint_half_px: String,
     upsample_depth_cut: String,
+    max_stride: String,
     edge_fix: bool,
     column: u32,
     rows: Vec<i64>,
@@ -153,6 +155,7 @@ fn context(v: &CVariant, index: usize, pass: &'static str, horizontal: bool) -> 
             .collect(),
         footprint_half_px: literal(footprint_half_px(v)),
         upsample_depth_cut: literal(UPSAMPLE_DEPTH_CUT),
+        max_stride: literal(MAX_STRIDE as f64),
         edge_fix: v.edge_fix,
         column: SHADE_ROWS,
         rows: (0..column_pixels(v.mip).last().map_or(0, |p| p.start) + 2).collect(),

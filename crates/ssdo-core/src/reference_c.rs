@@ -57,6 +57,8 @@ pub struct Avg {
     pub nd: [f64; 4],
     /// Average colour.
     pub color: [f64; 4],
+    /// Average view-space x and y of the taps' texel centres.
+    pub pos: [f64; 2],
 }
 
 /// The spatial weights of a kernel, offsets `-(kernel - 1) / 2 ..= (kernel - 1) / 2`, rounded
@@ -69,40 +71,73 @@ pub fn spatial_weights(kernel: u32) -> Vec<f64> {
         .collect()
 }
 
-/// Half width of the blur's footprint in full-resolution pixels: `kernel / 2` texels of mip `m`.
+/// Half width of the blur's footprint in full-resolution pixels at stride 1: `kernel / 2`
+/// texels of mip `m`.
 pub fn footprint_half_px(v: &CVariant) -> f64 {
     v.kernel as f64 * 0.5 * (1u32 << v.mip) as f64
 }
 
-/// The G-buffer level as the blur's first pass reads it: sky texels (non-finite depth
-/// included) become all zeros, so no non-finite value reaches the arithmetic.
-fn sanitise(level: &GBufferLevel) -> Vec<Avg> {
+/// Largest spacing of the blur's taps, in texels: 8 gives a 5-tap kernel at mip 2 a reach of
+/// 64 pixels; beyond it the taps would skip whole features between them.
+pub const MAX_STRIDE: f32 = 8.0;
+
+/// The spacing of the blur's taps, in texels of mip `mip`, at depth `z` (an f32 value of the
+/// G-buffer, computed in f32 as the shader does): the radius's size in texels over the
+/// kernel's half width in taps, in `[1, MAX_STRIDE]`. So the blur reaches the radius at every
+/// depth, as A's hemisphere and B's box do. Not rounded: a tap between texels splits its
+/// weight between the two (rounded strides drew bands where the stride stepped).
+pub fn tap_stride(params: &SsdoParams, z: f32, mip: u32, kernel: u32) -> f32 {
+    let texels = params.radius * params.proj[1] * params.height as f32
+        / (2.0 * z * (1u32 << mip) as f32);
+    let half = (kernel / 2).max(1) as f32;
+    (texels / half).clamp(1.0, MAX_STRIDE)
+}
+
+/// Where tap `j` of a blur with stride `stride` lands: the texel offset below it and the
+/// share of the tap's weight that goes to the texel above (f32, as the shader computes it).
+pub fn tap_split(j: i64, stride: f32) -> (i64, f64) {
+    let pos = j as f32 * stride;
+    let lo = pos.floor();
+    (lo as i64, (pos - lo) as f64)
+}
+
+/// The G-buffer level `mip` of a `width x height` image as the blur's first pass reads it,
+/// each texel with the view-space position of its centre at its depth: sky texels
+/// (non-finite depth included) become all zeros, so no non-finite value reaches the
+/// arithmetic.
+fn sanitise(level: &GBufferLevel, mip: u32, width: u32, height: u32, params: &SsdoParams) -> Vec<Avg> {
+    let proj = crate::reference_a::projection(params);
+    let scale = (1u32 << mip) as f64;
     level
         .nd
         .iter()
         .zip(&level.color)
-        .map(|(nd, c)| {
+        .enumerate()
+        .map(|(i, (nd, c))| {
             if is_sky(nd[3]) {
-                Avg::default()
-            } else {
-                Avg {
-                    nd: nd.map(f64::from),
-                    color: c.map(f64::from),
-                }
+                return Avg::default();
+            }
+            let (tx, ty) = ((i as u32 % level.width) as f64, (i as u32 / level.width) as f64);
+            let q = proj.position((tx + 0.5) * scale, (ty + 0.5) * scale, nd[3] as f64, width, height);
+            Avg {
+                nd: nd.map(f64::from),
+                color: c.map(f64::from),
+                pos: [q[0], q[1]],
             }
         })
         .collect()
 }
 
-/// One pass of the aware blur over a `width x height` buffer, along x or along y.
+/// One pass of the aware blur over a `width x height` buffer, along x or along y; the taps of
+/// texel `i` are [`tap_stride`] of `level.nd[i]`'s depth apart.
 fn blur_pass(
     src: &[Avg],
-    width: u32,
-    height: u32,
-    kernel: u32,
+    level: &GBufferLevel,
+    v: &CVariant,
     horizontal: bool,
     params: &SsdoParams,
 ) -> Vec<Avg> {
+    let (width, height, kernel) = (level.width, level.height, v.kernel);
     let weights = spatial_weights(kernel);
     let power = params.average_normal_power as f64;
     let half = (kernel / 2) as i64;
@@ -116,25 +151,36 @@ fn blur_pass(
                 continue;
             }
             let inv_scale = 1.0 / (c.nd[3] * params.blur_depth_sigma as f64).max(MIN_DEPTH_SCALE);
-            let (mut nd, mut color, mut wsum) = (c.nd, c.color, 1.0);
+            let stride = tap_stride(params, level.nd[i][3], v.mip, kernel);
+            let (mut nd, mut color, mut pos, mut wsum) = (c.nd, c.color, c.pos, 1.0);
             for j in -half..=half {
-                let (qx, qy) = if horizontal { (x + j, y) } else { (x, y + j) };
-                if j == 0 || qx < 0 || qy < 0 || qx >= w || qy >= h {
+                if j == 0 {
                     continue;
                 }
-                let t = src[(qy * w + qx) as usize];
-                if is_sky(t.nd[3] as f32) {
-                    continue;
+                // The tap between texels `lo` and `lo + 1` along the axis, its weight split.
+                let (lo, f) = tap_split(j, stride);
+                for (o, share) in [(lo, 1.0 - f), (lo + 1, f)] {
+                    let (qx, qy) = if horizontal { (x + o, y) } else { (x, y + o) };
+                    if qx < 0 || qy < 0 || qx >= w || qy >= h {
+                        continue;
+                    }
+                    let t = src[(qy * w + qx) as usize];
+                    if is_sky(t.nd[3] as f32) {
+                        continue;
+                    }
+                    let dz = (t.nd[3] - c.nd[3]) * inv_scale;
+                    let wt = weights[(j + half) as usize]
+                        * (share as f32 as f64)
+                        * (-dz * dz).exp()
+                        * normal_weight(c.nd, t.nd, power);
+                    for k in 0..4 {
+                        nd[k] += wt * t.nd[k];
+                        color[k] += wt * t.color[k];
+                    }
+                    pos[0] += wt * t.pos[0];
+                    pos[1] += wt * t.pos[1];
+                    wsum += wt;
                 }
-                let dz = (t.nd[3] - c.nd[3]) * inv_scale;
-                let wt = weights[(j + half) as usize]
-                    * (-dz * dz).exp()
-                    * normal_weight(c.nd, t.nd, power);
-                for k in 0..4 {
-                    nd[k] += wt * t.nd[k];
-                    color[k] += wt * t.color[k];
-                }
-                wsum += wt;
             }
             let n = [nd[0], nd[1], nd[2]];
             let len = dot(n, n).sqrt();
@@ -146,6 +192,7 @@ fn blur_pass(
             out[i] = Avg {
                 nd: [n[0] * s, n[1] * s, n[2] * s, nd[3] / wsum],
                 color: color.map(|v| v / wsum),
+                pos: pos.map(|v| v / wsum),
             };
         }
     }
@@ -180,8 +227,10 @@ pub fn blur(data: &GBufferData, v: &CVariant, params: &SsdoParams) -> Result<Vec
             ));
         }
     }
-    let across = blur_pass(&sanitise(level), w, h, v.kernel, true, params);
-    Ok(blur_pass(&across, w, h, v.kernel, false, params))
+    debug_assert_eq!((level.width, level.height), (w, h));
+    let source = sanitise(level, v.mip, l0.width, l0.height, params);
+    let across = blur_pass(&source, level, v, true, params);
+    Ok(blur_pass(&across, level, v, false, params))
 }
 
 /// How far, in depth boxes `r`, a blurred texel's depth may lie from the pixel's before the
@@ -190,8 +239,8 @@ pub fn blur(data: &GBufferData, v: &CVariant, params: &SsdoParams) -> Result<Vec
 /// occlusion along the edge in steps of the mip's texels.
 pub const UPSAMPLE_DEPTH_CUT: f64 = 2.0;
 
-/// The depth-aware bilinear lookup of the blurred depth at full-resolution pixel `(x, y)` of
-/// depth `z` with depth box `r`: the four texels around the pixel centre's position at mip
+/// The depth-aware bilinear lookup of the blurred (x, y, depth) at full-resolution pixel
+/// `(x, y)` of depth `z` with depth box `r`: the four texels around the pixel centre's position at mip
 /// `mip`, clamped to the edge, sky texels and texels more than [`UPSAMPLE_DEPTH_CUT`] `r`
 /// from `z` skipped and the rest renormalised; `None` when none is left.
 #[allow(clippy::too_many_arguments)]
@@ -204,7 +253,7 @@ fn lookup_depth(
     y: u32,
     z: f64,
     r: f64,
-) -> Option<f64> {
+) -> Option<[f64; 3]> {
     let (mw, mh) = mip_size(width, height, mip);
     let scale = (1u32 << mip) as f64;
     let q = [
@@ -213,20 +262,23 @@ fn lookup_depth(
     ];
     let base = q.map(f64::floor);
     let f = [q[0] - base[0], q[1] - base[1]];
-    let (mut depth, mut wsum) = (0.0, 0.0);
+    let (mut sum, mut wsum) = ([0.0; 3], 0.0);
     for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
         let tx = (base[0] as i64 + dx).clamp(0, mw as i64 - 1);
         let ty = (base[1] as i64 + dy).clamp(0, mh as i64 - 1);
         let wx = if dx == 0 { 1.0 - f[0] } else { f[0] };
         let wy = if dy == 0 { 1.0 - f[1] } else { f[1] };
-        let mu = buffer[(ty * mw as i64 + tx) as usize].nd[3];
+        let t = buffer[(ty * mw as i64 + tx) as usize];
+        let mu = t.nd[3];
         if is_sky(mu as f32) || (mu - z).abs() > (UPSAMPLE_DEPTH_CUT as f32 as f64) * r {
             continue;
         }
-        depth += wx * wy * mu;
+        for (k, v) in [t.pos[0], t.pos[1], mu].into_iter().enumerate() {
+            sum[k] += wx * wy * v;
+        }
         wsum += wx * wy;
     }
-    (wsum > 0.0).then(|| depth / wsum)
+    (wsum > 0.0).then(|| sum.map(|v| v / wsum))
 }
 
 /// `(c_avg, D)` of the texel nearest to full-resolution pixel `(x, y)`; zeros for sky.
@@ -280,11 +332,19 @@ pub fn ssdo_c(
             let c = [c[0] as f64, c[1] as f64, c[2] as f64];
             let (c_avg, d) = nearest_color_d(&blurred, v, params, width, height, x, y);
             let mut occ = 0.0;
-            // The radius, capped by the footprint's world size (as the shader).
+            // The radius, capped by the footprint's world size at the pixel's tap stride (as
+            // the shader).
+            let stride = tap_stride(params, nd[3], v.mip, v.kernel) as f64;
             let r = (params.radius as f64)
-                .min(half_px * 2.0 * z / (params.proj[1] as f64 * height as f64));
-            if let Some(mu) = lookup_depth(&blurred, v.mip, width, height, x, y, z, r) {
-                occ = statvo(z, mu, r);
+                .min(half_px * stride * 2.0 * z / (params.proj[1] as f64 * height as f64));
+            if let Some([cx, cy, mu]) = lookup_depth(&blurred, v.mip, width, height, x, y, z, r) {
+                // Eq. 2 along the view ray, or along the normal: the height of the
+                // neighbourhood's centroid above the pixel's tangent plane.
+                let p = crate::reference_a::projection(params).pixel_position(x, y, z, width, height);
+                let n = [nd[0] as f64, nd[1] as f64, nd[2] as f64];
+                let height = dot(n, [cx - p[0], cy - p[1], -mu - p[2]]);
+                let k = params.normal_frame as f64;
+                occ = statvo(z, mu, r) * (1.0 - k) + statvo(0.0, -height, r) * k;
                 // Edge fix: the mip average straddles a silhouette (mip-m jaggies over a
                 // full-resolution edge), so its occlusion is not this pixel's.
                 if v.edge_fix && (z - mu).abs() / z > params.edge_threshold as f64 {

@@ -41,6 +41,11 @@ pub struct SsdoSettings {
     /// the bounce radiating the neighbourhood's colour, as A does); 1 = the paper's eq. 8-9
     /// (light-weighted darkening, hue-flipped bleeding); between: a blend of the two.
     pub paper_shading: f32,
+    /// The frame SSDO-C measures eq. 2 in: 0 = along the view ray (the paper: the box
+    /// `[z - r, z + r]` around the pixel's depth); 1 = along the pixel's normal (the height of
+    /// the neighbourhood's centroid above the tangent plane), where a tilted plane's mean lies
+    /// on the plane and so never occludes itself; between: a blend.
+    pub normal_frame: f32,
 }
 
 impl Default for SsdoSettings {
@@ -81,6 +86,9 @@ impl Default for SsdoSettings {
             // 0: the light model the truth evaluates; eq. 8 darkens lit faces by a weight that
             // depends on the light, which the sky's occlusion does not.
             paper_shading: 0.0,
+            // 1: the view ray's box darkens every plane seen at an angle (its depths are not
+            // linear in the screen) and misses creases whose far side lies behind the pixel.
+            normal_frame: 1.0,
         }
     }
 }
@@ -140,6 +148,14 @@ uniform_block! {
         pub brightness: f32,
         /// [`SsdoSettings::paper_shading`].
         pub paper_shading: f32,
+        /// [`SsdoSettings::normal_frame`].
+        pub normal_frame: f32,
+        /// Unused; keeps the block a whole number of vectors.
+        pub _pad5: u32,
+        /// Unused.
+        pub _pad6: u32,
+        /// Unused.
+        pub _pad7: u32,
     }
 }
 
@@ -184,6 +200,7 @@ impl SsdoParams {
             average_normal_power: s.average_normal_power,
             brightness: s.brightness,
             paper_shading: s.paper_shading,
+            normal_frame: s.normal_frame,
             ..Default::default()
         }
     }

@@ -113,6 +113,14 @@ pub const RANGES: &[SettingRange] = &[
         why: "the light model (0) to the paper's eq. 8-9 (1)",
     },
     SettingRange {
+        name: "normal_frame",
+        lo: 0.0,
+        hi: 1.0,
+        log: false,
+        methods: C,
+        why: "eq. 2 along the view ray (0, the paper) to along the normal (1)",
+    },
+    SettingRange {
         name: "brightness",
         lo: 0.5,
         hi: 8.0,
@@ -179,6 +187,7 @@ impl SsdoSettings {
             "average_normal_power" => &mut self.average_normal_power,
             "edge_threshold" => &mut self.edge_threshold,
             "paper_shading" => &mut self.paper_shading,
+            "normal_frame" => &mut self.normal_frame,
             _ => return Err(SettingError::Unknown(name.to_string())),
         })
     }

@@ -16,11 +16,11 @@ use ssdo_core::image_pass::mip_size;
 use ssdo_core::{CVariant, Refusal, SsdoParams, Variant};
 
 /// Bytes of one texel of the x pass's output: normal+depth and colour, two `vec4<f32>`.
-const AVG_BYTES: u64 = 32;
+const AVG_BYTES: u64 = 48;
 /// Bytes of one texel of the y pass's colour output: (c_avg, D), one `vec4<f32>`.
 const COLOR_D_BYTES: u64 = 16;
 /// Bytes of one texel of the y pass's depth output: mu, one `f32`.
-const DEPTH_BYTES: u64 = 4;
+const DEPTH_BYTES: u64 = 16;
 /// SSDO-C compiled for one variant and bound to one G-buffer.
 pub struct SsdoC {
     variant: CVariant,
@@ -225,6 +225,7 @@ fn bind(
                         across.as_entire_binding(),
                         color_d.as_entire_binding(),
                         depth.as_entire_binding(),
+                        Tex(&g.nd[m]),
                     ],
                 ),
                 bind_group(
