@@ -200,10 +200,14 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         ..Default::default()
     };
     let ctx = GpuContext::new(a.adapter.as_deref())?;
-    eprintln!("fitting {variant} on the training views at {}x{}", a.size.0, a.size.1);
+    eprintln!(
+        "fitting {variant} on the training views at {}x{}",
+        a.size.0, a.size.1
+    );
     let train = cases(&ctx, a, &variant, Split::Train)?;
     let start = SsdoSettings::for_method(method);
-    let total = 1 + config.scatter as u64 + (config.rounds * config.steps) as u64 * ranges.len() as u64;
+    let total =
+        1 + config.scatter as u64 + (config.rounds * config.steps) as u64 * ranges.len() as u64;
     let bar = ProgressBar::new(total).with_style(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/~{len} trials ({elapsed})")
             .expect("a valid template")
@@ -255,7 +259,8 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
     let stem = a.out.join(format!("fit-{}", method.token()));
     let write = |ext: &str, text: String| -> Result<PathBuf, Failure> {
         let path = stem.with_extension(ext);
-        std::fs::write(&path, text).map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+        std::fs::write(&path, text)
+            .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
         println!("wrote {}", path.display());
         Ok(path)
     };
@@ -275,7 +280,10 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         writeln!(toml, "{name} = {v}").expect("to a string");
     }
     write("toml", toml)?;
-    write("md", markdown(a, method, &variant, &ctx, &tuned, &start, &result, &views))?;
+    write(
+        "md",
+        markdown(a, method, &variant, &ctx, &tuned, &start, &result, &views),
+    )?;
     let report = FitReport {
         method: method.label(),
         variant: variant.name(),
@@ -332,7 +340,10 @@ fn markdown(
             result.best.get(name).expect("declared")
         );
     }
-    for (split, title) in [(Split::Train, "Training views"), (Split::HeldOut, "Held-out views")] {
+    for (split, title) in [
+        (Split::Train, "Training views"),
+        (Split::HeldOut, "Held-out views"),
+    ] {
         let _ = writeln!(
             w,
             "\n## {title}\n\n| scene | view | FLIP none | FLIP before | FLIP after | RMSE none | RMSE after | vis RMS after / none |\n|---|---|---|---|---|---|---|---|"
@@ -376,7 +387,10 @@ mod tests {
     #[test]
     fn training_and_held_out_scenes_are_disjoint_and_both_exist() {
         let train: Vec<_> = CATALOG.iter().filter(|e| e.split == Split::Train).collect();
-        let held: Vec<_> = CATALOG.iter().filter(|e| e.split == Split::HeldOut).collect();
+        let held: Vec<_> = CATALOG
+            .iter()
+            .filter(|e| e.split == Split::HeldOut)
+            .collect();
         assert!(!train.is_empty() && !held.is_empty());
         assert!(train.iter().all(|t| held.iter().all(|h| h.name != t.name)));
     }

@@ -175,17 +175,45 @@ fn compare_against_the_ray_tracer_on_every_builtin_scene() {
             "96x64",
             "--samples",
             "64",
+            "--noise",
+            "1",
             "--out",
             dir.to_str().unwrap(),
             "--json",
             json.to_str().unwrap(),
         ]);
         let methods = every_method(&o, &json, scene);
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(
+            report["radius"].as_f64(),
+            Some(0.6),
+            "{scene}: the scene's own radius"
+        );
+        assert!(stderr(&o).contains("radius 0.6"), "{}", stderr(&o));
         for m in &methods {
             assert!(m["pixels"].as_u64().unwrap() > 1000, "{scene}: {m}");
-            assert!(m["visibility_rms"].as_f64().unwrap().is_finite(), "{m}");
-            assert!(m["indirect_rms"].as_f64().unwrap().is_finite(), "{m}");
+            for k in [
+                "visibility_rms",
+                "indirect_rms",
+                "final_rmse",
+                "final_flip",
+                "final_ssim",
+                "visibility_bias",
+                "final_flip_ratio_to_none",
+                "visibility_rms_ratio_to_none",
+            ] {
+                assert!(m[k].as_f64().unwrap().is_finite(), "{scene}: {k} in {m}");
+            }
+            assert!(m["final_flip"].as_f64().unwrap() > 0.0, "{scene}: {m}");
+            assert!(m["final_ssim"].as_f64().unwrap() <= 1.0, "{scene}: {m}");
         }
+        // Every ratio of `none` is 1; `none`'s own final colour is not the truth's.
+        assert_eq!(methods[0]["final_flip_ratio_to_none"].as_f64(), Some(1.0));
+        assert_eq!(
+            methods[0]["visibility_rms_ratio_to_none"].as_f64(),
+            Some(1.0)
+        );
         // `none` never darkens, so it has no correlation; A samples the same hemisphere as
         // the ray tracer, so it must land its darkening where the truth's is (measured
         // 0.74-0.76 at this size) and beat `none`'s error.
@@ -201,6 +229,154 @@ fn compare_against_the_ray_tracer_on_every_builtin_scene() {
         );
         let sheet = std::fs::read(dir.join(scene).join("truth-sheet.png")).unwrap();
         assert_eq!(&sheet[1..4], b"PNG");
+    }
+}
+
+#[test]
+fn compare_takes_a_mesh_on_a_ground_plane_and_derives_its_radius() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = temp("compare-obj");
+    let obj = dir.join("box.obj");
+    // A unit cube in its own units, standing nowhere: --ground puts a floor under it.
+    std::fs::write(
+        &obj,
+        "v 0 0 0\nv 2 0 0\nv 2 2 0\nv 0 2 0\nv 0 0 2\nv 2 0 2\nv 2 2 2\nv 0 2 2\n\
+         f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n",
+    )
+    .unwrap();
+    let json = dir.join("box.json");
+    let o = ssdo(&[
+        "compare",
+        "--scene",
+        obj.to_str().unwrap(),
+        "--ground",
+        "--size",
+        "80x48",
+        "--samples",
+        "32",
+        "--noise",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    let methods = every_method(&o, &json, "box on the ground");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    // 0.05 of the cube's diagonal (2 sqrt 3), fixed before the ground was added.
+    let r = report["radius"].as_f64().unwrap();
+    assert!((r - 0.05 * 12f64.sqrt()).abs() < 1e-4, "radius {r}");
+    assert!(
+        stderr(&o).contains("bounding-box diagonal"),
+        "{}",
+        stderr(&o)
+    );
+    // The ground makes a crease all round the cube: the truth has occlusion, so `none` errs.
+    assert!(
+        methods[0]["visibility_rms"].as_f64().unwrap() > 0.01,
+        "{}",
+        methods[0]
+    );
+}
+
+#[test]
+fn fit_is_reproducible_and_reads_only_training_scenes_while_searching() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = temp("fit");
+    let run = |out: &std::path::Path| {
+        let o = ssdo(&[
+            "fit",
+            "--method",
+            "c",
+            "--size",
+            "32x18",
+            "--samples",
+            "16",
+            "--noise",
+            "1",
+            "--scatter",
+            "2",
+            "--rounds",
+            "1",
+            "--steps",
+            "2",
+            "--only",
+            "occlusion_strength,normal_frame",
+            "--seed",
+            "5",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read_to_string(out.join("fit-c.toml")).unwrap()
+    };
+    let (a, b) = (run(&dir.join("one")), run(&dir.join("two")));
+    assert_eq!(a, b, "the same seed must write the same settings");
+    assert!(
+        a.contains("[c]") && a.contains("occlusion_strength = "),
+        "{a}"
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("one").join("fit-c.json")).unwrap())
+            .unwrap();
+    let views = report["views"].as_array().unwrap();
+    let train: Vec<&str> = views
+        .iter()
+        .filter(|v| v["split"] == "Train")
+        .map(|v| v["scene"].as_str().unwrap())
+        .collect();
+    let held: Vec<&str> = views
+        .iter()
+        .filter(|v| v["split"] == "HeldOut")
+        .map(|v| v["scene"].as_str().unwrap())
+        .collect();
+    assert!(!train.is_empty() && !held.is_empty());
+    assert!(
+        train.iter().all(|t| !held.contains(t)),
+        "{train:?} vs {held:?}"
+    );
+    // The search's figure is the training views' mean, to the printed precision.
+    let mean = views
+        .iter()
+        .filter(|v| v["split"] == "Train")
+        .map(|v| v["after"]["flip"].as_f64().unwrap())
+        .sum::<f64>()
+        / train.len() as f64;
+    let after = report["train_flip_after"].as_f64().unwrap();
+    assert!((mean - after).abs() < 1e-9, "{mean} vs {after}");
+    // The fitted file loads back as settings.
+    let o = ssdo(&[
+        "render",
+        "--size",
+        "32x18",
+        "--method",
+        "c",
+        "--settings",
+        dir.join("one").join("fit-c.toml").to_str().unwrap(),
+        "--out",
+        dir.join("render").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn settings_files_name_bad_keys_and_values() {
+    let dir = temp("settings");
+    for (text, needle) in [
+        ("[c]\nradious = 1\n", "radious"),
+        ("occlusion_strength = \"high\"\n", "must be a number"),
+        ("radius = -1\n", "radius = -1"),
+    ] {
+        let path = dir.join("s.toml");
+        std::fs::write(&path, text).unwrap();
+        let o = ssdo(&["render", "--settings", path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{text}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{text}: {}", stderr(&o));
     }
 }
 

@@ -343,7 +343,14 @@ pub fn ssdo_b(
                     );
                     let al = data.albedo[i];
                     let a = [al[0] as f64, al[1] as f64, al[2] as f64];
-                    shade_layers(params, z, c3, a, &layers.node_sums(0, r), &layers.leaf_sums(r))
+                    shade_layers(
+                        params,
+                        z,
+                        c3,
+                        a,
+                        &layers.node_sums(0, r),
+                        &layers.leaf_sums(r),
+                    )
                 }
             };
             match shaded {

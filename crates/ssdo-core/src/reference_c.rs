@@ -87,8 +87,8 @@ pub const MAX_STRIDE: f32 = 8.0;
 /// depth, as A's hemisphere and B's box do. Not rounded: a tap between texels splits its
 /// weight between the two (rounded strides drew bands where the stride stepped).
 pub fn tap_stride(params: &SsdoParams, z: f32, mip: u32, kernel: u32) -> f32 {
-    let texels = params.radius * params.proj[1] * params.height as f32
-        / (2.0 * z * (1u32 << mip) as f32);
+    let texels =
+        params.radius * params.proj[1] * params.height as f32 / (2.0 * z * (1u32 << mip) as f32);
     let half = (kernel / 2).max(1) as f32;
     (texels / half).clamp(1.0, MAX_STRIDE)
 }
@@ -105,7 +105,13 @@ pub fn tap_split(j: i64, stride: f32) -> (i64, f64) {
 /// each texel with the view-space position of its centre at its depth: sky texels
 /// (non-finite depth included) become all zeros, so no non-finite value reaches the
 /// arithmetic.
-fn sanitise(level: &GBufferLevel, mip: u32, width: u32, height: u32, params: &SsdoParams) -> Vec<Avg> {
+fn sanitise(
+    level: &GBufferLevel,
+    mip: u32,
+    width: u32,
+    height: u32,
+    params: &SsdoParams,
+) -> Vec<Avg> {
     let proj = crate::reference_a::projection(params);
     let scale = (1u32 << mip) as f64;
     level
@@ -117,8 +123,17 @@ fn sanitise(level: &GBufferLevel, mip: u32, width: u32, height: u32, params: &Ss
             if is_sky(nd[3]) {
                 return Avg::default();
             }
-            let (tx, ty) = ((i as u32 % level.width) as f64, (i as u32 / level.width) as f64);
-            let q = proj.position((tx + 0.5) * scale, (ty + 0.5) * scale, nd[3] as f64, width, height);
+            let (tx, ty) = (
+                (i as u32 % level.width) as f64,
+                (i as u32 / level.width) as f64,
+            );
+            let q = proj.position(
+                (tx + 0.5) * scale,
+                (ty + 0.5) * scale,
+                nd[3] as f64,
+                width,
+                height,
+            );
             Avg {
                 nd: nd.map(f64::from),
                 color: c.map(f64::from),
@@ -340,7 +355,8 @@ pub fn ssdo_c(
             if let Some([cx, cy, mu]) = lookup_depth(&blurred, v.mip, width, height, x, y, z, r) {
                 // Eq. 2 along the view ray, or along the normal: the height of the
                 // neighbourhood's centroid above the pixel's tangent plane.
-                let p = crate::reference_a::projection(params).pixel_position(x, y, z, width, height);
+                let p =
+                    crate::reference_a::projection(params).pixel_position(x, y, z, width, height);
                 let n = [nd[0] as f64, nd[1] as f64, nd[2] as f64];
                 let height = dot(n, [cx - p[0], cy - p[1], -mu - p[2]]);
                 let k = params.normal_frame as f64;

@@ -67,7 +67,8 @@ pub fn shade(
     let v = 1.0 - (f(params.occlusion_strength) * occ).clamp(0.0, 1.0);
     let sky = [0, 1, 2].map(|k| f(params.sky_color[k]));
     let model_direct = [0, 1, 2].map(|k| c[k] - a[k] * sky[k] * (1.0 - v));
-    let model_indirect = [0, 1, 2].map(|k| f(params.indirect_strength) * a[k] * (1.0 - v) * c_avg[k]);
+    let model_indirect =
+        [0, 1, 2].map(|k| f(params.indirect_strength) * a[k] * (1.0 - v) * c_avg[k]);
     let lc = [0, 1, 2].map(|k| f(params.light_color[k]));
     let len = dot(lc, lc).sqrt();
     let tint = if len > 0.0 {

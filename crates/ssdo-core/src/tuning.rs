@@ -168,7 +168,10 @@ pub fn range(name: &str) -> Result<&'static SettingRange, SettingError> {
 
 /// The ranges that change `method`'s output.
 pub fn ranges_for(method: Method) -> Vec<&'static SettingRange> {
-    RANGES.iter().filter(|r| r.methods.contains(&method)).collect()
+    RANGES
+        .iter()
+        .filter(|r| r.methods.contains(&method))
+        .collect()
 }
 
 impl SsdoSettings {
@@ -223,8 +226,40 @@ impl SsdoSettings {
     }
 }
 
-/// The shipped per-method values that `ssdo fit` found (docs/fit.md has the runs).
-pub const FITTED: &[(Method, &str, f32)] = &[];
+/// The shipped per-method values that `ssdo fit` found, each with the figure behind it
+/// (`docs/accuracy.md` has the runs: `ssdo fit --method M --seed 1 --size 320x180` on
+/// llvmpipe; train FLIP is the mean final-colour FLIP over the training views, none 0.0492).
+pub const FITTED: &[(Method, &str, f32)] = &[
+    // A, train FLIP 0.0500 -> 0.0422 (held-out 0.0572 -> 0.0459, none 0.0486):
+    // a wider hemisphere than the truth's r: A's samples crowd near the pixel.
+    (Method::A, "radius_scale", 1.614),
+    // A third of eq. 5's darkening: 16 samples overstate thin occluders.
+    (Method::A, "occlusion_strength", 0.3233),
+    // The top of its range: eq. 6's discs undercount the truth's bounce.
+    (Method::A, "indirect_strength", 2.0),
+    // No bias: the range check alone keeps planes from occluding themselves.
+    (Method::A, "depth_bias", 0.0),
+    // The denoiser keeps to 2% depth steps and 15 degree normals: less blur across creases.
+    (Method::A, "blur_depth_sigma", 0.0198),
+    (Method::A, "blur_normal_power", 30.72),
+    // B, train FLIP 0.0547 -> 0.0494 (held-out 0.0536 -> 0.0512): the light model kept
+    // (paper_shading 0), a quarter of StatVO's occlusion (the bottom of its range),
+    // a wider box, capped at 6 texels near the camera, and 0.6 of the bounce.
+    (Method::B, "radius_scale", 1.475),
+    (Method::B, "occlusion_strength", 0.25),
+    (Method::B, "indirect_strength", 0.6),
+    (Method::B, "box_max_texels", 6.409),
+    // C, fitted within the light model (`--only` without the eq. 8-9 settings; the full
+    // fit turned the darkening off through eq. 8's weight, docs/accuracy.md): train FLIP
+    // 0.0521 -> 0.0490 (held-out 0.0583 -> 0.0500). Eq. 2 along the normal; a 2.8x reach,
+    // half the occlusion, a normal-aware average and a tight edge fix.
+    (Method::C, "radius_scale", 2.801),
+    (Method::C, "occlusion_strength", 0.482),
+    (Method::C, "indirect_strength", 0.5813),
+    (Method::C, "blur_depth_sigma", 0.01815),
+    (Method::C, "average_normal_power", 5.76),
+    (Method::C, "edge_threshold", 0.02735),
+];
 
 /// Settings per method, as front ends hand them to the passes.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -310,7 +345,10 @@ mod tests {
             assert_eq!(s.get(r.name).unwrap(), v);
         }
         let msg = s.set("radious", 1.0).unwrap_err().to_string();
-        assert!(msg.contains("radious") && msg.contains("radius_scale"), "{msg}");
+        assert!(
+            msg.contains("radious") && msg.contains("radius_scale"),
+            "{msg}"
+        );
         assert!(matches!(
             s.set("depth_bias", f32::NAN),
             Err(SettingError::NotFinite { .. })

@@ -66,7 +66,11 @@ pub struct FitResult {
 
 /// A position in [0, 1] of `v` in `r` (log-scaled where the range is).
 fn to_unit(r: &SettingRange, v: f32) -> f64 {
-    let (lo, hi, v) = (r.lo as f64, r.hi as f64, (v as f64).clamp(r.lo as f64, r.hi as f64));
+    let (lo, hi, v) = (
+        r.lo as f64,
+        r.hi as f64,
+        (v as f64).clamp(r.lo as f64, r.hi as f64),
+    );
     if r.log {
         (v.ln() - lo.ln()) / (hi.ln() - lo.ln())
     } else {
@@ -180,7 +184,11 @@ mod tests {
         );
         assert!(r.best_score < r.start_score);
         assert!(r.best_score < 0.01, "{}", r.best_score);
-        assert!((r.best.occlusion_strength - 1.5).abs() < 0.15, "{:?}", r.best);
+        assert!(
+            (r.best.occlusion_strength - 1.5).abs() < 0.15,
+            "{:?}",
+            r.best
+        );
         assert!((r.best.paper_shading - 0.3).abs() < 0.1, "{:?}", r.best);
         // Every trial stays inside the declared ranges.
         for t in &r.trials {

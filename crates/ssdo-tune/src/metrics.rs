@@ -205,8 +205,10 @@ mod tests {
                 let x = (i % w) as f32 / w as f32;
                 let y = (i / w) as f32 / h as f32;
                 [0, 1, 2].map(|k| {
-                    (0.2 + 0.5 * x * (k as f32 + 1.0) / 3.0 + 0.2 * y + rng.random_range(-0.02..0.02))
-                        .clamp(0.0, 1.0)
+                    (0.2 + 0.5 * x * (k as f32 + 1.0) / 3.0
+                        + 0.2 * y
+                        + rng.random_range(-0.02..0.02))
+                    .clamp(0.0, 1.0)
                 })
             })
             .collect()
@@ -310,6 +312,9 @@ mod tests {
         .compare()
         .unwrap_err();
         let msg = err.to_string();
-        assert!(msg.contains("11") && msg.contains("4x3") && msg.contains("12"), "{msg}");
+        assert!(
+            msg.contains("11") && msg.contains("4x3") && msg.contains("12"),
+            "{msg}"
+        );
     }
 }
