@@ -258,7 +258,6 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
 }
 
 const MIN_COUNT: f32 = 0.5f;                 // ssdo_core::reference_b::MIN_COUNT
-const MIN_NORMAL_LENGTH: f32 = 1e-6f; // ssdo_core::reference_b::MIN_NORMAL_LENGTH
 
 @group(0) @binding(1) var nd0: texture_2d<f32>;
 @group(0) @binding(2) var color0: texture_2d<f32>;
@@ -268,12 +267,12 @@ const MIN_NORMAL_LENGTH: f32 = 1e-6f; // ssdo_core::reference_b::MIN_NORMAL_LENG
 @group(0) @binding(5) var nd_mip: texture_2d<f32>;
 @group(0) @binding(6) var albedo0: texture_2d<f32>;
 
-// What every pixel of one mip texel shares: the final layers' member counts and mean depths,
-// and the root's directional factor and average colour.
+// What every pixel of one mip texel shares: the final layers' member counts, mean depths and
+// centroids, and the root's average colour.
 struct Texel {
     counts: array<f32, 4>,
     means: array<f32, 4>,
-    d: f32,
+    centroids: array<vec3<f32>, 4>,
     c_avg: vec3<f32>,
     members: bool,
 }
@@ -282,40 +281,53 @@ fn texel_stats(nodes: array<Sums, NODES>) -> Texel {
     var t: Texel;
     t.counts[0] = nodes[3].color.w;
     t.means[0] = nodes[3].nd.w / max(nodes[3].color.w, MIN_COUNT);
+    t.centroids[0] = vec3(nodes[3].nd.xy, -nodes[3].nd.w) / max(nodes[3].color.w, MIN_COUNT);
     t.counts[1] = nodes[4].color.w;
     t.means[1] = nodes[4].nd.w / max(nodes[4].color.w, MIN_COUNT);
+    t.centroids[1] = vec3(nodes[4].nd.xy, -nodes[4].nd.w) / max(nodes[4].color.w, MIN_COUNT);
     t.counts[2] = nodes[5].color.w;
     t.means[2] = nodes[5].nd.w / max(nodes[5].color.w, MIN_COUNT);
+    t.centroids[2] = vec3(nodes[5].nd.xy, -nodes[5].nd.w) / max(nodes[5].color.w, MIN_COUNT);
     t.counts[3] = nodes[6].color.w;
     t.means[3] = nodes[6].nd.w / max(nodes[6].color.w, MIN_COUNT);
+    t.centroids[3] = vec3(nodes[6].nd.xy, -nodes[6].nd.w) / max(nodes[6].color.w, MIN_COUNT);
     let root = nodes[0];
     let count = root.color.w;
     t.members = count >= MIN_COUNT;
-    let len = length(root.nd.xyz);
-    let n_avg = select(vec3(0.0), root.nd.xyz / len, len > MIN_NORMAL_LENGTH);
-    t.d = directional(n_avg, params.light_dir.xyz, params.directional_power);
     t.c_avg = root.color.rgb / max(count, MIN_COUNT);
     return t;
 }
 
-// Occlusion at depth z: psi(v) of each non-empty layer, blended by member count.
-fn layered_occlusion(t: Texel, z: f32) -> f32 {
+// Occlusion of the pixel at depth z, view position p, normal n: psi(v) of each non-empty
+// layer, blended by member count, with v along the view ray (the layer's mean depth against
+// z), along the normal (the height of the layer's centroid above the tangent plane), or a
+// blend (params.normal_frame).
+fn layered_occlusion(t: Texel, z: f32, p: vec3<f32>, n: vec3<f32>) -> f32 {
     var share = 0.0;
     var total = 0.0;
+    let k = params.normal_frame;
     if t.counts[0] >= MIN_COUNT {
-        share += t.counts[0] * psi(volume_share(z, t.means[0], params.radius));
+        let height = dot(n, t.centroids[0] - p);
+        let v = mix(volume_share(z, t.means[0], params.radius), volume_share(0.0, -height, params.radius), k);
+        share += t.counts[0] * psi(v);
         total += t.counts[0];
     }
     if t.counts[1] >= MIN_COUNT {
-        share += t.counts[1] * psi(volume_share(z, t.means[1], params.radius));
+        let height = dot(n, t.centroids[1] - p);
+        let v = mix(volume_share(z, t.means[1], params.radius), volume_share(0.0, -height, params.radius), k);
+        share += t.counts[1] * psi(v);
         total += t.counts[1];
     }
     if t.counts[2] >= MIN_COUNT {
-        share += t.counts[2] * psi(volume_share(z, t.means[2], params.radius));
+        let height = dot(n, t.centroids[2] - p);
+        let v = mix(volume_share(z, t.means[2], params.radius), volume_share(0.0, -height, params.radius), k);
+        share += t.counts[2] * psi(v);
         total += t.counts[2];
     }
     if t.counts[3] >= MIN_COUNT {
-        share += t.counts[3] * psi(volume_share(z, t.means[3], params.radius));
+        let height = dot(n, t.centroids[3] - p);
+        let v = mix(volume_share(z, t.means[3], params.radius), volume_share(0.0, -height, params.radius), k);
+        share += t.counts[3] * psi(v);
         total += t.counts[3];
     }
     return select(0.0, occlusion_from_share(share / total), total > 0.0);
@@ -343,13 +355,16 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var y = lo.y; y < hi.y; y++) {
         for (var x = lo.x; x < hi.x; x++) {
             let p = vec2(x, y);
-            let z = textureLoad(nd0, p, 0).w;
+            let nd = textureLoad(nd0, p, 0);
+            let z = nd.w;
             let c = textureLoad(color0, p, 0).rgb;
             var color = vec4(c, 1.0);
             var indirect = vec4(0.0);
             if !is_sky(z) && t.members {
                 let a = textureLoad(albedo0, p, 0).rgb;
-                let shaded = shade(c, a, layered_occlusion(t, z), t.d, t.c_avg);
+                let q = view_position(vec2<f32>(p) + 0.5, z, vec2<f32>(size));
+                let d = directional(nd.xyz, params.light_dir.xyz, params.directional_power);
+                let shaded = shade(c, a, layered_occlusion(t, z, q, nd.xyz), d, t.c_avg);
                 color = vec4(shaded.color, shaded.visibility);
                 indirect = vec4(shaded.indirect, 0.0);
             }

@@ -152,6 +152,7 @@ struct FitReport<'a> {
     config: FitConfig,
     tuned: Vec<&'static str>,
     start: SsdoSettings,
+    shipped: SsdoSettings,
     fitted: SsdoSettings,
     train_flip_before: f64,
     train_flip_after: f64,
@@ -205,7 +206,10 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         a.size.0, a.size.1
     );
     let train = cases(&ctx, a, &variant, Split::Train)?;
-    let start = SsdoSettings::for_method(method);
+    // The search starts from the unfitted defaults, so a rerun does not depend on what an
+    // earlier fit shipped; "before" in the report is what ships now.
+    let start = SsdoSettings::default();
+    let shipped = SsdoSettings::for_method(method);
     let total =
         1 + config.scatter as u64 + (config.rounds * config.steps) as u64 * ranges.len() as u64;
     let bar = ProgressBar::new(total).with_style(
@@ -249,7 +253,7 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
             view: c.view.clone(),
             split: c.split,
             none: c.none,
-            before: judge(&run_case(&ctx, c, &start)?, &c.truth)?.0,
+            before: judge(&run_case(&ctx, c, &shipped)?, &c.truth)?.0,
             after: judge(&run_case(&ctx, c, &result.best)?, &c.truth)?.0,
         });
     }
@@ -293,6 +297,7 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         config,
         tuned,
         start,
+        shipped,
         fitted: result.best,
         train_flip_before: result.start_score,
         train_flip_after: result.best_score,
@@ -330,6 +335,12 @@ fn markdown(
         a.size.1,
         ctx.name(),
         result.trials.len()
+    );
+    let _ = writeln!(
+        w,
+        "\"before\" is what ships now (`SsdoSettings::for_method`); the search starts from the \
+         unfitted defaults (train FLIP {:.5}) and ends at {:.5}.\n",
+        result.start_score, result.best_score
     );
     let _ = writeln!(w, "| setting | before | fitted |\n|---|---|---|");
     for name in tuned {

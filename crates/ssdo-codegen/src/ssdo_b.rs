@@ -5,7 +5,7 @@ use crate::error::CodegenError;
 use crate::render::{Module, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
-use ssdo_core::reference_b::{MIN_COUNT, MIN_NORMAL_LENGTH, SPLIT_MARGIN};
+use ssdo_core::reference_b::{MIN_COUNT, SPLIT_MARGIN};
 use ssdo_core::sat::DEFAULT_OFFSET;
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::uniforms::UniformBlock;
@@ -109,7 +109,6 @@ struct BContext {
     writes_ids: bool,
     split_margin: String,
     min_count: String,
-    min_normal_length: String,
     row_texels: u32,
 }
 
@@ -157,7 +156,6 @@ fn context(v: &BVariant, tables: u32, first_table: u32) -> BContext {
         writes_ids: false,
         split_margin: float(SPLIT_MARGIN),
         min_count: float(MIN_COUNT),
-        min_normal_length: float(MIN_NORMAL_LENGTH),
         row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
     }
 }

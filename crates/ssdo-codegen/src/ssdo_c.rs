@@ -256,8 +256,12 @@ mod tests {
         };
         let m = render(&v).unwrap();
         assert!(m[0].wgsl.contains("const TAPS: i32 = 7;"), "{}", m[0].wgsl);
-        assert!(m[0].wgsl.contains("textureLoad") && !m[1].wgsl.contains("textureLoad"));
-        assert!(m[0].wgsl.contains("var t6 = fetch(") && !m[0].wgsl.contains("var t7"));
+        // The x pass reads the G-buffer; the y pass reads only the stride's depth from it.
+        assert!(m[0].wgsl.contains("textureLoad(src_nd") && !m[1].wgsl.contains("src_nd"));
+        assert!(m[1].wgsl.contains("textureLoad(stride_nd"));
+        // Seven taps: offsets -3..=3 with their weights split between texels.
+        assert!(m[0].wgsl.contains("add_split_tap(&acc, centre, inv_scale, c, 3, stride"));
+        assert!(!m[0].wgsl.contains("c, 4, stride") && !m[0].wgsl.contains("c, 0, stride"));
         assert!(m[2].wgsl.contains("const MIP: u32 = 2u;"));
         assert!(m[2].wgsl.contains("const FOOTPRINT_HALF_PX: f32 = 14.0f;"));
         // Mip 2: footprint rows 0..3, one nearest texel per column of 4.
@@ -273,10 +277,9 @@ mod tests {
         assert!(!off[2].wgsl.contains("params.edge_threshold"));
         // The weights are the f64 reference's, symmetric, and the centre is no tap.
         let w = spatial_weights(7);
-        for (k, g) in [(2, w[2]), (4, w[4])] {
-            let tap = format!("add_tap(&acc, centre, inv_scale, t{k}, {});", literal(g));
+        for (offset, g) in [(-1, w[2]), (1, w[4])] {
+            let tap = format!("c, {offset}, stride, {}, size);", literal(g));
             assert!(m[0].wgsl.contains(&tap), "{tap}");
         }
-        assert!(!m[0].wgsl.contains("t3, "));
     }
 }

@@ -47,10 +47,6 @@ pub const SPLIT_MARGIN: f64 = 0.01;
 /// half absorbs any rounding of f32 corner sums).
 pub const MIN_COUNT: f64 = 0.5;
 
-/// A sum of unit normals shorter than this has no direction (the normals cancel); the average
-/// normal is then zero and the directional factor 1.
-pub const MIN_NORMAL_LENGTH: f64 = 1e-6;
-
 /// The box sums of one layer: normal + depth (`nd`) and colour + member count (`color`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sums {
@@ -104,20 +100,31 @@ impl Planes {
 
 /// The root layer's table inputs (step 1), row-major at the mip level.
 pub struct RootInput {
-    /// `(normal, depth)` of non-sky texels, zero for sky.
+    /// `(x, y, 0, depth)` of non-sky texels, zero for sky: the view-space position of the
+    /// texel's centre at its depth (x, y) and the depth.
     pub nd: Vec<[f32; 4]>,
     /// `(colour, 1)` of non-sky texels, zero for sky.
     pub color: Vec<[f32; 4]>,
 }
 
 impl RootInput {
-    /// Step 1 on one G-buffer level.
-    pub fn prepare(level: &GBufferLevel) -> Self {
+    /// Step 1 on level `mip` of a `width x height` G-buffer.
+    pub fn prepare(level: &GBufferLevel, params: &SsdoParams, mip: u32, width: u32, height: u32) -> Self {
         let sky = |i: usize| is_sky(level.nd[i][3]);
         let n = level.nd.len();
+        let proj = crate::reference_a::projection(params);
+        let scale = (1u32 << mip) as f64;
         RootInput {
             nd: (0..n)
-                .map(|i| if sky(i) { [0.0; 4] } else { level.nd[i] })
+                .map(|i| {
+                    if sky(i) {
+                        return [0.0; 4];
+                    }
+                    let z = level.nd[i][3];
+                    let (tx, ty) = ((i as u32 % level.width) as f64, (i as u32 / level.width) as f64);
+                    let q = proj.position((tx + 0.5) * scale, (ty + 0.5) * scale, z as f64, width, height);
+                    [q[0] as f32, q[1] as f32, 0.0, z]
+                })
                 .collect(),
             color: (0..n)
                 .map(|i| {
@@ -172,9 +179,15 @@ pub struct Layers {
 
 impl Layers {
     /// Steps 1-3 on G-buffer level `mip` with `layers` final layers (a power of two).
-    pub fn build(level: &GBufferLevel, params: &SsdoParams, layers: u32, mip: u32) -> Self {
+    pub fn build(
+        level: &GBufferLevel,
+        params: &SsdoParams,
+        layers: u32,
+        mip: u32,
+        (width, height): (u32, u32),
+    ) -> Self {
         let (mw, mh) = (level.width, level.height);
-        let input = RootInput::prepare(level);
+        let input = RootInput::prepare(level, params, mip, width, height);
         let mut node: Vec<Option<u32>> = input
             .nd
             .iter()
@@ -239,12 +252,17 @@ impl Layers {
 }
 
 /// One pixel's shading (step 4) from the root's box sums and its final layers': eq. 2's
-/// `psi(v)` blended over the layers by member count before the half-space normalisation;
-/// eq. 7-9 once, with the root's (= the member-weighted) average normal and colour. `None`
-/// when the box has no members.
+/// `psi(v)` blended over the layers by member count before the half-space normalisation,
+/// with `v` measured along the view ray (depth `z` against the layer's mean depth), along the
+/// pixel's normal `n` at view position `p` (the height of the layer's centroid above the
+/// tangent plane), or a blend (`normal_frame`); eq. 7's D from the pixel's normal, the root's
+/// average colour. `None` when the box has no members.
+#[allow(clippy::too_many_arguments)]
 pub fn shade_layers(
     params: &SsdoParams,
     z: f64,
+    p: [f64; 3],
+    n: [f64; 3],
     c: [f64; 3],
     a: [f64; 3],
     root: &Sums,
@@ -254,29 +272,28 @@ pub fn shade_layers(
     if count < MIN_COUNT {
         return None;
     }
+    let r = params.radius as f64;
+    let k = params.normal_frame as f64;
     let (mut share, mut total) = (0.0f64, 0.0f64);
     for s in leaves {
-        let n = s.color[3];
-        if n < MIN_COUNT {
+        let m = s.color[3];
+        if m < MIN_COUNT {
             continue;
         }
-        share += n * psi(volume_share(z, s.nd[3] / n, params.radius as f64));
-        total += n;
+        let centroid = [s.nd[0] / m, s.nd[1] / m, -s.nd[3] / m];
+        let height = crate::statvo::dot(n, [0, 1, 2].map(|j| centroid[j] - p[j]));
+        let v = volume_share(z, s.nd[3] / m, r) * (1.0 - k) + volume_share(0.0, -height, r) * k;
+        share += m * psi(v);
+        total += m;
     }
     let occ = if total > 0.0 {
         occlusion_from_share(share / total)
     } else {
         0.0
     };
-    let light = [0, 1, 2].map(|k| params.light_dir[k] as f64);
-    let len = (root.nd[0] * root.nd[0] + root.nd[1] * root.nd[1] + root.nd[2] * root.nd[2]).sqrt();
-    let n = if len > MIN_NORMAL_LENGTH {
-        [0, 1, 2].map(|k| root.nd[k] / len)
-    } else {
-        [0.0; 3]
-    };
+    let light = [0, 1, 2].map(|j| params.light_dir[j] as f64);
     let d = directional(n, light, params.directional_power as f64);
-    let c_avg = [0, 1, 2].map(|k| root.color[k] / count);
+    let c_avg = [0, 1, 2].map(|j| root.color[j] / count);
     Some(shade(params, c, a, occ, d, c_avg))
 }
 
@@ -305,7 +322,7 @@ pub fn ssdo_b(
             format!("{mw}x{mh}, mip {} of {w}x{h}", v.mip),
         ));
     }
-    let layers = Layers::build(level, params, v.layers, v.mip);
+    let layers = Layers::build(level, params, v.layers, v.mip, (w, h));
     let mut out = MethodOutput {
         width: w,
         height: h,
@@ -343,9 +360,13 @@ pub fn ssdo_b(
                     );
                     let al = data.albedo[i];
                     let a = [al[0] as f64, al[1] as f64, al[2] as f64];
+                    let nd = l0.nd[i];
+                    let p = crate::reference_a::projection(params).pixel_position(x, y, z, w, h);
                     shade_layers(
                         params,
                         z,
+                        p,
+                        [nd[0] as f64, nd[1] as f64, nd[2] as f64],
                         c3,
                         a,
                         &layers.node_sums(0, r),
@@ -396,7 +417,7 @@ mod tests {
         for mip in [0, 1] {
             let level = &data.levels[mip as usize];
             let (mw, mh) = (level.width, level.height);
-            let layers = Layers::build(level, &params(w, h), 8, mip);
+            let layers = Layers::build(level, &params(w, h), 8, mip, (w, h));
             let rects = random_rects(mw, mh, 200, 5, u64::MAX);
             // Every node of the tree: a texel belongs to node n when its final layer descends from n.
             for n in 0..15u32 {
@@ -444,7 +465,7 @@ mod tests {
                 .collect(),
             color: vec![[0.5, 0.5, 0.5, 1.0]; (w * h) as usize],
         };
-        let layers = Layers::build(&level, &p, 2, 0);
+        let layers = Layers::build(&level, &p, 2, 0, (w, h));
         for y in 0..h {
             for x in 0..w {
                 let half = box_half(&p, level.nd[(y * w + x) as usize][3] as f64, 0, w, h);

@@ -51,10 +51,10 @@ pub const RANGES: &[SettingRange] = &[
     SettingRange {
         name: "indirect_strength",
         lo: 0.0,
-        hi: 2.0,
+        hi: 4.0,
         log: false,
         methods: AB_C,
-        why: "0 (no bounce) to twice the equations' bounce",
+        why: "0 (no bounce) to four times the equations' bounce (A's fit reached 2)",
     },
     SettingRange {
         name: "depth_bias",
@@ -117,7 +117,7 @@ pub const RANGES: &[SettingRange] = &[
         lo: 0.0,
         hi: 1.0,
         log: false,
-        methods: C,
+        methods: BC,
         why: "eq. 2 along the view ray (0, the paper) to along the normal (1)",
     },
     SettingRange {

@@ -176,8 +176,8 @@ impl Frame {
             ctx.scoped("creating SSDO-B inputs", || {
                 let input = |label| storage_texture(ctx, label, INPUT_FORMAT, mw, mh, 1);
                 let root_color = input("ssdo-b root colour");
-                // Level 0 may hold NaN or inf: its sanitised copy; mips >= 1 are sanitised already.
-                let root_nd = (m == 0).then(|| input("ssdo-b root normal+depth"));
+                // View-space x, y and depth of the mip's texels, sky zeroed.
+                let root_nd = input("ssdo-b root position+depth");
                 let masked = (levels > 0).then(|| masked_array(ctx, mw, mh, v.layers));
                 let ids = (levels >= 2).then(|| {
                     ctx.device.create_buffer(&wgpu::BufferDescriptor {
@@ -198,10 +198,7 @@ impl Frame {
                 (root_color, root_nd, masked, ids, zeros)
             })?;
         let root_color_view = root_color.create_view(&Default::default());
-        let root_nd_view = match &root_nd {
-            Some(t) => t.create_view(&Default::default()),
-            None => g.nd[m].clone(),
-        };
+        let root_nd_view = root_nd.create_view(&Default::default());
         let mut sats = vec![SatPass::new(
             ctx,
             v.sat,
@@ -232,9 +229,7 @@ impl Frame {
                 wgpu::BindingResource::TextureView(&g.color[m]),
                 wgpu::BindingResource::TextureView(&root_color_view),
             ];
-            if root_nd.is_some() {
-                res.push(wgpu::BindingResource::TextureView(&root_nd_view));
-            }
+            res.push(wgpu::BindingResource::TextureView(&root_nd_view));
             let prepare = bind_group(ctx, "ssdo-b prepare", prepare, &res);
             let masked_array = masked.as_ref().map(array_view);
             // Splits exist only with the masked array (at least two layers).
