@@ -5,9 +5,10 @@
 // (a second child = parent - first sibling). Eq. 2's psi(v) is blended over the layers by
 // their share of the box's members (the paper's index SAT) before the half-space
 // normalisation, so a plane split into layers still fills half the box, and a layer far in
-// front (psi = 0) counts as empty space rather than as an occluder: no halo. The
-// member-weighted average normal and colour of all layers are the root's, so eq. 7-9 run once
-// per pixel, for every full-resolution pixel of the texel.
+// front (psi = 0) counts as empty space rather than as an occluder: no halo. v is measured
+// along the view ray (the layer's mean depth) or along the pixel's normal (the height of the
+// layer's centroid above the tangent plane), per params.normal_frame. Eq. 7-9 run once per
+// pixel with the root's average colour and the pixel's own normal.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 struct SsdoParams {
@@ -263,7 +264,7 @@ const MIN_COUNT: f32 = 0.5f;                 // ssdo_core::reference_b::MIN_COUN
 @group(0) @binding(2) var color0: texture_2d<f32>;
 @group(0) @binding(3) var<storage, read_write> out_color: array<vec2<u32>>;
 @group(0) @binding(4) var<storage, read_write> out_indirect: array<vec2<u32>>;
-// The root layer's normal + depth at MIP (sky = 0): sizes each texel's box.
+// The root layer's position + depth at MIP (sky = 0): its depth sizes each texel's box.
 @group(0) @binding(5) var nd_mip: texture_2d<f32>;
 @group(0) @binding(6) var albedo0: texture_2d<f32>;
 

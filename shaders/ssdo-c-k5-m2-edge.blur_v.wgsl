@@ -147,7 +147,8 @@ fn mip_size() -> vec2<u32> {
 
 
 // A texel of the x pass's output: normal (xyz, unit or zero) and depth (w), colour, and the
-// view-space position's x and y (the average of its taps'). Sky is zeros.
+// view-space position's x and y (the average of its taps') with the texel's own coverage (z:
+// the share of its pixels that hold geometry, the G-buffer colour's alpha). Sky is zeros.
 struct Avg {
     nd: vec4<f32>,
     color: vec4<f32>,
@@ -176,12 +177,12 @@ fn stride_depth(p: vec2<u32>) -> f32 {
 }
 
 // What the shading pass reads: (c_avg, D of eq. 7 from the average normal), and the average
-// position's view x, y and depth; sky is zeros (D = 0 and c_avg = 0 then leave a pixel's
+// position's view x, y and depth with the texel's own coverage; sky is zeros (D = 0 and c_avg = 0 then leave a pixel's
 // colour as it is).
 fn store(i: u32, a: Avg) {
     let d = directional(a.nd.xyz, params.light_dir.xyz, params.directional_power);
     dst_color[i] = select(vec4(a.color.rgb, d), vec4(0.0), is_sky(a.nd.w));
-    dst_depth[i] = vec4(a.pos.xy, a.nd.w, 0.0);
+    dst_depth[i] = vec4(a.pos.xy, a.nd.w, a.pos.z);
 }
 
 fn load(p: vec2<u32>, size: vec2<u32>) -> Avg {
@@ -209,6 +210,8 @@ const AXIS = vec2<i32>(0, 1);
 const RUN: i32 = 16;
 // Floor of z * blur_depth_sigma: a sigma of 0 makes the depth weight a hard test, not 0/0.
 const MIN_DEPTH_SCALE: f32 = 1e-20f;
+// ssdo_core::reference_c::FULL_COVERAGE.
+const FULL_COVERAGE: f32 = 0.999f;
 // log2(e): exp(x) = exp2(x * LOG2_E).
 const LOG2_E: f32 = 1.442695;
 
@@ -224,7 +227,9 @@ fn add_tap(acc: ptr<function, Acc>, centre: Avg, inv_scale: f32, t: Avg, g: f32)
     let dz = (t.nd.w - centre.nd.w) * inv_scale;
     // exp(-dz^2), times cosine^k in the same exp2 when the normal weight is on.
     var e = -dz * dz * LOG2_E;
-    var keep = !is_sky(t.nd.w);
+    // A texel only partly covered by geometry (a silhouette's) averages the depth of its
+    // covered pixels but sits at its centre, off the surface: it is no neighbour.
+    var keep = !is_sky(t.nd.w) && t.pos.z >= FULL_COVERAGE;
     if (params.average_normal_power > 0.0) {
         let cosine = dot(centre.nd.xyz, t.nd.xyz);
         e += params.average_normal_power * log2(cosine);
@@ -280,6 +285,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         add_split_tap(&acc, centre, inv_scale, c, -1, stride, 0.726149f, size);
         add_split_tap(&acc, centre, inv_scale, c, 1, stride, 0.726149f, size);
         add_split_tap(&acc, centre, inv_scale, c, 2, stride, 0.2780373f, size);
-        store(i, average(acc.sum, acc.wsum));
+        // The average, with the centre's own coverage (not an average of coverages).
+        var a = average(acc.sum, acc.wsum);
+        a.pos.z = centre.pos.z;
+        store(i, a);
     }
 }

@@ -173,7 +173,7 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
 @group(0) @binding(1) var nd0: texture_2d<f32>;
 @group(0) @binding(2) var color0: texture_2d<f32>;
 @group(0) @binding(3) var<storage, read> blurred_color: array<vec4<f32>>;
-// Per texel: the average view-space x, y and the average depth mu (w unused).
+// Per texel: the average view-space x, y, the average depth mu and the texel's coverage.
 @group(0) @binding(4) var<storage, read> blurred_depth: array<vec4<f32>>;
 // The outputs, row by row with rows of `pitch()` texels: the pass copies them into the output
 // textures (on lavapipe a storage-buffer store and a copy cost about half a texture store).
@@ -190,6 +190,8 @@ fn tap_stride(z: f32) -> f32 {
     let texels = params.radius * params.proj.y * f32(params.height) / (2.0 * z * f32(1u << MIP));
     return clamp(texels / f32(max(HALF_TAPS, 1)), 1.0, MAX_STRIDE);
 }
+// ssdo_core::reference_c::FULL_COVERAGE.
+const FULL_COVERAGE: f32 = 0.999f;
 // ssdo_core::reference_c::UPSAMPLE_DEPTH_CUT.
 const UPSAMPLE_DEPTH_CUT: f32 = 2.0f;
 // Pixels per invocation, in a column.
@@ -244,7 +246,10 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
     let g = 1.0 - f;
     let sky_mu = vec4(is_sky(mus.x), is_sky(mus.y), is_sky(mus.z), is_sky(mus.w));
     let far = abs(mus - vec4(z)) > vec4(UPSAMPLE_DEPTH_CUT * r);
-    let w = select(vec4(g.x * g.y, f.x * g.y, g.x * f.y, f.x * f.y), vec4(0.0), sky_mu | far);
+    // Texels only partly covered by geometry (on a sky silhouette: off the surface, see the
+    // blur) are skipped too; a pixel with none left is unoccluded.
+    let partial = vec4(lo.a.w, lo.b.w, hi.a.w, hi.b.w) < vec4(FULL_COVERAGE);
+    let w = select(vec4(g.x * g.y, f.x * g.y, g.x * f.y, f.x * f.y), vec4(0.0), sky_mu | far | partial);
     let weight = dot(w, vec4(1.0));
     let mu = dot(w, mus) / weight;
     // The neighbourhood's centroid and its height above the pixel's tangent plane.

@@ -286,7 +286,7 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
     write("toml", toml)?;
     write(
         "md",
-        markdown(a, method, &variant, &ctx, &tuned, &start, &result, &views),
+        markdown(a, method, &variant, &ctx, &tuned, &shipped, &result, &views),
     )?;
     let report = FitReport {
         method: method.label(),

@@ -8,8 +8,8 @@ use ssdo_core::CVariant;
 use ssdo_core::SsdoParams;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_c::{
-    MAX_STRIDE, MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT, footprint_half_px,
-    spatial_weights,
+    FULL_COVERAGE, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT,
+    footprint_half_px, spatial_weights,
 };
 use ssdo_core::uniforms::UniformBlock;
 
@@ -114,6 +114,7 @@ struct CContext {
     footprint_half_px: String,
     upsample_depth_cut: String,
     max_stride: String,
+    full_coverage: String,
     edge_fix: bool,
     column: u32,
     rows: Vec<i64>,
@@ -156,6 +157,7 @@ fn context(v: &CVariant, index: usize, pass: &'static str, horizontal: bool) -> 
         footprint_half_px: literal(footprint_half_px(v)),
         upsample_depth_cut: literal(UPSAMPLE_DEPTH_CUT),
         max_stride: literal(MAX_STRIDE as f64),
+        full_coverage: literal(FULL_COVERAGE as f64),
         edge_fix: v.edge_fix,
         column: SHADE_ROWS,
         rows: (0..column_pixels(v.mip).last().map_or(0, |p| p.start) + 2).collect(),
@@ -260,7 +262,10 @@ mod tests {
         assert!(m[0].wgsl.contains("textureLoad(src_nd") && !m[1].wgsl.contains("src_nd"));
         assert!(m[1].wgsl.contains("textureLoad(stride_nd"));
         // Seven taps: offsets -3..=3 with their weights split between texels.
-        assert!(m[0].wgsl.contains("add_split_tap(&acc, centre, inv_scale, c, 3, stride"));
+        assert!(
+            m[0].wgsl
+                .contains("add_split_tap(&acc, centre, inv_scale, c, 3, stride")
+        );
         assert!(!m[0].wgsl.contains("c, 4, stride") && !m[0].wgsl.contains("c, 0, stride"));
         assert!(m[2].wgsl.contains("const MIP: u32 = 2u;"));
         assert!(m[2].wgsl.contains("const FOOTPRINT_HALF_PX: f32 = 14.0f;"));

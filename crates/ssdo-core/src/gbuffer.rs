@@ -206,7 +206,7 @@ pub fn synthetic(width: u32, height: u32, seed: u64) -> GBufferData {
             if y < sky_rows {
                 albedo.push([0.0, 0.0, 0.0, 1.0]);
                 nd.push([0.0; 4]);
-                color.push([sky[0], sky[1], sky[2], 1.0]);
+                color.push([sky[0], sky[1], sky[2], 0.0]);
                 continue;
             }
             let mut z = z0 + gx * (u - 0.5) - gy * (v - 0.5);

@@ -2,9 +2,9 @@
 //!
 //! The algorithm, step by step as the shaders run it (`templates/ssdo_b_*.wgsl.tera`), at mip
 //! `m` of size `mw x mh`:
-//! 1. Prepare: the root layer's two table inputs, `(normal, depth)` and `(colour, 1)` for
-//!    non-sky texels, zeros for sky (NaN and inf never reach a table; alpha of input 1 counts
-//!    members: the paper's index SAT).
+//! 1. Prepare: the root layer's two table inputs, `(x, y, 0, depth)` (the view-space position
+//!    of the texel's centre at its depth) and `(colour, 1)` for non-sky texels, zeros for sky
+//!    (NaN and inf never reach a table; alpha of input 1 counts members: the paper's index SAT).
 //! 2. Box: half size `h = min(max(floor(s + 1/2), 1), box_max_texels, max(mw, mh))` texels with
 //!    `s = radius * pixels_per_unit(z, height) / 2^m` (round half up), clipped to the image.
 //! 3. Split, `log2(layers)` times: a texel of layer `L` goes to `L`'s first child when its
@@ -15,13 +15,14 @@
 //! 4. Shade, one mip texel at a time: the texel's box (half size from the texel's own depth,
 //!    or its first pixel's where the texel is sky) gives every final layer's box sums once,
 //!    shared by the full-resolution pixels that map to the texel. Each layer's mean depth and
-//!    the pixel's own depth give eq. 2's
+//!    the pixel's own depth (the paper's view ray), or the height of the layer's centroid above
+//!    the pixel's tangent plane (`normal_frame = 1`, the default), give eq. 2's
 //!    `psi(v)`; these blend by the layers' share of the box's members and only then become
 //!    occlusion (`saturate(2 psi - 1)`), so a plane split into layers still fills half the
 //!    box (blending per-layer occlusion instead, the paper's order, darkens tilted planes in
 //!    bands), and a layer far in front (`psi = 0`) counts as empty space, not as an occluder
-//!    (no halo). Eq. 7-9 run once with the member-weighted average normal and colour, which
-//!    are the root's.
+//!    (no halo). Eq. 7-9 run once with the root's average colour and the pixel's own normal
+//!    (the tables hold positions, not normals).
 //!
 //! Layers are nodes of a binary tree in heap order: the root is 0, the children of node `i`
 //! are `2i + 1` (first) and `2i + 2` (second). Table 0 is the root's; table `t >= 1` is the
@@ -109,7 +110,13 @@ pub struct RootInput {
 
 impl RootInput {
     /// Step 1 on level `mip` of a `width x height` G-buffer.
-    pub fn prepare(level: &GBufferLevel, params: &SsdoParams, mip: u32, width: u32, height: u32) -> Self {
+    pub fn prepare(
+        level: &GBufferLevel,
+        params: &SsdoParams,
+        mip: u32,
+        width: u32,
+        height: u32,
+    ) -> Self {
         let sky = |i: usize| is_sky(level.nd[i][3]);
         let n = level.nd.len();
         let proj = crate::reference_a::projection(params);
@@ -121,8 +128,17 @@ impl RootInput {
                         return [0.0; 4];
                     }
                     let z = level.nd[i][3];
-                    let (tx, ty) = ((i as u32 % level.width) as f64, (i as u32 / level.width) as f64);
-                    let q = proj.position((tx + 0.5) * scale, (ty + 0.5) * scale, z as f64, width, height);
+                    let (tx, ty) = (
+                        (i as u32 % level.width) as f64,
+                        (i as u32 / level.width) as f64,
+                    );
+                    let q = proj.position(
+                        (tx + 0.5) * scale,
+                        (ty + 0.5) * scale,
+                        z as f64,
+                        width,
+                        height,
+                    );
                     [q[0] as f32, q[1] as f32, 0.0, z]
                 })
                 .collect(),

@@ -4,7 +4,11 @@
 //! along y) and `templates/ssdo_c_shade.wgsl.tera`:
 //!
 //! 1. **Blur** at mip `m` (`mip_size(w, h, m)` texels). Each pass averages `kernel` taps along
-//!    its axis. A tap at offset `j` weighs `g(j) * exp(-t^2) * (n . n')^k` with
+//!    its axis, [`tap_stride`] texels apart (from the mip's own depth at the centre texel, so
+//!    the footprint reaches the radius); a tap between texels splits its weight between the two
+//!    ([`tap_split`]). The first pass gives each texel the view-space position of its centre at
+//!    its depth, and both passes average it too. A tap at offset `j` weighs
+//!    `g(j) * exp(-t^2) * (n . n')^k` with
 //!    `g(j) = exp(-j^2 / (2 sigma^2))`, `sigma = kernel / 4` texels ([`SPATIAL_SIGMA_PER_KERNEL`]),
 //!    `t = (z' - z) / max(z * blur_depth_sigma, MIN_DEPTH_SCALE)` and `k = average_normal_power`,
 //!    all relative to the centre texel, whose weight is exactly 1. With `k <= 0` (the default 0)
@@ -16,16 +20,20 @@
 //!    the weight sum; the average normal is renormalised. A sky centre writes sky (all zeros).
 //!    The second pass reads the first pass's output, so its depth and normal weights compare
 //!    blurred values; it stores, per texel, `(c_avg, D)` with `D = directional(n_avg, light, p)`
-//!    (eq. 7) and `mu`; sky stores zeros.
+//!    (eq. 7) and `(x, y, mu)`, the average position; sky stores zeros.
 //! 2. **Shade** at full resolution. Sky pixels keep their colour (visibility 1, no indirect).
-//!    Otherwise `mu` is read by a bilinear lookup at the pixel centre (sky texels skipped, the
-//!    rest renormalised, clamped to the edge), and `(c_avg, D)` from the nearest texel
+//!    Otherwise `(x, y, mu)` is read by a bilinear lookup at the pixel centre (sky texels and
+//!    texels more than [`UPSAMPLE_DEPTH_CUT`] depth boxes from the pixel skipped, the rest
+//!    renormalised, clamped to the edge), and `(c_avg, D)` from the nearest texel
 //!    `min(x >> m, w_m - 1)`: a nearest `mu` would differ from a tilted plane's full-resolution
 //!    depth by half a texel of slope and stripe it with false occlusion; `c_avg` and `D` are
 //!    smooth, so their steps do not show, and the lookup reads 4 depths instead of 4 texels.
-//!    A lookup that finds only sky gives no occlusion. Else `r = h / pixels_per_unit(z)` with
-//!    the footprint half width `h = kernel / 2 * 2^m` pixels, `occ = statvo(z, mu, r)`, cut to
-//!    0 by the edge fix where `|z - mu| / z > edge_threshold`; then eq. 8 and 9. A sky nearest
+//!    A lookup that finds nothing gives no occlusion. Else `r = min(radius, h / pixels_per_unit(z))`
+//!    with the footprint half width `h = kernel / 2 * 2^m * stride` pixels, and
+//!    `occ = statvo(z, mu, r)` along the view ray blended (`normal_frame`) with
+//!    `statvo(0, -height, r)` along the normal, `height` the average position's height above the
+//!    pixel's tangent plane; cut to 0 by the edge fix where `|z - mu| / z > edge_threshold`;
+//!    then the shading of `crate::statvo::shade`. A sky nearest
 //!    texel gives `D = 0` and `c_avg = 0`, which leave the pixel's colour as it is (no
 //!    darkening; the bleed is scaled by `c_avg`), as `occ = 0, c_avg = c` would.
 
@@ -59,6 +67,8 @@ pub struct Avg {
     pub color: [f64; 4],
     /// Average view-space x and y of the taps' texel centres.
     pub pos: [f64; 2],
+    /// The texel's own coverage (not averaged).
+    pub coverage: f32,
 }
 
 /// The spatial weights of a kernel, offsets `-(kernel - 1) / 2 ..= (kernel - 1) / 2`, rounded
@@ -76,6 +86,13 @@ pub fn spatial_weights(kernel: u32) -> Vec<f64> {
 pub fn footprint_half_px(v: &CVariant) -> f64 {
     v.kernel as f64 * 0.5 * (1u32 << v.mip) as f64
 }
+
+/// Coverage (the G-buffer colour's alpha: the share of a mip texel's pixels that hold
+/// geometry) at and above which a texel is whole. A partly covered texel, on a silhouette,
+/// averages the depth of its covered pixels but sits at its own centre, off the surface, so
+/// its position would lift the centroid off a plane: the blur drops it as a neighbour and the
+/// upsampling as a tap (a pixel left with none is unoccluded).
+pub const FULL_COVERAGE: f32 = 0.999;
 
 /// Largest spacing of the blur's taps, in texels: 8 gives a 5-tap kernel at mip 2 a reach of
 /// 64 pixels; beyond it the taps would skip whole features between them.
@@ -138,6 +155,7 @@ fn sanitise(
                 nd: nd.map(f64::from),
                 color: c.map(f64::from),
                 pos: [q[0], q[1]],
+                coverage: c[3],
             }
         })
         .collect()
@@ -180,7 +198,7 @@ fn blur_pass(
                         continue;
                     }
                     let t = src[(qy * w + qx) as usize];
-                    if is_sky(t.nd[3] as f32) {
+                    if is_sky(t.nd[3] as f32) || t.coverage < FULL_COVERAGE {
                         continue;
                     }
                     let dz = (t.nd[3] - c.nd[3]) * inv_scale;
@@ -208,6 +226,7 @@ fn blur_pass(
                 nd: [n[0] * s, n[1] * s, n[2] * s, nd[3] / wsum],
                 color: color.map(|v| v / wsum),
                 pos: pos.map(|v| v / wsum),
+                coverage: c.coverage,
             };
         }
     }
@@ -256,8 +275,9 @@ pub const UPSAMPLE_DEPTH_CUT: f64 = 2.0;
 
 /// The depth-aware bilinear lookup of the blurred (x, y, depth) at full-resolution pixel
 /// `(x, y)` of depth `z` with depth box `r`: the four texels around the pixel centre's position at mip
-/// `mip`, clamped to the edge, sky texels and texels more than [`UPSAMPLE_DEPTH_CUT`] `r`
-/// from `z` skipped and the rest renormalised; `None` when none is left.
+/// `mip`, clamped to the edge, sky texels, partly covered ones ([`FULL_COVERAGE`]) and
+/// texels more than [`UPSAMPLE_DEPTH_CUT`] `r` from `z` skipped and the rest renormalised;
+/// `None` when none is left.
 #[allow(clippy::too_many_arguments)]
 fn lookup_depth(
     buffer: &[Avg],
@@ -285,7 +305,10 @@ fn lookup_depth(
         let wy = if dy == 0 { 1.0 - f[1] } else { f[1] };
         let t = buffer[(ty * mw as i64 + tx) as usize];
         let mu = t.nd[3];
-        if is_sky(mu as f32) || (mu - z).abs() > (UPSAMPLE_DEPTH_CUT as f32 as f64) * r {
+        if is_sky(mu as f32)
+            || (mu - z).abs() > (UPSAMPLE_DEPTH_CUT as f32 as f64) * r
+            || t.coverage < FULL_COVERAGE
+        {
             continue;
         }
         for (k, v) in [t.pos[0], t.pos[1], mu].into_iter().enumerate() {

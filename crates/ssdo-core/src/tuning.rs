@@ -230,35 +230,35 @@ impl SsdoSettings {
 /// (`docs/accuracy.md` has the runs: `ssdo fit --method M --seed 1 --size 320x180` on
 /// llvmpipe; train FLIP is the mean final-colour FLIP over the training views, none 0.0492).
 pub const FITTED: &[(Method, &str, f32)] = &[
-    // A, train FLIP 0.0500 -> 0.0422 (held-out 0.0572 -> 0.0459, none 0.0486):
+    // A, train FLIP 0.0500 -> 0.0403 (held-out 0.0459 -> 0.0439, none 0.0486):
     // a wider hemisphere than the truth's r: A's samples crowd near the pixel.
-    (Method::A, "radius_scale", 1.614),
-    // A third of eq. 5's darkening: 16 samples overstate thin occluders.
-    (Method::A, "occlusion_strength", 0.3233),
-    // The top of its range: eq. 6's discs undercount the truth's bounce.
-    (Method::A, "indirect_strength", 2.0),
-    // No bias: the range check alone keeps planes from occluding themselves.
-    (Method::A, "depth_bias", 0.0),
-    // The denoiser keeps to 2% depth steps and 15 degree normals: less blur across creases.
-    (Method::A, "blur_depth_sigma", 0.0198),
-    (Method::A, "blur_normal_power", 30.72),
-    // B, train FLIP 0.0547 -> 0.0494 (held-out 0.0536 -> 0.0512): the light model kept
-    // (paper_shading 0), a quarter of StatVO's occlusion (the bottom of its range),
-    // a wider box, capped at 6 texels near the camera, and 0.6 of the bounce.
-    (Method::B, "radius_scale", 1.475),
-    (Method::B, "occlusion_strength", 0.25),
-    (Method::B, "indirect_strength", 0.6),
-    (Method::B, "box_max_texels", 6.409),
-    // C, fitted within the light model (`--only` without the eq. 8-9 settings; the full
-    // fit turned the darkening off through eq. 8's weight, docs/accuracy.md): train FLIP
-    // 0.0521 -> 0.0490 (held-out 0.0583 -> 0.0500). Eq. 2 along the normal; a 2.8x reach,
-    // half the occlusion, a normal-aware average and a tight edge fix.
-    (Method::C, "radius_scale", 2.801),
-    (Method::C, "occlusion_strength", 0.482),
-    (Method::C, "indirect_strength", 0.5813),
-    (Method::C, "blur_depth_sigma", 0.01815),
-    (Method::C, "average_normal_power", 5.76),
-    (Method::C, "edge_threshold", 0.02735),
+    (Method::A, "radius_scale", 1.343),
+    // Half of eq. 5's darkening: 16 samples overstate thin occluders.
+    (Method::A, "occlusion_strength", 0.5367),
+    // Four times eq. 6's bounce: its discs of pi r^2 / N undercount the truth's senders.
+    (Method::A, "indirect_strength", 3.901),
+    (Method::A, "depth_bias", 0.0462),
+    // The denoiser keeps to 3% depth steps and about 25 degree normals.
+    (Method::A, "blur_depth_sigma", 0.02962),
+    (Method::A, "blur_normal_power", 11.34),
+    // B, fitted with the light model and eq. 2 along the normal held (`--only`): train FLIP
+    // 0.0494 -> 0.0476 (held-out 0.0510 -> 0.0466, none 0.0486). The unrestricted search
+    // stopped in a worse optimum (0.0493: the view ray at a quarter strength, nearly none).
+    // A reach of 0.43 r capped at 10.5 texels, 0.61 of the occlusion, the bounce as is.
+    (Method::B, "radius_scale", 0.4309),
+    (Method::B, "occlusion_strength", 0.6128),
+    (Method::B, "indirect_strength", 1.01),
+    (Method::B, "box_max_texels", 10.53),
+    // C, fitted with the light model and eq. 2 along the normal held (`--only`; the full fit
+    // turned the darkening off through eq. 8's weight for a FLIP within 0.2%): train FLIP
+    // 0.0521 -> 0.0485 (held-out 0.0583 -> 0.0483, none 0.0486). A reach of 0.29 r (the tap
+    // stride's floor of one texel already spans more at mip 2), half the occlusion, 0.78 of
+    // the bounce, a tight depth blur and edge fix.
+    (Method::C, "radius_scale", 0.2872),
+    (Method::C, "occlusion_strength", 0.5),
+    (Method::C, "indirect_strength", 0.775),
+    (Method::C, "blur_depth_sigma", 0.01315),
+    (Method::C, "edge_threshold", 0.02),
 ];
 
 /// Settings per method, as front ends hand them to the passes.

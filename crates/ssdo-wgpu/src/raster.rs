@@ -226,7 +226,9 @@ impl SceneRaster {
                 color_attachments: &[
                     attachment(&nd, wgpu::Color::TRANSPARENT),
                     attachment(&albedo, wgpu::Color::BLACK),
-                    attachment(&color, wgpu::Color { r, g, b, a: 1.0 }),
+                    // Alpha 0 for sky, 1 for geometry: the mips' alpha is then the share of
+                    // their pixels that hold geometry (SSDO-C skips partial texels).
+                    attachment(&color, wgpu::Color { r, g, b, a: 0.0 }),
                 ],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &depth,
