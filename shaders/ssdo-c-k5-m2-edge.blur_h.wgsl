@@ -265,7 +265,10 @@ fn add_split_tap(acc: ptr<function, Acc>, centre: Avg, inv_scale: f32, c: vec2<i
     let f = pos - lo;
     let q = c + AXIS * i32(lo);
     add_tap(acc, centre, inv_scale, fetch(q, size), g * (1.0 - f));
-    add_tap(acc, centre, inv_scale, fetch(q + AXIS, size), g * f);
+    // On a texel (stride 1 always, whole strides often) the second texel weighs nothing.
+    if (f > 0.0) {
+        add_tap(acc, centre, inv_scale, fetch(q + AXIS, size), g * f);
+    }
 }
 
 @compute @workgroup_size(8, 8)

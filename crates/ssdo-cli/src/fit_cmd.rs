@@ -268,8 +268,13 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         println!("wrote {}", path.display());
         Ok(path)
     };
+    let only = if a.only.is_empty() {
+        String::new()
+    } else {
+        format!(" --only {}", a.only.join(","))
+    };
     let mut toml = format!(
-        "# ssdo fit --method {} --seed {} at {}x{} on {}: train FLIP {:.5} -> {:.5}\n[{}]\n",
+        "# ssdo fit --method {}{only} --seed {} at {}x{} on {}: train FLIP {:.5} -> {:.5}\n[{}]\n",
         method.token(),
         a.seed,
         a.size.0,
@@ -327,12 +332,17 @@ fn markdown(
     let w = &mut s;
     let _ = writeln!(
         w,
-        "# `ssdo fit --method {} --seed {} --size {}x{}`\n\nVariant `{variant}` on {}, {} trials. \
+        "# `ssdo fit --method {} --seed {} --size {}x{}{}`\n\nVariant `{variant}` on {}, {} trials. \
          Objective: mean final-colour FLIP against the ray-traced truth over the training views.\n",
         method.token(),
         a.seed,
         a.size.0,
         a.size.1,
+        if a.only.is_empty() {
+            String::new()
+        } else {
+            format!(" --only {}", a.only.join(","))
+        },
         ctx.name(),
         result.trials.len()
     );

@@ -249,7 +249,7 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     (Method::B, "occlusion_strength", 0.6128),
     (Method::B, "indirect_strength", 1.01),
     (Method::B, "box_max_texels", 10.53),
-    // C, fitted with the light model and eq. 2 along the normal held (`--only`; the full fit
+    // C, fitted with the light model held (`--only`; normal_frame searched, stayed 1; the full fit
     // turned the darkening off through eq. 8's weight for a FLIP within 0.2%): train FLIP
     // 0.0521 -> 0.0485 (held-out 0.0583 -> 0.0483, none 0.0486). A reach of 0.29 r (the tap
     // stride's floor of one texel already spans more at mip 2), half the occlusion, 0.78 of
