@@ -31,18 +31,9 @@ pub struct Picture {
     pub rgb: Vec<u8>,
 }
 
+/// The toolkit's one tone mapping (`ssdo_tune::metrics::srgb8`), which FLIP and SSIM see too.
 fn srgb(v: f32) -> u8 {
-    let v = if v.is_finite() {
-        v.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let s = if v <= 0.003_130_8 {
-        12.92 * v
-    } else {
-        1.055 * v.powf(1.0 / 2.4) - 0.055
-    };
-    (s * 255.0).round() as u8
+    ssdo_tune::metrics::srgb8(v)
 }
 
 impl Picture {

@@ -269,11 +269,7 @@ fn compare_takes_a_mesh_on_a_ground_plane_and_derives_its_radius() {
     // 0.05 of the cube's diagonal (2 sqrt 3), fixed before the ground was added.
     let r = report["radius"].as_f64().unwrap();
     assert!((r - 0.05 * 12f64.sqrt()).abs() < 1e-4, "radius {r}");
-    assert!(
-        stderr(&o).contains("bounding-box diagonal"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("radius 0.1732"), "{}", stderr(&o));
     // The ground makes a crease all round the cube: the truth has occlusion, so `none` errs.
     assert!(
         methods[0]["visibility_rms"].as_f64().unwrap() > 0.01,

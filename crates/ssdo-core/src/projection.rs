@@ -38,6 +38,27 @@ impl Projection {
         [nx * z / self.p00 as f64, ny * z / self.p11 as f64, -z]
     }
 
+    /// View-space position of the centre of texel `(tx, ty)` of mip `mip` of a
+    /// `width x height` image at depth `z`.
+    pub fn texel_position(
+        &self,
+        tx: u32,
+        ty: u32,
+        mip: u32,
+        z: f64,
+        width: u32,
+        height: u32,
+    ) -> [f64; 3] {
+        let scale = (1u32 << mip) as f64;
+        self.position(
+            (tx as f64 + 0.5) * scale,
+            (ty as f64 + 0.5) * scale,
+            z,
+            width,
+            height,
+        )
+    }
+
     /// View-space position of the centre of pixel `(x, y)` at depth `z`.
     pub fn pixel_position(&self, x: u32, y: u32, z: f64, width: u32, height: u32) -> [f64; 3] {
         self.position(x as f64 + 0.5, y as f64 + 0.5, z, width, height)

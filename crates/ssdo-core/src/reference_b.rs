@@ -120,7 +120,6 @@ impl RootInput {
         let sky = |i: usize| is_sky(level.nd[i][3]);
         let n = level.nd.len();
         let proj = crate::reference_a::projection(params);
-        let scale = (1u32 << mip) as f64;
         RootInput {
             nd: (0..n)
                 .map(|i| {
@@ -128,17 +127,8 @@ impl RootInput {
                         return [0.0; 4];
                     }
                     let z = level.nd[i][3];
-                    let (tx, ty) = (
-                        (i as u32 % level.width) as f64,
-                        (i as u32 / level.width) as f64,
-                    );
-                    let q = proj.position(
-                        (tx + 0.5) * scale,
-                        (ty + 0.5) * scale,
-                        z as f64,
-                        width,
-                        height,
-                    );
+                    let (tx, ty) = (i as u32 % level.width, i as u32 / level.width);
+                    let q = proj.texel_position(tx, ty, mip, z as f64, width, height);
                     [q[0] as f32, q[1] as f32, 0.0, z]
                 })
                 .collect(),

@@ -130,7 +130,6 @@ fn sanitise(
     params: &SsdoParams,
 ) -> Vec<Avg> {
     let proj = crate::reference_a::projection(params);
-    let scale = (1u32 << mip) as f64;
     level
         .nd
         .iter()
@@ -140,17 +139,8 @@ fn sanitise(
             if is_sky(nd[3]) {
                 return Avg::default();
             }
-            let (tx, ty) = (
-                (i as u32 % level.width) as f64,
-                (i as u32 / level.width) as f64,
-            );
-            let q = proj.position(
-                (tx + 0.5) * scale,
-                (ty + 0.5) * scale,
-                nd[3] as f64,
-                width,
-                height,
-            );
+            let (tx, ty) = (i as u32 % level.width, i as u32 / level.width);
+            let q = proj.texel_position(tx, ty, mip, nd[3] as f64, width, height);
             Avg {
                 nd: nd.map(f64::from),
                 color: c.map(f64::from),
