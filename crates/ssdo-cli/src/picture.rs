@@ -129,7 +129,14 @@ pub fn contact_sheet(rows: &[Vec<(String, Picture)>]) -> Picture {
         for (c, (label, p)) in row.iter().enumerate() {
             let x0 = GAP + c as u32 * (pw + GAP);
             let y0 = GAP + r as u32 * (ph + LABEL_HEIGHT + GAP);
-            sheet.text(x0 + 4, y0 + 4, label, [235, 235, 235]);
+            // A label longer than its panel is cut (with a `~`) so it does not run into the next.
+            let fits = ((pw.saturating_sub(8)) / (8 * FONT_SCALE)).max(1) as usize;
+            let shown: String = if label.chars().count() > fits {
+                label.chars().take(fits - 1).chain(['~']).collect()
+            } else {
+                label.clone()
+            };
+            sheet.text(x0 + 4, y0 + 4, &shown, [235, 235, 235]);
             for y in 0..p.height {
                 for x in 0..p.width {
                     let i = ((y * p.width + x) * 3) as usize;
