@@ -2,9 +2,9 @@
 //
 // The root layer's table inputs at mip 1: (colour, 1) for geometry and zeros for sky,
 // so alpha counts the layer's members (the paper's index SAT), and (x, y, 0, depth) for
-// geometry, zeros for sky: the view-space position of the texel's centre at its depth, whose
-// box sums give each layer's centroid (eq. 2 along the normal) and mean depth. NaN or inf
-// depth is sky and never reaches a table.
+// geometry, zeros for sky: the average view-space position and depth of the texel's
+// full-resolution geometry pixels, whose box sums give each layer's centroid (eq. 2 along the
+// normal) and mean depth. NaN or inf depth is sky and never reaches a table.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 struct SsdoParams {
@@ -60,6 +60,8 @@ const MIP: u32 = 1u;
 @group(0) @binding(2) var color: texture_2d<f32>;
 @group(0) @binding(3) var root_color: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(4) var root_nd: texture_storage_2d<rgba32float, write>;
+// Full resolution: each texel's position is the average of its block's geometry pixels'.
+@group(0) @binding(5) var nd0: texture_2d<f32>;
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -70,7 +72,25 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let t = textureLoad(nd, id.xy, 0);
     let sky = is_sky(t.w);
     textureStore(root_color, id.xy, select(vec4(textureLoad(color, id.xy, 0).rgb, 1.0), vec4(0.0), sky));
-    let full = vec2<f32>(f32(params.width), f32(params.height));
-    let q = view_position((vec2<f32>(id.xy) + 0.5) * f32(1u << MIP), select(t.w, 1.0, sky), full);
-    textureStore(root_nd, id.xy, select(vec4(q.xy, 0.0, t.w), vec4(0.0), sky));
+    // The average view-space position and depth of the geometry pixels of the texel's
+    // 2^MIP block (ssdo_core::reference_b::RootInput::prepare): points on a plane average to
+    // a point on it, where the block's centre at its mean depth would not.
+    let size = vec2(params.width, params.height);
+    let full = vec2<f32>(size);
+    let lo = id.xy << vec2(MIP);
+    let hi = min(lo + vec2(1u << MIP), size);
+    var sum = vec3(0.0);
+    var count = 0.0;
+    for (var y = lo.y; y < hi.y; y++) {
+        for (var x = lo.x; x < hi.x; x++) {
+            let z = textureLoad(nd0, vec2(x, y), 0).w;
+            if !is_sky(z) {
+                let q = view_position(vec2<f32>(vec2(x, y)) + 0.5, z, full);
+                sum += vec3(q.xy, z);
+                count += 1.0;
+            }
+        }
+    }
+    let mean = sum / max(count, 1.0);
+    textureStore(root_nd, id.xy, select(vec4(mean.xy, 0.0, mean.z), vec4(0.0), sky));
 }

@@ -244,6 +244,38 @@ pub fn synthetic(width: u32, height: u32, seed: u64) -> GBufferData {
     }
 }
 
+/// A floor plane seen at an angle: view-space plane through (0, -1, -4) with normal
+/// (0, cos a, sin a), every pixel ray intersected exactly (depth not linear in the screen).
+#[cfg(test)]
+pub(crate) fn tilted_plane(w: u32, h: u32, tilt_deg: f64) -> GBufferData {
+    let proj = synthetic_frame(w, h).projection;
+    let a = tilt_deg.to_radians();
+    let n = [0.0, a.cos(), a.sin()];
+    let p0 = [0.0, -1.0, -4.0];
+    let mut nd = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            // The ray through the pixel centre at unit depth.
+            let d = proj.pixel_position(x, y, 1.0, w, h);
+            let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+            let t = dot(n, p0) / dot(n, d);
+            let z = if t > 0.0 && t < 100.0 { t as f32 } else { 0.0 };
+            nd.push([n[0] as f32, n[1] as f32, n[2] as f32, z]);
+        }
+    }
+    let level = GBufferLevel {
+        width: w,
+        height: h,
+        nd,
+        color: vec![[0.4, 0.5, 0.6, 1.0]; (w * h) as usize],
+    };
+    GBufferData {
+        albedo: vec![[0.5; 4]; (w * h) as usize],
+        levels: vec![level],
+    }
+    .with_reference_mips(2)
+}
+
 /// The frame the synthetic G-buffer was drawn for: 60 degree field of view, the sun of
 /// [`synthetic`]'s seed is not reproduced here, so tests use this fixed light instead.
 pub fn synthetic_frame(width: u32, height: u32) -> crate::settings::FrameInfo {

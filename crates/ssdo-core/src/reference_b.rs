@@ -109,27 +109,42 @@ pub struct RootInput {
 }
 
 impl RootInput {
-    /// Step 1 on level `mip` of a `width x height` G-buffer.
-    pub fn prepare(
-        level: &GBufferLevel,
-        params: &SsdoParams,
-        mip: u32,
-        width: u32,
-        height: u32,
-    ) -> Self {
+    /// Step 1 on level `mip` of a G-buffer whose level 0 is `l0`. A texel's position is the
+    /// average view-space position of the geometry pixels of its `2^mip` block of `l0` (and its
+    /// depth their average depth): the average of points on a plane lies on the plane, where a
+    /// texel centre at the block's mean depth would not (depth is not linear in the screen), and
+    /// a silhouette's partly covered texel keeps to the surface it covers.
+    pub fn prepare(level: &GBufferLevel, params: &SsdoParams, mip: u32, l0: &GBufferLevel) -> Self {
         let sky = |i: usize| is_sky(level.nd[i][3]);
         let n = level.nd.len();
         let proj = crate::reference_a::projection(params);
+        let side = 1u32 << mip;
         RootInput {
             nd: (0..n)
                 .map(|i| {
                     if sky(i) {
                         return [0.0; 4];
                     }
-                    let z = level.nd[i][3];
                     let (tx, ty) = (i as u32 % level.width, i as u32 / level.width);
-                    let q = proj.texel_position(tx, ty, mip, z as f64, width, height);
-                    [q[0] as f32, q[1] as f32, 0.0, z]
+                    let (mut sum, mut count) = ([0.0f64; 3], 0u32);
+                    for y in ty * side..((ty + 1) * side).min(l0.height) {
+                        for x in tx * side..((tx + 1) * side).min(l0.width) {
+                            let z = l0.nd[l0.index(x, y)][3];
+                            if is_sky(z) {
+                                continue;
+                            }
+                            let q = proj.pixel_position(x, y, z as f64, l0.width, l0.height);
+                            sum = [sum[0] + q[0], sum[1] + q[1], sum[2] + z as f64];
+                            count += 1;
+                        }
+                    }
+                    let c = count.max(1) as f64;
+                    [
+                        (sum[0] / c) as f32,
+                        (sum[1] / c) as f32,
+                        0.0,
+                        (sum[2] / c) as f32,
+                    ]
                 })
                 .collect(),
             color: (0..n)
@@ -190,10 +205,10 @@ impl Layers {
         params: &SsdoParams,
         layers: u32,
         mip: u32,
-        (width, height): (u32, u32),
+        l0: &GBufferLevel,
     ) -> Self {
         let (mw, mh) = (level.width, level.height);
-        let input = RootInput::prepare(level, params, mip, width, height);
+        let input = RootInput::prepare(level, params, mip, l0);
         let mut node: Vec<Option<u32>> = input
             .nd
             .iter()
@@ -328,7 +343,7 @@ pub fn ssdo_b(
             format!("{mw}x{mh}, mip {} of {w}x{h}", v.mip),
         ));
     }
-    let layers = Layers::build(level, params, v.layers, v.mip, (w, h));
+    let layers = Layers::build(level, params, v.layers, v.mip, l0);
     let mut out = MethodOutput {
         width: w,
         height: h,
@@ -423,7 +438,7 @@ mod tests {
         for mip in [0, 1] {
             let level = &data.levels[mip as usize];
             let (mw, mh) = (level.width, level.height);
-            let layers = Layers::build(level, &params(w, h), 8, mip, (w, h));
+            let layers = Layers::build(level, &params(w, h), 8, mip, &data.levels[0]);
             let rects = random_rects(mw, mh, 200, 5, u64::MAX);
             // Every node of the tree: a texel belongs to node n when its final layer descends from n.
             for n in 0..15u32 {
@@ -471,7 +486,7 @@ mod tests {
                 .collect(),
             color: vec![[0.5, 0.5, 0.5, 1.0]; (w * h) as usize],
         };
-        let layers = Layers::build(&level, &p, 2, 0, (w, h));
+        let layers = Layers::build(&level, &p, 2, 0, &level);
         for y in 0..h {
             for x in 0..w {
                 let half = box_half(&p, level.nd[(y * w + x) as usize][3] as f64, 0, w, h);
@@ -506,6 +521,30 @@ mod tests {
                 "layers {layers}"
             );
         }
+    }
+
+    #[test]
+    fn a_tilted_plane_never_occludes_itself_along_the_normal() {
+        let (w, h) = (96, 64);
+        let data = crate::gbuffer::tilted_plane(w, h, 20.0);
+        let darkest = |frame: f32| {
+            let s = SsdoSettings {
+                normal_frame: frame,
+                ..SsdoSettings::default()
+            };
+            let p = SsdoParams::new(&synthetic_frame(w, h), &s);
+            let out = ssdo_b(&data, &p, &BVariant::default()).unwrap();
+            out.color.iter().map(|c| c[3]).fold(1.0f32, f32::min)
+        };
+        let (along_normal, along_view) = (darkest(1.0), darkest(0.0));
+        assert!(
+            along_normal > 0.999,
+            "normal frame: visibility down to {along_normal}"
+        );
+        assert!(
+            along_view < 0.99,
+            "view frame: visibility down to {along_view}"
+        );
     }
 
     #[test]

@@ -425,6 +425,34 @@ mod tests {
         SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default())
     }
 
+    #[test]
+    fn reference_c_a_tilted_plane_never_occludes_itself_along_the_normal() {
+        let (w, h) = (96, 64);
+        let data = crate::gbuffer::tilted_plane(w, h, 20.0);
+        let geometry = data.levels[0].nd.iter().filter(|t| !is_sky(t[3])).count();
+        assert!(geometry > (w * h / 2) as usize, "{geometry}");
+        let mut settings = SsdoSettings::default();
+        let darkest = |s: &SsdoSettings| {
+            let p = SsdoParams::new(&synthetic_frame(w, h), s);
+            let out = ssdo_c(&data, &p, &CVariant::default()).unwrap();
+            out.color.iter().map(|c| c[3]).fold(1.0f32, f32::min)
+        };
+        settings.normal_frame = 1.0;
+        let along_normal = darkest(&settings);
+        settings.normal_frame = 0.0;
+        let along_view = darkest(&settings);
+        // Along the normal the plane's centroid lies on it; along the view ray its depths
+        // (convex in the screen) put the mean behind or before the pixel.
+        assert!(
+            along_normal > 0.999,
+            "normal frame: visibility down to {along_normal}"
+        );
+        assert!(
+            along_view < 0.99,
+            "view frame: visibility down to {along_view}"
+        );
+    }
+
     /// A flat, fronto-parallel wall at depth `z` with one colour.
     fn wall(w: u32, h: u32, z: f32) -> GBufferData {
         let level = GBufferLevel {

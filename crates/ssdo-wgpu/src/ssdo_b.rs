@@ -230,6 +230,7 @@ impl Frame {
                 wgpu::BindingResource::TextureView(&root_color_view),
             ];
             res.push(wgpu::BindingResource::TextureView(&root_nd_view));
+            res.push(wgpu::BindingResource::TextureView(&g.nd[0]));
             let prepare = bind_group(ctx, "ssdo-b prepare", prepare, &res);
             let masked_array = masked.as_ref().map(array_view);
             // Splits exist only with the masked array (at least two layers).
