@@ -170,9 +170,10 @@ fn average(sum: Avg, wsum: f32) -> Avg {
 @group(0) @binding(2) var src_color: texture_2d<f32>;
 @group(0) @binding(3) var<storage, read_write> dst: array<Avg>;
 
-// The mip's own depth at texel `p`, which sets the tap stride.
-fn stride_depth(p: vec2<u32>) -> f32 {
-    return textureLoad(src_nd, p, 0).w;
+// The mip's own depth at texel `p`, which sets the tap stride: here the centre's, already
+// loaded.
+fn stride_depth(p: vec2<u32>, centre: Avg) -> f32 {
+    return centre.nd.w;
 }
 
 fn store(i: u32, a: Avg) {
@@ -288,7 +289,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             store(i, Avg(vec4(0.0), vec4(0.0), vec4(0.0)));
             continue;
         }
-        let stride = tap_stride(stride_depth(vec2<u32>(c)));
+        let stride = tap_stride(stride_depth(vec2<u32>(c), centre));
         let inv_scale = 1.0 / max(centre.nd.w * params.blur_depth_sigma, MIN_DEPTH_SCALE);
         var acc = Acc(centre, 1.0);
         add_split_tap(&acc, centre, inv_scale, c, -2, stride, 0.2780373f, size);

@@ -172,7 +172,7 @@ fn average(sum: Avg, wsum: f32) -> Avg {
 // The G-buffer's normal + depth at the mip: its depth sets the tap stride, as in the x pass.
 @group(0) @binding(4) var stride_nd: texture_2d<f32>;
 
-fn stride_depth(p: vec2<u32>) -> f32 {
+fn stride_depth(p: vec2<u32>, centre: Avg) -> f32 {
     return textureLoad(stride_nd, p, 0).w;
 }
 
@@ -281,7 +281,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             store(i, Avg(vec4(0.0), vec4(0.0), vec4(0.0)));
             continue;
         }
-        let stride = tap_stride(stride_depth(vec2<u32>(c)));
+        let stride = tap_stride(stride_depth(vec2<u32>(c), centre));
         let inv_scale = 1.0 / max(centre.nd.w * params.blur_depth_sigma, MIN_DEPTH_SCALE);
         var acc = Acc(centre, 1.0);
         add_split_tap(&acc, centre, inv_scale, c, -2, stride, 0.2780373f, size);
