@@ -122,18 +122,23 @@ struct Shaded {
 // light's radiance scale in the G-buffer's convention (direct = albedo E / pi).
 fn shade(c: vec3<f32>, a: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
     let v = 1.0 - clamp(params.occlusion_strength * occ, 0.0, 1.0);
-    let model_direct = c - a * params.sky_color.rgb * (1.0 - v);
-    let model_indirect = params.indirect_strength * a * (1.0 - v) * c_avg;
-    let lc = params.light_color.xyz;
-    let len = length(lc);
-    let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
-    let w = clamp(params.brightness * d * (1.0 - v), 0.0, 1.0);
-    let paper_direct = mix(c, c * v * tint, w);
-    let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
-    let paper_indirect = params.indirect_strength * bleed * c_avg * (lc * INV_PI) * (1.0 - d) * v;
+    var direct = c - a * params.sky_color.rgb * (1.0 - v);
+    var indirect = params.indirect_strength * a * (1.0 - v) * c_avg;
+    // A uniform branch: the paper's terms cost nothing when they weigh nothing (the default).
+    if (params.paper_shading > 0.0) {
+        let lc = params.light_color.xyz;
+        let len = length(lc);
+        let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
+        let w = clamp(params.brightness * d * (1.0 - v), 0.0, 1.0);
+        let paper_direct = mix(c, c * v * tint, w);
+        let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
+        let paper_indirect = params.indirect_strength * bleed * c_avg * (lc * INV_PI) * (1.0 - d) * v;
+        direct = mix(direct, paper_direct, params.paper_shading);
+        indirect = mix(indirect, paper_indirect, params.paper_shading);
+    }
     var out: Shaded;
-    out.indirect = mix(model_indirect, paper_indirect, params.paper_shading);
-    out.color = mix(model_direct, paper_direct, params.paper_shading) + out.indirect;
+    out.indirect = indirect;
+    out.color = direct + indirect;
     out.visibility = v;
     return out;
 }

@@ -123,18 +123,23 @@ struct Shaded {
 // light's radiance scale in the G-buffer's convention (direct = albedo E / pi).
 fn shade(c: vec3<f32>, a: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shaded {
     let v = 1.0 - clamp(params.occlusion_strength * occ, 0.0, 1.0);
-    let model_direct = c - a * params.sky_color.rgb * (1.0 - v);
-    let model_indirect = params.indirect_strength * a * (1.0 - v) * c_avg;
-    let lc = params.light_color.xyz;
-    let len = length(lc);
-    let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
-    let w = clamp(params.brightness * d * (1.0 - v), 0.0, 1.0);
-    let paper_direct = mix(c, c * v * tint, w);
-    let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
-    let paper_indirect = params.indirect_strength * bleed * c_avg * (lc * INV_PI) * (1.0 - d) * v;
+    var direct = c - a * params.sky_color.rgb * (1.0 - v);
+    var indirect = params.indirect_strength * a * (1.0 - v) * c_avg;
+    // A uniform branch: the paper's terms cost nothing when they weigh nothing (the default).
+    if (params.paper_shading > 0.0) {
+        let lc = params.light_color.xyz;
+        let len = length(lc);
+        let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
+        let w = clamp(params.brightness * d * (1.0 - v), 0.0, 1.0);
+        let paper_direct = mix(c, c * v * tint, w);
+        let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
+        let paper_indirect = params.indirect_strength * bleed * c_avg * (lc * INV_PI) * (1.0 - d) * v;
+        direct = mix(direct, paper_direct, params.paper_shading);
+        indirect = mix(indirect, paper_indirect, params.paper_shading);
+    }
     var out: Shaded;
-    out.indirect = mix(model_indirect, paper_indirect, params.paper_shading);
-    out.color = mix(model_direct, paper_direct, params.paper_shading) + out.indirect;
+    out.indirect = indirect;
+    out.color = direct + indirect;
     out.visibility = v;
     return out;
 }
@@ -262,9 +267,15 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
     let height = dot(nd.xyz, centroid - view_position(vec2<f32>(p) + 0.5, z, full));
     // Eq. 2 along the view ray (the paper), or along the normal (normal_frame = 1): the
     // centroid of a plane lies on it, so a tilted plane never occludes itself.
-    let occ_view = statvo(z, mu, r);
-    let occ_normal = statvo(0.0, -height, r);
-    var occ = select(0.0, mix(occ_view, occ_normal, params.normal_frame), weight > 0.0);
+    // Uniform branches: only the frames that weigh anything are computed.
+    var occ = 0.0;
+    if (params.normal_frame < 1.0) {
+        occ = (1.0 - params.normal_frame) * statvo(z, mu, r);
+    }
+    if (params.normal_frame > 0.0) {
+        occ += params.normal_frame * statvo(0.0, -height, r);
+    }
+    occ = select(0.0, occ, weight > 0.0);
     // Edge fix: the mip average straddles a silhouette (mip-2 jaggies over a
     // full-resolution edge), so its occlusion is not this pixel's.
     occ = select(occ, 0.0, abs(z - mu) / z > params.edge_threshold);
