@@ -202,6 +202,39 @@ fn normal_weighted_average_matches_the_f64_reference() {
     }
 }
 
+/// The other branches of the shading: the paper's eq. 8-9 blended in (`paper_shading`), eq. 2
+/// along both frames (`normal_frame` between 0 and 1), with the fitted settings' kind of
+/// values elsewhere; each reaches the output.
+#[test]
+fn paper_shading_and_blended_frames_match_the_f64_reference() {
+    let Some(ctx) = gpu() else { return };
+    let seed = fresh_seed();
+    let (w, h) = SIZES[0];
+    let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
+    let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
+    let v = CVariant::default();
+    let pass = SsdoC::new(&ctx, v, g.views()).unwrap();
+    let base = SsdoSettings::default();
+    for (paper, frame_k) in [(1.0, 1.0), (0.5, 0.5), (0.0, 0.0)] {
+        let settings = SsdoSettings {
+            paper_shading: paper,
+            normal_frame: frame_k,
+            occlusion_strength: 2.0,
+            radius_scale: 1.5,
+            ..base
+        };
+        let p = SsdoParams::new(&frame, &settings);
+        let label = format!("paper {paper} frame {frame_k} {w}x{h}");
+        compare(&run(&ctx, &pass, &p), &data, &p, v, &label);
+        let default = ssdo_c(&data, &params(&frame), &v).unwrap();
+        let this = ssdo_c(&data, &p, &v).unwrap();
+        assert!(
+            OutputError::between(&default, &this, TOLERANCE).outlier_fraction > 0.0,
+            "{label}: no different from the defaults"
+        );
+    }
+}
+
 #[test]
 fn nan_and_infinite_depth_are_sky_and_never_reach_the_output() {
     let Some(ctx) = gpu() else { return };
