@@ -89,29 +89,6 @@ fn a_quad_and_a_sphere_against_the_sky_stay_unoccluded() {
             ctx.queue.submit([enc.finish()]);
             let out = pass.output().read(&ctx).expect("readback");
             let (mut worst_color, mut worst_vis) = (0.0f32, 0.0f32);
-            if std::env::var_os("SKY_DEBUG").is_some() {
-                let mut v: Vec<(f32, usize)> =
-                    geometry.iter().map(|&i| (out.color[i][3], i)).collect();
-                v.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
-                for (vis, i) in v.iter().take(8) {
-                    let (x, y) = (i % w as usize, i / w as usize);
-                    let sky_near = (-3i64..=3)
-                        .flat_map(|dy| (-3i64..=3).map(move |dx| (dx, dy)))
-                        .filter(|(dx, dy)| {
-                            let (xx, yy) = (x as i64 + dx, y as i64 + dy);
-                            xx < 0
-                                || yy < 0
-                                || xx >= w as i64
-                                || yy >= h as i64
-                                || is_sky(l0.nd[(yy * w as i64 + xx) as usize][3])
-                        })
-                        .count();
-                    eprintln!(
-                        "  vis {vis:.3} at ({x},{y}) z {:.3} sky within 3px: {sky_near}",
-                        l0.nd[*i][3]
-                    );
-                }
-            }
             for &i in &geometry {
                 let (got, want) = (out.color[i], l0.color[i]);
                 for k in 0..3 {
