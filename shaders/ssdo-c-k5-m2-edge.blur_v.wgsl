@@ -247,12 +247,14 @@ fn add_tap(acc: ptr<function, Acc>, centre: Avg, inv_scale: f32, t: Avg, g: f32)
     (*acc).wsum += w;
 }
 
-// The tap spacing at depth z: ssdo_core::reference_c::tap_stride, the radius's size in texels
-// of MIP over the kernel's half width in taps, in [1, MAX_STRIDE].
+// The spacing of SSDO-C's blur taps, in texels of mip MIP, at depth z: the radius's size in
+// texels over the kernel's half width in taps, in [1, MAX_STRIDE]
+// (ssdo_core::reference_c::tap_stride). Needs ssdo/common.wgsl (params) and MIP.
 const MAX_STRIDE: f32 = 8.0f;
+const HALF_TAPS: i32 = 2;
 fn tap_stride(z: f32) -> f32 {
     let texels = params.radius * params.proj.y * f32(params.height) / (2.0 * z * f32(1u << MIP));
-    return clamp(texels / f32(max(HALF, 1)), 1.0, MAX_STRIDE);
+    return clamp(texels / f32(max(HALF_TAPS, 1)), 1.0, MAX_STRIDE);
 }
 
 // Adds tap `j` (spatial weight `g`) at `j * stride` texels from `c` along the axis: between

@@ -188,7 +188,9 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
 
 // Half width of the blur's footprint in full-resolution pixels: kernel / 2 texels of mip MIP.
 const FOOTPRINT_HALF_PX: f32 = 10.0f;
-// The blur's tap spacing at depth z (as in the blur passes: ssdo_core::reference_c::tap_stride).
+// The spacing of SSDO-C's blur taps, in texels of mip MIP, at depth z: the radius's size in
+// texels over the kernel's half width in taps, in [1, MAX_STRIDE]
+// (ssdo_core::reference_c::tap_stride). Needs ssdo/common.wgsl (params) and MIP.
 const MAX_STRIDE: f32 = 8.0f;
 const HALF_TAPS: i32 = 2;
 fn tap_stride(z: f32) -> f32 {

@@ -324,7 +324,7 @@ fn markdown(
     variant: &Variant,
     ctx: &GpuContext,
     tuned: &[&str],
-    start: &SsdoSettings,
+    shipped: &SsdoSettings,
     result: &FitResult,
     views: &[ViewRow],
 ) -> String {
@@ -357,7 +357,7 @@ fn markdown(
         let _ = writeln!(
             w,
             "| `{name}` | {} | {} |",
-            start.get(name).expect("declared"),
+            shipped.get(name).expect("declared"),
             result.best.get(name).expect("declared")
         );
     }

@@ -92,12 +92,8 @@ pub fn truth_frame(
             message: e.to_string(),
         })?;
     bar.finish_and_clear();
-    match &outcome {
-        CacheOutcome::Hit => {}
-        CacheOutcome::Miss => {}
-        CacheOutcome::Rebuilt { reason } => {
-            eprintln!("warning: the cached truth was unusable ({reason}); rebuilt it")
-        }
+    if let CacheOutcome::Rebuilt { reason } = &outcome {
+        eprintln!("warning: the cached truth was unusable ({reason}); rebuilt it");
     }
     let gt = &truth.truth;
     let nd = &gbuffer.levels[0].nd;

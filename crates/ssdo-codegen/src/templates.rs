@@ -53,6 +53,10 @@ const SHARED: &[(&str, &str)] = &[
         include_str!("../../../templates/ssdo/statvo.wgsl"),
     ),
     (
+        "ssdo/tap_stride.wgsl",
+        include_str!("../../../templates/ssdo/tap_stride.wgsl"),
+    ),
+    (
         "mip.wgsl.tera",
         include_str!("../../../templates/mip.wgsl.tera"),
     ),

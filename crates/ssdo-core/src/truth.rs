@@ -76,25 +76,6 @@ impl TruthError {
     }
 }
 
-/// The RMS error the truth's own sampling adds to a visibility comparison: per pixel the
-/// standard error sqrt(v (1 - v) / N) of a mean of N cosine-sampled binary rays, as an RMS over
-/// the compared pixels. Differences near this are noise in the truth, not in the method.
-pub fn truth_noise(truth: &Truth) -> f64 {
-    let n = truth.samples.max(1) as f64;
-    let (mut sum, mut count) = (0.0, 0usize);
-    for (v, _) in truth
-        .visibility
-        .iter()
-        .zip(truth.compared)
-        .filter(|(_, c)| **c)
-    {
-        let v = *v as f64;
-        sum += v * (1.0 - v) / n;
-        count += 1;
-    }
-    (sum / count.max(1) as f64).sqrt()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -152,20 +133,5 @@ mod tests {
         // A constant output (`none`) has no correlation.
         let flat = TruthError::between(&output(&[1.0; 5], 0.0), &truth);
         assert_eq!(flat.visibility_correlation, None);
-    }
-
-    #[test]
-    fn truth_noise_is_the_binomial_standard_error() {
-        let vis = [0.5f32, 1.0];
-        let ind = [[0.0f32; 3]; 2];
-        let compared = [true, true];
-        let truth = Truth {
-            visibility: &vis,
-            indirect: &ind,
-            compared: &compared,
-            samples: 100,
-        };
-        // sqrt(mean(0.25 / 100, 0)) = sqrt(0.00125).
-        assert!((truth_noise(&truth) - 0.00125f64.sqrt()).abs() < 1e-12);
     }
 }
