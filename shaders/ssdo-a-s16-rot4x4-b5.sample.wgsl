@@ -37,9 +37,54 @@ struct SsdoParams {
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
 
-// Sky is depth <= 0 or not finite (NaN fails both comparisons; +inf fails the second).
+// What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
+// mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
+// hold on any GPU look at the bits: a float comparison would see a flushed denormal as 0, and
+// a compiler may assume no NaN.
+
+// Geometry depth is in [MIN_DEPTH, MAX_DEPTH] = [f32 MIN_POSITIVE, 1e10]
+// (ssdo_core::gbuffer::{MIN_DEPTH, MAX_DEPTH}), as bits: a positive f32's bits order as its
+// value, and a negative's sign bit, an infinity's or a NaN's exponent put it above
+// MAX_DEPTH's.
+const MIN_DEPTH_BITS: u32 = 0x00800000u;
+const MAX_DEPTH_BITS: u32 = 0x501502f9u;
+
+// Sky: NaN, +-inf, negative, zero, denormal (below MIN_POSITIVE) or beyond MAX_DEPTH.
 fn is_sky(depth: f32) -> bool {
-    return !(depth > 0.0 && depth <= 0x1.fffffep+127f);
+    let b = bitcast<u32>(depth);
+    return b < MIN_DEPTH_BITS || b > MAX_DEPTH_BITS;
+}
+
+// Normal of a geometry texel whose normal has no direction (zero, every component below
+// MIN_POSITIVE, or a NaN or infinite component): facing the camera
+// (ssdo_core::gbuffer::FALLBACK_NORMAL).
+const FALLBACK_NORMAL = vec3(0.0, 0.0, 1.0);
+
+// Every component finite (exponent bits not all set).
+fn finite3(v: vec3<f32>) -> bool {
+    return all((bitcast<vec3<u32>>(v) & vec3(0x7fffffffu)) < vec3(0x7f800000u));
+}
+
+// A texel's unit normal, or FALLBACK_NORMAL: divided by its largest component's magnitude
+// first, so lengths from MIN_POSITIVE to f32's largest normalise without a square that
+// underflows or overflows.
+fn unit_normal(v: vec3<f32>) -> vec3<f32> {
+    let m = max(abs(v.x), max(abs(v.y), abs(v.z)));
+    if (!finite3(v) || m < 0x1p-126f) {
+        return FALLBACK_NORMAL;
+    }
+    let s = v / m;
+    return s * inverseSqrt(dot(s, s));
+}
+
+// Largest colour value: f16's largest finite (ssdo_core::gbuffer::COLOR_MAX).
+const COLOR_MAX: f32 = 65504.0;
+
+// A colour texel as the passes read it: each channel clamped to [0, COLOR_MAX] (+inf becomes
+// COLOR_MAX, -inf 0), NaN (exponent all set, mantissa not 0) as 0.
+fn clean_color(c: vec4<f32>) -> vec4<f32> {
+    let nan = (bitcast<vec4<u32>>(c) & vec4(0x7fffffffu)) > vec4(0x7f800000u);
+    return select(clamp(c, vec4(0.0), vec4(COLOR_MAX)), vec4(0.0), nan);
 }
 
 // View-space position seen through continuous pixel coordinate `p` at depth `z`, in an image of `size`.
@@ -85,10 +130,6 @@ const KERNEL = array<vec4<f32>, SAMPLES>(
 const INV_WEIGHT_SUM = 0.125f;
 // Floor of |d|^2 in units of radius^2: a sender cannot subtend more than its 2 pi / N share.
 const DIST2_FLOOR_FRACTION = 0.5f;
-// Normal of a geometry texel whose normal cannot be normalised: facing the camera.
-const FALLBACK_NORMAL = vec3(0.0f, 0.0f, 1.0f);
-// Largest finite f32: a squared length at most this is finite (NaN fails the comparison).
-const F32_MAX = 0x1.fffffep+127f;
 
 // (cos, sin) of 2 pi (bayer4x4 + 0.5) / 16, indexed (y % 4) * 4 + x % 4.
 const ROTATIONS = array<vec2<f32>, 16>(
@@ -153,10 +194,10 @@ fn add_sample(acc: Sum, px: Pixel, k: vec4<f32>) -> Sum {
     let d2 = dot(d, d);
     let inv_len = select(0.0, inverseSqrt(d2), d2 > 0.0);
     let cos_r = dot(px.n, d) * inv_len;
-    let cos_s = -dot(sender.xyz, d) * inv_len;
+    let cos_s = -dot(unit_normal(sender.xyz), d) * inv_len;
     let floor2 = DIST2_FLOOR_FRACTION * params.radius * params.radius;
     let f = select(0.0, cos_r, cos_r > 0.0) * select(0.0, cos_s, cos_s > 0.0) / max(d2, floor2);
-    return Sum(acc.occluded + k.w, acc.bounce + textureLoad(color, texel, 0).rgb * f);
+    return Sum(acc.occluded + k.w, acc.bounce + clean_color(textureLoad(color, texel, 0)).rgb * f);
 }
 
 @compute @workgroup_size(8, 8)
@@ -171,8 +212,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let p = view_position(vec2<f32>(id.xy) + 0.5, centre.w, size);
-    let l2 = dot(centre.xyz, centre.xyz);
-    let n = select(FALLBACK_NORMAL, centre.xyz * inverseSqrt(l2), l2 > 0.0 && l2 <= F32_MAX);
+    let n = unit_normal(centre.xyz);
 
     // Duff et al. 2017's branchless orthonormal basis, turned by the pixel's rotation.
     let sign = select(-1.0, 1.0, n.z >= 0.0);

@@ -40,9 +40,54 @@ struct SsdoParams {
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
 
-// Sky is depth <= 0 or not finite (NaN fails both comparisons; +inf fails the second).
+// What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
+// mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
+// hold on any GPU look at the bits: a float comparison would see a flushed denormal as 0, and
+// a compiler may assume no NaN.
+
+// Geometry depth is in [MIN_DEPTH, MAX_DEPTH] = [f32 MIN_POSITIVE, 1e10]
+// (ssdo_core::gbuffer::{MIN_DEPTH, MAX_DEPTH}), as bits: a positive f32's bits order as its
+// value, and a negative's sign bit, an infinity's or a NaN's exponent put it above
+// MAX_DEPTH's.
+const MIN_DEPTH_BITS: u32 = 0x00800000u;
+const MAX_DEPTH_BITS: u32 = 0x501502f9u;
+
+// Sky: NaN, +-inf, negative, zero, denormal (below MIN_POSITIVE) or beyond MAX_DEPTH.
 fn is_sky(depth: f32) -> bool {
-    return !(depth > 0.0 && depth <= 0x1.fffffep+127f);
+    let b = bitcast<u32>(depth);
+    return b < MIN_DEPTH_BITS || b > MAX_DEPTH_BITS;
+}
+
+// Normal of a geometry texel whose normal has no direction (zero, every component below
+// MIN_POSITIVE, or a NaN or infinite component): facing the camera
+// (ssdo_core::gbuffer::FALLBACK_NORMAL).
+const FALLBACK_NORMAL = vec3(0.0, 0.0, 1.0);
+
+// Every component finite (exponent bits not all set).
+fn finite3(v: vec3<f32>) -> bool {
+    return all((bitcast<vec3<u32>>(v) & vec3(0x7fffffffu)) < vec3(0x7f800000u));
+}
+
+// A texel's unit normal, or FALLBACK_NORMAL: divided by its largest component's magnitude
+// first, so lengths from MIN_POSITIVE to f32's largest normalise without a square that
+// underflows or overflows.
+fn unit_normal(v: vec3<f32>) -> vec3<f32> {
+    let m = max(abs(v.x), max(abs(v.y), abs(v.z)));
+    if (!finite3(v) || m < 0x1p-126f) {
+        return FALLBACK_NORMAL;
+    }
+    let s = v / m;
+    return s * inverseSqrt(dot(s, s));
+}
+
+// Largest colour value: f16's largest finite (ssdo_core::gbuffer::COLOR_MAX).
+const COLOR_MAX: f32 = 65504.0;
+
+// A colour texel as the passes read it: each channel clamped to [0, COLOR_MAX] (+inf becomes
+// COLOR_MAX, -inf 0), NaN (exponent all set, mantissa not 0) as 0.
+fn clean_color(c: vec4<f32>) -> vec4<f32> {
+    let nan = (bitcast<vec4<u32>>(c) & vec4(0x7fffffffu)) > vec4(0x7f800000u);
+    return select(clamp(c, vec4(0.0), vec4(COLOR_MAX)), vec4(0.0), nan);
 }
 
 // View-space position seen through continuous pixel coordinate `p` at depth `z`, in an image of `size`.
@@ -251,9 +296,11 @@ fn pitch() -> u32 {
     return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
 }
 
-// Four channels as f16, clamped to the finite range.
+// Four channels as f16, clamped to the finite range, NaN as 0 (tested on the bits: clamp leaves
+// NaN undefined); ssdo_core::output::storable.
 fn pack_f16(v: vec4<f32>) -> vec2<u32> {
-    let c = clamp(v, vec4(-F16_MAX), vec4(F16_MAX));
+    let nan = (bitcast<vec4<u32>>(v) & vec4(0x7fffffffu)) > vec4(0x7f800000u);
+    let c = select(clamp(v, vec4(-F16_MAX), vec4(F16_MAX)), vec4(0.0), nan);
     return vec2(pack2x16float(c.xy), pack2x16float(c.zw));
 }
 
@@ -363,14 +410,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             let p = vec2(x, y);
             let nd = textureLoad(nd0, p, 0);
             let z = nd.w;
-            let c = textureLoad(color0, p, 0).rgb;
+            let c = clean_color(textureLoad(color0, p, 0)).rgb;
             var color = vec4(c, 1.0);
             var indirect = vec4(0.0);
             if !is_sky(z) && t.members {
                 let a = textureLoad(albedo0, p, 0).rgb;
                 let q = view_position(vec2<f32>(p) + 0.5, z, vec2<f32>(size));
-                let d = directional(nd.xyz, params.light_dir.xyz, params.directional_power);
-                let shaded = shade(c, a, layered_occlusion(t, z, q, nd.xyz), d, t.c_avg);
+                let n = unit_normal(nd.xyz);
+                let d = directional(n, params.light_dir.xyz, params.directional_power);
+                let shaded = shade(c, a, layered_occlusion(t, z, q, n), d, t.c_avg);
                 color = vec4(shaded.color, shaded.visibility);
                 indirect = vec4(shaded.indirect, 0.0);
             }

@@ -3,7 +3,7 @@
 {{ params }}
 @group(0) @binding(0) var<uniform> params: SsdoParams;
 
-{% include "ssdo/sky.wgsl" %}
+{% include "ssdo/sanitise.wgsl" %}
 // View-space position seen through continuous pixel coordinate `p` at depth `z`, in an image of `size`.
 fn view_position(p: vec2<f32>, z: f32, size: vec2<f32>) -> vec3<f32> {
     let ndc = vec2(2.0 * p.x / size.x - 1.0, 1.0 - 2.0 * p.y / size.y);

@@ -10,9 +10,11 @@ fn pitch() -> u32 {
     return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
 }
 
-// Four channels as f16, clamped to the finite range.
+// Four channels as f16, clamped to the finite range, NaN as 0 (tested on the bits: clamp leaves
+// NaN undefined); ssdo_core::output::storable.
 fn pack_f16(v: vec4<f32>) -> vec2<u32> {
-    let c = clamp(v, vec4(-F16_MAX), vec4(F16_MAX));
+    let nan = (bitcast<vec4<u32>>(v) & vec4(0x7fffffffu)) > vec4(0x7f800000u);
+    let c = select(clamp(v, vec4(-F16_MAX), vec4(F16_MAX)), vec4(0.0), nan);
     return vec2(pack2x16float(c.xy), pack2x16float(c.zw));
 }
 

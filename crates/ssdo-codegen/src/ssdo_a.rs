@@ -6,8 +6,7 @@ use crate::render::{Module, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_a::{
-    DIST2_FLOOR_FRACTION, FALLBACK_NORMAL, blur_weights, interleaved_rotations, inverse_weight_sum,
-    kernel,
+    DIST2_FLOOR_FRACTION, blur_weights, interleaved_rotations, inverse_weight_sum, kernel,
 };
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::uniforms::UniformBlock;
@@ -41,7 +40,6 @@ struct AContext {
     kernel: Vec<String>,
     inv_weight_sum: String,
     dist2_floor_fraction: String,
-    fallback_normal: String,
     rotation: &'static str,
     rotations: Vec<String>,
     blur: bool,
@@ -70,7 +68,6 @@ fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
         kernel: k.iter().map(|s| vec_literal(s)).collect(),
         inv_weight_sum: f32_literal(inverse_weight_sum(&k) as f32),
         dist2_floor_fraction: f32_literal(DIST2_FLOOR_FRACTION as f32),
-        fallback_normal: vec_literal(&FALLBACK_NORMAL.map(|c| c as f32)),
         rotation: match v.rotation {
             Rotation::None => "none",
             Rotation::Interleaved4 => "interleaved",

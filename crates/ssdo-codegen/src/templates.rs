@@ -33,8 +33,8 @@ const SOURCES: &[(&str, &str)] = &[
 /// Templates every method shares.
 const SHARED: &[(&str, &str)] = &[
     (
-        "ssdo/sky.wgsl",
-        include_str!("../../../templates/ssdo/sky.wgsl"),
+        "ssdo/sanitise.wgsl",
+        include_str!("../../../templates/ssdo/sanitise.wgsl"),
     ),
     (
         "ssdo/common.wgsl",
@@ -83,4 +83,37 @@ pub(crate) fn tera() -> &'static tera::Tera {
             .expect("the embedded templates parse (checked by the snapshot tests)");
         t
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use ssdo_core::gbuffer::{COLOR_MAX, FALLBACK_NORMAL, MAX_DEPTH, MIN_DEPTH};
+
+    /// The bad-value rules' constants in `templates/ssdo/sanitise.wgsl` are
+    /// `ssdo_core::gbuffer`'s, which the references use.
+    #[test]
+    fn sanitise_constants_are_the_references() {
+        let text = super::SHARED
+            .iter()
+            .find(|(name, _)| *name == "ssdo/sanitise.wgsl")
+            .expect("the snippet")
+            .1;
+        for line in [
+            format!(
+                "const MIN_DEPTH_BITS: u32 = 0x{:08x}u;",
+                MIN_DEPTH.to_bits()
+            ),
+            format!(
+                "const MAX_DEPTH_BITS: u32 = 0x{:08x}u;",
+                MAX_DEPTH.to_bits()
+            ),
+            format!("const COLOR_MAX: f32 = {COLOR_MAX:.1};"),
+            format!(
+                "const FALLBACK_NORMAL = vec3({:.1}, {:.1}, {:.1});",
+                FALLBACK_NORMAL[0], FALLBACK_NORMAL[1], FALLBACK_NORMAL[2]
+            ),
+        ] {
+            assert!(text.contains(&line), "sanitise.wgsl lacks `{line}`");
+        }
+    }
 }

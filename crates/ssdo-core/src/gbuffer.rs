@@ -3,18 +3,73 @@
 //!
 //! GPU layout (see `ssdo-wgpu`'s `GBuffer`):
 //! - `nd`, `rgba32float` with mips: view-space normal in xyz, linear depth in w. Sky is depth
-//!   `<= 0` or not finite (NaN, inf): the raster pass clears to 0, and any non-finite depth an
-//!   engine hands in is treated the same way.
+//!   outside `[MIN_DEPTH, MAX_DEPTH]` ([`is_sky`]): the raster pass clears to 0, and NaN,
+//!   infinite, negative, zero, denormal and huge depths an engine hands in are sky too.
 //! - `albedo`, `rgba8unorm`, full resolution only.
 //! - `color`, `rgba16float` with mips: direct-lit colour (sun without shadow plus the sky
 //!   without occlusion; the sky colour where there is no geometry).
+//!
+//! Bad values (docs/bad-values.md): every pass reads the G-buffer through the rules here,
+//! mirrored in `templates/ssdo/sanitise.wgsl`: [`is_sky`] for depth, [`unit_normal`] for
+//! normals (normalised, or [`FALLBACK_NORMAL`] where there is no direction), [`clean_color`]
+//! for colour (clamped to `[0, 65504]`, NaN as 0). [`hostile`] builds a G-buffer full of them.
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
-/// True where the depth means "no geometry": not finite, or not in front of the camera.
+/// Smallest geometry depth: `f32::MIN_POSITIVE`. Zero, negative and denormal depths are sky;
+/// a denormal must be, because a GPU may flush it to zero where the CPU does not.
+pub const MIN_DEPTH: f32 = f32::MIN_POSITIVE;
+
+/// Largest geometry depth: far beyond any far plane (in metres or centimetres alike), and
+/// small enough that what the methods compute from it stays finite in f32: squared distances
+/// between view-space points (A's eq. 6, up to about 1e3 z^2) and B's table sums of positions
+/// over a whole image (up to about 1e9 z). 1e30 and `f32::MAX` are sky.
+pub const MAX_DEPTH: f32 = 1e10;
+
+/// True where the depth means "no geometry": outside `[MIN_DEPTH, MAX_DEPTH]`, which takes in
+/// NaN, both infinities, negatives, zero, denormals and huge depths. Decided on the bits, as the
+/// shaders do (`templates/ssdo/sanitise.wgsl`): a positive f32's bits order as its value, and
+/// a negative's sign bit, an infinity's or a NaN's exponent put it past `MAX_DEPTH`'s; no float
+/// comparison, so a GPU's denormal flushing or NaN handling cannot change the answer.
 pub fn is_sky(depth: f32) -> bool {
-    !(depth > 0.0 && depth <= f32::MAX)
+    let b = depth.to_bits();
+    b < MIN_DEPTH.to_bits() || b > MAX_DEPTH.to_bits()
+}
+
+/// Normal of a geometry texel whose normal has no direction (zero, every component below
+/// `f32::MIN_POSITIVE` in magnitude, or a NaN or infinite component): facing the camera, the
+/// orientation every visible surface is closest to on average.
+pub const FALLBACK_NORMAL: [f64; 3] = [0.0, 0.0, 1.0];
+
+/// The unit normal of a texel's normal `v`, or [`FALLBACK_NORMAL`] where it has no direction.
+/// `v` is divided by its largest component's magnitude before normalising, so any length from
+/// `f32::MIN_POSITIVE` to `f32::MAX` (1e-20 and 1e30 included) gives the same unit vector,
+/// with no square that underflows or overflows in the shader's f32.
+pub fn unit_normal(v: [f32; 3]) -> [f64; 3] {
+    let m = v[0].abs().max(v[1].abs()).max(v[2].abs());
+    if !v.iter().all(|c| c.is_finite()) || m < f32::MIN_POSITIVE {
+        return FALLBACK_NORMAL;
+    }
+    let s = v.map(|c| c as f64 / m as f64);
+    let l = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+    s.map(|c| c / l)
+}
+
+/// Largest colour value: f16's largest finite value, what the `rgba16float` colour texture
+/// and the outputs can hold.
+pub const COLOR_MAX: f32 = 65504.0;
+
+/// A colour texel as the methods read it: every channel clamped to `[0, COLOR_MAX]` (so +inf
+/// is 65504, -inf and negatives 0), NaN as 0.
+pub fn clean_color(c: [f32; 4]) -> [f32; 4] {
+    c.map(|v| {
+        if v.is_nan() {
+            0.0
+        } else {
+            v.clamp(0.0, COLOR_MAX)
+        }
+    })
 }
 
 /// One mip level of the normal+depth and colour textures.
@@ -69,8 +124,9 @@ impl GBufferData {
 }
 
 /// The mip pass in f64: each texel of level k+1 averages the 2x2 block of level k.
-/// Depth and normal average over the block's non-sky texels only (the normal is then
-/// renormalised); a block of sky is sky (all zero). Colour averages all four texels.
+/// Depth and normal average over the block's non-sky texels only, each normal made a unit
+/// normal first ([`unit_normal`]; the sum is then renormalised, or zero where it cancels); a
+/// block of sky is sky (all zero). Colour averages all four texels, each [`clean_color`]ed.
 pub fn downsample(parent: &GBufferLevel) -> GBufferLevel {
     let (w, h) = ((parent.width / 2).max(1), (parent.height / 2).max(1));
     let mut nd = Vec::with_capacity((w * h) as usize);
@@ -88,15 +144,17 @@ pub fn downsample(parent: &GBufferLevel) -> GBufferLevel {
                 );
                 let i = parent.index(sx, sy);
                 taps += 1;
-                for (sum, v) in c.iter_mut().zip(parent.color[i]) {
+                for (sum, v) in c.iter_mut().zip(clean_color(parent.color[i])) {
                     *sum += v as f64;
                 }
                 let t = parent.nd[i];
                 if !is_sky(t[3]) {
                     valid += 1;
-                    for k in 0..4 {
-                        n[k] += t[k] as f64;
+                    let u = unit_normal([t[0], t[1], t[2]]);
+                    for k in 0..3 {
+                        n[k] += u[k];
                     }
+                    n[3] += t[3] as f64;
                 }
             }
             let c = c.map(|v| (v / taps as f64) as f32);
@@ -244,6 +302,204 @@ pub fn synthetic(width: u32, height: u32, seed: u64) -> GBufferData {
     }
 }
 
+/// The kinds of bad value [`hostile`] plants, by name, in the order it plants them:
+/// - depth (`nd.w`; the texel's normal and colour are kept): `depth-nan`, `depth-inf`,
+///   `depth-neg-inf`, `depth-negative` (-1), `depth-zero`, `depth-denormal` (1e-40, which a GPU
+///   may flush to zero), `depth-1e30`, `depth-max` (`f32::MAX`);
+/// - normal (`nd.xyz` of a geometry texel; its depth is kept): `normal-zero`, `normal-tiny`
+///   (the texel's unit normal times 1e-20), `normal-short` (times 0.3), `normal-long`
+///   (times 50), `normal-huge` (times 1e30), `normal-nan` (x is NaN), `normal-inf` (y is +inf);
+/// - colour (`color.rgb`, alpha kept; the texture is `rgba16float`, so the value is what f16
+///   stores): `color-hdr` (65504, f16's largest finite value), `color-inf` (+inf),
+///   `color-nan` (NaN), `color-neg-inf` (-inf).
+pub const HOSTILE_KINDS: &[&str] = &[
+    "depth-nan",
+    "depth-inf",
+    "depth-neg-inf",
+    "depth-negative",
+    "depth-zero",
+    "depth-denormal",
+    "depth-1e30",
+    "depth-max",
+    "normal-zero",
+    "normal-tiny",
+    "normal-short",
+    "normal-long",
+    "normal-huge",
+    "normal-nan",
+    "normal-inf",
+    "color-hdr",
+    "color-inf",
+    "color-nan",
+    "color-neg-inf",
+];
+
+/// Applies bad value `kind` (an entry of [`HOSTILE_KINDS`]) to one texel's normal + depth and
+/// colour. Panics on any other name.
+pub fn plant_hostile(kind: &str, nd: &mut [f32; 4], color: &mut [f32; 4]) {
+    let scale = |nd: &mut [f32; 4], s: f32| {
+        for c in &mut nd[..3] {
+            *c *= s;
+        }
+    };
+    match kind {
+        "depth-nan" => nd[3] = f32::NAN,
+        "depth-inf" => nd[3] = f32::INFINITY,
+        "depth-neg-inf" => nd[3] = f32::NEG_INFINITY,
+        "depth-negative" => nd[3] = -1.0,
+        "depth-zero" => nd[3] = 0.0,
+        "depth-denormal" => nd[3] = 1e-40,
+        "depth-1e30" => nd[3] = 1e30,
+        "depth-max" => nd[3] = f32::MAX,
+        "normal-zero" => scale(nd, 0.0),
+        "normal-tiny" => scale(nd, 1e-20),
+        "normal-short" => scale(nd, 0.3),
+        "normal-long" => scale(nd, 50.0),
+        "normal-huge" => scale(nd, 1e30),
+        "normal-nan" => nd[0] = f32::NAN,
+        "normal-inf" => nd[1] = f32::INFINITY,
+        "color-hdr" => color[..3].fill(65504.0),
+        "color-inf" => color[..3].fill(f32::INFINITY),
+        "color-nan" => color[..3].fill(f32::NAN),
+        "color-neg-inf" => color[..3].fill(f32::NEG_INFINITY),
+        _ => unreachable!("not a hostile kind: {kind}"),
+    }
+}
+
+/// Where [`hostile`] plants each bad value: `(x, y, kind)` per texel, no texel twice. Each kind
+/// of [`HOSTILE_KINDS`] gets two isolated texels (no other bad texel among their eight
+/// neighbours when placed), one cluster of 2x2 to 3x3 texels and one texel on the image border,
+/// at positions drawn from `seed`; normal kinds only on geometry texels of
+/// [`synthetic`]`(width, height, seed)` (on sky they would mean nothing). On an image too small
+/// for all of them, the positions that find no free texel are left out.
+pub fn hostile_texels(width: u32, height: u32, seed: u64) -> Vec<(u32, u32, &'static str)> {
+    if width == 0 || height == 0 {
+        return Vec::new();
+    }
+    let base = synthetic(width, height, seed);
+    let l0 = &base.levels[0];
+    let mut rng = Pcg64Mcg::seed_from_u64(seed ^ 0x6261_645f_7661_6c73);
+    let mut used = vec![false; (width * height) as usize];
+    let mut out = Vec::new();
+    let idx = |x: u32, y: u32| (y * width + x) as usize;
+    const TRIES: u32 = 200;
+    for &kind in HOSTILE_KINDS {
+        let needs_geometry = kind.starts_with("normal");
+        let fits = |x: u32, y: u32, used: &[bool]| {
+            let on_sky = is_sky(l0.nd[idx(x, y)][3]);
+            !used[idx(x, y)] && (!needs_geometry || !on_sky)
+        };
+        // Two isolated texels.
+        for _ in 0..2 {
+            for _ in 0..TRIES {
+                let (x, y) = (rng.random_range(0..width), rng.random_range(0..height));
+                let lonely = (-1i64..=1).all(|dy| {
+                    (-1i64..=1).all(|dx| {
+                        let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                        nx < 0
+                            || ny < 0
+                            || nx >= width as i64
+                            || ny >= height as i64
+                            || !used[idx(nx as u32, ny as u32)]
+                    })
+                });
+                if lonely && fits(x, y, &used) {
+                    used[idx(x, y)] = true;
+                    out.push((x, y, kind));
+                    break;
+                }
+            }
+        }
+        // One cluster: a 2x2 to 3x3 block, the first drawn whose texels are all free (and
+        // geometry, for a normal kind); failing that, the free texels of the last one drawn.
+        let (cw, ch) = (rng.random_range(2..=3u32), rng.random_range(2..=3u32));
+        let mut block = Vec::new();
+        for _ in 0..TRIES {
+            let (x0, y0) = (
+                rng.random_range(0..width.saturating_sub(cw - 1).max(1)),
+                rng.random_range(0..height.saturating_sub(ch - 1).max(1)),
+            );
+            block = (y0..(y0 + ch).min(height))
+                .flat_map(|y| (x0..(x0 + cw).min(width)).map(move |x| (x, y)))
+                .collect();
+            if block.iter().all(|&(x, y)| fits(x, y, &used)) {
+                break;
+            }
+        }
+        for (x, y) in block {
+            if fits(x, y, &used) {
+                used[idx(x, y)] = true;
+                out.push((x, y, kind));
+            }
+        }
+        // One border texel: a random one of the four edges.
+        for _ in 0..TRIES {
+            let (x, y) = match rng.random_range(0..4u32) {
+                0 => (0, rng.random_range(0..height)),
+                1 => (width - 1, rng.random_range(0..height)),
+                2 => (rng.random_range(0..width), 0),
+                _ => (rng.random_range(0..width), height - 1),
+            };
+            if fits(x, y, &used) {
+                used[idx(x, y)] = true;
+                out.push((x, y, kind));
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// A fresh synthetic G-buffer (level 0 only): [`synthetic`]`(width, height, seed)` laced with
+/// every bad value of [`HOSTILE_KINDS`] at the positions of [`hostile_texels`] (each kind at
+/// several texels: isolated, in a small cluster, on the border):
+/// - depth NaN, +inf, -inf, -1, 0, 1e-40 (denormal), 1e30 and `f32::MAX`;
+/// - normals of length 0, 1e-20, 0.3, 50 and 1e30, and normals with a NaN or an infinite
+///   component;
+/// - colours of 65504 (f16's largest), +inf, NaN and -inf.
+///
+/// What each becomes is the methods' rule (docs/bad-values.md): bad depth is sky, a normal is
+/// normalised or else the fallback, a colour is clamped to `[0, 65504]` with NaN as 0.
+pub fn hostile(width: u32, height: u32, seed: u64) -> GBufferData {
+    let mut data = synthetic(width, height, seed);
+    let l0 = &mut data.levels[0];
+    for (x, y, kind) in hostile_texels(width, height, seed) {
+        let i = l0.index(x, y);
+        plant_hostile(kind, &mut l0.nd[i], &mut l0.color[i]);
+    }
+    data
+}
+
+/// For the references' tests: every channel of `out` finite and within f16's range, and every
+/// bad-depth texel of `data` sky in it (its clean colour, visibility 1, no indirect light).
+#[cfg(test)]
+pub(crate) fn assert_hostile_output(
+    out: &crate::output::MethodOutput,
+    data: &GBufferData,
+    what: &str,
+) {
+    let l0 = &data.levels[0];
+    for i in 0..out.color.len() {
+        let (c, ind) = (out.color[i], out.indirect[i]);
+        assert!(
+            c.iter()
+                .chain(&ind)
+                .all(|v| v.is_finite() && v.abs() <= COLOR_MAX),
+            "{what}: texel {i} {c:?} {ind:?}"
+        );
+        assert!(
+            (0.0..=1.0).contains(&c[3]),
+            "{what}: texel {i} visibility {}",
+            c[3]
+        );
+        if is_sky(l0.nd[i][3]) {
+            let g = clean_color(l0.color[i]);
+            assert_eq!(c, [g[0], g[1], g[2], 1.0], "{what}: sky texel {i}");
+            assert_eq!(ind, [0.0; 4], "{what}: sky texel {i}");
+        }
+    }
+}
+
 /// A floor plane seen at an angle: view-space plane through (0, -1, -4) with normal
 /// (0, cos a, sin a), every pixel ray intersected exactly (depth not linear in the screen).
 #[cfg(test)]
@@ -299,11 +555,144 @@ mod tests {
     use super::*;
 
     #[test]
-    fn sky_covers_zero_negative_and_non_finite_depth() {
-        for d in [0.0, -1.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+    fn sky_covers_every_bad_depth_and_only_those() {
+        for d in [
+            0.0,
+            -0.0,
+            -1.0,
+            1e-40,
+            f32::MIN_POSITIVE / 2.0,
+            f32::NAN,
+            -f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1e30,
+            f32::MAX,
+            MAX_DEPTH * 1.000001,
+        ] {
             assert!(is_sky(d), "{d}");
         }
-        assert!(!is_sky(0.01) && !is_sky(1e30) && !is_sky(f32::MAX));
+        for d in [MIN_DEPTH, 1e-30, 0.01, 1.0, 4e5, MAX_DEPTH] {
+            assert!(!is_sky(d), "{d}");
+        }
+    }
+
+    #[test]
+    fn unit_normal_normalises_any_length_and_falls_back_without_a_direction() {
+        let n = [0.36f32, -0.48, 0.8];
+        for s in [1.0f32, 1e-20, 0.3, 50.0, 1e30, 1e-37] {
+            let u = unit_normal(n.map(|c| c * s));
+            for k in 0..3 {
+                assert!((u[k] - n[k] as f64).abs() < 1e-6, "x{s}: {u:?}");
+            }
+        }
+        assert_eq!(unit_normal([f32::MAX, f32::MAX, 0.0])[2], 0.0);
+        for bad in [
+            [0.0, 0.0, 0.0],
+            [1e-40, 0.0, -1e-40],
+            [f32::NAN, 0.0, 1.0],
+            [0.0, f32::INFINITY, 0.0],
+            [f32::NEG_INFINITY; 3],
+        ] {
+            assert_eq!(unit_normal(bad), FALLBACK_NORMAL, "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn clean_color_clamps_to_the_f16_range_and_zeroes_nan() {
+        assert_eq!(
+            clean_color([f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 0.5]),
+            [COLOR_MAX, 0.0, 0.0, 0.5]
+        );
+        assert_eq!(
+            clean_color([65504.0, 1e9, -1.0, 0.0]),
+            [65504.0, 65504.0, 0.0, 0.0]
+        );
+    }
+
+    #[test]
+    fn hostile_plants_every_kind_on_distinct_texels_deterministically() {
+        for (w, h) in [(64, 48), (45, 31), (17, 9)] {
+            let seed = 7;
+            let texels = hostile_texels(w, h, seed);
+            let mut seen = std::collections::HashSet::new();
+            for &(x, y, _) in &texels {
+                assert!(
+                    x < w && y < h && seen.insert((x, y)),
+                    "({x},{y}) twice or outside"
+                );
+            }
+            let at = |kind: &str| texels.iter().filter(|t| t.2 == kind).collect::<Vec<_>>();
+            for kind in HOSTILE_KINDS {
+                let t = at(kind);
+                if w * h < 1000 {
+                    // Too small for all of them: as many as fit.
+                    continue;
+                }
+                assert!(t.len() >= 4, "{w}x{h} {kind}: {} texels", t.len());
+                assert!(
+                    t.iter()
+                        .any(|t| t.0 == 0 || t.1 == 0 || t.0 == w - 1 || t.1 == h - 1),
+                    "{w}x{h} {kind}: none on the border"
+                );
+            }
+            let base = synthetic(w, h, seed);
+            let g = hostile(w, h, seed);
+            // Bit for bit (NaN is not equal to itself).
+            let bits = |g: &GBufferData| -> Vec<u32> {
+                let l = &g.levels[0];
+                l.nd.iter()
+                    .chain(&l.color)
+                    .chain(&g.albedo)
+                    .flat_map(|t| t.map(f32::to_bits))
+                    .collect()
+            };
+            assert!(bits(&g) == bits(&hostile(w, h, seed)), "not deterministic");
+            assert!(
+                bits(&g) != bits(&hostile(w, h, seed + 1)),
+                "the seed is ignored"
+            );
+            let (b0, g0) = (&base.levels[0], &g.levels[0]);
+            for &(x, y, kind) in &texels {
+                let i = g0.index(x, y);
+                let (nd, c) = (g0.nd[i], g0.color[i]);
+                match kind.split('-').next() {
+                    Some("depth") => assert!(is_sky(nd[3]), "{kind}: depth {}", nd[3]),
+                    Some("normal") => {
+                        assert!(!is_sky(nd[3]), "{kind} on sky");
+                        assert_ne!(nd[..3], b0.nd[i][..3], "{kind}");
+                    }
+                    _ => assert!(
+                        c[..3].iter().all(|&v| !v.is_finite() || v == 65504.0),
+                        "{kind}"
+                    ),
+                }
+            }
+            let planted: std::collections::HashSet<usize> =
+                texels.iter().map(|&(x, y, _)| g0.index(x, y)).collect();
+            for i in 0..g0.nd.len() {
+                if !planted.contains(&i) {
+                    assert!(
+                        (g0.nd[i], g0.color[i]) == (b0.nd[i], b0.color[i]),
+                        "texel {i}"
+                    );
+                }
+            }
+        }
+        assert!(hostile_texels(0, 5, 1).is_empty());
+        let _ = hostile(1, 1, 3);
+    }
+
+    #[test]
+    fn downsample_of_hostile_input_is_finite_and_clean() {
+        let g = hostile(45, 31, 11).with_reference_mips(2);
+        for lvl in &g.levels[1..] {
+            for (nd, c) in lvl.nd.iter().zip(&lvl.color) {
+                assert!(nd.iter().chain(c).all(|v| v.is_finite()), "{nd:?} {c:?}");
+                assert!(c.iter().all(|&v| (0.0..=COLOR_MAX).contains(&v)), "{c:?}");
+                assert!(nd[3] == 0.0 || !is_sky(nd[3]), "{nd:?}");
+            }
+        }
     }
 
     #[test]

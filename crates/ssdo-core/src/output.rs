@@ -17,6 +17,20 @@ pub struct MethodOutput {
     pub indirect: Vec<[f32; 4]>,
 }
 
+/// Largest finite f16: what an `rgba16float` output texel can hold.
+pub const F16_MAX: f64 = 65504.0;
+
+/// An output channel as the shaders store it (`templates/ssdo/output.wgsl`'s `pack_f16`):
+/// clamped to f16's finite range `[-F16_MAX, F16_MAX]` (a larger f32 would become inf in the
+/// texture), NaN as 0. Every reference writes its outputs through this.
+pub fn storable(x: f64) -> f32 {
+    if x.is_nan() {
+        0.0
+    } else {
+        x.clamp(-F16_MAX, F16_MAX) as f32
+    }
+}
+
 /// The difference between two outputs, over every channel of both textures.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct OutputError {

@@ -9,9 +9,14 @@
 //!   occluded sample's texel sends its direct colour back as a disc of area `pi r^2 / N`;
 //! - an optional separable depth- and normal-aware blur of (visibility, irradiance);
 //! - compose: `direct = c - albedo * sky * (1 - visibility)`, `indirect = albedo * irradiance`.
+//!
+//! Bad G-buffer values follow `crate::gbuffer`'s rules (docs/bad-values.md): bad depth is sky,
+//! every normal read (the pixel's, a sender's, a blur tap's) is [`unit_normal`], every colour
+//! read is `clean_color`ed, and the outputs are clamped to f16's range (`output::storable`).
 
-use crate::gbuffer::{GBufferData, GBufferLevel, is_sky};
-use crate::output::MethodOutput;
+pub use crate::gbuffer::FALLBACK_NORMAL;
+use crate::gbuffer::{GBufferData, GBufferLevel, clean_color, is_sky};
+use crate::output::{MethodOutput, storable};
 use crate::projection::Projection;
 use crate::settings::SsdoParams;
 use crate::ssdo_a::{AVariant, Rotation};
@@ -28,10 +33,6 @@ pub const DIST2_FLOOR_FRACTION: f64 = 0.5;
 /// Gaussian sigma of the blur's spatial weights, as a fraction of its half width: the outer
 /// taps keep e^-2 = 13.5% of the centre's weight, so every tap counts and none dominates.
 pub const BLUR_SIGMA_FRACTION: f64 = 0.5;
-
-/// Normal used where a geometry texel's normal cannot be normalised (zero or not finite):
-/// facing the camera, the orientation every visible surface is closest to on average.
-pub const FALLBACK_NORMAL: [f64; 3] = [0.0, 0.0, 1.0];
 
 /// The 4x4 Bayer (ordered dither) matrix, `[y][x]`: neighbouring pixels get angles far apart.
 pub const BAYER4: [[u32; 4]; 4] = [[0, 8, 2, 10], [12, 4, 14, 6], [3, 11, 1, 9], [15, 7, 13, 5]];
@@ -143,16 +144,10 @@ pub fn basis(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
     )
 }
 
-/// The unit normal of a geometry texel, or [`FALLBACK_NORMAL`] where it has none.
+/// The unit normal of a normal + depth texel (`crate::gbuffer::unit_normal` of its xyz), or
+/// [`FALLBACK_NORMAL`] where it has none.
 pub fn unit_normal(t: [f32; 4]) -> [f64; 3] {
-    let v = [t[0] as f64, t[1] as f64, t[2] as f64];
-    let l2 = dot(v, v);
-    if l2 > 0.0 && l2.is_finite() {
-        let s = 1.0 / l2.sqrt();
-        v.map(|c| c * s)
-    } else {
-        FALLBACK_NORMAL
-    }
+    crate::gbuffer::unit_normal([t[0], t[1], t[2]])
 }
 
 /// What the sample pass writes per pixel: visibility and the bounce's irradiance factor
@@ -212,11 +207,11 @@ pub fn sample_pass(params: &SsdoParams, l0: &GBufferLevel, v: &AVariant) -> Vec<
                 let d = [0, 1, 2].map(|i| sp[i] - p[i]);
                 let d2 = dot(d, d);
                 let inv_len = if d2 > 0.0 { 1.0 / d2.sqrt() } else { 0.0 };
-                let ns = [0, 1, 2].map(|i| sender[i] as f64);
+                let ns = unit_normal(sender);
                 let cos_r = positive(dot(n, d) * inv_len);
                 let cos_s = positive(-dot(ns, d) * inv_len);
                 let f = cos_r * cos_s / d2.max(floor);
-                let l = l0.color[l0.index(tx, ty)];
+                let l = clean_color(l0.color[l0.index(tx, ty)]);
                 for i in 0..3 {
                     bounce[i] += l[i] as f64 * f;
                 }
@@ -252,6 +247,7 @@ pub fn blur_pass(
                 continue;
             }
             let z = centre[3] as f64;
+            let nc = unit_normal(centre);
             let mut sum = [0.0f64; 4];
             let mut wsum = 0.0;
             for (j, &ws) in weights.iter().enumerate() {
@@ -266,9 +262,7 @@ pub fn blur_pass(
                     continue;
                 }
                 let dz = (tap[3] as f64 - z) / (z * sigma);
-                let c = (0..3)
-                    .map(|k| centre[k] as f64 * tap[k] as f64)
-                    .sum::<f64>();
+                let c = dot(nc, unit_normal(tap));
                 let wn = if c > 0.0 { c.powf(power) } else { 0.0 };
                 let wt = ws as f64 * (-dz * dz).exp() * wn;
                 for k in 0..4 {
@@ -293,7 +287,7 @@ pub fn compose(params: &SsdoParams, data: &GBufferData, raw: &[Raw]) -> MethodOu
     let mut color = Vec::with_capacity(raw.len());
     let mut indirect = Vec::with_capacity(raw.len());
     for (i, r) in raw.iter().enumerate() {
-        let c = l0.color[i];
+        let c = clean_color(l0.color[i]);
         if is_sky(l0.nd[i][3]) {
             color.push([c[0], c[1], c[2], 1.0]);
             indirect.push([0.0; 4]);
@@ -303,8 +297,13 @@ pub fn compose(params: &SsdoParams, data: &GBufferData, raw: &[Raw]) -> MethodOu
         let vis = r[0].clamp(0.0, 1.0);
         let ind = [0, 1, 2].map(|k| a[k] as f64 * r[k + 1]);
         let col = [0, 1, 2].map(|k| c[k] as f64 - a[k] as f64 * sky[k] * (1.0 - vis) + ind[k]);
-        color.push([col[0] as f32, col[1] as f32, col[2] as f32, vis as f32]);
-        indirect.push([ind[0] as f32, ind[1] as f32, ind[2] as f32, 0.0]);
+        color.push([
+            storable(col[0]),
+            storable(col[1]),
+            storable(col[2]),
+            vis as f32,
+        ]);
+        indirect.push([storable(ind[0]), storable(ind[1]), storable(ind[2]), 0.0]);
     }
     MethodOutput {
         width: l0.width,
@@ -351,6 +350,30 @@ mod tests {
 
     fn params(w: u32, h: u32) -> SsdoParams {
         SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default())
+    }
+
+    #[test]
+    fn hostile_input_gives_finite_output_and_bad_depth_is_sky() {
+        for (w, h, seed) in [(64, 48, 1), (45, 31, 2)] {
+            let data = crate::gbuffer::hostile(w, h, seed);
+            let p = params(w, h);
+            for v in [
+                AVariant::default(),
+                AVariant {
+                    samples: 32,
+                    rotation: Rotation::Hash,
+                    blur: 9,
+                },
+                AVariant {
+                    samples: 4,
+                    rotation: Rotation::None,
+                    blur: 0,
+                },
+            ] {
+                let out = reference(&p, &data, &v);
+                crate::gbuffer::assert_hostile_output(&out, &data, &format!("{w}x{h} {v}"));
+            }
+        }
     }
 
     /// A flat G-buffer facing the camera at depth `z`, grey albedo, colour = albedo * (sky + 1).

@@ -28,11 +28,16 @@
 //! are `2i + 1` (first) and `2i + 2` (second). Table 0 is the root's; table `t >= 1` is the
 //! first child `2t - 1`'s (so tables `2^j .. 2^(j+1)` are built after split level `j`), and
 //! the final layers are nodes `layers - 1 .. 2 layers - 1`.
+//!
+//! Bad G-buffer values follow `crate::gbuffer`'s rules (docs/bad-values.md): bad depth is sky
+//! (never in a table), the pixel's normal is `unit_normal`, every colour read (the tables'
+//! and the pixel's) is `clean_color`ed, and the outputs are clamped to f16's range
+//! (`output::storable`).
 
 use crate::error::Refusal;
-use crate::gbuffer::{GBufferData, GBufferLevel, is_sky};
+use crate::gbuffer::{GBufferData, GBufferLevel, clean_color, is_sky, unit_normal};
 use crate::image_pass::mip_size;
-use crate::output::MethodOutput;
+use crate::output::{MethodOutput, storable};
 use crate::reference::{Rect, SatF64};
 use crate::settings::SsdoParams;
 use crate::ssdo_b::BVariant;
@@ -149,7 +154,7 @@ impl RootInput {
                 .collect(),
             color: (0..n)
                 .map(|i| {
-                    let c = level.color[i];
+                    let c = clean_color(level.color[i]);
                     if sky(i) {
                         [0.0; 4]
                     } else {
@@ -353,7 +358,7 @@ pub fn ssdo_b(
     for y in 0..h {
         for x in 0..w {
             let i = l0.index(x, y);
-            let c = l0.color[i];
+            let c = clean_color(l0.color[i]);
             let z = l0.nd[i][3];
             let c3 = [c[0] as f64, c[1] as f64, c[2] as f64];
             let shaded = if is_sky(z) {
@@ -387,7 +392,7 @@ pub fn ssdo_b(
                         params,
                         z,
                         p,
-                        [nd[0] as f64, nd[1] as f64, nd[2] as f64],
+                        unit_normal([nd[0], nd[1], nd[2]]),
                         c3,
                         a,
                         &layers.node_sums(0, r),
@@ -398,15 +403,15 @@ pub fn ssdo_b(
             match shaded {
                 Some(s) => {
                     out.color.push([
-                        s.color[0] as f32,
-                        s.color[1] as f32,
-                        s.color[2] as f32,
+                        storable(s.color[0]),
+                        storable(s.color[1]),
+                        storable(s.color[2]),
                         s.visibility as f32,
                     ]);
                     out.indirect.push([
-                        s.indirect[0] as f32,
-                        s.indirect[1] as f32,
-                        s.indirect[2] as f32,
+                        storable(s.indirect[0]),
+                        storable(s.indirect[1]),
+                        storable(s.indirect[2]),
                         0.0,
                     ]);
                 }
@@ -429,6 +434,32 @@ mod tests {
 
     fn params(w: u32, h: u32) -> SsdoParams {
         SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default())
+    }
+
+    #[test]
+    fn hostile_input_gives_finite_output_and_bad_depth_is_sky() {
+        for (w, h, seed) in [(64, 48, 1), (45, 31, 2)] {
+            let data = crate::gbuffer::hostile(w, h, seed).with_reference_mips(2);
+            for settings in [
+                SsdoSettings::default(),
+                SsdoSettings {
+                    paper_shading: 1.0,
+                    ..SsdoSettings::default()
+                },
+            ] {
+                let p = SsdoParams::new(&synthetic_frame(w, h), &settings);
+                for (layers, mip) in [(4, 1), (1, 1), (8, 0), (2, 2)] {
+                    let v = BVariant {
+                        layers,
+                        mip,
+                        ..Default::default()
+                    };
+                    let out = ssdo_b(&data, &p, &v).unwrap();
+                    let what = format!("{w}x{h} {}", v.name());
+                    crate::gbuffer::assert_hostile_output(&out, &data, &what);
+                }
+            }
+        }
     }
 
     #[test]

@@ -36,11 +36,15 @@
 //!    then the shading of `crate::statvo::shade`. A sky nearest
 //!    texel gives `D = 0` and `c_avg = 0`, which leave the pixel's colour as it is (no
 //!    darkening; the bleed is scaled by `c_avg`), as `occ = 0, c_avg = c` would.
+//!
+//! Bad G-buffer values follow `crate::gbuffer`'s rules (docs/bad-values.md): bad depth is sky,
+//! every normal read (the mip texels' and the pixel's) is `unit_normal`, every colour read is
+//! `clean_color`ed, and the outputs are clamped to f16's range (`output::storable`).
 
 use crate::error::Refusal;
-use crate::gbuffer::{GBufferData, GBufferLevel, is_sky};
+use crate::gbuffer::{GBufferData, GBufferLevel, clean_color, is_sky, unit_normal};
 use crate::image_pass::mip_size;
-use crate::output::MethodOutput;
+use crate::output::{MethodOutput, storable};
 use crate::settings::SsdoParams;
 use crate::ssdo_c::CVariant;
 use crate::statvo::{directional, dot, shade, statvo};
@@ -119,9 +123,9 @@ pub fn tap_split(j: i64, stride: f32) -> (i64, f64) {
 }
 
 /// The G-buffer level `mip` of a `width x height` image as the blur's first pass reads it,
-/// each texel with the view-space position of its centre at its depth: sky texels
-/// (non-finite depth included) become all zeros, so no non-finite value reaches the
-/// arithmetic.
+/// each texel with the view-space position of its centre at its depth, its normal made a unit
+/// normal and its colour clean (`crate::gbuffer`'s rules): sky texels (every bad depth
+/// included) become all zeros, so no non-finite value reaches the arithmetic.
 fn sanitise(
     level: &GBufferLevel,
     mip: u32,
@@ -141,8 +145,10 @@ fn sanitise(
             }
             let (tx, ty) = (i as u32 % level.width, i as u32 / level.width);
             let q = proj.texel_position(tx, ty, mip, nd[3] as f64, width, height);
+            let n = unit_normal([nd[0], nd[1], nd[2]]);
+            let c = clean_color(*c);
             Avg {
-                nd: nd.map(f64::from),
+                nd: [n[0], n[1], n[2], nd[3] as f64],
                 color: c.map(f64::from),
                 pos: [q[0], q[1]],
                 coverage: c[3],
@@ -350,7 +356,7 @@ pub fn ssdo_c(
     for y in 0..height {
         for x in 0..width {
             let i = l0.index(x, y);
-            let (nd, c) = (l0.nd[i], l0.color[i]);
+            let (nd, c) = (l0.nd[i], clean_color(l0.color[i]));
             if is_sky(nd[3]) {
                 color.push([c[0], c[1], c[2], 1.0]);
                 indirect.push([0.0; 4]);
@@ -370,7 +376,7 @@ pub fn ssdo_c(
                 // neighbourhood's centroid above the pixel's tangent plane.
                 let p =
                     crate::reference_a::projection(params).pixel_position(x, y, z, width, height);
-                let n = [nd[0] as f64, nd[1] as f64, nd[2] as f64];
+                let n = unit_normal([nd[0], nd[1], nd[2]]);
                 let height = dot(n, [cx - p[0], cy - p[1], -mu - p[2]]);
                 let k = params.normal_frame as f64;
                 occ = statvo(z, mu, r) * (1.0 - k) + statvo(0.0, -height, r) * k;
@@ -384,15 +390,15 @@ pub fn ssdo_c(
             let a = [al[0] as f64, al[1] as f64, al[2] as f64];
             let s = shade(params, c, a, occ, d, c_avg);
             color.push([
-                s.color[0] as f32,
-                s.color[1] as f32,
-                s.color[2] as f32,
+                storable(s.color[0]),
+                storable(s.color[1]),
+                storable(s.color[2]),
                 s.visibility as f32,
             ]);
             indirect.push([
-                s.indirect[0] as f32,
-                s.indirect[1] as f32,
-                s.indirect[2] as f32,
+                storable(s.indirect[0]),
+                storable(s.indirect[1]),
+                storable(s.indirect[2]),
                 0.0,
             ]);
         }
@@ -423,6 +429,27 @@ mod tests {
 
     fn params(w: u32, h: u32) -> SsdoParams {
         SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default())
+    }
+
+    #[test]
+    fn hostile_input_gives_finite_output_and_bad_depth_is_sky() {
+        for (w, h, seed) in [(64, 48, 1), (45, 31, 2)] {
+            let data = crate::gbuffer::hostile(w, h, seed).with_reference_mips(2);
+            for settings in [
+                SsdoSettings::default(),
+                SsdoSettings {
+                    paper_shading: 1.0,
+                    average_normal_power: 8.0,
+                    ..SsdoSettings::default()
+                },
+            ] {
+                let p = SsdoParams::new(&synthetic_frame(w, h), &settings);
+                for v in CVariant::space() {
+                    let out = ssdo_c(&data, &p, &v).unwrap();
+                    crate::gbuffer::assert_hostile_output(&out, &data, &format!("{w}x{h} {v}"));
+                }
+            }
+        }
     }
 
     #[test]
