@@ -7,7 +7,10 @@ struct SatParams {
     height: u32,
     _pad0: u32,
     _pad1: u32,
-    offset: vec4<f32>,
+    offset0: vec4<f32>,
+    offset1: vec4<f32>,
+    scale0: vec4<f32>,
+    scale1: vec4<f32>,
     fixed_scale: f32,
     _pad2: u32,
     _pad3: u32,
@@ -41,9 +44,10 @@ var<workgroup> scratch: array<Elem, SHARED * INPUTS>;
 var<workgroup> carry: array<Elem, INPUTS>;
 var<workgroup> tile_total: array<Elem, INPUTS>;
 
-// Converts a texel to the table's number format (f32off).
-fn to_elem(t: vec4<f32>) -> Elem {
-    return t - params.offset;
+// Converts a texel of input k to the table's number format (f32off).
+fn to_elem(t: vec4<f32>, k: u32) -> Elem {
+    let offset = select(params.offset0, params.offset1, k == 1u);
+    return t - offset;
 }
 
 fn line_len() -> u32 {
@@ -60,7 +64,7 @@ fn at(line: u32, i: u32) -> vec2<u32> {
 // Element i of line `line` of input k; zero past the end of the line.
 fn load(k: u32, line: u32, i: u32) -> Elem {
     if i >= line_len() { return Elem(); }
-    return to_elem(textureLoad(src0, at(line, i), 0));
+    return to_elem(textureLoad(src0, at(line, i), 0), 0u);
 }
 
 fn store(k: u32, line: u32, i: u32, v: Elem) {

@@ -7,7 +7,10 @@ struct SatParams {
     height: u32,
     _pad0: u32,
     _pad1: u32,
-    offset: vec4<f32>,
+    offset0: vec4<f32>,
+    offset1: vec4<f32>,
+    scale0: vec4<f32>,
+    scale1: vec4<f32>,
     fixed_scale: f32,
     _pad2: u32,
     _pad3: u32,
@@ -39,8 +42,9 @@ var<workgroup> scratch: array<Elem, SHARED * INPUTS>;
 var<workgroup> carry: array<Elem, INPUTS>;
 var<workgroup> tile_total: array<Elem, INPUTS>;
 
-// Converts a texel to the table's number format (f32).
-fn to_elem(t: vec4<f32>) -> Elem {
+// Converts a texel of input k to the table's number format (f32).
+fn to_elem(t: vec4<f32>, k: u32) -> Elem {
+    let offset = select(params.offset0, params.offset1, k == 1u);
     return t;
 }
 

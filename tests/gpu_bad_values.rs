@@ -215,7 +215,11 @@ fn b_averages(data: &GBufferData, v: &BVariant, params: &SsdoParams) -> Vec<[f64
     let l0 = &data.levels[0];
     let level = &data.levels[v.mip as usize];
     let (mw, mh) = (level.width, level.height);
-    let layers = reference_b::Layers::build(level, params, v.layers, v.mip, l0);
+    // As `reference_b::ssdo_b` runs the variant: its frame's uniforms, its tables' encoding.
+    let params = &v.frame_params(params);
+    let encoding =
+        (v.sat.precision == ssdo_core::Precision::FixedU32).then(|| v.table_encoding(params));
+    let layers = reference_b::Layers::build(level, params, v.layers, v.mip, l0, encoding);
     (0..l0.height)
         .flat_map(|y| (0..l0.width).map(move |x| (x, y)))
         .map(|(x, y)| {

@@ -91,7 +91,7 @@ fn default_variant_matches_the_reference_at_even_and_odd_sizes() {
     for (w, h) in [(64, 48), (45, 31)] {
         let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
         let frame = synthetic_frame(w, h);
-        for precision in [Precision::F32Offset, Precision::F32] {
+        for precision in [Precision::F32Offset, Precision::F32, Precision::FixedU32] {
             let v = with_precision(BVariant::default(), precision);
             check(&ctx, &g, &data, &frame, v, &format!("{w}x{h}"));
         }
@@ -106,7 +106,7 @@ fn every_layer_count_and_mip_matches_the_reference() {
     let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
     let frame = synthetic_frame(w, h);
     for layers in [1, 2, 8] {
-        for precision in [Precision::F32Offset, Precision::F32] {
+        for precision in [Precision::F32Offset, Precision::F32, Precision::FixedU32] {
             let v = with_precision(
                 BVariant {
                     layers,
@@ -118,7 +118,7 @@ fn every_layer_count_and_mip_matches_the_reference() {
         }
     }
     for mip in [0, 2] {
-        for precision in [Precision::F32Offset, Precision::F32] {
+        for precision in [Precision::F32Offset, Precision::F32, Precision::FixedU32] {
             let v = with_precision(
                 BVariant {
                     mip,

@@ -8,6 +8,9 @@ mod judge;
 mod picture;
 mod render_cmd;
 mod sat_cmd;
+mod stress_cmd;
+mod stress_methods;
+mod stress_plot;
 
 use clap::{Parser, Subcommand};
 use ssdo_core::{DeviceLimits, Variant};
@@ -42,6 +45,9 @@ enum Command {
     Fit(fit_cmd::FitArgs),
     /// List the built-in scenes: split, views, radius and what each exercises.
     Scenes,
+    /// Find where each SAT precision mode stops being right (hard inputs, sizes up to the
+    /// device's largest texture), and run every method on hostile G-buffers.
+    Stress(stress_cmd::StressArgs),
     /// Benchmark the methods on one G-buffer (`ssdo bench`), or sweep SAT variants (`ssdo bench sat`).
     Bench(bench::BenchArgs),
     /// List the adapters this machine offers.
@@ -187,6 +193,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => compare_cmd::run(&args),
         Command::Fit(args) => fit_cmd::run(&args),
         Command::Scenes => scenes(),
+        Command::Stress(args) => stress_cmd::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Adapters => (|| {
             let names = ssdo_wgpu::context::adapter_names();
@@ -216,6 +223,22 @@ fn main() -> ExitCode {
             ExitCode::from(f.code)
         }
     }
+}
+
+/// Writes a file whole or not at all (a temporary beside it, then a rename), creating its
+/// folder.
+pub fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), Failure> {
+    let fail = |e: std::io::Error| Failure {
+        code: 1,
+        message: format!("cannot write {}: {e}", path.display()),
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(fail)?;
+    }
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".partial");
+    std::fs::write(&tmp, bytes).map_err(fail)?;
+    std::fs::rename(&tmp, path).map_err(fail)
 }
 
 /// Parses a SAT variant name for `ssdo sat --variant`.

@@ -135,3 +135,76 @@ fn sat_json_has_the_documented_fields() {
         );
     }
 }
+
+#[test]
+fn stress_quick_maps_every_mode_and_finds_no_non_finite_output() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("ssdo-stress-{}", std::process::id()));
+    let (json, svg) = (dir.join("stress.json"), dir.join("stress.svg"));
+    let o = ssdo(
+        &[
+            "stress",
+            "--quick",
+            "--json",
+            json.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    no_panic(&o);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let resolutions = v["resolutions"].as_array().unwrap();
+    assert!(resolutions.len() >= 3);
+    for mode in ["f32", "f32off", "u32fix"] {
+        let m = &v["modes"][mode];
+        assert!(m.get("first_failing_resolution").is_some(), "{mode}: {m}");
+        let errors = m["max_abs_error"].as_object().unwrap();
+        assert_eq!(errors.len(), resolutions.len(), "{mode}");
+        assert!(
+            errors
+                .values()
+                .all(|e| e.as_f64().is_some_and(f64::is_finite))
+        );
+    }
+    // The fixed-point mode never fails on depth and sums exactly; plain f32 fails somewhere
+    // in the quick grid already (its NDC-depth sums lose the low bits by 128x128).
+    assert!(v["modes"]["u32fix"]["first_failing_resolution"].is_null());
+    assert_eq!(v["modes"]["u32fix"]["exact_box_sums"], true);
+    assert!(v["modes"]["f32"]["first_failing_resolution"].is_string());
+    assert_eq!(v["non_finite_outputs"], 0);
+    let methods = v["methods"].as_array().unwrap();
+    assert!(methods.iter().any(|m| m["input"] == "hostile"));
+    assert!(
+        methods.iter().all(|m| m["within_tolerance"] == true),
+        "{methods:?}"
+    );
+    let plot = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        plot.starts_with("<svg") && plot.contains("u32fix"),
+        "{plot:.200}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn stress_refuses_a_size_above_the_device_and_an_unknown_input() {
+    if !has_adapter() {
+        return;
+    }
+    let o = ssdo(&["stress", "--max-size", "999999", "--no-methods"], &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("max_texture_dimension_2d"),
+        "{}",
+        stderr(&o)
+    );
+    let o = ssdo(&["stress", "--quick", "--only", "nothing-like-this"], &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("depth-ndc"), "{}", stderr(&o));
+    no_panic(&o);
+}

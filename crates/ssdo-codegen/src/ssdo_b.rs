@@ -6,9 +6,8 @@ use crate::render::{Module, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_b::{MIN_COUNT, SPLIT_MARGIN};
-use ssdo_core::sat::DEFAULT_OFFSET;
 use ssdo_core::settings::SsdoParams;
-use ssdo_core::uniforms::UniformBlock;
+use ssdo_core::uniforms::{SatParams, UniformBlock};
 use ssdo_core::{BVariant, Precision};
 
 /// The templates of this method: `(name, text)`.
@@ -43,6 +42,11 @@ const _: () = assert!(
 /// Binding of the shade pass's first table (after the uniforms, nd, colour, the two outputs
 /// and the mip's normal + depth).
 pub const SHADE_FIRST_TABLE: u32 = 7;
+
+/// Binding of the SAT encoding uniform (`SatParams`), after a pass's tables.
+pub fn sat_binding(first_table: u32, tables: u32) -> u32 {
+    first_table + tables
+}
 
 /// Where a split pass expects its resources: binding 0 = uniforms, 1 = root normal + depth,
 /// 2 = root colour + count, 3 = the masked inputs, then the layer ids, then its tables.
@@ -95,7 +99,10 @@ struct BContext {
     wg_x: u32,
     wg_y: u32,
     mip: u32,
-    offset: String,
+    precision: &'static str,
+    table_elem: &'static str,
+    sat_params: String,
+    sat_binding: u32,
     tables: Vec<TableBinding>,
     nodes: u32,
     children: Vec<Child>,
@@ -118,18 +125,20 @@ fn float(v: f64) -> String {
 }
 
 fn context(v: &BVariant, tables: u32, first_table: u32) -> BContext {
-    let offset = if v.sat.precision == Precision::F32Offset {
-        DEFAULT_OFFSET as f64
-    } else {
-        0.0
-    };
     BContext {
         name: v.name(),
         params: SsdoParams::wgsl(),
         wg_x: IMAGE_WORKGROUP[0],
         wg_y: IMAGE_WORKGROUP[1],
         mip: v.mip,
-        offset: float(offset),
+        precision: v.sat.precision.token(),
+        table_elem: if v.sat.precision == Precision::FixedU32 {
+            "vec4<u32>"
+        } else {
+            "vec4<f32>"
+        },
+        sat_params: SatParams::wgsl(),
+        sat_binding: sat_binding(first_table, tables),
         tables: (0..tables)
             .map(|index| TableBinding {
                 index,

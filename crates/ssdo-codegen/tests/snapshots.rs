@@ -181,7 +181,14 @@ fn method_subset() -> Vec<Variant> {
             mip: 2,
             sat: blelloch,
         }),
-        Variant::B(BVariant { layers: 2, ..b }),
+        Variant::B(BVariant {
+            layers: 2,
+            sat: SatVariant {
+                precision: Precision::F32Offset,
+                ..b.sat
+            },
+            ..b
+        }),
         Variant::C(CVariant {
             kernel: 3,
             mip: 0,
@@ -255,7 +262,7 @@ fn method_subset_covers_every_knob_value() {
     assert_eq!(distinct(b.iter().map(|v| v.mip.to_string()).collect()), 3);
     assert_eq!(
         distinct(b.iter().map(|v| format!("{:?}", v.sat.precision)).collect()),
-        2
+        Precision::ALL.len()
     );
     assert_eq!(
         distinct(c.iter().map(|v| v.kernel.to_string()).collect()),

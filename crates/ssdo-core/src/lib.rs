@@ -20,6 +20,7 @@ pub mod ssdo_a;
 pub mod ssdo_b;
 pub mod ssdo_c;
 pub mod statvo;
+pub mod stress;
 pub mod truth;
 pub mod tuning;
 pub mod uniforms;

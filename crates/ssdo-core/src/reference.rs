@@ -139,48 +139,93 @@ pub enum GpuTable<'a> {
 }
 
 impl GpuTable<'_> {
+    /// The four corner entries a box query reads.
+    pub fn corners(&self, width: u32, r: Rect) -> Corners {
+        match self {
+            GpuTable::F32(t) => Corners::F32(corners(t, width, r)),
+            GpuTable::U32(t) => Corners::U32(corners(t, width, r)),
+        }
+    }
+
     /// Box average as a consuming shader computes it: four corner reads and f32 (or
     /// wrapping u32) arithmetic, then the offset added back or the fixed point scaled.
     pub fn box_average(&self, width: u32, r: Rect, offset: f32) -> [f64; 4] {
-        let area = r.area() as f64;
-        match self {
-            GpuTable::F32(t) => {
-                let [a, b, c, d] = corners(t, width, r);
-                std::array::from_fn(|i| {
-                    ((d[i] - b[i]) - (c[i] - a[i])) as f64 / area + offset as f64
-                })
-            }
-            GpuTable::U32(_) => {
-                let sum = self.box_sum_u32(width, r).expect("u32 table");
-                std::array::from_fn(|i| sum[i] as f64 / FIXED_SCALE as f64 / area)
-            }
-        }
+        self.corners(width, r).average(r.area(), offset)
     }
 
     /// The raw box sum of a u32 table (wrapping arithmetic), `None` for f32 tables.
     pub fn box_sum_u32(&self, width: u32, r: Rect) -> Option<[u32; 4]> {
-        let GpuTable::U32(t) = self else { return None };
-        let [a, b, c, d] = corners(t, width, r);
+        self.corners(width, r).sum_u32()
+    }
+}
+
+/// The four table entries of one box query, in the order [`corners`] reads them:
+/// above-left, above-right, below-left and the box's own bottom-right corner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Corners {
+    /// Entries of an f32 table (plain or offset).
+    F32([[f32; 4]; 4]),
+    /// Entries of a wrapping u32 fixed-point table.
+    U32([[u32; 4]; 4]),
+}
+
+impl Corners {
+    /// Corners from raw 32-bit table entries (as read back), interpreted for `precision`.
+    pub fn from_bits(bits: [[u32; 4]; 4], precision: Precision) -> Self {
+        match precision {
+            Precision::FixedU32 => Corners::U32(bits),
+            _ => Corners::F32(bits.map(|e| e.map(f32::from_bits))),
+        }
+    }
+
+    /// The box average over `area` texels, in the consumer's own arithmetic.
+    pub fn average(&self, area: u64, offset: f32) -> [f64; 4] {
+        match self {
+            Corners::F32([a, b, c, d]) => std::array::from_fn(|i| {
+                ((d[i] - b[i]) - (c[i] - a[i])) as f64 / area as f64 + offset as f64
+            }),
+            Corners::U32(_) => {
+                let sum = self.sum_u32().expect("u32 corners");
+                std::array::from_fn(|i| sum[i] as f64 / FIXED_SCALE as f64 / area as f64)
+            }
+        }
+    }
+
+    /// The box sum of u32 corners in wrapping arithmetic, `None` for f32 corners.
+    pub fn sum_u32(&self) -> Option<[u32; 4]> {
+        let Corners::U32([a, b, c, d]) = self else {
+            return None;
+        };
         Some(std::array::from_fn(|i| {
             d[i].wrapping_sub(b[i])
                 .wrapping_sub(c[i])
                 .wrapping_add(a[i])
         }))
     }
+
+    /// True when every entry is finite (u32 entries always are).
+    pub fn finite(&self) -> bool {
+        match self {
+            Corners::F32(e) => e.iter().flatten().all(|v| v.is_finite()),
+            Corners::U32(_) => true,
+        }
+    }
 }
 
-/// The four table entries a box query reads: above-left, above-right, below-left and the
-/// box's own bottom-right corner; zero outside the table.
-fn corners<T: Copy + Default>(t: &[[T; 4]], width: u32, r: Rect) -> [[T; 4]; 4] {
-    let at = |x: i64, y: i64| {
-        if x < 0 || y < 0 {
-            [T::default(); 4]
-        } else {
-            t[y as usize * width as usize + x as usize]
-        }
-    };
+/// The four table coordinates a box query reads, in [`Corners`] order; `None` left of or
+/// above the table (those entries are zero).
+pub fn corner_coords(r: Rect) -> [Option<(u32, u32)>; 4] {
     let (x0, y0, x1, y1) = (r.x0 as i64 - 1, r.y0 as i64 - 1, r.x1 as i64, r.y1 as i64);
-    [at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1)]
+    [(x0, y0), (x1, y0), (x0, y1), (x1, y1)]
+        .map(|(x, y)| (x >= 0 && y >= 0).then_some((x as u32, y as u32)))
+}
+
+/// The four table entries a box query reads ([`corner_coords`]); zero outside the table.
+fn corners<T: Copy + Default>(t: &[[T; 4]], width: u32, r: Rect) -> [[T; 4]; 4] {
+    corner_coords(r).map(|c| match c {
+        Some((x, y)) => t[y as usize * width as usize + x as usize],
+        None => [T::default(); 4],
+    })
 }
 
 /// Error of box averages against the f64 reference of the original (unquantised) input.

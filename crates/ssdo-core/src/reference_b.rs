@@ -39,6 +39,7 @@ use crate::gbuffer::{GBufferData, GBufferLevel, clean_color, is_sky, unit_normal
 use crate::image_pass::mip_size;
 use crate::output::{MethodOutput, storable};
 use crate::reference::{Rect, SatF64};
+use crate::sat::{Encoding, Precision};
 use crate::settings::SsdoParams;
 use crate::ssdo_b::BVariant;
 use crate::statvo::{directional, occlusion_from_share, psi, shade, volume_share};
@@ -78,29 +79,51 @@ pub struct Planes {
     pub nd: SatF64,
     /// Table of colour + membership.
     pub color: SatF64,
+    /// u32 mode: each plane's value of one step per channel (the tables then hold exact
+    /// integer sums of steps, as the GPU's wrapping sums minus the encoded zeros do).
+    step: Option<[[f64; 4]; 2]>,
 }
 
 impl Planes {
-    /// Builds both tables of the texels `keep` selects (the others count as zero).
-    pub fn build(width: u32, height: u32, input: &RootInput, keep: impl Fn(usize) -> bool) -> Self {
-        let mask = |src: &[[f32; 4]]| -> Vec<[f32; 4]> {
+    /// Builds both tables of the texels `keep` selects (the others count as zero). With a u32
+    /// `encoding`, each value is first quantised as the GPU's SAT does (so the reference sees
+    /// the same 16-bit inputs) and summed as whole steps from the encoded zero.
+    pub fn build(
+        width: u32,
+        height: u32,
+        input: &RootInput,
+        keep: impl Fn(usize) -> bool,
+        encoding: Option<&[Encoding; 2]>,
+    ) -> Self {
+        let mask = |src: &[[f32; 4]], k: usize| -> Vec<[f32; 4]> {
             src.iter()
                 .enumerate()
-                .map(|(i, t)| if keep(i) { *t } else { [0.0; 4] })
+                .map(|(i, t)| match (keep(i), encoding) {
+                    (false, _) => [0.0; 4],
+                    (true, None) => *t,
+                    (true, Some(e)) => std::array::from_fn(|c| {
+                        e[k].quantise(t[c], c) as f32 - e[k].zero_point(c) as f32
+                    }),
+                })
                 .collect()
         };
         Planes {
-            nd: SatF64::build(width, height, &mask(&input.nd), |v| v as f64),
-            color: SatF64::build(width, height, &mask(&input.color), |v| v as f64),
+            nd: SatF64::build(width, height, &mask(&input.nd, 0), |v| v as f64),
+            color: SatF64::build(width, height, &mask(&input.color, 1), |v| v as f64),
+            step: encoding.map(|e| e.map(|e| std::array::from_fn(|c| e.step(c) as f64))),
         }
     }
 
     /// Box sums over `r`.
     pub fn sums(&self, r: Rect) -> Sums {
-        Sums {
-            nd: self.nd.box_sum(r),
-            color: self.color.box_sum(r),
+        let (mut nd, mut color) = (self.nd.box_sum(r), self.color.box_sum(r));
+        if let Some([a, b]) = self.step {
+            for c in 0..4 {
+                nd[c] *= a[c];
+                color[c] *= b[c];
+            }
         }
+        Sums { nd, color }
     }
 }
 
@@ -201,16 +224,20 @@ pub struct Layers {
     pub node: Vec<Option<u32>>,
     /// The root inputs the tables were built from.
     pub input: RootInput,
+    /// u32 mode: how the tables' inputs were quantised.
+    pub encoding: Option<[Encoding; 2]>,
 }
 
 impl Layers {
-    /// Steps 1-3 on G-buffer level `mip` with `layers` final layers (a power of two).
+    /// Steps 1-3 on G-buffer level `mip` with `layers` final layers (a power of two), with
+    /// the tables quantised by `encoding` (u32 mode) or exact (f32 modes: `None`).
     pub fn build(
         level: &GBufferLevel,
         params: &SsdoParams,
         layers: u32,
         mip: u32,
         l0: &GBufferLevel,
+        encoding: Option<[Encoding; 2]>,
     ) -> Self {
         let (mw, mh) = (level.width, level.height);
         let input = RootInput::prepare(level, params, mip, l0);
@@ -223,9 +250,10 @@ impl Layers {
             width: mw,
             height: mh,
             layers,
-            tables: vec![Planes::build(mw, mh, &input, |_| true)],
+            tables: vec![Planes::build(mw, mh, &input, |_| true, encoding.as_ref())],
             node: Vec::new(),
             input,
+            encoding,
         };
         let margin = SPLIT_MARGIN * params.radius as f64;
         for level in 0..layers.trailing_zeros() {
@@ -248,7 +276,13 @@ impl Layers {
             node = next;
             for t in (1u32 << level)..(2u32 << level) {
                 let first = 2 * t - 1;
-                let table = Planes::build(mw, mh, &layers_so_far.input, |i| node[i] == Some(first));
+                let table = Planes::build(
+                    mw,
+                    mh,
+                    &layers_so_far.input,
+                    |i| node[i] == Some(first),
+                    encoding.as_ref(),
+                );
                 layers_so_far.tables.push(table);
             }
         }
@@ -331,6 +365,7 @@ pub fn ssdo_b(
     v: &BVariant,
 ) -> Result<MethodOutput, Refusal> {
     v.check_structure()?;
+    let params = &v.frame_params(params);
     let Some(level) = data.levels.get(v.mip as usize) else {
         return Err(Refusal::new(
             "mip",
@@ -348,7 +383,8 @@ pub fn ssdo_b(
             format!("{mw}x{mh}, mip {} of {w}x{h}", v.mip),
         ));
     }
-    let layers = Layers::build(level, params, v.layers, v.mip, l0);
+    let encoding = (v.sat.precision == Precision::FixedU32).then(|| v.table_encoding(params));
+    let layers = Layers::build(level, params, v.layers, v.mip, l0, encoding);
     let mut out = MethodOutput {
         width: w,
         height: h,
@@ -469,7 +505,7 @@ mod tests {
         for mip in [0, 1] {
             let level = &data.levels[mip as usize];
             let (mw, mh) = (level.width, level.height);
-            let layers = Layers::build(level, &params(w, h), 8, mip, &data.levels[0]);
+            let layers = Layers::build(level, &params(w, h), 8, mip, &data.levels[0], None);
             let rects = random_rects(mw, mh, 200, 5, u64::MAX);
             // Every node of the tree: a texel belongs to node n when its final layer descends from n.
             for n in 0..15u32 {
@@ -482,8 +518,13 @@ mod tests {
                     }
                     leaf = (leaf - 1) / 2;
                 };
-                let direct =
-                    Planes::build(mw, mh, &layers.input, |i| layers.node[i].is_some_and(under));
+                let direct = Planes::build(
+                    mw,
+                    mh,
+                    &layers.input,
+                    |i| layers.node[i].is_some_and(under),
+                    None,
+                );
                 for &r in &rects {
                     let (a, b) = (layers.node_sums(n, r), direct.sums(r));
                     for k in 0..4 {
@@ -517,7 +558,7 @@ mod tests {
                 .collect(),
             color: vec![[0.5, 0.5, 0.5, 1.0]; (w * h) as usize],
         };
-        let layers = Layers::build(&level, &p, 2, 0, &level);
+        let layers = Layers::build(&level, &p, 2, 0, &level, None);
         for y in 0..h {
             for x in 0..w {
                 let half = box_half(&p, level.nd[(y * w + x) as usize][3] as f64, 0, w, h);

@@ -31,6 +31,73 @@ pub const MAX_EXACT_BOX_TEXELS: u64 = 65536;
 /// them and partial sums random-walk around zero instead of growing with the image.
 pub const DEFAULT_OFFSET: f32 = 0.5;
 
+/// How one input's texels enter a table: `texel - offset` (f32-offset and u32 modes), then,
+/// in the u32 mode, times `scale`, clamped to [0, 1] and quantised to 16 bits (the SAT
+/// shaders' `to_elem`, which [`Encoding::quantise`] mirrors operation for operation). A
+/// consumer undoes it: in the u32 mode, a box sum `S` of `n` texels minus `n` times the
+/// quantised zero ([`Encoding::zero_point`]) is an exact integer whose product with
+/// [`Encoding::step`] is the sum of the texels' values; in the f32 modes the sum plus `n`
+/// times the offset.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Encoding {
+    /// Subtracted per channel.
+    pub offset: [f32; 4],
+    /// Multiplied per channel after the offset (u32 mode only).
+    pub scale: [f32; 4],
+}
+
+impl Encoding {
+    /// The default of a precision mode: f32-offset subtracts [`DEFAULT_OFFSET`]; u32 takes
+    /// inputs in [0, 1] as they are.
+    pub fn default_for(precision: Precision) -> Self {
+        let offset = match precision {
+            Precision::F32Offset => DEFAULT_OFFSET,
+            _ => 0.0,
+        };
+        Encoding {
+            offset: [offset; 4],
+            scale: [1.0; 4],
+        }
+    }
+
+    /// The u32 encoding of values in `[lo, hi]` per channel, with 0 (what a consumer writes
+    /// for "nothing here") landing on a whole step, so that zeros cancel exactly. `lo <= 0 <=
+    /// hi`; a channel with `lo < 0` spends 32767 steps on each side of zero.
+    pub fn for_range(lo: [f32; 4], hi: [f32; 4]) -> Self {
+        let mut e = Encoding {
+            offset: [0.0; 4],
+            scale: [1.0; 4],
+        };
+        for c in 0..4 {
+            let (lo, hi) = (lo[c].min(0.0), hi[c].max(0.0));
+            if lo < 0.0 {
+                let half = (-lo).max(hi).max(f32::MIN_POSITIVE);
+                e.offset[c] = -half;
+                e.scale[c] = 32767.0 / (FIXED_SCALE * half);
+            } else {
+                e.scale[c] = 1.0 / hi.max(f32::MIN_POSITIVE);
+            }
+        }
+        e
+    }
+
+    /// The u32 mode's stored value of `v` in channel `c`, in the shader's f32 arithmetic.
+    pub fn quantise(&self, v: f32, c: usize) -> u32 {
+        (((v - self.offset[c]) * self.scale[c]).clamp(0.0, 1.0) * FIXED_SCALE).round_ties_even()
+            as u32
+    }
+
+    /// The stored value of 0 in channel `c`.
+    pub fn zero_point(&self, c: usize) -> u32 {
+        self.quantise(0.0, c)
+    }
+
+    /// The value of one quantisation step in channel `c`.
+    pub fn step(&self, c: usize) -> f32 {
+        1.0 / (FIXED_SCALE * self.scale[c])
+    }
+}
+
 /// How a workgroup scans one tile of a line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -4,9 +4,14 @@
 use crate::error::{NameFields, ParseError, Refusal};
 use crate::image_pass::MAX_MIP;
 use crate::limits::DeviceLimits;
-use crate::sat::{ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
+use crate::sat::{ColumnPass, Encoding, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
+use crate::settings::SsdoParams;
 use serde::{Deserialize, Serialize};
 use std::fmt;
+
+/// Largest box half size in the u32 mode: a (2 * 127 + 1)^2 box is 65,025 texels, within the
+/// 65,536 whose 16-bit sums fit a u32.
+pub const U32_MAX_BOX_HALF: u32 = 127;
 
 /// Layer counts the space enumerates: 1 (plain StatVO), 2, 4 (the paper) and 8.
 pub const LAYER_COUNTS: &[u32] = &[1, 2, 4, 8];
@@ -24,7 +29,11 @@ pub struct BVariant {
 
 impl Default for BVariant {
     /// The paper's 4 layers from mip 1, with the SAT variant that was fastest on lavapipe
-    /// (serial rows and columns, no barriers) in the offset f32 mode (error near f32's floor).
+    /// (serial rows and columns, no barriers) in the u32 mode: `ssdo stress` measured it the
+    /// most accurate against f64 tables (1920x1080: largest difference 4.9e-4, against 7.9e-3
+    /// for f32off and 1.5e-3 for f32; equal at 640x360 and below) and `ssdo bench` no slower
+    /// (0.94x f32off at 1280x720 on lavapipe). Its colour tables clamp at the brightest
+    /// direct light (sun / pi + sky): for HDR G-buffers beyond that, pick f32.
     fn default() -> Self {
         BVariant {
             layers: 4,
@@ -34,7 +43,7 @@ impl Default for BVariant {
                 per_invocation: 2,
                 scan: ScanAlgorithm::Serial,
                 inputs: InputSet::Two,
-                precision: Precision::F32Offset,
+                precision: Precision::FixedU32,
                 columns: ColumnPass::Serial,
                 storage: Storage::Buffer,
                 ..SatVariant::default()
@@ -44,9 +53,37 @@ impl Default for BVariant {
 }
 
 impl BVariant {
-    /// Stable name, e.g. `ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-f32off-colserial-buf`.
+    /// Stable name, e.g. `ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf`.
     pub fn name(&self) -> String {
         format!("ssdo-b-l{}-m{}-{}", self.layers, self.mip, self.sat.name())
+    }
+
+    /// The frame's uniforms as this variant runs them: in the u32 mode the box half size is
+    /// capped at [`U32_MAX_BOX_HALF`] texels, so that every box sums exactly.
+    pub fn frame_params(&self, params: &SsdoParams) -> SsdoParams {
+        let mut p = *params;
+        if self.sat.precision == Precision::FixedU32 {
+            p.box_max_texels = p.box_max_texels.min(U32_MAX_BOX_HALF as f32);
+        }
+        p
+    }
+
+    /// How the tables' two inputs are encoded for a frame. u32 mode: positions over the view
+    /// frustum to the far plane (`|x| <= far / P[0][0]`, `|y| <= far / P[1][1]`, depth in
+    /// `[0, far]`), colour over `[0, sun / pi + sky]` per channel (the largest direct colour
+    /// an albedo <= 1 can have), the member count over `[0, 1]`; values outside clamp. f32
+    /// modes: the SAT's default.
+    pub fn table_encoding(&self, params: &SsdoParams) -> [Encoding; 2] {
+        if self.sat.precision != Precision::FixedU32 {
+            return [Encoding::default_for(self.sat.precision); 2];
+        }
+        let far = params.proj[3];
+        let (x, y) = (far / params.proj[0], far / params.proj[1]);
+        let c = |k: usize| params.light_color[k] / std::f32::consts::PI + params.sky_color[k];
+        [
+            Encoding::for_range([-x, -y, 0.0, 0.0], [x, y, 0.0, far]),
+            Encoding::for_range([0.0; 4], [c(0), c(1), c(2), 1.0]),
+        ]
     }
 
     /// Split levels: log2 of the layer count.
@@ -91,13 +128,6 @@ impl BVariant {
                 "buf (the shading pass reads tables as storage buffers)",
             ));
         }
-        if self.sat.precision == Precision::FixedU32 {
-            return Err(Refusal::new(
-                "sat precision",
-                "u32fix",
-                "f32 or f32off (depth and HDR colour are not confined to [0, 1])",
-            ));
-        }
         self.sat.check_structure()
     }
 
@@ -131,6 +161,10 @@ impl BVariant {
             base.sat,
             SatVariant {
                 precision: Precision::F32,
+                ..base.sat
+            },
+            SatVariant {
+                precision: Precision::F32Offset,
                 ..base.sat
             },
             SatVariant {

@@ -85,8 +85,15 @@ uniform_block! {
         pub _pad0: u32,
         /// Unused; keeps `offset` 16-byte aligned.
         pub _pad1: u32,
-        /// Subtracted from every texel in the f32-offset mode.
-        pub offset: [f32; 4],
+        /// Subtracted from every texel of input 0 (f32-offset and u32 modes; 0 in f32).
+        pub offset0: [f32; 4],
+        /// Subtracted from every texel of input 1.
+        pub offset1: [f32; 4],
+        /// u32 mode: input 0's `texel - offset` is multiplied by this, clamped to [0, 1] and
+        /// quantised (1 for inputs already in [0, 1]).
+        pub scale0: [f32; 4],
+        /// u32 mode: the same for input 1.
+        pub scale1: [f32; 4],
         /// Fixed-point scale of the u32 mode (`FIXED_SCALE`).
         pub fixed_scale: f32,
         /// Unused padding to a 16-byte multiple.
@@ -127,7 +134,7 @@ mod tests {
             .map(|f| w.find(&format!("    {}:", f.0)).unwrap())
             .collect();
         assert!(order.windows(2).all(|p| p[0] < p[1]));
-        assert!(w.contains("offset: vec4<f32>,"));
+        assert!(w.contains("offset0: vec4<f32>,") && w.contains("scale1: vec4<f32>,"));
         assert_eq!(SatParams::FIELDS[4].2, 16);
     }
 }

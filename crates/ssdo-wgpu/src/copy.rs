@@ -40,7 +40,7 @@ impl CopyPass {
         };
         let module = render_copy(set, storage)?;
         ctx.scoped("creating the copy kernel", || {
-            let params = params_buffer(ctx, &params(width, height));
+            let params = params_buffer(ctx, &params(ssdo_core::Precision::F32, width, height));
             let layers = inputs.len() as u32;
             let output = match storage {
                 Storage::Buffer => {

@@ -16,6 +16,7 @@ pub mod sat;
 pub mod ssdo_a;
 pub mod ssdo_b;
 pub mod ssdo_c;
+pub mod stress;
 pub mod texture;
 pub mod timer;
 pub mod util;
@@ -29,3 +30,5 @@ pub use pass::SsdoPass;
 pub use raster::{SceneFrame, SceneRaster, render_scene};
 pub use sat::SatPass;
 pub use timer::Timer;
+/// The wgpu this crate is built on, for callers that hold its textures.
+pub use wgpu;

@@ -152,3 +152,49 @@ pub fn read_rgba8(
         .map(|c| [0, 1, 2, 3].map(|k| c[k] as f32 / 255.0))
         .collect())
 }
+
+/// Reads single 16-byte texels of layer `layer` of a 2D (array) texture: one copy per texel,
+/// so a query of a few corners of a 16384x16384 table moves kilobytes, not gigabytes. Raw
+/// bits, one `[u32; 4]` per coordinate, in order.
+pub fn read_texels_16b(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    layer: u32,
+    coords: &[(u32, u32)],
+    what: &'static str,
+) -> Result<Vec<[u32; 4]>, GpuError> {
+    if coords.is_empty() {
+        return Ok(Vec::new());
+    }
+    // Texel copies into a buffer start at 256-byte aligned offsets.
+    const STRIDE: u64 = 256;
+    let staged = read_staged(ctx, coords.len() as u64 * STRIDE, what, |enc, staging| {
+        for (i, &(x, y)) in coords.iter().enumerate() {
+            enc.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x, y, z: layer },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::TexelCopyBufferInfo {
+                    buffer: staging,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: i as u64 * STRIDE,
+                        bytes_per_row: Some(STRIDE as u32),
+                        rows_per_image: Some(1),
+                    },
+                },
+                wgpu::Extent3d {
+                    width: 1,
+                    height: 1,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+    })?;
+    Ok(staged
+        .chunks_exact(STRIDE as usize)
+        .map(|c| bytemuck::pod_read_unaligned::<[u32; 4]>(&c[..16]))
+        .collect())
+}

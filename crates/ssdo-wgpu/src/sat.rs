@@ -6,7 +6,8 @@ use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::timer::Timer;
 use ssdo_codegen::render;
-use ssdo_core::sat::{DEFAULT_OFFSET, ELEMENT_BYTES, FIXED_SCALE, SERIAL_COLUMN_GROUP};
+pub use ssdo_core::sat::Encoding;
+use ssdo_core::sat::{ELEMENT_BYTES, FIXED_SCALE, SERIAL_COLUMN_GROUP};
 use ssdo_core::uniforms::SatParams;
 use ssdo_core::{ColumnPass, DeviceLimits, Precision, SatVariant, ScanAlgorithm, Storage, Variant};
 
@@ -18,6 +19,7 @@ pub struct SatPass {
     table: Table,
     rows: (wgpu::ComputePipeline, wgpu::BindGroup),
     columns: (wgpu::ComputePipeline, wgpu::BindGroup),
+    params: wgpu::Buffer,
 }
 
 /// Where a pass's table lives (the variant's `storage` knob).
@@ -136,15 +138,27 @@ pub(crate) fn bind_group(
     })
 }
 
-/// The uniform block for a size, with the default offset and fixed-point scale.
-pub fn params(width: u32, height: u32) -> SatParams {
-    SatParams {
-        width,
-        height,
-        offset: [DEFAULT_OFFSET; 4],
-        fixed_scale: FIXED_SCALE,
-        ..Default::default()
-    }
+/// The uniform block for a size in a precision mode, with the default encoding: f32-offset
+/// subtracts `DEFAULT_OFFSET`, u32 quantises inputs in [0, 1] as they are.
+pub fn params(precision: Precision, width: u32, height: u32) -> SatParams {
+    with_encoding(
+        SatParams {
+            width,
+            height,
+            fixed_scale: FIXED_SCALE,
+            ..Default::default()
+        },
+        [Encoding::default_for(precision); 2],
+    )
+}
+
+/// `p` with the encodings of inputs 0 and 1.
+fn with_encoding(mut p: SatParams, e: [Encoding; 2]) -> SatParams {
+    p.offset0 = e[0].offset;
+    p.offset1 = e[1].offset;
+    p.scale0 = e[0].scale;
+    p.scale1 = e[1].scale;
+    p
 }
 
 /// The table's texel format for a precision mode.
@@ -212,7 +226,7 @@ impl SatPass {
         let modules = render(&Variant::Sat(variant))?;
         let name = variant.name();
         ctx.scoped(&format!("creating {name}"), || {
-            let params = params_buffer(ctx, &params(width, height));
+            let params = params_buffer(ctx, &params(variant.precision, width, height));
             let format = table_format(variant.precision);
             let layers = variant.inputs.count();
             let table = match variant.storage {
@@ -259,8 +273,38 @@ impl SatPass {
                 table,
                 rows,
                 columns,
+                params,
             }
         })
+    }
+
+    /// Sets how each input's texels enter the table (see [`Encoding`]), from the next
+    /// submission on: a consumer whose values are not in [0, 1] (view-space positions, HDR
+    /// colour) maps them there for the u32 mode.
+    pub fn set_encoding(&self, queue: &wgpu::Queue, encoding: [Encoding; 2]) {
+        let p = with_encoding(
+            params(self.variant.precision, self.width, self.height),
+            encoding,
+        );
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
+    }
+
+    /// The uniform buffer the table was built with (`SatParams`): a consumer that decodes the
+    /// table binds it, so it undoes exactly the encoding that made the table.
+    pub fn params_buffer(&self) -> &wgpu::Buffer {
+        &self.params
+    }
+
+    /// Frees the table's memory now (the pass cannot be encoded afterwards): the largest
+    /// tables need it back before the next one is made.
+    pub fn destroy(&self) {
+        match &self.table {
+            Table::Buffer(b) => b.destroy(),
+            Table::Texture { table, mid } => {
+                table.destroy();
+                mid.destroy();
+            }
+        }
     }
 
     /// The variant.

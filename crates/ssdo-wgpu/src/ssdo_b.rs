@@ -19,7 +19,7 @@ use crate::sat::{SatPass, Table, array_view};
 use crate::texture::check_dimensions;
 use crate::timer::Timer;
 use crate::util::{bind_group, compute_pipeline, dispatch, storage_texture, uniform_buffer};
-use ssdo_codegen::ssdo_b::{SHADE_FIRST_TABLE, split_layout};
+use ssdo_codegen::ssdo_b::{SHADE_FIRST_TABLE, sat_binding, split_layout};
 use ssdo_core::image_pass::{image_groups, mip_size};
 use ssdo_core::{BVariant, Refusal, SsdoParams};
 
@@ -222,6 +222,8 @@ impl Frame {
             .iter()
             .map(table_buffer)
             .collect::<Result<Vec<_>, _>>()?;
+        // Every table shares one encoding (set per frame): the consumers read the root's.
+        let encoding = sats[0].params_buffer();
         let (prepare, splits, shade, output, staging) = ctx.scoped("binding SSDO-B", || {
             let mut res = vec![
                 params.as_entire_binding(),
@@ -252,6 +254,11 @@ impl Frame {
                             .iter()
                             .map(|b| b.as_entire_binding()),
                     );
+                    debug_assert_eq!(
+                        res.len() as u32,
+                        sat_binding(layout.first_table, layout.tables)
+                    );
+                    res.push(encoding.as_entire_binding());
                     bind_group(ctx, "ssdo-b split", pipeline, &res)
                 })
                 .collect();
@@ -268,6 +275,7 @@ impl Frame {
             ];
             debug_assert_eq!(res.len() as u32, SHADE_FIRST_TABLE);
             res.extend(buffers.iter().map(|b| b.as_entire_binding()));
+            res.push(encoding.as_entire_binding());
             let shade = bind_group(ctx, "ssdo-b shade", shade, &res);
             (prepare, splits, shade, output, staging)
         })?;
@@ -431,7 +439,12 @@ impl SsdoPass for SsdoB {
     }
 
     fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams) {
-        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+        let p = self.variant.frame_params(params);
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
+        let encoding = self.variant.table_encoding(&p);
+        for sat in &self.frame.sats {
+            sat.set_encoding(queue, encoding);
+        }
     }
 
     fn encode(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&Timer, u32)>) {
