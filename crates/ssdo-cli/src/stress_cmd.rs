@@ -647,6 +647,12 @@ pub fn run(args: &StressArgs) -> Result<(), Failure> {
         s.dedup();
         s
     };
+    if sizes.is_empty() && !args.no_sat {
+        return Err(Failure::input(format!(
+            "--max-size {max} leaves no size of the grid (the smallest is 64x64); name sizes \
+             with --size WIDTHxHEIGHT"
+        )));
+    }
     let groups = selected(args.only.as_deref())?.len().div_ceil(4) as u64;
     let bar = ProgressBar::new(sizes.len() as u64 * groups).with_style(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} uploads ({elapsed})")

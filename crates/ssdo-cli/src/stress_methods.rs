@@ -118,18 +118,20 @@ fn inputs(
     ]
 }
 
-/// The variants: each method's default, and B in the other two precision modes.
+/// The variants: each method's default, and B in its other precision modes.
 fn variants() -> Vec<Variant> {
     let mut out: Vec<Variant> = [Method::A, Method::B, Method::C]
         .into_iter()
         .filter_map(ssdo_wgpu::methods::default_variant)
         .collect();
     let b = BVariant::default();
-    for precision in [Precision::F32, Precision::FixedU32] {
-        out.push(Variant::B(BVariant {
-            sat: SatVariant { precision, ..b.sat },
-            ..b
-        }));
+    for precision in Precision::ALL {
+        if precision != b.sat.precision {
+            out.push(Variant::B(BVariant {
+                sat: SatVariant { precision, ..b.sat },
+                ..b
+            }));
+        }
     }
     out
 }

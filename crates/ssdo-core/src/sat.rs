@@ -495,6 +495,38 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_range_encoding_decodes_box_sums_to_within_half_a_step_per_texel() {
+        let e = Encoding::for_range([-40.0, -22.5, 0.0, 0.0], [40.0, 22.5, 0.0, 50.0]);
+        for c in 0..4 {
+            // Zero is a whole step: members' steps minus the zeros cancel exactly.
+            let zero = e.zero_point(c);
+            assert_eq!(e.quantise(0.0, c), zero);
+            assert!(zero == 0 || zero == 32767, "{c}: {zero}");
+        }
+        let values = [-39.9f32, -12.25, 0.0, 0.001, 7.5, 39.99];
+        for c in [0usize, 3] {
+            let vals: Vec<f32> = values
+                .iter()
+                .map(|v| if c == 3 { v.abs() } else { *v })
+                .collect();
+            let steps: i64 = vals
+                .iter()
+                .map(|&v| e.quantise(v, c) as i64 - e.zero_point(c) as i64)
+                .sum();
+            let got = steps as f64 * e.step(c) as f64;
+            let want: f64 = vals.iter().map(|&v| v as f64).sum();
+            let bound = 0.5 * e.step(c) as f64 * vals.len() as f64 + 1e-9;
+            assert!((got - want).abs() <= bound, "{c}: {got} vs {want}");
+        }
+        // Out of range clamps to the ends.
+        assert_eq!(e.quantise(1e9, 3), FIXED_SCALE as u32);
+        assert_eq!(e.quantise(-1e9, 0), 0);
+        let unit = Encoding::default_for(Precision::FixedU32);
+        assert_eq!(unit.quantise(1.0, 0), 65535);
+        assert_eq!(unit.zero_point(2), 0);
+    }
+
+    #[test]
     fn names_round_trip() {
         for v in crate::space::sat_space() {
             assert_eq!(SatVariant::parse(&v.name()).unwrap(), v);
