@@ -277,11 +277,13 @@ fn plane_sum(t: u32, k: u32, b: Box) -> vec4<f32> {
     let n = (b.hi.x - b.lo.x + 1) * (b.hi.y - b.lo.y + 1);
     let offset = select(sat.offset0, sat.offset1, k == 1u);
     // Wrapping u32 sums are exact; every texel that holds no value holds the encoded zero,
-    // so subtracting n of them leaves the members' steps exactly, as a signed integer.
+    // so subtracting n of them leaves the members' steps exactly: signed where zero is mid-range
+    // (at most 32768 n < 2^31 in magnitude), unsigned where it is 0 (at most 65535 n < 2^32).
     let scale = select(sat.scale0, sat.scale1, k == 1u);
     let zero = round(clamp((vec4(0.0) - offset) * scale, vec4(0.0), vec4(1.0)) * sat.fixed_scale);
-    let steps = bitcast<vec4<i32>>(((d - r) - (c - a)) - vec4<u32>(zero) * u32(n));
-    return vec4<f32>(steps) / (sat.fixed_scale * scale);
+    let steps = ((d - r) - (c - a)) - vec4<u32>(zero) * u32(n);
+    let value = select(vec4<f32>(steps), vec4<f32>(bitcast<vec4<i32>>(steps)), zero > vec4(0.0));
+    return value / (sat.fixed_scale * scale);
 }
 
 fn table_sums(t: u32, b: Box) -> Sums {

@@ -256,3 +256,53 @@ fn every_builtin_scene_matches_the_reference() {
         }
     }
 }
+
+#[test]
+fn u32_tables_hold_the_largest_boxes_near_the_far_plane() {
+    // The u32 decode's unsigned channels (depth, colour, member count) reach 65535 n steps for
+    // a box of n texels: past i32's range for the largest boxes (half size 127) of texels near
+    // the far plane, where depth's steps are largest.
+    let Some(ctx) = gpu() else { return };
+    let seed = fresh_seed();
+    let (w, h) = (256, 192);
+    let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
+    let zmax = data.levels[0]
+        .nd
+        .iter()
+        .map(|t| t[3])
+        .filter(|&z| !is_sky(z))
+        .fold(0.0f32, f32::max);
+    let mut frame = synthetic_frame(w, h);
+    frame.projection = ssdo_core::Projection::perspective(
+        60f32.to_radians(),
+        w as f32 / h as f32,
+        0.1,
+        zmax * 1.01,
+    );
+    let settings = SsdoSettings {
+        radius: 20.0,
+        box_max_texels: 127.0,
+        ..SsdoSettings::default()
+    };
+    let params = SsdoParams::new(&frame, &settings);
+    let v = BVariant {
+        mip: 0,
+        ..BVariant::default()
+    };
+    assert_eq!(v.sat.precision, Precision::FixedU32);
+    // The boxes are as large as the u32 mode allows, and hold more than 2^31 / 65535 texels.
+    let p = v.frame_params(&params);
+    let half = ssdo_core::reference_b::box_half(&p, zmax as f64 * 0.5, 0, w, h);
+    assert_eq!(half, ssdo_core::ssdo_b::U32_MAX_BOX_HALF);
+    let pass = SsdoB::new(&ctx, v, g.views()).expect("SsdoB");
+    pass.set_frame(&ctx.queue, &params);
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    pass.encode(&mut encoder, None);
+    ctx.queue.submit([encoder.finish()]);
+    let got = pass.output().read(&ctx).expect("readback");
+    let want = ssdo_b(&data, &params, &v).expect("reference");
+    let e = OutputError::between(&got, &want, TOLERANCE);
+    eprintln!("far-plane boxes {}: {e:?}", v.name());
+    assert_eq!(e.non_finite, 0, "{e:?}");
+    assert!(e.rms <= RMS && e.outlier_fraction <= OUTLIERS, "{e:?}");
+}
