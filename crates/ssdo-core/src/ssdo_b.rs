@@ -72,13 +72,22 @@ impl BVariant {
     /// frustum to the far plane (`|x| <= far / P[0][0]`, `|y| <= far / P[1][1]`, depth in
     /// `[0, far]`), colour over `[0, sun / pi + sky]` per channel (the largest direct colour
     /// an albedo <= 1 can have), the member count over `[0, 1]`; values outside clamp. f32
-    /// modes: the SAT's default.
+    /// modes: the SAT's default. A far plane that is not finite and positive (an infinite
+    /// projection) counts as `gbuffer::MAX_DEPTH`, the farthest geometry there is: defined, but
+    /// one step is then 1.5e5 units, so such a frame wants an f32 variant.
     pub fn table_encoding(&self, params: &SsdoParams) -> [Encoding; 2] {
         if self.sat.precision != Precision::FixedU32 {
             return [Encoding::default_for(self.sat.precision); 2];
         }
         let far = params.proj[3];
-        let (x, y) = (far / params.proj[0], far / params.proj[1]);
+        let far = if far > 0.0 && far <= crate::gbuffer::MAX_DEPTH {
+            far
+        } else {
+            crate::gbuffer::MAX_DEPTH
+        };
+        // A degenerate projection scale gives a range of MAX_DEPTH, not an infinity.
+        let span = |p: f32| (far / p).abs().min(crate::gbuffer::MAX_DEPTH);
+        let (x, y) = (span(params.proj[0]), span(params.proj[1]));
         let c = |k: usize| params.light_color[k] / std::f32::consts::PI + params.sky_color[k];
         [
             Encoding::for_range([-x, -y, 0.0, 0.0], [x, y, 0.0, far]),
@@ -196,6 +205,61 @@ impl fmt::Display for BVariant {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn u32_encoding_covers_the_frustum_and_survives_an_infinite_far_plane() {
+        let v = BVariant::default();
+        assert_eq!(v.sat.precision, Precision::FixedU32);
+        let frame = crate::gbuffer::synthetic_frame(64, 48);
+        let p = SsdoParams::new(&frame, &crate::SsdoSettings::default());
+        let [nd, colour] = v.table_encoding(&p);
+        let far = p.proj[3];
+        // A point on the far plane's corner and the nearest depth encode inside the range.
+        let x = far / p.proj[0];
+        assert!(nd.quantise(x, 0) <= 65535 && nd.quantise(-x, 0) == 0);
+        assert_eq!(nd.quantise(far, 3), 65535);
+        assert_eq!((nd.zero_point(0), nd.zero_point(3)), (32767, 0));
+        assert_eq!(colour.quantise(1.0, 3), 65535);
+        let brightest = p.light_color[0] / std::f32::consts::PI + p.sky_color[0];
+        assert_eq!(colour.quantise(brightest, 0), 65535);
+        assert!(colour.quantise(brightest * 0.5, 0).abs_diff(32768) <= 1);
+        // An infinite far plane (an infinite projection) and a zero scale stay finite.
+        for (far, p00) in [
+            (f32::INFINITY, p.proj[0]),
+            (far, 0.0),
+            (f32::NAN, p.proj[0]),
+        ] {
+            let mut q = p;
+            q.proj[3] = far;
+            q.proj[0] = p00;
+            for e in v.table_encoding(&q) {
+                assert!(
+                    e.offset.iter().chain(&e.scale).all(|x| x.is_finite()),
+                    "{e:?}"
+                );
+                assert!(e.scale.iter().all(|&s| s > 0.0), "{e:?}");
+            }
+        }
+        // The box cap applies to the u32 mode only.
+        let mut wide = p;
+        wide.box_max_texels = 500.0;
+        assert_eq!(
+            v.frame_params(&wide).box_max_texels,
+            U32_MAX_BOX_HALF as f32
+        );
+        let f32off = BVariant {
+            sat: SatVariant {
+                precision: Precision::F32Offset,
+                ..v.sat
+            },
+            ..v
+        };
+        assert_eq!(f32off.frame_params(&wide).box_max_texels, 500.0);
+        assert_eq!(
+            f32off.table_encoding(&p)[0].offset,
+            [crate::sat::DEFAULT_OFFSET; 4]
+        );
+    }
 
     #[test]
     fn names_round_trip_and_bad_knobs_are_named() {
