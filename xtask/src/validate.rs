@@ -10,6 +10,10 @@ use std::path::Path;
 #[derive(Serialize)]
 struct Report {
     variants: usize,
+    /// Modules over all variants (one per pass).
+    modules: usize,
+    /// Distinct modules by code (comments, and so variant names, aside): each checked once.
+    distinct_modules: usize,
     naga_passed: usize,
     spirv_val_passed: usize,
     spirv_val: String,
@@ -57,8 +61,17 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
             )
         })
         .collect();
+    let all_modules: Vec<&str> = reports
+        .iter()
+        .filter_map(|r| r.modules.as_ref().ok())
+        .flatten()
+        .map(|m| m.code_hash.as_str())
+        .collect();
+    let distinct: std::collections::HashSet<&str> = all_modules.iter().copied().collect();
     let report = Report {
         variants: reports.len(),
+        modules: all_modules.len(),
+        distinct_modules: distinct.len(),
         naga_passed: reports.iter().filter(|r| r.naga_passed()).count(),
         spirv_val_passed: reports.iter().filter(|r| r.spirv_val_passed()).count(),
         spirv_val: spirv_val.path().display().to_string(),
@@ -72,9 +85,11 @@ pub fn run(json: Option<&Path>) -> Result<(), String> {
     }
     let method_text: Vec<String> = per_method.iter().map(|(k, v)| format!("{k} {v}")).collect();
     println!(
-        "validate: {} variants ({}), naga passed {}, spirv-val passed {} (vulkan1.3 + baseline), {} failures; fit per preset: {}",
+        "validate: {} variants ({}), {} modules of which {} distinct, each checked once, naga passed {}, spirv-val passed {} (vulkan1.3 + baseline), {} failures; fit per preset: {}",
         report.variants,
         method_text.join(", "),
+        report.modules,
+        report.distinct_modules,
         report.naga_passed,
         report.spirv_val_passed,
         report.failures.len(),

@@ -15,6 +15,9 @@ pub struct ModuleReport {
     pub pass: &'static str,
     /// SHA-256 of the WGSL text, first 16 hex digits.
     pub wgsl_hash: String,
+    /// [`code_hash`] of the WGSL: equal for modules that differ only in their comments (the
+    /// first line names the variant), so equal code is checked once.
+    pub code_hash: String,
     /// `Ok` when naga parsed and validated it.
     pub naga: Result<(), String>,
     /// spirv-val on SPIR-V 1.6 for Vulkan 1.3 (`None` when spirv-val was not run).
@@ -67,6 +70,18 @@ pub fn short_hash(text: &str) -> String {
         .collect()
 }
 
+/// [`short_hash`] of a module's code: every `//` comment cut (WGSL has no string literals),
+/// indentation, trailing space and blank lines dropped. Two variants whose pass generates the same code
+/// share one hash however their names differ.
+pub fn code_hash(wgsl: &str) -> String {
+    let code: Vec<&str> = wgsl
+        .lines()
+        .map(|l| l.find("//").map_or(l, |i| &l[..i]).trim())
+        .filter(|l| !l.is_empty())
+        .collect();
+    short_hash(&code.join("\n"))
+}
+
 /// SPIR-V of a module for a target, after naga validation.
 pub fn spirv_for(m: &Module, target: SpirvTarget) -> Result<Vec<u32>, CodegenError> {
     write(m, &validate(m)?, target)
@@ -75,12 +90,14 @@ pub fn spirv_for(m: &Module, target: SpirvTarget) -> Result<Vec<u32>, CodegenErr
 /// Checks one module: naga, then SPIR-V and spirv-val for Vulkan 1.3 and the baseline.
 pub fn check_module(m: &Module, spirv_val: Option<&SpirvVal>) -> ModuleReport {
     let wgsl_hash = short_hash(&m.wgsl);
+    let code_hash = code_hash(&m.wgsl);
     let validated = match validate(m) {
         Ok(v) => v,
         Err(e) => {
             return ModuleReport {
                 pass: m.pass,
                 wgsl_hash,
+                code_hash,
                 naga: Err(e.to_string()),
                 vulkan1_3: None,
                 baseline: None,
@@ -103,6 +120,7 @@ pub fn check_module(m: &Module, spirv_val: Option<&SpirvVal>) -> ModuleReport {
     ModuleReport {
         pass: m.pass,
         wgsl_hash,
+        code_hash,
         naga: Ok(()),
         vulkan1_3,
         baseline,
@@ -119,8 +137,9 @@ pub fn check_variant(v: &Variant, spirv_val: Option<&SpirvVal>) -> VariantReport
     }
 }
 
-/// Checks many variants on `threads` threads, checking each distinct module once (many
-/// variants share a column pass). `progress(done, total)` is called as variants finish.
+/// Checks many variants on `threads` threads, checking each distinct module once: keyed by
+/// [`code_hash`], so a pass whose code is the same in many variants (the serial column pass
+/// of every SAT shape) is checked once. `progress(done, total)` is called as variants finish.
 pub fn check_all(
     variants: &[Variant],
     spirv_val: Option<&SpirvVal>,
@@ -144,9 +163,14 @@ pub fn check_all(
                     let modules = render(v).map_err(|e| e.to_string()).map(|mods| {
                         mods.iter()
                             .map(|m| {
-                                let key = format!("{}:{}", m.pass, short_hash(&m.wgsl));
+                                let key = code_hash(&m.wgsl);
                                 if let Some(r) = cache.lock().unwrap().get(&key) {
-                                    return r.clone();
+                                    // The cached report, under this module's own pass name.
+                                    return ModuleReport {
+                                        pass: m.pass,
+                                        wgsl_hash: short_hash(&m.wgsl),
+                                        ..r.clone()
+                                    };
                                 }
                                 let r = check_module(m, spirv_val);
                                 cache.lock().unwrap().insert(key, r.clone());
@@ -169,4 +193,40 @@ pub fn check_all(
         .into_iter()
         .map(|r| r.expect("every index visited"))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ssdo_core::{SatVariant, Variant};
+
+    #[test]
+    fn code_hash_sees_through_names_but_not_code() {
+        // The serial column pass does not depend on the tile: the same code under two names.
+        let a = SatVariant::default();
+        let b = SatVariant { tile: 128, ..a };
+        let (ma, mb) = (
+            render(&Variant::Sat(a)).unwrap(),
+            render(&Variant::Sat(b)).unwrap(),
+        );
+        assert_ne!(ma[1].wgsl, mb[1].wgsl, "the names differ");
+        assert_eq!(code_hash(&ma[1].wgsl), code_hash(&mb[1].wgsl));
+        // Their row passes differ in code (the tile constant), so their hashes differ.
+        assert_ne!(code_hash(&ma[0].wgsl), code_hash(&mb[0].wgsl));
+        assert_eq!(code_hash("x // a\n\n  y  \n"), code_hash("x\ny // b"));
+    }
+
+    #[test]
+    fn check_all_checks_shared_code_once_and_reports_it_per_variant() {
+        let a = SatVariant::default();
+        let vs = [Variant::Sat(a), Variant::Sat(SatVariant { tile: 128, ..a })];
+        let reports = check_all(&vs, None, 2, &|_, _| {});
+        let cols: Vec<&ModuleReport> = reports
+            .iter()
+            .map(|r| &r.modules.as_ref().unwrap()[1])
+            .collect();
+        assert_eq!(cols[0].code_hash, cols[1].code_hash);
+        assert_ne!(cols[0].wgsl_hash, cols[1].wgsl_hash);
+        assert!(reports.iter().all(|r| r.naga_passed()));
+    }
 }

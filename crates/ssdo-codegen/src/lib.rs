@@ -13,7 +13,7 @@ pub mod ssdo_b;
 pub mod ssdo_c;
 mod templates;
 
-pub use check::{ModuleReport, VariantReport, check_all, check_variant};
+pub use check::{ModuleReport, VariantReport, check_all, check_variant, code_hash};
 pub use error::CodegenError;
 pub use fixed::{render_gbuffer, render_mip};
 pub use render::{Module, render, render_copy, render_template};

@@ -22,11 +22,16 @@ pub struct DeviceLimits {
     pub max_storage_buffer_binding_size: u64,
     /// `max_buffer_size`, in bytes.
     pub max_buffer_size: u64,
+    /// `max_storage_buffers_per_shader_stage`.
+    pub max_storage_buffers_per_shader_stage: u32,
     /// Whether subgroup operations in compute shaders are available (wgpu `Features::SUBGROUP`).
     pub subgroups: bool,
     /// Whether timestamp queries are available.
     pub timestamps: bool,
 }
+
+/// lavapipe's `max_storage_buffers_per_shader_stage` as wgpu reports it here (`ssdo adapters`).
+pub const LAVAPIPE_STORAGE_BUFFERS: u32 = 32;
 
 /// The named presets, for `--limits NAME`.
 pub const PRESET_NAMES: &[&str] = &["webgpu", "lavapipe", "desktop"];
@@ -43,6 +48,7 @@ impl DeviceLimits {
             max_texture_dimension_2d: 8192,
             max_storage_buffer_binding_size: 128 << 20,
             max_buffer_size: 256 << 20,
+            max_storage_buffers_per_shader_stage: 8,
             subgroups: false,
             timestamps: false,
         }
@@ -59,6 +65,7 @@ impl DeviceLimits {
             max_texture_dimension_2d: 16384,
             max_storage_buffer_binding_size: (1 << 31) - 1,
             max_buffer_size: (1 << 31) - 1,
+            max_storage_buffers_per_shader_stage: LAVAPIPE_STORAGE_BUFFERS,
             subgroups: true,
             timestamps: true,
         }
@@ -75,6 +82,8 @@ impl DeviceLimits {
             max_texture_dimension_2d: 32768,
             max_storage_buffer_binding_size: (1 << 32) - 1,
             max_buffer_size: 1 << 40,
+            // Conservative: desktop Vulkan drivers report far more, and no variant needs over 10.
+            max_storage_buffers_per_shader_stage: 64,
             subgroups: true,
             timestamps: true,
         }

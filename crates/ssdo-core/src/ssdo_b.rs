@@ -13,6 +13,10 @@ use std::fmt;
 /// 65,536 whose 16-bit sums fit a u32.
 pub const U32_MAX_BOX_HALF: u32 = 127;
 
+/// Storage buffers the shade pass binds besides the tables: the final colour and the
+/// indirect term, packed f16 rows copied into the output textures.
+pub const SHADE_OUTPUT_BUFFERS: u32 = 2;
+
 /// Layer counts the space enumerates: 1 (plain StatVO), 2, 4 (the paper) and 8.
 pub const LAYER_COUNTS: &[u32] = &[1, 2, 4, 8];
 
@@ -95,6 +99,12 @@ impl BVariant {
         ]
     }
 
+    /// Storage buffers of the pass that binds the most: the shade pass's tables and its two
+    /// outputs (a split binds at most half the tables and the layer ids).
+    pub fn storage_buffers(&self) -> u32 {
+        self.tables() + SHADE_OUTPUT_BUFFERS
+    }
+
     /// Split levels: log2 of the layer count.
     pub fn levels(&self) -> u32 {
         self.layers.trailing_zeros()
@@ -143,6 +153,20 @@ impl BVariant {
     /// Checks against a device (the SAT variant's workgroup limits).
     pub fn check(&self, limits: &DeviceLimits) -> Result<(), Refusal> {
         self.check_structure()?;
+        let max = limits.max_storage_buffers_per_shader_stage;
+        if self.storage_buffers() > max {
+            return Err(Refusal::new(
+                "layers",
+                self.layers,
+                format!(
+                    "at most {} (the shade pass binds {} storage buffers: one per table and its \
+                     two outputs; max_storage_buffers_per_shader_stage of {} is {max})",
+                    max.saturating_sub(SHADE_OUTPUT_BUFFERS),
+                    self.storage_buffers(),
+                    limits.source
+                ),
+            ));
+        }
         crate::image_pass::check_image_workgroup(limits)?;
         self.sat.check(limits)
     }
@@ -205,6 +229,24 @@ impl fmt::Display for BVariant {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_shade_pass_storage_buffers_are_checked_with_its_outputs() {
+        let webgpu = DeviceLimits::webgpu();
+        let l8 = BVariant {
+            layers: 8,
+            ..BVariant::default()
+        };
+        assert_eq!(l8.storage_buffers(), 10);
+        let r = l8.check(&webgpu).unwrap_err().to_string();
+        assert!(
+            r.contains("layers = 8") && r.contains("max_storage_buffers_per_shader_stage"),
+            "{r}"
+        );
+        // Four layers bind six: within WebGPU's eight.
+        assert!(BVariant::default().check(&webgpu).is_ok());
+        assert!(l8.check(&DeviceLimits::lavapipe()).is_ok());
+    }
 
     #[test]
     fn u32_encoding_covers_the_frustum_and_survives_an_infinite_far_plane() {

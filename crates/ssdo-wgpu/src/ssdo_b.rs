@@ -107,18 +107,6 @@ impl SsdoB {
     ) -> Result<Self, GpuError> {
         let refused = |refusal: Refusal| ctx.refused(variant, refusal);
         variant.check(&ctx.limits).map_err(refused)?;
-        let max_buffers = ctx.device.limits().max_storage_buffers_per_shader_stage;
-        if variant.tables() > max_buffers {
-            return Err(refused(Refusal::new(
-                "layers",
-                variant.layers,
-                format!(
-                    "at most {max_buffers} (the shade pass binds one storage buffer per table; \
-                     max_storage_buffers_per_shader_stage of {})",
-                    ctx.name()
-                ),
-            )));
-        }
         let modules = ssdo_codegen::render(&ssdo_core::Variant::B(variant))?;
         let name = variant.name();
         let (params, prepare, splits, shade) = ctx.scoped(&format!("creating {name}"), || {
