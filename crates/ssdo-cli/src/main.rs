@@ -60,6 +60,12 @@ enum Command {
         /// Show only variants that fit.
         #[arg(long)]
         fit: bool,
+        /// Also write a JSON summary here: `variants`, `modules`, `distinct_modules` (by code),
+        /// `distinct_module_sets` and `same_modules` (groups of names whose every module has
+        /// the same code), `fit` per preset and for these limits, and every refusal with its
+        /// reason.
+        #[arg(long)]
+        json: Option<std::path::PathBuf>,
     },
     /// The main job: render the default scene with every method (PNGs and a contact sheet),
     /// then benchmark the methods on it (table and JSON).
@@ -106,24 +112,107 @@ impl From<GpuError> for Failure {
     }
 }
 
-fn variants(limits: Option<String>, fit: bool) -> Result<(), Failure> {
+/// The JSON document of `ssdo variants --json`.
+#[derive(serde::Serialize)]
+struct VariantsReport {
+    limits: String,
+    variants: usize,
+    modules: usize,
+    distinct_modules: usize,
+    distinct_module_sets: usize,
+    same_modules: Vec<Vec<String>>,
+    fit: std::collections::BTreeMap<String, usize>,
+    refused: Vec<(String, String)>,
+}
+
+fn variants(
+    limits: Option<String>,
+    fit: bool,
+    json: Option<&std::path::Path>,
+) -> Result<(), Failure> {
     let limits = match limits {
         Some(name) => DeviceLimits::preset(&name).map_err(Failure::input)?,
         None => ssdo_wgpu::GpuContext::new(None)?.limits,
     };
     let mut fits = 0;
     let all = ssdo_core::space::all();
+    let mut refused = Vec::new();
     for v in &all {
         match v.check(&limits) {
             Ok(()) => {
                 fits += 1;
                 println!("{v}");
             }
-            Err(r) if !fit => println!("{v}  refused: {r}"),
-            Err(_) => {}
+            Err(r) => {
+                if !fit {
+                    println!("{v}  refused: {r}");
+                }
+                refused.push((v.name(), r.to_string()));
+            }
         }
     }
     eprintln!("{fits} of {} variants fit {}", all.len(), limits.source);
+    let Some(path) = json else { return Ok(()) };
+    // Every variant's modules by the hash of their code (comments and names aside).
+    let mut sets: std::collections::BTreeMap<Vec<String>, Vec<String>> = Default::default();
+    let mut distinct = std::collections::HashSet::new();
+    let mut modules = 0;
+    for v in &all {
+        let render = |v: &Variant| {
+            ssdo_codegen::render(v).map_err(|e| Failure {
+                code: 1,
+                message: format!("{v}: {e}"),
+            })
+        };
+        let mut mods = render(v)?;
+        // B's tables are built by its SAT variant's own modules: they belong to its set.
+        if let Variant::B(b) = v {
+            mods.extend(render(&Variant::Sat(b.sat))?);
+        }
+        let hashes: Vec<String> = mods
+            .iter()
+            .map(|m| format!("{}:{}", m.pass, ssdo_codegen::code_hash(&m.wgsl)))
+            .collect();
+        modules += hashes.len();
+        distinct.extend(mods.iter().map(|m| ssdo_codegen::code_hash(&m.wgsl)));
+        sets.entry(hashes).or_default().push(v.name());
+    }
+    let mut per_preset: std::collections::BTreeMap<String, usize> = ssdo_core::limits::PRESET_NAMES
+        .iter()
+        .map(|&p| {
+            let l = DeviceLimits::preset(p).expect("listed preset");
+            (
+                p.to_string(),
+                all.iter().filter(|v| v.check(&l).is_ok()).count(),
+            )
+        })
+        .collect();
+    if !ssdo_core::limits::PRESET_NAMES
+        .iter()
+        .any(|p| format!("preset {p}") == limits.source)
+    {
+        per_preset.insert(limits.source.clone(), fits);
+    }
+    let report = VariantsReport {
+        limits: limits.source.clone(),
+        variants: all.len(),
+        modules,
+        distinct_modules: distinct.len(),
+        distinct_module_sets: sets.len(),
+        same_modules: sets.into_values().filter(|names| names.len() > 1).collect(),
+        fit: per_preset,
+        refused,
+    };
+    let text = serde_json::to_string_pretty(&report).expect("serialises");
+    write_file(path, text.as_bytes())?;
+    eprintln!(
+        "{} variants, {} modules, {} distinct; {} distinct module sets; wrote {}",
+        report.variants,
+        report.modules,
+        report.distinct_modules,
+        report.distinct_module_sets,
+        path.display()
+    );
     Ok(())
 }
 
@@ -213,7 +302,7 @@ fn main() -> ExitCode {
                 Ok(())
             }
         })(),
-        Command::Variants { limits, fit } => variants(limits, fit),
+        Command::Variants { limits, fit, json } => variants(limits, fit, json.as_deref()),
         Command::Demo { adapter, size, out } => demo(adapter, size, out),
     };
     match result {

@@ -208,3 +208,47 @@ fn stress_refuses_a_size_above_the_device_and_an_unknown_input() {
     assert!(stderr(&o).contains("depth-ndc"), "{}", stderr(&o));
     no_panic(&o);
 }
+
+#[test]
+fn variants_json_counts_modules_and_refuses_b_over_webgpu_storage_buffers() {
+    let path = std::env::temp_dir().join(format!("ssdo-variants-{}.json", std::process::id()));
+    let o = ssdo(
+        &[
+            "variants",
+            "--limits",
+            "webgpu",
+            "--json",
+            path.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let variants = v["variants"].as_u64().unwrap();
+    let distinct = v["distinct_modules"].as_u64().unwrap();
+    assert!(variants > 5000 && distinct > 0 && distinct < v["modules"].as_u64().unwrap());
+    // Every name generates a set of modules no other name does.
+    assert_eq!(v["distinct_module_sets"].as_u64(), Some(variants));
+    for preset in ["webgpu", "lavapipe", "desktop"] {
+        assert!(
+            v["fit"][preset]
+                .as_u64()
+                .is_some_and(|n| n > 0 && n <= variants)
+        );
+    }
+    let refused = v["refused"].as_array().unwrap();
+    let b8: Vec<&serde_json::Value> = refused
+        .iter()
+        .filter(|r| r[0].as_str().unwrap().starts_with("ssdo-b-l8-"))
+        .collect();
+    assert!(!b8.is_empty());
+    for r in b8 {
+        let why = r[1].as_str().unwrap();
+        assert!(
+            why.contains("max_storage_buffers_per_shader_stage") || why.contains("invocations"),
+            "{why}"
+        );
+    }
+    let _ = std::fs::remove_file(&path);
+}
