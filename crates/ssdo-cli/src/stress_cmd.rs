@@ -643,6 +643,19 @@ pub fn run(args: &StressArgs) -> Result<(), Failure> {
                 ctx.name()
             )));
         }
+        let alloc = ctx.limits.max_buffer_size;
+        if let Some(&(w, h)) = s
+            .iter()
+            .find(|&&(w, h)| w as u64 * h as u64 * ELEMENT_BYTES as u64 > alloc)
+        {
+            return Err(Failure::input(format!(
+                "--size {w}x{h}: its table needs {} bytes (16 per texel), more than the {alloc} \
+                 bytes of one allocation (max_buffer_size of {}; lavapipe refuses larger \
+                 textures too)",
+                w as u64 * h as u64 * ELEMENT_BYTES as u64,
+                ctx.name()
+            )));
+        }
         s.sort_by_key(|&(w, h)| (w as u64 * h as u64, w));
         s.dedup();
         s
