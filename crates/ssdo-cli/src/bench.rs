@@ -64,6 +64,26 @@ struct Row {
     #[serde(flatten)]
     m: SatMeasurement,
     sat_over_copy: f64,
+    /// Every box average within its tolerance (`ssdo_core::reference::box_tolerance`).
+    within_tolerance: bool,
+}
+
+/// A variant that could not be measured, or whose error is outside its tolerance: reported,
+/// never dropped.
+#[derive(Serialize)]
+struct Failed {
+    variant: String,
+    width: u32,
+    height: u32,
+    stage: u32,
+    error: String,
+}
+
+/// The JSON document of `ssdo bench sat --json`.
+#[derive(Serialize)]
+struct SatBenchReport {
+    rows: Vec<Row>,
+    failed: Vec<Failed>,
 }
 
 /// Runs a benchmark.
@@ -106,6 +126,17 @@ fn run_sat(b: &SatBench) -> Result<(), Failure> {
         ..Default::default()
     };
     let mut rows = Vec::new();
+    let mut failed: Vec<Failed> = Vec::new();
+    let mut fail = |v: &SatVariant, (width, height): (u32, u32), stage, error: String| {
+        eprintln!("\n{v} at {width}x{height}: FAILED: {error}");
+        failed.push(Failed {
+            variant: v.name(),
+            width,
+            height,
+            stage,
+            error,
+        });
+    };
     let mut stage1 = Vec::new();
     for (i, v) in shapes.iter().enumerate() {
         eprint!(
@@ -115,9 +146,13 @@ fn run_sat(b: &SatBench) -> Result<(), Failure> {
         );
         let _ = std::io::stderr().flush();
         match measure(&ctx, *v, w0, h0, &quick) {
+            // Outside its tolerance: reported as failed, and not a candidate for stage 2.
+            Ok(m) if !m.error.within_tolerance() => {
+                let why = crate::sat_cmd::outside_tolerance(&m).expect_err("outside");
+                fail(v, (w0, h0), 1, why.message)
+            }
             Ok(m) => stage1.push((*v, m)),
-            // A failing variant is timed as infinitely slow and reported, never dropped silently.
-            Err(e) => eprintln!("\n{v}: {e}"),
+            Err(e) => fail(v, (w0, h0), 1, e.to_string()),
         }
     }
     eprintln!();
@@ -137,6 +172,7 @@ fn run_sat(b: &SatBench) -> Result<(), Failure> {
             adapter: ctx.name().into(),
             stage: 1,
             sat_over_copy: m.gpu_ms.median / m.copy_ms.median,
+            within_tolerance: m.error.within_tolerance(),
             m: m.clone(),
         });
     }
@@ -172,8 +208,12 @@ fn run_sat(b: &SatBench) -> Result<(), Failure> {
             );
             let _ = std::io::stderr().flush();
             match measure(&ctx, *v, w, h, &full) {
+                Ok(m) if !m.error.within_tolerance() => {
+                    let why = crate::sat_cmd::outside_tolerance(&m).expect_err("outside");
+                    fail(v, (w, h), 2, why.message)
+                }
                 Ok(m) => table.push(m),
-                Err(e) => eprintln!("\n{v}: {e}"),
+                Err(e) => fail(v, (w, h), 2, e.to_string()),
             }
         }
         eprintln!();
@@ -185,16 +225,31 @@ fn run_sat(b: &SatBench) -> Result<(), Failure> {
                 adapter: ctx.name().into(),
                 stage: 2,
                 sat_over_copy: m.gpu_ms.median / m.copy_ms.median,
+                within_tolerance: m.error.within_tolerance(),
                 m,
             });
         }
     }
+    let report = SatBenchReport { rows, failed };
     if let Some(path) = &b.json {
-        let text = serde_json::to_string_pretty(&rows).expect("serialises");
-        std::fs::write(path, text).map_err(|e| Failure {
-            code: 1,
-            message: format!("{}: {e}", path.display()),
-        })?;
+        let text = serde_json::to_string_pretty(&report).expect("serialises");
+        crate::write_file(path, text.as_bytes())?;
     }
-    Ok(())
+    if report.failed.is_empty() {
+        Ok(())
+    } else {
+        let names: Vec<String> = report
+            .failed
+            .iter()
+            .map(|f| format!("{} at {}x{}", f.variant, f.width, f.height))
+            .collect();
+        Err(Failure {
+            code: 1,
+            message: format!(
+                "{} SAT variants failed (listed above and under `failed` in the JSON): {}",
+                names.len(),
+                names.join(", ")
+            ),
+        })
+    }
 }

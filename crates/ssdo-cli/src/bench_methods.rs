@@ -15,8 +15,6 @@ use std::path::PathBuf;
 
 /// The paper's technique times (Table 1, ms_R): A 0.91, B 2.41, C 0.12 ms.
 const PAPER_MS: [(Method, f64); 3] = [(Method::A, 0.91), (Method::B, 2.41), (Method::C, 0.12)];
-/// Per-channel tolerance of the outlier count in the error column.
-const ERROR_TOLERANCE: f64 = 1e-3;
 
 /// Arguments of `ssdo bench` for the methods.
 #[derive(Args, Clone)]
@@ -66,6 +64,8 @@ struct Row {
     paper_ratio_to_a: Option<f64>,
     passes: Vec<ssdo_wgpu::method_measure::PassTiming>,
     error: Option<OutputError>,
+    /// The error within the bounds of the method's GPU test (`None` without a reference).
+    within_tolerance: Option<bool>,
 }
 
 #[derive(Serialize)]
@@ -143,6 +143,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             paper_ratio_to_a: Some(0.0),
             passes: vec![],
             error: None,
+            within_tolerance: None,
         });
     }
     for ((m, v, p), t) in passes.iter().zip(timings) {
@@ -157,8 +158,17 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
                         .map_err(|r| Failure::input(format!("{v}: {r}")))?;
                 let gpu = p.output().read(&ctx)?;
                 eprintln!("done");
-                Some(OutputError::between(&gpu, &reference, ERROR_TOLERANCE))
+                // The bounds of the method's own GPU test.
+                let tol = crate::stress_methods::tolerance(v, 1.0);
+                let e = OutputError::between(&gpu, &reference, tol.channel);
+                let ok =
+                    e.non_finite == 0 && e.rms <= tol.rms && e.outlier_fraction <= tol.outliers;
+                Some((e, ok))
             }
+        };
+        let (error, within_tolerance) = match error {
+            Some((e, ok)) => (Some(e), Some(ok)),
+            None => (None, None),
         };
         let MethodTiming {
             variant,
@@ -187,9 +197,15 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             paper_ratio_to_a: paper_ratio(*m),
             passes,
             error,
+            within_tolerance,
         });
     }
     print_table(ctx.name(), &scene.name, w, h, &rows);
+    let outside: Vec<String> = rows
+        .iter()
+        .filter(|r| r.within_tolerance == Some(false))
+        .filter_map(|r| r.variant.clone())
+        .collect();
     if let Some(path) = &b.json {
         let report = Report {
             adapter: ctx.name().into(),
@@ -207,7 +223,17 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
         })?;
         println!("wrote {}", path.display());
     }
-    Ok(())
+    if outside.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure {
+            code: 1,
+            message: format!(
+                "outside the bounds of their GPU tests against the f64 reference: {}",
+                outside.join(", ")
+            ),
+        })
+    }
 }
 
 fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {

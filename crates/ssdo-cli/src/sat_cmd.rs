@@ -52,6 +52,8 @@ struct SatReport<'a> {
     sat_over_copy: f64,
     max_abs_error: f64,
     rms_error: f64,
+    max_error_over_tolerance: f64,
+    within_tolerance: bool,
     boxes: usize,
     runs: usize,
 }
@@ -72,6 +74,8 @@ fn report<'a>(adapter: &'a str, m: &'a SatMeasurement) -> SatReport<'a> {
         sat_over_copy: m.gpu_ms.median / m.copy_ms.median,
         max_abs_error: m.error.max_abs,
         rms_error: m.error.rms,
+        max_error_over_tolerance: m.error.max_over_tolerance,
+        within_tolerance: m.error.within_tolerance(),
         boxes: m.error.boxes,
         runs: m.gpu_ms.runs,
     }
@@ -82,7 +86,7 @@ fn report<'a>(adapter: &'a str, m: &'a SatMeasurement) -> SatReport<'a> {
 pub(crate) fn print_table(adapter: &str, rows: &[SatMeasurement]) {
     println!("adapter: {adapter}");
     println!(
-        "{:<52} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>10} {:>10}",
+        "{:<52} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>10} {:>8} {:>10}",
         "variant",
         "size",
         "sat ms",
@@ -93,11 +97,12 @@ pub(crate) fn print_table(adapter: &str, rows: &[SatMeasurement]) {
         "÷copy",
         "max err",
         "rms err",
+        "err/tol",
         "clock"
     );
     for m in rows {
         println!(
-            "{:<52} {:>10} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>7.2} {:>10.2e} {:>10.2e} {:>10}",
+            "{:<52} {:>10} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>7.2} {:>10.2e} {:>10.2e} {:>8} {:>10}",
             m.variant,
             format!("{}x{}", m.width, m.height),
             m.gpu_ms.median,
@@ -108,6 +113,11 @@ pub(crate) fn print_table(adapter: &str, rows: &[SatMeasurement]) {
             m.gpu_ms.median / m.copy_ms.median,
             m.error.max_abs,
             m.error.rms,
+            if m.error.within_tolerance() {
+                format!("{:.1e}", m.error.max_over_tolerance)
+            } else {
+                format!("{:.1e}!", m.error.max_over_tolerance)
+            },
             m.timing
         );
     }
@@ -140,5 +150,20 @@ pub fn run(args: &SatArgs) -> Result<(), Failure> {
     } else {
         print_table(ctx.name(), std::slice::from_ref(&m));
     }
-    Ok(())
+    outside_tolerance(&m)
+}
+
+/// A failure when a measurement's box averages are outside their tolerance
+/// (`ssdo_core::reference::box_tolerance`: exact u32 sums, the a priori f32 bound).
+pub(crate) fn outside_tolerance(m: &SatMeasurement) -> Result<(), Failure> {
+    if m.error.within_tolerance() {
+        return Ok(());
+    }
+    Err(Failure {
+        code: 1,
+        message: format!(
+            "{} at {}x{}: a box average is {:.2}x its tolerance (largest error {:.3e})",
+            m.variant, m.width, m.height, m.error.max_over_tolerance, m.error.max_abs
+        ),
+    })
 }

@@ -22,7 +22,7 @@ pub struct Tolerance {
     pub outliers: f64,
 }
 
-fn tolerance(variant: &Variant, scale: f64) -> Tolerance {
+pub(crate) fn tolerance(variant: &Variant, scale: f64) -> Tolerance {
     let t = match variant {
         Variant::A(_) => Tolerance {
             channel: 1e-3,

@@ -127,6 +127,7 @@ fn sat_json_has_the_documented_fields() {
         "copy_ms_median",
         "max_abs_error",
         "rms_error",
+        "max_error_over_tolerance",
         "adapter",
     ] {
         assert!(
@@ -134,6 +135,7 @@ fn sat_json_has_the_documented_fields() {
             "missing {key} in {text}"
         );
     }
+    assert!(text.contains("\"within_tolerance\": true"), "{text}");
 }
 
 #[test]

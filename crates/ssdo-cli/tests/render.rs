@@ -148,6 +148,7 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
         let e = &m["error"];
         assert_eq!(e["non_finite"].as_u64(), Some(0), "{m}");
         assert!(e["rms"].as_f64().unwrap() < 1e-2, "{m}");
+        assert_eq!(m["within_tolerance"], true, "{m}");
     }
     // Run-by-run ratios: A against itself is exactly 1 in every run; the others are positive.
     assert_eq!(methods[1]["ratio_to_a_paired"].as_f64(), Some(1.0));

@@ -237,21 +237,49 @@ pub struct BoxError {
     pub rms: f64,
     /// Boxes measured.
     pub boxes: usize,
+    /// Largest error over its box's tolerance ([`box_tolerance`]); at most 1 when every box
+    /// is within it (infinite for a NaN).
+    pub max_over_tolerance: f64,
 }
 
-/// Measures a GPU table's box averages against the f64 reference over `rects`.
+impl BoxError {
+    /// Every box within its tolerance.
+    pub fn within_tolerance(&self) -> bool {
+        self.max_over_tolerance <= 1.0
+    }
+}
+
+/// What a box average of inputs in [0, 1] may be off by in a precision mode, at a table size:
+/// u32, half a quantisation step (its sums are exact); f32 modes, the a priori rounding bound
+/// of a sequential table ([`crate::stress::f32_box_average_bound`], which tree scans stay
+/// inside), with `|value - offset|` at most `max(offset, 1 - offset)`.
+pub fn box_tolerance(precision: Precision, offset: f32, width: u32, height: u32, r: Rect) -> f64 {
+    match precision {
+        Precision::FixedU32 => 0.5 / FIXED_SCALE as f64 + 1e-9,
+        _ => {
+            let m = (offset as f64).max(1.0 - offset as f64);
+            crate::stress::f32_box_average_bound(width, height, r.area(), m)
+        }
+    }
+}
+
+/// Measures a GPU table's box averages against the f64 reference over `rects`, each against
+/// its `tolerance`.
 pub fn box_error(
     reference: &SatF64,
     table: &GpuTable<'_>,
     width: u32,
     rects: &[Rect],
     offset: f32,
+    tolerance: impl Fn(Rect) -> f64,
 ) -> BoxError {
     let mut max_abs = 0.0f64;
     let mut sq = 0.0f64;
+    let mut over = 0.0f64;
     for &r in rects {
         let want = reference.box_sum(r);
         let got = table.box_average(width, r, offset);
+        let tol = tolerance(r);
         for c in 0..4 {
             let e = got[c] - want[c] / r.area() as f64;
             // A NaN must count as the worst error, not vanish in `max`.
@@ -261,6 +289,7 @@ pub fn box_error(
                 f64::INFINITY
             };
             max_abs = max_abs.max(e);
+            over = over.max(e / tol);
             sq += e * e;
         }
     }
@@ -269,6 +298,7 @@ pub fn box_error(
         max_abs,
         rms: (sq / n).sqrt(),
         boxes: rects.len(),
+        max_over_tolerance: over,
     }
 }
 
@@ -321,8 +351,10 @@ mod tests {
             w,
             &random_rects(w, h, 300, 5, u64::MAX),
             0.0,
+            |r| box_tolerance(Precision::F32, 0.0, w, h, r),
         );
         assert!(e.max_abs < 1e-3 && e.max_abs > 0.0, "{e:?}");
+        assert!(e.within_tolerance(), "{e:?}");
     }
 
     #[test]
@@ -337,7 +369,8 @@ mod tests {
             w,
             &random_rects(w, h, 10, 2, u64::MAX),
             0.0,
+            |r| box_tolerance(Precision::F32, 0.0, w, h, r),
         );
-        assert!(e.max_abs.is_infinite());
+        assert!(e.max_abs.is_infinite() && !e.within_tolerance());
     }
 }

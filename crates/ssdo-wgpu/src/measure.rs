@@ -8,7 +8,8 @@ use crate::sat::SatPass;
 use crate::timer::Timer;
 use serde::Serialize;
 use ssdo_core::reference::{
-    BoxError, GpuTable, SatF64, box_error, max_box_texels, offset_for, random_rects, random_texels,
+    BoxError, GpuTable, SatF64, box_error, box_tolerance, max_box_texels, offset_for, random_rects,
+    random_texels,
 };
 use ssdo_core::sat::DEFAULT_OFFSET;
 use ssdo_core::{Precision, SatVariant};
@@ -121,6 +122,7 @@ pub fn table_error(
         max_box_texels(v.precision),
     );
     let offset = offset_for(v.precision, DEFAULT_OFFSET);
+    let tolerance = |r| box_tolerance(v.precision, offset, width, height, r);
     let mut worst: Option<BoxError> = None;
     let all = match pass.table() {
         crate::sat::Table::Buffer(b) => crate::readback::read_bytes(
@@ -139,17 +141,37 @@ pub fn table_error(
         let e = match v.precision {
             Precision::FixedU32 => {
                 let table: Vec<[u32; 4]> = bytemuck::pod_collect_to_vec(bytes);
-                box_error(&reference, &GpuTable::U32(&table), width, &rects, offset)
+                box_error(
+                    &reference,
+                    &GpuTable::U32(&table),
+                    width,
+                    &rects,
+                    offset,
+                    tolerance,
+                )
             }
             _ => {
                 let table: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(bytes);
-                box_error(&reference, &GpuTable::F32(&table), width, &rects, offset)
+                box_error(
+                    &reference,
+                    &GpuTable::F32(&table),
+                    width,
+                    &rects,
+                    offset,
+                    tolerance,
+                )
             }
         };
-        worst = Some(match worst {
+        // The worst plane, and the worst box against its tolerance over both planes.
+        let over = worst.map_or(e.max_over_tolerance, |w: BoxError| {
+            w.max_over_tolerance.max(e.max_over_tolerance)
+        });
+        let mut chosen = match worst {
             Some(w) if w.max_abs >= e.max_abs => w,
             _ => e,
-        });
+        };
+        chosen.max_over_tolerance = over;
+        worst = Some(chosen);
     }
     Ok(worst.expect("at least one input"))
 }
