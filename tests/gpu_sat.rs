@@ -33,7 +33,7 @@ fn variants() -> Vec<SatVariant> {
         ),
         (
             ScanAlgorithm::Raking,
-            8,
+            2,
             BankPadding::Gems { log_banks: 3 },
             ColumnPass::Serial,
         ),

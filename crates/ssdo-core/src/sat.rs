@@ -345,6 +345,19 @@ impl SatVariant {
                     "nopad with the subgroup and serial scans (they have no shared-memory tree to pad)",
                 ));
             }
+            // The padding adds i >> LOG_BANKS: zero for every index of a tree no longer than
+            // 2^LOG_BANKS, so such a variant is its nopad twin under another name.
+            let n = self.tree_len();
+            if n <= 1 << log_banks {
+                return Err(Refusal::new(
+                    "padding",
+                    self.padding_token(),
+                    format!(
+                        "nopad for a tree of {n} entries (tile / per_invocation for raking): \
+                         with 2^{log_banks} banks no index of it moves, so it is the nopad shader"
+                    ),
+                ));
+            }
         }
         if self.scan == ScanAlgorithm::Serial && self.columns == ColumnPass::Tree {
             return Err(Refusal::new(
@@ -493,6 +506,30 @@ impl fmt::Display for SatVariant {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_padding_that_moves_no_index_is_refused_and_left_out_of_the_space() {
+        let raking = SatVariant {
+            tile: 64,
+            per_invocation: 8,
+            scan: ScanAlgorithm::Raking,
+            padding: BankPadding::Gems { log_banks: 3 },
+            columns: ColumnPass::Tree,
+            ..SatVariant::default()
+        };
+        // 8 entries, 8 banks: no index moves.
+        let r = raking.check_structure().unwrap_err().to_string();
+        assert!(r.contains("gems3") && r.contains("8 entries"), "{r}");
+        // 32 entries: gems3 moves indices 8.. and is a shader of its own.
+        let wider = SatVariant {
+            per_invocation: 2,
+            ..raking
+        };
+        assert!(wider.check_structure().is_ok());
+        let space = crate::space::sat_space();
+        assert!(!space.contains(&raking) && space.contains(&wider));
+        assert!(space.iter().all(|v| v.check_structure().is_ok()));
+    }
 
     #[test]
     fn a_range_encoding_decodes_box_sums_to_within_half_a_step_per_texel() {

@@ -53,6 +53,8 @@ pub fn sat_space() -> Vec<SatVariant> {
             }
         }
     }
+    // Only shaders of their own: a padding that moves no index is its nopad twin.
+    out.retain(|v| v.check_structure().is_ok());
     out
 }
 
