@@ -53,8 +53,8 @@ pub struct StressArgs {
     /// Run the methods' half at these sizes instead of its defaults (repeatable), WIDTHxHEIGHT.
     #[arg(long = "method-size", value_parser = crate::parse_size)]
     method_sizes: Vec<(u32, u32)>,
-    /// Run only the inputs whose name contains this (e.g. `depth-ndc`; `ssdo stress --help`
-    /// lists none, the table names them all).
+    /// Run only the SAT inputs whose name contains this (e.g. `depth-ndc`, `hdr`); a string
+    /// that matches none is refused with the list of names.
     #[arg(long)]
     only: Option<String>,
 }
