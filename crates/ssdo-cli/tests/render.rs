@@ -383,3 +383,58 @@ fn compare_refuses_zero_samples() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--samples 0"), "{}", stderr(&o));
 }
+
+#[test]
+fn render_takes_a_gltf_scene_with_its_node_transform_and_material() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = temp("gltf");
+    let gltf = dir.join("quad.gltf");
+    // A unit quad in the xz-plane (4 f32 positions, 6 u16 indices), scaled by 3, on a ground.
+    let buffer = "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAACAPwAAAAAAAIC/AAAAAAAAAAAAAIC/AAABAAIAAAACAAMA";
+    std::fs::write(
+        &gltf,
+        format!(
+            r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+  "nodes": [{{"mesh": 0, "translation": [0, 0.5, 0], "scale": [3, 3, 3]}}],
+  "meshes": [{{"name": "quad", "primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1, "material": 0}}]}}],
+  "materials": [{{"pbrMetallicRoughness": {{"baseColorFactor": [0.8, 0.1, 0.1, 1.0]}}}}],
+  "buffers": [{{"uri": "data:application/octet-stream;base64,{buffer}", "byteLength": 60}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 12}}],
+  "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, -1], "max": [1, 0, 0]}},
+                {{"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}}]}}"#
+        ),
+    )
+    .unwrap();
+    let o = ssdo(&[
+        "render",
+        "--scene",
+        gltf.to_str().unwrap(),
+        "--ground",
+        "--method",
+        "a",
+        "--size",
+        "64x48",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // 0.05 of the scaled quad's diagonal (3 sqrt 2), fixed before the ground was added.
+    assert!(stderr(&o).contains("radius 0.2121"), "{}", stderr(&o));
+    let png = std::fs::read(dir.join("quad").join("a-final.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    // A truncated file is a clear error naming it, not a panic.
+    let cut = dir.join("cut.gltf");
+    std::fs::write(&cut, &std::fs::read(&gltf).unwrap()[..120]).unwrap();
+    let o = ssdo(&[
+        "render",
+        "--scene",
+        cut.to_str().unwrap(),
+        "--size",
+        "32x24",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cut.gltf"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+}

@@ -40,8 +40,16 @@ pub enum SceneError {
         /// The TOML parser's message (it names the line and column).
         message: String,
     },
-    /// A scene path has an extension other than `.obj` or `.toml`.
-    #[error("{}: unsupported scene file extension (expected .obj or .toml)", path.display())]
+    /// A glTF file is malformed, truncated or holds what the loader cannot use.
+    #[error("{}: {message}", path.display())]
+    Gltf {
+        /// The glTF file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A scene path has an extension other than `.obj`, `.gltf`, `.glb` or `.toml`.
+    #[error("{}: unsupported scene file extension (expected .obj, .gltf, .glb or .toml)", path.display())]
     UnsupportedExtension {
         /// The offending path.
         path: PathBuf,

@@ -18,6 +18,7 @@ pub mod bvh;
 pub mod camera;
 pub mod catalog;
 pub mod error;
+pub mod gltf_file;
 pub mod ground_truth;
 pub mod mesh;
 pub mod obj;
@@ -33,6 +34,7 @@ pub use bvh::{Bvh, Hit, Ray};
 pub use camera::Camera;
 pub use catalog::{CATALOG, CatalogEntry, Split, View, views};
 pub use error::{ObjErrorKind, SceneError};
+pub use gltf_file::{load_gltf, parse_gltf};
 pub use ground_truth::{
     AdaptiveTruth, DEFAULT_TARGET_NOISE, Progress, TRACER_VERSION, ground_truth_adaptive,
     visibility_noise,

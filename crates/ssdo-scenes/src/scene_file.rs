@@ -1,4 +1,5 @@
-//! Scene files: a bare `.obj`, or a small TOML file naming a mesh plus camera and lights.
+//! Scene files: a bare `.obj`, a glTF 2.0 `.gltf` / `.glb` (`gltf_file`), or a small TOML file
+//! naming a mesh plus camera and lights.
 //!
 //! ```toml
 //! mesh = "bunny.obj"          # relative to this file
@@ -76,7 +77,8 @@ struct SunSection {
     color: Option<[f32; 3]>,
 }
 
-/// Loads a `.obj` or `.toml` scene file (see the module docs); the result is validated.
+/// Loads a `.obj`, `.gltf`, `.glb` or `.toml` scene file (see the module docs); the result is
+/// validated.
 pub fn load_scene(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
     load_scene_with_stats(path).map(|(scene, _)| scene)
 }
@@ -110,6 +112,21 @@ pub fn load_scene_with_stats(path: impl AsRef<Path>) -> Result<(Scene, LoadStats
             };
             (scene, stats)
         }
+        Some("gltf" | "glb") => {
+            let (objects, stats) = crate::gltf_file::load_gltf(path)?;
+            let bounds = objects
+                .iter()
+                .fold(crate::aabb::Aabb::EMPTY, |b, o| b.union(o.mesh.bounds()));
+            let scene = Scene {
+                name,
+                objects,
+                camera: Camera::frame(&bounds, DEFAULT_FOV_Y_RADIANS),
+                sun: DirectionalLight::new(DEFAULT_SUN_DIRECTION, DEFAULT_SUN_COLOR),
+                sky: DEFAULT_SKY,
+                radius: None,
+            };
+            (scene, stats)
+        }
         Some("toml") => {
             let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
                 path: path.to_path_buf(),
@@ -127,7 +144,7 @@ pub fn load_scene_with_stats(path: impl AsRef<Path>) -> Result<(Scene, LoadStats
     Ok((scene, stats))
 }
 
-/// Resolves a scene spec: a built-in name, or a path to a `.obj` / `.toml` file.
+/// Resolves a scene spec: a built-in name, or a path to a `.obj`, `.gltf`, `.glb` or `.toml` file.
 pub fn scene_from_spec(spec: &str) -> Result<Scene, SceneError> {
     if BUILTIN_NAMES.contains(&spec) {
         return builtin(spec);
