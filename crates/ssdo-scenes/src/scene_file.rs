@@ -426,8 +426,13 @@ color = [1.0, 1.0, 1.0]
 
     #[test]
     fn unsupported_extension_and_spec_resolution() {
-        let err = load_scene("scene.gltf").unwrap_err();
+        let err = load_scene("scene.fbx").unwrap_err();
         assert!(matches!(err, SceneError::UnsupportedExtension { .. }));
+        assert!(err.to_string().contains(".gltf, .glb"), "{err}");
+        // glTF is supported: a missing one is a read error naming the file.
+        let err = load_scene("missing-scene.glb").unwrap_err();
+        assert!(matches!(err, SceneError::Io { .. }), "{err}");
+        assert!(err.to_string().contains("missing-scene.glb"), "{err}");
         assert_eq!(scene_from_spec("colonnade").unwrap().name, "colonnade");
         assert!(matches!(
             scene_from_spec("bogus"),
