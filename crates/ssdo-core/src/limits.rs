@@ -63,7 +63,8 @@ impl DeviceLimits {
             max_workgroup_storage_bytes: 32 << 10,
             max_workgroups_per_dimension: 65535,
             max_texture_dimension_2d: 16384,
-            max_storage_buffer_binding_size: (1 << 31) - 1,
+            // As wgpu reports it here (`ssdo adapters`): 128 MiB, not the 2 GiB of a buffer.
+            max_storage_buffer_binding_size: 128 << 20,
             max_buffer_size: (1 << 31) - 1,
             max_storage_buffers_per_shader_stage: LAVAPIPE_STORAGE_BUFFERS,
             subgroups: true,

@@ -56,9 +56,105 @@ pub fn device_limits(
     }
 }
 
+/// Lowers `limits` and `features` to a preset's, or names what the preset asks beyond them.
+fn lower(
+    limits: &mut wgpu::Limits,
+    features: &mut wgpu::Features,
+    p: &DeviceLimits,
+    adapter: &str,
+) -> Result<(), GpuError> {
+    let mut over = Vec::new();
+    let mut set_u32 = |name: &str, field: &mut u32, want: u32| {
+        if want > *field {
+            over.push(format!("{name} {want} > {}", *field));
+        }
+        *field = want.min(*field);
+    };
+    set_u32(
+        "max_compute_invocations_per_workgroup",
+        &mut limits.max_compute_invocations_per_workgroup,
+        p.max_invocations_per_workgroup,
+    );
+    set_u32(
+        "max_compute_workgroup_size_x",
+        &mut limits.max_compute_workgroup_size_x,
+        p.max_workgroup_size_x,
+    );
+    set_u32(
+        "max_compute_workgroup_storage_size",
+        &mut limits.max_compute_workgroup_storage_size,
+        p.max_workgroup_storage_bytes,
+    );
+    set_u32(
+        "max_compute_workgroups_per_dimension",
+        &mut limits.max_compute_workgroups_per_dimension,
+        p.max_workgroups_per_dimension,
+    );
+    set_u32(
+        "max_texture_dimension_2d",
+        &mut limits.max_texture_dimension_2d,
+        p.max_texture_dimension_2d,
+    );
+    set_u32(
+        "max_storage_buffers_per_shader_stage",
+        &mut limits.max_storage_buffers_per_shader_stage,
+        p.max_storage_buffers_per_shader_stage,
+    );
+    for (name, field, want) in [
+        (
+            "max_storage_buffer_binding_size",
+            &mut limits.max_storage_buffer_binding_size,
+            p.max_storage_buffer_binding_size,
+        ),
+        (
+            "max_buffer_size",
+            &mut limits.max_buffer_size,
+            p.max_buffer_size,
+        ),
+    ] {
+        if want > *field {
+            over.push(format!("{name} {want} > {}", *field));
+        }
+        *field = want.min(*field);
+    }
+    if p.subgroups && !features.contains(wgpu::Features::SUBGROUP) {
+        over.push("subgroups (the adapter has none)".into());
+    }
+    if !p.subgroups {
+        features.remove(wgpu::Features::SUBGROUP);
+    }
+    if !p.timestamps {
+        features.remove(wgpu::Features::TIMESTAMP_QUERY);
+    }
+    if over.is_empty() {
+        Ok(())
+    } else {
+        Err(GpuError::RequestDevice {
+            adapter: adapter.into(),
+            message: format!(
+                "{} asks for more than it has: {}",
+                p.source,
+                over.join(", ")
+            ),
+        })
+    }
+}
+
 impl GpuContext {
     /// Opens the first adapter, or the first whose name contains `name` (case-insensitive).
     pub fn new(name: Option<&str>) -> Result<Self, GpuError> {
+        Self::open(name, None)
+    }
+
+    /// Like [`GpuContext::new`], with the device's limits and features lowered to a preset's
+    /// (`DeviceLimits::preset`): what a variant that passes `check` against the preset meets
+    /// on a device that offers no more. A preset that asks for more than the adapter has is
+    /// refused, naming the limits it exceeds.
+    pub fn with_limits(name: Option<&str>, preset: &DeviceLimits) -> Result<Self, GpuError> {
+        Self::open(name, Some(preset))
+    }
+
+    fn open(name: Option<&str>, preset: Option<&DeviceLimits>) -> Result<Self, GpuError> {
         let instance = instance();
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
         if adapters.is_empty() {
@@ -82,19 +178,25 @@ impl GpuContext {
         };
         let info = adapter.get_info();
         let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SUBGROUP;
-        let features = adapter.features() & wanted;
-        let adapter_limits = adapter.limits();
+        let mut features = adapter.features() & wanted;
+        let mut required = adapter.limits();
+        if let Some(p) = preset {
+            lower(&mut required, &mut features, p, &info.name)?;
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("ssdo"),
             required_features: features,
-            required_limits: adapter_limits.clone(),
+            required_limits: required,
             ..Default::default()
         }))
         .map_err(|e| GpuError::RequestDevice {
             adapter: info.name.clone(),
             message: e.to_string(),
         })?;
-        let limits = device_limits(&info, &device.limits(), device.features());
+        let mut limits = device_limits(&info, &device.limits(), device.features());
+        if let Some(p) = preset {
+            limits.source = format!("{} on {}", p.source, info.name);
+        }
         Ok(GpuContext {
             adapter,
             device,
