@@ -76,8 +76,8 @@ fn scans(texels: u64) -> Vec<SatVariant> {
         scan: ScanAlgorithm::Raking,
         ..serial
     };
-    // Above 4096^2 the tree scan's extra run doubles the time and has not once been worse
-    // than the serial scan below it (see docs/stability.md).
+    // Above 4096^2 the tree scan's extra run would double the time of the largest sizes; the
+    // sizes below show how far the two orders of addition differ (docs/stability.md).
     if texels > TREE_SCAN_MAX_TEXELS {
         vec![serial]
     } else {
