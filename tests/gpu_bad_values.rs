@@ -38,8 +38,8 @@ use ssdo_core::reference_a::reference as reference_a;
 use ssdo_core::reference_b::{self, ssdo_b};
 use ssdo_core::reference_c::{self, ssdo_c};
 use ssdo_core::{
-    AVariant, BVariant, CVariant, FrameInfo, MethodOutput, OutputError, Rotation, SsdoParams,
-    SsdoSettings,
+    AVariant, BVariant, Bounds, CVariant, FrameInfo, MethodOutput, OutputError, Rotation,
+    SsdoParams, SsdoSettings,
 };
 use ssdo_tests::{fresh_seed, gpu};
 use ssdo_wgpu::ssdo_a::SsdoA;
@@ -50,37 +50,17 @@ use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass};
 /// The sizes every variant runs at: even, and odd (mips that drop a column and a row).
 const SIZES: [(u32, u32); 2] = [(64, 48), (45, 31)];
 
-/// One method's bounds, as its own GPU test has them.
-#[derive(Clone, Copy)]
-struct Bounds {
-    tolerance: f64,
-    outliers: f64,
-    rms: f64,
-}
-
-/// `gpu_ssdo_a.rs`: `TOLERANCE`, `OUTLIER_MAX`, `RMS_MAX`.
-const A_BOUNDS: Bounds = Bounds {
-    tolerance: 1e-3,
-    outliers: 0.02,
-    rms: 1e-3,
-};
-/// `gpu_ssdo_b.rs`: `F32_TOLERANCE`, `OUTLIERS`, `RMS`. The tolerance is the one that test
-/// gives tables whose box means carry f32 cancellation error, which is what HDR colours do to
-/// every table: a 65504 texel adds 65504 to every corner sum below and right of it, whose f32
-/// rounding (about 65504 2^-24 per such texel) no longer cancels between corners, so the box
-/// means of colour there are off by up to about 1e-3 and, through the bounce, the output by up
-/// to 3e-3 (measured; the paper's shading, 8 layers at mip 0) where `TOLERANCE` is 1e-3.
-const B_BOUNDS: Bounds = Bounds {
-    tolerance: 3e-2,
-    outliers: 0.01,
-    rms: 1e-2,
-};
-/// `gpu_ssdo_c.rs`: `TOLERANCE`, `OUTLIERS`, `RMS`.
-const C_BOUNDS: Bounds = Bounds {
-    tolerance: 1e-4,
-    outliers: 0.003,
-    rms: 0.02,
-};
+/// `gpu_ssdo_a.rs`'s bounds.
+const A_BOUNDS: Bounds = Bounds::A;
+/// `gpu_ssdo_b.rs`'s bounds for plain-f32 tables, whose box means carry f32 cancellation
+/// error, which is what HDR colours do to every table: a 65504 texel adds 65504 to every
+/// corner sum below and right of it, whose f32 rounding (about 65504 2^-24 per such texel) no
+/// longer cancels between corners, so the box means of colour there are off by up to about
+/// 1e-3 and, through the bounce, the output by up to 3e-3 (measured; the paper's shading, 8
+/// layers at mip 0) where `Bounds::B`'s channel bound is 1e-3.
+const B_BOUNDS: Bounds = Bounds::B_F32;
+/// `gpu_ssdo_c.rs`'s bounds.
+const C_BOUNDS: Bounds = Bounds::C;
 
 /// The hostile G-buffer of `seed`, uploaded with its mips built on the GPU, and what the GPU
 /// holds read back.
@@ -257,7 +237,7 @@ fn check(
     assert_bad_depth_is_sky(got, data, what);
     assert_bad_depth_is_sky(want, data, &format!("{what} (reference)"));
     let (g, w) = relative(got, want, scale);
-    let e = OutputError::between(&g, &w, bounds.tolerance);
+    let e = OutputError::between(&g, &w, bounds.channel);
     eprintln!("{what}: {e:?}");
     assert_eq!(e.non_finite, 0, "{what}: {e:?}");
     assert!(

@@ -19,11 +19,11 @@ use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass};
 
 /// Per-channel tolerance the outlier count uses, beyond one f16 step of the value (the outputs'
 /// storage rounding): f32 arithmetic on values of order 1 drifts by about 1e-6; 1e-3 is far above that and far below one sample's weight (>= 1/32 of 2/N).
-const TOLERANCE: f64 = 1e-3;
+const TOLERANCE: f64 = ssdo_core::Bounds::A.channel;
 /// Largest RMS difference over all channels: outliers included, they stay a small share.
-const RMS_MAX: f64 = 1e-3;
+const RMS_MAX: f64 = ssdo_core::Bounds::A.rms;
 /// Largest fraction of outlier pixels (measured: see the report printed by each check).
-const OUTLIER_MAX: f64 = 0.02;
+const OUTLIER_MAX: f64 = ssdo_core::Bounds::A.outliers;
 
 /// Runs a pass once with `params` and reads its output back.
 fn run(ctx: &GpuContext, pass: &SsdoA, params: &SsdoParams) -> MethodOutput {

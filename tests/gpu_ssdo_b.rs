@@ -26,18 +26,18 @@ use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass};
 
 /// Largest RMS difference over all channels: what the outlier allowance implies (1% of the
 /// pixels off by 0.1 in half their channels gives 7e-3); the outlier count does the rest.
-const RMS: f64 = 1e-2;
+const RMS: f64 = ssdo_core::Bounds::B.rms;
 /// Per-channel difference, beyond one f16 step of the value (the outputs' storage rounding),
 /// past which a pixel is an outlier: 10x the f32 rounding measured away from flips, so that any
 /// error spread over the image counts.
-const TOLERANCE: f64 = 1e-3;
+const TOLERANCE: f64 = ssdo_core::Bounds::B.channel;
 /// The tolerance for plain-f32 tables (`Precision::F32`): their box means carry the table's
 /// cancellation error, which grows with the image (REFERENCES: SAT precision), and since B's
 /// bounce scales with the box's mean colour it reaches the output: measured up to 0.019 on a
 /// 64x48 frame at mip 0 (seed 1797337748546156579), against < 5e-4 with `F32Offset`.
-const F32_TOLERANCE: f64 = 3e-2;
+const F32_TOLERANCE: f64 = ssdo_core::Bounds::B_F32.channel;
 /// Largest fraction of outlier pixels (decision flips; see the module docs).
-const OUTLIERS: f64 = 0.01;
+const OUTLIERS: f64 = ssdo_core::Bounds::B.outliers;
 
 /// Runs `variant` on `gbuffer`, compares with the reference on `data` (what the GPU holds,
 /// read back) and returns the GPU output.

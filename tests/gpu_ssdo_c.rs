@@ -25,11 +25,11 @@ use ssdo_wgpu::{GBuffer, GpuContext, GpuError, SsdoPass};
 
 /// Per-channel tolerance beyond one f16 step that the outlier fraction counts against (12x the
 /// largest difference seen with f32 outputs).
-const TOLERANCE: f64 = 1e-4;
+const TOLERANCE: f64 = ssdo_core::Bounds::C.channel;
 /// Largest rms difference: what the allowed outliers can add.
-const RMS: f64 = 0.02;
+const RMS: f64 = ssdo_core::Bounds::C.rms;
 /// Largest fraction of pixels beyond `TOLERANCE`: a few discontinuous decisions per image.
-const OUTLIERS: f64 = 0.003;
+const OUTLIERS: f64 = ssdo_core::Bounds::C.outliers;
 
 /// The sizes every variant runs at: even, and odd (mips that drop a column and a row).
 const SIZES: [(u32, u32); 2] = [(64, 48), (45, 31)];

@@ -159,10 +159,9 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
                 let gpu = p.output().read(&ctx)?;
                 eprintln!("done");
                 // The bounds of the method's own GPU test.
-                let tol = crate::stress_methods::tolerance(v, 1.0);
+                let tol = ssdo_core::Bounds::for_variant(v).expect("a method variant");
                 let e = OutputError::between(&gpu, &reference, tol.channel);
-                let ok =
-                    e.non_finite == 0 && e.rms <= tol.rms && e.outlier_fraction <= tol.outliers;
+                let ok = tol.hold(&e);
                 Some((e, ok))
             }
         };

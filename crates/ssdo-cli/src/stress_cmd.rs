@@ -59,9 +59,6 @@ pub struct StressArgs {
     only: Option<String>,
 }
 
-/// The precision modes, in report order.
-const MODES: [Precision; 3] = [Precision::F32, Precision::F32Offset, Precision::FixedU32];
-
 /// The scans each mode is built with: the default barrier-free serial scan (64-wide tiles, so
 /// wide rows cross many tiles) and a tree scan (raking, 1024-wide tiles), whose additions
 /// happen in another order.
@@ -222,15 +219,6 @@ pub struct StressReport {
     pub non_finite_outputs: usize,
 }
 
-/// The short name of a precision mode, as variant names spell it.
-fn mode_name(p: Precision) -> &'static str {
-    match p {
-        Precision::F32 => "f32",
-        Precision::F32Offset => "f32off",
-        Precision::FixedU32 => "u32fix",
-    }
-}
-
 /// Uploads four inputs as the channels of one texture (the SAT scans all four at once) and
 /// returns it with each channel's whole-image sums, accumulated while the strips are drawn.
 fn upload_group(
@@ -309,7 +297,7 @@ fn judge(
         }
         _ => {
             let m = if pattern.exceeds_unit_range() {
-                ssdo_core::stress::F16_MAX
+                ssdo_core::output::F16_MAX
             } else {
                 (offset as f64).max(1.0 - offset as f64)
             };
@@ -367,7 +355,7 @@ fn run_sat(
                 })
                 .collect();
             let rects: Vec<_> = ps.iter().map(|p| p.rect).collect();
-            for precision in MODES {
+            for precision in Precision::ALL {
                 for scan in scans(w as u64 * h as u64) {
                     let variant = SatVariant { precision, ..scan };
                     bar.set_message(format!("{resolution}: {variant}"));
@@ -449,7 +437,7 @@ fn summarise(
     InputRow {
         resolution: resolution.into(),
         variant: variant.name(),
-        mode: mode_name(precision).into(),
+        mode: precision.token().into(),
         input: pattern.name(),
         max_abs_error: worst.0.abs_error,
         max_rel_error: outcomes
@@ -469,8 +457,8 @@ fn summarise(
 /// Per mode: the first failing resolution and the error per resolution, over depth inputs.
 fn summarise_modes(rows: &[InputRow], sizes: &[(u32, u32)]) -> BTreeMap<String, ModeSummary> {
     let mut out = BTreeMap::new();
-    for precision in MODES {
-        let name = mode_name(precision);
+    for precision in Precision::ALL {
+        let name = precision.token();
         let mine: Vec<&InputRow> = rows.iter().filter(|r| r.mode == name).collect();
         let depth = |r: &&&InputRow| r.input.starts_with("depth-");
         let mut max_abs = BTreeMap::new();

@@ -5,51 +5,10 @@ use crate::Failure;
 use serde::Serialize;
 use ssdo_core::gbuffer::{GBufferData, hostile, synthetic, synthetic_frame};
 use ssdo_core::{
-    BVariant, FrameInfo, Method, OutputError, Precision, SatVariant, SsdoParams, SsdoSettings,
-    Variant,
+    BVariant, Bounds, FrameInfo, Method, OutputError, Precision, SatVariant, SsdoParams,
+    SsdoSettings, Variant,
 };
 use ssdo_wgpu::{GBuffer, GpuContext};
-
-/// How close a method must stay to its reference: the bounds its GPU tests use
-/// (`tests/gpu_ssdo_{a,b,c}.rs`, where each is explained), scaled by the input's colour scale.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct Tolerance {
-    /// Per-channel difference beyond one f16 step that makes a pixel an outlier.
-    pub channel: f64,
-    /// Largest RMS over every channel.
-    pub rms: f64,
-    /// Largest share of outlier pixels.
-    pub outliers: f64,
-}
-
-pub(crate) fn tolerance(variant: &Variant, scale: f64) -> Tolerance {
-    let t = match variant {
-        Variant::A(_) => Tolerance {
-            channel: 1e-3,
-            rms: 1e-3,
-            outliers: 0.02,
-        },
-        Variant::B(b) => Tolerance {
-            channel: if b.sat.precision == Precision::F32 {
-                3e-2
-            } else {
-                1e-3
-            },
-            rms: 1e-2,
-            outliers: 0.01,
-        },
-        _ => Tolerance {
-            channel: 1e-4,
-            rms: 0.02,
-            outliers: 0.003,
-        },
-    };
-    Tolerance {
-        channel: t.channel * scale,
-        rms: t.rms * scale,
-        ..t
-    }
-}
 
 /// One method variant on one hostile input.
 #[derive(Debug, Clone, Serialize)]
@@ -69,7 +28,7 @@ pub struct MethodRow {
     /// Pixels with a NaN or infinite channel on the GPU or in the reference.
     pub non_finite: usize,
     /// The bounds it was held to.
-    pub tolerance: Tolerance,
+    pub tolerance: Bounds,
     /// No non-finite pixel, and, where judged, within every bound.
     pub within_tolerance: bool,
     /// Why the bounds were not applied, where they were not.
@@ -108,7 +67,7 @@ fn inputs(
     let mut hdr = synthetic(w, h, seed ^ 0x4d52);
     for t in &mut hdr.levels[0].color {
         for c in &mut t[..3] {
-            *c = (*c * HDR_SCALE).min(ssdo_core::stress::F16_MAX as f32);
+            *c = (*c * HDR_SCALE).min(ssdo_core::output::F16_MAX as f32);
         }
     }
     vec![
@@ -195,7 +154,9 @@ pub fn run(ctx: &GpuContext, sizes: &[(u32, u32)], seed: u64) -> Result<Vec<Meth
                 let want = ssdo_core::references::run(&exact(&v), &held, &params)
                     .expect("a method variant")
                     .map_err(|r| Failure::input(format!("{v}: {r}")))?;
-                let tol = tolerance(&v, scale);
+                let tol = Bounds::for_variant(&v)
+                    .expect("a method variant")
+                    .scaled(scale);
                 let e = OutputError::between(&got, &want, tol.channel);
                 let not_judged = not_judged(&v, name);
                 rows.push(MethodRow {
@@ -207,9 +168,7 @@ pub fn run(ctx: &GpuContext, sizes: &[(u32, u32)], seed: u64) -> Result<Vec<Meth
                     outlier_fraction: e.outlier_fraction,
                     non_finite: e.non_finite,
                     tolerance: tol,
-                    within_tolerance: e.non_finite == 0
-                        && (not_judged.is_some()
-                            || (e.rms <= tol.rms && e.outlier_fraction <= tol.outliers)),
+                    within_tolerance: e.non_finite == 0 && (not_judged.is_some() || tol.hold(&e)),
                     not_judged,
                 });
             }

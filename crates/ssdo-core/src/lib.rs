@@ -29,7 +29,7 @@ pub mod variant;
 pub use error::{ParseError, Refusal};
 pub use limits::DeviceLimits;
 pub use method::Method;
-pub use output::{MethodOutput, OutputError};
+pub use output::{Bounds, MethodOutput, OutputError};
 pub use projection::Projection;
 pub use sat::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
 pub use settings::{FrameInfo, SsdoParams, SsdoSettings};

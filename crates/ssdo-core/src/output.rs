@@ -31,6 +31,71 @@ pub fn storable(x: f64) -> f32 {
     }
 }
 
+/// How close a method's GPU output must stay to its f64 reference, by [`OutputError`]: one
+/// set per method, the bounds its GPU test (`tests/gpu_ssdo_{a,b,c}.rs`) explains and holds
+/// it to, and that `ssdo bench` and `ssdo stress` apply too.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Bounds {
+    /// Per-channel difference beyond one f16 step that makes a pixel an outlier.
+    pub channel: f64,
+    /// Largest RMS over every channel.
+    pub rms: f64,
+    /// Largest share of outlier pixels.
+    pub outliers: f64,
+}
+
+impl Bounds {
+    /// SSDO-A.
+    pub const A: Bounds = Bounds {
+        channel: 1e-3,
+        rms: 1e-3,
+        outliers: 0.02,
+    };
+    /// SSDO-B with u32 or offset-f32 tables.
+    pub const B: Bounds = Bounds {
+        channel: 1e-3,
+        rms: 1e-2,
+        outliers: 0.01,
+    };
+    /// SSDO-B with plain f32 tables, whose box means carry the tables' cancellation error.
+    pub const B_F32: Bounds = Bounds {
+        channel: 3e-2,
+        ..Bounds::B
+    };
+    /// SSDO-C.
+    pub const C: Bounds = Bounds {
+        channel: 1e-4,
+        rms: 0.02,
+        outliers: 0.003,
+    };
+
+    /// The bounds of a method variant (`None` for a SAT variant).
+    pub fn for_variant(v: &crate::Variant) -> Option<Bounds> {
+        match v {
+            crate::Variant::A(_) => Some(Bounds::A),
+            crate::Variant::B(b) if b.sat.precision == crate::Precision::F32 => Some(Bounds::B_F32),
+            crate::Variant::B(_) => Some(Bounds::B),
+            crate::Variant::C(_) => Some(Bounds::C),
+            crate::Variant::Sat(_) => None,
+        }
+    }
+
+    /// The channel and RMS bounds times `scale` (for outputs `scale` times larger, as HDR
+    /// colour makes them).
+    pub fn scaled(self, scale: f64) -> Bounds {
+        Bounds {
+            channel: self.channel * scale,
+            rms: self.rms * scale,
+            ..self
+        }
+    }
+
+    /// `e` (measured at `self.channel`) has no non-finite pixel and is within every bound.
+    pub fn hold(&self, e: &OutputError) -> bool {
+        e.non_finite == 0 && e.rms <= self.rms && e.outlier_fraction <= self.outliers
+    }
+}
+
 /// The difference between two outputs, over every channel of both textures.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct OutputError {

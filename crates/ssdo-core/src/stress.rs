@@ -6,6 +6,7 @@
 //! is generated strip by strip for upload and its reference box sums are recomputed from the
 //! same function, never from a table that could share the GPU's mistakes.
 
+use crate::output::F16_MAX;
 use crate::reference::{Rect, quantise, random_rects};
 use crate::sat::MAX_EXACT_BOX_TEXELS;
 use serde::Serialize;
@@ -61,9 +62,6 @@ impl DepthEncoding {
 
 /// The near/far ranges the suite covers: from 0.01 to 10,000 (ratios 10^4 to 10^6).
 pub const DEPTH_RANGES: &[(f64, f64)] = &[(0.01, 100.0), (0.1, 1000.0), (0.01, 10000.0)];
-
-/// Largest finite f16, the top of the HDR colour input.
-pub const F16_MAX: f64 = 65504.0;
 
 /// One hard input: a scalar image, a pure function of the texel.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

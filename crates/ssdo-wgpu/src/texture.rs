@@ -27,47 +27,14 @@ pub fn upload_rgba32f(
     height: u32,
     texels: &[[f32; 4]],
 ) -> Result<wgpu::Texture, GpuError> {
-    check_dimensions(&ctx.limits, width, height)?;
     assert_eq!(
         texels.len(),
         width as usize * height as usize,
         "texel count must be width * height"
     );
-    ctx.scoped("uploading an input texture", || {
-        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba32Float,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        ctx.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            bytemuck::cast_slice(texels),
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(width * 16),
-                rows_per_image: Some(height),
-            },
-            wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-        );
-        texture
+    upload_rgba32f_strips(ctx, label, width, height, |y0, strip| {
+        let start = y0 as usize * width as usize;
+        strip.copy_from_slice(&texels[start..start + strip.len()]);
     })
 }
 
@@ -104,25 +71,28 @@ pub fn upload_rgba32f_strips(
         let n = rows.min(height - y0);
         let texels = &mut strip[..n as usize * width as usize];
         fill(y0, texels);
-        ctx.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d { x: 0, y: y0, z: 0 },
-                aspect: wgpu::TextureAspect::All,
-            },
-            bytemuck::cast_slice(texels),
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(width * 16),
-                rows_per_image: Some(n),
-            },
-            wgpu::Extent3d {
-                width,
-                height: n,
-                depth_or_array_layers: 1,
-            },
-        );
+        // In an error scope, as the texture's creation: a bad write is an error, not a panic.
+        ctx.scoped("uploading an input texture", || {
+            ctx.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x: 0, y: y0, z: 0 },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                bytemuck::cast_slice(texels),
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(width * 16),
+                    rows_per_image: Some(n),
+                },
+                wgpu::Extent3d {
+                    width,
+                    height: n,
+                    depth_or_array_layers: 1,
+                },
+            )
+        })?;
         pending += texels.len() * 16;
         if pending >= 4 * STRIP_BYTES {
             ctx.queue.submit([]);
