@@ -24,6 +24,8 @@ pub struct BenchArgs {
     methods: crate::bench_methods::MethodBench,
 }
 
+// Parsed once per process, so the size of the largest arguments does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Family {
     /// none, SSDO-A, B and C on one G-buffer (the default).

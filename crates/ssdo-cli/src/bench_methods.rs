@@ -1,6 +1,7 @@
 //! `ssdo bench` (methods): none, A, B and C on one G-buffer, interleaved, with per-pass
 //! times, dispatches per frame, the ratios B/A and C/A beside the paper's, and each
-//! method's error against its f64 reference.
+//! method's error against its f64 reference; `--external` shaders are timed beside them
+//! (no reference: no error column).
 
 use crate::render_cmd::{MethodArgs, SceneArgs};
 use crate::{Failure, parse_size};
@@ -9,7 +10,7 @@ use serde::Serialize;
 use ssdo_core::{Method, OutputError, Variant};
 use ssdo_wgpu::measure::Stats;
 use ssdo_wgpu::method_measure::{MethodTiming, measure_methods};
-use ssdo_wgpu::{GpuContext, SsdoPass, methods};
+use ssdo_wgpu::{ExternalPass, GpuContext, SsdoPass, methods};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -66,6 +67,59 @@ struct Row {
     error: Option<OutputError>,
     /// The error within the bounds of the method's GPU test (`None` without a reference).
     within_tolerance: Option<bool>,
+    /// An `--external` shader's file and code hash (method `external`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    external: Option<ExternalSource>,
+}
+
+/// Where an `external` row's shader came from.
+#[derive(Serialize)]
+struct ExternalSource {
+    path: String,
+    code_hash: String,
+}
+
+/// SSDO-A's times in this run, which every ratio is to.
+struct Baseline {
+    median: Option<f64>,
+    min: Option<f64>,
+    runs: Option<Vec<f64>>,
+}
+
+impl Row {
+    /// A timed row: `t`'s times and their ratios to A's.
+    fn timed(method: &'static str, t: MethodTiming, a: &Baseline, paper: Option<f64>) -> Row {
+        let MethodTiming {
+            variant,
+            dispatches,
+            timing,
+            total_ms,
+            runs_ms,
+            passes,
+        } = t;
+        let paired = a.runs.as_ref().map(|a| {
+            let ratios: Vec<f64> = runs_ms.iter().zip(a).map(|(m, a)| m / a).collect();
+            Stats::of(&ratios).median
+        });
+        Row {
+            method,
+            variant: Some(variant),
+            dispatches,
+            timing,
+            gpu_ms_median: total_ms.median,
+            gpu_ms_min: total_ms.min,
+            gpu_ms_max: total_ms.max,
+            runs: total_ms.runs,
+            ratio_to_a: a.median.map(|a| total_ms.median / a),
+            ratio_to_a_min: a.min.map(|a| total_ms.min / a),
+            ratio_to_a_paired: paired,
+            paper_ratio_to_a: paper,
+            passes,
+            error: None,
+            within_tolerance: None,
+            external: None,
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -87,6 +141,7 @@ fn paper_ratio(m: Method) -> Option<f64> {
 /// Runs the method benchmark.
 pub fn run(b: &MethodBench) -> Result<(), Failure> {
     let lineup = b.methods.lineup()?;
+    let externals = b.methods.externals()?;
     let scene = b.scene.load()?;
     let settings = b.methods.settings(&scene)?;
     let ctx = GpuContext::new(b.adapter.as_deref())?;
@@ -100,7 +155,17 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             passes.push((*m, *v, p));
         }
     }
-    let refs: Vec<&dyn SsdoPass> = passes.iter().map(|(_, _, p)| p.as_ref()).collect();
+    let mut external_passes = Vec::new();
+    for s in &externals {
+        let p = ExternalPass::new(&ctx, s, gbuffer.views())?;
+        p.set_frame(&ctx.queue, &settings.external_params(&frame.info));
+        external_passes.push(p);
+    }
+    let refs: Vec<&dyn SsdoPass> = passes
+        .iter()
+        .map(|(_, _, p)| p.as_ref())
+        .chain(external_passes.iter().map(|p| p as &dyn SsdoPass))
+        .collect();
     eprintln!(
         "benchmarking {} at {w}x{h} on {}: {} warm-up + {} timed runs, interleaved",
         scene.name,
@@ -108,10 +173,11 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
         b.warmup,
         b.repeats
     );
-    let timings = measure_methods(&ctx, &refs, b.warmup, b.repeats, |r, n| {
+    let mut timings = measure_methods(&ctx, &refs, b.warmup, b.repeats, |r, n| {
         eprint!("\rrun {}/{n}", r + 1);
         let _ = std::io::stderr().flush();
     })?;
+    let external_timings = timings.split_off(passes.len());
     eprintln!();
     let data = if b.no_error {
         None
@@ -124,9 +190,12 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
         .zip(&timings)
         .find(|((m, _, _), _)| *m == Method::A)
         .map(|(_, t)| t);
-    let a_ms = a.map(|s| s.total_ms.median);
-    let a_min = a.map(|s| s.total_ms.min);
-    let a_runs = a.map(|s| s.runs_ms.clone());
+    let a = Baseline {
+        median: a.map(|s| s.total_ms.median),
+        min: a.map(|s| s.total_ms.min),
+        runs: a.map(|s| s.runs_ms.clone()),
+    };
+    let a_ms = a.median;
     if lineup.iter().any(|(m, _)| *m == Method::None) {
         rows.push(Row {
             method: Method::None.label(),
@@ -144,6 +213,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             passes: vec![],
             error: None,
             within_tolerance: None,
+            external: None,
         });
     }
     for ((m, v, p), t) in passes.iter().zip(timings) {
@@ -165,39 +235,20 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
                 Some((e, ok))
             }
         };
-        let (error, within_tolerance) = match error {
-            Some((e, ok)) => (Some(e), Some(ok)),
-            None => (None, None),
-        };
-        let MethodTiming {
-            variant,
-            dispatches,
-            timing,
-            total_ms,
-            runs_ms,
-            passes,
-        } = t;
-        let paired = a_runs.as_ref().map(|a| {
-            let ratios: Vec<f64> = runs_ms.iter().zip(a).map(|(m, a)| m / a).collect();
-            Stats::of(&ratios).median
+        let mut row = Row::timed(m.label(), t, &a, paper_ratio(*m));
+        if let Some((e, ok)) = error {
+            row.error = Some(e);
+            row.within_tolerance = Some(ok);
+        }
+        rows.push(row);
+    }
+    for (s, t) in externals.iter().zip(external_timings) {
+        let mut row = Row::timed("external", t, &a, None);
+        row.external = Some(ExternalSource {
+            path: s.path.display().to_string(),
+            code_hash: s.code_hash.clone(),
         });
-        rows.push(Row {
-            method: m.label(),
-            variant: Some(variant),
-            dispatches,
-            timing,
-            gpu_ms_median: total_ms.median,
-            gpu_ms_min: total_ms.min,
-            gpu_ms_max: total_ms.max,
-            runs: total_ms.runs,
-            ratio_to_a: a_ms.map(|a| total_ms.median / a),
-            ratio_to_a_min: a_min.map(|a| total_ms.min / a),
-            ratio_to_a_paired: paired,
-            paper_ratio_to_a: paper_ratio(*m),
-            passes,
-            error,
-            within_tolerance,
-        });
+        rows.push(row);
     }
     print_table(ctx.name(), &scene.name, w, h, &rows);
     let outside: Vec<String> = rows

@@ -1,10 +1,10 @@
 //! `ssdo compare`: every method against the ray-traced ground truth of the same scene, view
 //! and light model: final colour (RMSE, FLIP, SSIM), visibility and the indirect bounce, each
-//! beside "none", as a table, JSON and a picture.
+//! beside "none", as a table, JSON and a picture; `--external` shaders are judged the same way.
 
 use crate::judge::{Judgement, TruthBudget, judge, truth_cache, truth_frame};
 use crate::picture::{INDIRECT_GAIN, Picture, contact_sheet};
-use crate::render_cmd::{MethodArgs, SceneArgs, label, run_method};
+use crate::render_cmd::{MethodArgs, Run, SceneArgs, label, run_external, run_method, runs};
 use crate::{Failure, parse_size};
 use clap::Args;
 use serde::Serialize;
@@ -76,7 +76,7 @@ pub struct CompareArgs {
 /// One row of the report.
 #[derive(Serialize)]
 struct Row {
-    /// `none`, `SSDO-A`, `SSDO-B` or `SSDO-C`, as in `ssdo bench --json`.
+    /// `none`, `SSDO-A`, `SSDO-B`, `SSDO-C` or `external`, as in `ssdo bench --json`.
     method: &'static str,
     variant: Option<String>,
     final_rmse: f64,
@@ -118,6 +118,7 @@ fn ratio(x: f64, none: Option<f64>) -> Option<f64> {
 pub fn run(a: &CompareArgs) -> Result<(), Failure> {
     let budget = a.truth.budget()?;
     let mut lineup = a.methods.lineup()?;
+    let externals = a.methods.externals()?;
     // "none" is always a row: every ratio is to it.
     if !lineup.iter().any(|(m, _)| *m == Method::None) {
         lineup.insert(0, (Method::None, None));
@@ -169,11 +170,32 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         format!("ray-traced indirect x{INDIRECT_GAIN}"),
         Picture::from_linear(w, h, &gt_indirect, INDIRECT_GAIN),
     )];
-    let mut judged: Vec<(String, Method, Option<String>, Judgement)> = Vec::new();
-    for (method, variant) in &lineup {
-        let params = settings.params(&frame.info, *method);
-        let out = run_method(&ctx, &gbuffer, &data, &params, variant.as_ref())?;
-        let name = label(&lineup, *method, variant.as_ref());
+    // (label, method label, variant or shader name, figures)
+    let mut judged: Vec<(String, &'static str, Option<String>, Judgement)> = Vec::new();
+    for run in runs(&lineup, &externals) {
+        let (out, name, method, variant) = match run {
+            Run::Method(method, variant) => {
+                let params = settings.params(&frame.info, *method);
+                let out = run_method(&ctx, &gbuffer, &data, &params, variant.as_ref())?;
+                let name = label(&lineup, *method, variant.as_ref());
+                (
+                    out,
+                    name,
+                    method.label(),
+                    variant.as_ref().map(|v| v.name()),
+                )
+            }
+            Run::External(shader) => {
+                let params = settings.external_params(&frame.info);
+                let out = run_external(&ctx, &gbuffer, &params, shader)?;
+                (
+                    out,
+                    shader.name.clone(),
+                    "external",
+                    Some(shader.name.clone()),
+                )
+            }
+        };
         let (j, flip_map) = judge(&out, &truth)?;
         final_pics.push((name.clone(), Picture::from_linear(w, h, &out.color, 1.0)));
         flip_pics.push((
@@ -188,18 +210,18 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
             format!("{name} indirect x{INDIRECT_GAIN}"),
             Picture::from_linear(w, h, &out.indirect, INDIRECT_GAIN),
         ));
-        judged.push((name, *method, variant.as_ref().map(|v| v.name()), j));
+        judged.push((name, method, variant, j));
     }
     let none = judged
         .iter()
-        .find(|(_, m, _, _)| *m == Method::None)
+        .find(|(_, m, _, _)| *m == Method::None.label())
         .map(|(_, _, _, j)| *j);
     let rows: Vec<(String, Row)> = judged
         .into_iter()
         .map(|(name, method, variant, j)| {
             let (f, t) = (j.final_error, j.truth_error);
             let row = Row {
-                method: method.label(),
+                method,
                 variant,
                 final_rmse: f.rmse,
                 final_flip: f.flip,

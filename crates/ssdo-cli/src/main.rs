@@ -102,7 +102,10 @@ impl From<GpuError> for Failure {
     fn from(e: GpuError) -> Self {
         let code = match e {
             GpuError::NoAdapter { .. } => 3,
-            GpuError::UnknownAdapter { .. } | GpuError::Refused { .. } | GpuError::Size { .. } => 2,
+            GpuError::UnknownAdapter { .. }
+            | GpuError::Refused { .. }
+            | GpuError::Size { .. }
+            | GpuError::External { .. } => 2,
             _ => 1,
         };
         Failure {

@@ -5,9 +5,11 @@ use crate::picture::{INDIRECT_GAIN, Picture, contact_sheet};
 use crate::{Failure, parse_size};
 use clap::Args;
 use glam::Vec3;
-use ssdo_core::{FrameInfo, Method, MethodOutput, MethodSettings, SsdoParams, Variant};
+use ssdo_core::{
+    FrameInfo, Method, MethodOutput, MethodSettings, SsdoParams, SsdoSettings, Variant,
+};
 use ssdo_scenes::{BUILTIN_NAMES, Scene};
-use ssdo_wgpu::{GpuContext, methods};
+use ssdo_wgpu::{ExternalPass, ExternalShader, GpuContext, SsdoPass, methods};
 use std::path::{Path, PathBuf};
 
 /// Which scene, seen how: shared by `ssdo render` and `ssdo bench`.
@@ -62,6 +64,11 @@ pub struct MethodArgs {
     /// the scene's own radius).
     #[arg(long)]
     pub radius: Option<f32>,
+    /// Your own AO compute shader (repeatable), run beside the methods with the binding
+    /// interface of `examples/external/plain-ao.wgsl`; its settings are the defaults with the
+    /// settings file's top-level keys and `[external]` table.
+    #[arg(long, value_name = "FILE.wgsl")]
+    pub external: Vec<PathBuf>,
 }
 
 /// Arguments of `ssdo render`.
@@ -169,6 +176,8 @@ pub struct RunSettings {
     pub methods: MethodSettings,
     /// The shared radius.
     pub reach: Reach,
+    /// The settings of `--external` shaders, radius included.
+    pub external: SsdoSettings,
 }
 
 impl RunSettings {
@@ -176,12 +185,36 @@ impl RunSettings {
     pub fn params(&self, frame: &FrameInfo, method: Method) -> SsdoParams {
         SsdoParams::new(frame, self.methods.get(method))
     }
+
+    /// The uniforms of an `--external` shader for `frame`.
+    pub fn external_params(&self, frame: &FrameInfo) -> SsdoParams {
+        SsdoParams::new(frame, &self.external)
+    }
 }
 
 impl MethodArgs {
     /// The methods asked for with their variants.
     pub fn lineup(&self) -> Result<Vec<(Method, Option<Variant>)>, Failure> {
         lineup(&self.method, &self.variant, self.layers)
+    }
+
+    /// The `--external` shaders, loaded and checked (a bad file is exit code 2, named).
+    pub fn externals(&self) -> Result<Vec<ExternalShader>, Failure> {
+        let shaders = self
+            .external
+            .iter()
+            .map(|p| ExternalShader::load(p))
+            .collect::<Result<Vec<_>, _>>()?;
+        for (i, s) in shaders.iter().enumerate() {
+            if shaders[..i].iter().any(|t| t.name == s.name) {
+                return Err(Failure::input(format!(
+                    "--external {}: another shader is named {} too (file stems must differ)",
+                    s.path.display(),
+                    s.name
+                )));
+            }
+        }
+        Ok(shaders)
     }
 
     /// The per-method settings and the radius for `scene` (printed).
@@ -229,6 +262,7 @@ pub fn settings(
     scene: &Scene,
 ) -> Result<RunSettings, Failure> {
     let mut ms = MethodSettings::default();
+    let mut external = SsdoSettings::default();
     let mut reach = None;
     if let Some(p) = path {
         let bad = |e: String| Failure::input(format!("{}: {e}", p.display()));
@@ -250,6 +284,14 @@ pub fn settings(
                             .map_err(|e| bad(format!("[{m}] {e}")))?;
                     }
                 }
+                ("external", toml::Value::Table(t)) => {
+                    for (k, v) in t {
+                        let x = number(k, v)?;
+                        external
+                            .set(k, x)
+                            .map_err(|e| bad(format!("[external] {e}")))?;
+                    }
+                }
                 ("radius", v) => {
                     reach = Some(Reach {
                         radius: number(key, v)?,
@@ -261,6 +303,7 @@ pub fn settings(
                     for m in [Method::A, Method::B, Method::C] {
                         ms.get_mut(m).set(k, x).map_err(|e| bad(e.to_string()))?;
                     }
+                    external.set(k, x).map_err(|e| bad(e.to_string()))?;
                 }
             }
         }
@@ -290,6 +333,7 @@ pub fn settings(
     }
     Ok(RunSettings {
         methods: ms.with_scene_radius(reach.radius),
+        external: external.with_scene_radius(reach.radius),
         reach,
     })
 }
@@ -381,6 +425,43 @@ pub fn run_method(
     Ok(pass.output().read(ctx)?)
 }
 
+/// One entry of a command's line-up: a method with its variant, or an `--external` shader.
+pub enum Run<'a> {
+    /// A method (`none`, A, B, C) and its variant.
+    Method(&'a Method, &'a Option<Variant>),
+    /// A user's shader.
+    External(&'a ExternalShader),
+}
+
+/// The methods in table order, then the `--external` shaders.
+pub fn runs<'a>(
+    lineup: &'a [(Method, Option<Variant>)],
+    externals: &'a [ExternalShader],
+) -> impl Iterator<Item = Run<'a>> {
+    lineup
+        .iter()
+        .map(|(m, v)| Run::Method(m, v))
+        .chain(externals.iter().map(Run::External))
+}
+
+/// One frame of an `--external` shader on `gbuffer`, read back.
+pub fn run_external(
+    ctx: &GpuContext,
+    gbuffer: &ssdo_wgpu::GBuffer,
+    params: &SsdoParams,
+    shader: &ExternalShader,
+) -> Result<MethodOutput, Failure> {
+    let pass = ExternalPass::new(ctx, shader, gbuffer.views())?;
+    pass.set_frame(&ctx.queue, params);
+    ctx.scoped(&format!("running {}", shader.name), || {
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        pass.encode(&mut enc, None);
+        ctx.queue.submit([enc.finish()]);
+    })?;
+    ctx.wait()?;
+    Ok(pass.output().read(ctx)?)
+}
+
 /// A method's label in pictures and tables: B with its layer count, A and C with their
 /// variant where the lineup holds the method more than once.
 pub fn label(
@@ -406,6 +487,7 @@ pub fn label(
 /// Runs `ssdo render`.
 pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     let lineup = a.methods.lineup()?;
+    let externals = a.methods.externals()?;
     let scene = a.scene.load()?;
     let settings = a.methods.settings(&scene)?;
     let ctx = GpuContext::new(a.adapter.as_deref())?;
@@ -417,14 +499,23 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     let mut finals = Vec::new();
     let mut vis = Vec::new();
     let mut ind = Vec::new();
-    for (method, variant) in &lineup {
-        let params = settings.params(&frame.info, *method);
-        let out = run_method(&ctx, &gbuffer, &data, &params, variant.as_ref())?;
-        let label = label(&lineup, *method, variant.as_ref());
-        // Files are named by method, or by variant where a method appears more than once.
-        let tag = match variant {
-            Some(v) if lineup.iter().filter(|(m, _)| m == method).count() > 1 => v.name(),
-            _ => method.token().to_string(),
+    for run in runs(&lineup, &externals) {
+        let (out, label, tag) = match run {
+            Run::Method(method, variant) => {
+                let params = settings.params(&frame.info, *method);
+                let out = run_method(&ctx, &gbuffer, &data, &params, variant.as_ref())?;
+                // Files are named by method, or by variant where a method appears more than once.
+                let tag = match variant {
+                    Some(v) if lineup.iter().filter(|(m, _)| m == method).count() > 1 => v.name(),
+                    _ => method.token().to_string(),
+                };
+                (out, label(&lineup, *method, variant.as_ref()), tag)
+            }
+            Run::External(shader) => {
+                let params = settings.external_params(&frame.info);
+                let out = run_external(&ctx, &gbuffer, &params, shader)?;
+                (out, shader.name.clone(), shader.name.replace(':', "-"))
+            }
         };
         let pics = [
             ("final", Picture::from_linear(w, h, &out.color, 1.0)),

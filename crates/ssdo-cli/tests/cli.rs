@@ -254,3 +254,145 @@ fn variants_json_counts_modules_and_refuses_b_over_webgpu_storage_buffers() {
     }
     let _ = std::fs::remove_file(&path);
 }
+
+/// The example external shader, by absolute path.
+const PLAIN_AO: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../examples/external/plain-ao.wgsl"
+);
+
+/// A fresh temporary folder for one test.
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("ssdo-cli-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn bench_times_an_external_shader_beside_the_methods() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = temp_dir("bench-external");
+    let json = dir.join("bench.json");
+    let o = ssdo(
+        &[
+            "bench",
+            "--external",
+            PLAIN_AO,
+            "--size",
+            "96x64",
+            "--warmup",
+            "1",
+            "--repeats",
+            "3",
+            "--json",
+            json.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    no_panic(&o);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let rows = v["methods"].as_array().unwrap();
+    let ext: Vec<&serde_json::Value> = rows.iter().filter(|r| r["method"] == "external").collect();
+    assert_eq!(ext.len(), 1, "{rows:?}");
+    let e = ext[0];
+    assert_eq!(e["variant"], "external:plain-ao");
+    assert_eq!(e["dispatches"], 1);
+    assert_eq!(e["runs"], 3);
+    assert!(e["gpu_ms_median"].as_f64().is_some_and(|t| t > 0.0), "{e}");
+    assert_eq!(e["passes"][0]["name"], "external");
+    // No f64 reference: no error, no tolerance; timed against A in the same runs.
+    assert!(
+        e["error"].is_null() && e["within_tolerance"].is_null(),
+        "{e}"
+    );
+    assert!(e["ratio_to_a"].as_f64().is_some_and(|r| r > 0.0), "{e}");
+    assert!(
+        e["external"]["code_hash"]
+            .as_str()
+            .is_some_and(|h| h.len() == 16)
+    );
+    // The methods are all still there, with their references.
+    for m in ["none", "SSDO-A", "SSDO-B", "SSDO-C"] {
+        assert!(rows.iter().any(|r| r["method"] == m), "{m} missing");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn compare_judges_an_external_shader_against_the_truth() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = temp_dir("compare-external");
+    let json = dir.join("compare.json");
+    let o = ssdo(
+        &[
+            "compare",
+            "--method",
+            "none",
+            "--external",
+            PLAIN_AO,
+            "--size",
+            "64x36",
+            "--out",
+            dir.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    no_panic(&o);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let rows = v["methods"].as_array().unwrap();
+    let row = |m: &str| {
+        rows.iter()
+            .find(|r| r["method"] == m)
+            .unwrap_or_else(|| panic!("no {m} row in {rows:?}"))
+    };
+    let (none, ext) = (row("none"), row("external"));
+    assert_eq!(ext["variant"], "external:plain-ao");
+    let flip = |r: &serde_json::Value| r["final_flip"].as_f64().unwrap();
+    // The plain AO darkens creases and brings the occluders' colour back: on the default
+    // scene its final colour is closer to the truth than no AO at all (FLIP 0.053 against
+    // none's 0.068 on llvmpipe at this size), and its visibility is too.
+    assert!(flip(ext).is_finite() && flip(ext) > 0.0, "{ext}");
+    assert!(flip(ext) < flip(none), "external {ext}\nnone {none}");
+    assert!(
+        ext["visibility_rms_ratio_to_none"]
+            .as_f64()
+            .is_some_and(|r| r < 1.0),
+        "{ext}"
+    );
+    assert!(dir.join("cornell").join("truth-sheet.png").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_bad_external_shader_is_exit_code_2_naming_the_file() {
+    // Checked before any adapter is opened, so this holds without a GPU too.
+    let o = ssdo(&["bench", "--external", "no/such/shader.wgsl"], &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no/such/shader.wgsl"), "{}", stderr(&o));
+    no_panic(&o);
+    let dir = temp_dir("bad-external");
+    let path = dir.join("no-albedo.wgsl");
+    let text = std::fs::read_to_string(PLAIN_AO)
+        .unwrap()
+        .replace("@group(0) @binding(3)", "@group(0) @binding(7)");
+    std::fs::write(&path, text).unwrap();
+    let o = ssdo(&["compare", "--external", path.to_str().unwrap()], &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains(path.to_str().unwrap()) && e.contains("@group(0) @binding(7)"),
+        "{e}"
+    );
+    no_panic(&o);
+    let _ = std::fs::remove_dir_all(&dir);
+}

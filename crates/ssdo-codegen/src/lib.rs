@@ -16,5 +16,7 @@ mod templates;
 pub use check::{ModuleReport, VariantReport, check_all, check_variant, code_hash};
 pub use error::CodegenError;
 pub use fixed::{render_gbuffer, render_mip};
+/// The naga this crate parses and validates with, for callers that read its IR.
+pub use naga;
 pub use render::{Module, render, render_copy, render_template};
 pub use spirv_val::{SpirvTarget, SpirvVal};

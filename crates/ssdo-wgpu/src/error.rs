@@ -56,6 +56,15 @@ pub enum GpuError {
         /// wgpu's message.
         message: String,
     },
+    /// A user's own shader (`--external FILE.wgsl`) could not be read, was rejected by naga or
+    /// spirv-val, or breaks the binding interface of [`crate::external`].
+    #[error("external shader {}: {reason}", path.display())]
+    External {
+        /// The shader file.
+        path: std::path::PathBuf,
+        /// What is wrong, with naga's or spirv-val's report where one of them refused it.
+        reason: String,
+    },
     /// A readback failed.
     #[error("reading back {what} failed: {message}")]
     Readback {

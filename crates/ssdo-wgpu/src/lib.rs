@@ -4,6 +4,7 @@
 pub mod context;
 pub mod copy;
 pub mod error;
+pub mod external;
 pub mod gbuffer;
 pub mod measure;
 pub mod method_measure;
@@ -24,6 +25,7 @@ pub mod util;
 pub use context::GpuContext;
 pub use copy::CopyPass;
 pub use error::GpuError;
+pub use external::{ExternalPass, ExternalShader};
 pub use gbuffer::{GBuffer, GBufferViews};
 pub use output::Output;
 pub use pass::SsdoPass;
