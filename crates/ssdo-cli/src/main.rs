@@ -11,6 +11,8 @@ mod sat_cmd;
 mod stress_cmd;
 mod stress_methods;
 mod stress_plot;
+mod tune_cmd;
+mod tune_report;
 
 use clap::{Parser, Subcommand};
 use ssdo_core::{DeviceLimits, Variant};
@@ -50,6 +52,10 @@ enum Command {
     Stress(stress_cmd::StressArgs),
     /// Benchmark the methods on one G-buffer (`ssdo bench`), or sweep SAT variants (`ssdo bench sat`).
     Bench(bench::BenchArgs),
+    /// Trade run time against error: search variants and settings for the Pareto front
+    /// (cached, resumable, shardable), with a report, a T4 export and a tuned profile;
+    /// `ssdo tune merge` joins caches.
+    Tune(tune_cmd::TuneCommand),
     /// List the adapters this machine offers.
     Adapters,
     /// List the variant space, with why each variant is refused on a device or preset.
@@ -287,6 +293,7 @@ fn main() -> ExitCode {
         Command::Scenes => scenes(),
         Command::Stress(args) => stress_cmd::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Tune(args) => tune_cmd::run(&args),
         Command::Adapters => (|| {
             let names = ssdo_wgpu::context::adapter_names();
             if names.is_empty() {

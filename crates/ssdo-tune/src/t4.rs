@@ -103,3 +103,102 @@ fn result(e: &Evaluation, _meta: &Meta) -> Value {
         "measurements": measurements,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cache::{Key, Outcome, Record, ReferenceGate};
+    use crate::space::Candidate;
+    use crate::strategy::Fidelity;
+    use std::collections::BTreeMap;
+
+    fn eval(outcome: Outcome) -> Evaluation {
+        let r = Record {
+            v: 1,
+            key: Key {
+                adapter: "a".into(),
+                driver: "d".into(),
+                backend: "vulkan".into(),
+                code: "c".into(),
+                variant: "ssdo-c-k3-m0-noedge".into(),
+                settings: BTreeMap::new(),
+                scene: "cornell".into(),
+                scene_hash: "h".into(),
+                view: "main".into(),
+                width: 8,
+                height: 8,
+                repeats: 2,
+            },
+            outcome,
+            at: 0,
+        };
+        let c = Candidate {
+            method: "c".into(),
+            variant: "ssdo-c-k3-m0-noedge".into(),
+            settings: BTreeMap::from([("radius_scale".into(), 0.5)]),
+        };
+        Evaluation::join(0, &c, Fidelity::Full, &[&r])
+    }
+
+    #[test]
+    fn export_validates_against_the_t4_schema_and_the_schema_has_teeth() {
+        let ok = eval(Outcome::Ok {
+            flip: 0.05,
+            rmse: 0.02,
+            gpu_ms: Some(1.5),
+            baseline_ms: Some(3.0),
+            paired_ratio: Some(0.5),
+            runs_ms: vec![1.4, 1.5, 1.6],
+            build_s: 0.2,
+            reference: Some(ReferenceGate { rms: 1e-4, ok: true }),
+        });
+        let bad_ref = eval(Outcome::Ok {
+            flip: 0.05,
+            rmse: 0.02,
+            gpu_ms: None,
+            baseline_ms: None,
+            paired_ratio: None,
+            runs_ms: vec![],
+            build_s: 0.0,
+            reference: Some(ReferenceGate { rms: 0.5, ok: false }),
+        });
+        let failed = eval(Outcome::Failed {
+            kind: crate::cache::FailureKind::Build,
+            message: "no".into(),
+        });
+        let refused = [Refused {
+            variant: "ssdo-b-x".into(),
+            reason: "workgroup storage 40000 bytes > 32768".into(),
+        }];
+        let doc = export(
+            &[&ok, &bad_ref, &failed],
+            &refused,
+            &Meta {
+                adapter: "llvmpipe",
+                driver: "mesa",
+                backend: "vulkan",
+                strategy: "exhaustive",
+                scenes: &["cornell".into()],
+                size: (8, 8),
+            },
+        );
+        let schema: Value = serde_json::from_str(SCHEMA).unwrap();
+        let v = jsonschema::validator_for(&schema).unwrap();
+        let errors: Vec<String> = v.iter_errors(&doc).map(|e| e.to_string()).collect();
+        assert!(errors.is_empty(), "{errors:?}");
+        let kinds: Vec<&str> = doc["results"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["invalidity"].as_str().unwrap())
+            .collect();
+        assert_eq!(kinds, ["correct", "correctness", "compile", "constraints"]);
+        // A result without `invalidity`, or with a kind T4 does not know, is refused.
+        let mut broken = doc.clone();
+        broken["results"][0].as_object_mut().unwrap().remove("invalidity");
+        assert!(!v.is_valid(&broken));
+        let mut broken = doc.clone();
+        broken["results"][1]["invalidity"] = json!("slow");
+        assert!(!v.is_valid(&broken));
+    }
+}

@@ -1,0 +1,1085 @@
+//! `ssdo tune`: run time against error over the variant space and the numeric settings.
+//! A strategy asks for candidates; each is measured on every view of the scenes (final-colour
+//! FLIP against the ray-traced truth, time paired run by run against a fixed baseline, and
+//! a check against its own f64 reference), one cache line per view; then the front, the
+//! picks per budget, the JSON, the report, the T4 export and the tuned profile.
+
+use crate::compare_cmd::TruthArgs;
+use crate::judge::{Judgement, TruthFrame, judge, truth_cache, truth_frame};
+use crate::render_cmd::{load_scene, none_output};
+use crate::{Failure, parse_size};
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use ssdo_core::gbuffer::GBufferData;
+use ssdo_core::{Bounds, FrameInfo, Method, OutputError, SsdoParams, SsdoSettings, Variant};
+use ssdo_scenes::{CATALOG, Split};
+use ssdo_tune::cache::{Cache, FailureKind, Key, Outcome, Record, ReferenceGate};
+use ssdo_tune::evaluation::{Evaluation, fastest_within, most_accurate_within, pareto};
+use ssdo_tune::pareto::{Point, hypervolume};
+use ssdo_tune::shard::Shard;
+use ssdo_tune::space::{Candidate, Space, SpaceSpec};
+use ssdo_tune::strategy::{Ask, Fidelity, Observations};
+use ssdo_wgpu::measure::Stats;
+use ssdo_wgpu::method_measure::measure_methods;
+use ssdo_wgpu::{GBuffer, GpuContext, GpuError, SsdoPass, methods};
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Set by the Ctrl-C handler: the sweep stops after the measurement in flight.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Exit code of an interrupted sweep (128 + SIGINT, as shells report it).
+pub const INTERRUPTED_CODE: u8 = 130;
+
+/// `ssdo tune` and its subcommands.
+#[derive(Args, Clone)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct TuneCommand {
+    #[command(subcommand)]
+    pub sub: Option<TuneSub>,
+    #[command(flatten)]
+    pub run: TuneArgs,
+}
+
+/// `ssdo tune merge`.
+#[derive(Subcommand, Clone)]
+pub enum TuneSub {
+    /// Join the caches of several sweeps (shards, machines) into one; measurements of
+    /// different adapters stay apart (the adapter is part of every key).
+    Merge {
+        /// The caches to join; where two hold the same key, the first wins.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// The merged cache.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// Arguments of a sweep.
+#[derive(Args, Clone)]
+pub struct TuneArgs {
+    /// Scenes (repeatable): a built-in name, a scene file, `train` (the training scenes) or
+    /// `held-out`. Every named view of a built-in scene is measured.
+    #[arg(long, default_value = ssdo_scenes::DEFAULT_SCENE, value_delimiter = ',')]
+    pub scene: Vec<String>,
+    /// Only this view of each built-in scene (default: all its views).
+    #[arg(long)]
+    pub view: Option<String>,
+    /// Methods to tune together, comma-separated: none, a, b, c, or all.
+    #[arg(long, default_value = "all", value_delimiter = ',')]
+    pub method: Vec<String>,
+    /// Search strategy: exhaustive, random, halving, evolve (NSGA-II style).
+    #[arg(long, default_value = "evolve")]
+    pub strategy: String,
+    /// Full measurements the strategy may ask for (exhaustive: all, whatever this says).
+    #[arg(long, default_value_t = 32)]
+    pub budget: usize,
+    /// Seed of the strategy.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Image size of every view.
+    #[arg(long, default_value = "320x180", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Timed runs per measurement (after one untimed run), each paired with the baseline.
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Settings to vary (comma-separated names from `ssdo_core::tuning::RANGES`); the others
+    /// keep each method's shipped values.
+    #[arg(long, value_delimiter = ',')]
+    pub settings: Vec<String>,
+    /// Values per varied setting across its declared range, besides the shipped value.
+    #[arg(long, default_value_t = 2)]
+    pub levels: u32,
+    /// Only variants whose name contains one of these (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    pub filter: Vec<String>,
+    /// Your own AO compute shaders (see the README's "Your own AO beside ours"), measured
+    /// beside the methods.
+    #[arg(long)]
+    pub external: Vec<PathBuf>,
+    /// The measurement cache (JSON lines); a rerun resumes from it.
+    #[arg(long, default_value = "ssdo-out/tune/cache.jsonl")]
+    pub cache: PathBuf,
+    /// Write a Markdown report with plots and pictures here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Write the results in the T4 format here.
+    #[arg(long)]
+    pub t4: Option<PathBuf>,
+    /// Write the results as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Where the tuned profile goes (default: `profile.toml` beside the cache).
+    #[arg(long)]
+    pub profile_out: Option<PathBuf>,
+    /// Report the fastest candidate with mean FLIP at most this.
+    #[arg(long)]
+    pub error_budget: Option<f64>,
+    /// Report the most accurate candidate within this many ms.
+    #[arg(long)]
+    pub time_budget: Option<f64>,
+    /// Hypervolume reference point `RATIO,FLIP` (time as a ratio to the baseline); default:
+    /// the slowest valid candidate's ratio and the no-occlusion FLIP.
+    #[arg(long)]
+    pub hv_reference: Option<String>,
+    /// Run only share K of N (0-based) of the candidates; also read from
+    /// `SLURM_ARRAY_TASK_ID`/`SLURM_ARRAY_TASK_COUNT` or `JOB_COMPLETION_INDEX`/`SSDO_SHARDS`.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// A measurement that takes longer than this (seconds) is recorded as a timeout.
+    #[arg(long, default_value_t = 120.0)]
+    pub timeout: f64,
+    /// Output folder of the truth cache.
+    #[arg(long, default_value = "ssdo-out")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub truth: TruthArgs,
+    /// Adapter name (substring).
+    #[arg(long)]
+    pub adapter: Option<String>,
+}
+
+/// Runs `ssdo tune`.
+pub fn run(c: &TuneCommand) -> Result<(), Failure> {
+    match &c.sub {
+        Some(TuneSub::Merge { inputs, out }) => merge(inputs, out),
+        None => sweep(&c.run),
+    }
+}
+
+fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), Failure> {
+    let (report, warnings) = ssdo_tune::cache::merge(inputs, out).map_err(|e| Failure {
+        code: 1,
+        message: e.to_string(),
+    })?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    println!(
+        "merged {} caches into {}: {} measurements ({} repeated keys dropped)",
+        inputs.len(),
+        out.display(),
+        report.records,
+        report.duplicates
+    );
+    for (adapter, n) in &report.per_adapter {
+        println!("  {n:>6}  {adapter}");
+    }
+    Ok(())
+}
+
+/// What a candidate runs.
+enum Runnable {
+    None,
+    Ours(Variant),
+    External(usize),
+}
+
+/// One view, ready to measure.
+struct Case {
+    scene: String,
+    scene_hash: String,
+    view: String,
+    radius: f32,
+    frame: FrameInfo,
+    data: GBufferData,
+    truth: TruthFrame,
+    none: Judgement,
+    /// Timed (the first view of each scene: time depends on the size, not the view).
+    timed: bool,
+}
+
+/// The views at one fidelity, the G-buffer they are uploaded to and the passes bound to it.
+struct Bench {
+    size: (u32, u32),
+    repeats: usize,
+    cases: Vec<Case>,
+    gbuffer: GBuffer,
+    loaded: Option<usize>,
+    baseline: Box<dyn SsdoPass>,
+    passes: HashMap<String, (Box<dyn SsdoPass>, f64)>,
+    built_fail: HashMap<String, (FailureKind, String)>,
+    gates: HashMap<String, ReferenceGate>,
+}
+
+/// The scenes a `--scene` list names.
+fn scene_names(specs: &[String]) -> Vec<String> {
+    let mut out = Vec::new();
+    for s in specs {
+        let split = match s.as_str() {
+            "train" => Some(Split::Train),
+            "held-out" | "heldout" => Some(Split::HeldOut),
+            _ => None,
+        };
+        match split {
+            Some(sp) => out.extend(
+                CATALOG
+                    .iter()
+                    .filter(|e| e.split == sp)
+                    .map(|e| e.name.to_string()),
+            ),
+            None => out.push(s.clone()),
+        }
+    }
+    out.dedup();
+    out
+}
+
+struct Ctx<'a> {
+    a: &'a TuneArgs,
+    gpu: GpuContext,
+    driver: String,
+    backend: String,
+    externals: Vec<ssdo_wgpu::external::ExternalShader>,
+}
+
+impl Ctx<'_> {
+    /// The cases of every scene at `size` (`first_only`: each scene's first view).
+    fn cases(&self, size: (u32, u32), first_only: bool) -> Result<Vec<Case>, Failure> {
+        let budget = self.a.truth.budget()?;
+        let cache = truth_cache(&self.a.out);
+        let mut out = Vec::new();
+        for name in scene_names(&self.a.scene) {
+            let base = load_scene(&name)?;
+            let builtin = ssdo_scenes::BUILTIN_NAMES.contains(&name.as_str());
+            let views: Vec<(String, ssdo_scenes::Camera)> = if builtin {
+                ssdo_scenes::views(&name)
+                    .map_err(Failure::input)?
+                    .into_iter()
+                    .filter(|v| self.a.view.as_ref().is_none_or(|w| *w == v.name))
+                    .map(|v| (v.name, v.camera))
+                    .collect()
+            } else {
+                vec![("main".into(), base.camera)]
+            };
+            if views.is_empty() {
+                return Err(Failure::input(format!(
+                    "--view {}: scene {name} has no such view",
+                    self.a.view.as_deref().unwrap_or("")
+                )));
+            }
+            let hash: String = ssdo_scenes::truth_cache::scene_hash(&base)[..8]
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect();
+            for (i, (view, camera)) in views.into_iter().enumerate() {
+                if first_only && i > 0 {
+                    break;
+                }
+                let mut scene = base.clone();
+                scene.camera = camera;
+                let radius = scene.reach().0;
+                let (gbuffer, frame) =
+                    ssdo_wgpu::render_scene(&self.gpu, &scene, size.0, size.1)?;
+                let data = gbuffer.read(&self.gpu)?;
+                let truth = truth_frame(&cache, &scene, size, radius, budget, &data)?;
+                let none = judge(&none_output(&data), &truth)?.0;
+                out.push(Case {
+                    scene: name.clone(),
+                    scene_hash: hash.clone(),
+                    view,
+                    radius,
+                    frame: frame.info,
+                    data,
+                    truth,
+                    none,
+                    timed: i == 0,
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    fn bench(&self, fidelity: Fidelity) -> Result<Bench, Failure> {
+        let (size, repeats, first_only) = match fidelity {
+            Fidelity::Full => (self.a.size, self.a.repeats.max(1), false),
+            Fidelity::Low => (
+                ((self.a.size.0 / 2).max(16), (self.a.size.1 / 2).max(16)),
+                self.a.repeats.clamp(1, 3),
+                true,
+            ),
+        };
+        let cases = self.cases(size, first_only)?;
+        let gbuffer = GBuffer::new(&self.gpu, size.0, size.1)?;
+        let baseline = methods::create(
+            &self.gpu,
+            &methods::default_variant(Method::A).expect("A has a default"),
+            gbuffer.views(),
+        )?;
+        Ok(Bench {
+            size,
+            repeats,
+            cases,
+            gbuffer,
+            loaded: None,
+            baseline,
+            passes: HashMap::new(),
+            built_fail: HashMap::new(),
+            gates: HashMap::new(),
+        })
+    }
+
+    fn key(&self, code: &str, c: &Candidate, case: &Case, b: &Bench) -> Key {
+        Key {
+            adapter: self.gpu.name().to_string(),
+            driver: self.driver.clone(),
+            backend: self.backend.clone(),
+            code: code.to_string(),
+            variant: c.variant.clone(),
+            settings: c.settings.clone(),
+            scene: case.scene.clone(),
+            scene_hash: case.scene_hash.clone(),
+            view: case.view.clone(),
+            width: b.size.0,
+            height: b.size.1,
+            repeats: if case.timed { b.repeats as u32 } else { 0 },
+        }
+    }
+}
+
+/// The hash of every module a variant generates (B's SAT modules included), comments aside.
+fn variant_code(v: &Variant) -> Result<String, Failure> {
+    let render = |v: &Variant| {
+        ssdo_codegen::render(v).map_err(|e| Failure {
+            code: 1,
+            message: format!("{v}: {e}"),
+        })
+    };
+    let mut mods = render(v)?;
+    if let Variant::B(b) = v {
+        mods.extend(render(&Variant::Sat(b.sat))?);
+    }
+    let hashes: Vec<String> = mods
+        .iter()
+        .map(|m| format!("{}:{}", m.pass, ssdo_codegen::code_hash(&m.wgsl)))
+        .collect();
+    Ok(ssdo_codegen::code_hash(&hashes.join("\n")))
+}
+
+fn failure_kind(e: &GpuError) -> FailureKind {
+    let text = e.to_string().to_ascii_lowercase();
+    if text.contains("validation") || text.contains("shader") || text.contains("naga") {
+        FailureKind::Validation
+    } else {
+        FailureKind::Build
+    }
+}
+
+/// One candidate on one case.
+fn measure(
+    cx: &Ctx,
+    b: &mut Bench,
+    c: &Candidate,
+    run: &Runnable,
+    case_idx: usize,
+) -> Result<Outcome, Failure> {
+    let start = Instant::now();
+    let case = &b.cases[case_idx];
+    let settings = c.run_settings().with_scene_radius(case.radius);
+    let params = SsdoParams::new(&case.frame, &settings);
+    if let Runnable::None = run {
+        let t = case.timed;
+        return Ok(Outcome::Ok {
+            flip: case.none.final_error.flip,
+            rmse: case.none.final_error.rmse,
+            gpu_ms: t.then_some(0.0),
+            baseline_ms: None,
+            paired_ratio: t.then_some(0.0),
+            runs_ms: vec![],
+            build_s: 0.0,
+            reference: None,
+        });
+    }
+    if let Some((kind, message)) = b.built_fail.get(&c.variant) {
+        return Ok(Outcome::Failed {
+            kind: *kind,
+            message: message.clone(),
+        });
+    }
+    let mut build_s = 0.0;
+    if !b.passes.contains_key(&c.variant) {
+        // B's tables are large: keep a few passes, not the whole sweep's.
+        if b.passes.len() >= 3 {
+            b.passes.clear();
+        }
+        let t = Instant::now();
+        let made = match run {
+            Runnable::Ours(v) => methods::create(&cx.gpu, v, b.gbuffer.views()),
+            Runnable::External(i) => ssdo_wgpu::external::ExternalPass::new(
+                &cx.gpu,
+                &cx.externals[*i],
+                b.gbuffer.views(),
+            )
+            .map(|p| Box::new(p) as Box<dyn SsdoPass>),
+            Runnable::None => unreachable!("handled above"),
+        };
+        match made {
+            Ok(p) => {
+                build_s = t.elapsed().as_secs_f64();
+                b.passes.insert(c.variant.clone(), (p, build_s));
+            }
+            Err(e) => {
+                let f = (failure_kind(&e), e.to_string());
+                b.built_fail.insert(c.variant.clone(), f.clone());
+                return Ok(Outcome::Failed {
+                    kind: f.0,
+                    message: f.1,
+                });
+            }
+        }
+    }
+    let failed = |e: GpuError| Outcome::Failed {
+        kind: FailureKind::Run,
+        message: e.to_string(),
+    };
+    if b.loaded != Some(case_idx) {
+        if let Err(e) = b.gbuffer.upload(&cx.gpu, &case.data) {
+            return Ok(failed(e));
+        }
+        b.loaded = Some(case_idx);
+    }
+    let pass = &b.passes[&c.variant].0;
+    pass.set_frame(&cx.gpu.queue, &params);
+    let out = cx.gpu.scoped("running the candidate", || {
+        let mut enc = cx.gpu.device.create_command_encoder(&Default::default());
+        pass.encode(&mut enc, None);
+        cx.gpu.queue.submit([enc.finish()]);
+    });
+    if let Err(e) = out.and_then(|_| cx.gpu.wait()) {
+        return Ok(failed(e));
+    }
+    let gpu = match pass.output().read(&cx.gpu) {
+        Ok(o) => o,
+        Err(e) => return Ok(failed(e)),
+    };
+    let (j, _) = judge(&gpu, &case.truth)?;
+    let (mut gpu_ms, mut baseline_ms, mut paired, mut runs_ms) = (None, None, None, vec![]);
+    if case.timed {
+        let base_params = SsdoParams::new(
+            &case.frame,
+            &SsdoSettings::for_method(Method::A).with_scene_radius(case.radius),
+        );
+        b.baseline.set_frame(&cx.gpu.queue, &base_params);
+        let t = match measure_methods(&cx.gpu, &[b.baseline.as_ref(), pass.as_ref()], 1, b.repeats, |_, _| {}) {
+            Ok(t) => t,
+            Err(e) => return Ok(failed(e)),
+        };
+        let ratios: Vec<f64> = t[1]
+            .runs_ms
+            .iter()
+            .zip(&t[0].runs_ms)
+            .map(|(m, base)| m / base.max(1e-9))
+            .collect();
+        gpu_ms = Some(t[1].total_ms.median);
+        baseline_ms = Some(t[0].total_ms.median);
+        paired = Some(Stats::of(&ratios).median);
+        runs_ms = t[1].runs_ms.clone();
+    }
+    // The f64 reference gate: once per variant and size, at the first settings it runs with.
+    let mut reference = None;
+    if let Runnable::Ours(v) = run {
+        let gate_key = format!("{}@{}x{}", c.variant, b.size.0, b.size.1);
+        if let Some(g) = b.gates.get(&gate_key) {
+            reference = Some(*g);
+        } else if let (Some(Ok(r)), Some(tol)) = (
+            ssdo_core::references::run(v, &case.data, &params),
+            Bounds::for_variant(v),
+        ) {
+            let e = OutputError::between(&gpu, &r, tol.channel);
+            let g = ReferenceGate {
+                rms: e.rms,
+                ok: tol.hold(&e),
+            };
+            b.gates.insert(gate_key, g);
+            reference = Some(g);
+        }
+    }
+    if start.elapsed().as_secs_f64() > cx.a.timeout {
+        return Ok(Outcome::Failed {
+            kind: FailureKind::Timeout,
+            message: format!(
+                "took {:.1} s, over the limit of {} s",
+                start.elapsed().as_secs_f64(),
+                cx.a.timeout
+            ),
+        });
+    }
+    Ok(Outcome::Ok {
+        flip: j.final_error.flip,
+        rmse: j.final_error.rmse,
+        gpu_ms,
+        baseline_ms,
+        paired_ratio: paired,
+        runs_ms,
+        build_s,
+        reference,
+    })
+}
+
+/// A front member in the JSON.
+#[derive(Serialize)]
+struct FrontRow<'a> {
+    method: &'a str,
+    variant: &'a str,
+    settings: &'a BTreeMap<String, f32>,
+    gpu_ms_median: f64,
+    final_flip: f64,
+    paired_ratio: f64,
+    gpu_ms_raw: f64,
+    per_scene: &'a BTreeMap<String, f64>,
+}
+
+impl<'a> From<&'a Evaluation> for FrontRow<'a> {
+    fn from(e: &'a Evaluation) -> Self {
+        FrontRow {
+            method: &e.method,
+            variant: &e.variant,
+            settings: &e.settings,
+            gpu_ms_median: e.gpu_ms_median,
+            final_flip: e.final_flip,
+            paired_ratio: e.paired_ratio,
+            gpu_ms_raw: e.gpu_ms_raw,
+            per_scene: &e.per_scene,
+        }
+    }
+}
+
+/// The JSON report of a sweep.
+#[derive(Serialize)]
+struct TuneJson<'a> {
+    strategy: String,
+    seed: u64,
+    adapter: &'a str,
+    driver: &'a str,
+    backend: &'a str,
+    scenes: Vec<String>,
+    size: [u32; 2],
+    candidates: usize,
+    refused: &'a [ssdo_tune::space::Refused],
+    shard: Option<Shard>,
+    /// Candidates the strategy asked for (each once per fidelity).
+    evaluations: usize,
+    /// Of those, measured at full fidelity.
+    full_evaluations: usize,
+    /// Measurements taken now (cache lines appended).
+    measured: usize,
+    /// Measurements found in the cache.
+    cached: usize,
+    failed: usize,
+    baseline: String,
+    baseline_ms: f64,
+    front: Vec<FrontRow<'a>>,
+    fastest_within_error_budget: Option<FrontRow<'a>>,
+    most_accurate_within_time_budget: Option<FrontRow<'a>>,
+    hypervolume: f64,
+    hv_reference: [f64; 2],
+    results: Vec<&'a Evaluation>,
+}
+
+/// What the sweep found, for the report writers.
+pub struct SweepResult<'a> {
+    /// The arguments.
+    pub args: &'a TuneArgs,
+    /// Adapter name.
+    pub adapter: String,
+    /// The strategy's name.
+    pub strategy: String,
+    /// Every full-fidelity evaluation.
+    pub evals: Vec<Evaluation>,
+    /// The space's refusals.
+    pub refused: Vec<ssdo_tune::space::Refused>,
+    /// The scenes.
+    pub scenes: Vec<String>,
+    /// The baseline's median (ms).
+    pub baseline_ms: f64,
+    /// Candidates in the (sharded) space.
+    pub candidates: usize,
+}
+
+fn sweep(a: &TuneArgs) -> Result<(), Failure> {
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            // A second Ctrl-C: the user means it.
+            std::process::exit(INTERRUPTED_CODE as i32);
+        }
+        eprintln!("\ninterrupted: finishing the measurement in flight, then stopping");
+    });
+    let methods: Vec<Method> = {
+        let mut m = Vec::new();
+        for s in &a.method {
+            if s.eq_ignore_ascii_case("all") {
+                m.extend(Method::ALL);
+            } else {
+                m.push(s.parse().map_err(Failure::input)?);
+            }
+        }
+        m.sort_by_key(|x| *x as u8);
+        m.dedup();
+        m
+    };
+    if a.repeats == 0 {
+        return Err(Failure::input("--repeats 0: at least 1 timed run is needed"));
+    }
+    let mut strategy =
+        ssdo_tune::strategy::by_name(&a.strategy, a.budget, a.seed).map_err(Failure::input)?;
+    let shard = Shard::resolve(a.shard.as_deref(), |k| std::env::var(k).ok())
+        .map_err(Failure::input)?;
+    let hv_ref = match &a.hv_reference {
+        None => None,
+        Some(s) => {
+            let v: Vec<f64> = s
+                .split(',')
+                .map(|t| t.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| Failure::input(format!("--hv-reference `{s}`: must be RATIO,FLIP")))?;
+            match v[..] {
+                [t, e] if t > 0.0 && e > 0.0 => Some(Point { time: t, error: e }),
+                _ => return Err(Failure::input(format!("--hv-reference `{s}`: must be two positive numbers RATIO,FLIP"))),
+            }
+        }
+    };
+    let gpu = GpuContext::new(a.adapter.as_deref())?;
+    let externals = a
+        .external
+        .iter()
+        .map(|p| ssdo_wgpu::external::ExternalShader::load(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let spec = SpaceSpec {
+        methods: methods.clone(),
+        settings: a.settings.clone(),
+        levels: a.levels,
+        filter: a.filter.clone(),
+    };
+    let mut space: Space = ssdo_tune::space::build(&spec, &gpu.limits).map_err(Failure::input)?;
+    for (i, x) in externals.iter().enumerate() {
+        let _ = i;
+        space.candidates.push(Candidate {
+            method: "external".into(),
+            variant: x.name.clone(),
+            settings: BTreeMap::new(),
+        });
+    }
+    if let Some((s, from)) = shard {
+        let before = space.candidates.len();
+        space.candidates.retain(|c| s.holds(&c.id()));
+        eprintln!(
+            "shard {}/{} (from {from}): {} of {before} candidates",
+            s.index,
+            s.count,
+            space.candidates.len()
+        );
+    }
+    let candidates = space.candidates.clone();
+    // What each candidate runs and the hash of its code.
+    let mut runnables = Vec::with_capacity(candidates.len());
+    let mut codes: Vec<String> = Vec::with_capacity(candidates.len());
+    let mut code_of: HashMap<String, String> = HashMap::new();
+    for c in &candidates {
+        let (r, code) = match c.method.as_str() {
+            "none" => (Runnable::None, "none".to_string()),
+            "external" => {
+                let i = externals
+                    .iter()
+                    .position(|x| x.name == c.variant)
+                    .expect("added above");
+                (Runnable::External(i), externals[i].code_hash.clone())
+            }
+            _ => {
+                let v = Variant::parse(&c.variant).map_err(Failure::input)?;
+                let code = match code_of.get(&c.variant) {
+                    Some(h) => h.clone(),
+                    None => {
+                        let h = variant_code(&v)?;
+                        code_of.insert(c.variant.clone(), h.clone());
+                        h
+                    }
+                };
+                (Runnable::Ours(v), code)
+            }
+        };
+        runnables.push(r);
+        codes.push(code);
+    }
+    let info = &gpu.info;
+    let cx = Ctx {
+        a,
+        driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
+        backend: format!("{:?}", info.backend).to_ascii_lowercase(),
+        gpu,
+        externals,
+    };
+    let mut cache = Cache::open(&a.cache).map_err(|e| Failure {
+        code: 1,
+        message: e.to_string(),
+    })?;
+    for w in cache.report.warnings(&a.cache) {
+        eprintln!("warning: {w}");
+    }
+    // Entries of these variants on this adapter whose code has changed since: never matched.
+    let stale = cache
+        .records()
+        .filter(|r| r.key.adapter == cx.gpu.name())
+        .filter(|r| code_of.get(&r.key.variant).is_some_and(|h| *h != r.key.code))
+        .count();
+    if stale > 0 {
+        eprintln!(
+            "note: {stale} cached measurements are of shader code that has changed since; they are ignored"
+        );
+    }
+    eprintln!(
+        "tuning {} candidates ({} refused by {}) with {} on {}, cache {} ({} measurements)",
+        candidates.len(),
+        space.refused.len(),
+        cx.gpu.name(),
+        strategy.name(),
+        a.size.0.to_string() + "x" + &a.size.1.to_string(),
+        a.cache.display(),
+        cache.report.records
+    );
+    let mut benches: HashMap<Fidelity, Bench> = HashMap::new();
+    let mut seen = Observations::new();
+    let mut evals: HashMap<(usize, Fidelity), Evaluation> = HashMap::new();
+    let (mut measured, mut cached) = (0usize, 0usize);
+    let bar = ProgressBar::new(0).with_style(
+        ProgressStyle::with_template(
+            "{msg} [{bar:30}] {pos}/{len} measurements ({elapsed}, ETA {eta})",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    let mut interrupted = false;
+    let mut idle_rounds = 0;
+    'search: loop {
+        let mut asks: Vec<Ask> = strategy.ask(&candidates, &seen);
+        if asks.is_empty() {
+            break;
+        }
+        asks.retain(|x| !seen.contains_key(&(x.index, x.fidelity)));
+        if asks.is_empty() {
+            idle_rounds += 1;
+            if idle_rounds > 3 {
+                break;
+            }
+            continue;
+        }
+        // Grouped by variant, so each variant's passes are built once per batch.
+        asks.sort_by(|x, y| {
+            (x.fidelity == Fidelity::Full, &candidates[x.index].variant, x.index).cmp(&(
+                y.fidelity == Fidelity::Full,
+                &candidates[y.index].variant,
+                y.index,
+            ))
+        });
+        for ask in asks {
+            if !benches.contains_key(&ask.fidelity) {
+                bar.suspend(|| -> Result<(), Failure> {
+                    eprintln!("preparing the {:?} views", ask.fidelity);
+                    Ok(())
+                })?;
+                let b = cx.bench(ask.fidelity)?;
+                benches.insert(ask.fidelity, b);
+            }
+            let b = benches.get_mut(&ask.fidelity).expect("inserted");
+            let c = &candidates[ask.index];
+            bar.inc_length(b.cases.len() as u64);
+            let mut records: Vec<Record> = Vec::new();
+            for ci in 0..b.cases.len() {
+                let key = cx.key(&codes[ask.index], c, &b.cases[ci], b);
+                if let Some(r) = cache.get(&key) {
+                    cached += 1;
+                    records.push(r.clone());
+                    bar.inc(1);
+                    continue;
+                }
+                if INTERRUPTED.load(Ordering::SeqCst) {
+                    interrupted = true;
+                    break 'search;
+                }
+                bar.set_message(short(&c.id()));
+                let outcome = measure(&cx, b, c, &runnables[ask.index], ci)?;
+                let r = cache.put(key, outcome).map_err(|e| Failure {
+                    code: 1,
+                    message: e.to_string(),
+                })?;
+                measured += 1;
+                records.push(r.clone());
+                bar.inc(1);
+            }
+            let refs: Vec<&Record> = records.iter().collect();
+            let e = Evaluation::join(ask.index, c, ask.fidelity, &refs);
+            seen.insert((ask.index, ask.fidelity), e.valid().then(|| Point {
+                time: e.paired_ratio,
+                error: e.final_flip,
+            }));
+            evals.insert((ask.index, ask.fidelity), e);
+        }
+    }
+    bar.finish_and_clear();
+    if interrupted {
+        return Err(Failure {
+            code: INTERRUPTED_CODE,
+            message: format!(
+                "interrupted after {measured} new measurements; every one is in {} — run the same command again to resume",
+                a.cache.display()
+            ),
+        });
+    }
+    // Drift cancelled: every time is its paired ratio times the baseline's median over the
+    // whole sweep.
+    let baseline_ms = {
+        let v: Vec<f64> = evals
+            .values()
+            .filter(|e| e.fidelity == Fidelity::Full)
+            .flat_map(|e| {
+                let idx = e.index;
+                let b = benches.get(&Fidelity::Full);
+                b.into_iter().flat_map(move |b| {
+                    b.cases
+                        .iter()
+                        .filter(|c| c.timed)
+                        .map(move |case| (idx, case))
+                })
+            })
+            .filter_map(|(idx, case)| {
+                let b = &benches[&Fidelity::Full];
+                cache
+                    .get(&cx.key(&codes[idx], &candidates[idx], case, b))
+                    .and_then(|r| match &r.outcome {
+                        Outcome::Ok { baseline_ms, .. } => *baseline_ms,
+                        _ => None,
+                    })
+            })
+            .collect();
+        if v.is_empty() { 0.0 } else { Stats::of(&v).median }
+    };
+    let mut full: Vec<Evaluation> = evals
+        .into_values()
+        .filter(|e| e.fidelity == Fidelity::Full)
+        .collect();
+    full.sort_by_key(|e| e.index);
+    for e in &mut full {
+        e.set_baseline(baseline_ms);
+    }
+    let n_evals = seen.len();
+    let result = SweepResult {
+        args: a,
+        adapter: cx.gpu.name().to_string(),
+        strategy: strategy.name(),
+        evals: full,
+        refused: space.refused.clone(),
+        scenes: scene_names(&a.scene),
+        baseline_ms,
+        candidates: candidates.len(),
+    };
+    report(&cx, &result, hv_ref, n_evals, measured, cached, shard.map(|s| s.0))
+}
+
+/// The first 70 characters of an id, for the progress line.
+fn short(id: &str) -> String {
+    if id.len() > 70 {
+        format!("{}...", &id[..67])
+    } else {
+        id.to_string()
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn report(
+    cx: &Ctx,
+    r: &SweepResult,
+    hv_ref: Option<Point>,
+    n_evals: usize,
+    measured: usize,
+    cached: usize,
+    shard: Option<Shard>,
+) -> Result<(), Failure> {
+    let a = r.args;
+    let all: Vec<&Evaluation> = r.evals.iter().collect();
+    let front = pareto(&all);
+    let valid: Vec<&Evaluation> = all.iter().copied().filter(|e| e.valid()).collect();
+    let none_flip = all
+        .iter()
+        .find(|e| e.method == "none")
+        .map(|e| e.final_flip)
+        .unwrap_or_else(|| valid.iter().map(|e| e.final_flip).fold(0.0, f64::max));
+    let reference = hv_ref.unwrap_or(Point {
+        time: valid.iter().map(|e| e.paired_ratio).fold(0.0, f64::max) * 1.0001,
+        error: none_flip * 1.0001,
+    });
+    let ratio_pts: Vec<Point> = valid
+        .iter()
+        .map(|e| Point {
+            time: e.paired_ratio,
+            error: e.final_flip,
+        })
+        .collect();
+    let hv = hypervolume(&ratio_pts, reference);
+    let failed = all.iter().filter(|e| !e.valid()).count();
+    let by_error = a.error_budget.and_then(|b| fastest_within(&all, b));
+    let by_time = a.time_budget.and_then(|b| most_accurate_within(&all, b));
+    // The table.
+    println!(
+        "\n{} on {}: {} candidates asked for ({} at full fidelity), {measured} measured now, {cached} from the cache, {failed} failed",
+        r.strategy,
+        r.adapter,
+        n_evals,
+        r.evals.len()
+    );
+    println!(
+        "front (time = ratio to {} x its median {:.3} ms, run by run; FLIP = mean over {} views):",
+        "the default SSDO-A",
+        r.baseline_ms,
+        r.evals.first().map_or(0, |e| e.views)
+    );
+    println!("{:>9} {:>7} {:>8}  {:<8} variant / settings", "ms", "x base", "FLIP", "method");
+    for e in &front {
+        println!(
+            "{:>9.3} {:>7.3} {:>8.5}  {:<8} {}",
+            e.gpu_ms_median,
+            e.paired_ratio,
+            e.final_flip,
+            e.method,
+            Candidate {
+                method: e.method.clone(),
+                variant: e.variant.clone(),
+                settings: e.settings.clone()
+            }
+            .id()
+        );
+    }
+    if let (Some(b), Some(e)) = (a.error_budget, by_error) {
+        println!("fastest with FLIP <= {b}: {} ({:.3} ms, FLIP {:.5})", e.variant, e.gpu_ms_median, e.final_flip);
+    } else if let Some(b) = a.error_budget {
+        println!("fastest with FLIP <= {b}: none reaches it");
+    }
+    if let (Some(b), Some(e)) = (a.time_budget, by_time) {
+        println!("most accurate within {b} ms: {} ({:.3} ms, FLIP {:.5})", e.variant, e.gpu_ms_median, e.final_flip);
+    } else if let Some(b) = a.time_budget {
+        println!("most accurate within {b} ms: nothing fits");
+    }
+    println!("hypervolume {hv:.6} (reference: ratio {:.4}, FLIP {:.5})", reference.time, reference.error);
+    for e in all.iter().filter(|e| !e.valid()).take(5) {
+        if let Some((k, m)) = &e.failure {
+            println!("failed ({}): {}: {}", k.token(), e.variant, m);
+        }
+    }
+    if let Some(path) = &a.json {
+        let doc = TuneJson {
+            strategy: r.strategy.clone(),
+            seed: a.seed,
+            adapter: &r.adapter,
+            driver: &cx.driver,
+            backend: &cx.backend,
+            scenes: r.scenes.clone(),
+            size: [a.size.0, a.size.1],
+            candidates: r.candidates,
+            refused: &r.refused,
+            shard,
+            evaluations: n_evals,
+            full_evaluations: r.evals.len(),
+            measured,
+            cached,
+            failed,
+            baseline: methods::default_variant(Method::A)
+                .expect("A has a default")
+                .name(),
+            baseline_ms: r.baseline_ms,
+            front: front.iter().map(|e| FrontRow::from(*e)).collect(),
+            fastest_within_error_budget: by_error.map(FrontRow::from),
+            most_accurate_within_time_budget: by_time.map(FrontRow::from),
+            hypervolume: hv,
+            hv_reference: [reference.time, reference.error],
+            results: all.clone(),
+        };
+        let text = serde_json::to_string_pretty(&doc).expect("serialises");
+        crate::write_file(path, (text + "\n").as_bytes())?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(path) = &a.t4 {
+        let meta = ssdo_tune::t4::Meta {
+            adapter: &r.adapter,
+            driver: &cx.driver,
+            backend: &cx.backend,
+            strategy: &r.strategy,
+            scenes: &r.scenes,
+            size: a.size,
+        };
+        let doc = ssdo_tune::t4::export(&all, &r.refused, &meta);
+        let text = serde_json::to_string_pretty(&doc).expect("serialises");
+        crate::write_file(path, (text + "\n").as_bytes())?;
+        println!("wrote {}", path.display());
+    }
+    let profile_path = a
+        .profile_out
+        .clone()
+        .unwrap_or_else(|| a.cache.with_file_name("profile.toml"));
+    let profile = crate::tune_report::profile(r, &front, &cx.gpu);
+    crate::write_file(&profile_path, profile.to_toml().as_bytes())?;
+    println!("wrote {}", profile_path.display());
+    if let Some(dir) = &a.report {
+        crate::tune_report::write(dir, r, &front, by_error, by_time, hv, reference, &cx.gpu, |e| {
+            pictures_of(cx, e)
+        })?;
+    }
+    Ok(())
+}
+
+use crate::tune_report::Shots;
+
+/// The final colour of each evaluation on the first view of each scene, beside the truth.
+fn pictures_of(cx: &Ctx, evals: &[&Evaluation]) -> Result<Shots, Failure> {
+    let cases = cx.cases(cx.a.size, true)?;
+    let gbuffer = GBuffer::new(&cx.gpu, cx.a.size.0, cx.a.size.1)?;
+    let mut out: Shots = Vec::new();
+    for case in &cases {
+        let (w, h) = (case.truth.width, case.truth.height);
+        let truth: Vec<[f32; 4]> = case
+            .truth
+            .color
+            .iter()
+            .map(|c| [c[0], c[1], c[2], 1.0])
+            .collect();
+        let mut shots = vec![("truth".to_string(), w, h, truth)];
+        gbuffer.upload(&cx.gpu, &case.data)?;
+        for (k, e) in evals.iter().enumerate() {
+            let c = Candidate {
+                method: e.method.clone(),
+                variant: e.variant.clone(),
+                settings: e.settings.clone(),
+            };
+            let settings = c.run_settings().with_scene_radius(case.radius);
+            let pass: Box<dyn SsdoPass> = match e.method.as_str() {
+                "none" => {
+                    shots.push((format!("#{k} none"), w, h, none_output(&case.data).color));
+                    continue;
+                }
+                "external" => match cx.externals.iter().find(|x| x.name == e.variant) {
+                    Some(x) => Box::new(ssdo_wgpu::external::ExternalPass::new(
+                        &cx.gpu,
+                        x,
+                        gbuffer.views(),
+                    )?),
+                    None => continue,
+                },
+                _ => methods::create(
+                    &cx.gpu,
+                    &Variant::parse(&e.variant).map_err(Failure::input)?,
+                    gbuffer.views(),
+                )?,
+            };
+            pass.set_frame(&cx.gpu.queue, &SsdoParams::new(&case.frame, &settings));
+            let mut enc = cx.gpu.device.create_command_encoder(&Default::default());
+            pass.encode(&mut enc, None);
+            cx.gpu.queue.submit([enc.finish()]);
+            cx.gpu.wait()?;
+            let o = pass.output().read(&cx.gpu)?;
+            shots.push((format!("#{k} {}", e.method), w, h, o.color));
+        }
+        out.push((format!("{} ({})", case.scene, case.view), shots));
+    }
+    Ok(out)
+}
