@@ -1,7 +1,8 @@
-//! `cargo xtask`: the project's own commands (codegen, validate, bench, test, demo).
+//! `cargo xtask`: the project's own commands (codegen, validate, bench, tune, test, demo).
 
 mod codegen;
 mod provision;
+mod tune;
 mod validate;
 
 use clap::{Parser, Subcommand};
@@ -9,7 +10,7 @@ use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
 #[derive(Parser)]
-#[command(about = "Project tasks: codegen, validate, bench, test, demo")]
+#[command(about = "Project tasks: codegen, validate, bench, tune, test, demo")]
 struct Cli {
     #[command(subcommand)]
     task: Task,
@@ -40,6 +41,13 @@ enum Task {
     /// run every test with an adapter required.
     Test {
         /// Extra arguments for `cargo test`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+    /// The README's sweep: the exhaustive front of the training scenes at 320x180, then the
+    /// other strategies with a quarter of its evaluations, and their hypervolumes.
+    Tune {
+        /// Extra arguments for every `ssdo tune` (e.g. `--adapter NAME`).
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
@@ -101,6 +109,7 @@ fn main() -> ExitCode {
             c.args(["test", "--workspace"]).args(&args).env("SSDO_REQUIRE_ADAPTER", "1");
             run(c, "cargo test --workspace (SSDO_REQUIRE_ADAPTER=1: GPU tests fail without an adapter)")
         }),
+        Task::Tune { args } => provision::ensure(true, true).and_then(|()| tune::run(&args)),
         Task::Demo { args } => provision::ensure(true, false).and_then(|()| run(ssdo(&["demo"], &args), "ssdo demo")),
     };
     match result {

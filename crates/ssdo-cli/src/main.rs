@@ -74,7 +74,7 @@ enum Command {
         json: Option<std::path::PathBuf>,
     },
     /// The main job: render the default scene with every method (PNGs and a contact sheet),
-    /// then benchmark the methods on it (table and JSON).
+    /// benchmark the methods on it (table and JSON), then a short tune report.
     Demo {
         /// Adapter name (substring, case-insensitive).
         #[arg(long)]
@@ -111,7 +111,8 @@ impl From<GpuError> for Failure {
             GpuError::UnknownAdapter { .. }
             | GpuError::Refused { .. }
             | GpuError::Size { .. }
-            | GpuError::External { .. } => 2,
+            | GpuError::External { .. }
+            | GpuError::Profile(_) => 2,
             _ => 1,
         };
         Failure {
@@ -243,30 +244,50 @@ fn scenes() -> Result<(), Failure> {
     Ok(())
 }
 
-/// `ssdo demo`: `ssdo render` then `ssdo bench` on the default scene.
+/// `ssdo demo`: `ssdo render`, `ssdo bench`, then a short `ssdo tune` on the default scene.
 fn demo(adapter: Option<String>, size: (u32, u32), out: std::path::PathBuf) -> Result<(), Failure> {
     use clap::Parser as _;
     let size_arg = format!("{}x{}", size.0, size.1);
-    let mut render = vec![
+    let scene_out = out.join(ssdo_scenes::DEFAULT_SCENE);
+    let render = vec![
         "render".to_string(),
         "--size".into(),
         size_arg.clone(),
         "--out".into(),
+        out.display().to_string(),
     ];
-    render.push(out.display().to_string());
-    let json = out.join(ssdo_scenes::DEFAULT_SCENE).join("bench.json");
-    let mut bench = vec![
+    let bench = vec![
         "bench".to_string(),
         "--size".into(),
         size_arg,
         "--json".into(),
-        json.display().to_string(),
+        scene_out.join("bench.json").display().to_string(),
     ];
-    if let Some(a) = &adapter {
-        render.extend(["--adapter".into(), a.clone()]);
-        bench.extend(["--adapter".into(), a.clone()]);
-    }
-    for args in [render, bench] {
+    // A short sweep: successive halving over every method's variants, 24 screened at 80x45,
+    // the best 8 measured on the scene's three views at 160x90 (about half a minute on
+    // lavapipe; the cache makes a rerun instant).
+    let tune_dir = scene_out.join("tune");
+    let tune: Vec<String> = [
+        "tune", "--method", "all", "--strategy", "halving", "--budget", "8", "--size", "160x90",
+        "--repeats", "3",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([
+        "--cache".into(),
+        tune_dir.join("cache.jsonl").display().to_string(),
+        "--report".into(),
+        tune_dir.display().to_string(),
+        "--json".into(),
+        tune_dir.join("tune.json").display().to_string(),
+        "--out".into(),
+        out.display().to_string(),
+    ])
+    .collect();
+    for mut args in [render, bench, tune] {
+        if let Some(a) = &adapter {
+            args.extend(["--adapter".into(), a.clone()]);
+        }
         let cli =
             Cli::try_parse_from(std::iter::once("ssdo".to_string()).chain(args)).map_err(|e| {
                 Failure {
@@ -277,6 +298,7 @@ fn demo(adapter: Option<String>, size: (u32, u32), out: std::path::PathBuf) -> R
         match cli.command {
             Command::Render(a) => render_cmd::run(&a)?,
             Command::Bench(b) => bench::run(&b)?,
+            Command::Tune(t) => tune_cmd::run(&t)?,
             _ => unreachable!("built above"),
         }
     }

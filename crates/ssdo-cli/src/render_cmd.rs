@@ -69,6 +69,14 @@ pub struct MethodArgs {
     /// settings file's top-level keys and `[external]` table.
     #[arg(long, value_name = "FILE.wgsl")]
     pub external: Vec<PathBuf>,
+    /// A tuned profile (`ssdo tune` writes one): each method runs the most accurate variant
+    /// and settings the profile holds for it within `--budget-ms` (a `--variant` or the
+    /// settings file still win).
+    #[arg(long)]
+    pub profile: Option<PathBuf>,
+    /// The GPU time (ms, as the profile measured it) a profile's pick must fit.
+    #[arg(long, requires = "profile")]
+    pub budget_ms: Option<f64>,
 }
 
 /// Arguments of `ssdo render`.
@@ -195,7 +203,55 @@ impl RunSettings {
 impl MethodArgs {
     /// The methods asked for with their variants.
     pub fn lineup(&self) -> Result<Vec<(Method, Option<Variant>)>, Failure> {
-        lineup(&self.method, &self.variant, self.layers)
+        let mut out = lineup(&self.method, &self.variant, self.layers)?;
+        let named: Vec<Method> = self
+            .variant
+            .iter()
+            .filter_map(|n| Variant::parse(n).ok().and_then(|v| methods::method_of(&v)))
+            .collect();
+        for (m, entry) in self.picks()? {
+            if named.contains(&m) || (m == Method::B && self.layers.is_some()) {
+                continue;
+            }
+            let v = Variant::parse(&entry.variant).map_err(|e| {
+                Failure::input(format!("--profile: the {m} entry: {e}"))
+            })?;
+            if let Some(slot) = out.iter_mut().find(|(k, _)| *k == m) {
+                eprintln!(
+                    "{m}: {} from the profile ({:.3} ms, FLIP {:.4} when tuned)",
+                    entry.variant, entry.gpu_ms, entry.final_flip
+                );
+                slot.1 = Some(v);
+            }
+        }
+        Ok(out)
+    }
+
+    /// The profile's pick for each requested method (a, b, c) that has one within the budget.
+    fn picks(&self) -> Result<Vec<(Method, ssdo_core::ProfileEntry)>, Failure> {
+        let Some(path) = &self.profile else {
+            return Ok(vec![]);
+        };
+        if let Some(b) = self.budget_ms.filter(|b| !(b.is_finite() && *b >= 0.0)) {
+            return Err(Failure::input(format!(
+                "--budget-ms {b}: must be a finite number >= 0"
+            )));
+        }
+        let p = ssdo_core::Profile::load(path).map_err(Failure::input)?;
+        let wanted = lineup(&self.method, &[], None)?;
+        let mut out = Vec::new();
+        for (m, _) in wanted.into_iter().filter(|(m, _)| *m != Method::None) {
+            match p.pick(m.token(), self.budget_ms) {
+                Some(e) => out.push((m, e.clone())),
+                None => eprintln!(
+                    "note: {} has no {m} entry{}; {m} keeps its default",
+                    path.display(),
+                    self.budget_ms
+                        .map_or(String::new(), |b| format!(" within {b} ms"))
+                ),
+            }
+        }
+        Ok(out)
     }
 
     /// The `--external` shaders, loaded and checked (a bad file is exit code 2, named).
@@ -219,7 +275,11 @@ impl MethodArgs {
 
     /// The per-method settings and the radius for `scene` (printed).
     pub fn settings(&self, scene: &Scene) -> Result<RunSettings, Failure> {
-        let s = settings(self.settings.as_deref(), self.radius, scene)?;
+        let mut base = MethodSettings::default();
+        for (m, e) in self.picks()? {
+            *base.get_mut(m) = e.settings().map_err(Failure::input)?;
+        }
+        let s = settings(self.settings.as_deref(), self.radius, scene, base)?;
         eprintln!("radius {} ({})", s.reach.radius, s.reach.source);
         Ok(s)
     }
@@ -253,15 +313,16 @@ pub fn apply_overrides(scene: &mut Scene, a: &SceneArgs) -> Result<(), Failure> 
     scene.camera.validate(&scene.name).map_err(Failure::input)
 }
 
-/// The settings: each method's defaults, then the settings file (top-level keys for every
+/// The settings: `base` (each method's defaults, or a profile's picks), then the settings file (top-level keys for every
 /// method, `[a]`/`[b]`/`[c]` tables for one), then `--radius`; the radius, where neither names
 /// it, is the scene's ([`Scene::reach`]).
 pub fn settings(
     path: Option<&Path>,
     radius: Option<f32>,
     scene: &Scene,
+    base: MethodSettings,
 ) -> Result<RunSettings, Failure> {
-    let mut ms = MethodSettings::default();
+    let mut ms = base;
     let mut external = SsdoSettings::default();
     let mut reach = None;
     if let Some(p) = path {

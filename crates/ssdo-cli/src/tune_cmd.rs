@@ -273,8 +273,7 @@ impl Ctx<'_> {
                 let mut scene = base.clone();
                 scene.camera = camera;
                 let radius = scene.reach().0;
-                let (gbuffer, frame) =
-                    ssdo_wgpu::render_scene(&self.gpu, &scene, size.0, size.1)?;
+                let (gbuffer, frame) = ssdo_wgpu::render_scene(&self.gpu, &scene, size.0, size.1)?;
                 let data = gbuffer.read(&self.gpu)?;
                 let truth = truth_frame(&cache, &scene, size, radius, budget, &data)?;
                 let none = judge(&none_output(&data), &truth)?.0;
@@ -464,7 +463,13 @@ fn measure(
             &SsdoSettings::for_method(Method::A).with_scene_radius(case.radius),
         );
         b.baseline.set_frame(&cx.gpu.queue, &base_params);
-        let t = match measure_methods(&cx.gpu, &[b.baseline.as_ref(), pass.as_ref()], 1, b.repeats, |_, _| {}) {
+        let t = match measure_methods(
+            &cx.gpu,
+            &[b.baseline.as_ref(), pass.as_ref()],
+            1,
+            b.repeats,
+            |_, _| {},
+        ) {
             Ok(t) => t,
             Err(e) => return Ok(failed(e)),
         };
@@ -622,12 +627,14 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
         m
     };
     if a.repeats == 0 {
-        return Err(Failure::input("--repeats 0: at least 1 timed run is needed"));
+        return Err(Failure::input(
+            "--repeats 0: at least 1 timed run is needed",
+        ));
     }
     let mut strategy =
         ssdo_tune::strategy::by_name(&a.strategy, a.budget, a.seed).map_err(Failure::input)?;
-    let shard = Shard::resolve(a.shard.as_deref(), |k| std::env::var(k).ok())
-        .map_err(Failure::input)?;
+    let shard =
+        Shard::resolve(a.shard.as_deref(), |k| std::env::var(k).ok()).map_err(Failure::input)?;
     let hv_ref = match &a.hv_reference {
         None => None,
         Some(s) => {
@@ -638,7 +645,11 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
                 .map_err(|_| Failure::input(format!("--hv-reference `{s}`: must be RATIO,FLIP")))?;
             match v[..] {
                 [t, e] if t > 0.0 && e > 0.0 => Some(Point { time: t, error: e }),
-                _ => return Err(Failure::input(format!("--hv-reference `{s}`: must be two positive numbers RATIO,FLIP"))),
+                _ => {
+                    return Err(Failure::input(format!(
+                        "--hv-reference `{s}`: must be two positive numbers RATIO,FLIP"
+                    )));
+                }
             }
         }
     };
@@ -707,7 +718,9 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
     let info = &gpu.info;
     let cx = Ctx {
         a,
-        driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
+        driver: format!("{} {}", info.driver, info.driver_info)
+            .trim()
+            .to_string(),
         backend: format!("{:?}", info.backend).to_ascii_lowercase(),
         gpu,
         externals,
@@ -723,7 +736,11 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
     let stale = cache
         .records()
         .filter(|r| r.key.adapter == cx.gpu.name())
-        .filter(|r| code_of.get(&r.key.variant).is_some_and(|h| *h != r.key.code))
+        .filter(|r| {
+            code_of
+                .get(&r.key.variant)
+                .is_some_and(|h| *h != r.key.code)
+        })
         .count();
     if stale > 0 {
         eprintln!(
@@ -768,20 +785,21 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
         }
         // Grouped by variant, so each variant's passes are built once per batch.
         asks.sort_by(|x, y| {
-            (x.fidelity == Fidelity::Full, &candidates[x.index].variant, x.index).cmp(&(
-                y.fidelity == Fidelity::Full,
-                &candidates[y.index].variant,
-                y.index,
-            ))
+            (
+                x.fidelity == Fidelity::Full,
+                &candidates[x.index].variant,
+                x.index,
+            )
+                .cmp(&(
+                    y.fidelity == Fidelity::Full,
+                    &candidates[y.index].variant,
+                    y.index,
+                ))
         });
         for ask in asks {
-            if !benches.contains_key(&ask.fidelity) {
-                bar.suspend(|| -> Result<(), Failure> {
-                    eprintln!("preparing the {:?} views", ask.fidelity);
-                    Ok(())
-                })?;
-                let b = cx.bench(ask.fidelity)?;
-                benches.insert(ask.fidelity, b);
+            if let std::collections::hash_map::Entry::Vacant(slot) = benches.entry(ask.fidelity) {
+                bar.suspend(|| eprintln!("preparing the {:?} views", ask.fidelity));
+                slot.insert(cx.bench(ask.fidelity)?);
             }
             let b = benches.get_mut(&ask.fidelity).expect("inserted");
             let c = &candidates[ask.index];
@@ -811,10 +829,13 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
             }
             let refs: Vec<&Record> = records.iter().collect();
             let e = Evaluation::join(ask.index, c, ask.fidelity, &refs);
-            seen.insert((ask.index, ask.fidelity), e.valid().then(|| Point {
-                time: e.paired_ratio,
-                error: e.final_flip,
-            }));
+            seen.insert(
+                (ask.index, ask.fidelity),
+                e.valid().then_some(Point {
+                    time: e.paired_ratio,
+                    error: e.final_flip,
+                }),
+            );
             evals.insert((ask.index, ask.fidelity), e);
         }
     }
@@ -854,7 +875,11 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
                     })
             })
             .collect();
-        if v.is_empty() { 0.0 } else { Stats::of(&v).median }
+        if v.is_empty() {
+            0.0
+        } else {
+            Stats::of(&v).median
+        }
     };
     let mut full: Vec<Evaluation> = evals
         .into_values()
@@ -875,7 +900,15 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
         baseline_ms,
         candidates: candidates.len(),
     };
-    report(&cx, &result, hv_ref, n_evals, measured, cached, shard.map(|s| s.0))
+    report(
+        &cx,
+        &result,
+        hv_ref,
+        n_evals,
+        measured,
+        cached,
+        shard.map(|s| s.0),
+    )
 }
 
 /// The first 70 characters of an id, for the progress line.
@@ -930,12 +963,14 @@ fn report(
         r.evals.len()
     );
     println!(
-        "front (time = ratio to {} x its median {:.3} ms, run by run; FLIP = mean over {} views):",
-        "the default SSDO-A",
+        "front (time = ratio to the default SSDO-A x its median {:.3} ms, run by run; FLIP = mean over {} views):",
         r.baseline_ms,
         r.evals.first().map_or(0, |e| e.views)
     );
-    println!("{:>9} {:>7} {:>8}  {:<8} variant / settings", "ms", "x base", "FLIP", "method");
+    println!(
+        "{:>9} {:>7} {:>8}  {:<8} variant / settings",
+        "ms", "x base", "FLIP", "method"
+    );
     for e in &front {
         println!(
             "{:>9.3} {:>7.3} {:>8.5}  {:<8} {}",
@@ -952,16 +987,25 @@ fn report(
         );
     }
     if let (Some(b), Some(e)) = (a.error_budget, by_error) {
-        println!("fastest with FLIP <= {b}: {} ({:.3} ms, FLIP {:.5})", e.variant, e.gpu_ms_median, e.final_flip);
+        println!(
+            "fastest with FLIP <= {b}: {} ({:.3} ms, FLIP {:.5})",
+            e.variant, e.gpu_ms_median, e.final_flip
+        );
     } else if let Some(b) = a.error_budget {
         println!("fastest with FLIP <= {b}: none reaches it");
     }
     if let (Some(b), Some(e)) = (a.time_budget, by_time) {
-        println!("most accurate within {b} ms: {} ({:.3} ms, FLIP {:.5})", e.variant, e.gpu_ms_median, e.final_flip);
+        println!(
+            "most accurate within {b} ms: {} ({:.3} ms, FLIP {:.5})",
+            e.variant, e.gpu_ms_median, e.final_flip
+        );
     } else if let Some(b) = a.time_budget {
         println!("most accurate within {b} ms: nothing fits");
     }
-    println!("hypervolume {hv:.6} (reference: ratio {:.4}, FLIP {:.5})", reference.time, reference.error);
+    println!(
+        "hypervolume {hv:.6} (reference: ratio {:.4}, FLIP {:.5})",
+        reference.time, reference.error
+    );
     for e in all.iter().filter(|e| !e.valid()).take(5) {
         if let Some((k, m)) = &e.failure {
             println!("failed ({}): {}: {}", k.token(), e.variant, m);
@@ -1021,9 +1065,17 @@ fn report(
     crate::write_file(&profile_path, profile.to_toml().as_bytes())?;
     println!("wrote {}", profile_path.display());
     if let Some(dir) = &a.report {
-        crate::tune_report::write(dir, r, &front, by_error, by_time, hv, reference, &cx.gpu, |e| {
-            pictures_of(cx, e)
-        })?;
+        crate::tune_report::write(
+            dir,
+            r,
+            &front,
+            by_error,
+            by_time,
+            hv,
+            reference,
+            &cx.gpu,
+            |e| pictures_of(cx, e),
+        )?;
     }
     Ok(())
 }

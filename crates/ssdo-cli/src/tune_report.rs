@@ -147,10 +147,20 @@ pub fn write(
         }
     }
     if let (Some(b), Some(e)) = (a.error_budget, by_error) {
-        let _ = writeln!(w, "\nFastest with FLIP at most {b}: `{}` ({:.3} ms).", id(e), e.gpu_ms_median);
+        let _ = writeln!(
+            w,
+            "\nFastest with FLIP at most {b}: `{}` ({:.3} ms).",
+            id(e),
+            e.gpu_ms_median
+        );
     }
     if let (Some(b), Some(e)) = (a.time_budget, by_time) {
-        let _ = writeln!(w, "\nMost accurate within {b} ms: `{}` (FLIP {:.5}).", id(e), e.final_flip);
+        let _ = writeln!(
+            w,
+            "\nMost accurate within {b} ms: `{}` (FLIP {:.5}).",
+            id(e),
+            e.final_flip
+        );
     }
     let mut scenes: Vec<String> = r
         .evals
@@ -162,16 +172,28 @@ pub fn write(
     let _ = writeln!(w, "\n## Per scene\n");
     for s in &scenes {
         let file = format!("plot-{s}.svg");
-        plot(&dir.join(&file), &format!("{s} ({})", r.adapter), &all, Some(s))?;
+        plot(
+            &dir.join(&file),
+            &format!("{s} ({})", r.adapter),
+            &all,
+            Some(s),
+        )?;
         let _ = writeln!(w, "![{s}]({file})\n");
     }
-    plot(&dir.join("plot.svg"), &format!("all scenes ({})", r.adapter), &all, None)?;
+    plot(
+        &dir.join("plot.svg"),
+        &format!("all scenes ({})", r.adapter),
+        &all,
+        None,
+    )?;
     let shots = pictures(front)?;
     let _ = writeln!(w, "## The front beside the truth\n");
     for (k, (title, row)) in shots.iter().enumerate() {
         let pics: Vec<(String, Picture)> = row
             .iter()
-            .map(|(label, pw, ph, texels)| (label.clone(), Picture::from_linear(*pw, *ph, texels, 1.0)))
+            .map(|(label, pw, ph, texels)| {
+                (label.clone(), Picture::from_linear(*pw, *ph, texels, 1.0))
+            })
             .collect();
         let file = format!("front-{k}.png");
         contact_sheet(&[pics]).save(&dir.join(&file))?;
@@ -179,10 +201,19 @@ pub fn write(
     }
     let failed: Vec<&&Evaluation> = all.iter().filter(|e| !e.valid()).collect();
     if !failed.is_empty() {
-        let _ = writeln!(w, "## Failed\n\n| candidate | kind | message |\n|---|---|---|");
+        let _ = writeln!(
+            w,
+            "## Failed\n\n| candidate | kind | message |\n|---|---|---|"
+        );
         for e in failed {
             if let Some((k, m)) = &e.failure {
-                let _ = writeln!(w, "| `{}` | {} | {} |", id(e), k.token(), m.replace('|', "/"));
+                let _ = writeln!(
+                    w,
+                    "| `{}` | {} | {} |",
+                    id(e),
+                    k.token(),
+                    m.replace('|', "/")
+                );
             }
         }
     }
@@ -196,7 +227,11 @@ pub fn write(
             let _ = writeln!(w, "| `{}` | {} |", x.variant, x.reason.replace('|', "/"));
         }
         if r.refused.len() > 50 {
-            let _ = writeln!(w, "\n... and {} more (the JSON lists all).", r.refused.len() - 50);
+            let _ = writeln!(
+                w,
+                "\n... and {} more (the JSON lists all).",
+                r.refused.len() - 50
+            );
         }
     }
     let path = dir.join("report.md");
@@ -221,7 +256,13 @@ fn plot(path: &Path, title: &str, all: &[&Evaluation], scene: Option<&str>) -> R
         .filter(|(_, e)| e.valid() && err(e).is_finite())
         .map(|(k, e)| (k, e.gpu_ms_median, err(e), e.method.as_str()))
         .collect();
-    let as_points: Vec<Point> = pts.iter().map(|p| Point { time: p.1, error: p.2 }).collect();
+    let as_points: Vec<Point> = pts
+        .iter()
+        .map(|p| Point {
+            time: p.1,
+            error: p.2,
+        })
+        .collect();
     let front: Vec<usize> = ssdo_tune::pareto::front(&as_points);
     let x_hi = pts.iter().map(|p| p.1).fold(0.0, f64::max).max(1e-3) * 1.1;
     let y_lo = pts.iter().map(|p| p.2).fold(f64::MAX, f64::min).min(1.0) * 0.95;
@@ -257,9 +298,16 @@ fn plot(path: &Path, title: &str, all: &[&Evaluation], scene: Option<&str>) -> R
         }
         let col = colour(m);
         chart
-            .draw_series(mine.iter().map(|p| Circle::new((p.1, p.2), 3, col.mix(0.6).filled())))
+            .draw_series(
+                mine.iter()
+                    .map(|p| Circle::new((p.1, p.2), 3, col.mix(0.6).filled())),
+            )
             .map_err(|e| fail(e.to_string()))?
-            .label(if m == "none" { "none".to_string() } else { format!("SSDO-{}", m.to_uppercase()) })
+            .label(if m == "none" {
+                "none".to_string()
+            } else {
+                format!("SSDO-{}", m.to_uppercase())
+            })
             .legend(move |(x, y)| Circle::new((x + 8, y), 4, col.filled()));
     }
     let line: Vec<(f64, f64)> = front.iter().map(|&i| (pts[i].1, pts[i].2)).collect();
@@ -269,12 +317,19 @@ fn plot(path: &Path, title: &str, all: &[&Evaluation], scene: Option<&str>) -> R
         .label("front")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
     chart
-        .draw_series(line.iter().map(|&p| Circle::new(p, 6, BLACK.stroke_width(2))))
+        .draw_series(
+            line.iter()
+                .map(|&p| Circle::new(p, 6, BLACK.stroke_width(2))),
+        )
         .map_err(|e| fail(e.to_string()))?;
     // Every point labelled by its index in the JSON's `results`.
     chart
         .draw_series(pts.iter().map(|p| {
-            Text::new(format!("{}", p.0), (p.1, p.2), ("sans-serif", 9).into_font().color(&BLACK.mix(0.7)))
+            Text::new(
+                format!("{}", p.0),
+                (p.1, p.2),
+                ("sans-serif", 9).into_font().color(&BLACK.mix(0.7)),
+            )
         }))
         .map_err(|e| fail(e.to_string()))?;
     chart

@@ -48,8 +48,21 @@ fn dir(name: &str) -> PathBuf {
 fn sweep(d: &Path, cache: &Path, extra: &[&str]) -> Command {
     let mut c = ssdo();
     c.args([
-        "tune", "--scene", "cornell", "--view", "main", "--size", "48x27", "--repeats", "2",
-        "--samples", "64", "--noise", "0.05", "--max-samples", "128",
+        "tune",
+        "--scene",
+        "cornell",
+        "--view",
+        "main",
+        "--size",
+        "48x27",
+        "--repeats",
+        "2",
+        "--samples",
+        "64",
+        "--noise",
+        "0.05",
+        "--max-samples",
+        "128",
     ])
     .arg("--out")
     .arg(d)
@@ -108,9 +121,20 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
     let d = dir("sigint");
     let cache = d.join("cache.jsonl");
     // none + 24 C variants x 2 radius scales: 49 measurements of one view.
-    let space = ["--method", "none,c", "--settings", "radius_scale", "--levels", "1"];
+    let space = [
+        "--method",
+        "none,c",
+        "--settings",
+        "radius_scale",
+        "--levels",
+        "1",
+    ];
     let mut c = sweep(&d, &cache, &space);
-    let mut child = c.stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let mut child = c
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
     let start = Instant::now();
     loop {
         let n = std::fs::read_to_string(&cache).map_or(0, |t| t.lines().count());
@@ -118,7 +142,10 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
             break;
         }
         assert!(start.elapsed() < Duration::from_secs(300), "no progress");
-        assert!(child.try_wait().unwrap().is_none(), "the sweep ended before the interrupt");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep ended before the interrupt"
+        );
         std::thread::sleep(Duration::from_millis(50));
     }
     let kill = Command::new("kill")
@@ -129,15 +156,26 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{err}");
-    assert!(err.contains("interrupted") && err.contains("resume"), "{err}");
+    assert!(
+        err.contains("interrupted") && err.contains("resume"),
+        "{err}"
+    );
     let before = keys(&cache);
-    assert!(before.len() >= 8 && before.len() < 49, "{} lines", before.len());
+    assert!(
+        before.len() >= 8 && before.len() < 49,
+        "{} lines",
+        before.len()
+    );
     let json_path = d.join("r.json");
     let mut c = sweep(&d, &cache, &space);
     c.arg("--json").arg(&json_path);
     ok(c);
     let after = keys(&cache);
-    assert_eq!(&after[..before.len()], &before[..], "earlier lines are kept as they were");
+    assert_eq!(
+        &after[..before.len()],
+        &before[..],
+        "earlier lines are kept as they were"
+    );
     let unique: BTreeSet<&String> = after.iter().collect();
     assert_eq!(unique.len(), after.len(), "a measurement was repeated");
     assert_eq!(after.len(), 49);
@@ -149,7 +187,13 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
     let front = r["front"].as_array().unwrap();
     assert!(!front.is_empty());
     for f in front {
-        for k in ["method", "variant", "settings", "gpu_ms_median", "final_flip"] {
+        for k in [
+            "method",
+            "variant",
+            "settings",
+            "gpu_ms_median",
+            "final_flip",
+        ] {
             assert!(f.get(k).is_some(), "front row lacks {k}: {f}");
         }
     }
@@ -185,7 +229,10 @@ fn corrupt_and_torn_lines_are_reported_and_skipped() {
     assert!(err.contains(":3: skipped"), "{err}");
     assert!(err.contains(&format!(":{n}: skipped")), "{err}");
     let r = json(&json_path);
-    assert_eq!(r["measured"], 2, "the two lost measurements are taken again");
+    assert_eq!(
+        r["measured"], 2,
+        "the two lost measurements are taken again"
+    );
     assert_eq!(r["cached"].as_u64().unwrap() as usize, n - 2);
     // The file now holds every measurement once (beside the two bad lines).
     let good: BTreeSet<String> = std::fs::read_to_string(&cache)
@@ -203,26 +250,48 @@ fn three_shards_merged_hold_exactly_the_unsharded_run_and_t4_validates() {
         return;
     }
     let d = dir("shards");
-    let external = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/external/plain-ao.wgsl");
-    let space = ["--method", "none,c", "--filter", "none,-k3-,-k5-", "--external", external];
+    let external = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/external/plain-ao.wgsl"
+    );
+    let space = [
+        "--method",
+        "none,c",
+        "--filter",
+        "none,-k3-,-k5-",
+        "--external",
+        external,
+    ];
     let whole = d.join("whole.jsonl");
     let t4 = d.join("t4.json");
     let report = d.join("report");
     let json_path = d.join("whole.json");
     let mut c = sweep(&d, &whole, &space);
-    c.arg("--t4").arg(&t4).arg("--report").arg(&report).arg("--json").arg(&json_path);
+    c.arg("--t4")
+        .arg(&t4)
+        .arg("--report")
+        .arg(&report)
+        .arg("--json")
+        .arg(&json_path);
     ok(c);
     let r = json(&json_path);
     assert!(
-        r["results"].as_array().unwrap().iter().any(|e| e["method"] == "external"
-            && e["final_flip"].as_f64().is_some_and(f64::is_finite)),
+        r["results"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e["method"] == "external"
+                && e["final_flip"].as_f64().is_some_and(f64::is_finite)),
         "the external shader is scored: {}",
         r["results"]
     );
     for f in ["report.md", "plot.svg", "plot-cornell.svg", "front-0.png"] {
         assert!(report.join(f).exists(), "{f} missing");
     }
-    assert!(d.join("profile.toml").exists(), "the profile goes beside the cache");
+    assert!(
+        d.join("profile.toml").exists(),
+        "the profile goes beside the cache"
+    );
     let shards: Vec<PathBuf> = (0..3).map(|k| d.join(format!("shard{k}.jsonl"))).collect();
     // One shard by flag, one as a Slurm array task, one as a Kubernetes Indexed Job pod.
     let mut c = sweep(&d, &shards[0], &space);
@@ -239,10 +308,16 @@ fn three_shards_merged_hold_exactly_the_unsharded_run_and_t4_validates() {
     c.envs([("JOB_COMPLETION_INDEX", "2"), ("SSDO_SHARDS", "3")]);
     ok(c);
     let sizes: Vec<usize> = shards.iter().map(|s| keys(s).len()).collect();
-    assert!(sizes.iter().all(|&n| n > 0), "every shard has work: {sizes:?}");
+    assert!(
+        sizes.iter().all(|&n| n > 0),
+        "every shard has work: {sizes:?}"
+    );
     let merged = d.join("merged.jsonl");
     let mut c = ssdo();
-    c.args(["tune", "merge"]).args(&shards).arg("--out").arg(&merged);
+    c.args(["tune", "merge"])
+        .args(&shards)
+        .arg("--out")
+        .arg(&merged);
     ok(c);
     let a: BTreeSet<String> = keys(&whole).into_iter().collect();
     let b: Vec<String> = keys(&merged);
@@ -271,7 +346,10 @@ fn bad_tune_arguments_name_the_value() {
         let o = run(sweep(&d, &d.join("c.jsonl"), args));
         let err = String::from_utf8_lossy(&o.stderr);
         // 2 = bad input; 3 = no adapter (the space is checked against the device's limits).
-        assert!(matches!(o.status.code(), Some(2) | Some(3)), "{args:?}: {err}");
+        assert!(
+            matches!(o.status.code(), Some(2) | Some(3)),
+            "{args:?}: {err}"
+        );
         if o.status.code() == Some(2) {
             assert!(err.contains(needle), "{args:?}: {err}");
         }

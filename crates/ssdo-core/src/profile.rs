@@ -180,14 +180,30 @@ mod tests {
         assert!(q.pick("a", None).is_none());
         let s = q.pick("c", None).unwrap().settings().unwrap();
         assert_eq!(s.radius_scale, 0.5);
-        assert_eq!(s.edge_threshold, SsdoSettings::for_method(Method::C).edge_threshold);
+        assert_eq!(
+            s.edge_threshold,
+            SsdoSettings::for_method(Method::C).edge_threshold
+        );
         // A bad setting and another version are refused by name.
         let bad = p.to_toml().replace("radius_scale", "radious");
         std::fs::write(&path, bad).unwrap();
-        assert!(Profile::load(&path).unwrap_err().to_string().contains("radious"));
+        assert!(
+            Profile::load(&path)
+                .unwrap_err()
+                .to_string()
+                .contains("radious")
+        );
         std::fs::write(&path, p.to_toml().replace("version = 1", "version = 7")).unwrap();
-        assert!(matches!(Profile::load(&path), Err(ProfileError::Version { found: 7, .. })));
+        assert!(matches!(
+            Profile::load(&path),
+            Err(ProfileError::Version { found: 7, .. })
+        ));
         std::fs::write(&path, "entry = 3").unwrap();
-        assert!(Profile::load(&path).unwrap_err().to_string().contains("p.toml"));
+        assert!(
+            Profile::load(&path)
+                .unwrap_err()
+                .to_string()
+                .contains("p.toml")
+        );
     }
 }

@@ -365,10 +365,7 @@ pub struct MergeReport {
 
 /// Joins `inputs` into one cache at `out` (written whole, then renamed into place). Each
 /// input's problems are returned for the user; a missing input is an error.
-pub fn merge(
-    inputs: &[PathBuf],
-    out: &Path,
-) -> Result<(MergeReport, Vec<String>), CacheError> {
+pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(MergeReport, Vec<String>), CacheError> {
     let mut warnings = Vec::new();
     let mut seen = std::collections::HashSet::new();
     let mut text = String::new();
@@ -381,7 +378,10 @@ pub fn merge(
                 report.duplicates += 1;
                 continue;
             }
-            *report.per_adapter.entry(rec.key.adapter.clone()).or_default() += 1;
+            *report
+                .per_adapter
+                .entry(rec.key.adapter.clone())
+                .or_default() += 1;
             report.records += 1;
             text.push_str(&serde_json::to_string(&rec).expect("a record serialises"));
             text.push('\n');
@@ -431,7 +431,10 @@ mod tests {
             paired_ratio: Some(0.5),
             runs_ms: vec![1.0, 1.1],
             build_s: 0.1,
-            reference: Some(ReferenceGate { rms: 1e-4, ok: true }),
+            reference: Some(ReferenceGate {
+                rms: 1e-4,
+                ok: true,
+            }),
         }
     }
 
@@ -505,7 +508,11 @@ mod tests {
         assert_eq!(r.duplicates, 1);
         assert_eq!(r.per_adapter["gpu"], 2);
         assert_eq!(r.per_adapter["cpu"], 1);
-        assert!(warnings.iter().any(|w| w.contains("another format version")));
+        assert!(
+            warnings
+                .iter()
+                .any(|w| w.contains("another format version"))
+        );
         let c = Cache::open(&out).unwrap();
         match &c.get(&key(1, "gpu")).unwrap().outcome {
             Outcome::Ok { flip, .. } => assert_eq!(*flip, 0.2, "the first input wins"),

@@ -2,7 +2,7 @@
 //! the views), or the failure that stopped it; and the results a sweep reports (the front,
 //! the pick under an error budget, the pick under a time budget).
 
-use crate::cache::{FailureKind, Outcome, ReferenceGate, Record};
+use crate::cache::{FailureKind, Outcome, Record, ReferenceGate};
 use crate::pareto::{Point, front};
 use crate::space::Candidate;
 use crate::strategy::Fidelity;
@@ -171,7 +171,10 @@ pub fn fastest_within<'a>(evals: &[&'a Evaluation], budget: f64) -> Option<&'a E
 }
 
 /// The most accurate valid evaluation with time at most `budget_ms`.
-pub fn most_accurate_within<'a>(evals: &[&'a Evaluation], budget_ms: f64) -> Option<&'a Evaluation> {
+pub fn most_accurate_within<'a>(
+    evals: &[&'a Evaluation],
+    budget_ms: f64,
+) -> Option<&'a Evaluation> {
     evals
         .iter()
         .copied()
@@ -213,7 +216,10 @@ mod tests {
                 paired_ratio: ms.map(|_| 0.5),
                 runs_ms: vec![],
                 build_s: 0.0,
-                reference: Some(ReferenceGate { rms: 0.1, ok: gate_ok }),
+                reference: Some(ReferenceGate {
+                    rms: 0.1,
+                    ok: gate_ok,
+                }),
             },
             at: 0,
         }
@@ -229,7 +235,11 @@ mod tests {
 
     #[test]
     fn joins_views_into_means_and_a_failed_gate_invalidates() {
-        let rs = [rec("x", 0.1, Some(1.0), true), rec("y", 0.3, None, true), rec("y", 0.5, None, true)];
+        let rs = [
+            rec("x", 0.1, Some(1.0), true),
+            rec("y", 0.3, None, true),
+            rec("y", 0.5, None, true),
+        ];
         let refs: Vec<&Record> = rs.iter().collect();
         let mut e = Evaluation::join(0, &cand(), Fidelity::Full, &refs);
         assert!(e.valid());

@@ -127,12 +127,22 @@ mod tests {
 
     #[test]
     fn front_keeps_exactly_the_non_dominated() {
-        let pts = [p(1.0, 5.0), p(2.0, 3.0), p(3.0, 4.0), p(4.0, 1.0), p(2.0, 3.0), p(f64::NAN, 0.0)];
+        let pts = [
+            p(1.0, 5.0),
+            p(2.0, 3.0),
+            p(3.0, 4.0),
+            p(4.0, 1.0),
+            p(2.0, 3.0),
+            p(f64::NAN, 0.0),
+        ];
         assert_eq!(front(&pts), vec![0, 1, 3]);
         let r = ranks(&pts);
         assert_eq!(r[0], 0);
         assert_eq!(r[2], 2, "dominated by the duplicate too");
-        assert_eq!(r[4], 1, "a duplicate is dominated by nothing but ranks after its twin");
+        assert_eq!(
+            r[4], 1,
+            "a duplicate is dominated by nothing but ranks after its twin"
+        );
         // Brute force: a front member is dominated by no point.
         for &i in &front(&pts) {
             assert!(!pts.iter().any(|q| q.dominates(&pts[i])));

@@ -100,7 +100,9 @@ mod tests {
 
     #[test]
     fn shards_partition_the_ids() {
-        let ids: Vec<String> = (0..300).map(|i| format!("ssdo-a-s{i} radius_scale=1")).collect();
+        let ids: Vec<String> = (0..300)
+            .map(|i| format!("ssdo-a-s{i} radius_scale=1"))
+            .collect();
         let shards: Vec<Shard> = (0..3).map(|k| Shard::new(k, 3).unwrap()).collect();
         for id in &ids {
             assert_eq!(shards.iter().filter(|s| s.holds(id)).count(), 1, "{id}");
@@ -117,9 +119,8 @@ mod tests {
         assert!(Shard::parse("3/3").unwrap_err().contains("not below"));
         assert!(Shard::parse("1").unwrap_err().contains("K/N"));
         assert!(Shard::parse("a/3").unwrap_err().contains("`a`"));
-        let env = |m: HashMap<&'static str, &'static str>| {
-            move |k: &str| m.get(k).map(|v| v.to_string())
-        };
+        let env =
+            |m: HashMap<&'static str, &'static str>| move |k: &str| m.get(k).map(|v| v.to_string());
         let slurm = env(HashMap::from([
             ("SLURM_ARRAY_TASK_ID", "5"),
             ("SLURM_ARRAY_TASK_COUNT", "4"),
@@ -129,12 +130,25 @@ mod tests {
             Shard::resolve(None, slurm).unwrap(),
             Some((Shard { index: 2, count: 4 }, "SLURM_ARRAY_TASK_ID"))
         );
-        let k8s = env(HashMap::from([("JOB_COMPLETION_INDEX", "0"), ("SSDO_SHARDS", "2")]));
+        let k8s = env(HashMap::from([
+            ("JOB_COMPLETION_INDEX", "0"),
+            ("SSDO_SHARDS", "2"),
+        ]));
         assert_eq!(Shard::resolve(None, k8s).unwrap().unwrap().0.count, 2);
         let half = env(HashMap::from([("JOB_COMPLETION_INDEX", "0")]));
-        assert!(Shard::resolve(None, half).unwrap_err().contains("SSDO_SHARDS"));
+        assert!(
+            Shard::resolve(None, half)
+                .unwrap_err()
+                .contains("SSDO_SHARDS")
+        );
         assert_eq!(Shard::resolve(None, env(HashMap::new())).unwrap(), None);
-        let both = env(HashMap::from([("JOB_COMPLETION_INDEX", "1"), ("SSDO_SHARDS", "2")]));
-        assert_eq!(Shard::resolve(Some("0/5"), both).unwrap().unwrap().0.count, 5);
+        let both = env(HashMap::from([
+            ("JOB_COMPLETION_INDEX", "1"),
+            ("SSDO_SHARDS", "2"),
+        ]));
+        assert_eq!(
+            Shard::resolve(Some("0/5"), both).unwrap().unwrap().0.count,
+            5
+        );
     }
 }

@@ -158,12 +158,7 @@ pub fn build(spec: &SpaceSpec, limits: &DeviceLimits) -> Result<Space, SpaceErro
         .collect::<Result<_, _>>()?;
     for r in &ranges {
         if !spec.methods.iter().any(|m| r.methods.contains(m)) {
-            let list = |ms: &[Method]| {
-                ms.iter()
-                    .map(|m| m.token())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
+            let list = |ms: &[Method]| ms.iter().map(|m| m.token()).collect::<Vec<_>>().join(", ");
             return Err(SpaceError::Unused {
                 name: r.name.into(),
                 methods: list(&spec.methods),
@@ -304,7 +299,10 @@ mod tests {
         let e = build(&spec(&[Method::A], &["radious"], 2), &l).unwrap_err();
         assert!(e.to_string().contains("radious"), "{e}");
         let e = build(&spec(&[Method::B], &["depth_bias"], 2), &l).unwrap_err();
-        assert!(e.to_string().contains("depth_bias") && e.to_string().contains("b"), "{e}");
+        assert!(
+            e.to_string().contains("depth_bias") && e.to_string().contains("b"),
+            "{e}"
+        );
         let e = build(&spec(&[Method::A], &[], 99), &l).unwrap_err();
         assert!(e.to_string().contains("99"), "{e}");
         let mut s = spec(&[Method::A], &[], 0);

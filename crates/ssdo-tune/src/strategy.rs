@@ -149,7 +149,12 @@ impl Strategy for Halving {
             2 => {
                 let ok: Vec<(usize, Point)> = idx
                     .iter()
-                    .filter_map(|&i| seen.get(&(i, Fidelity::Low)).copied().flatten().map(|p| (i, p)))
+                    .filter_map(|&i| {
+                        seen.get(&(i, Fidelity::Low))
+                            .copied()
+                            .flatten()
+                            .map(|p| (i, p))
+                    })
                     .collect();
                 best_by_rank(&ok, self.budget)
                     .into_iter()
@@ -240,7 +245,12 @@ impl Strategy for Evolve {
         let parents: Vec<(usize, Point)> = self
             .asked
             .iter()
-            .filter_map(|&i| seen.get(&(i, Fidelity::Full)).copied().flatten().map(|p| (i, p)))
+            .filter_map(|&i| {
+                seen.get(&(i, Fidelity::Full))
+                    .copied()
+                    .flatten()
+                    .map(|p| (i, p))
+            })
             .collect();
         let mut sorted: Vec<usize> = self.asked.iter().copied().collect();
         sorted.sort_unstable();
@@ -259,7 +269,8 @@ impl Strategy for Evolve {
         let mut order: Vec<usize> = (0..parents.len()).collect();
         order.sort_by_key(|&k| parents[k].0);
         let better = |a: usize, b: usize| {
-            if (r[a], std::cmp::Reverse(ordered(c[a]))) <= (r[b], std::cmp::Reverse(ordered(c[b]))) {
+            if (r[a], std::cmp::Reverse(ordered(c[a]))) <= (r[b], std::cmp::Reverse(ordered(c[b])))
+            {
                 a
             } else {
                 b
@@ -335,7 +346,11 @@ impl Strategy for Evolve {
 
 /// A total order key for crowding distances (infinity largest).
 fn ordered(x: f64) -> u64 {
-    if x.is_infinite() { u64::MAX } else { (x * 1e9) as u64 }
+    if x.is_infinite() {
+        u64::MAX
+    } else {
+        (x * 1e9) as u64
+    }
 }
 
 #[cfg(test)]
@@ -440,7 +455,10 @@ mod tests {
             e += hv(&run(by_name("evolve", 100, seed).unwrap().as_mut(), &sp).0) / 8.0;
             r += hv(&run(by_name("random", 100, seed).unwrap().as_mut(), &sp).0) / 8.0;
         }
-        eprintln!("mean hypervolume ratio with 100 of {}: evolve {e:.4}, random {r:.4}", sp.len());
+        eprintln!(
+            "mean hypervolume ratio with 100 of {}: evolve {e:.4}, random {r:.4}",
+            sp.len()
+        );
         assert!(e > r, "evolve {e} vs random {r} over 8 seeds");
         assert!(!front(&all).is_empty());
     }

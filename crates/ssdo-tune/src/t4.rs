@@ -150,7 +150,10 @@ mod tests {
             paired_ratio: Some(0.5),
             runs_ms: vec![1.4, 1.5, 1.6],
             build_s: 0.2,
-            reference: Some(ReferenceGate { rms: 1e-4, ok: true }),
+            reference: Some(ReferenceGate {
+                rms: 1e-4,
+                ok: true,
+            }),
         });
         let bad_ref = eval(Outcome::Ok {
             flip: 0.05,
@@ -160,7 +163,10 @@ mod tests {
             paired_ratio: None,
             runs_ms: vec![],
             build_s: 0.0,
-            reference: Some(ReferenceGate { rms: 0.5, ok: false }),
+            reference: Some(ReferenceGate {
+                rms: 0.5,
+                ok: false,
+            }),
         });
         let failed = eval(Outcome::Failed {
             kind: crate::cache::FailureKind::Build,
@@ -195,7 +201,10 @@ mod tests {
         assert_eq!(kinds, ["correct", "correctness", "compile", "constraints"]);
         // A result without `invalidity`, or with a kind T4 does not know, is refused.
         let mut broken = doc.clone();
-        broken["results"][0].as_object_mut().unwrap().remove("invalidity");
+        broken["results"][0]
+            .as_object_mut()
+            .unwrap()
+            .remove("invalidity");
         assert!(!v.is_valid(&broken));
         let mut broken = doc.clone();
         broken["results"][1]["invalidity"] = json!("slow");

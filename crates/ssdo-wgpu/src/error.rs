@@ -66,6 +66,9 @@ pub enum GpuError {
         reason: String,
     },
     /// A readback failed.
+    /// A tuned profile that names something this build cannot run.
+    #[error("profile: {0}")]
+    Profile(String),
     #[error("reading back {what} failed: {message}")]
     Readback {
         /// What was read.

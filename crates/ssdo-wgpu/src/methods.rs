@@ -5,7 +5,7 @@ use crate::error::GpuError;
 use crate::gbuffer::GBufferViews;
 use crate::pass::SsdoPass;
 use crate::{ssdo_a::SsdoA, ssdo_b::SsdoB, ssdo_c::SsdoC};
-use ssdo_core::{AVariant, BVariant, CVariant, Method, Refusal, Variant};
+use ssdo_core::{AVariant, BVariant, CVariant, Method, Profile, Refusal, SsdoSettings, Variant};
 
 /// The default variant of a method (`None` for the baseline, which has no passes).
 pub fn default_variant(method: Method) -> Option<Variant> {
@@ -48,4 +48,30 @@ pub fn create(
             ));
         }
     })
+}
+
+/// The pass and settings a tuned profile picks for `method` within `budget_ms` (the most
+/// accurate entry when `None`); `Ok(None)` when the profile holds no entry of that method
+/// within the budget. The settings' radius is the method default's: set the scene's with
+/// [`SsdoSettings::with_scene_radius`].
+pub fn create_from_profile(
+    ctx: &GpuContext,
+    profile: &Profile,
+    method: Method,
+    budget_ms: Option<f64>,
+    gbuffer: &GBufferViews,
+) -> Result<Option<(Box<dyn SsdoPass>, SsdoSettings)>, GpuError> {
+    let Some(entry) = profile.pick(method.token(), budget_ms) else {
+        return Ok(None);
+    };
+    let variant = Variant::parse(&entry.variant).map_err(|e| GpuError::Profile(e.to_string()))?;
+    if method_of(&variant) != Some(method) {
+        return Err(GpuError::Profile(format!(
+            "the {method} entry names {}, not an SSDO-{} variant",
+            entry.variant,
+            method.token().to_uppercase()
+        )));
+    }
+    let settings = entry.settings().map_err(GpuError::Profile)?;
+    Ok(Some((create(ctx, &variant, gbuffer)?, settings)))
 }
