@@ -268,8 +268,17 @@ fn demo(adapter: Option<String>, size: (u32, u32), out: std::path::PathBuf) -> R
     // lavapipe; the cache makes a rerun instant).
     let tune_dir = scene_out.join("tune");
     let tune: Vec<String> = [
-        "tune", "--method", "all", "--strategy", "halving", "--budget", "8", "--size", "160x90",
-        "--repeats", "3",
+        "tune",
+        "--method",
+        "all",
+        "--strategy",
+        "halving",
+        "--budget",
+        "8",
+        "--size",
+        "160x90",
+        "--repeats",
+        "3",
     ]
     .iter()
     .map(|s| s.to_string())

@@ -213,9 +213,8 @@ impl MethodArgs {
             if named.contains(&m) || (m == Method::B && self.layers.is_some()) {
                 continue;
             }
-            let v = Variant::parse(&entry.variant).map_err(|e| {
-                Failure::input(format!("--profile: the {m} entry: {e}"))
-            })?;
+            let v = Variant::parse(&entry.variant)
+                .map_err(|e| Failure::input(format!("--profile: the {m} entry: {e}")))?;
             if let Some(slot) = out.iter_mut().find(|(k, _)| *k == m) {
                 eprintln!(
                     "{m}: {} from the profile ({:.3} ms, FLIP {:.4} when tuned)",

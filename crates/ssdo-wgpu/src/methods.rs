@@ -50,6 +50,9 @@ pub fn create(
     })
 }
 
+/// A pass and the settings to run it with.
+pub type PassWithSettings = (Box<dyn SsdoPass>, SsdoSettings);
+
 /// The pass and settings a tuned profile picks for `method` within `budget_ms` (the most
 /// accurate entry when `None`); `Ok(None)` when the profile holds no entry of that method
 /// within the budget. The settings' radius is the method default's: set the scene's with
@@ -60,7 +63,7 @@ pub fn create_from_profile(
     method: Method,
     budget_ms: Option<f64>,
     gbuffer: &GBufferViews,
-) -> Result<Option<(Box<dyn SsdoPass>, SsdoSettings)>, GpuError> {
+) -> Result<Option<PassWithSettings>, GpuError> {
     let Some(entry) = profile.pick(method.token(), budget_ms) else {
         return Ok(None);
     };
