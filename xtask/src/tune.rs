@@ -48,7 +48,10 @@ pub fn run(extra: &[String]) -> Result<(), String> {
         arg(&out.join("exhaustive.t4.json")),
     ]);
     args.extend(extra.iter().cloned());
-    crate::run(crate::ssdo(&["tune"], &args), "ssdo tune --strategy exhaustive")?;
+    crate::run(
+        crate::ssdo(&["tune"], &args),
+        "ssdo tune --strategy exhaustive",
+    )?;
     let ex = read(&exhaustive)?;
     let n = ex["evaluations"].as_u64().unwrap_or(0) as usize;
     let hv_ex = ex["hypervolume"].as_f64().unwrap_or(0.0);
@@ -63,7 +66,7 @@ pub fn run(extra: &[String]) -> Result<(), String> {
         table,
         "| strategy | evaluations | of exhaustive | hypervolume | of exhaustive |\n|---|---|---|---|---|\n| exhaustive | {n} | 100% | {hv_ex:.6} | 100% |"
     );
-    for strategy in ["evolve", "random", "halving"] {
+    for strategy in ["surrogate", "evolve", "random", "halving"] {
         let json = out.join(format!("{strategy}.json"));
         let mut args: Vec<String> = SPACE.iter().map(|s| s.to_string()).collect();
         args.extend([

@@ -72,7 +72,8 @@ pub struct TuneArgs {
     /// Methods to tune together, comma-separated: none, a, b, c, or all.
     #[arg(long, default_value = "all", value_delimiter = ',')]
     pub method: Vec<String>,
-    /// Search strategy: exhaustive, random, halving, evolve (NSGA-II style).
+    /// Search strategy: exhaustive, random, halving, evolve (NSGA-II style), surrogate
+    /// (Bayesian optimisation with a Gaussian process).
     #[arg(long, default_value = "evolve")]
     pub strategy: String,
     /// Full measurements the strategy may ask for (exhaustive: all, whatever this says).
@@ -531,6 +532,8 @@ struct FrontRow<'a> {
     method: &'a str,
     variant: &'a str,
     settings: &'a BTreeMap<String, f32>,
+    /// Every setting the candidate runs with (the varied ones and the method's shipped rest).
+    run_settings: SsdoSettings,
     gpu_ms_median: f64,
     final_flip: f64,
     paired_ratio: f64,
@@ -544,6 +547,12 @@ impl<'a> From<&'a Evaluation> for FrontRow<'a> {
             method: &e.method,
             variant: &e.variant,
             settings: &e.settings,
+            run_settings: Candidate {
+                method: e.method.clone(),
+                variant: e.variant.clone(),
+                settings: e.settings.clone(),
+            }
+            .run_settings(),
             gpu_ms_median: e.gpu_ms_median,
             final_flip: e.final_flip,
             paired_ratio: e.paired_ratio,

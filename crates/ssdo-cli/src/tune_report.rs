@@ -27,13 +27,34 @@ fn id(e: &Evaluation) -> String {
     .id()
 }
 
+/// A profile entry with every tunable setting of its method written out (not only the ones
+/// the sweep varied), so the profile means the same after the shipped defaults change.
 fn entry(method: &str, e: &Evaluation) -> ProfileEntry {
+    let c = Candidate {
+        method: e.method.clone(),
+        variant: e.variant.clone(),
+        settings: e.settings.clone(),
+    };
+    let run = c.run_settings();
+    let settings = e
+        .method
+        .parse::<ssdo_core::Method>()
+        .map(ssdo_core::tuning::ranges_for)
+        .unwrap_or_default()
+        .into_iter()
+        .map(|r| {
+            (
+                r.name.to_string(),
+                run.get(r.name).expect("a declared range"),
+            )
+        })
+        .collect();
     ProfileEntry {
         method: method.to_string(),
         gpu_ms: e.gpu_ms_median,
         final_flip: e.final_flip,
         variant: e.variant.clone(),
-        settings: e.settings.clone(),
+        settings,
     }
 }
 

@@ -44,7 +44,7 @@ pub trait Strategy {
 }
 
 /// The strategies by name, for the command line.
-pub const NAMES: &[&str] = &["exhaustive", "random", "halving", "evolve"];
+pub const NAMES: &[&str] = &["exhaustive", "random", "halving", "evolve", "surrogate"];
 
 /// A strategy by name with a budget (full measurements) and a seed.
 pub fn by_name(name: &str, budget: usize, seed: u64) -> Result<Box<dyn Strategy>, String> {
@@ -62,6 +62,7 @@ pub fn by_name(name: &str, budget: usize, seed: u64) -> Result<Box<dyn Strategy>
             rung: 0,
         }),
         "evolve" | "nsga2" => Box::new(Evolve::new(budget, seed)),
+        "surrogate" => Box::new(Surrogate::new(budget, seed)),
         other => {
             return Err(format!(
                 "unknown strategy `{other}`; strategies: {}",
@@ -242,8 +243,11 @@ impl Strategy for Evolve {
             return out;
         }
         let coords: Vec<Vec<String>> = space.iter().map(|c| c.coords()).collect();
-        let parents: Vec<(usize, Point)> = self
-            .asked
+        // In index order: ranks and crowding break ties by position, and a set's order is not
+        // the same from one run to the next.
+        let mut asked: Vec<usize> = self.asked.iter().copied().collect();
+        asked.sort_unstable();
+        let parents: Vec<(usize, Point)> = asked
             .iter()
             .filter_map(|&i| {
                 seen.get(&(i, Fidelity::Full))
@@ -344,6 +348,226 @@ impl Strategy for Evolve {
     }
 }
 
+/// A model-based search (Bayesian optimisation on the discrete space): after a random start,
+/// a Gaussian process on the candidates' coordinates predicts each unmeasured candidate's log
+/// time and error with an uncertainty, and each round measures the candidates whose
+/// optimistic prediction (the mean less one standard deviation) would add the most
+/// hypervolume to the front so far. The kernel counts the coordinates (variant-name tokens
+/// and setting values) two candidates share, singly and in pairs, so it learns interactions
+/// such as "a strong occlusion helps at mip 0 and hurts at mip 2".
+pub struct Surrogate {
+    budget: usize,
+    rng: Pcg64,
+    asked: HashSet<usize>,
+    batch: usize,
+}
+
+impl Surrogate {
+    /// A search of `budget` full measurements seeded with `seed`.
+    pub fn new(budget: usize, seed: u64) -> Self {
+        Surrogate {
+            budget,
+            rng: Pcg64::seed_from_u64(seed),
+            asked: HashSet::new(),
+            batch: (budget / 8).clamp(2, 16),
+        }
+    }
+}
+
+/// `log(ratio + LOG_FLOOR)`: keeps the no-occlusion candidate's zero time finite.
+const LOG_FLOOR: f64 = 1e-3;
+/// Share of the budget spent on the random start: enough points to fit a first model.
+const START_SHARE: f64 = 0.2;
+/// Standard deviations of optimism: 1 favours uncertain candidates as much as good ones.
+const KAPPA: f64 = 1.0;
+/// The kernel's noise term: measurements are cached, so nearly noise-free; this keeps the
+/// Gram matrix well conditioned.
+const NOISE: f64 = 0.01;
+/// Every this-many picks of a round is random (0: none).
+const RANDOM_EVERY: usize = 4;
+
+/// The kernel: 1 + s + s(s-1)/2 for the s coordinates two candidates of one method share
+/// (main effects and pairwise interactions), scaled so a candidate's kernel with itself is 1.
+fn kernel(a: &[String], b: &[String], same_method: bool) -> f64 {
+    let m = a.len().max(b.len()) as f64;
+    let s = if same_method {
+        a.iter().zip(b).filter(|(x, y)| x == y).count() as f64
+    } else {
+        0.0
+    };
+    (1.0 + s + s * (s - 1.0) / 2.0) / (1.0 + m + m * (m - 1.0) / 2.0)
+}
+
+/// The inverse of a symmetric positive definite matrix (Gauss-Jordan with pivoting).
+fn inverse(mut a: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
+    let n = a.len();
+    let mut inv: Vec<Vec<f64>> = (0..n)
+        .map(|i| (0..n).map(|j| if i == j { 1.0 } else { 0.0 }).collect())
+        .collect();
+    for col in 0..n {
+        let piv = (col..n)
+            .max_by(|&p, &q| a[p][col].abs().total_cmp(&a[q][col].abs()))
+            .expect("rows left");
+        a.swap(col, piv);
+        inv.swap(col, piv);
+        let d = a[col][col];
+        if d.abs() < 1e-12 {
+            continue;
+        }
+        for k in 0..n {
+            a[col][k] /= d;
+            inv[col][k] /= d;
+        }
+        for r in 0..n {
+            if r != col && a[r][col] != 0.0 {
+                let f = a[r][col];
+                for k in 0..n {
+                    a[r][k] -= f * a[col][k];
+                    inv[r][k] -= f * inv[col][k];
+                }
+            }
+        }
+    }
+    inv
+}
+
+impl Strategy for Surrogate {
+    fn name(&self) -> String {
+        format!("surrogate(gp, batch={})", self.batch)
+    }
+
+    fn ask(&mut self, space: &[Candidate], seen: &Observations) -> Vec<Ask> {
+        let n = space.len();
+        let limit = self.budget.min(n);
+        let mut out = Vec::new();
+        if self.asked.len() >= limit {
+            return out;
+        }
+        let mut left: Vec<usize> = (0..n).filter(|i| !self.asked.contains(i)).collect();
+        let take = |i: usize, asked: &mut HashSet<usize>, out: &mut Vec<Ask>| {
+            if asked.insert(i) {
+                out.push(Ask {
+                    index: i,
+                    fidelity: Fidelity::Full,
+                });
+            }
+        };
+        let start = ((limit as f64 * START_SHARE) as usize)
+            .clamp(4, 32)
+            .min(limit);
+        if self.asked.is_empty() {
+            left.shuffle(&mut self.rng);
+            for &i in left.iter().take(start) {
+                take(i, &mut self.asked, &mut out);
+            }
+            return out;
+        }
+        let coords: Vec<Vec<String>> = space.iter().map(|c| c.coords()).collect();
+        let mut measured: Vec<usize> = self.asked.iter().copied().collect();
+        measured.sort_unstable();
+        let ok: Vec<(usize, Point)> = measured
+            .iter()
+            .filter_map(|&i| {
+                seen.get(&(i, Fidelity::Full))
+                    .copied()
+                    .flatten()
+                    .map(|p| (i, p))
+            })
+            .collect();
+        let want = self.batch.min(limit - self.asked.len());
+        if ok.len() < 3 {
+            left.shuffle(&mut self.rng);
+            for &i in left.iter().take(want) {
+                take(i, &mut self.asked, &mut out);
+            }
+            return out;
+        }
+        let k =
+            |i: usize, j: usize| kernel(&coords[i], &coords[j], space[i].method == space[j].method);
+        let m = ok.len();
+        let noise = NOISE;
+        let gram: Vec<Vec<f64>> = (0..m)
+            .map(|a| {
+                (0..m)
+                    .map(|b| k(ok[a].0, ok[b].0) + if a == b { noise } else { 0.0 })
+                    .collect()
+            })
+            .collect();
+        let kinv = inverse(gram);
+        // Standardised targets: log time and error.
+        let standard = |y: Vec<f64>| {
+            let mean = y.iter().sum::<f64>() / m as f64;
+            let sd = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / m as f64)
+                .sqrt()
+                .max(1e-12);
+            let z: Vec<f64> = y.iter().map(|v| (v - mean) / sd).collect();
+            let alpha: Vec<f64> = (0..m)
+                .map(|a| (0..m).map(|b| kinv[a][b] * z[b]).sum())
+                .collect();
+            (mean, sd, alpha)
+        };
+        let (mt, sdt, at) = standard(ok.iter().map(|(_, p)| (p.time + LOG_FLOOR).ln()).collect());
+        let (me, sde, ae) = standard(ok.iter().map(|(_, p)| p.error).collect());
+        let kappa = KAPPA;
+        let predicted: HashMap<usize, Point> = left
+            .iter()
+            .map(|&i| {
+                let kx: Vec<f64> = ok.iter().map(|(j, _)| k(i, *j)).collect();
+                let mean = |alpha: &[f64]| kx.iter().zip(alpha).map(|(a, b)| a * b).sum::<f64>();
+                let var = (1.0
+                    - (0..m)
+                        .map(|a| kx[a] * (0..m).map(|b| kinv[a][b] * kx[b]).sum::<f64>())
+                        .sum::<f64>())
+                .max(0.0);
+                let sd = var.sqrt();
+                let p = Point {
+                    time: ((mt + sdt * (mean(&at) - kappa * sd)).exp() - LOG_FLOOR).max(0.0),
+                    error: me + sde * (mean(&ae) - kappa * sd),
+                };
+                (i, p)
+            })
+            .collect();
+        let pts: Vec<Point> = ok.iter().map(|(_, p)| *p).collect();
+        let reference = Point {
+            time: pts.iter().map(|p| p.time).fold(0.0, f64::max) * 1.1 + LOG_FLOOR,
+            error: pts.iter().map(|p| p.error).fold(0.0, f64::max) * 1.01 + 1e-9,
+        };
+        let mut with = pts.clone();
+        let rand_every = RANDOM_EVERY;
+        for pick in 0..want {
+            left.retain(|i| !self.asked.contains(i));
+            if left.is_empty() {
+                break;
+            }
+            if rand_every > 0 && pick % rand_every == rand_every - 1 {
+                let i = left[self.rng.random_range(0..left.len())];
+                take(i, &mut self.asked, &mut out);
+                continue;
+            }
+            // The best optimistic improvement, given what this round already picked.
+            let now = crate::pareto::hypervolume(&with, reference);
+            let mut best: Option<(f64, usize)> = None;
+            for &i in &left {
+                with.push(predicted[&i]);
+                let gain = crate::pareto::hypervolume(&with, reference) - now;
+                with.pop();
+                if best.is_none_or(|(g, j)| gain > g || (gain == g && i < j)) {
+                    best = Some((gain, i));
+                }
+            }
+            let (gain, i) = best.expect("candidates left");
+            let i = if gain > 0.0 {
+                with.push(predicted[&i]);
+                i
+            } else {
+                left[self.rng.random_range(0..left.len())]
+            };
+            take(i, &mut self.asked, &mut out);
+        }
+        out
+    }
+}
+
 /// A total order key for crowding distances (infinity largest).
 fn ordered(x: f64) -> u64 {
     if x.is_infinite() {
@@ -437,7 +661,7 @@ mod tests {
     }
 
     #[test]
-    fn evolve_beats_random_on_a_structured_space() {
+    fn learning_strategies_beat_random_on_a_structured_space() {
         let sp = space();
         let all: Vec<Point> = sp.iter().map(objective).collect();
         let reference = Point {
@@ -451,15 +675,18 @@ mod tests {
         };
         let mut e = 0.0;
         let mut r = 0.0;
+        let mut m = 0.0;
         for seed in 0..8 {
             e += hv(&run(by_name("evolve", 100, seed).unwrap().as_mut(), &sp).0) / 8.0;
             r += hv(&run(by_name("random", 100, seed).unwrap().as_mut(), &sp).0) / 8.0;
+            m += hv(&run(by_name("surrogate", 100, seed).unwrap().as_mut(), &sp).0) / 8.0;
         }
         eprintln!(
-            "mean hypervolume ratio with 100 of {}: evolve {e:.4}, random {r:.4}",
+            "mean hypervolume ratio with 100 of {}: evolve {e:.4}, surrogate {m:.4}, random {r:.4}",
             sp.len()
         );
         assert!(e > r, "evolve {e} vs random {r} over 8 seeds");
+        assert!(m > r, "surrogate {m} vs random {r} over 8 seeds");
         assert!(!front(&all).is_empty());
     }
 }
