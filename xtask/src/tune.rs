@@ -8,17 +8,19 @@ use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The space: no occlusion and SSDO-C's 24 variants, each with radius_scale and
-/// occlusion_strength on a 3 x 3 grid (two ends and the shipped value): 217 candidates.
+/// The space: no occlusion, SSDO-A's 120 and SSDO-C's 24 variants, each with
+/// occlusion_strength at the middle of its range and at the method's shipped value: 289
+/// candidates. (B's variants run up to 45 times A's time on lavapipe, which would make the
+/// exhaustive reference sweep take hours here; `--method all` tunes them on a GPU.)
 const SPACE: &[&str] = &[
     "--scene",
     "train",
     "--method",
-    "none,c",
+    "none,a,c",
     "--settings",
-    "radius_scale,occlusion_strength",
+    "occlusion_strength",
     "--levels",
-    "2",
+    "1",
     "--size",
     "320x180",
 ];

@@ -12,6 +12,7 @@ mod stress_cmd;
 mod stress_methods;
 mod stress_plot;
 mod tune_cmd;
+mod tune_measure;
 mod tune_report;
 
 use clap::{Parser, Subcommand};

@@ -1,0 +1,430 @@
+//! What `ssdo tune` measures with: the scenes' views at one fidelity (G-buffer, truth, the
+//! no-occlusion judgement), the passes bound to them, and one candidate measured on one view
+//! (final-colour FLIP, time paired with the baseline, the f64 reference gate); and the front's
+//! pictures for the report.
+
+use crate::Failure;
+use crate::judge::{Judgement, TruthFrame, judge, truth_cache, truth_frame};
+use crate::render_cmd::{load_scene, none_output};
+use crate::tune_cmd::TuneArgs;
+use ssdo_core::gbuffer::GBufferData;
+use ssdo_core::{Bounds, FrameInfo, Method, OutputError, SsdoParams, SsdoSettings, Variant};
+use ssdo_scenes::{CATALOG, Split};
+use ssdo_tune::cache::{FailureKind, Key, Outcome, ReferenceGate};
+use ssdo_tune::evaluation::Evaluation;
+use ssdo_tune::space::Candidate;
+use ssdo_tune::strategy::Fidelity;
+use ssdo_wgpu::measure::Stats;
+use ssdo_wgpu::method_measure::measure_methods;
+use ssdo_wgpu::{GBuffer, GpuContext, GpuError, SsdoPass, methods};
+use std::collections::HashMap;
+use std::time::Instant;
+
+/// What a candidate runs.
+pub(crate) enum Runnable {
+    None,
+    Ours(Variant),
+    External(usize),
+}
+
+/// One view, ready to measure.
+pub(crate) struct Case {
+    pub(crate) scene: String,
+    pub(crate) scene_hash: String,
+    pub(crate) view: String,
+    pub(crate) radius: f32,
+    pub(crate) frame: FrameInfo,
+    pub(crate) data: GBufferData,
+    pub(crate) truth: TruthFrame,
+    pub(crate) none: Judgement,
+    /// Timed (the first view of each scene: time depends on the size, not the view).
+    pub(crate) timed: bool,
+}
+
+/// The views at one fidelity, the G-buffer they are uploaded to and the passes bound to it.
+pub(crate) struct Bench {
+    pub(crate) size: (u32, u32),
+    pub(crate) repeats: usize,
+    pub(crate) cases: Vec<Case>,
+    pub(crate) gbuffer: GBuffer,
+    pub(crate) loaded: Option<usize>,
+    pub(crate) baseline: Box<dyn SsdoPass>,
+    pub(crate) passes: HashMap<String, (Box<dyn SsdoPass>, f64)>,
+    pub(crate) built_fail: HashMap<String, (FailureKind, String)>,
+    pub(crate) gates: HashMap<String, ReferenceGate>,
+}
+
+/// The scenes a `--scene` list names.
+pub(crate) fn scene_names(specs: &[String]) -> Vec<String> {
+    let mut out = Vec::new();
+    for s in specs {
+        let split = match s.as_str() {
+            "train" => Some(Split::Train),
+            "held-out" | "heldout" => Some(Split::HeldOut),
+            _ => None,
+        };
+        match split {
+            Some(sp) => out.extend(
+                CATALOG
+                    .iter()
+                    .filter(|e| e.split == sp)
+                    .map(|e| e.name.to_string()),
+            ),
+            None => out.push(s.clone()),
+        }
+    }
+    out.dedup();
+    out
+}
+
+pub(crate) struct Ctx<'a> {
+    pub(crate) a: &'a TuneArgs,
+    pub(crate) gpu: GpuContext,
+    pub(crate) driver: String,
+    pub(crate) backend: String,
+    pub(crate) externals: Vec<ssdo_wgpu::external::ExternalShader>,
+}
+
+impl Ctx<'_> {
+    /// The cases of every scene at `size` (`first_only`: each scene's first view).
+    pub(crate) fn cases(&self, size: (u32, u32), first_only: bool) -> Result<Vec<Case>, Failure> {
+        let budget = self.a.truth.budget()?;
+        let cache = truth_cache(&self.a.out);
+        let mut out = Vec::new();
+        for name in scene_names(&self.a.scene) {
+            let base = load_scene(&name)?;
+            let builtin = ssdo_scenes::BUILTIN_NAMES.contains(&name.as_str());
+            let views: Vec<(String, ssdo_scenes::Camera)> = if builtin {
+                ssdo_scenes::views(&name)
+                    .map_err(Failure::input)?
+                    .into_iter()
+                    .filter(|v| self.a.view.as_ref().is_none_or(|w| *w == v.name))
+                    .map(|v| (v.name, v.camera))
+                    .collect()
+            } else {
+                vec![("main".into(), base.camera)]
+            };
+            if views.is_empty() {
+                return Err(Failure::input(format!(
+                    "--view {}: scene {name} has no such view",
+                    self.a.view.as_deref().unwrap_or("")
+                )));
+            }
+            let hash: String = ssdo_scenes::truth_cache::scene_hash(&base)[..8]
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect();
+            for (i, (view, camera)) in views.into_iter().enumerate() {
+                if first_only && i > 0 {
+                    break;
+                }
+                let mut scene = base.clone();
+                scene.camera = camera;
+                let radius = scene.reach().0;
+                let (gbuffer, frame) = ssdo_wgpu::render_scene(&self.gpu, &scene, size.0, size.1)?;
+                let data = gbuffer.read(&self.gpu)?;
+                let truth = truth_frame(&cache, &scene, size, radius, budget, &data)?;
+                let none = judge(&none_output(&data), &truth)?.0;
+                out.push(Case {
+                    scene: name.clone(),
+                    scene_hash: hash.clone(),
+                    view,
+                    radius,
+                    frame: frame.info,
+                    data,
+                    truth,
+                    none,
+                    timed: i == 0,
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    pub(crate) fn bench(&self, fidelity: Fidelity) -> Result<Bench, Failure> {
+        let (size, repeats, first_only) = match fidelity {
+            Fidelity::Full => (self.a.size, self.a.repeats.max(1), false),
+            Fidelity::Low => (
+                ((self.a.size.0 / 2).max(16), (self.a.size.1 / 2).max(16)),
+                self.a.repeats.clamp(1, 3),
+                true,
+            ),
+        };
+        let cases = self.cases(size, first_only)?;
+        let gbuffer = GBuffer::new(&self.gpu, size.0, size.1)?;
+        let baseline = methods::create(
+            &self.gpu,
+            &methods::default_variant(Method::A).expect("A has a default"),
+            gbuffer.views(),
+        )?;
+        Ok(Bench {
+            size,
+            repeats,
+            cases,
+            gbuffer,
+            loaded: None,
+            baseline,
+            passes: HashMap::new(),
+            built_fail: HashMap::new(),
+            gates: HashMap::new(),
+        })
+    }
+
+    pub(crate) fn key(&self, code: &str, c: &Candidate, case: &Case, b: &Bench) -> Key {
+        Key {
+            adapter: self.gpu.name().to_string(),
+            driver: self.driver.clone(),
+            backend: self.backend.clone(),
+            code: code.to_string(),
+            variant: c.variant.clone(),
+            settings: c.settings.clone(),
+            scene: case.scene.clone(),
+            scene_hash: case.scene_hash.clone(),
+            view: case.view.clone(),
+            width: b.size.0,
+            height: b.size.1,
+            repeats: if case.timed { b.repeats as u32 } else { 0 },
+        }
+    }
+}
+
+/// The hash of every module a variant generates (B's SAT modules included), comments aside.
+pub(crate) fn variant_code(v: &Variant) -> Result<String, Failure> {
+    let render = |v: &Variant| {
+        ssdo_codegen::render(v).map_err(|e| Failure {
+            code: 1,
+            message: format!("{v}: {e}"),
+        })
+    };
+    let mut mods = render(v)?;
+    if let Variant::B(b) = v {
+        mods.extend(render(&Variant::Sat(b.sat))?);
+    }
+    let hashes: Vec<String> = mods
+        .iter()
+        .map(|m| format!("{}:{}", m.pass, ssdo_codegen::code_hash(&m.wgsl)))
+        .collect();
+    Ok(ssdo_codegen::code_hash(&hashes.join("\n")))
+}
+
+pub(crate) fn failure_kind(e: &GpuError) -> FailureKind {
+    let text = e.to_string().to_ascii_lowercase();
+    if text.contains("validation") || text.contains("shader") || text.contains("naga") {
+        FailureKind::Validation
+    } else {
+        FailureKind::Build
+    }
+}
+
+/// One candidate on one case.
+pub(crate) fn measure(
+    cx: &Ctx,
+    b: &mut Bench,
+    c: &Candidate,
+    run: &Runnable,
+    case_idx: usize,
+) -> Result<Outcome, Failure> {
+    let start = Instant::now();
+    let case = &b.cases[case_idx];
+    let settings = c.run_settings().with_scene_radius(case.radius);
+    let params = SsdoParams::new(&case.frame, &settings);
+    if let Runnable::None = run {
+        let t = case.timed;
+        return Ok(Outcome::Ok {
+            flip: case.none.final_error.flip,
+            rmse: case.none.final_error.rmse,
+            gpu_ms: t.then_some(0.0),
+            baseline_ms: None,
+            paired_ratio: t.then_some(0.0),
+            runs_ms: vec![],
+            build_s: 0.0,
+            reference: None,
+        });
+    }
+    if let Some((kind, message)) = b.built_fail.get(&c.variant) {
+        return Ok(Outcome::Failed {
+            kind: *kind,
+            message: message.clone(),
+        });
+    }
+    let mut build_s = 0.0;
+    if !b.passes.contains_key(&c.variant) {
+        // B's tables are large: keep a few passes, not the whole sweep's.
+        if b.passes.len() >= 3 {
+            b.passes.clear();
+        }
+        let t = Instant::now();
+        let made = match run {
+            Runnable::Ours(v) => methods::create(&cx.gpu, v, b.gbuffer.views()),
+            Runnable::External(i) => ssdo_wgpu::external::ExternalPass::new(
+                &cx.gpu,
+                &cx.externals[*i],
+                b.gbuffer.views(),
+            )
+            .map(|p| Box::new(p) as Box<dyn SsdoPass>),
+            Runnable::None => unreachable!("handled above"),
+        };
+        match made {
+            Ok(p) => {
+                build_s = t.elapsed().as_secs_f64();
+                b.passes.insert(c.variant.clone(), (p, build_s));
+            }
+            Err(e) => {
+                let f = (failure_kind(&e), e.to_string());
+                b.built_fail.insert(c.variant.clone(), f.clone());
+                return Ok(Outcome::Failed {
+                    kind: f.0,
+                    message: f.1,
+                });
+            }
+        }
+    }
+    let failed = |e: GpuError| Outcome::Failed {
+        kind: FailureKind::Run,
+        message: e.to_string(),
+    };
+    if b.loaded != Some(case_idx) {
+        if let Err(e) = b.gbuffer.upload(&cx.gpu, &case.data) {
+            return Ok(failed(e));
+        }
+        b.loaded = Some(case_idx);
+    }
+    let pass = &b.passes[&c.variant].0;
+    pass.set_frame(&cx.gpu.queue, &params);
+    let out = cx.gpu.scoped("running the candidate", || {
+        let mut enc = cx.gpu.device.create_command_encoder(&Default::default());
+        pass.encode(&mut enc, None);
+        cx.gpu.queue.submit([enc.finish()]);
+    });
+    if let Err(e) = out.and_then(|_| cx.gpu.wait()) {
+        return Ok(failed(e));
+    }
+    let gpu = match pass.output().read(&cx.gpu) {
+        Ok(o) => o,
+        Err(e) => return Ok(failed(e)),
+    };
+    let (j, _) = judge(&gpu, &case.truth)?;
+    let (mut gpu_ms, mut baseline_ms, mut paired, mut runs_ms) = (None, None, None, vec![]);
+    if case.timed {
+        let base_params = SsdoParams::new(
+            &case.frame,
+            &SsdoSettings::for_method(Method::A).with_scene_radius(case.radius),
+        );
+        b.baseline.set_frame(&cx.gpu.queue, &base_params);
+        let t = match measure_methods(
+            &cx.gpu,
+            &[b.baseline.as_ref(), pass.as_ref()],
+            1,
+            b.repeats,
+            |_, _| {},
+        ) {
+            Ok(t) => t,
+            Err(e) => return Ok(failed(e)),
+        };
+        let ratios: Vec<f64> = t[1]
+            .runs_ms
+            .iter()
+            .zip(&t[0].runs_ms)
+            .map(|(m, base)| m / base.max(1e-9))
+            .collect();
+        gpu_ms = Some(t[1].total_ms.median);
+        baseline_ms = Some(t[0].total_ms.median);
+        paired = Some(Stats::of(&ratios).median);
+        runs_ms = t[1].runs_ms.clone();
+    }
+    // The f64 reference gate: once per variant and size, at the first settings it runs with.
+    let mut reference = None;
+    if let Runnable::Ours(v) = run {
+        let gate_key = format!("{}@{}x{}", c.variant, b.size.0, b.size.1);
+        if let Some(g) = b.gates.get(&gate_key) {
+            reference = Some(*g);
+        } else if let (Some(Ok(r)), Some(tol)) = (
+            ssdo_core::references::run(v, &case.data, &params),
+            Bounds::for_variant(v),
+        ) {
+            let e = OutputError::between(&gpu, &r, tol.channel);
+            let g = ReferenceGate {
+                rms: e.rms,
+                ok: tol.hold(&e),
+            };
+            b.gates.insert(gate_key, g);
+            reference = Some(g);
+        }
+    }
+    if start.elapsed().as_secs_f64() > cx.a.timeout {
+        return Ok(Outcome::Failed {
+            kind: FailureKind::Timeout,
+            message: format!(
+                "took {:.1} s, over the limit of {} s",
+                start.elapsed().as_secs_f64(),
+                cx.a.timeout
+            ),
+        });
+    }
+    Ok(Outcome::Ok {
+        flip: j.final_error.flip,
+        rmse: j.final_error.rmse,
+        gpu_ms,
+        baseline_ms,
+        paired_ratio: paired,
+        runs_ms,
+        build_s,
+        reference,
+    })
+}
+
+use crate::tune_report::Shots;
+
+/// The final colour of each evaluation on the first view of each scene, beside the truth.
+pub(crate) fn pictures_of(cx: &Ctx, evals: &[&Evaluation]) -> Result<Shots, Failure> {
+    let cases = cx.cases(cx.a.size, true)?;
+    let gbuffer = GBuffer::new(&cx.gpu, cx.a.size.0, cx.a.size.1)?;
+    let mut out: Shots = Vec::new();
+    for case in &cases {
+        let (w, h) = (case.truth.width, case.truth.height);
+        let truth: Vec<[f32; 4]> = case
+            .truth
+            .color
+            .iter()
+            .map(|c| [c[0], c[1], c[2], 1.0])
+            .collect();
+        let mut shots = vec![("truth".to_string(), w, h, truth)];
+        gbuffer.upload(&cx.gpu, &case.data)?;
+        for (k, e) in evals.iter().enumerate() {
+            let c = Candidate {
+                method: e.method.clone(),
+                variant: e.variant.clone(),
+                settings: e.settings.clone(),
+            };
+            let settings = c.run_settings().with_scene_radius(case.radius);
+            let pass: Box<dyn SsdoPass> = match e.method.as_str() {
+                "none" => {
+                    shots.push((format!("#{k} none"), w, h, none_output(&case.data).color));
+                    continue;
+                }
+                "external" => match cx.externals.iter().find(|x| x.name == e.variant) {
+                    Some(x) => Box::new(ssdo_wgpu::external::ExternalPass::new(
+                        &cx.gpu,
+                        x,
+                        gbuffer.views(),
+                    )?),
+                    None => continue,
+                },
+                _ => methods::create(
+                    &cx.gpu,
+                    &Variant::parse(&e.variant).map_err(Failure::input)?,
+                    gbuffer.views(),
+                )?,
+            };
+            pass.set_frame(&cx.gpu.queue, &SsdoParams::new(&case.frame, &settings));
+            let mut enc = cx.gpu.device.create_command_encoder(&Default::default());
+            pass.encode(&mut enc, None);
+            cx.gpu.queue.submit([enc.finish()]);
+            cx.gpu.wait()?;
+            let o = pass.output().read(&cx.gpu)?;
+            shots.push((format!("#{k} {}", e.method), w, h, o.color));
+        }
+        out.push((format!("{} ({})", case.scene, case.view), shots));
+    }
+    Ok(out)
+}
