@@ -419,6 +419,7 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
         .expect("a valid template")
         .progress_chars("=> "),
     );
+    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let mut interrupted = false;
     let mut idle_rounds = 0;
     // No occlusion costs no GPU time: every strategy gets it first, so every front starts at
@@ -490,6 +491,15 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
                     message: e.to_string(),
                 })?;
                 measured += 1;
+                // Without a terminal the bar is hidden: a line every 100 measurements instead.
+                if !tty && measured.is_multiple_of(100) {
+                    eprintln!(
+                        "{measured} measured now and {cached} from the cache, of {} planned so far; {:.0?} elapsed, about {:.0?} left",
+                        bar.length().unwrap_or(0),
+                        bar.elapsed(),
+                        bar.eta()
+                    );
+                }
                 records.push(r.clone());
                 bar.inc(1);
             }
