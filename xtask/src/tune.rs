@@ -62,11 +62,12 @@ pub fn run(extra: &[String]) -> Result<(), String> {
         ex["hv_reference"][0].as_f64().unwrap_or(1.0),
         ex["hv_reference"][1].as_f64().unwrap_or(1.0)
     );
-    let budget = n / 4;
+    // A quarter of the evaluations, `none` (which every strategy gets first) included.
+    let budget = (n / 4).saturating_sub(1);
     let mut table = String::new();
     let _ = writeln!(
         table,
-        "| strategy | evaluations | of exhaustive | hypervolume | of exhaustive |\n|---|---|---|---|---|\n| exhaustive | {n} | 100% | {hv_ex:.6} | 100% |"
+        "| strategy | full evaluations | of exhaustive | cheap (half-size) evaluations | hypervolume | of exhaustive |\n|---|---|---|---|---|---|\n| exhaustive | {n} | 100% | 0 | {hv_ex:.6} | 100% |"
     );
     for strategy in ["surrogate", "evolve", "random", "halving"] {
         let json = out.join(format!("{strategy}.json"));
@@ -88,14 +89,15 @@ pub fn run(extra: &[String]) -> Result<(), String> {
         args.extend(extra.iter().cloned());
         crate::run(
             crate::ssdo(&["tune"], &args),
-            &format!("ssdo tune --strategy {strategy} --budget {budget}"),
+            &format!("ssdo tune --strategy {strategy} --budget {budget} (replayed from the cache)"),
         )?;
         let r = read(&json)?;
-        let e = r["evaluations"].as_u64().unwrap_or(0) as usize;
+        let e = r["full_evaluations"].as_u64().unwrap_or(0) as usize;
+        let low = r["evaluations"].as_u64().unwrap_or(0) as usize - e;
         let hv = r["hypervolume"].as_f64().unwrap_or(0.0);
         let _ = writeln!(
             table,
-            "| {} | {e} | {:.1}% | {hv:.6} | {:.1}% |",
+            "| {} | {e} | {:.1}% | {low} | {hv:.6} | {:.1}% |",
             r["strategy"].as_str().unwrap_or(strategy),
             100.0 * e as f64 / n.max(1) as f64,
             100.0 * hv / hv_ex.max(1e-300)

@@ -463,14 +463,21 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
                     y.index,
                 ))
         });
-        for ask in asks {
+        // The whole batch goes on the bar at once, so its ETA covers the batch.
+        for ask in &asks {
             if let std::collections::hash_map::Entry::Vacant(slot) = benches.entry(ask.fidelity) {
                 bar.suspend(|| eprintln!("preparing the {:?} views", ask.fidelity));
                 slot.insert(cx.bench(ask.fidelity)?);
             }
+        }
+        bar.inc_length(
+            asks.iter()
+                .map(|a| benches[&a.fidelity].cases.len() as u64)
+                .sum(),
+        );
+        for ask in asks {
             let b = benches.get_mut(&ask.fidelity).expect("inserted");
             let c = &candidates[ask.index];
-            bar.inc_length(b.cases.len() as u64);
             let mut records: Vec<Record> = Vec::new();
             for ci in 0..b.cases.len() {
                 let key = cx.key(&codes[ask.index], c, &b.cases[ci], b);

@@ -79,11 +79,20 @@ pub fn profile(r: &SweepResult, front: &[&Evaluation], gpu: &GpuContext) -> Prof
         scenes: r.scenes.clone(),
         size: [a.size.0, a.size.1],
         command: format!(
-            "ssdo tune --scene {} --method {} --strategy {} --budget {} --seed {} --size {}x{}",
+            "ssdo tune --scene {} --method {}{} --strategy {}{} --seed {} --size {}x{}",
             a.scene.join(","),
             a.method.join(","),
+            if a.settings.is_empty() {
+                String::new()
+            } else {
+                format!(" --settings {} --levels {}", a.settings.join(","), a.levels)
+            },
             a.strategy,
-            a.budget,
+            if a.strategy == "exhaustive" {
+                String::new()
+            } else {
+                format!(" --budget {}", a.budget)
+            },
             a.seed,
             a.size.0,
             a.size.1
@@ -207,17 +216,37 @@ pub fn write(
         &all,
         None,
     )?;
-    let shots = pictures(front)?;
-    let _ = writeln!(w, "## The front beside the truth\n");
+    // At most eight front members in the pictures, spread along the front.
+    let shown: Vec<&Evaluation> = if front.len() <= 8 {
+        front.to_vec()
+    } else {
+        (0..8).map(|k| front[k * (front.len() - 1) / 7]).collect()
+    };
+    let shots = pictures(&shown)?;
+    let _ = writeln!(
+        w,
+        "## The front beside the truth\n\nLabels are the front's row numbers above.\n"
+    );
     for (k, (title, row)) in shots.iter().enumerate() {
+        // Label each picture with its row in the front table.
+        let label = |j: usize, l: &String| match j.checked_sub(1).and_then(|j| shown.get(j)) {
+            Some(e) => {
+                let at = front.iter().position(|f| std::ptr::eq(*f, *e)).unwrap_or(j - 1);
+                format!("#{at} {}", e.method)
+            }
+            None => l.clone(),
+        };
         let pics: Vec<(String, Picture)> = row
             .iter()
+            .enumerate()
+            .map(|(j, (l, pw, ph, texels))| (label(j, l), pw, ph, texels))
             .map(|(label, pw, ph, texels)| {
                 (label.clone(), Picture::from_linear(*pw, *ph, texels, 1.0))
             })
             .collect();
         let file = format!("front-{k}.png");
-        contact_sheet(&[pics]).save(&dir.join(&file))?;
+        let rows: Vec<Vec<(String, Picture)>> = pics.chunks(3).map(|c| c.to_vec()).collect();
+        contact_sheet(&rows).save(&dir.join(&file))?;
         let _ = writeln!(w, "{title}: ![{title}]({file})\n");
     }
     let failed: Vec<&&Evaluation> = all.iter().filter(|e| !e.valid()).collect();
