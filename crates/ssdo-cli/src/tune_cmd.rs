@@ -69,7 +69,7 @@ pub struct TuneArgs {
     pub method: Vec<String>,
     /// Search strategy: exhaustive, random, halving, evolve (NSGA-II style), surrogate
     /// (Bayesian optimisation with a Gaussian process).
-    #[arg(long, default_value = "evolve")]
+    #[arg(long, default_value = "surrogate")]
     pub strategy: String,
     /// Full measurements the strategy may ask for (exhaustive: all, whatever this says).
     #[arg(long, default_value_t = 32)]
@@ -317,8 +317,7 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
         filter: a.filter.clone(),
     };
     let mut space: Space = ssdo_tune::space::build(&spec, &gpu.limits).map_err(Failure::input)?;
-    for (i, x) in externals.iter().enumerate() {
-        let _ = i;
+    for x in &externals {
         space.candidates.push(Candidate {
             method: "external".into(),
             variant: x.name.clone(),

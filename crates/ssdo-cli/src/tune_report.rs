@@ -231,7 +231,10 @@ pub fn write(
         // Label each picture with its row in the front table.
         let label = |j: usize, l: &String| match j.checked_sub(1).and_then(|j| shown.get(j)) {
             Some(e) => {
-                let at = front.iter().position(|f| std::ptr::eq(*f, *e)).unwrap_or(j - 1);
+                let at = front
+                    .iter()
+                    .position(|f| std::ptr::eq(*f, *e))
+                    .unwrap_or(j - 1);
                 format!("#{at} {}", e.method)
             }
             None => l.clone(),

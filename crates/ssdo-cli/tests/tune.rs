@@ -1,7 +1,8 @@
 //! `ssdo tune` end to end on a tiny space: an interrupted sweep resumes with every
 //! measurement kept and none repeated; a corrupt line and a torn last line are reported and
-//! skipped; three shards merged hold exactly the unsharded run's measurements; the T4 export
-//! validates against the T4 schema; an external shader is tuned beside the methods.
+//! skipped, and a measurement whose shader code changed is taken again; three shards merged
+//! hold exactly the unsharded run's measurements; the T4 export validates against the T4
+//! schema; an external shader is tuned beside the methods; bench runs the profile's pick.
 
 use serde_json::Value;
 use std::collections::BTreeSet;
@@ -216,6 +217,11 @@ fn corrupt_and_torn_lines_are_reported_and_skipped() {
     let n = lines.len();
     assert!(n >= 4, "{n} lines");
     lines[2] = "{\"v\":1,\"key\":{\"adapter\":".into();
+    // Line 2 as if its shader code had changed since: it must be measured again.
+    let mut stale: Value = serde_json::from_str(&lines[1]).unwrap();
+    assert_ne!(stale["key"]["code"], "none", "line 2 is a variant's");
+    stale["key"]["code"] = "0123456789abcdef".into();
+    lines[1] = serde_json::to_string(&stale).unwrap();
     let last = lines.pop().unwrap();
     let mut broken = lines.join("\n");
     broken.push('\n');
@@ -228,20 +234,24 @@ fn corrupt_and_torn_lines_are_reported_and_skipped() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains(":3: skipped"), "{err}");
     assert!(err.contains(&format!(":{n}: skipped")), "{err}");
+    assert!(
+        err.contains("1 cached measurements are of shader code that has changed"),
+        "{err}"
+    );
     let r = json(&json_path);
     assert_eq!(
-        r["measured"], 2,
-        "the two lost measurements are taken again"
+        r["measured"], 3,
+        "the two lost measurements and the stale one are taken again"
     );
-    assert_eq!(r["cached"].as_u64().unwrap() as usize, n - 2);
-    // The file now holds every measurement once (beside the two bad lines).
+    assert_eq!(r["cached"].as_u64().unwrap() as usize, n - 3);
+    // The file now holds every measurement once (beside the two bad lines and the stale one).
     let good: BTreeSet<String> = std::fs::read_to_string(&cache)
         .unwrap()
         .lines()
         .filter_map(|l| serde_json::from_str::<Value>(l).ok())
         .map(|v| serde_json::to_string(&v["key"]).unwrap())
         .collect();
-    assert_eq!(good.len(), n);
+    assert_eq!(good.len(), n + 1);
 }
 
 #[test]
