@@ -277,6 +277,17 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
         m.dedup();
         m
     };
+    for (name, v) in [
+        ("--timeout", Some(a.timeout)),
+        ("--error-budget", a.error_budget),
+        ("--time-budget", a.time_budget),
+    ] {
+        if let Some(v) = v.filter(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(Failure::input(format!(
+                "{name} {v}: must be a finite number > 0"
+            )));
+        }
+    }
     if a.repeats == 0 {
         return Err(Failure::input(
             "--repeats 0: at least 1 timed run is needed",

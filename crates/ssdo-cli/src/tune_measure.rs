@@ -303,7 +303,16 @@ pub(crate) fn measure(
         Ok(o) => o,
         Err(e) => return Ok(failed(e)),
     };
-    let (j, _) = judge(&gpu, &case.truth)?;
+    // A judgement that cannot be made is this candidate's failure, not the sweep's.
+    let j = match judge(&gpu, &case.truth) {
+        Ok((j, _)) => j,
+        Err(e) => {
+            return Ok(Outcome::Failed {
+                kind: FailureKind::Run,
+                message: e.message,
+            });
+        }
+    };
     let (mut gpu_ms, mut baseline_ms, mut paired, mut runs_ms) = (None, None, None, vec![]);
     if case.timed {
         let base_params = SsdoParams::new(

@@ -350,6 +350,8 @@ fn bad_tune_arguments_name_the_value() {
         (&["--settings", "radious"], "radious"),
         (&["--method", "b", "--settings", "depth_bias"], "depth_bias"),
         (&["--hv-reference", "x"], "RATIO,FLIP"),
+        (&["--timeout", "0"], "--timeout 0"),
+        (&["--time-budget", "nan"], "--time-budget NaN"),
     ];
     for (args, needle) in cases {
         let d = dir("bad");
