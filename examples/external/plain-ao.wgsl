@@ -12,7 +12,7 @@
 // minus the sky light the occlusion takes away, plus the bounce.
 //
 // The interface every external shader keeps (ssdo_wgpu::external), all in group 0:
-//   binding 0  var<uniform> params: SsdoParams   the frame's uniforms, the struct below exactly
+//   binding 0  var<uniform> params: SsdoParams   the frame's uniforms (ssdo_core::SsdoParams)
 //   binding 1  nd: texture_2d<f32>               full resolution; xyz = view-space unit normal
 //                                                (facing the eye), w = linear depth (> 0); sky
 //                                                is depth 0, or any depth not in
@@ -28,32 +28,9 @@
 // View space looks down -z; pixel (x, y) has its centre at (x + 0.5, y + 0.5);
 // proj = (P[0][0], P[1][1], near, far) of a symmetric perspective.
 
-struct SsdoParams {
-    width: u32,
-    height: u32,
-    _pad0: u32,
-    _pad1: u32,
-    proj: vec4<f32>,
-    light_dir: vec4<f32>,
-    light_color: vec4<f32>,
-    sky_color: vec4<f32>,
-    radius: f32,
-    depth_bias: f32,
-    occlusion_strength: f32,
-    indirect_strength: f32,
-    directional_power: f32,
-    box_max_texels: f32,
-    blur_depth_sigma: f32,
-    blur_normal_power: f32,
-    edge_threshold: f32,
-    average_normal_power: f32,
-    brightness: f32,
-    paper_shading: f32,
-    normal_frame: f32,
-    _pad5: u32,
-    _pad6: u32,
-    _pad7: u32,
-}
+// `SsdoParams` (binding 0) is not declared here: the loader appends it, generated from the
+// Rust definition (`ssdo_core::SsdoParams`; `ssdo_wgpu::external::params_wgsl()` prints it).
+// A shader may declare it itself; then it must match that definition exactly.
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
 @group(0) @binding(1) var nd: texture_2d<f32>;

@@ -113,12 +113,7 @@ fn cases(
 /// One frame of `case`'s pass with settings `s` at the case's radius, read back.
 fn run_case(ctx: &GpuContext, case: &Case, s: &SsdoSettings) -> Result<MethodOutput, Failure> {
     let params = SsdoParams::new(&case.frame, &s.with_scene_radius(case.radius));
-    case.pass.set_frame(&ctx.queue, &params);
-    let mut enc = ctx.device.create_command_encoder(&Default::default());
-    case.pass.encode(&mut enc, None);
-    ctx.queue.submit([enc.finish()]);
-    ctx.wait()?;
-    Ok(case.pass.output().read(ctx)?)
+    Ok(ssdo_wgpu::run_frame(ctx, case.pass.as_ref(), &params)?)
 }
 
 /// Mean final FLIP of settings `s` over `cases`.

@@ -169,21 +169,13 @@ fn variants(
     let mut distinct = std::collections::HashSet::new();
     let mut modules = 0;
     for v in &all {
-        let render = |v: &Variant| {
-            ssdo_codegen::render(v).map_err(|e| Failure {
-                code: 1,
-                message: format!("{v}: {e}"),
-            })
-        };
-        let mut mods = render(v)?;
         // B's tables are built by its SAT variant's own modules: they belong to its set.
-        if let Variant::B(b) = v {
-            mods.extend(render(&Variant::Sat(b.sat))?);
-        }
-        let hashes: Vec<String> = mods
-            .iter()
-            .map(|m| format!("{}:{}", m.pass, ssdo_codegen::code_hash(&m.wgsl)))
-            .collect();
+        let fail = |e: ssdo_codegen::CodegenError| Failure {
+            code: 1,
+            message: format!("{v}: {e}"),
+        };
+        let mods = ssdo_codegen::render_with_tables(v).map_err(fail)?;
+        let hashes = ssdo_codegen::module_hashes(&mods);
         modules += hashes.len();
         distinct.extend(mods.iter().map(|m| ssdo_codegen::code_hash(&m.wgsl)));
         sets.entry(hashes).or_default().push(v.name());

@@ -9,7 +9,7 @@ use ssdo_core::{
     FrameInfo, Method, MethodOutput, MethodSettings, SsdoParams, SsdoSettings, Variant,
 };
 use ssdo_scenes::{BUILTIN_NAMES, Scene};
-use ssdo_wgpu::{ExternalPass, ExternalShader, GpuContext, SsdoPass, methods};
+use ssdo_wgpu::{ExternalPass, ExternalShader, GpuContext, methods};
 use std::path::{Path, PathBuf};
 
 /// Which scene, seen how: shared by `ssdo render` and `ssdo bench`.
@@ -475,14 +475,7 @@ pub fn run_method(
         return Ok(none_output(data));
     };
     let pass = methods::create(ctx, v, gbuffer.views())?;
-    pass.set_frame(&ctx.queue, params);
-    ctx.scoped(&format!("running {v}"), || {
-        let mut enc = ctx.device.create_command_encoder(&Default::default());
-        pass.encode(&mut enc, None);
-        ctx.queue.submit([enc.finish()]);
-    })?;
-    ctx.wait()?;
-    Ok(pass.output().read(ctx)?)
+    Ok(ssdo_wgpu::run_frame(ctx, pass.as_ref(), params)?)
 }
 
 /// One entry of a command's line-up: a method with its variant, or an `--external` shader.
@@ -512,14 +505,7 @@ pub fn run_external(
     shader: &ExternalShader,
 ) -> Result<MethodOutput, Failure> {
     let pass = ExternalPass::new(ctx, shader, gbuffer.views())?;
-    pass.set_frame(&ctx.queue, params);
-    ctx.scoped(&format!("running {}", shader.name), || {
-        let mut enc = ctx.device.create_command_encoder(&Default::default());
-        pass.encode(&mut enc, None);
-        ctx.queue.submit([enc.finish()]);
-    })?;
-    ctx.wait()?;
-    Ok(pass.output().read(ctx)?)
+    Ok(ssdo_wgpu::run_frame(ctx, &pass, params)?)
 }
 
 /// A method's label in pictures and tables: B with its layer count, A and C with their

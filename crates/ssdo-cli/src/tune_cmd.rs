@@ -10,7 +10,7 @@ use crate::{Failure, parse_size};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
-use ssdo_core::{Method, SsdoSettings, Variant};
+use ssdo_core::{Method, SsdoSettings};
 use ssdo_tune::cache::{Cache, Outcome, Record};
 use ssdo_tune::evaluation::{Evaluation, fastest_within, most_accurate_within, pareto};
 use ssdo_tune::pareto::{Point, hypervolume};
@@ -351,27 +351,18 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
     let mut codes: Vec<String> = Vec::with_capacity(candidates.len());
     let mut code_of: HashMap<String, String> = HashMap::new();
     for c in &candidates {
-        let (r, code) = match c.method.as_str() {
-            "none" => (Runnable::None, "none".to_string()),
-            "external" => {
-                let i = externals
-                    .iter()
-                    .position(|x| x.name == c.variant)
-                    .expect("added above");
-                (Runnable::External(i), externals[i].code_hash.clone())
-            }
-            _ => {
-                let v = Variant::parse(&c.variant).map_err(Failure::input)?;
-                let code = match code_of.get(&c.variant) {
-                    Some(h) => h.clone(),
-                    None => {
-                        let h = variant_code(&v)?;
-                        code_of.insert(c.variant.clone(), h.clone());
-                        h
-                    }
-                };
-                (Runnable::Ours(v), code)
-            }
+        let r = Runnable::of(c, &externals)?;
+        let code = match &r {
+            Runnable::None => "none".to_string(),
+            Runnable::External(i) => externals[*i].code_hash.clone(),
+            Runnable::Ours(v) => match code_of.get(&c.variant) {
+                Some(h) => h.clone(),
+                None => {
+                    let h = variant_code(v)?;
+                    code_of.insert(c.variant.clone(), h.clone());
+                    h
+                }
+            },
         };
         runnables.push(r);
         codes.push(code);

@@ -27,6 +27,41 @@ pub(crate) enum Runnable {
     External(usize),
 }
 
+impl Runnable {
+    /// What `c` runs: the baseline, one of our variants, or one of `externals`.
+    pub(crate) fn of(
+        c: &Candidate,
+        externals: &[ssdo_wgpu::external::ExternalShader],
+    ) -> Result<Runnable, Failure> {
+        Ok(match c.method.as_str() {
+            "none" => Runnable::None,
+            "external" => Runnable::External(
+                externals
+                    .iter()
+                    .position(|x| x.name == c.variant)
+                    .ok_or_else(|| Failure::input(format!("no external shader {}", c.variant)))?,
+            ),
+            _ => Runnable::Ours(Variant::parse(&c.variant).map_err(Failure::input)?),
+        })
+    }
+
+    /// Its pass over `views` (`None` for the baseline, which has none).
+    fn create(
+        &self,
+        cx: &Ctx,
+        views: &ssdo_wgpu::GBufferViews,
+    ) -> Option<Result<Box<dyn SsdoPass>, GpuError>> {
+        match self {
+            Runnable::None => None,
+            Runnable::Ours(v) => Some(methods::create(&cx.gpu, v, views)),
+            Runnable::External(i) => Some(
+                ssdo_wgpu::external::ExternalPass::new(&cx.gpu, &cx.externals[*i], views)
+                    .map(|p| Box::new(p) as Box<dyn SsdoPass>),
+            ),
+        }
+    }
+}
+
 /// One view, ready to measure.
 pub(crate) struct Case {
     pub(crate) scene: String,
@@ -188,23 +223,12 @@ impl Ctx<'_> {
     }
 }
 
-/// The hash of every module a variant generates (B's SAT modules included), comments aside.
+/// The hash of every module a variant runs (B's SAT modules included), comments aside.
 pub(crate) fn variant_code(v: &Variant) -> Result<String, Failure> {
-    let render = |v: &Variant| {
-        ssdo_codegen::render(v).map_err(|e| Failure {
-            code: 1,
-            message: format!("{v}: {e}"),
-        })
-    };
-    let mut mods = render(v)?;
-    if let Variant::B(b) = v {
-        mods.extend(render(&Variant::Sat(b.sat))?);
-    }
-    let hashes: Vec<String> = mods
-        .iter()
-        .map(|m| format!("{}:{}", m.pass, ssdo_codegen::code_hash(&m.wgsl)))
-        .collect();
-    Ok(ssdo_codegen::code_hash(&hashes.join("\n")))
+    ssdo_codegen::variant_code_hash(v).map_err(|e| Failure {
+        code: 1,
+        message: format!("{v}: {e}"),
+    })
 }
 
 pub(crate) fn failure_kind(e: &GpuError) -> FailureKind {
@@ -254,16 +278,9 @@ pub(crate) fn measure(
             b.passes.clear();
         }
         let t = Instant::now();
-        let made = match run {
-            Runnable::Ours(v) => methods::create(&cx.gpu, v, b.gbuffer.views()),
-            Runnable::External(i) => ssdo_wgpu::external::ExternalPass::new(
-                &cx.gpu,
-                &cx.externals[*i],
-                b.gbuffer.views(),
-            )
-            .map(|p| Box::new(p) as Box<dyn SsdoPass>),
-            Runnable::None => unreachable!("handled above"),
-        };
+        let made = run
+            .create(cx, b.gbuffer.views())
+            .expect("none is handled above");
         match made {
             Ok(p) => {
                 build_s = t.elapsed().as_secs_f64();
@@ -290,16 +307,7 @@ pub(crate) fn measure(
         b.loaded = Some(case_idx);
     }
     let pass = &b.passes[&c.variant].0;
-    pass.set_frame(&cx.gpu.queue, &params);
-    let out = cx.gpu.scoped("running the candidate", || {
-        let mut enc = cx.gpu.device.create_command_encoder(&Default::default());
-        pass.encode(&mut enc, None);
-        cx.gpu.queue.submit([enc.finish()]);
-    });
-    if let Err(e) = out.and_then(|_| cx.gpu.wait()) {
-        return Ok(failed(e));
-    }
-    let gpu = match pass.output().read(&cx.gpu) {
+    let gpu = match ssdo_wgpu::run_frame(&cx.gpu, pass.as_ref(), &params) {
         Ok(o) => o,
         Err(e) => return Ok(failed(e)),
     };
@@ -406,31 +414,11 @@ pub(crate) fn pictures_of(cx: &Ctx, evals: &[&Evaluation]) -> Result<Shots, Fail
                 settings: e.settings.clone(),
             };
             let settings = c.run_settings().with_scene_radius(case.radius);
-            let pass: Box<dyn SsdoPass> = match e.method.as_str() {
-                "none" => {
-                    shots.push((format!("#{k} none"), w, h, none_output(&case.data).color));
-                    continue;
-                }
-                "external" => match cx.externals.iter().find(|x| x.name == e.variant) {
-                    Some(x) => Box::new(ssdo_wgpu::external::ExternalPass::new(
-                        &cx.gpu,
-                        x,
-                        gbuffer.views(),
-                    )?),
-                    None => continue,
-                },
-                _ => methods::create(
-                    &cx.gpu,
-                    &Variant::parse(&e.variant).map_err(Failure::input)?,
-                    gbuffer.views(),
-                )?,
+            let params = SsdoParams::new(&case.frame, &settings);
+            let o = match Runnable::of(&c, &cx.externals)?.create(cx, gbuffer.views()) {
+                None => none_output(&case.data),
+                Some(pass) => ssdo_wgpu::run_frame(&cx.gpu, pass?.as_ref(), &params)?,
             };
-            pass.set_frame(&cx.gpu.queue, &SsdoParams::new(&case.frame, &settings));
-            let mut enc = cx.gpu.device.create_command_encoder(&Default::default());
-            pass.encode(&mut enc, None);
-            cx.gpu.queue.submit([enc.finish()]);
-            cx.gpu.wait()?;
-            let o = pass.output().read(&cx.gpu)?;
             shots.push((format!("#{k} {}", e.method), w, h, o.color));
         }
         out.push((format!("{} ({})", case.scene, case.view), shots));

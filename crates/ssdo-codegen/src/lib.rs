@@ -18,5 +18,8 @@ pub use error::CodegenError;
 pub use fixed::{render_gbuffer, render_mip};
 /// The naga this crate parses and validates with, for callers that read its IR.
 pub use naga;
-pub use render::{Module, render, render_copy, render_template};
+pub use render::{
+    Module, module_hashes, render, render_copy, render_template, render_with_tables,
+    variant_code_hash,
+};
 pub use spirv_val::{SpirvTarget, SpirvVal};

@@ -157,6 +157,32 @@ pub fn render(variant: &Variant) -> Result<Vec<Module>, CodegenError> {
     }
 }
 
+/// Every module a variant runs: its own passes and, for SSDO-B, the modules of the SAT variant
+/// that builds its tables.
+pub fn render_with_tables(variant: &Variant) -> Result<Vec<Module>, CodegenError> {
+    let mut mods = render(variant)?;
+    if let Variant::B(b) = variant {
+        mods.extend(render(&Variant::Sat(b.sat))?);
+    }
+    Ok(mods)
+}
+
+/// `pass:hash` of each module, by [`crate::code_hash`].
+pub fn module_hashes(modules: &[Module]) -> Vec<String> {
+    modules
+        .iter()
+        .map(|m| format!("{}:{}", m.pass, crate::code_hash(&m.wgsl)))
+        .collect()
+}
+
+/// One hash of everything a variant runs ([`render_with_tables`]): two variants share it
+/// exactly when every module they run has the same code.
+pub fn variant_code_hash(variant: &Variant) -> Result<String, CodegenError> {
+    Ok(crate::code_hash(
+        &module_hashes(&render_with_tables(variant)?).join("\n"),
+    ))
+}
+
 fn render_sat(v: &SatVariant) -> Result<Vec<Module>, CodegenError> {
     let subgroups = v.scan == ScanAlgorithm::Subgroup;
     let rows = render_one(

@@ -147,27 +147,32 @@ impl Strategy for Halving {
                     fidelity: Fidelity::Low,
                 })
                 .collect(),
-            2 => {
-                let ok: Vec<(usize, Point)> = idx
-                    .iter()
-                    .filter_map(|&i| {
-                        seen.get(&(i, Fidelity::Low))
-                            .copied()
-                            .flatten()
-                            .map(|p| (i, p))
-                    })
-                    .collect();
-                best_by_rank(&ok, self.budget)
-                    .into_iter()
-                    .map(|index| Ask {
-                        index,
-                        fidelity: Fidelity::Full,
-                    })
-                    .collect()
-            }
+            2 => best_by_rank(&measured(idx, seen, Fidelity::Low), self.budget)
+                .into_iter()
+                .map(|index| Ask {
+                    index,
+                    fidelity: Fidelity::Full,
+                })
+                .collect(),
             _ => vec![],
         }
     }
+}
+
+/// The candidates of `ids` measured at `fidelity` without failing, with their points, in
+/// index order: ranks and crowding break ties by position, and a set's order is not the same
+/// from one run to the next.
+fn measured(
+    ids: impl IntoIterator<Item = usize>,
+    seen: &Observations,
+    fidelity: Fidelity,
+) -> Vec<(usize, Point)> {
+    let mut out: Vec<(usize, Point)> = ids
+        .into_iter()
+        .filter_map(|i| seen.get(&(i, fidelity)).copied().flatten().map(|p| (i, p)))
+        .collect();
+    out.sort_unstable_by_key(|(i, _)| *i);
+    out
 }
 
 /// The best `n` of `points` by non-dominated rank, then crowding (widest first), then index.
@@ -243,21 +248,7 @@ impl Strategy for Evolve {
             return out;
         }
         let coords: Vec<Vec<String>> = space.iter().map(|c| c.coords()).collect();
-        // In index order: ranks and crowding break ties by position, and a set's order is not
-        // the same from one run to the next.
-        let mut asked: Vec<usize> = self.asked.iter().copied().collect();
-        asked.sort_unstable();
-        let parents: Vec<(usize, Point)> = asked
-            .iter()
-            .filter_map(|&i| {
-                seen.get(&(i, Fidelity::Full))
-                    .copied()
-                    .flatten()
-                    .map(|p| (i, p))
-            })
-            .collect();
-        let mut sorted: Vec<usize> = self.asked.iter().copied().collect();
-        sorted.sort_unstable();
+        let parents = measured(self.asked.iter().copied(), seen, Fidelity::Full);
         if parents.len() < 2 {
             for _ in 0..self.population {
                 if let Some(i) = self.random_unasked(n) {
@@ -269,9 +260,8 @@ impl Strategy for Evolve {
         let pts: Vec<Point> = parents.iter().map(|(_, p)| *p).collect();
         let r = ranks(&pts);
         let c = crowding(&pts, &r);
-        // Deterministic order for the tournaments (the set's order is not).
-        let mut order: Vec<usize> = (0..parents.len()).collect();
-        order.sort_by_key(|&k| parents[k].0);
+        // `parents` is in index order, so the tournaments are the same from run to run.
+        let order: Vec<usize> = (0..parents.len()).collect();
         let better = |a: usize, b: usize| {
             if (r[a], std::cmp::Reverse(ordered(c[a]))) <= (r[b], std::cmp::Reverse(ordered(c[b])))
             {
@@ -463,17 +453,7 @@ impl Strategy for Surrogate {
             return out;
         }
         let coords: Vec<Vec<String>> = space.iter().map(|c| c.coords()).collect();
-        let mut measured: Vec<usize> = self.asked.iter().copied().collect();
-        measured.sort_unstable();
-        let ok: Vec<(usize, Point)> = measured
-            .iter()
-            .filter_map(|&i| {
-                seen.get(&(i, Fidelity::Full))
-                    .copied()
-                    .flatten()
-                    .map(|p| (i, p))
-            })
-            .collect();
+        let ok = measured(self.asked.iter().copied(), seen, Fidelity::Full);
         let want = self.batch.min(limit - self.asked.len());
         if ok.len() < 3 {
             left.shuffle(&mut self.rng);

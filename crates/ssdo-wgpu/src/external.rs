@@ -93,7 +93,8 @@ pub struct ExternalShader {
     pub path: PathBuf,
     /// `external:<file stem>`: its variant name in tables and JSON.
     pub name: String,
-    /// The WGSL text.
+    /// The WGSL that runs: the file's text, with [`params_wgsl`] appended when the file does
+    /// not declare `SsdoParams` itself (appended, so naga's line numbers stay the file's).
     pub wgsl: String,
     /// [`ssdo_codegen::code_hash`] of the text (comments and layout aside).
     pub code_hash: String,
@@ -113,7 +114,14 @@ impl ExternalShader {
             path: path.to_path_buf(),
             reason,
         };
-        let wgsl = std::fs::read_to_string(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+        let mut wgsl =
+            std::fs::read_to_string(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+        // The uniform block comes from its Rust definition unless the shader spells it out
+        // (then it must match exactly: `check_interface`).
+        if !declares_params(&wgsl) {
+            wgsl.push('\n');
+            wgsl.push_str(&params_wgsl());
+        }
         let shown = path.display().to_string();
         // A shader with subgroup operations validates only with them allowed; one without
         // is written and checked for the oldest target, Vulkan 1.0.
@@ -139,6 +147,22 @@ impl ExternalShader {
             entry: entry.name.clone(),
         })
     }
+}
+
+/// Whether `wgsl` declares `struct SsdoParams` (outside comments).
+fn declares_params(wgsl: &str) -> bool {
+    wgsl.lines().any(|l| {
+        let code = l.find("//").map_or(l, |i| &l[..i]);
+        let mut words = code.split(|c: char| !(c.is_alphanumeric() || c == '_'));
+        let mut prev = "";
+        words.any(|w| {
+            let hit = prev == "struct" && w == "SsdoParams";
+            if !w.is_empty() {
+                prev = w;
+            }
+            hit
+        })
+    })
 }
 
 /// The module's one compute entry point, with a constant workgroup size.
@@ -600,7 +624,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let s = ExternalShader::load(&path).unwrap();
         assert_eq!(s.name, "external:plain-ao");
         assert_eq!(s.workgroup, [8, 8, 1]);
-        // It declares the block exactly as the Rust definition generates it.
+        // It leaves the block to the loader, which appends the Rust definition's WGSL.
+        assert!(!declares_params(&std::fs::read_to_string(&path).unwrap()));
         assert!(s.wgsl.contains(&params_wgsl()));
     }
 

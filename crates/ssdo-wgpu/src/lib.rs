@@ -28,7 +28,7 @@ pub use error::GpuError;
 pub use external::{ExternalPass, ExternalShader};
 pub use gbuffer::{GBuffer, GBufferViews};
 pub use output::Output;
-pub use pass::SsdoPass;
+pub use pass::{SsdoPass, run_frame};
 pub use raster::{SceneFrame, SceneRaster, render_scene};
 pub use sat::SatPass;
 pub use timer::Timer;

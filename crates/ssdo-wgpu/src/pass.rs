@@ -6,7 +6,7 @@ use crate::error::GpuError;
 use crate::gbuffer::GBufferViews;
 use crate::output::Output;
 use crate::timer::Timer;
-use ssdo_core::SsdoParams;
+use ssdo_core::{MethodOutput, SsdoParams};
 
 /// One method's passes, compiled and bound.
 pub trait SsdoPass {
@@ -34,4 +34,21 @@ pub trait SsdoPass {
     /// Rebinds to a G-buffer of another size (recreates size-dependent resources); the
     /// uniforms are kept, so call `set_frame` with the new size's frame before encoding.
     fn resize(&mut self, ctx: &GpuContext, gbuffer: &GBufferViews) -> Result<(), GpuError>;
+}
+
+/// One frame of `pass` with `params`: the uniforms written, every dispatch submitted inside an
+/// error scope, waited for, and the output read back.
+pub fn run_frame(
+    ctx: &GpuContext,
+    pass: &dyn SsdoPass,
+    params: &SsdoParams,
+) -> Result<MethodOutput, GpuError> {
+    pass.set_frame(&ctx.queue, params);
+    ctx.scoped(&format!("running {}", pass.variant_name()), || {
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        pass.encode(&mut enc, None);
+        ctx.queue.submit([enc.finish()]);
+    })?;
+    ctx.wait()?;
+    pass.output().read(ctx)
 }
