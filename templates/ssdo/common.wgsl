@@ -4,6 +4,14 @@
 @group(0) @binding(0) var<uniform> params: SsdoParams;
 
 {% include "ssdo/sanitise.wgsl" %}
+// The pixels that may hold geometry, (x0, y0, x1, y1) with x1, y1 exclusive: params.region, or
+// the whole frame where its size is zero (ssdo_core::Region::of_params). Everything
+// outside it is sky, which passes skip.
+fn region() -> vec4<u32> {
+    let full = vec4(0u, 0u, params.width, params.height);
+    return select(params.region, full, params.region.z == 0u || params.region.w == 0u);
+}
+
 // View-space position seen through continuous pixel coordinate `p` at depth `z`, in an image of `size`.
 fn view_position(p: vec2<f32>, z: f32, size: vec2<f32>) -> vec3<f32> {
     let ndc = vec2(2.0 * p.x / size.x - 1.0, 1.0 - 2.0 * p.y / size.y);

@@ -116,6 +116,13 @@ uniform_block! {
         pub _pad0: u32,
         /// Unused; keeps the vectors aligned.
         pub _pad1: u32,
+        /// The pixels that hold geometry, `(x0, y0, x1, y1)` with `x1`, `y1` exclusive (a
+        /// [`crate::Region`]): passes skip what lies outside, which must be sky. An empty
+        /// region (the default's zero size) is the whole frame.
+        pub region: [u32; 4],
+        /// The frame's mean direct colour over its geometry (rgb; w = 0): the neighbourhood
+        /// colour of the variants that drop their colour tables or colour blur.
+        pub mean_color: [f32; 4],
         /// Projection: (P[0][0], P[1][1], near, far) of a symmetric perspective.
         pub proj: [f32; 4],
         /// Unit view-space direction towards the sun (w = 0).
@@ -184,6 +191,7 @@ impl SsdoParams {
         SsdoParams {
             width: frame.width,
             height: frame.height,
+            region: [0, 0, frame.width, frame.height],
             proj: [p.p00, p.p11, p.near, p.far],
             light_dir: v4(frame.light_dir),
             light_color: v4(frame.light_color),

@@ -81,10 +81,11 @@ uniform_block! {
         pub width: u32,
         /// Image height in texels.
         pub height: u32,
-        /// Unused; keeps `offset` 16-byte aligned.
-        pub _pad0: u32,
-        /// Unused; keeps `offset` 16-byte aligned.
-        pub _pad1: u32,
+        /// Column of the input texel that becomes table texel (0, 0): a table may cover a
+        /// window of its inputs (the rows pass reads `(x + origin_x, y + origin_y)`).
+        pub origin_x: u32,
+        /// Row of the input texel that becomes table texel (0, 0).
+        pub origin_y: u32,
         /// Subtracted from every texel of input 0 (f32-offset and u32 modes; 0 in f32).
         pub offset0: [f32; 4],
         /// Subtracted from every texel of input 1.

@@ -9,13 +9,18 @@ use ssdo_codegen::render;
 pub use ssdo_core::sat::Encoding;
 use ssdo_core::sat::{ELEMENT_BYTES, FIXED_SCALE, SERIAL_COLUMN_GROUP};
 use ssdo_core::uniforms::SatParams;
-use ssdo_core::{ColumnPass, DeviceLimits, Precision, SatVariant, ScanAlgorithm, Storage, Variant};
+use ssdo_core::{
+    ColumnPass, DeviceLimits, Precision, Region, SatVariant, ScanAlgorithm, Storage, Variant,
+};
+use std::cell::Cell;
 
 /// A compiled SAT variant bound to its inputs and output table.
 pub struct SatPass {
     variant: SatVariant,
     width: u32,
     height: u32,
+    /// The window of the inputs the next build covers (the whole input unless set).
+    window: Cell<Region>,
     table: Table,
     rows: (wgpu::ComputePipeline, wgpu::BindGroup),
     columns: (wgpu::ComputePipeline, wgpu::BindGroup),
@@ -270,6 +275,7 @@ impl SatPass {
                 variant,
                 width,
                 height,
+                window: Cell::new(Region::full(width, height)),
                 table,
                 rows,
                 columns,
@@ -282,10 +288,29 @@ impl SatPass {
     /// submission on: a consumer whose values are not in [0, 1] (view-space positions, HDR
     /// colour) maps them there for the u32 mode.
     pub fn set_encoding(&self, queue: &wgpu::Queue, encoding: [Encoding; 2]) {
-        let p = with_encoding(
-            params(self.variant.precision, self.width, self.height),
+        self.set_window(queue, encoding, Region::full(self.width, self.height));
+    }
+
+    /// Sets the encoding and the window of the inputs the table covers, from the next
+    /// submission on: table texel (x, y) sums the window's texels from its corner (clipped to
+    /// the inputs, at least one texel), in a `window.width() x window.height()` plane
+    /// (`SatParams`' width, height and origin). Builds over a window cost its share of texels.
+    pub fn set_window(&self, queue: &wgpu::Queue, encoding: [Encoding; 2], window: Region) {
+        let x0 = window.x0.min(self.width - 1);
+        let y0 = window.y0.min(self.height - 1);
+        let w = Region {
+            x0,
+            y0,
+            x1: window.x1.clamp(x0 + 1, self.width),
+            y1: window.y1.clamp(y0 + 1, self.height),
+        };
+        self.window.set(w);
+        let mut p = with_encoding(
+            params(self.variant.precision, w.width(), w.height()),
             encoding,
         );
+        p.origin_x = w.x0;
+        p.origin_y = w.y0;
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
     }
 
@@ -338,7 +363,8 @@ impl SatPass {
         index: u32,
         timer: Option<(&Timer, u32)>,
     ) {
-        let groups = dispatch(&self.variant, self.width, self.height)[index as usize];
+        let w = self.window.get();
+        let groups = dispatch(&self.variant, w.width(), w.height())[index as usize];
         let (label, (pipeline, bind)) = if index == 0 {
             ("ssdo sat rows", &self.rows)
         } else {

@@ -21,7 +21,8 @@ use crate::timer::Timer;
 use crate::util::{bind_group, compute_pipeline, dispatch, storage_texture, uniform_buffer};
 use ssdo_codegen::ssdo_b::{SHADE_FIRST_TABLE, sat_binding, split_layout};
 use ssdo_core::image_pass::{image_groups, mip_size};
-use ssdo_core::{BVariant, Refusal, SsdoParams};
+use ssdo_core::{BVariant, Refusal, Region, SsdoParams};
+use std::cell::Cell;
 
 /// Format of the table inputs (root and masked): the SAT's f32 precision, no rounding.
 const INPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
@@ -36,6 +37,8 @@ pub struct SsdoB {
     splits: Vec<wgpu::ComputePipeline>,
     shade: wgpu::ComputePipeline,
     frame: Frame,
+    /// The mip texels the tables cover this frame (`mip_region(0)`, set by `set_frame`).
+    window: Cell<Region>,
 }
 
 /// Everything that depends on the G-buffer's size.
@@ -123,6 +126,7 @@ impl SsdoB {
             )
         })?;
         let frame = Frame::new(ctx, &variant, &params, &prepare, &splits, &shade, gbuffer)?;
+        let window = Cell::new(Region::full(frame.mip_width, frame.mip_height));
         Ok(SsdoB {
             variant,
             params,
@@ -130,6 +134,7 @@ impl SsdoB {
             splits,
             shade,
             frame,
+            window,
         })
     }
 
@@ -281,8 +286,9 @@ impl Frame {
         })
     }
 
-    /// Zeroes the first `layers` layers of the masked array (a split writes members only).
-    fn zero_slots(&self, encoder: &mut wgpu::CommandEncoder, layers: u32) {
+    /// Zeroes the `window` of the first `layers` layers of the masked array (a split writes
+    /// members only; the tables read the window alone).
+    fn zero_slots(&self, encoder: &mut wgpu::CommandEncoder, layers: u32, window: Region) {
         let (Some(masked), Some(zeros)) = (&self.masked, &self.zeros) else {
             return;
         };
@@ -300,15 +306,15 @@ impl Frame {
                     texture: masked,
                     mip_level: 0,
                     origin: wgpu::Origin3d {
-                        x: 0,
-                        y: 0,
+                        x: window.x0,
+                        y: window.y0,
                         z: layer,
                     },
                     aspect: wgpu::TextureAspect::All,
                 },
                 wgpu::Extent3d {
-                    width: self.mip_width,
-                    height: self.mip_height,
+                    width: window.width(),
+                    height: window.height(),
                     depth_or_array_layers: 1,
                 },
             );
@@ -349,24 +355,26 @@ impl SsdoB {
     fn record(&self, encoder: &mut wgpu::CommandEncoder, step: Step, timer: Option<(&Timer, u32)>) {
         let f = &self.frame;
         let mip_groups = image_groups(f.mip_width, f.mip_height);
+        let window = self.window.get();
+        let window_groups = image_groups(window.width(), window.height());
         match step {
             Step::Prepare => dispatch(
                 encoder,
                 "ssdo-b prepare",
                 &self.prepare,
                 &f.prepare,
-                mip_groups,
+                window_groups,
                 timer,
             ),
             Step::Table(t, pass) => f.sats[t].encode_pass(encoder, pass, timer),
             Step::Split(j) => {
-                f.zero_slots(encoder, 2 << j);
+                f.zero_slots(encoder, 2 << j, window);
                 dispatch(
                     encoder,
                     "ssdo-b split",
                     &self.splits[j],
                     &f.splits[j],
-                    mip_groups,
+                    window_groups,
                     timer,
                 )
             }
@@ -427,11 +435,13 @@ impl SsdoPass for SsdoB {
     }
 
     fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams) {
-        let p = self.variant.frame_params(params);
+        let p = Region::normalise(&self.variant.frame_params(params));
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
         let encoding = self.variant.table_encoding(&p);
+        let window = Region::of_params(&p).at_mip(p.width, p.height, self.variant.mip, 0);
+        self.window.set(window);
         for sat in &self.frame.sats {
-            sat.set_encoding(queue, encoding);
+            sat.set_window(queue, encoding, window);
         }
     }
 
@@ -455,6 +465,8 @@ impl SsdoPass for SsdoB {
             &self.shade,
             gbuffer,
         )?;
+        self.window
+            .set(Region::full(self.frame.mip_width, self.frame.mip_height));
         Ok(())
     }
 }

@@ -13,7 +13,8 @@ use crate::timer::Timer;
 use crate::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
 use ssdo_codegen::ssdo_c::{BLUR_RUN, PASS_WORKGROUPS, SHADE_ROWS};
 use ssdo_core::image_pass::mip_size;
-use ssdo_core::{CVariant, Refusal, SsdoParams, Variant};
+use ssdo_core::{CVariant, Refusal, Region, SsdoParams, Variant};
+use std::cell::Cell;
 
 /// Bytes of one texel of the x pass's output: normal+depth and colour, two `vec4<f32>`.
 const AVG_BYTES: u64 = 48;
@@ -28,6 +29,8 @@ pub struct SsdoC {
     params: wgpu::Buffer,
     pipelines: [wgpu::ComputePipeline; 3],
     bound: Bound,
+    /// The mip texels the blurs cover this frame (`mip_region(1)`, set by `set_frame`).
+    window: Cell<Region>,
 }
 
 /// Everything that depends on the G-buffer's size.
@@ -64,12 +67,14 @@ impl SsdoC {
             (params, pipelines)
         })?;
         let bound = bind(ctx, &variant, &params, &pipelines, gbuffer)?;
+        let window = Cell::new(Region::full(bound.mip.0, bound.mip.1));
         Ok(SsdoC {
             variant,
             names: modules.iter().map(|m| m.pass.to_string()).collect(),
             params,
             pipelines,
             bound,
+            window,
         })
     }
 
@@ -89,8 +94,10 @@ impl SsdoC {
         let b = &self.bound;
         let i = index as usize;
         let label = format!("ssdo-c {}", self.names.get(i).map_or("", String::as_str));
-        let (w, h) = b.mip;
-        // Invocations per pass: blur runs along x, runs along y, shading columns.
+        let window = self.window.get();
+        let (w, h) = (window.width(), window.height());
+        // Invocations per pass: blur runs along x, runs along y (over the window), shading
+        // columns (over the frame: columns outside the region only copy their colour).
         let invocations = match index {
             0 => [w.div_ceil(BLUR_RUN), h],
             1 => [w, h.div_ceil(BLUR_RUN)],
@@ -276,7 +283,10 @@ impl SsdoPass for SsdoC {
     }
 
     fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams) {
-        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+        let p = Region::normalise(params);
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
+        let window = Region::of_params(&p).at_mip(p.width, p.height, self.variant.mip, 1);
+        self.window.set(window);
     }
 
     fn output(&self) -> &Output {
@@ -286,6 +296,8 @@ impl SsdoPass for SsdoC {
     fn resize(&mut self, ctx: &GpuContext, gbuffer: &GBufferViews) -> Result<(), GpuError> {
         check_gbuffer(ctx, &self.variant, gbuffer)?;
         self.bound = bind(ctx, &self.variant, &self.params, &self.pipelines, gbuffer)?;
+        self.window
+            .set(Region::full(self.bound.mip.0, self.bound.mip.1));
         Ok(())
     }
 }
