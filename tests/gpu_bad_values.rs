@@ -372,11 +372,13 @@ fn ssdo_c_is_finite_and_matches_its_reference_on_hostile_input() {
             kernel: 3,
             mip: 0,
             edge_fix: false,
+            ..CVariant::default()
         },
         CVariant {
             kernel: 9,
             mip: 1,
             edge_fix: true,
+            ..CVariant::default()
         },
     ];
     let settings = [

@@ -70,6 +70,7 @@ fn variants() -> Vec<SatVariant> {
                     precision,
                     columns,
                     storage,
+                    ..SatVariant::default()
                 });
             }
         }

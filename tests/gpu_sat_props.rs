@@ -77,6 +77,7 @@ fn variant() -> impl Strategy<Value = SatVariant> {
             precision,
             columns,
             storage,
+            ..SatVariant::default()
         },
     )
 }

@@ -48,11 +48,13 @@ fn default_and_extremes() -> [CVariant; 3] {
             kernel: 3,
             mip: 0,
             edge_fix: false,
+            ..CVariant::default()
         },
         CVariant {
             kernel: 9,
             mip: 1,
             edge_fix: true,
+            ..CVariant::default()
         },
     ]
 }
@@ -189,6 +191,7 @@ fn normal_weighted_average_matches_the_f64_reference() {
                 kernel: 9,
                 mip: 0,
                 edge_fix: false,
+                ..CVariant::default()
             },
         ] {
             let pass = SsdoC::new(&ctx, v, g.views()).unwrap();

@@ -65,8 +65,11 @@ fn shade(c: vec3<f32>, a: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shad
     // A uniform branch: the paper's terms cost nothing when they weigh nothing (the default).
     if (params.paper_shading > 0.0) {
         let lc = params.light_color.xyz;
-        let len = length(lc);
+{% if white %}        // A white sun (the variant's `white` knob): the tint is 1.
+        let tint = vec3(1.0);
+{% else %}        let len = length(lc);
         let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
+{% endif %}
         let w = clamp(params.brightness * d * (1.0 - v), 0.0, 1.0);
         let paper_direct = mix(c, c * v * tint, w);
         let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));

@@ -1,5 +1,5 @@
-//! The passes every method shares and that have no knobs: the G-buffer raster pass and the
-//! mip pass.
+//! The passes every method shares and that have no knobs: the G-buffer raster pass, the mip
+//! pass and the scene-features reduction.
 
 use crate::error::CodegenError;
 use crate::render::{Module, render_template};
@@ -45,6 +45,48 @@ pub fn render_mip() -> Result<Module, CodegenError> {
         &context("gbuffer"),
         "gbuffer",
         "mip",
+        "main",
+        false,
+    )
+}
+
+/// Invocations per side of the features pass's workgroup: each adds a
+/// `TILE / FEATURES_WORKGROUP` square of its tile.
+pub const FEATURES_WORKGROUP: u32 = 8;
+
+#[derive(Serialize)]
+struct FeaturesContext {
+    tile: u32,
+    span: u32,
+    wg: u32,
+    words: usize,
+    edge_step: String,
+    albedo_steps: String,
+    color_steps: String,
+    color_clamp: String,
+    w_depth_min: usize,
+}
+
+/// The scene-features reduction (one workgroup per `ssdo_core::features::TILE` tile).
+pub fn render_features() -> Result<Module, CodegenError> {
+    use crate::render::f32_literal;
+    use ssdo_core::features as f;
+    let ctx = FeaturesContext {
+        tile: f::TILE,
+        span: f::TILE / FEATURES_WORKGROUP,
+        wg: FEATURES_WORKGROUP,
+        words: f::TILE_WORDS,
+        edge_step: f32_literal(f::EDGE_STEP),
+        albedo_steps: f32_literal(f::ALBEDO_STEPS),
+        color_steps: f32_literal(f::COLOR_STEPS),
+        color_clamp: f32_literal(f::COLOR_CLAMP),
+        w_depth_min: f::W_DEPTH_MIN,
+    };
+    render_template(
+        "features.wgsl.tera",
+        &ctx,
+        "features",
+        "features",
         "main",
         false,
     )

@@ -15,7 +15,7 @@ mod templates;
 
 pub use check::{ModuleReport, VariantReport, check_all, check_variant, code_hash};
 pub use error::CodegenError;
-pub use fixed::{render_gbuffer, render_mip};
+pub use fixed::{FEATURES_WORKGROUP, render_features, render_gbuffer, render_mip};
 /// The naga this crate parses and validates with, for callers that read its IR.
 pub use naga;
 pub use render::{

@@ -2,7 +2,7 @@
 
 use crate::check::{check_module, short_hash, spirv_for};
 use crate::error::CodegenError;
-use crate::fixed::{render_gbuffer, render_mip};
+use crate::fixed::{FEATURES_WORKGROUP, render_features, render_gbuffer, render_mip};
 use crate::render::{Module, render, render_copy};
 use crate::spirv::validate;
 use crate::spirv_val::{SpirvTarget, SpirvVal, bytemuck_words};
@@ -169,6 +169,16 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
         None,
         image,
         vec![render_gbuffer()?, render_mip()?],
+    )?;
+    add(
+        "features".into(),
+        None,
+        Requires {
+            invocations_per_workgroup: FEATURES_WORKGROUP * FEATURES_WORKGROUP,
+            workgroup_storage_bytes: 4 * ssdo_core::features::TILE_WORDS as u32,
+            subgroups: false,
+        },
+        vec![render_features()?],
     )?;
     for (inputs, storage) in [
         (InputSet::One, Storage::Buffer),

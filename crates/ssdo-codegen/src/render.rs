@@ -51,6 +51,7 @@ struct SatContext {
     shared_len: u32,
     scan: &'static str,
     group: u32,
+    single_tile: bool,
 }
 
 fn context(v: &SatVariant, pass: &'static str, rows: bool) -> SatContext {
@@ -82,6 +83,7 @@ fn context(v: &SatVariant, pass: &'static str, rows: bool) -> SatContext {
         shared_len: v.shared_len(),
         scan: v.scan.token(),
         group: SERIAL_COLUMN_GROUP,
+        single_tile: v.single_tile,
     }
 }
 

@@ -117,6 +117,8 @@ struct BContext {
     split_margin: String,
     min_count: String,
     row_texels: u32,
+    color: bool,
+    white: bool,
 }
 
 /// A WGSL float literal of `v` at the shader's f32 precision.
@@ -166,6 +168,8 @@ fn context(v: &BVariant, tables: u32, first_table: u32) -> BContext {
         split_margin: float(SPLIT_MARGIN),
         min_count: float(MIN_COUNT),
         row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
+        color: v.color,
+        white: v.white,
     }
 }
 

@@ -123,6 +123,8 @@ struct CContext {
     row_texels: u32,
     min_depth_scale: String,
     min_normal_length: String,
+    color: bool,
+    white: bool,
 }
 
 /// An f32 WGSL literal of `x`: the shortest text that reads back as the same f32.
@@ -166,6 +168,8 @@ fn context(v: &CVariant, index: usize, pass: &'static str, horizontal: bool) -> 
         row_texels: OUTPUT_ROW_TEXELS,
         min_depth_scale: literal(MIN_DEPTH_SCALE),
         min_normal_length: literal(MIN_NORMAL_LENGTH),
+        color: v.color,
+        white: v.white,
     }
 }
 
@@ -255,6 +259,7 @@ mod tests {
             kernel: 7,
             mip: 2,
             edge_fix: true,
+            ..CVariant::default()
         };
         let m = render(&v).unwrap();
         assert!(m[0].wgsl.contains("const TAPS: i32 = 7;"), "{}", m[0].wgsl);

@@ -64,6 +64,10 @@ const SHARED: &[(&str, &str)] = &[
         "gbuffer.wgsl.tera",
         include_str!("../../../templates/gbuffer.wgsl.tera"),
     ),
+    (
+        "features.wgsl.tera",
+        include_str!("../../../templates/features.wgsl.tera"),
+    ),
 ];
 
 /// The loaded template set, built once (autoescape off: this is WGSL, not HTML).

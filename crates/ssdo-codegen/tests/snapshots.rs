@@ -20,6 +20,7 @@ fn subset() -> Vec<SatVariant> {
         precision,
         columns,
         storage,
+        ..SatVariant::default()
     };
     vec![
         v(
@@ -174,12 +175,14 @@ fn method_subset() -> Vec<Variant> {
                 precision: Precision::F32,
                 ..b.sat
             },
+            ..BVariant::default()
         }),
         Variant::B(b),
         Variant::B(BVariant {
             layers: 8,
             mip: 2,
             sat: blelloch,
+            ..BVariant::default()
         }),
         Variant::B(BVariant {
             layers: 2,
@@ -193,6 +196,7 @@ fn method_subset() -> Vec<Variant> {
             kernel: 3,
             mip: 0,
             edge_fix: false,
+            ..CVariant::default()
         }),
         Variant::C(CVariant::default()),
         // The default at mip 1, the level the paper's "second mip level" may also mean.
@@ -204,11 +208,13 @@ fn method_subset() -> Vec<Variant> {
             kernel: 7,
             mip: 2,
             edge_fix: true,
+            ..CVariant::default()
         }),
         Variant::C(CVariant {
             kernel: 9,
             mip: 1,
             edge_fix: false,
+            ..CVariant::default()
         }),
     ]
 }
@@ -285,6 +291,7 @@ fn method_wgsl_snapshots() {
     for m in [
         ssdo_codegen::render_gbuffer().unwrap(),
         ssdo_codegen::render_mip().unwrap(),
+        ssdo_codegen::render_features().unwrap(),
     ] {
         insta::assert_snapshot!(m.stem(), m.wgsl);
     }

@@ -67,6 +67,7 @@ fn any_variant() -> impl Strategy<Value = SatVariant> {
                     precision,
                     columns,
                     storage,
+                    ..SatVariant::default()
                 }
             },
         )

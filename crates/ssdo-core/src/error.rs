@@ -49,6 +49,15 @@ pub struct ParseError {
 
 /// Reads the dash-separated fields of a method variant's name, with errors that quote the
 /// name and the accepted form.
+/// `name` without a trailing `-{flag}`, and whether it had one (the optional knobs that
+/// variant names spell only when they differ from the default).
+pub(crate) fn strip_flag<'a>(name: &'a str, flag: &str) -> (&'a str, bool) {
+    match name.strip_suffix(flag).and_then(|n| n.strip_suffix('-')) {
+        Some(rest) => (rest, true),
+        None => (name, false),
+    }
+}
+
 pub(crate) struct NameFields<'a> {
     name: &'a str,
     form: &'static str,

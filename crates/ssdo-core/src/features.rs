@@ -50,9 +50,10 @@ pub fn empty_record() -> [u32; TILE_WORDS] {
     r
 }
 
-/// The 8-bit step of an albedo channel (clamped to [0, 1]; NaN counts as 0).
+/// The 8-bit step of an albedo channel (clamped to [0, 1]; NaN counts as 0), rounded half to
+/// even as WGSL `round` does.
 fn albedo_step(a: f32) -> u32 {
-    (if a.is_nan() { 0.0 } else { a.clamp(0.0, 1.0) } * ALBEDO_STEPS).round() as u32
+    (if a.is_nan() { 0.0 } else { a.clamp(0.0, 1.0) } * ALBEDO_STEPS).round_ties_even() as u32
 }
 
 /// HSV saturation of an albedo: (max - min) / max, 0 for black.
@@ -99,7 +100,7 @@ pub fn tile_records(data: &GBufferData) -> Vec<[u32; TILE_WORDS]> {
             }
             let c = clean_color(l.color[i]);
             for k in 0..3 {
-                r[W_COLOR + k] += (c[k].min(COLOR_CLAMP) * COLOR_STEPS).round() as u32;
+                r[W_COLOR + k] += (c[k].min(COLOR_CLAMP) * COLOR_STEPS).round_ties_even() as u32;
             }
             r[W_DEPTH_MIN] = r[W_DEPTH_MIN].min(z.to_bits());
             r[W_DEPTH_MAX] = r[W_DEPTH_MAX].max(z.to_bits());
@@ -182,8 +183,7 @@ impl SceneFeatures {
         let geometry = sum[W_GEOMETRY];
         let pixels = (width as f64 * height as f64).max(1.0);
         let per = |v: f64| if geometry > 0.0 { v / geometry } else { 0.0 };
-        let albedo_mean =
-            [0, 1, 2].map(|k| per(sum[W_ALBEDO + k]) / ALBEDO_STEPS as f64);
+        let albedo_mean = [0, 1, 2].map(|k| per(sum[W_ALBEDO + k]) / ALBEDO_STEPS as f64);
         let mean_sq = per(sum[W_ALBEDO_SQ]) / (ALBEDO_STEPS as f64).powi(2) / 3.0;
         let mean_of_sq = albedo_mean.iter().map(|m| m * m).sum::<f64>() / 3.0;
         let geometry_region = bbox.map(|(a, b, c, d)| Region {

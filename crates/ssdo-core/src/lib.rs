@@ -2,11 +2,13 @@
 //! CPU f64 references. No GPU dependency: everything here runs and tests on any machine.
 
 pub mod error;
+pub mod features;
 pub mod gbuffer;
 pub mod image_pass;
 pub mod limits;
 pub mod method;
 pub mod output;
+pub mod plan;
 pub mod profile;
 pub mod projection;
 pub mod reference;
@@ -33,8 +35,8 @@ pub use limits::DeviceLimits;
 pub use method::Method;
 pub use output::{Bounds, MethodOutput, OutputError};
 pub use profile::{Profile, ProfileEntry};
-pub use region::Region;
 pub use projection::Projection;
+pub use region::Region;
 pub use sat::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
 pub use settings::{FrameInfo, SsdoParams, SsdoSettings};
 pub use ssdo_a::{AVariant, Rotation};

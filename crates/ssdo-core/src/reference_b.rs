@@ -357,6 +357,20 @@ pub fn shade_layers(
     Some(shade(params, c, a, occ, d, c_avg))
 }
 
+/// The root's sums as a variant without colour tables sees them (`v.color` off): the frame's
+/// mean colour (`params.mean_color`) times the member count; as they are otherwise.
+fn without_colour(v: &BVariant, params: &SsdoParams, root: Sums) -> Sums {
+    if v.color {
+        return root;
+    }
+    let m = root.color[3];
+    let mut s = root;
+    for j in 0..3 {
+        s.color[j] = params.mean_color[j] as f64 * m;
+    }
+    s
+}
+
 /// SSDO-B on a G-buffer (all levels, as read back from the GPU) with the frame's uniforms.
 /// Refuses variants that break the space's rules and G-buffers without level `v.mip`.
 pub fn ssdo_b(
@@ -431,7 +445,7 @@ pub fn ssdo_b(
                         unit_normal([nd[0], nd[1], nd[2]]),
                         c3,
                         a,
-                        &layers.node_sums(0, r),
+                        &without_colour(v, params, layers.node_sums(0, r)),
                         &layers.leaf_sums(r),
                     )
                 }

@@ -315,7 +315,8 @@ fn lookup_depth(
     (wsum > 0.0).then(|| sum.map(|v| v / wsum))
 }
 
-/// `(c_avg, D)` of the texel nearest to full-resolution pixel `(x, y)`; zeros for sky.
+/// `(c_avg, D)` of the texel nearest to full-resolution pixel `(x, y)` (the frame's mean colour
+/// for `c_avg` without the colour blur); zeros for sky.
 fn nearest_color_d(
     buffer: &[Avg],
     v: &CVariant,
@@ -337,6 +338,10 @@ fn nearest_color_d(
         light,
         params.directional_power as f64,
     );
+    if !v.color {
+        // No colour blur: the frame's mean colour stands in.
+        return ([0, 1, 2].map(|k| params.mean_color[k] as f64), d);
+    }
     ([a.color[0], a.color[1], a.color[2]], d)
 }
 
@@ -506,7 +511,8 @@ mod tests {
             footprint_half_px(&CVariant {
                 kernel: 7,
                 mip: 2,
-                edge_fix: false
+                edge_fix: false,
+                ..CVariant::default()
             }),
             14.0
         );
@@ -551,6 +557,7 @@ mod tests {
             kernel: 9,
             mip: 0,
             edge_fix: false,
+            ..CVariant::default()
         };
         let b = blur(&g, &v, &p).unwrap();
         for y in 0..h as usize {
@@ -585,6 +592,7 @@ mod tests {
             kernel: 3,
             mip: 0,
             edge_fix: false,
+            ..CVariant::default()
         };
         let blurred = |power: f32| {
             let s = SsdoSettings {

@@ -137,7 +137,9 @@ mod tests {
             let w = r.at_mip(64, 32, mip, 0);
             for y in r.y0..r.y1 {
                 for x in r.x0..r.x1 {
-                    assert!((w.x0..w.x1).contains(&(x >> mip)) && (w.y0..w.y1).contains(&(y >> mip)));
+                    assert!(
+                        (w.x0..w.x1).contains(&(x >> mip)) && (w.y0..w.y1).contains(&(y >> mip))
+                    );
                 }
             }
         }

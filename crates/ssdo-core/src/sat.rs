@@ -191,6 +191,10 @@ pub struct SatVariant {
     pub columns: ColumnPass,
     /// Buffer or texture output.
     pub storage: Storage,
+    /// Every line fits one tile: the tree scans run once per line, with no running sum
+    /// carried between tiles and no barrier for it (lines longer than the tile are refused).
+    #[serde(default)]
+    pub single_tile: bool,
 }
 
 impl Default for SatVariant {
@@ -207,6 +211,7 @@ impl Default for SatVariant {
             precision: Precision::F32Offset,
             columns: ColumnPass::Serial,
             storage: Storage::Buffer,
+            single_tile: false,
         }
     }
 }
@@ -359,6 +364,13 @@ impl SatVariant {
                 ));
             }
         }
+        if self.single_tile && self.scan == ScanAlgorithm::Serial {
+            return Err(Refusal::new(
+                "single_tile",
+                "1tile",
+                "a tree or subgroup scan (the serial scan walks whole lines and has no tiles)",
+            ));
+        }
         if self.scan == ScanAlgorithm::Serial && self.columns == ColumnPass::Tree {
             return Err(Refusal::new(
                 "columns",
@@ -417,7 +429,14 @@ impl SatVariant {
         }
     }
 
-    /// The stable name: `sat-t{tile}-e{per}-{scan}-{pad}-x{inputs}-{precision}-col{columns}-{buf|tex}`.
+    /// Longest line (row, and column with the tree column pass) the variant scans: `tile` for
+    /// a single-tile variant, unbounded otherwise.
+    pub fn max_line(&self) -> Option<u32> {
+        self.single_tile.then_some(self.tile)
+    }
+
+    /// The stable name: `sat-t{tile}-e{per}-{scan}-{pad}-x{inputs}-{precision}-col{columns}-{buf|tex}`,
+    /// then `-1tile` for a single-tile variant.
     pub fn name(&self) -> String {
         let (scan, precision) = (self.scan.token(), self.precision.token());
         let columns = match self.columns {
@@ -426,11 +445,12 @@ impl SatVariant {
         };
         let storage = self.storage.token();
         format!(
-            "sat-t{}-e{}-{scan}-{}-x{}-{precision}-{columns}-{storage}",
+            "sat-t{}-e{}-{scan}-{}-x{}-{precision}-{columns}-{storage}{}",
             self.tile,
             self.per_invocation,
             self.padding_token(),
-            self.inputs.count()
+            self.inputs.count(),
+            if self.single_tile { "-1tile" } else { "" }
         )
     }
 
@@ -438,14 +458,15 @@ impl SatVariant {
     /// [`SatVariant::check`] for the limits.
     pub fn parse(name: &str) -> Result<Self, ParseError> {
         const FORM: &str = "expected sat-t<TILE>-e<2|4|8>-<blelloch|raking|subgroup|serial>-\
-            <nopad|gems3|gems4|gems5>-<x1|x2>-<f32|f32off|u32fix>-<coltree|colserial>-<buf|tex>, \
-            e.g. sat-t64-e2-serial-nopad-x1-f32off-colserial-buf";
+            <nopad|gems3|gems4|gems5>-<x1|x2>-<f32|f32off|u32fix>-<coltree|colserial>-<buf|tex>\
+            [-1tile], e.g. sat-t64-e2-serial-nopad-x1-f32off-colserial-buf";
         let err = |reason: String| ParseError {
             name: name.into(),
             reason,
         };
         let parts: Vec<&str> = name.split('-').collect();
-        if parts.len() != 9 || parts[0] != "sat" {
+        let single_tile = parts.len() == 10 && parts[9] == "1tile";
+        if !(parts.len() == 9 || single_tile) || parts[0] != "sat" {
             return Err(err(FORM.into()));
         }
         let number = |part: &str, prefix: &str, knob: &str| -> Result<u32, ParseError> {
@@ -493,6 +514,7 @@ impl SatVariant {
             precision,
             columns,
             storage,
+            single_tile,
         })
     }
 }

@@ -44,6 +44,7 @@ pub fn sat_space() -> Vec<SatVariant> {
                                         precision,
                                         columns,
                                         storage,
+                                        single_tile: false,
                                     });
                                 }
                             }

@@ -1,7 +1,7 @@
 //! SSDO-B's knobs: adaptive layer count, input mip level, and the SAT variant that builds
 //! every table.
 
-use crate::error::{NameFields, ParseError, Refusal};
+use crate::error::{NameFields, ParseError, Refusal, strip_flag};
 use crate::image_pass::MAX_MIP;
 use crate::limits::DeviceLimits;
 use crate::sat::{ColumnPass, Encoding, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
@@ -27,8 +27,18 @@ pub struct BVariant {
     pub layers: u32,
     /// G-buffer mip level the tables are built from (the paper: 1).
     pub mip: u32,
-    /// The SAT builder of every table (two inputs: normal+depth and colour+count).
+    /// The SAT builder of every table (two inputs: position+depth and colour+count; one,
+    /// position+count+depth, without the colour tables).
     pub sat: SatVariant,
+    /// Build the colour tables: each texel's neighbourhood colour for the indirect term. Off,
+    /// the frame's mean colour (`params.mean_color`) stands in, and half the tables' texels
+    /// are never scanned (the planner's `weak_indirect` rule).
+    #[serde(default = "crate::variant::yes")]
+    pub color: bool,
+    /// The sun is white: the paper shading's light tint is 1, not computed (the planner's
+    /// `white_light` rule).
+    #[serde(default)]
+    pub white: bool,
 }
 
 impl Default for BVariant {
@@ -52,14 +62,33 @@ impl Default for BVariant {
                 storage: Storage::Buffer,
                 ..SatVariant::default()
             },
+            color: true,
+            white: false,
         }
     }
 }
 
 impl BVariant {
-    /// Stable name, e.g. `ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf`.
+    /// Stable name, e.g. `ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf`,
+    /// then `-nocolor` without the colour tables and `-white` for a white sun.
     pub fn name(&self) -> String {
-        format!("ssdo-b-l{}-m{}-{}", self.layers, self.mip, self.sat.name())
+        format!(
+            "ssdo-b-l{}-m{}-{}{}{}",
+            self.layers,
+            self.mip,
+            self.sat.name(),
+            if self.color { "" } else { "-nocolor" },
+            if self.white { "-white" } else { "" }
+        )
+    }
+
+    /// SAT inputs per table: position + depth, and colour + count with the colour tables.
+    pub fn table_inputs(&self) -> InputSet {
+        if self.color {
+            InputSet::Two
+        } else {
+            InputSet::One
+        }
     }
 
     /// The frame's uniforms as this variant runs them: in the u32 mode the box half size is
@@ -94,7 +123,7 @@ impl BVariant {
         let (x, y) = (span(params.proj[0]), span(params.proj[1]));
         let c = |k: usize| params.light_color[k] / std::f32::consts::PI + params.sky_color[k];
         [
-            Encoding::for_range([-x, -y, 0.0, 0.0], [x, y, 0.0, far]),
+            Encoding::for_range([-x, -y, 0.0, 0.0], [x, y, 1.0, far]),
             Encoding::for_range([0.0; 4], [c(0), c(1), c(2), 1.0]),
         ]
     }
@@ -133,11 +162,15 @@ impl BVariant {
         if self.mip > MAX_MIP {
             return Err(Refusal::new("mip", self.mip, format!("0..={MAX_MIP}")));
         }
-        if self.sat.inputs != InputSet::Two {
+        if self.sat.inputs != self.table_inputs() {
             return Err(Refusal::new(
                 "sat inputs",
                 self.sat.inputs.count(),
-                "2 (normal+depth and colour+count are scanned together)",
+                if self.color {
+                    "2 (position+depth and colour+count are scanned together)"
+                } else {
+                    "1 (without the colour tables only position+count+depth is scanned)"
+                },
             ));
         }
         if self.sat.storage != Storage::Buffer {
@@ -173,17 +206,21 @@ impl BVariant {
 
     /// Parses a name written by [`BVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
+        let (rest, white) = strip_flag(name, "white");
+        let (rest, nocolor) = strip_flag(rest, "nocolor");
         let n = NameFields::split(
-            name,
+            rest,
             "ssdo-b-",
             3,
-            "ssdo-b-l{layers}-m{mip}-{sat variant name}",
+            "ssdo-b-l{layers}-m{mip}-{sat variant name}[-nocolor][-white]",
         )?;
         let sat = SatVariant::parse(n.fields[2]).map_err(|e| n.bad(&e.reason))?;
         Ok(BVariant {
             layers: n.number(0, "l", "layers")?,
             mip: n.number(1, "m", "mip")?,
             sat,
+            color: !nocolor,
+            white,
         })
     }
 
@@ -212,7 +249,12 @@ impl BVariant {
         for &layers in LAYER_COUNTS {
             for mip in 0..=MAX_MIP {
                 for sat in sats {
-                    out.push(BVariant { layers, mip, sat });
+                    out.push(BVariant {
+                        layers,
+                        mip,
+                        sat,
+                        ..base
+                    });
                 }
             }
         }

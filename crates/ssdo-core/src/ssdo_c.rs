@@ -1,6 +1,6 @@
 //! SSDO-C's knobs: blur kernel size, input mip level, the edge fix.
 
-use crate::error::{NameFields, ParseError, Refusal};
+use crate::error::{NameFields, ParseError, Refusal, strip_flag};
 use crate::image_pass::MAX_MIP;
 use crate::limits::DeviceLimits;
 use serde::{Deserialize, Serialize};
@@ -18,6 +18,15 @@ pub struct CVariant {
     pub mip: u32,
     /// Cut occlusion where the mip's depth and the full-resolution depth disagree.
     pub edge_fix: bool,
+    /// Blur the colour: each texel's neighbourhood colour for the indirect term. Off, the
+    /// frame's mean colour (`params.mean_color`) stands in and the blur carries a third less
+    /// (the planner's `weak_indirect` rule).
+    #[serde(default = "crate::variant::yes")]
+    pub color: bool,
+    /// The sun is white: the paper shading's light tint is 1, not computed (the planner's
+    /// `white_light` rule).
+    #[serde(default)]
+    pub white: bool,
 }
 
 impl Default for CVariant {
@@ -29,18 +38,23 @@ impl Default for CVariant {
             kernel: 5,
             mip: 2,
             edge_fix: true,
+            color: true,
+            white: false,
         }
     }
 }
 
 impl CVariant {
-    /// Stable name, e.g. `ssdo-c-k5-m1-edge`.
+    /// Stable name, e.g. `ssdo-c-k5-m1-edge`, then `-nocolor` without the colour blur and
+    /// `-white` for a white sun.
     pub fn name(&self) -> String {
         format!(
-            "ssdo-c-k{}-m{}-{}",
+            "ssdo-c-k{}-m{}-{}{}{}",
             self.kernel,
             self.mip,
-            if self.edge_fix { "edge" } else { "noedge" }
+            if self.edge_fix { "edge" } else { "noedge" },
+            if self.color { "" } else { "-nocolor" },
+            if self.white { "-white" } else { "" }
         )
     }
 
@@ -78,7 +92,14 @@ impl CVariant {
 
     /// Parses a name written by [`CVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let n = NameFields::split(name, "ssdo-c-", 3, "ssdo-c-k{kernel}-m{mip}-{edge|noedge}")?;
+        let (rest, white) = strip_flag(name, "white");
+        let (rest, nocolor) = strip_flag(rest, "nocolor");
+        let n = NameFields::split(
+            rest,
+            "ssdo-c-",
+            3,
+            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white]",
+        )?;
         let edge_fix = match n.fields[2] {
             "edge" => true,
             "noedge" => false,
@@ -88,6 +109,8 @@ impl CVariant {
             kernel: n.number(0, "k", "kernel")?,
             mip: n.number(1, "m", "mip")?,
             edge_fix,
+            color: !nocolor,
+            white,
         })
     }
 
@@ -101,6 +124,7 @@ impl CVariant {
                         kernel,
                         mip,
                         edge_fix,
+                        ..CVariant::default()
                     });
                 }
             }

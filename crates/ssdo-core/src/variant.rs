@@ -23,6 +23,11 @@ pub enum Variant {
     C(CVariant),
 }
 
+/// `true`, for serde defaults of knobs that are on unless a name says otherwise.
+pub(crate) fn yes() -> bool {
+    true
+}
+
 impl Variant {
     /// The method family, as a word.
     pub fn method(&self) -> &'static str {

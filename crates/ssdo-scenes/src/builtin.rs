@@ -37,6 +37,7 @@ pub fn builtin(name: &str) -> Result<Scene, SceneError> {
         "stairs" => Ok(stairs()),
         "cluster" => Ok(cluster()),
         "ground" => Ok(ground()),
+        "floating" => Ok(floating()),
         _ => Err(unknown_builtin(name)),
     }
 }
@@ -214,11 +215,69 @@ pub(crate) fn builtin_views(name: &str) -> Result<Vec<View>, SceneError> {
                 ),
             ),
         ],
+        "floating" => vec![View::new(
+            "near",
+            look(
+                Vec3::new(2.2, 1.7, 3.0),
+                Vec3::new(0.0, 0.55, 0.0),
+                40.0,
+                0.05,
+                60.0,
+            ),
+        )],
         _ => return Err(unknown_builtin(name)),
     };
     Ok(std::iter::once(View::new("main", main))
         .chain(extra)
         .collect())
+}
+
+/// An island in the sky: a grey plinth holding a stack of boxes, a sphere in the crease
+/// between them and a ring leaning on the stack, with open sky all around. From the main
+/// camera the geometry covers about a quarter of the frame: the scene the planner's
+/// "skip the sky" rule is measured on.
+pub fn floating() -> Scene {
+    let objects = vec![
+        object(
+            "plinth",
+            box_on_floor(Vec3::new(0.0, -0.2, 0.0), Vec3::new(1.6, 0.2, 1.2), 0.0),
+            Vec3::splat(0.7),
+        ),
+        object(
+            "base_box",
+            box_on_floor(Vec3::new(-0.25, 0.0, -0.1), Vec3::new(0.7, 0.5, 0.6), 0.2),
+            Vec3::new(0.75, 0.7, 0.6),
+        ),
+        object(
+            "top_box",
+            box_on_floor(Vec3::new(-0.2, 0.5, -0.1), Vec3::new(0.4, 0.4, 0.4), -0.3),
+            Vec3::new(0.7, 0.72, 0.75),
+        ),
+        object(
+            "sphere",
+            uv_sphere(Vec3::new(0.42, 0.22, 0.25), 0.22, 32, 16),
+            Vec3::new(0.72, 0.7, 0.68),
+        ),
+        object(
+            "ring",
+            torus(Vec3::new(0.35, 0.16, -0.35), 0.18, 0.05, 32, 12),
+            Vec3::new(0.65, 0.65, 0.65),
+        ),
+    ];
+    Scene {
+        name: "floating".to_string(),
+        objects,
+        camera: look(
+            Vec3::new(3.4, 2.4, 4.4),
+            Vec3::new(0.0, 0.35, 0.0),
+            40.0,
+            0.1,
+            60.0,
+        ),
+        sun: DirectionalLight::new(Vec3::new(-0.35, 0.85, 0.4), Vec3::splat(2.5)),
+        sky: Vec3::new(0.4, 0.45, 0.55),
+        radius: Some(0.25),
+    }
 }
 
 /// A camera with +y up and a vertical field of view in degrees.
@@ -737,7 +796,7 @@ mod tests {
     #[test]
     fn every_builtin_is_valid_and_every_view_sees_geometry() {
         assert_eq!(BUILTIN_NAMES[0], DEFAULT_SCENE);
-        assert_eq!(BUILTIN_NAMES.len(), 8);
+        assert_eq!(BUILTIN_NAMES.len(), 9);
         for name in BUILTIN_NAMES {
             let scene = builtin(name).unwrap();
             assert_eq!(scene.name, *name);

@@ -87,6 +87,11 @@ pub const CATALOG: &[CatalogEntry] = &[
         split: Split::HeldOut,
         exercises: "an object on a large ground plane seen at a grazing angle",
     },
+    CatalogEntry {
+        name: "floating",
+        split: Split::HeldOut,
+        exercises: "an island of geometry in open sky, about a quarter of the frame",
+    },
 ];
 
 /// The views of built-in scene `name` (at least two; views[0].camera == builtin(name).camera).

@@ -66,6 +66,22 @@ pub fn check_size(
     height: u32,
 ) -> Result<(), GpuError> {
     crate::texture::check_dimensions(limits, width, height)?;
+    if let Some(max) = v.max_line() {
+        let longest = match v.columns {
+            ColumnPass::Tree => width.max(height),
+            ColumnPass::Serial => width,
+        };
+        if longest > max {
+            return Err(GpuError::Size {
+                what: "line length",
+                value: format!("{longest} texels ({width}x{height})"),
+                limit: format!(
+                    "at most the tile's {max} for {} (a single-tile variant scans each line in one tile)",
+                    v.name()
+                ),
+            });
+        }
+    }
     let bytes = table_bytes(v, width, height);
     if v.storage == Storage::Buffer && bytes > limits.max_storage_buffer_binding_size {
         return Err(GpuError::Size {

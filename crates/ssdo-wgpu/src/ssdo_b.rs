@@ -18,7 +18,9 @@ use crate::pass::SsdoPass;
 use crate::sat::{SatPass, Table, array_view};
 use crate::texture::check_dimensions;
 use crate::timer::Timer;
-use crate::util::{bind_group, compute_pipeline, dispatch, storage_texture, uniform_buffer};
+use crate::util::{
+    bind_group, bind_group_at, compute_pipeline, dispatch, storage_texture, uniform_buffer,
+};
 use ssdo_codegen::ssdo_b::{SHADE_FIRST_TABLE, sat_binding, split_layout};
 use ssdo_core::image_pass::{image_groups, mip_size};
 use ssdo_core::{BVariant, Refusal, Region, SsdoParams};
@@ -45,6 +47,8 @@ pub struct SsdoB {
 struct Frame {
     mip_width: u32,
     mip_height: u32,
+    /// Whether the masked slots hold colour layers (the odd ones) too.
+    color: bool,
     /// The first children's inputs, one slot (two layers) each; zeroed before every split.
     masked: Option<wgpu::Texture>,
     /// Zeros, one masked layer's worth (rows padded for copies); never written.
@@ -192,13 +196,13 @@ impl Frame {
             })?;
         let root_color_view = root_color.create_view(&Default::default());
         let root_nd_view = root_nd.create_view(&Default::default());
-        let mut sats = vec![SatPass::new(
-            ctx,
-            v.sat,
-            &[&root_nd_view, &root_color_view],
-            mw,
-            mh,
-        )?];
+        // Without colour tables the tables scan position + count + depth alone.
+        let root_inputs: Vec<&wgpu::TextureView> = if v.color {
+            vec![&root_nd_view, &root_color_view]
+        } else {
+            vec![&root_nd_view]
+        };
+        let mut sats = vec![SatPass::new(ctx, v.sat, &root_inputs, mw, mh)?];
         // Split level j fills masked slots 0..2^j; each slot's table is a pass of its own
         // (tables 2^j + slot), and later levels overwrite the slots after they are summed.
         if let Some(masked) = &masked {
@@ -207,7 +211,8 @@ impl Frame {
                 .collect();
             for level in 0..levels {
                 for [a, b] in &slots[..1 << level] {
-                    sats.push(SatPass::new(ctx, v.sat, &[a, b], mw, mh)?);
+                    let inputs: &[&wgpu::TextureView] = if v.color { &[a, b] } else { &[a] };
+                    sats.push(SatPass::new(ctx, v.sat, inputs, mw, mh)?);
                 }
             }
         }
@@ -218,15 +223,20 @@ impl Frame {
         // Every table shares one encoding (set per frame): the consumers read the root's.
         let encoding = sats[0].params_buffer();
         let (prepare, splits, shade, output, staging) = ctx.scoped("binding SSDO-B", || {
-            let mut res = vec![
-                params.as_entire_binding(),
-                wgpu::BindingResource::TextureView(&g.nd[m]),
-                wgpu::BindingResource::TextureView(&g.color[m]),
-                wgpu::BindingResource::TextureView(&root_color_view),
-            ];
-            res.push(wgpu::BindingResource::TextureView(&root_nd_view));
-            res.push(wgpu::BindingResource::TextureView(&g.nd[0]));
-            let prepare = bind_group(ctx, "ssdo-b prepare", prepare, &res);
+            use wgpu::BindingResource::TextureView as Tex;
+            // Bindings 2 and 3 (the G-buffer's colour, the root colour) only with colour tables.
+            let res: Vec<(u32, wgpu::BindingResource)> = [
+                (0, params.as_entire_binding()),
+                (1, Tex(&g.nd[m])),
+                (2, Tex(&g.color[m])),
+                (3, Tex(&root_color_view)),
+                (4, Tex(&root_nd_view)),
+                (5, Tex(&g.nd[0])),
+            ]
+            .into_iter()
+            .filter(|(b, _)| v.color || !matches!(b, 2 | 3))
+            .collect();
+            let prepare = bind_group_at(ctx, "ssdo-b prepare", prepare, &res);
             let masked_array = masked.as_ref().map(array_view);
             // Splits exist only with the masked array (at least two layers).
             let splits: Vec<wgpu::BindGroup> = splits
@@ -252,7 +262,14 @@ impl Frame {
                         sat_binding(layout.first_table, layout.tables)
                     );
                     res.push(encoding.as_entire_binding());
-                    bind_group(ctx, "ssdo-b split", pipeline, &res)
+                    // Binding 2 (the root colour) only with colour tables.
+                    let res: Vec<(u32, wgpu::BindingResource)> = res
+                        .into_iter()
+                        .enumerate()
+                        .map(|(i, r)| (i as u32, r))
+                        .filter(|(b, _)| v.color || *b != 2)
+                        .collect();
+                    bind_group_at(ctx, "ssdo-b split", pipeline, &res)
                 })
                 .collect();
             let output = Output::new(ctx, g.width, g.height);
@@ -275,6 +292,7 @@ impl Frame {
         Ok(Frame {
             mip_width: mw,
             mip_height: mh,
+            color: v.color,
             masked,
             zeros,
             sats,
@@ -292,7 +310,9 @@ impl Frame {
         let (Some(masked), Some(zeros)) = (&self.masked, &self.zeros) else {
             return;
         };
-        for layer in 0..layers {
+        // Without colour tables only the even (position + depth) layers are read.
+        let step = if self.color { 1 } else { 2 };
+        for layer in (0..layers).step_by(step) {
             encoder.copy_buffer_to_texture(
                 wgpu::TexelCopyBufferInfo {
                     buffer: zeros,
