@@ -10,7 +10,7 @@
 
 use ssdo_core::features::{
     SceneFeatures, TILE_WORDS, W_ALBEDO, W_ALBEDO_SQ, W_DEPTH_MAX, W_DEPTH_MIN, W_GEOMETRY,
-    tile_records,
+    W_SKY_OFF, tile_records,
 };
 use ssdo_core::gbuffer::GBufferData;
 use ssdo_core::{SsdoParams, SsdoSettings};
@@ -20,7 +20,7 @@ use ssdo_wgpu::{FeaturesPass, GBuffer, GpuContext};
 fn check(ctx: &GpuContext, g: &GBuffer, data: &GBufferData, p: &SsdoParams, label: &str) {
     let pass = FeaturesPass::new(ctx, g.views()).expect("features pass");
     let gpu = pass.measure(ctx, p).expect("features");
-    let want = tile_records(data);
+    let want = tile_records(data, p);
     let cpu = SceneFeatures::from_records(&want, p);
     assert_eq!(
         gpu.tile_geometry, cpu.tile_geometry,
@@ -35,6 +35,7 @@ fn check(ctx: &GpuContext, g: &GBuffer, data: &GBufferData, p: &SsdoParams, labe
     for (t, (g, c)) in words.iter().zip(&want).enumerate() {
         for k in 0..TILE_WORDS {
             let exact = k == W_GEOMETRY
+                || k == W_SKY_OFF
                 || k == W_DEPTH_MIN
                 || k == W_DEPTH_MAX
                 || (W_ALBEDO..=W_ALBEDO_SQ).contains(&k);
@@ -49,7 +50,7 @@ fn check(ctx: &GpuContext, g: &GBuffer, data: &GBufferData, p: &SsdoParams, labe
     }
     eprintln!(
         "{label}: sky {:.3}, edges {:.4}, saturation {:.3}",
-        gpu.sky_share, gpu.edge_density, gpu.albedo_saturation
+        gpu.sky_share, gpu.depth_steps, gpu.albedo_saturation
     );
 }
 
@@ -79,5 +80,7 @@ fn records_match_the_cpu_mirror_on_builtin_scenes() {
         let (g, data, frame) = scene_gbuffer(&ctx, name, 96, 64);
         let p = SsdoParams::new(&frame, &SsdoSettings::default());
         check(&ctx, &g, &data, &p, name);
+        let f = SceneFeatures::of_gbuffer(&data, &p);
+        assert!(f.sky_uniform, "{name}: the raster pass clears the sky to its colour");
     }
 }

@@ -31,7 +31,8 @@ struct Failure {
 /// Validates every variant; fails on any failure.
 pub fn run(json: Option<&Path>) -> Result<(), String> {
     let spirv_val = SpirvVal::locate().map_err(|e| e.to_string())?;
-    let variants = space::all();
+    let mut variants = space::all();
+    variants.extend(space::planned());
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
     let progress = |done: usize, total: usize| {
         if done.is_multiple_of(250) || done == total {

@@ -43,6 +43,20 @@ pub struct MethodBench {
     /// Also write the results as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// `auto`: run each method's planned variant beside its full one (`ssdo plan` says
+    /// what is skipped and why), timed interleaved, both judged against the ray-traced truth;
+    /// `--scene all` runs every built-in scene's every view, a built-in scene without
+    /// `--view` all its views. Exits 1 when a plan raises the FLIP by more than 2%.
+    #[arg(long, value_parser = ["auto"])]
+    pub plan: Option<String>,
+    /// The plan's quality target (exact or balanced).
+    #[arg(long, default_value = "balanced", value_parser = ssdo_core::plan::Quality::parse)]
+    pub quality: ssdo_core::plan::Quality,
+    #[command(flatten)]
+    pub truth: crate::compare_cmd::TruthArgs,
+    /// Where `--plan auto` caches the ray-traced truths (under `cache/truth`).
+    #[arg(long, default_value = "ssdo-out")]
+    pub out: PathBuf,
 }
 
 /// One method's row of the JSON report.
@@ -140,6 +154,9 @@ fn paper_ratio(m: Method) -> Option<f64> {
 
 /// Runs the method benchmark.
 pub fn run(b: &MethodBench) -> Result<(), Failure> {
+    if b.plan.is_some() {
+        return crate::plan_cmd::bench(b);
+    }
     let lineup = b.methods.lineup()?;
     let externals = b.methods.externals()?;
     let scene = b.scene.load()?;

@@ -6,6 +6,7 @@ mod compare_cmd;
 mod fit_cmd;
 mod judge;
 mod picture;
+mod plan_cmd;
 mod render_cmd;
 mod sat_cmd;
 mod stress_cmd;
@@ -51,8 +52,12 @@ enum Command {
     /// Find where each SAT precision mode stops being right (hard inputs, sizes up to the
     /// device's largest texture), and run every method on hostile G-buffers.
     Stress(stress_cmd::StressArgs),
-    /// Benchmark the methods on one G-buffer (`ssdo bench`), or sweep SAT variants (`ssdo bench sat`).
+    /// Benchmark the methods on one G-buffer (`ssdo bench`), the planned against the full
+    /// variants (`ssdo bench --plan auto`), or sweep SAT variants (`ssdo bench sat`).
     Bench(bench::BenchArgs),
+    /// Measure a frame's features on the GPU and print the plan each method gets from them:
+    /// the variant, the region, and every skip with its rule and reason.
+    Plan(plan_cmd::PlanArgs),
     /// Trade run time against error: search variants and settings for the Pareto front
     /// (cached, resumable, shardable), with a report, a T4 export and a tuned profile;
     /// `ssdo tune merge` joins caches.
@@ -146,7 +151,8 @@ fn variants(
         None => ssdo_wgpu::GpuContext::new(None)?.limits,
     };
     let mut fits = 0;
-    let all = ssdo_core::space::all();
+    let mut all = ssdo_core::space::all();
+    all.extend(ssdo_core::space::planned());
     let mut refused = Vec::new();
     for v in &all {
         match v.check(&limits) {
@@ -317,6 +323,7 @@ fn main() -> ExitCode {
         Command::Scenes => scenes(),
         Command::Stress(args) => stress_cmd::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Plan(args) => plan_cmd::run(&args),
         Command::Tune(args) => tune_cmd::run(&args),
         Command::Adapters => (|| {
             let names = ssdo_wgpu::context::adapter_names();
@@ -350,6 +357,15 @@ fn main() -> ExitCode {
 
 /// Writes a file whole or not at all (a temporary beside it, then a rename), creating its
 /// folder.
+/// Writes `value` as pretty JSON (a trailing newline), via [`write_file`].
+pub fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> Result<(), Failure> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| Failure {
+        code: 1,
+        message: format!("{}: {e}", path.display()),
+    })?;
+    write_file(path, (text + "\n").as_bytes())
+}
+
 pub fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), Failure> {
     let fail = |e: std::io::Error| Failure {
         code: 1,

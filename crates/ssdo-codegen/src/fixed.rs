@@ -65,6 +65,8 @@ struct FeaturesContext {
     color_steps: String,
     color_clamp: String,
     w_depth_min: usize,
+    sky_color_tolerance: String,
+    params: String,
 }
 
 /// The scene-features reduction (one workgroup per `ssdo_core::features::TILE` tile).
@@ -81,6 +83,8 @@ pub fn render_features() -> Result<Module, CodegenError> {
         color_steps: f32_literal(f::COLOR_STEPS),
         color_clamp: f32_literal(f::COLOR_CLAMP),
         w_depth_min: f::W_DEPTH_MIN,
+        sky_color_tolerance: f32_literal(f::SKY_COLOR_TOLERANCE),
+        params: ssdo_core::settings::SsdoParams::wgsl(),
     };
     render_template(
         "features.wgsl.tera",

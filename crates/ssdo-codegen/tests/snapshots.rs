@@ -216,6 +216,29 @@ fn method_subset() -> Vec<Variant> {
             edge_fix: false,
             ..CVariant::default()
         }),
+        // The planner's forms: no colour tables / blur, a white sun, single-tile scans.
+        Variant::B(BVariant {
+            color: false,
+            white: true,
+            sat: SatVariant {
+                inputs: ssdo_core::InputSet::One,
+                ..b.sat
+            },
+            ..b
+        }),
+        Variant::B(BVariant {
+            layers: 2,
+            sat: SatVariant {
+                single_tile: true,
+                ..blelloch
+            },
+            ..b
+        }),
+        Variant::C(CVariant {
+            color: false,
+            white: true,
+            ..CVariant::default()
+        }),
     ]
 }
 

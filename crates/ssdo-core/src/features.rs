@@ -11,9 +11,10 @@ use serde::Serialize;
 /// close, large enough that the record per tile is 1/85 of the frame's bytes.
 pub const TILE: u32 = 16;
 /// u32 words of one tile's record.
-pub const TILE_WORDS: usize = 12;
-/// A geometry pixel whose right or lower neighbour is sky or lies more than this share of its
-/// depth away is a depth discontinuity: the edge fix's default threshold (10%).
+pub const TILE_WORDS: usize = 13;
+/// A geometry pixel whose right or lower neighbour is geometry more than this share of its
+/// depth away is a depth discontinuity (the edge fix's default threshold, 10%). Steps to sky
+/// do not count: sky enters no table, so an outline on sky needs no layer.
 pub const EDGE_STEP: f32 = 0.1;
 /// Albedo and saturation are counted in steps of 1/255 (8 bits, as albedo textures store).
 pub const ALBEDO_STEPS: f32 = 255.0;
@@ -37,6 +38,12 @@ pub const W_COLOR: usize = 7;
 pub const W_DEPTH_MIN: usize = 10;
 /// Word: largest geometry depth (f32 bits; 0 with no geometry).
 pub const W_DEPTH_MAX: usize = 11;
+/// Word: sky pixels whose colour is not the frame's sky colour (`params.sky_color`, within
+/// [`SKY_COLOR_TOLERANCE`]): an engine's sky texture, say.
+pub const W_SKY_OFF: usize = 12;
+/// Largest difference of a sky pixel's colour from `params.sky_color`, relative to the sky
+/// colour's largest channel: 4 f16 steps (the G-buffer stores colour as f16).
+pub const SKY_COLOR_TOLERANCE: f32 = 4.0 / 2048.0;
 
 /// Tiles across and down a `width x height` frame.
 pub fn tile_grid(width: u32, height: u32) -> (u32, u32) {
@@ -64,14 +71,23 @@ fn saturation(a: [f32; 3]) -> f32 {
     if hi > 0.0 { (hi - lo) / hi } else { 0.0 }
 }
 
-/// Whether geometry pixel depth `z` meets a discontinuity towards neighbour depth `n`.
+/// Whether geometry pixel depth `z` meets a discontinuity towards neighbour depth `n`
+/// (geometry, not sky).
 fn is_edge(z: f32, n: f32) -> bool {
-    is_sky(n) || (n - z).abs() > EDGE_STEP * z
+    !is_sky(n) && (n - z).abs() > EDGE_STEP * z
+}
+
+/// Whether sky pixel colour `c` differs from the sky colour `sky`.
+fn sky_off(c: [f32; 4], sky: [f32; 4]) -> bool {
+    let c = clean_color(c);
+    let scale = sky[0].max(sky[1]).max(sky[2]).max(f32::MIN_POSITIVE);
+    (0..3).any(|k| (c[k] - sky[k]).abs() > SKY_COLOR_TOLERANCE * scale)
 }
 
 /// Every tile's record of a read-back G-buffer, as the GPU pass computes it (integers, so
-/// the two agree but for f32 rounding at a step's boundary).
-pub fn tile_records(data: &GBufferData) -> Vec<[u32; TILE_WORDS]> {
+/// the two agree but for f32 rounding at a step's boundary), for a frame of sky colour
+/// `params.sky_color`.
+pub fn tile_records(data: &GBufferData, params: &SsdoParams) -> Vec<[u32; TILE_WORDS]> {
     let l = &data.levels[0];
     let (tx, ty) = tile_grid(l.width, l.height);
     let mut out = vec![empty_record(); (tx * ty) as usize];
@@ -79,10 +95,11 @@ pub fn tile_records(data: &GBufferData) -> Vec<[u32; TILE_WORDS]> {
         for x in 0..l.width {
             let i = l.index(x, y);
             let z = l.nd[i][3];
+            let r = &mut out[((y / TILE) * tx + x / TILE) as usize];
             if is_sky(z) {
+                r[W_SKY_OFF] += sky_off(l.color[i], params.sky_color) as u32;
                 continue;
             }
-            let r = &mut out[((y / TILE) * tx + x / TILE) as usize];
             r[W_GEOMETRY] += 1;
             let right = if x + 1 < l.width { l.nd[i + 1][3] } else { z };
             let down = if y + 1 < l.height {
@@ -129,8 +146,10 @@ pub struct SceneFeatures {
     pub geometry_region: Option<Region>,
     /// Share of the frame inside `geometry_region`.
     pub region_share: f64,
-    /// Depth discontinuities per geometry pixel.
-    pub edge_density: f64,
+    /// Depth discontinuities between geometry (pixels at a step) over the square root of the
+    /// geometry pixels: the steps' length in units of the geometry's linear size, the same at
+    /// every resolution. 0 for one smooth object on sky.
+    pub depth_steps: f64,
     /// Mean HSV saturation of the geometry's albedo.
     pub albedo_saturation: f64,
     /// Mean over r, g, b of the albedo's variance across the geometry.
@@ -145,6 +164,9 @@ pub struct SceneFeatures {
     pub light_color: [f64; 3],
     /// Whether the sun is white: its channels agree within 0.1% of the largest.
     pub light_white: bool,
+    /// Whether every sky pixel has the frame's sky colour (so that the passes may clear
+    /// what lies outside the geometry's region to it).
+    pub sky_uniform: bool,
     /// The frame's indirect strength (0: indirect off).
     pub indirect_strength: f64,
     /// Geometry pixels per tile, row by row (not written to JSON).
@@ -204,7 +226,11 @@ impl SceneFeatures {
             sky_share: 1.0 - geometry / pixels,
             region_share: geometry_region.map_or(0.0, |r| r.area() as f64 / pixels),
             geometry_region,
-            edge_density: per(sum[W_EDGES]),
+            depth_steps: if geometry > 0.0 {
+                sum[W_EDGES] / geometry.sqrt()
+            } else {
+                0.0
+            },
             albedo_saturation: per(sum[W_SATURATION]) / ALBEDO_STEPS as f64,
             albedo_variance: (mean_sq - mean_of_sq).max(0.0),
             albedo_mean,
@@ -213,6 +239,7 @@ impl SceneFeatures {
                 .then(|| [f32::from_bits(dmin) as f64, f32::from_bits(dmax) as f64]),
             light_color,
             light_white: hi <= 0.0 || (hi - lo) <= WHITE_TOLERANCE * hi,
+            sky_uniform: records.iter().all(|r| r[W_SKY_OFF] == 0),
             indirect_strength: params.indirect_strength as f64,
             tile_geometry: records.iter().map(|r| r[W_GEOMETRY]).collect(),
         }
@@ -220,7 +247,7 @@ impl SceneFeatures {
 
     /// The features of a read-back G-buffer, computed on the CPU.
     pub fn of_gbuffer(data: &GBufferData, params: &SsdoParams) -> Self {
-        SceneFeatures::from_records(&tile_records(data), params)
+        SceneFeatures::from_records(&tile_records(data, params), params)
     }
 }
 
@@ -252,7 +279,7 @@ mod tests {
         for k in 0..3 {
             assert!((f.albedo_mean[k] - mean[k]).abs() < 0.5 / 255.0, "{f:?}");
         }
-        assert!(f.edge_density > 0.0 && f.edge_density <= 1.0);
+        assert!(f.depth_steps > 0.0 && f.depth_steps <= geometry.sqrt());
         let [lo, hi] = f.depth_range.unwrap();
         assert!(lo > 0.0 && hi >= lo);
     }
@@ -285,10 +312,33 @@ mod tests {
         );
         assert_eq!(f.geometry_tiles, 2);
         assert!(f.light_white);
+        // The synthetic sky pixels hold random colours: not the frame's sky colour.
+        assert!(!f.sky_uniform);
+        let mut uniform = data.clone();
+        let l = &mut uniform.levels[0];
+        for i in 0..l.nd.len() {
+            if is_sky(l.nd[i][3]) {
+                l.color[i] = p.sky_color;
+            }
+        }
+        assert!(SceneFeatures::of_gbuffer(&uniform, &p).sky_uniform);
         p.light_color = [2.0, 1.9, 1.8, 0.0];
         assert!(!SceneFeatures::of_gbuffer(&data, &p).light_white);
-        // The block's border pixels meet sky: a 10x6 block has 2 * (10 + 6) - 4 = 28, but only
-        // the right and lower neighbours count: the last column and the last row, 10 + 6 - 1.
-        assert!(f.edge_density * 60.0 >= 15.0 - 1e-9, "{f:?}");
+        // The block's outline meets sky only: no depth step between geometry... unless the
+        // random depths inside it step by more than 10%, which the synthetic frame's do.
+        let l = &data.levels[0];
+        let mut steps = 0;
+        for y in 18..24 {
+            for x in 20..30 {
+                let z = l.nd[l.index(x, y)][3];
+                let right = (x + 1 < 30).then(|| l.nd[l.index(x + 1, y)][3]);
+                let down = (y + 1 < 24).then(|| l.nd[l.index(x, y + 1)][3]);
+                steps += [right, down]
+                    .into_iter()
+                    .flatten()
+                    .any(|n| (n - z).abs() > EDGE_STEP * z) as u32;
+            }
+        }
+        assert!((f.depth_steps * 60f64.sqrt() - steps as f64).abs() < 1e-9, "{f:?}");
     }
 }

@@ -3,8 +3,9 @@
 //! A skipped pass or term costs nothing: it is not in the generated shader.
 //!
 //! Rules (each a small function below, in the order they are tried):
-//! - `sky_tiles`: the passes of B and C cover only the rectangle of tiles that hold geometry
-//!   (exact: outside it is sky).
+//! - `sky_tiles`: the passes of B and C cover only the rectangle of tiles that hold geometry,
+//!   and what lies outside is cleared to the sky colour (exact where every sky pixel has the
+//!   frame's sky colour, which the features check).
 //! - `weak_indirect`: no colour tables (B) or colour blur (C) when the indirect term is off
 //!   (exact) or, at the balanced target, when the albedo is grey and uniform, so that every
 //!   neighbourhood's colour is close to the frame's mean.
@@ -101,10 +102,14 @@ pub const GREY_SATURATION: f64 = 0.1;
 /// `weak_indirect` (balanced): the albedo's variance below which it is uniform (a spread of
 /// about +-0.07 around the mean).
 pub const UNIFORM_VARIANCE: f64 = 0.005;
-/// `few_discontinuities`: depth steps per geometry pixel below which one layer is enough.
-pub const ONE_LAYER_EDGES: f64 = 0.01;
-/// `few_discontinuities`: below this, two layers are enough.
-pub const TWO_LAYER_EDGES: f64 = 0.03;
+/// `few_discontinuities`: the depth steps' length between geometry (in units of the
+/// geometry's size, see `SceneFeatures::depth_steps`) below which one layer is enough. Set
+/// from `ssdo bench --plan auto --scene all` (docs/planner.md): one layer kept the FLIP within
+/// 2% on the floating scene (0.3), not on the stairs (1.0: +16% on one view) or the rooms
+/// (1.5 to 3: +9% to +61%).
+pub const ONE_LAYER_EDGES: f64 = 0.5;
+/// `few_discontinuities`: below this, two layers are enough (between the two above).
+pub const TWO_LAYER_EDGES: f64 = 0.8;
 /// How much further than its threshold a balanced rule's feature must move before the
 /// [`Planner`] turns the rule off again (a share of the threshold).
 pub const HYSTERESIS: f64 = 0.5;
@@ -152,12 +157,17 @@ fn change(variant: Variant, region: Option<Region>, rule: &'static str, reason: 
     }
 }
 
-/// B and C over the rectangle of tiles holding geometry, when it leaves sky out.
+/// B and C over the rectangle of tiles holding geometry, when it leaves sky out and the sky
+/// is one colour (the passes clear the rest of the frame to it).
 pub fn sky_tiles(i: &RuleInput, v: &Variant, region: Option<Region>) -> Option<Change> {
     if !matches!(v, Variant::B(_) | Variant::C(_)) || region.is_some() {
         return None;
     }
     let f = i.features;
+    // Outside the region the passes clear to the sky colour: every sky pixel must have it.
+    if !f.sky_uniform {
+        return None;
+    }
     let total = f.tiles_x * f.tiles_y;
     let Some(r) = f.geometry_region else {
         // No geometry at all: one pixel's window (every output pixel is sky).
@@ -246,7 +256,7 @@ pub fn few_discontinuities(i: &RuleInput, v: &Variant, region: Option<Region>) -
     if i.quality != Quality::Balanced {
         return None;
     }
-    let e = i.features.edge_density;
+    let e = i.features.depth_steps;
     let (layers, limit) = if e < ONE_LAYER_EDGES * i.stretch {
         (1, ONE_LAYER_EDGES)
     } else if e < TWO_LAYER_EDGES * i.stretch {
@@ -262,7 +272,7 @@ pub fn few_discontinuities(i: &RuleInput, v: &Variant, region: Option<Region>) -
         region,
         "few_discontinuities",
         format!(
-            "{:.4} depth steps per geometry pixel (< {}): {layers} layer{} instead of {}",
+            "depth steps {:.2} geometry sizes long (< {}): {layers} layer{} instead of {}",
             e,
             limit * i.stretch,
             if layers == 1 { "" } else { "s" },
@@ -504,5 +514,242 @@ fn knobs(v: &Variant) -> (bool, bool, bool) {
         Variant::B(b) => (b.white, b.color, b.sat.single_tile),
         Variant::C(c) => (c.white, c.color, false),
         _ => (false, true, false),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sat::{BankPadding, ColumnPass, SatVariant};
+
+    /// Features of a 640x360 frame with geometry everywhere, coloured albedo, many depth
+    /// steps and a warm sun: no rule fires on them.
+    fn busy() -> SceneFeatures {
+        SceneFeatures {
+            width: 640,
+            height: 360,
+            tiles_x: 40,
+            tiles_y: 23,
+            geometry_tiles: 920,
+            sky_share: 0.0,
+            geometry_region: Some(Region::full(640, 360)),
+            region_share: 1.0,
+            depth_steps: 20.0,
+            albedo_saturation: 0.5,
+            albedo_variance: 0.05,
+            albedo_mean: [0.5; 3],
+            mean_color: [0.4, 0.3, 0.2],
+            depth_range: Some([1.0, 10.0]),
+            light_color: [2.6, 2.5, 2.3],
+            light_white: false,
+            sky_uniform: true,
+            indirect_strength: 1.0,
+            tile_geometry: vec![256; 920],
+        }
+    }
+
+    fn fired(full: Variant, f: &SceneFeatures, q: Quality) -> Vec<&'static str> {
+        plan(&full, f, &DeviceLimits::lavapipe(), q)
+            .skipped
+            .iter()
+            .map(|s| s.rule)
+            .collect()
+    }
+
+    fn b() -> Variant {
+        Variant::B(BVariant::default())
+    }
+
+    fn c() -> Variant {
+        Variant::C(CVariant::default())
+    }
+
+    #[test]
+    fn no_rule_fires_on_a_busy_frame_and_a_is_never_planned() {
+        let f = busy();
+        for v in [b(), c()] {
+            let p = plan(&v, &f, &DeviceLimits::lavapipe(), Quality::Balanced);
+            assert!(p.skipped.is_empty(), "{:?}", p.skipped);
+            assert_eq!(p.planned, v);
+            assert_eq!(p.region, None);
+        }
+        let a = Variant::A(crate::AVariant::default());
+        let mut sky = busy();
+        sky.geometry_region = Some(Region {
+            x0: 0,
+            y0: 0,
+            x1: 16,
+            y1: 16,
+        });
+        sky.region_share = 0.001;
+        sky.light_white = true;
+        assert!(fired(a, &sky, Quality::Balanced).is_empty());
+    }
+
+    #[test]
+    fn sky_tiles_fires_only_with_sky_around_the_geometry_and_a_one_colour_sky() {
+        let mut f = busy();
+        let r = Region {
+            x0: 160,
+            y0: 80,
+            x1: 480,
+            y1: 304,
+        };
+        f.geometry_region = Some(r);
+        f.region_share = r.area() as f64 / (640.0 * 360.0);
+        for v in [b(), c()] {
+            let p = plan(&v, &f, &DeviceLimits::lavapipe(), Quality::Exact);
+            assert_eq!(p.region, Some(r));
+            assert_eq!(p.skipped[0].rule, "sky_tiles");
+            // The uniforms carry the region and the mean colour.
+            let q = p.params(&SsdoParams {
+                width: 640,
+                height: 360,
+                ..Default::default()
+            });
+            assert_eq!(q.region, r.to_uniform());
+            assert_eq!(q.mean_color[0], 0.4);
+        }
+        // A window of 95% or more is not worth it, and a sky of many colours cannot be cleared.
+        f.region_share = 0.96;
+        assert!(!fired(b(), &f, Quality::Exact).contains(&"sky_tiles"));
+        f.region_share = 0.3;
+        f.sky_uniform = false;
+        assert!(!fired(b(), &f, Quality::Exact).contains(&"sky_tiles"));
+        // No geometry at all: a one-pixel window.
+        let mut empty = busy();
+        empty.geometry_region = None;
+        let p = plan(&c(), &empty, &DeviceLimits::lavapipe(), Quality::Exact);
+        assert_eq!(p.region.map(|r| r.area()), Some(1));
+    }
+
+    #[test]
+    fn weak_indirect_fires_when_the_bounce_is_off_or_the_albedo_grey_and_uniform() {
+        let mut f = busy();
+        f.indirect_strength = 0.0;
+        for q in [Quality::Exact, Quality::Balanced] {
+            let p = plan(&b(), &f, &DeviceLimits::lavapipe(), q);
+            let Variant::B(v) = p.planned else { panic!() };
+            assert!(!v.color && v.sat.inputs == crate::InputSet::One, "{p:?}");
+            assert_eq!(p.skipped[0].rule, "weak_indirect");
+            let Variant::C(v) = plan(&c(), &f, &DeviceLimits::lavapipe(), q).planned else {
+                panic!()
+            };
+            assert!(!v.color);
+        }
+        let mut grey = busy();
+        grey.albedo_saturation = 0.05;
+        grey.albedo_variance = 0.001;
+        assert!(fired(c(), &grey, Quality::Balanced).contains(&"weak_indirect"));
+        // Not at the exact target, and not with saturated or varied albedo.
+        assert!(!fired(c(), &grey, Quality::Exact).contains(&"weak_indirect"));
+        grey.albedo_saturation = GREY_SATURATION;
+        assert!(!fired(c(), &grey, Quality::Balanced).contains(&"weak_indirect"));
+        grey.albedo_saturation = 0.05;
+        grey.albedo_variance = UNIFORM_VARIANCE * 1.01;
+        assert!(!fired(c(), &grey, Quality::Balanced).contains(&"weak_indirect"));
+    }
+
+    #[test]
+    fn few_discontinuities_lowers_the_layers_of_b_only_below_its_thresholds() {
+        let mut f = busy();
+        let layers = |f: &SceneFeatures, q| match plan(&b(), f, &DeviceLimits::lavapipe(), q).planned {
+            Variant::B(v) => v.layers,
+            _ => unreachable!(),
+        };
+        assert_eq!(layers(&f, Quality::Balanced), 4);
+        f.depth_steps = TWO_LAYER_EDGES * 0.99;
+        assert_eq!(layers(&f, Quality::Balanced), 2);
+        f.depth_steps = ONE_LAYER_EDGES * 0.99;
+        assert_eq!(layers(&f, Quality::Balanced), 1);
+        assert_eq!(layers(&f, Quality::Exact), 4);
+        assert!(!fired(c(), &f, Quality::Balanced).contains(&"few_discontinuities"));
+        // Never more layers than the full variant has.
+        let one = Variant::B(BVariant {
+            layers: 1,
+            ..BVariant::default()
+        });
+        f.depth_steps = TWO_LAYER_EDGES * 0.5;
+        assert!(!fired(one, &f, Quality::Balanced).contains(&"few_discontinuities"));
+    }
+
+    #[test]
+    fn single_pass_scan_fires_for_tree_scans_whose_lines_fit_one_tile() {
+        let tree = |tile| {
+            Variant::B(BVariant {
+                sat: SatVariant {
+                    tile,
+                    per_invocation: 2,
+                    scan: ScanAlgorithm::Blelloch,
+                    padding: BankPadding::None,
+                    columns: ColumnPass::Tree,
+                    ..BVariant::default().sat
+                },
+                ..BVariant::default()
+            })
+        };
+        let f = busy();
+        // Mip 1 of 640x360 is 320x180: lines fit 512, not 256; the serial default has no tiles.
+        let p = plan(&tree(512), &f, &DeviceLimits::lavapipe(), Quality::Exact);
+        let Variant::B(v) = p.planned else { panic!() };
+        assert!(v.sat.single_tile, "{p:?}");
+        assert!(v.check(&DeviceLimits::lavapipe()).is_ok());
+        assert!(!fired(tree(256), &f, Quality::Exact).contains(&"single_pass_scan"));
+        assert!(!fired(b(), &f, Quality::Exact).contains(&"single_pass_scan"));
+    }
+
+    #[test]
+    fn white_light_fires_only_for_a_white_sun() {
+        let mut f = busy();
+        assert!(!fired(c(), &f, Quality::Exact).contains(&"white_light"));
+        f.light_white = true;
+        for v in [b(), c()] {
+            let p = plan(&v, &f, &DeviceLimits::lavapipe(), Quality::Exact);
+            assert_eq!(p.skipped.last().map(|s| s.rule), Some("white_light"));
+            assert!(p.variant.ends_with("-white"), "{}", p.variant);
+            assert_eq!(Variant::parse(&p.variant).unwrap(), p.planned);
+        }
+    }
+
+    #[test]
+    fn the_planner_holds_a_variant_and_switches_at_once_when_it_stops_being_exact() {
+        let mut planner = Planner::new(b(), DeviceLimits::lavapipe(), Quality::Balanced);
+        let mut f = busy();
+        let (_, s) = planner.update(&f);
+        assert!(!s);
+        // Depth steps drop: the fewer-layer variant waits HOLD frames.
+        f.depth_steps = ONE_LAYER_EDGES * 0.5;
+        let mut switched_at = None;
+        for frame in 1..=Planner::HOLD + 2 {
+            if planner.update(&f).1 {
+                switched_at.get_or_insert(frame);
+            }
+        }
+        assert_eq!(switched_at, Some(Planner::HOLD));
+        // Just past the threshold, the stretched one keeps the rule on: no flip back.
+        f.depth_steps = ONE_LAYER_EDGES * 1.2;
+        for _ in 0..10 {
+            assert!(!planner.update(&f).1);
+        }
+        // A white sun's variant is dropped on the first frame the sun is coloured.
+        f.light_white = true;
+        for _ in 0..Planner::HOLD {
+            planner.update(&f);
+        }
+        assert!(planner.update(&f).0.variant.ends_with("-white"));
+        f.light_white = false;
+        let (p, s) = planner.update(&f);
+        assert!(s && !p.variant.ends_with("-white"), "{}", p.variant);
+        // The region follows every frame without a switch.
+        f.geometry_region = Some(Region {
+            x0: 0,
+            y0: 0,
+            x1: 64,
+            y1: 64,
+        });
+        f.region_share = 0.02;
+        let (p, s) = planner.update(&f);
+        assert!(!s);
+        assert_eq!(p.region, f.geometry_region);
     }
 }

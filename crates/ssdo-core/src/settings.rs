@@ -117,8 +117,9 @@ uniform_block! {
         /// Unused; keeps the vectors aligned.
         pub _pad1: u32,
         /// The pixels that hold geometry, `(x0, y0, x1, y1)` with `x1`, `y1` exclusive (a
-        /// [`crate::Region`]): passes skip what lies outside, which must be sky. An empty
-        /// region (the default's zero size) is the whole frame.
+        /// [`crate::Region`]): passes skip what lies outside, which must be sky of colour
+        /// `sky_color` (they clear it to that colour, visibility 1, no bounce). An empty region
+        /// (the default's zero size) is the whole frame.
         pub region: [u32; 4],
         /// The frame's mean direct colour over its geometry (rgb; w = 0): the neighbourhood
         /// colour of the variants that drop their colour tables or colour blur.

@@ -59,12 +59,51 @@ pub fn sat_space() -> Vec<SatVariant> {
     out
 }
 
-/// Every variant of every method.
+/// Every variant of every method that runs on its own (what the tuner searches). The
+/// planner's forms, which need a plan's uniforms, are [`planned`].
 pub fn all() -> Vec<Variant> {
     let mut out: Vec<Variant> = sat_space().into_iter().map(Variant::Sat).collect();
     out.extend(crate::ssdo_a::AVariant::space().into_iter().map(Variant::A));
     out.extend(crate::ssdo_b::BVariant::space().into_iter().map(Variant::B));
     out.extend(crate::ssdo_c::CVariant::space().into_iter().map(Variant::C));
+    out
+}
+
+/// The forms the planner (`crate::plan`) makes of the B and C spaces: without the colour
+/// tables or colour blur (they read the plan's mean colour), for a white sun, both; and B's
+/// tree-scan variants with single-tile lines. `cargo xtask validate` checks them with
+/// [`all`].
+pub fn planned() -> Vec<Variant> {
+    use crate::ssdo_b::BVariant;
+    use crate::ssdo_c::CVariant;
+    let mut out = Vec::new();
+    for b in BVariant::space() {
+        let plain = BVariant {
+            color: false,
+            sat: SatVariant {
+                inputs: InputSet::One,
+                ..b.sat
+            },
+            ..b
+        };
+        for v in [plain, BVariant { white: true, ..b }, BVariant { white: true, ..plain }] {
+            out.push(Variant::B(v));
+        }
+        if b.sat.scan != ScanAlgorithm::Serial {
+            out.push(Variant::B(BVariant {
+                sat: SatVariant {
+                    single_tile: true,
+                    ..b.sat
+                },
+                ..b
+            }));
+        }
+    }
+    for c in CVariant::space() {
+        for (color, white) in [(false, false), (true, true), (false, true)] {
+            out.push(Variant::C(CVariant { color, white, ..c }));
+        }
+    }
     out
 }
 
@@ -86,6 +125,21 @@ pub fn curated_methods() -> Vec<Variant> {
             ..BVariant::default()
         }),
         Variant::C(CVariant::default()),
+        // What the planner makes of the defaults for a grey scene under a white sun.
+        Variant::B(BVariant {
+            color: false,
+            white: true,
+            sat: SatVariant {
+                inputs: InputSet::One,
+                ..BVariant::default().sat
+            },
+            ..BVariant::default()
+        }),
+        Variant::C(CVariant {
+            color: false,
+            white: true,
+            ..CVariant::default()
+        }),
     ]
 }
 

@@ -216,10 +216,10 @@ pub(crate) fn builtin_views(name: &str) -> Result<Vec<View>, SceneError> {
             ),
         ],
         "floating" => vec![View::new(
-            "near",
+            "side",
             look(
-                Vec3::new(2.2, 1.7, 3.0),
-                Vec3::new(0.0, 0.55, 0.0),
+                Vec3::new(-2.6, 1.3, 1.6),
+                Vec3::new(0.0, 0.4, 0.0),
                 40.0,
                 0.05,
                 60.0,
@@ -232,44 +232,51 @@ pub(crate) fn builtin_views(name: &str) -> Result<Vec<View>, SceneError> {
         .collect())
 }
 
-/// An island in the sky: a grey plinth holding a stack of boxes, a sphere in the crease
-/// between them and a ring leaning on the stack, with open sky all around. From the main
-/// camera the geometry covers about a quarter of the frame: the scene the planner's
-/// "skip the sky" rule is measured on.
+/// An island in the sky: crates stacked on a pallet, a ball and a ring in the creases at
+/// their feet, grey but for faint tints, under a white sun, with open sky all around. From the
+/// main camera the geometry covers about a quarter of the frame in a compact block (and its
+/// tiles 30%): the scene the planner's `sky_tiles` rule is measured on; the side view sees a
+/// ragged silhouette whose bounding window is half again as large as its geometry.
 pub fn floating() -> Scene {
+    let crate_albedo = |t: f32| Vec3::new(0.68 + t, 0.66, 0.64 - t);
     let objects = vec![
         object(
-            "plinth",
-            box_on_floor(Vec3::new(0.0, -0.2, 0.0), Vec3::new(1.6, 0.2, 1.2), 0.0),
+            "pallet",
+            box_on_floor(Vec3::new(0.0, -0.15, 0.0), Vec3::new(1.7, 0.15, 1.1), 0.0),
             Vec3::splat(0.7),
         ),
         object(
-            "base_box",
-            box_on_floor(Vec3::new(-0.25, 0.0, -0.1), Vec3::new(0.7, 0.5, 0.6), 0.2),
-            Vec3::new(0.75, 0.7, 0.6),
+            "crate_left",
+            box_on_floor(Vec3::new(-0.42, 0.0, -0.05), Vec3::new(0.8, 0.62, 0.85), 0.0),
+            crate_albedo(0.02),
         ),
         object(
-            "top_box",
-            box_on_floor(Vec3::new(-0.2, 0.5, -0.1), Vec3::new(0.4, 0.4, 0.4), -0.3),
-            Vec3::new(0.7, 0.72, 0.75),
+            "crate_right",
+            box_on_floor(Vec3::new(0.43, 0.0, -0.1), Vec3::new(0.78, 0.56, 0.8), 0.05),
+            crate_albedo(-0.02),
         ),
         object(
-            "sphere",
-            uv_sphere(Vec3::new(0.42, 0.22, 0.25), 0.22, 32, 16),
-            Vec3::new(0.72, 0.7, 0.68),
+            "crate_top",
+            box_on_floor(Vec3::new(0.0, 0.56, -0.1), Vec3::new(1.55, 0.5, 0.7), -0.02),
+            crate_albedo(0.0),
+        ),
+        object(
+            "ball",
+            uv_sphere(Vec3::new(0.15, 0.14, 0.45), 0.14, 32, 16),
+            Vec3::new(0.7, 0.69, 0.66),
         ),
         object(
             "ring",
-            torus(Vec3::new(0.35, 0.16, -0.35), 0.18, 0.05, 32, 12),
-            Vec3::new(0.65, 0.65, 0.65),
+            torus(Vec3::new(-0.45, 0.04, 0.45), 0.12, 0.04, 32, 12),
+            Vec3::splat(0.62),
         ),
     ];
     Scene {
         name: "floating".to_string(),
         objects,
         camera: look(
-            Vec3::new(3.4, 2.4, 4.4),
-            Vec3::new(0.0, 0.35, 0.0),
+            Vec3::new(0.38, 0.64, 3.3),
+            Vec3::new(0.0, 0.45, 0.0),
             40.0,
             0.1,
             60.0,

@@ -15,6 +15,7 @@ pub struct FeaturesPass {
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
     records: wgpu::Buffer,
+    params: wgpu::Buffer,
     tiles: (u32, u32),
 }
 
@@ -31,6 +32,8 @@ impl FeaturesPass {
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
+            let params =
+                crate::util::uniform_buffer(ctx, "ssdo features params", &SsdoParams::default());
             use wgpu::BindingResource::TextureView as Tex;
             let bind = bind_group(
                 ctx,
@@ -41,12 +44,14 @@ impl FeaturesPass {
                     Tex(&gbuffer.albedo),
                     Tex(&gbuffer.color[0]),
                     records.as_entire_binding(),
+                    params.as_entire_binding(),
                 ],
             );
             FeaturesPass {
                 pipeline,
                 bind,
                 records,
+                params,
                 tiles,
             }
         })
@@ -54,6 +59,11 @@ impl FeaturesPass {
 
     fn bytes(tiles: (u32, u32)) -> u64 {
         tiles.0 as u64 * tiles.1 as u64 * TILE_WORDS as u64 * 4
+    }
+
+    /// Writes the frame's uniforms (the sky colour the sky pixels are checked against).
+    pub fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams) {
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
     }
 
     /// Records the reduction (one workgroup per tile), timed as the given pair.
@@ -85,12 +95,14 @@ impl FeaturesPass {
             .collect())
     }
 
-    /// Runs the reduction on its own submission and returns the features.
+    /// Runs the reduction for the frame of `params` on its own submission and returns the
+    /// features.
     pub fn measure(
         &self,
         ctx: &GpuContext,
         params: &SsdoParams,
     ) -> Result<SceneFeatures, GpuError> {
+        self.set_frame(&ctx.queue, params);
         ctx.scoped("measuring scene features", || {
             let mut enc = ctx.device.create_command_encoder(&Default::default());
             self.encode(&mut enc, None);

@@ -4,8 +4,7 @@ use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::readback::read_rgba16f;
 use crate::timer::Timer;
-use crate::util::storage_texture;
-use ssdo_core::MethodOutput;
+use ssdo_core::{MethodOutput, Region};
 use ssdo_core::image_pass::OUTPUT_ROW_TEXELS;
 
 /// Format of both outputs: f16, an engine's usual HDR colour format. Against f32 it halves the
@@ -25,19 +24,56 @@ pub struct Output {
     pub color_view: wgpu::TextureView,
     /// View of `indirect`.
     pub indirect_view: wgpu::TextureView,
+    /// A region outside which both textures hold the sky clear of the colour given (bits),
+    /// as the last recorded frame left them: a frame whose region contains it needs no clear.
+    /// Recorded frames are assumed submitted, in order.
+    sky_outside: std::cell::Cell<Option<(Region, [u32; 3])>>,
 }
 
 impl Output {
     /// Creates both textures.
     pub fn new(ctx: &GpuContext, width: u32, height: u32) -> Self {
-        let color = storage_texture(ctx, "ssdo output color", OUTPUT_FORMAT, width, height, 1);
-        let indirect =
-            storage_texture(ctx, "ssdo output indirect", OUTPUT_FORMAT, width, height, 1);
+        // Render-attachment too: a region's passes clear the rest of the frame with a load op.
+        let usage = crate::util::STORAGE_USAGE | wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let texture = |label| {
+            crate::util::texture_2d(ctx, label, OUTPUT_FORMAT, [width, height, 1], 1, usage)
+        };
+        let color = texture("ssdo output color");
+        let indirect = texture("ssdo output indirect");
         Output {
             color_view: color.create_view(&Default::default()),
             indirect_view: indirect.create_view(&Default::default()),
             color,
             indirect,
+            sky_outside: std::cell::Cell::new(None),
+        }
+    }
+
+    /// Records clears of both textures: colour to the sky colour `sky` with visibility 1,
+    /// indirect to 0 (what every sky pixel gets; the passes of a region clear the frame and
+    /// then copy the region's rows over it).
+    pub fn encode_sky_clear(&self, encoder: &mut wgpu::CommandEncoder, sky: [f32; 3]) {
+        let [r, g, b] = sky.map(|v| v as f64);
+        for (view, clear) in [
+            (&self.color_view, wgpu::Color { r, g, b, a: 1.0 }),
+            (&self.indirect_view, wgpu::Color::TRANSPARENT),
+        ] {
+            encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("ssdo output sky clear"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(clear),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
         }
     }
 
@@ -97,24 +133,78 @@ impl OutputStaging {
 
     /// Records the copies into the output textures.
     pub fn encode_copy(&self, encoder: &mut wgpu::CommandEncoder, output: &Output) {
+        let size = output.color.size();
+        self.encode_copy_rect(encoder, output, Region::full(size.width, size.height));
+    }
+
+    /// Records the copies of the pixels of `rect` (clipped to the output) into the output
+    /// textures.
+    pub fn encode_copy_rect(&self, encoder: &mut wgpu::CommandEncoder, output: &Output, rect: Region) {
+        let size = output.color.size();
+        let (x1, y1) = (rect.x1.min(size.width), rect.y1.min(size.height));
+        if rect.x0 >= x1 || rect.y0 >= y1 {
+            return;
+        }
+        let row = output_row_bytes(size.width);
         for (buffer, texture) in [
             (&self.color, &output.color),
             (&self.indirect, &output.indirect),
         ] {
-            let size = texture.size();
             encoder.copy_buffer_to_texture(
                 wgpu::TexelCopyBufferInfo {
                     buffer,
                     layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(output_row_bytes(size.width) as u32),
-                        rows_per_image: Some(size.height),
+                        offset: rect.y0 as u64 * row + rect.x0 as u64 * OUTPUT_BYTES as u64,
+                        bytes_per_row: Some(row as u32),
+                        rows_per_image: Some(y1 - rect.y0),
                     },
                 },
-                texture.as_image_copy(),
-                size,
+                wgpu::TexelCopyTextureInfo {
+                    texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d {
+                        x: rect.x0,
+                        y: rect.y0,
+                        z: 0,
+                    },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::Extent3d {
+                    width: x1 - rect.x0,
+                    height: y1 - rect.y0,
+                    depth_or_array_layers: 1,
+                },
             );
         }
+    }
+
+    /// Records what a final pass over the pixels of `rect` needs after its dispatch: the
+    /// whole frame's copy when `rect` is the frame, else a sky clear of the output (colour
+    /// `sky`; skipped when the last frame's region lies inside `rect` and had the same sky)
+    /// and the copy of `rect` over it.
+    pub fn encode_finish(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        output: &Output,
+        rect: Region,
+        sky: [f32; 3],
+    ) {
+        let size = output.color.size();
+        if rect == Region::full(size.width, size.height) {
+            output.sky_outside.set(None);
+            return self.encode_copy(encoder, output);
+        }
+        // Outside the last frame's region the output already holds this sky: a region that
+        // contains it leaves nothing to clear (a still camera clears once).
+        let bits = sky.map(f32::to_bits);
+        let kept = output.sky_outside.get().is_some_and(|(r, b)| {
+            b == bits && rect.x0 <= r.x0 && rect.y0 <= r.y0 && rect.x1 >= r.x1 && rect.y1 >= r.y1
+        });
+        if !kept {
+            output.encode_sky_clear(encoder, sky);
+        }
+        output.sky_outside.set(Some((rect, bits)));
+        self.encode_copy_rect(encoder, output, rect);
     }
 }
 

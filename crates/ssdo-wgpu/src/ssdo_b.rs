@@ -41,6 +41,8 @@ pub struct SsdoB {
     frame: Frame,
     /// The mip texels the tables cover this frame (`mip_region(0)`, set by `set_frame`).
     window: Cell<Region>,
+    /// The sky colour the output outside the window's pixels is cleared to.
+    sky: Cell<[f32; 3]>,
 }
 
 /// Everything that depends on the G-buffer's size.
@@ -49,6 +51,8 @@ struct Frame {
     mip_height: u32,
     /// Whether the masked slots hold colour layers (the odd ones) too.
     color: bool,
+    /// The mip level the tables are built at.
+    mip: u32,
     /// The first children's inputs, one slot (two layers) each; zeroed before every split.
     masked: Option<wgpu::Texture>,
     /// Zeros, one masked layer's worth (rows padded for copies); never written.
@@ -139,6 +143,7 @@ impl SsdoB {
             shade,
             frame,
             window,
+            sky: Cell::new([0.0; 3]),
         })
     }
 
@@ -293,6 +298,7 @@ impl Frame {
             mip_width: mw,
             mip_height: mh,
             color: v.color,
+            mip: v.mip,
             masked,
             zeros,
             sats,
@@ -302,6 +308,20 @@ impl Frame {
             output,
             staging,
         })
+    }
+
+    /// The pixels the shade pass writes for a window of mip texels: their blocks, the last
+    /// texel of a row or column taking the pixels past `2^mip * size`.
+    fn window_pixels(&self, w: Region) -> Region {
+        let size = self.output.color.size();
+        let m = self.mip;
+        let edge = |t: u32, n: u32, full: u32| if t >= n { full } else { (t << m).min(full) };
+        Region {
+            x0: (w.x0 << m).min(size.width),
+            y0: (w.y0 << m).min(size.height),
+            x1: edge(w.x1, self.mip_width, size.width),
+            y1: edge(w.y1, self.mip_height, size.height),
+        }
     }
 
     /// Zeroes the `window` of the first `layers` layers of the masked array (a split writes
@@ -374,7 +394,6 @@ impl SsdoB {
 
     fn record(&self, encoder: &mut wgpu::CommandEncoder, step: Step, timer: Option<(&Timer, u32)>) {
         let f = &self.frame;
-        let mip_groups = image_groups(f.mip_width, f.mip_height);
         let window = self.window.get();
         let window_groups = image_groups(window.width(), window.height());
         match step {
@@ -398,17 +417,20 @@ impl SsdoB {
                     timer,
                 )
             }
-            // The shade pass writes padded rows; the copy into the output belongs to it.
+            // The shade pass writes padded rows; the copy into the output (and the sky clear
+            // around a window) belongs to it.
             Step::Shade => timed(encoder, "ssdo-b shade", timer, |encoder| {
                 dispatch(
                     encoder,
                     "ssdo-b shade",
                     &self.shade,
                     &f.shade,
-                    mip_groups,
+                    window_groups,
                     None,
                 );
-                f.staging.encode_copy(encoder, &f.output);
+                let rect = f.window_pixels(window);
+                f.staging
+                    .encode_finish(encoder, &f.output, rect, self.sky.get());
             }),
         }
     }
@@ -460,6 +482,8 @@ impl SsdoPass for SsdoB {
         let encoding = self.variant.table_encoding(&p);
         let window = Region::of_params(&p).at_mip(p.width, p.height, self.variant.mip, 0);
         self.window.set(window);
+        self.sky
+            .set([p.sky_color[0], p.sky_color[1], p.sky_color[2]]);
         for sat in &self.frame.sats {
             sat.set_window(queue, encoding, window);
         }

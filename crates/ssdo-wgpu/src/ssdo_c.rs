@@ -31,6 +31,9 @@ pub struct SsdoC {
     bound: Bound,
     /// The mip texels the blurs cover this frame (`mip_region(1)`, set by `set_frame`).
     window: Cell<Region>,
+    /// The pixels the shading covers this frame (`region()`), and the sky colour the rest
+    /// of the output is cleared to.
+    region: Cell<(Region, [f32; 3])>,
 }
 
 /// Everything that depends on the G-buffer's size.
@@ -68,6 +71,7 @@ impl SsdoC {
         })?;
         let bound = bind(ctx, &variant, &params, &pipelines, gbuffer)?;
         let window = Cell::new(Region::full(bound.mip.0, bound.mip.1));
+        let region = Cell::new((Region::full(bound.width, bound.height), [0.0; 3]));
         Ok(SsdoC {
             variant,
             names: modules.iter().map(|m| m.pass.to_string()).collect(),
@@ -75,6 +79,7 @@ impl SsdoC {
             pipelines,
             bound,
             window,
+            region,
         })
     }
 
@@ -96,12 +101,13 @@ impl SsdoC {
         let label = format!("ssdo-c {}", self.names.get(i).map_or("", String::as_str));
         let window = self.window.get();
         let (w, h) = (window.width(), window.height());
+        let (region, sky) = self.region.get();
         // Invocations per pass: blur runs along x, runs along y (over the window), shading
-        // columns (over the frame: columns outside the region only copy their colour).
+        // columns (over the region; the rest of the output is cleared to the sky).
         let invocations = match index {
             0 => [w.div_ceil(BLUR_RUN), h],
             1 => [w, h.div_ceil(BLUR_RUN)],
-            2 => [b.width, b.height.div_ceil(SHADE_ROWS)],
+            2 => [region.width(), region.height().div_ceil(SHADE_ROWS)],
             _ => return,
         };
         let wg = PASS_WORKGROUPS[i];
@@ -116,7 +122,7 @@ impl SsdoC {
         }
         timed(encoder, &label, timer, |encoder| {
             dispatch(encoder, &label, pipeline, bind, groups, None);
-            b.shaded.encode_copy(encoder, &b.output);
+            b.shaded.encode_finish(encoder, &b.output, region, sky);
         });
     }
 }
@@ -285,8 +291,11 @@ impl SsdoPass for SsdoC {
     fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams) {
         let p = Region::normalise(params);
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
-        let window = Region::of_params(&p).at_mip(p.width, p.height, self.variant.mip, 1);
-        self.window.set(window);
+        let region = Region::of_params(&p);
+        self.window
+            .set(region.at_mip(p.width, p.height, self.variant.mip, 1));
+        let sky = [p.sky_color[0], p.sky_color[1], p.sky_color[2]];
+        self.region.set((region, sky));
     }
 
     fn output(&self) -> &Output {
@@ -298,6 +307,8 @@ impl SsdoPass for SsdoC {
         self.bound = bind(ctx, &self.variant, &self.params, &self.pipelines, gbuffer)?;
         self.window
             .set(Region::full(self.bound.mip.0, self.bound.mip.1));
+        self.region
+            .set((Region::full(self.bound.width, self.bound.height), [0.0; 3]));
         Ok(())
     }
 }

@@ -1,0 +1,401 @@
+//! `ssdo plan`: a frame's features and the plan each method gets from them, with the reason
+//! for every skip; and `ssdo bench --plan auto`: the planned and the full variant side by
+//! side, timed interleaved, both judged against the ray-traced truth.
+
+use crate::bench_methods::MethodBench;
+use crate::judge::{TruthBudget, judge, truth_cache, truth_frame};
+use crate::render_cmd::{MethodArgs, SceneArgs};
+use crate::{Failure, parse_size};
+use clap::Args;
+use serde::Serialize;
+use ssdo_core::features::SceneFeatures;
+use ssdo_core::plan::{Plan, Quality, Skip, plan};
+use ssdo_core::{Method, Region, Variant};
+use ssdo_scenes::{BUILTIN_NAMES, Scene};
+use ssdo_wgpu::method_measure::measure_methods;
+use ssdo_wgpu::{FeaturesPass, GpuContext, SsdoPass, methods, run_frame};
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Largest relative rise of the final-colour FLIP against the truth a plan may cause (the
+/// planner's promise at the balanced target).
+pub const FLIP_TOLERANCE: f64 = 0.02;
+
+/// Arguments of `ssdo plan`.
+#[derive(Args, Clone)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub methods: MethodArgs,
+    /// Frame size.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Quality target: `exact` (only skips that leave the picture as it is) or `balanced`
+    /// (also skips within 2% of the full variant's FLIP against the truth).
+    #[arg(long, default_value = "balanced", value_parser = Quality::parse)]
+    pub quality: Quality,
+    /// Adapter name (substring).
+    #[arg(long)]
+    pub adapter: Option<String>,
+    /// Also write the plan as JSON here: `variant` and `skipped` (of the first planned
+    /// method), `features`, and every method's plan under `methods`.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// One method's plan in the JSON report.
+#[derive(Serialize)]
+struct MethodPlan {
+    method: &'static str,
+    full: String,
+    variant: String,
+    region: Option<Region>,
+    skipped: Vec<Skip>,
+}
+
+/// The JSON document of `ssdo plan --json`.
+#[derive(Serialize)]
+struct PlanReport<'a> {
+    adapter: &'a str,
+    scene: &'a str,
+    width: u32,
+    height: u32,
+    quality: Quality,
+    variant: String,
+    skipped: Vec<Skip>,
+    region: Option<Region>,
+    features: &'a SceneFeatures,
+    methods: Vec<MethodPlan>,
+}
+
+/// The methods a plan is made for, with their full variants: the lineup's B and C (the
+/// planner has no rule for A); `all` gives B and C.
+fn planned_methods(m: &MethodArgs) -> Result<Vec<(Method, Variant)>, Failure> {
+    let out: Vec<(Method, Variant)> = m
+        .lineup()?
+        .into_iter()
+        .filter(|(k, _)| matches!(k, Method::B | Method::C))
+        .filter_map(|(k, v)| v.map(|v| (k, v)))
+        .collect();
+    if out.is_empty() {
+        return Err(Failure::input(
+            "the planner plans SSDO-B and SSDO-C (it has no rule for A or none): pass --method b, c or all",
+        ));
+    }
+    Ok(out)
+}
+
+/// The frame's features, measured on the GPU.
+fn features(
+    ctx: &GpuContext,
+    gbuffer: &ssdo_wgpu::GBuffer,
+    params: &ssdo_core::SsdoParams,
+) -> Result<SceneFeatures, Failure> {
+    Ok(FeaturesPass::new(ctx, gbuffer.views())?.measure(ctx, params)?)
+}
+
+/// Runs `ssdo plan`.
+pub fn run(a: &PlanArgs) -> Result<(), Failure> {
+    let wanted = planned_methods(&a.methods)?;
+    let scene = a.scene.load()?;
+    let settings = a.methods.settings(&scene)?;
+    let ctx = GpuContext::new(a.adapter.as_deref())?;
+    let (w, h) = a.size;
+    let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
+    let f = features(&ctx, &gbuffer, &settings.params(&frame.info, Method::B))?;
+    print_features(&scene.name, w, h, &f);
+    let mut plans = Vec::new();
+    for (m, full) in &wanted {
+        // Each method's own settings (its indirect strength) decide its plan.
+        let mut fm = f.clone();
+        fm.indirect_strength = settings.methods.get(*m).indirect_strength as f64;
+        let p = plan(full, &fm, &ctx.limits, a.quality);
+        print_plan(*m, &p);
+        plans.push((*m, p));
+    }
+    if let Some(path) = &a.json {
+        let (_, first) = &plans[0];
+        let report = PlanReport {
+            adapter: ctx.name(),
+            scene: &scene.name,
+            width: w,
+            height: h,
+            quality: a.quality,
+            variant: first.variant.clone(),
+            skipped: first.skipped.clone(),
+            region: first.region,
+            features: &f,
+            methods: plans
+                .iter()
+                .map(|(m, p)| MethodPlan {
+                    method: m.label(),
+                    full: p.full.clone(),
+                    variant: p.variant.clone(),
+                    region: p.region,
+                    skipped: p.skipped.clone(),
+                })
+                .collect(),
+        };
+        crate::write_json(path, &report)?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn print_features(scene: &str, w: u32, h: u32, f: &SceneFeatures) {
+    println!("features of {scene} at {w}x{h}:");
+    println!(
+        "  sky {:.1}% ({} of {} tiles hold geometry), geometry window {}",
+        100.0 * f.sky_share,
+        f.geometry_tiles,
+        f.tiles_x * f.tiles_y,
+        f.geometry_region.map_or("none".into(), |r| format!(
+            "{}x{} at ({}, {}), {:.0}% of the frame",
+            r.width(),
+            r.height(),
+            r.x0,
+            r.y0,
+            100.0 * f.region_share
+        ))
+    );
+    println!(
+        "  depth steps {:.2} geometry sizes long, depth {}",
+        f.depth_steps,
+        f.depth_range
+            .map_or("none".into(), |[a, b]| format!("{a:.3}..{b:.3}"))
+    );
+    println!(
+        "  albedo saturation {:.3}, variance {:.4}, mean colour ({:.3}, {:.3}, {:.3}), sun {}",
+        f.albedo_saturation,
+        f.albedo_variance,
+        f.mean_color[0],
+        f.mean_color[1],
+        f.mean_color[2],
+        if f.light_white { "white" } else { "coloured" }
+    );
+}
+
+fn print_plan(m: Method, p: &Plan) {
+    println!("{}: {}", m.label(), p.variant);
+    if p.variant != p.full {
+        println!("  (full: {})", p.full);
+    }
+    if p.skipped.is_empty() {
+        println!("  nothing skipped: every rule's condition fails");
+    }
+    for s in &p.skipped {
+        println!("  - {}: {}", s.rule, s.reason);
+    }
+}
+
+/// The views `ssdo bench --plan auto` runs: `--scene all` is every built-in scene's every
+/// view; a built-in scene without `--view` all its views; otherwise the one scene.
+fn views_of(scene: &SceneArgs) -> Result<Vec<(String, Scene)>, Failure> {
+    let names: Vec<&str> = if scene.scene == "all" {
+        BUILTIN_NAMES.to_vec()
+    } else if scene.view.is_none() && BUILTIN_NAMES.contains(&scene.scene.as_str()) {
+        vec![scene.scene.as_str()]
+    } else {
+        return Ok(vec![(scene.scene.clone(), scene.load()?)]);
+    };
+    let mut out = Vec::new();
+    for name in names {
+        for v in ssdo_scenes::views(name).map_err(Failure::input)? {
+            let args = SceneArgs {
+                scene: name.to_string(),
+                view: Some(v.name.clone()),
+                ..scene.clone()
+            };
+            out.push((format!("{name}/{}", v.name), args.load()?));
+        }
+    }
+    Ok(out)
+}
+
+/// One row of `ssdo bench --plan auto`.
+#[derive(Serialize, Clone)]
+struct PlanRow {
+    view: String,
+    method: &'static str,
+    full: String,
+    planned: String,
+    rules: Vec<&'static str>,
+    full_ms: f64,
+    planned_ms: f64,
+    /// Median over the runs of the planned time over the full one in the same run.
+    ratio_paired: f64,
+    full_flip: f64,
+    planned_flip: f64,
+    /// planned_flip / full_flip - 1.
+    flip_change: f64,
+    within_tolerance: bool,
+    /// A rule fired and the planned variant was faster.
+    faster: Option<bool>,
+    /// Each dispatch of the full variant alone (median ms).
+    full_passes: Vec<(String, f64)>,
+    /// Each dispatch of the planned variant alone.
+    planned_passes: Vec<(String, f64)>,
+}
+
+/// The JSON document of `ssdo bench --plan auto --json`.
+#[derive(Serialize)]
+struct PlanBenchReport<'a> {
+    adapter: &'a str,
+    width: u32,
+    height: u32,
+    quality: Quality,
+    repeats: usize,
+    flip_tolerance: f64,
+    rows: &'a [PlanRow],
+    all_within_tolerance: bool,
+    all_faster_where_fired: bool,
+}
+
+/// Runs `ssdo bench --plan auto`.
+pub fn bench(b: &MethodBench) -> Result<(), Failure> {
+    let wanted = planned_methods(&b.methods)?;
+    let budget: TruthBudget = b.truth.budget()?;
+    let ctx = GpuContext::new(b.adapter.as_deref())?;
+    let (w, h) = b.size;
+    let cache = truth_cache(&b.out);
+    let mut rows: Vec<PlanRow> = Vec::new();
+    for (label, scene) in views_of(&b.scene)? {
+        let settings = b.methods.settings(&scene)?;
+        let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
+        let data = gbuffer.read(&ctx)?;
+        let truth = truth_frame(
+            &cache,
+            &scene,
+            (w, h),
+            settings.reach.radius,
+            budget,
+            &data,
+        )?;
+        let f = features(&ctx, &gbuffer, &settings.params(&frame.info, Method::B))?;
+        // Per method: the full pass and the planned pass.
+        let mut passes: Vec<(Method, Plan, Box<dyn SsdoPass>, Box<dyn SsdoPass>)> = Vec::new();
+        for (m, full) in &wanted {
+            let params = settings.params(&frame.info, *m);
+            let mut fm = f.clone();
+            fm.indirect_strength = params.indirect_strength as f64;
+            let p = plan(full, &fm, &ctx.limits, b.quality);
+            let full_pass = methods::create(&ctx, full, gbuffer.views())?;
+            full_pass.set_frame(&ctx.queue, &params);
+            let planned_pass = methods::create(&ctx, &p.planned, gbuffer.views())?;
+            planned_pass.set_frame(&ctx.queue, &p.params(&params));
+            passes.push((*m, p, full_pass, planned_pass));
+        }
+        let refs: Vec<&dyn SsdoPass> = passes
+            .iter()
+            .flat_map(|(_, _, a, b)| [a.as_ref(), b.as_ref()])
+            .collect();
+        let timings = measure_methods(&ctx, &refs, b.warmup, b.repeats, |r, n| {
+            eprint!("\r{label}: run {}/{n}", r + 1);
+            let _ = std::io::stderr().flush();
+        })?;
+        eprintln!();
+        for (k, (m, p, full_pass, planned_pass)) in passes.iter().enumerate() {
+            let (tf, tp) = (&timings[2 * k], &timings[2 * k + 1]);
+            let params = settings.params(&frame.info, *m);
+            let full_out = run_frame(&ctx, full_pass.as_ref(), &params)?;
+            let planned_out = run_frame(&ctx, planned_pass.as_ref(), &p.params(&params))?;
+            let (jf, _) = judge(&full_out, &truth)?;
+            let (jp, _) = judge(&planned_out, &truth)?;
+            let (ff, fp) = (jf.final_error.flip, jp.final_error.flip);
+            let ratios: Vec<f64> = tp
+                .runs_ms
+                .iter()
+                .zip(&tf.runs_ms)
+                .map(|(p, f)| p / f)
+                .collect();
+            let ratio = ssdo_wgpu::measure::Stats::of(&ratios).median;
+            let change = if ff > 0.0 { fp / ff - 1.0 } else { 0.0 };
+            let rules: Vec<&'static str> = p.skipped.iter().map(|s| s.rule).collect();
+            rows.push(PlanRow {
+                view: label.clone(),
+                method: m.label(),
+                full: p.full.clone(),
+                planned: p.variant.clone(),
+                faster: (!rules.is_empty()).then_some(ratio < 1.0),
+                rules,
+                full_ms: tf.total_ms.median,
+                planned_ms: tp.total_ms.median,
+                ratio_paired: ratio,
+                full_flip: ff,
+                planned_flip: fp,
+                flip_change: change,
+                within_tolerance: change <= FLIP_TOLERANCE,
+                full_passes: passes_of(tf),
+                planned_passes: passes_of(tp),
+            });
+        }
+    }
+    print_rows(ctx.name(), w, h, &rows);
+    let all_within = rows.iter().all(|r| r.within_tolerance);
+    let all_faster = rows.iter().all(|r| r.faster != Some(false));
+    if let Some(path) = &b.json {
+        let report = PlanBenchReport {
+            adapter: ctx.name(),
+            width: w,
+            height: h,
+            quality: b.quality,
+            repeats: b.repeats,
+            flip_tolerance: FLIP_TOLERANCE,
+            rows: &rows,
+            all_within_tolerance: all_within,
+            all_faster_where_fired: all_faster,
+        };
+        crate::write_json(path, &report)?;
+        eprintln!("wrote {}", path.display());
+    }
+    if !all_within {
+        let bad: Vec<String> = rows
+            .iter()
+            .filter(|r| !r.within_tolerance)
+            .map(|r| format!("{} {} ({:+.1}%)", r.view, r.method, 100.0 * r.flip_change))
+            .collect();
+        return Err(Failure {
+            code: 1,
+            message: format!(
+                "the plan raised the FLIP against the truth by more than {:.0}% on: {}",
+                100.0 * FLIP_TOLERANCE,
+                bad.join(", ")
+            ),
+        });
+    }
+    Ok(())
+}
+
+fn passes_of(t: &ssdo_wgpu::method_measure::MethodTiming) -> Vec<(String, f64)> {
+    t.passes
+        .iter()
+        .map(|p| (p.name.clone(), p.ms.median))
+        .collect()
+}
+
+fn print_rows(adapter: &str, w: u32, h: u32, rows: &[PlanRow]) {
+    println!("planned against full variants at {w}x{h} on {adapter} (times: medians, ratio: paired)");
+    println!(
+        "{:<20} {:<7} {:>9} {:>9} {:>7} {:>8} {:>8} {:>7}  rules",
+        "view", "method", "full ms", "plan ms", "ratio", "FLIP", "planned", "change"
+    );
+    for r in rows {
+        println!(
+            "{:<20} {:<7} {:>9.3} {:>9.3} {:>7.3} {:>8.4} {:>8.4} {:>+6.1}%  {}",
+            r.view,
+            r.method,
+            r.full_ms,
+            r.planned_ms,
+            r.ratio_paired,
+            r.full_flip,
+            r.planned_flip,
+            100.0 * r.flip_change,
+            if r.rules.is_empty() {
+                "-".to_string()
+            } else {
+                r.rules.join(", ")
+            }
+        );
+    }
+}
