@@ -5,8 +5,8 @@
 struct SatParams {
     width: u32,
     height: u32,
-    _pad0: u32,
-    _pad1: u32,
+    origin_x: u32,
+    origin_y: u32,
     offset0: vec4<f32>,
     offset1: vec4<f32>,
     scale0: vec4<f32>,

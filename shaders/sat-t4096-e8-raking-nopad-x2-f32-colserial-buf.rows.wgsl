@@ -5,8 +5,8 @@
 struct SatParams {
     width: u32,
     height: u32,
-    _pad0: u32,
-    _pad1: u32,
+    origin_x: u32,
+    origin_y: u32,
     offset0: vec4<f32>,
     offset1: vec4<f32>,
     scale0: vec4<f32>,
@@ -65,8 +65,9 @@ fn at(line: u32, i: u32) -> vec2<u32> {
 // Element i of line `line` of input k; zero past the end of the line.
 fn load(k: u32, line: u32, i: u32) -> Elem {
     if i >= line_len() { return Elem(); }
-    if k == 1u { return to_elem(textureLoad(src1, at(line, i), 0), 1u); }
-    return to_elem(textureLoad(src0, at(line, i), 0), 0u);
+    let p = at(line, i) + vec2(params.origin_x, params.origin_y);
+    if k == 1u { return to_elem(textureLoad(src1, p, 0), 1u); }
+    return to_elem(textureLoad(src0, p, 0), 0u);
 }
 
 fn store(k: u32, line: u32, i: u32, v: Elem) {

@@ -13,6 +13,8 @@ struct SsdoParams {
     height: u32,
     _pad0: u32,
     _pad1: u32,
+    region: vec4<u32>,
+    mean_color: vec4<f32>,
     proj: vec4<f32>,
     light_dir: vec4<f32>,
     light_color: vec4<f32>,
@@ -85,6 +87,14 @@ const COLOR_MAX: f32 = 65504.0;
 fn clean_color(c: vec4<f32>) -> vec4<f32> {
     let nan = (bitcast<vec4<u32>>(c) & vec4(0x7fffffffu)) > vec4(0x7f800000u);
     return select(clamp(c, vec4(0.0), vec4(COLOR_MAX)), vec4(0.0), nan);
+}
+
+// The pixels that may hold geometry, (x0, y0, x1, y1) with x1, y1 exclusive: params.region, or
+// the whole frame where its size is zero (ssdo_core::Region::of_params). Everything
+// outside it is sky, which passes skip.
+fn region() -> vec4<u32> {
+    let full = vec4(0u, 0u, params.width, params.height);
+    return select(params.region, full, params.region.z == 0u || params.region.w == 0u);
 }
 
 // View-space position seen through continuous pixel coordinate `p` at depth `z`, in an image of `size`.

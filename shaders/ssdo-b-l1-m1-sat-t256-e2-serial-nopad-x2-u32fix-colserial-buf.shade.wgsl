@@ -8,7 +8,9 @@
 // front (psi = 0) counts as empty space rather than as an occluder: no halo. v is measured
 // along the view ray (the layer's mean depth) or along the pixel's normal (the height of the
 // layer's centroid above the tangent plane), per params.normal_frame. Eq. 7-9 run once per
-// pixel with the root's average colour and the pixel's own normal.
+// pixel with the root's average colour and the pixel's own normal. Only the texels of the
+// tables' window (mip_region(0)) are shaded: the host clears the rest of the output to the sky
+// colour.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 struct SsdoParams {
@@ -16,6 +18,8 @@ struct SsdoParams {
     height: u32,
     _pad0: u32,
     _pad1: u32,
+    region: vec4<u32>,
+    mean_color: vec4<f32>,
     proj: vec4<f32>,
     light_dir: vec4<f32>,
     light_color: vec4<f32>,
@@ -88,6 +92,14 @@ const COLOR_MAX: f32 = 65504.0;
 fn clean_color(c: vec4<f32>) -> vec4<f32> {
     let nan = (bitcast<vec4<u32>>(c) & vec4(0x7fffffffu)) > vec4(0x7f800000u);
     return select(clamp(c, vec4(0.0), vec4(COLOR_MAX)), vec4(0.0), nan);
+}
+
+// The pixels that may hold geometry, (x0, y0, x1, y1) with x1, y1 exclusive: params.region, or
+// the whole frame where its size is zero (ssdo_core::Region::of_params). Everything
+// outside it is sky, which passes skip.
+fn region() -> vec4<u32> {
+    let full = vec4(0u, 0u, params.width, params.height);
+    return select(params.region, full, params.region.z == 0u || params.region.w == 0u);
 }
 
 // View-space position seen through continuous pixel coordinate `p` at depth `z`, in an image of `size`.
@@ -172,6 +184,7 @@ fn shade(c: vec3<f32>, a: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shad
         let lc = params.light_color.xyz;
         let len = length(lc);
         let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
+
         let w = clamp(params.brightness * d * (1.0 - v), 0.0, 1.0);
         let paper_direct = mix(c, c * v * tint, w);
         let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
@@ -188,15 +201,17 @@ fn shade(c: vec3<f32>, a: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shad
 
 // SSDO-B's boxes and table reads, shared by the split and shade passes.
 //
-// Tables: one storage buffer each, built by SatPass at mip MIP: plane 0 = position + depth,
-// plane 1 = colour + member count, texel (x, y) of plane k at (k * mh + y) * mw + x, each the
-// inclusive sum from the origin. Layers are heap-ordered nodes (root 0, children of i at
+// Tables: one storage buffer each, built by SatPass at mip MIP over the window of
+// sat.width x sat.height texels from (sat.origin_x, sat.origin_y) (mip_region(0): outside it
+// every texel is sky, a zero): plane 0 = position + depth, plane 1 = colour + member count,
+// window texel (x, y) of plane k at (k * sat.height + y) * sat.width + x, each the inclusive
+// sum from the window's corner. Layers are heap-ordered nodes (root 0, children of i at
 // 2i + 1 and 2i + 2); table 0 sums the root, table t >= 1 the first child 2t - 1.
 struct SatParams {
     width: u32,
     height: u32,
-    _pad0: u32,
-    _pad1: u32,
+    origin_x: u32,
+    origin_y: u32,
     offset0: vec4<f32>,
     offset1: vec4<f32>,
     scale0: vec4<f32>,
@@ -216,6 +231,15 @@ const MIP: u32 = 1u;
 
 fn mip_size() -> vec2<u32> {
     return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
+}
+
+// The mip texels under region(), grown by `margin` texels and clipped to the mip:
+// (x0, y0, x1, y1), x1 and y1 exclusive (ssdo_core::Region::at_mip).
+fn mip_region(margin: u32) -> vec4<u32> {
+    let r = region();
+    let lo = r.xy >> vec2(MIP);
+    let hi = (r.zw + vec2((1u << MIP) - 1u)) >> vec2(MIP);
+    return vec4(lo - min(lo, vec2(margin)), min(hi + vec2(margin), mip_size()));
 }
 
 
@@ -241,9 +265,11 @@ fn box_half(z: f32) -> i32 {
     return i32(h);
 }
 
-// The box of half size h around texel p, clipped to the image.
+// The box of half size h around texel p, in window coordinates, clipped to the window (the
+// texels beyond it are sky: zeros that add nothing).
 fn box_at(p: vec2<i32>, h: i32) -> Box {
-    return Box(max(p - h, vec2(0)), min(p + h, vec2<i32>(mip_size()) - 1));
+    let q = p - vec2(i32(sat.origin_x), i32(sat.origin_y));
+    return Box(max(q - h, vec2(0)), min(q + h, vec2(i32(sat.width), i32(sat.height)) - 1));
 }
 
 fn load(t: u32, i: u32) -> TableElem {
@@ -253,13 +279,13 @@ fn load(t: u32, i: u32) -> TableElem {
     }
 }
 
-// Table entry (x, y) of plane k of table t; zero left of and above the image.
+// Table entry (x, y) of plane k of table t (window coordinates); zero left of and above the
+// window.
 fn entry(t: u32, k: u32, x: i32, y: i32) -> TableElem {
     if x < 0 || y < 0 {
         return TableElem();
     }
-    let dims = mip_size();
-    return load(t, (k * dims.y + u32(y)) * dims.x + u32(x));
+    return load(t, (k * sat.height + u32(y)) * sat.width + u32(x));
 }
 
 // Box sum of plane k of table t from its four corners, the encoding undone (u32fix).
@@ -283,6 +309,7 @@ fn plane_sum(t: u32, k: u32, b: Box) -> vec4<f32> {
 fn table_sums(t: u32, b: Box) -> Sums {
     return Sums(plane_sum(t, 0u, b), plane_sum(t, 1u, b));
 }
+
 
 const NODES: u32 = 1u; // layers the bound tables define: the heap down to their level
 
@@ -377,18 +404,20 @@ fn layered_occlusion(t: Texel, z: f32, p: vec3<f32>, n: vec3<f32>) -> f32 {
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let dims = mip_size();
-    if any(id.xy >= dims) {
+    let window = mip_region(0u);
+    let m = window.xy + id.xy;
+    if any(m >= window.zw) {
         return;
     }
     let size = vec2(params.width, params.height);
-    let lo = id.xy << vec2(MIP);
-    let hi = select(min(lo + vec2(1u << MIP), size), size, id.xy == dims - 1u);
-    let zq = textureLoad(nd_mip, id.xy, 0).w;
+    let lo = m << vec2(MIP);
+    let hi = select(min(lo + vec2(1u << MIP), size), size, m == dims - 1u);
+    let zq = textureLoad(nd_mip, m, 0).w;
     let z_box = select(zq, textureLoad(nd0, lo, 0).w, is_sky(zq));
     var t: Texel;
     t.members = false;
     if !is_sky(z_box) {
-        t = texel_stats(heap_sums(box_at(vec2<i32>(id.xy), box_half(z_box))));
+        t = texel_stats(heap_sums(box_at(vec2<i32>(m), box_half(z_box))));
     }
     for (var y = lo.y; y < hi.y; y++) {
         for (var x = lo.x; x < hi.x; x++) {

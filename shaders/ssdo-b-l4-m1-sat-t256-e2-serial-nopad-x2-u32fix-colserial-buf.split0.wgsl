@@ -8,6 +8,7 @@
 // layer of this level is derived and the texel's own picked by constant indices.
 // A texel that joins a first child writes its inputs to that child's slot of `masked`, which
 // the host zeroed before this pass (a copy is far cheaper than storing zeros texel by texel).
+// Only the texels of the tables' window (mip_region(0)) are split: the rest is sky.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 struct SsdoParams {
@@ -15,6 +16,8 @@ struct SsdoParams {
     height: u32,
     _pad0: u32,
     _pad1: u32,
+    region: vec4<u32>,
+    mean_color: vec4<f32>,
     proj: vec4<f32>,
     light_dir: vec4<f32>,
     light_color: vec4<f32>,
@@ -89,6 +92,14 @@ fn clean_color(c: vec4<f32>) -> vec4<f32> {
     return select(clamp(c, vec4(0.0), vec4(COLOR_MAX)), vec4(0.0), nan);
 }
 
+// The pixels that may hold geometry, (x0, y0, x1, y1) with x1, y1 exclusive: params.region, or
+// the whole frame where its size is zero (ssdo_core::Region::of_params). Everything
+// outside it is sky, which passes skip.
+fn region() -> vec4<u32> {
+    let full = vec4(0u, 0u, params.width, params.height);
+    return select(params.region, full, params.region.z == 0u || params.region.w == 0u);
+}
+
 // View-space position seen through continuous pixel coordinate `p` at depth `z`, in an image of `size`.
 fn view_position(p: vec2<f32>, z: f32, size: vec2<f32>) -> vec3<f32> {
     let ndc = vec2(2.0 * p.x / size.x - 1.0, 1.0 - 2.0 * p.y / size.y);
@@ -104,15 +115,17 @@ fn project(q: vec3<f32>, size: vec2<f32>) -> vec2<f32> {
 
 // SSDO-B's boxes and table reads, shared by the split and shade passes.
 //
-// Tables: one storage buffer each, built by SatPass at mip MIP: plane 0 = position + depth,
-// plane 1 = colour + member count, texel (x, y) of plane k at (k * mh + y) * mw + x, each the
-// inclusive sum from the origin. Layers are heap-ordered nodes (root 0, children of i at
+// Tables: one storage buffer each, built by SatPass at mip MIP over the window of
+// sat.width x sat.height texels from (sat.origin_x, sat.origin_y) (mip_region(0): outside it
+// every texel is sky, a zero): plane 0 = position + depth, plane 1 = colour + member count,
+// window texel (x, y) of plane k at (k * sat.height + y) * sat.width + x, each the inclusive
+// sum from the window's corner. Layers are heap-ordered nodes (root 0, children of i at
 // 2i + 1 and 2i + 2); table 0 sums the root, table t >= 1 the first child 2t - 1.
 struct SatParams {
     width: u32,
     height: u32,
-    _pad0: u32,
-    _pad1: u32,
+    origin_x: u32,
+    origin_y: u32,
     offset0: vec4<f32>,
     offset1: vec4<f32>,
     scale0: vec4<f32>,
@@ -132,6 +145,15 @@ const MIP: u32 = 1u;
 
 fn mip_size() -> vec2<u32> {
     return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
+}
+
+// The mip texels under region(), grown by `margin` texels and clipped to the mip:
+// (x0, y0, x1, y1), x1 and y1 exclusive (ssdo_core::Region::at_mip).
+fn mip_region(margin: u32) -> vec4<u32> {
+    let r = region();
+    let lo = r.xy >> vec2(MIP);
+    let hi = (r.zw + vec2((1u << MIP) - 1u)) >> vec2(MIP);
+    return vec4(lo - min(lo, vec2(margin)), min(hi + vec2(margin), mip_size()));
 }
 
 
@@ -157,9 +179,11 @@ fn box_half(z: f32) -> i32 {
     return i32(h);
 }
 
-// The box of half size h around texel p, clipped to the image.
+// The box of half size h around texel p, in window coordinates, clipped to the window (the
+// texels beyond it are sky: zeros that add nothing).
 fn box_at(p: vec2<i32>, h: i32) -> Box {
-    return Box(max(p - h, vec2(0)), min(p + h, vec2<i32>(mip_size()) - 1));
+    let q = p - vec2(i32(sat.origin_x), i32(sat.origin_y));
+    return Box(max(q - h, vec2(0)), min(q + h, vec2(i32(sat.width), i32(sat.height)) - 1));
 }
 
 fn load(t: u32, i: u32) -> TableElem {
@@ -169,13 +193,13 @@ fn load(t: u32, i: u32) -> TableElem {
     }
 }
 
-// Table entry (x, y) of plane k of table t; zero left of and above the image.
+// Table entry (x, y) of plane k of table t (window coordinates); zero left of and above the
+// window.
 fn entry(t: u32, k: u32, x: i32, y: i32) -> TableElem {
     if x < 0 || y < 0 {
         return TableElem();
     }
-    let dims = mip_size();
-    return load(t, (k * dims.y + u32(y)) * dims.x + u32(x));
+    return load(t, (k * sat.height + u32(y)) * sat.width + u32(x));
 }
 
 // Box sum of plane k of table t from its four corners, the encoding undone (u32fix).
@@ -200,6 +224,7 @@ fn table_sums(t: u32, b: Box) -> Sums {
     return Sums(plane_sum(t, 0u, b), plane_sum(t, 1u, b));
 }
 
+
 const NODES: u32 = 1u; // layers the bound tables define: the heap down to their level
 
 // Box sums of every layer the bound tables define, in heap order, each table read once:
@@ -217,21 +242,24 @@ const SPLIT_MARGIN: f32 = 0.01f; // ssdo_core::reference_b::SPLIT_MARGIN
 
 @group(0) @binding(1) var root_nd: texture_2d<f32>;    // the root inputs: normal + depth,
 @group(0) @binding(2) var root_color: texture_2d<f32>; // colour + 1 (zeros for sky)
+
 @group(0) @binding(3) var masked: texture_storage_2d_array<rgba32float, write>; // slot n: layers 2n, 2n + 1
 @group(0) @binding(4) var<storage, read_write> ids: array<u32>; // each texel's layer, updated in place
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let dims = mip_size();
-    if any(id.xy >= dims) {
+    let window = mip_region(0u);
+    let m = window.xy + id.xy;
+    if any(m >= window.zw) {
         return;
     }
-    let p = vec2<i32>(id.xy);
+    let p = vec2<i32>(m);
     let nd = textureLoad(root_nd, p, 0);
     if is_sky(nd.w) {
         return; // in no layer; later splits skip it the same way
     }
-    let i = id.y * dims.x + id.x;
+    let i = m.y * dims.x + m.x;
     let node = 0u;
     let nodes = heap_sums(box_at(p, box_half(nd.w)));
     var s = nodes[FIRST_NODE];
@@ -242,5 +270,6 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let slot = node - FIRST_NODE;
         textureStore(masked, p, 2u * slot, nd);
         textureStore(masked, p, 2u * slot + 1u, textureLoad(root_color, p, 0));
+
     }
 }

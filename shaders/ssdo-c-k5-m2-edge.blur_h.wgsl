@@ -9,7 +9,8 @@
 // are renormalised and the average normal too. A sky centre writes sky (zeros).
 // The taps are tap_stride() texels apart, from the mip's own depth at the centre texel, so
 // the footprint reaches the radius r at every depth. Each invocation blurs a run of RUN
-// texels along the axis.
+// texels along the axis. Only the texels of mip_region(1) are blurred (the rest of the frame
+// is sky, whose taps weigh 0): taps outside it are sky too.
 // Mirrored in f64 by ssdo_core::reference_c::blur_pass.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
@@ -18,6 +19,8 @@ struct SsdoParams {
     height: u32,
     _pad0: u32,
     _pad1: u32,
+    region: vec4<u32>,
+    mean_color: vec4<f32>,
     proj: vec4<f32>,
     light_dir: vec4<f32>,
     light_color: vec4<f32>,
@@ -90,6 +93,14 @@ const COLOR_MAX: f32 = 65504.0;
 fn clean_color(c: vec4<f32>) -> vec4<f32> {
     let nan = (bitcast<vec4<u32>>(c) & vec4(0x7fffffffu)) > vec4(0x7f800000u);
     return select(clamp(c, vec4(0.0), vec4(COLOR_MAX)), vec4(0.0), nan);
+}
+
+// The pixels that may hold geometry, (x0, y0, x1, y1) with x1, y1 exclusive: params.region, or
+// the whole frame where its size is zero (ssdo_core::Region::of_params). Everything
+// outside it is sky, which passes skip.
+fn region() -> vec4<u32> {
+    let full = vec4(0u, 0u, params.width, params.height);
+    return select(params.region, full, params.region.z == 0u || params.region.w == 0u);
 }
 
 // View-space position seen through continuous pixel coordinate `p` at depth `z`, in an image of `size`.
@@ -174,6 +185,7 @@ fn shade(c: vec3<f32>, a: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shad
         let lc = params.light_color.xyz;
         let len = length(lc);
         let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
+
         let w = clamp(params.brightness * d * (1.0 - v), 0.0, 1.0);
         let paper_direct = mix(c, c * v * tint, w);
         let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
@@ -195,6 +207,15 @@ fn mip_size() -> vec2<u32> {
     return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
 }
 
+// The mip texels under region(), grown by `margin` texels and clipped to the mip:
+// (x0, y0, x1, y1), x1 and y1 exclusive (ssdo_core::Region::at_mip).
+fn mip_region(margin: u32) -> vec4<u32> {
+    let r = region();
+    let lo = r.xy >> vec2(MIP);
+    let hi = (r.zw + vec2((1u << MIP) - 1u)) >> vec2(MIP);
+    return vec4(lo - min(lo, vec2(margin)), min(hi + vec2(margin), mip_size()));
+}
+
 
 // A texel of the x pass's output: normal (xyz, unit or zero) and depth (w), colour, and the
 // view-space position's x and y (the average of its taps') with the texel's own coverage (z:
@@ -205,6 +226,16 @@ struct Avg {
     pos: vec4<f32>,
 }
 
+// An average from its parts.
+fn avg(nd: vec4<f32>, color: vec4<f32>, pos: vec4<f32>) -> Avg {
+    return Avg(nd, color, pos);
+}
+
+// An average's colour.
+fn avg_color(a: Avg) -> vec4<f32> {
+    return a.color;
+}
+
 // Shortest summed normal that is renormalised (shorter sums, where normals cancel, give a
 // zero normal instead of NaN).
 const MIN_NORMAL_LENGTH: f32 = 1e-12f;
@@ -213,7 +244,7 @@ const MIN_NORMAL_LENGTH: f32 = 1e-12f;
 fn average(sum: Avg, wsum: f32) -> Avg {
     let len = length(sum.nd.xyz);
     let n = select(vec3(0.0), sum.nd.xyz / len, len > MIN_NORMAL_LENGTH);
-    return Avg(vec4(n, sum.nd.w / wsum), sum.color / wsum, sum.pos / wsum);
+    return avg(vec4(n, sum.nd.w / wsum), avg_color(sum) / wsum, sum.pos / wsum);
 }
 
 @group(0) @binding(1) var src_nd: texture_2d<f32>;
@@ -233,7 +264,7 @@ fn store(i: u32, a: Avg) {
 // A G-buffer texel (clamped to the image), with the view-space position of its centre at its
 // depth, its unit normal and its clean colour; sky texels (every bad depth included) become
 // zeros, so no non-finite value reaches the arithmetic.
-fn load(p: vec2<u32>, size: vec2<u32>) -> Avg {
+fn load(p: vec2<u32>) -> Avg {
     let raw = textureLoad(src_nd, p, 0);
     let nd = vec4(unit_normal(raw.xyz), raw.w);
     let sky = is_sky(nd.w);
@@ -241,21 +272,22 @@ fn load(p: vec2<u32>, size: vec2<u32>) -> Avg {
     let centre = (vec2<f32>(p) + 0.5) * f32(1u << MIP);
     let q = view_position(centre, select(nd.w, 1.0, sky), full);
     let c = clean_color(textureLoad(src_color, p, 0));
-    return Avg(
+    return avg(
         select(nd, vec4(0.0), sky),
         select(c, vec4(0.0), sky),
         select(vec4(q.xy, c.a, 0.0), vec4(0.0), sky),
     );
 }
 
-// A texel for the window: outside the image it is sky (zeros), which weighs 0 as a tap.
-fn fetch(q: vec2<i32>, size: vec2<u32>) -> Avg {
-    let last = vec2<i32>(size) - 1;
-    let t = load(vec2<u32>(clamp(q, vec2(0), last)), size);
-    let inside = all(q >= vec2(0)) && all(q <= last);
-    return Avg(
+// A texel for the window: outside `bounds` (the blurred texels, x1 and y1 exclusive) it is sky
+// (zeros), which weighs 0 as a tap.
+fn fetch(q: vec2<i32>, bounds: vec4<i32>) -> Avg {
+    let last = bounds.zw - 1;
+    let t = load(vec2<u32>(clamp(q, bounds.xy, last)));
+    let inside = all(q >= bounds.xy) && all(q <= last);
+    return avg(
         select(vec4(0.0), t.nd, inside),
-        select(vec4(0.0), t.color, inside),
+        select(vec4(0.0), avg_color(t), inside),
         select(vec4(0.0), t.pos, inside),
     );
 }
@@ -313,42 +345,43 @@ fn tap_stride(z: f32) -> f32 {
 
 // Adds tap `j` (spatial weight `g`) at `j * stride` texels from `c` along the axis: between
 // texels, its weight is split between the two (ssdo_core::reference_c::tap_split).
-fn add_split_tap(acc: ptr<function, Acc>, centre: Avg, inv_scale: f32, c: vec2<i32>, j: i32, stride: f32, g: f32, size: vec2<u32>) {
+fn add_split_tap(acc: ptr<function, Acc>, centre: Avg, inv_scale: f32, c: vec2<i32>, j: i32, stride: f32, g: f32, bounds: vec4<i32>) {
     let pos = f32(j) * stride;
     let lo = floor(pos);
     let f = pos - lo;
     let q = c + AXIS * i32(lo);
-    add_tap(acc, centre, inv_scale, fetch(q, size), g * (1.0 - f));
+    add_tap(acc, centre, inv_scale, fetch(q, bounds), g * (1.0 - f));
     // On a texel (stride 1 always, whole strides often) the second texel weighs nothing.
     if (f > 0.0) {
-        add_tap(acc, centre, inv_scale, fetch(q + AXIS, size), g * f);
+        add_tap(acc, centre, inv_scale, fetch(q + AXIS, bounds), g * f);
     }
 }
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = mip_size();
-    // The run's first texel: invocations step RUN texels along the axis.
-    let first = vec2<i32>(id.xy) * (vec2(1) + AXIS * (RUN - 1));
-    if (any(first >= vec2<i32>(size))) {
+    let bounds = vec4<i32>(mip_region(1u));
+    // The run's first texel: invocations step RUN texels along the axis from the region's corner.
+    let first = bounds.xy + vec2<i32>(id.xy) * (vec2(1) + AXIS * (RUN - 1));
+    if (any(first >= bounds.zw)) {
         return;
     }
-    let end = min(RUN, dot(vec2<i32>(size) - first, AXIS));
+    let end = min(RUN, dot(bounds.zw - first, AXIS));
     for (var n = 0; n < end; n++) {
         let c = first + AXIS * n;
-        let centre = fetch(c, size);
+        let centre = fetch(c, bounds);
         let i = u32(c.y) * size.x + u32(c.x);
         if (is_sky(centre.nd.w)) {
-            store(i, Avg(vec4(0.0), vec4(0.0), vec4(0.0)));
+            store(i, avg(vec4(0.0), vec4(0.0), vec4(0.0)));
             continue;
         }
         let stride = tap_stride(stride_depth(vec2<u32>(c), centre));
         let inv_scale = 1.0 / max(centre.nd.w * params.blur_depth_sigma, MIN_DEPTH_SCALE);
         var acc = Acc(centre, 1.0);
-        add_split_tap(&acc, centre, inv_scale, c, -2, stride, 0.2780373f, size);
-        add_split_tap(&acc, centre, inv_scale, c, -1, stride, 0.726149f, size);
-        add_split_tap(&acc, centre, inv_scale, c, 1, stride, 0.726149f, size);
-        add_split_tap(&acc, centre, inv_scale, c, 2, stride, 0.2780373f, size);
+        add_split_tap(&acc, centre, inv_scale, c, -2, stride, 0.2780373f, bounds);
+        add_split_tap(&acc, centre, inv_scale, c, -1, stride, 0.726149f, bounds);
+        add_split_tap(&acc, centre, inv_scale, c, 1, stride, 0.726149f, bounds);
+        add_split_tap(&acc, centre, inv_scale, c, 2, stride, 0.2780373f, bounds);
         // The average, with the centre's own coverage (not an average of coverages).
         var a = average(acc.sum, acc.wsum);
         a.pos.z = centre.pos.z;

@@ -10,7 +10,8 @@
 // bilinear footprints and (at mip >= 1) nearest texels; a column, not a square block, and
 // workgroups along a row, so that neighbouring invocations (lavapipe runs 8 side by side)
 // read and write neighbouring texels of the same few rows. The arithmetic per pixel is the
-// per-pixel definition's.
+// per-pixel definition's. Only the pixels of region() are shaded: the host clears the rest of
+// the output to the sky colour (the blurred buffers hold only the region's texels).
 // Mirrored in f64 by ssdo_core::reference_c::ssdo_c.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
@@ -19,6 +20,8 @@ struct SsdoParams {
     height: u32,
     _pad0: u32,
     _pad1: u32,
+    region: vec4<u32>,
+    mean_color: vec4<f32>,
     proj: vec4<f32>,
     light_dir: vec4<f32>,
     light_color: vec4<f32>,
@@ -91,6 +94,14 @@ const COLOR_MAX: f32 = 65504.0;
 fn clean_color(c: vec4<f32>) -> vec4<f32> {
     let nan = (bitcast<vec4<u32>>(c) & vec4(0x7fffffffu)) > vec4(0x7f800000u);
     return select(clamp(c, vec4(0.0), vec4(COLOR_MAX)), vec4(0.0), nan);
+}
+
+// The pixels that may hold geometry, (x0, y0, x1, y1) with x1, y1 exclusive: params.region, or
+// the whole frame where its size is zero (ssdo_core::Region::of_params). Everything
+// outside it is sky, which passes skip.
+fn region() -> vec4<u32> {
+    let full = vec4(0u, 0u, params.width, params.height);
+    return select(params.region, full, params.region.z == 0u || params.region.w == 0u);
 }
 
 // View-space position seen through continuous pixel coordinate `p` at depth `z`, in an image of `size`.
@@ -175,6 +186,7 @@ fn shade(c: vec3<f32>, a: vec3<f32>, occ: f32, d: f32, c_avg: vec3<f32>) -> Shad
         let lc = params.light_color.xyz;
         let len = length(lc);
         let tint = select(vec3(1.0), lc / len * 1.7320508, len > 0.0);
+
         let w = clamp(params.brightness * d * (1.0 - v), 0.0, 1.0);
         let paper_direct = mix(c, c * v * tint, w);
         let bleed = hue_flip(clamp(c - c_avg, vec3(0.0), vec3(1.0)));
@@ -194,6 +206,15 @@ const MIP: u32 = 2u;
 
 fn mip_size() -> vec2<u32> {
     return max(vec2(params.width, params.height) >> vec2(MIP), vec2(1u));
+}
+
+// The mip texels under region(), grown by `margin` texels and clipped to the mip:
+// (x0, y0, x1, y1), x1 and y1 exclusive (ssdo_core::Region::at_mip).
+fn mip_region(margin: u32) -> vec4<u32> {
+    let r = region();
+    let lo = r.xy >> vec2(MIP);
+    let hi = (r.zw + vec2((1u << MIP) - 1u)) >> vec2(MIP);
+    return vec4(lo - min(lo, vec2(margin)), min(hi + vec2(margin), mip_size()));
 }
 
 // A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass,
@@ -280,16 +301,20 @@ struct Pixel {
 }
 
 // Shades pixel `p` from the rows `lo` ((0,0), (1,0)) and `hi` ((0,1), (1,1)) of its bilinear
-// footprint and the nearest texel's (c_avg, D) `avg`. Sky is chosen by select at the end, so
-// a NaN or inf depth stays in results that are dropped.
+// footprint and the nearest texel's (c_avg, D) `avg`. A sky pixel (every bad depth included,
+// decided on the bits) returns its colour at once, before its depth reaches any arithmetic.
 fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
     let mus = vec4(lo.a.z, lo.b.z, hi.a.z, hi.b.z);
     let nd = textureLoad(nd0, p, 0);
-    let n = unit_normal(nd.xyz);
     let z_raw = nd.w;
     let c = clean_color(textureLoad(color0, p, 0)).rgb;
     let sky = is_sky(z_raw);
-    let z = select(z_raw, 1.0, sky);
+    // Sky keeps its colour: no arithmetic (a run of sky pixels skips it as a whole).
+    if (sky) {
+        return Pixel(vec4(c, 1.0), vec4(0.0));
+    }
+    let n = unit_normal(nd.xyz);
+    let z = z_raw;
     // The depth box: the radius, capped by the world size of the blur's footprint (C sees
     // nothing beyond it, so a deeper box would only dilute what it does see).
     let r = min(params.radius, FOOTPRINT_HALF_PX * tap_stride(z) * 2.0 * z / (params.proj.y * f32(params.height)));
@@ -330,10 +355,7 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
     // full-resolution edge), so its occlusion is not this pixel's.
     occ = select(occ, 0.0, abs(z - mu) / z > params.edge_threshold);
     let s = shade(c, textureLoad(albedo0, p, 0).rgb, occ, avg.w, avg.rgb);
-    return Pixel(
-        select(vec4(s.color, s.visibility), vec4(c, 1.0), sky),
-        select(vec4(s.indirect, 0.0), vec4(0.0), sky),
-    );
+    return Pixel(vec4(s.color, s.visibility), vec4(s.indirect, 0.0));
 }
 
 // Stores pixel `p`'s output texels.
@@ -343,30 +365,44 @@ fn store(p: vec2<u32>, s: Pixel) {
 
 @compute @workgroup_size(64, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let p = vec2(id.x, id.y * COLUMN);
-    if (any(p >= vec2(params.width, params.height))) {
+    let r = region();
+    let p = r.xy + vec2(id.x, id.y * COLUMN);
+    if (any(p >= r.zw)) {
         return;
     }
     let size = vec2<i32>(mip_size());
+    // A column whose nearest texels all have no geometry (coverage 0) is sky: its pixels keep
+    // their colour, and its footprints are never loaded. Only inside the mip's blocks (past
+    // 2^MIP * size a pixel's nearest texel is not its own block).
+    let inside = all(vec2(p.x, p.y + COLUMN) <= vec2<u32>(size) << vec2(MIP));
+    if (inside && blurred_depth[nearest(p + vec2(0u, 0u), size)].w == 0.0) {
+        for (var k = 0u; k < COLUMN; k++) {
+            let q = p + vec2(0u, k);
+            if (q.y < r.w) {
+                store_output(q, vec4(clean_color(textureLoad(color0, q, 0)).rgb, 1.0), vec4(0.0));
+            }
+        }
+        return;
+    }
     // The rows of blurred depths under the column's footprints, and its nearest texels.
     let b = footprint_base(p);
     let r0 = depth_pair(b + vec2(0, 0), size);
     let r1 = depth_pair(b + vec2(0, 1), size);
     let r2 = depth_pair(b + vec2(0, 2), size);
     let a0 = blurred_color[nearest(p + vec2(0u, 0u), size)];
-    if (p.y + 0u < params.height) {
+    if (p.y + 0u < r.w) {
         let q = p + vec2(0u, 0u);
         store(q, shade_pixel(q, r0, r1, a0));
     }
-    if (p.y + 1u < params.height) {
+    if (p.y + 1u < r.w) {
         let q = p + vec2(0u, 1u);
         store(q, shade_pixel(q, r0, r1, a0));
     }
-    if (p.y + 2u < params.height) {
+    if (p.y + 2u < r.w) {
         let q = p + vec2(0u, 2u);
         store(q, shade_pixel(q, r1, r2, a0));
     }
-    if (p.y + 3u < params.height) {
+    if (p.y + 3u < r.w) {
         let q = p + vec2(0u, 3u);
         store(q, shade_pixel(q, r1, r2, a0));
     }

@@ -81,6 +81,9 @@ fn records_match_the_cpu_mirror_on_builtin_scenes() {
         let p = SsdoParams::new(&frame, &SsdoSettings::default());
         check(&ctx, &g, &data, &p, name);
         let f = SceneFeatures::of_gbuffer(&data, &p);
-        assert!(f.sky_uniform, "{name}: the raster pass clears the sky to its colour");
+        assert!(
+            f.sky_uniform,
+            "{name}: the raster pass clears the sky to its colour"
+        );
     }
 }

@@ -21,7 +21,9 @@ use ssdo_core::{
     ScanAlgorithm, SsdoParams, SsdoSettings, Variant,
 };
 use ssdo_tests::{fresh_seed, gpu, scene_gbuffer, synthetic_gbuffer};
-use ssdo_wgpu::{FeaturesPass, GpuContext, PlannedPass, SceneFrame, SceneRaster, methods, run_frame};
+use ssdo_wgpu::{
+    FeaturesPass, GpuContext, PlannedPass, SceneFrame, SceneRaster, methods, run_frame,
+};
 
 fn run(ctx: &GpuContext, g: &ssdo_wgpu::GBuffer, v: &Variant, p: &SsdoParams) -> MethodOutput {
     let pass = methods::create(ctx, v, g.views()).expect("pass");
@@ -194,8 +196,8 @@ fn a_camera_path_switches_variants_a_handful_of_times() {
         let t = frame as f32 / 119.0;
         let angle = std::f32::consts::PI * t;
         let dist = 3.4 * (1.6 - 0.9 * (std::f32::consts::PI * t).sin());
-        scene.camera.eye = target
-            + glam::Vec3::new(angle.sin() * dist, 0.4 + 0.6 * t, angle.cos() * dist);
+        scene.camera.eye =
+            target + glam::Vec3::new(angle.sin() * dist, 0.4 + 0.6 * t, angle.cos() * dist);
         // Sunset half way: the white-light variant must go at once.
         if frame == 60 {
             scene.sun.color = glam::Vec3::new(2.6, 2.2, 1.6);
@@ -237,12 +239,7 @@ fn a_camera_path_switches_variants_a_handful_of_times() {
             }
             last_naive[k] = Some(naive.variant);
             // The planned pass runs and writes finite output.
-            let out = run_frame(
-                &ctx,
-                pass.pass(),
-                &planned.plan.params(&params),
-            )
-            .unwrap();
+            let out = run_frame(&ctx, pass.pass(), &planned.plan.params(&params)).unwrap();
             assert!(out.color.iter().all(|c| c.iter().all(|v| v.is_finite())));
         }
     }

@@ -252,6 +252,9 @@ struct PlanBenchReport<'a> {
     all_faster_where_fired: bool,
 }
 
+/// A method, its plan, its full pass and its planned pass.
+type PlannedPair = (Method, Plan, Box<dyn SsdoPass>, Box<dyn SsdoPass>);
+
 /// Runs `ssdo bench --plan auto`.
 pub fn bench(b: &MethodBench) -> Result<(), Failure> {
     let wanted = planned_methods(&b.methods)?;
@@ -264,17 +267,10 @@ pub fn bench(b: &MethodBench) -> Result<(), Failure> {
         let settings = b.methods.settings(&scene)?;
         let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
         let data = gbuffer.read(&ctx)?;
-        let truth = truth_frame(
-            &cache,
-            &scene,
-            (w, h),
-            settings.reach.radius,
-            budget,
-            &data,
-        )?;
+        let truth = truth_frame(&cache, &scene, (w, h), settings.reach.radius, budget, &data)?;
         let f = features(&ctx, &gbuffer, &settings.params(&frame.info, Method::B))?;
         // Per method: the full pass and the planned pass.
-        let mut passes: Vec<(Method, Plan, Box<dyn SsdoPass>, Box<dyn SsdoPass>)> = Vec::new();
+        let mut passes: Vec<PlannedPair> = Vec::new();
         for (m, full) in &wanted {
             let params = settings.params(&frame.info, *m);
             let mut fm = f.clone();
@@ -375,7 +371,9 @@ fn passes_of(t: &ssdo_wgpu::method_measure::MethodTiming) -> Vec<(String, f64)> 
 }
 
 fn print_rows(adapter: &str, w: u32, h: u32, rows: &[PlanRow]) {
-    println!("planned against full variants at {w}x{h} on {adapter} (times: medians, ratio: paired)");
+    println!(
+        "planned against full variants at {w}x{h} on {adapter} (times: medians, ratio: paired)"
+    );
     println!(
         "{:<20} {:<7} {:>9} {:>9} {:>7} {:>8} {:>8} {:>7}  rules",
         "view", "method", "full ms", "plan ms", "ratio", "FLIP", "planned", "change"

@@ -288,8 +288,20 @@ mod tests {
         // The weights are the f64 reference's, symmetric, and the centre is no tap.
         let w = spatial_weights(7);
         for (offset, g) in [(-1, w[2]), (1, w[4])] {
-            let tap = format!("c, {offset}, stride, {}, size);", literal(g));
+            let tap = format!("c, {offset}, stride, {}, bounds);", literal(g));
             assert!(m[0].wgsl.contains(&tap), "{tap}");
         }
+        // The planner's forms: no colour accumulated, the tint a constant.
+        assert!(m[0].wgsl.contains("(*acc).sum.color += "));
+        let plain = render(&CVariant {
+            color: false,
+            white: true,
+            ..v
+        })
+        .unwrap();
+        assert!(!plain[0].wgsl.contains("(*acc).sum.color += "));
+        assert!(plain[1].wgsl.contains("params.mean_color"));
+        assert!(plain[2].wgsl.contains("let tint = vec3(1.0);"));
+        assert!(!m[2].wgsl.contains("let tint = vec3(1.0);"));
     }
 }

@@ -271,13 +271,13 @@ mod tests {
         let mut mean = [0.0; 3];
         for (i, t) in l.nd.iter().enumerate() {
             if !is_sky(t[3]) {
-                for k in 0..3 {
-                    mean[k] += data.albedo[i][k].clamp(0.0, 1.0) as f64 / geometry;
+                for (m, a) in mean.iter_mut().zip(data.albedo[i]) {
+                    *m += a.clamp(0.0, 1.0) as f64 / geometry;
                 }
             }
         }
-        for k in 0..3 {
-            assert!((f.albedo_mean[k] - mean[k]).abs() < 0.5 / 255.0, "{f:?}");
+        for (got, want) in f.albedo_mean.iter().zip(mean) {
+            assert!((got - want).abs() < 0.5 / 255.0, "{f:?}");
         }
         assert!(f.depth_steps > 0.0 && f.depth_steps <= geometry.sqrt());
         let [lo, hi] = f.depth_range.unwrap();
@@ -310,7 +310,7 @@ mod tests {
                 y1: 32
             })
         );
-        assert_eq!(f.geometry_tiles, 2);
+        assert_eq!(f.geometry_tiles, 1);
         assert!(f.light_white);
         // The synthetic sky pixels hold random colours: not the frame's sky colour.
         assert!(!f.sky_uniform);
@@ -339,6 +339,9 @@ mod tests {
                     .any(|n| (n - z).abs() > EDGE_STEP * z) as u32;
             }
         }
-        assert!((f.depth_steps * 60f64.sqrt() - steps as f64).abs() < 1e-9, "{f:?}");
+        assert!(
+            (f.depth_steps * 60f64.sqrt() - steps as f64).abs() < 1e-9,
+            "{f:?}"
+        );
     }
 }

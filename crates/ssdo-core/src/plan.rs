@@ -434,7 +434,7 @@ impl Planner {
         self.frames += 1;
         let active = self.active.clone();
         let stretch = move |rule: &str| {
-            if active.iter().any(|r| *r == rule) {
+            if active.contains(&rule) {
                 1.0 + HYSTERESIS
             } else {
                 1.0
@@ -467,21 +467,18 @@ impl Planner {
             self.active = fresh.skipped.iter().map(|s| s.rule).collect();
             fresh
         } else {
-            // Keep the variant (and its skips); take this frame's region and features.
+            // Keep the variant (and its skips); take this frame's region, its sky_tiles skip
+            // and its features.
             let mut kept = current.clone();
             kept.region = fresh.region;
-            if let Some(s) = kept.skipped.iter_mut().find(|s| s.rule == "sky_tiles") {
-                if let Some(f) = fresh.skipped.iter().find(|s| s.rule == "sky_tiles") {
-                    *s = f.clone();
-                }
-            }
-            if fresh.region.is_none() {
-                kept.skipped.retain(|s| s.rule != "sky_tiles");
-            } else if !kept.skipped.iter().any(|s| s.rule == "sky_tiles") {
-                if let Some(f) = fresh.skipped.iter().find(|s| s.rule == "sky_tiles") {
-                    kept.skipped.insert(0, f.clone());
-                }
-            }
+            let sky: Vec<Skip> = fresh
+                .skipped
+                .iter()
+                .filter(|s| s.rule == "sky_tiles")
+                .cloned()
+                .collect();
+            kept.skipped.retain(|s| s.rule != "sky_tiles");
+            kept.skipped.splice(0..0, sky);
             kept.features = fresh.features;
             kept
         };
@@ -653,10 +650,11 @@ mod tests {
     #[test]
     fn few_discontinuities_lowers_the_layers_of_b_only_below_its_thresholds() {
         let mut f = busy();
-        let layers = |f: &SceneFeatures, q| match plan(&b(), f, &DeviceLimits::lavapipe(), q).planned {
-            Variant::B(v) => v.layers,
-            _ => unreachable!(),
-        };
+        let layers =
+            |f: &SceneFeatures, q| match plan(&b(), f, &DeviceLimits::lavapipe(), q).planned {
+                Variant::B(v) => v.layers,
+                _ => unreachable!(),
+            };
         assert_eq!(layers(&f, Quality::Balanced), 4);
         f.depth_steps = TWO_LAYER_EDGES * 0.99;
         assert_eq!(layers(&f, Quality::Balanced), 2);

@@ -86,7 +86,14 @@ pub fn planned() -> Vec<Variant> {
             },
             ..b
         };
-        for v in [plain, BVariant { white: true, ..b }, BVariant { white: true, ..plain }] {
+        for v in [
+            plain,
+            BVariant { white: true, ..b },
+            BVariant {
+                white: true,
+                ..plain
+            },
+        ] {
             out.push(Variant::B(v));
         }
         if b.sat.scan != ScanAlgorithm::Serial {

@@ -247,7 +247,11 @@ pub fn floating() -> Scene {
         ),
         object(
             "crate_left",
-            box_on_floor(Vec3::new(-0.42, 0.0, -0.05), Vec3::new(0.8, 0.62, 0.85), 0.0),
+            box_on_floor(
+                Vec3::new(-0.42, 0.0, -0.05),
+                Vec3::new(0.8, 0.62, 0.85),
+                0.0,
+            ),
             crate_albedo(0.02),
         ),
         object(

@@ -4,8 +4,8 @@ use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::readback::read_rgba16f;
 use crate::timer::Timer;
-use ssdo_core::{MethodOutput, Region};
 use ssdo_core::image_pass::OUTPUT_ROW_TEXELS;
+use ssdo_core::{MethodOutput, Region};
 
 /// Format of both outputs: f16, an engine's usual HDR colour format. Against f32 it halves the
 /// output stores and copies (C's shading dispatch, copies included, measured about 5% faster
@@ -139,7 +139,12 @@ impl OutputStaging {
 
     /// Records the copies of the pixels of `rect` (clipped to the output) into the output
     /// textures.
-    pub fn encode_copy_rect(&self, encoder: &mut wgpu::CommandEncoder, output: &Output, rect: Region) {
+    pub fn encode_copy_rect(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        output: &Output,
+        rect: Region,
+    ) {
         let size = output.color.size();
         let (x1, y1) = (rect.x1.min(size.width), rect.y1.min(size.height));
         if rect.x0 >= x1 || rect.y0 >= y1 {
