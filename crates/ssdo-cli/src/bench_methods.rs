@@ -165,10 +165,26 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     let (w, h) = b.size;
     let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
     let mut passes: Vec<(Method, Variant, Box<dyn SsdoPass>)> = Vec::new();
+    // The colour-free variants (`-nocolor`) read the frame's mean colour: measured once.
+    let mut features = None;
+    let mut params_of = |m: Method, v: &Variant| -> Result<ssdo_core::SsdoParams, Failure> {
+        let p = settings.params(&frame.info, m);
+        if !v.reads_mean_color() {
+            return Ok(p);
+        }
+        if features.is_none() {
+            features =
+                Some(ssdo_wgpu::FeaturesPass::new(&ctx, gbuffer.views())?.measure(&ctx, &p)?);
+        }
+        Ok(features.as_ref().expect("measured").with_mean_color(&p))
+    };
+    let mut frame_params = Vec::new();
     for (m, v) in &lineup {
         if let Some(v) = v {
             let p = methods::create(&ctx, v, gbuffer.views())?;
-            p.set_frame(&ctx.queue, &settings.params(&frame.info, *m));
+            let params = params_of(*m, v)?;
+            p.set_frame(&ctx.queue, &params);
+            frame_params.push(params);
             passes.push((*m, *v, p));
         }
     }
@@ -233,16 +249,15 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             external: None,
         });
     }
-    for ((m, v, p), t) in passes.iter().zip(timings) {
+    for (((m, v, p), t), params) in passes.iter().zip(timings).zip(&frame_params) {
         let error = match &data {
             None => None,
             Some(data) => {
                 eprint!("f64 reference of {v}... ");
                 let _ = std::io::stderr().flush();
-                let reference =
-                    ssdo_core::references::run(v, data, &settings.params(&frame.info, *m))
-                        .ok_or_else(|| Failure::input(format!("{v} has no f64 reference")))?
-                        .map_err(|r| Failure::input(format!("{v}: {r}")))?;
+                let reference = ssdo_core::references::run(v, data, params)
+                    .ok_or_else(|| Failure::input(format!("{v} has no f64 reference")))?
+                    .map_err(|r| Failure::input(format!("{v}: {r}")))?;
                 let gpu = p.output().read(&ctx)?;
                 eprintln!("done");
                 // The bounds of the method's own GPU test.

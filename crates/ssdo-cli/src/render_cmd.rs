@@ -475,7 +475,13 @@ pub fn run_method(
         return Ok(none_output(data));
     };
     let pass = methods::create(ctx, v, gbuffer.views())?;
-    Ok(ssdo_wgpu::run_frame(ctx, pass.as_ref(), params)?)
+    // A colour-free variant (`-nocolor`) reads the frame's mean colour.
+    let params = if v.reads_mean_color() {
+        ssdo_core::features::SceneFeatures::of_gbuffer(data, params).with_mean_color(params)
+    } else {
+        *params
+    };
+    Ok(ssdo_wgpu::run_frame(ctx, pass.as_ref(), &params)?)
 }
 
 /// One entry of a command's line-up: a method with its variant, or an `--external` shader.

@@ -245,6 +245,15 @@ impl SceneFeatures {
         }
     }
 
+    /// `params` with this frame's mean colour (what the colour-free variants read).
+    pub fn with_mean_color(&self, params: &SsdoParams) -> SsdoParams {
+        let m = self.mean_color;
+        SsdoParams {
+            mean_color: [m[0] as f32, m[1] as f32, m[2] as f32, 0.0],
+            ..*params
+        }
+    }
+
     /// The features of a read-back G-buffer, computed on the CPU.
     pub fn of_gbuffer(data: &GBufferData, params: &SsdoParams) -> Self {
         SceneFeatures::from_records(&tile_records(data, params), params)

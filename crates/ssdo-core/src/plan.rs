@@ -83,13 +83,11 @@ impl Plan {
     /// The frame's uniforms with the plan's region and the frame's mean colour (which the
     /// variants without colour tables or colour blur read).
     pub fn params(&self, p: &SsdoParams) -> SsdoParams {
-        let mut q = *p;
+        let mut q = self.features.with_mean_color(p);
         q.region = self
             .region
             .unwrap_or(Region::full(p.width, p.height))
             .to_uniform();
-        let m = self.features.mean_color;
-        q.mean_color = [m[0] as f32, m[1] as f32, m[2] as f32, 0.0];
         q
     }
 }

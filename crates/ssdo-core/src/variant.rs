@@ -69,6 +69,16 @@ impl Variant {
         })
     }
 
+    /// Whether the variant reads the frame's mean colour (`SsdoParams::mean_color`): B
+    /// without colour tables, C without the colour blur.
+    pub fn reads_mean_color(&self) -> bool {
+        match self {
+            Variant::B(v) => !v.color,
+            Variant::C(v) => !v.color,
+            _ => false,
+        }
+    }
+
     /// Checks the knobs against the space's rules, without a device.
     pub fn check_structure(&self) -> Result<(), Refusal> {
         match self {

@@ -836,9 +836,11 @@ mod tests {
                 "{name}"
             );
             assert!(scene.sky.z > scene.sky.x, "{name}: sky not blue-ish");
-            // (The colonnade, kept as it was, is all stone.)
+            // (The colonnade, kept as it was, is all stone; the floating scene is grey so that
+            // the planner's weak_indirect rule has a scene to fire on.)
             assert!(
                 *name == "colonnade"
+                    || *name == "floating"
                     || scene
                         .objects
                         .iter()

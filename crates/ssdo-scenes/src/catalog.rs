@@ -131,7 +131,7 @@ mod tests {
             .filter(|e| e.split == Split::HeldOut)
             .map(|e| e.name)
             .collect();
-        assert_eq!(held_out, ["colonnade", "slats", "ground"]);
+        assert_eq!(held_out, ["colonnade", "slats", "ground", "floating"]);
         assert!(matches!(
             entry("nope"),
             Err(SceneError::UnknownBuiltin { .. })

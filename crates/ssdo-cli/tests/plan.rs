@@ -1,0 +1,176 @@
+//! `ssdo plan` and `ssdo bench --plan auto` end to end: the documented JSON fields, the rules
+//! that fire on the floating scene, and the planned variant judged beside the full one.
+
+use std::process::{Command, Output};
+
+fn ssdo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ssdo"))
+        .args(args)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .expect("ssdo runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn has_adapter() -> bool {
+    let ok = ssdo(&["adapters"]).status.success();
+    if !ok && std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() {
+        panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
+    }
+    ok
+}
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("ssdo-plan-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn plan_json_has_the_variant_the_skips_and_the_features() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = temp_dir("json");
+    let path = dir.join("plan.json");
+    let o = ssdo(&[
+        "plan",
+        "--scene",
+        "floating",
+        "--size",
+        "160x90",
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("sky_tiles"), "{stdout}");
+    let v = json(&path);
+    // The first planned method is B: no colour tables, a white sun.
+    let variant = v["variant"].as_str().unwrap();
+    assert!(
+        variant.starts_with("ssdo-b-") && variant.ends_with("-nocolor-white"),
+        "{variant}"
+    );
+    let rules: Vec<&str> = v["skipped"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            assert!(!s["reason"].as_str().unwrap().is_empty());
+            s["rule"].as_str().unwrap()
+        })
+        .collect();
+    for r in ["sky_tiles", "weak_indirect", "white_light"] {
+        assert!(rules.contains(&r), "{rules:?}");
+    }
+    let f = &v["features"];
+    let sky = f["sky_share"].as_f64().unwrap();
+    assert!((0.6..0.9).contains(&sky), "{f}");
+    assert_eq!(f["light_white"], true);
+    assert_eq!(f["sky_uniform"], true);
+    assert!(f["depth_steps"].as_f64().unwrap() >= 0.0);
+    assert!(f["geometry_region"]["x1"].as_u64().unwrap() <= 160);
+    // C is planned too.
+    let methods = v["methods"].as_array().unwrap();
+    assert_eq!(methods.len(), 2);
+    assert!(
+        methods[1]["variant"]
+            .as_str()
+            .unwrap()
+            .starts_with("ssdo-c-")
+    );
+    // The exact target keeps the approximate skips out.
+    let o = ssdo(&[
+        "plan",
+        "--scene",
+        "floating",
+        "--size",
+        "160x90",
+        "--quality",
+        "exact",
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&path);
+    let rules: Vec<String> = v["skipped"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["rule"].as_str().unwrap().to_string())
+        .collect();
+    assert!(
+        !rules
+            .iter()
+            .any(|r| r == "weak_indirect" || r == "few_discontinuities")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn plan_refuses_methods_it_has_no_rule_for_and_a_bad_quality() {
+    let o = ssdo(&["plan", "--method", "a"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("SSDO-B and SSDO-C"), "{}", stderr(&o));
+    let o = ssdo(&["plan", "--quality", "fast"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("exact or balanced"), "{}", stderr(&o));
+    let o = ssdo(&["bench", "--plan", "sometimes"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!stderr(&o).contains("panicked"));
+}
+
+#[test]
+fn bench_plan_auto_judges_planned_beside_full_against_the_truth() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = temp_dir("bench");
+    let path = dir.join("bench.json");
+    let o = ssdo(&[
+        "bench",
+        "--plan",
+        "auto",
+        "--scene",
+        "floating",
+        "--view",
+        "main",
+        "--size",
+        "96x54",
+        "--repeats",
+        "2",
+        "--warmup",
+        "1",
+        "--samples",
+        "32",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&path);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in rows {
+        assert_ne!(r["full"], r["planned"], "{r}");
+        assert!(r["rules"].as_array().unwrap().len() >= 3, "{r}");
+        let (ff, fp) = (
+            r["full_flip"].as_f64().unwrap(),
+            r["planned_flip"].as_f64().unwrap(),
+        );
+        assert!(ff > 0.0 && fp > 0.0, "{r}");
+        assert!(fp <= ff * 1.02, "{r}");
+        assert!(r["planned_ms"].as_f64().unwrap() > 0.0);
+    }
+    assert_eq!(v["all_within_tolerance"], true);
+    let _ = std::fs::remove_dir_all(&dir);
+}
