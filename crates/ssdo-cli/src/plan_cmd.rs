@@ -4,6 +4,7 @@
 
 use crate::bench_methods::MethodBench;
 use crate::judge::{TruthBudget, judge, truth_cache, truth_frame};
+use crate::picture::Picture;
 use crate::render_cmd::{MethodArgs, SceneArgs};
 use crate::{Failure, parse_size};
 use clap::Args;
@@ -42,6 +43,10 @@ pub struct PlanArgs {
     /// method), `features`, and every method's plan under `methods`.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Also write a picture here (PNG): the frame's tiles (sky dimmed, the window outlined),
+    /// then each method's final colour, full and planned.
+    #[arg(long)]
+    pub picture: Option<PathBuf>,
 }
 
 /// One method's plan in the JSON report.
@@ -114,6 +119,26 @@ pub fn run(a: &PlanArgs) -> Result<(), Failure> {
         print_plan(*m, &p);
         plans.push((*m, p));
     }
+    if let Some(path) = &a.picture {
+        let data = gbuffer.read(&ctx)?;
+        let mut row = vec![("tiles and window".to_string(), tiles_picture(&data, &f))];
+        for (m, p) in &plans {
+            let params = settings.params(&frame.info, *m);
+            let full = Variant::parse(&p.full).map_err(Failure::input)?;
+            let full_out =
+                crate::render_cmd::run_method(&ctx, &gbuffer, &data, &params, Some(&full))?;
+            let pass = methods::create(&ctx, &p.planned, gbuffer.views())?;
+            let planned_out = run_frame(&ctx, pass.as_ref(), &p.params(&params))?;
+            for (label, out) in [("full", full_out), ("planned", planned_out)] {
+                row.push((
+                    format!("{} {label}", m.label()),
+                    Picture::from_linear(w, h, &out.color, 1.0),
+                ));
+            }
+        }
+        crate::picture::contact_sheet(&[row]).save(path)?;
+        eprintln!("wrote {}", path.display());
+    }
     if let Some(path) = &a.json {
         let (_, first) = &plans[0];
         let report = PlanReport {
@@ -141,6 +166,34 @@ pub fn run(a: &PlanArgs) -> Result<(), Failure> {
         eprintln!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// The frame's direct colour with its sky tiles dimmed and the geometry's window outlined.
+fn tiles_picture(data: &ssdo_core::gbuffer::GBufferData, f: &SceneFeatures) -> Picture {
+    let l = &data.levels[0];
+    let (w, h) = (l.width, l.height);
+    let tile = ssdo_core::features::TILE;
+    let window = f.geometry_region;
+    let texels: Vec<[f32; 4]> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let c = ssdo_core::gbuffer::clean_color(l.color[l.index(x, y)]);
+            let t = ((y / tile) * f.tiles_x + x / tile) as usize;
+            let sky_tile = f.tile_geometry.get(t).is_some_and(|&n| n == 0);
+            let on_edge = window.is_some_and(|r| {
+                let inside = (r.x0..r.x1).contains(&x) && (r.y0..r.y1).contains(&y);
+                inside && (x == r.x0 || x + 1 == r.x1 || y == r.y0 || y + 1 == r.y1)
+            });
+            if on_edge {
+                [1.0, 0.8, 0.0, 1.0]
+            } else if sky_tile {
+                [c[0] * 0.3, c[1] * 0.3, c[2] * 0.3, 1.0]
+            } else {
+                c
+            }
+        })
+        .collect();
+    Picture::from_linear(w, h, &texels, 1.0)
 }
 
 fn print_features(scene: &str, w: u32, h: u32, f: &SceneFeatures) {

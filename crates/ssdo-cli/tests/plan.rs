@@ -40,6 +40,7 @@ fn plan_json_has_the_variant_the_skips_and_the_features() {
     }
     let dir = temp_dir("json");
     let path = dir.join("plan.json");
+    let picture = dir.join("plan.png");
     let o = ssdo(&[
         "plan",
         "--scene",
@@ -48,8 +49,11 @@ fn plan_json_has_the_variant_the_skips_and_the_features() {
         "160x90",
         "--json",
         path.to_str().unwrap(),
+        "--picture",
+        picture.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::metadata(&picture).is_ok_and(|m| m.len() > 1000));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("sky_tiles"), "{stdout}");
     let v = json(&path);

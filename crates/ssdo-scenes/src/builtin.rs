@@ -879,8 +879,13 @@ mod tests {
                 let gt = ground_truth(&seen, w, h, &params);
                 assert_eq!(gt.depth.len(), (w * h) as usize);
                 let hits = gt.hit_count();
-                // The main view at least half (the GPU tests ask that), the others a third.
-                let need = if v == 0 { w * h / 2 } else { w * h / 3 };
+                // The main view at least half (the GPU tests ask that), the others a third; the
+                // floating scene is an island in the sky by design (a quarter: a fifth here).
+                let need = match (name, v) {
+                    (&"floating", _) => w * h / 5,
+                    (_, 0) => w * h / 2,
+                    _ => w * h / 3,
+                };
                 assert!(hits > need as usize, "{what}: only {hits} hit pixels");
                 assert!(!gt.has_non_finite(), "{what}: non-finite output");
                 let hit: Vec<usize> = (0..gt.depth.len()).filter(|&i| gt.is_hit(i)).collect();
