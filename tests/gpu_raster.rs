@@ -55,8 +55,11 @@ fn raster_gbuffer_matches_the_ray_tracer_on_every_builtin_scene() {
             }
         }
         let frac = bad as f64 / (w * h) as f64;
+        // Half the frame holds geometry, but for the floating scene, an island in the sky
+        // by design (about a quarter).
+        let need = if *name == "floating" { 5 } else { 2 };
         assert!(
-            hits > (w * h) as usize / 2,
+            hits > (w * h) as usize / need,
             "{name}: only {hits} pixels hit geometry"
         );
         assert!(
