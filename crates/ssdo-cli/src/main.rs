@@ -80,7 +80,8 @@ enum Command {
         json: Option<std::path::PathBuf>,
     },
     /// The main job: render the default scene with every method (PNGs and a contact sheet),
-    /// benchmark the methods on it (table and JSON), then a short tune report.
+    /// benchmark the methods on it (table and JSON), plan it (what B and C skip, and why),
+    /// then a short tune report.
     Demo {
         /// Adapter name (substring, case-insensitive).
         #[arg(long)]
@@ -258,9 +259,19 @@ fn demo(adapter: Option<String>, size: (u32, u32), out: std::path::PathBuf) -> R
     let bench = vec![
         "bench".to_string(),
         "--size".into(),
-        size_arg,
+        size_arg.clone(),
         "--json".into(),
         scene_out.join("bench.json").display().to_string(),
+    ];
+    // What the planner would skip on this frame, and why (a picture beside it).
+    let plan = vec![
+        "plan".to_string(),
+        "--size".into(),
+        size_arg,
+        "--json".into(),
+        scene_out.join("plan.json").display().to_string(),
+        "--picture".into(),
+        scene_out.join("plan.png").display().to_string(),
     ];
     // A short sweep: successive halving over every method's variants, 24 screened at 80x45,
     // the best 8 measured on the scene's three views at 160x90 (about half a minute on
@@ -292,7 +303,7 @@ fn demo(adapter: Option<String>, size: (u32, u32), out: std::path::PathBuf) -> R
         out.display().to_string(),
     ])
     .collect();
-    for mut args in [render, bench, tune] {
+    for mut args in [render, bench, plan, tune] {
         if let Some(a) = &adapter {
             args.extend(["--adapter".into(), a.clone()]);
         }
@@ -305,6 +316,7 @@ fn demo(adapter: Option<String>, size: (u32, u32), out: std::path::PathBuf) -> R
             })?;
         match cli.command {
             Command::Render(a) => render_cmd::run(&a)?,
+            Command::Plan(a) => plan_cmd::run(&a)?,
             Command::Bench(b) => bench::run(&b)?,
             Command::Tune(t) => tune_cmd::run(&t)?,
             _ => unreachable!("built above"),
@@ -355,8 +367,6 @@ fn main() -> ExitCode {
     }
 }
 
-/// Writes a file whole or not at all (a temporary beside it, then a rename), creating its
-/// folder.
 /// Writes `value` as pretty JSON (a trailing newline), via [`write_file`].
 pub fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(value).map_err(|e| Failure {
@@ -366,6 +376,8 @@ pub fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> Resu
     write_file(path, (text + "\n").as_bytes())
 }
 
+/// Writes a file whole or not at all (a temporary beside it, then a rename), creating its
+/// folder.
 pub fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), Failure> {
     let fail = |e: std::io::Error| Failure {
         code: 1,

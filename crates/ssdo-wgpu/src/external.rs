@@ -690,13 +690,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let e = error("params", &(wgsl + MAIN));
         assert!(
             e.contains(
-                "member 9 is `bias: f32` at offset 84, expected `depth_bias: f32` at offset 84"
+                "member 11 is `bias: f32` at offset 116, expected `depth_bias: f32` at offset 116"
             ) && e.contains("struct SsdoParams {"),
             "{e}"
         );
         let wgsl = interface_wgsl().replace("    _pad7: u32,\n", "");
         let e = error("short", &(wgsl + MAIN));
-        assert!(e.contains("member 23 `_pad7: u32` is missing"), "{e}");
+        assert!(e.contains("member 25 `_pad7: u32` is missing"), "{e}");
     }
 
     #[test]
