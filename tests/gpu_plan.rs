@@ -1,7 +1,9 @@
 //! The planner's skips on the GPU.
 //!
 //! - A region (`sky_tiles`) leaves the picture as it is: B and C over the geometry's window
-//!   of the floating scene against the same variants over the whole frame. Norm: the largest
+//!   of the floating scene against the same variants over the whole frame, also from a pass
+//!   that shaded a close-up filling the frame just before (its texels outside the region must
+//!   never be read). Norm: the largest
 //!   per-channel difference over both outputs. Bound: 0 for B's u32 tables and for C (the same
 //!   arithmetic on the same texels; the rest is cleared to the sky colour the full pass copies),
 //!   one f16 step of the value for B's f32-offset tables (their corner sums start elsewhere).
@@ -20,7 +22,7 @@ use ssdo_core::{
     BVariant, Bounds, CVariant, ColumnPass, MethodOutput, OutputError, Precision, SatVariant,
     ScanAlgorithm, SsdoParams, SsdoSettings, Variant,
 };
-use ssdo_tests::{fresh_seed, gpu, scene_gbuffer, synthetic_gbuffer};
+use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
 use ssdo_wgpu::{
     FeaturesPass, GpuContext, PlannedPass, SceneFrame, SceneRaster, methods, run_frame,
 };
@@ -47,7 +49,22 @@ fn worst(a: &MethodOutput, b: &MethodOutput, steps: f64) -> f64 {
 fn a_region_leaves_the_picture_as_it_is() {
     let Some(ctx) = gpu() else { return };
     let (w, h) = (128, 72);
-    let (g, _, frame) = scene_gbuffer(&ctx, "floating", w, h);
+    let scene = ssdo_scenes::builtin("floating").unwrap();
+    let raster = SceneRaster::new(&ctx, &scene).unwrap();
+    let g = ssdo_wgpu::GBuffer::new(&ctx, w, h).unwrap();
+    let draw = |scene: &ssdo_scenes::Scene| {
+        let sf = SceneFrame::new(scene, w, h);
+        raster.set_frame(&ctx.queue, &sf);
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        raster.encode(&mut enc, &g);
+        ctx.queue.submit([enc.finish()]);
+        sf.info
+    };
+    // A close-up first, whose geometry fills the frame: a pass that ran it holds real
+    // texels outside the next frame's region, which a region must never read.
+    let main_camera = scene.camera;
+    let close = draw(&scene_with(&scene, close_eye(&main_camera)));
+    let frame = draw(&scene);
     let full = SsdoParams::new(&frame, &SsdoSettings::default());
     let f = FeaturesPass::new(&ctx, g.views())
         .unwrap()
@@ -78,8 +95,17 @@ fn a_region_leaves_the_picture_as_it_is() {
     ] {
         let a = run(&ctx, &g, &v, &full);
         let b = run(&ctx, &g, &v, &cut);
-        // Run the cut frame twice: the second skips the clear (the region is unchanged).
+        // A pass that shaded the close-up over the whole frame, then the cut frame twice
+        // (the second skips the clear: the region is unchanged).
         let pass = methods::create(&ctx, &v, g.views()).unwrap();
+        draw(&scene_with(&scene, close_eye(&main_camera)));
+        run_frame(
+            &ctx,
+            pass.as_ref(),
+            &SsdoParams::new(&close, &SsdoSettings::default()),
+        )
+        .unwrap();
+        draw(&scene);
         run_frame(&ctx, pass.as_ref(), &cut).unwrap();
         let again = run_frame(&ctx, pass.as_ref(), &cut).unwrap();
         let d = worst(&a, &b, steps).max(worst(&a, &again, steps));
@@ -88,6 +114,18 @@ fn a_region_leaves_the_picture_as_it_is() {
         // Not vacuous: the frame is shaded and has occlusion inside the region.
         assert!(a.color.iter().any(|c| c[3] < 0.99), "{v}: no occlusion");
     }
+}
+
+/// The close-up's eye: the main camera's at 35% of its distance.
+fn close_eye(c: &ssdo_scenes::Camera) -> glam::Vec3 {
+    c.target + (c.eye - c.target) * 0.35
+}
+
+/// `scene` seen from `eye`.
+fn scene_with(scene: &ssdo_scenes::Scene, eye: glam::Vec3) -> ssdo_scenes::Scene {
+    let mut s = scene.clone();
+    s.camera.eye = eye;
+    s
 }
 
 /// Checks `v` against its f64 reference on `data` with `p`.

@@ -347,8 +347,15 @@ fn main() -> ExitCode {
             } else {
                 for n in &names {
                     let ctx = ssdo_wgpu::GpuContext::new(Some(n))?;
+                    let i = &ctx.info;
+                    // The kind of device (CPU, integrated, discrete): lavapipe's costs (dear
+                    // barriers, cheap scattered loads) are not a GPU's.
                     println!(
-                        "{n}\n{}",
+                        "{n} ({:?}, {:?}, driver {} {})\n{}",
+                        i.device_type,
+                        i.backend,
+                        i.driver,
+                        i.driver_info,
                         serde_json::to_string_pretty(&ctx.limits).expect("serialises")
                     );
                 }
