@@ -25,14 +25,12 @@ const INPUTS: u32 = 1u; // textures scanned at once; output layer (plane) k is i
 @group(0) @binding(0) var<uniform> params: SatParams;
 // Output: a buffer holding one row-major width x height plane per input.
 @group(0) @binding(1) var<storage, read_write> table: array<Elem>;
+// Inputs: the textures themselves.
+@group(0) @binding(2) var src0: texture_2d<f32>;
 
 fn index(k: u32, p: vec2<u32>) -> u32 {
     return (k * params.height + p.y) * params.width + p.x;
 }
-
-// Inputs: the textures themselves.
-@group(0) @binding(2) var src0: texture_2d<f32>;
-
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {

@@ -25,10 +25,8 @@ const INPUTS: u32 = 1u; // textures scanned at once; output layer (plane) k is i
 @group(0) @binding(0) var<uniform> params: SatParams;
 // Output: a 2D array texture, one layer per input.
 @group(0) @binding(1) var dst: texture_storage_2d_array<rgba32float, write>;
-
 // Inputs: the textures themselves.
 @group(0) @binding(2) var src0: texture_2d<f32>;
-
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {

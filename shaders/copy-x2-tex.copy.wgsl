@@ -25,11 +25,9 @@ const INPUTS: u32 = 2u; // textures scanned at once; output layer (plane) k is i
 @group(0) @binding(0) var<uniform> params: SatParams;
 // Output: a 2D array texture, one layer per input.
 @group(0) @binding(1) var dst: texture_storage_2d_array<rgba32float, write>;
-
 // Inputs: the textures themselves.
 @group(0) @binding(2) var src0: texture_2d<f32>;
 @group(0) @binding(3) var src1: texture_2d<f32>;
-
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {

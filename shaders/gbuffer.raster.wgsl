@@ -48,7 +48,7 @@ fn fs_main(f: VertexOut) -> Targets {
         n = -n;
     }
     let n_dot_l = max(dot(n, frame.light_dir.xyz), 0.0);
-    let color = f.albedo * (frame.light_color.xyz * n_dot_l / 3.141592741 + frame.sky_color.xyz);
+    let color = f.albedo * (frame.light_color.xyz * n_dot_l / 3.1415927f + frame.sky_color.xyz);
     var out: Targets;
     out.nd = vec4(n, -f.view_pos.z);
     out.albedo = vec4(f.albedo, 1.0);

@@ -24,24 +24,22 @@ const INPUTS: u32 = 2u; // textures scanned at once; output layer (plane) k is i
 @group(0) @binding(0) var<uniform> params: SatParams;
 // Output: a buffer holding one row-major width x height plane per input.
 @group(0) @binding(1) var<storage, read_write> table: array<Elem>;
+// Inputs: the textures themselves.
+@group(0) @binding(2) var src0: texture_2d<f32>;
+@group(0) @binding(3) var src1: texture_2d<f32>;
 
 fn index(k: u32, p: vec2<u32>) -> u32 {
     return (k * params.height + p.y) * params.width + p.x;
 }
 
-
-const WG: u32 = 256u;             // invocations per workgroup
+const WORKGROUP_SIZE: u32 = 256u; // invocations per workgroup
 const TILE: u32 = 1024u;         // elements per tile
-const EPI: u32 = 4u;           // elements per invocation
-const TREE: u32 = 0u;     // entries of the shared-memory tree
+const PER_INVOCATION: u32 = 4u; // elements per invocation
+const TREE_LEN: u32 = 0u; // entries of the shared-memory tree
 const LOG_BANKS: u32 = 0u; // bank-conflict padding; 0 = none
-const SHARED: u32 = 64u; // workgroup array length per input, padding included
+const SHARED_LEN: u32 = 64u; // workgroup array length per input, padding included
 const ROWS: bool = true;          // rows: line = y, element = x; columns: line = x, element = y
-// Inputs: the textures themselves.
-@group(0) @binding(2) var src0: texture_2d<f32>;
-@group(0) @binding(3) var src1: texture_2d<f32>;
-
-var<workgroup> scratch: array<Elem, SHARED * INPUTS>;
+var<workgroup> scratch: array<Elem, SHARED_LEN * INPUTS>;
 var<workgroup> carry: array<Elem, INPUTS>;
 var<workgroup> tile_total: array<Elem, INPUTS>;
 
@@ -81,7 +79,7 @@ fn pad(i: u32) -> u32 {
     return i + (i >> LOG_BANKS) + (i >> (2u * LOG_BANKS));
 }
 
-@compute @workgroup_size(WG)
+@compute @workgroup_size(WORKGROUP_SIZE)
 fn main(
     @builtin(local_invocation_index) lid: u32,
     @builtin(workgroup_id) wid: vec3<u32>,
@@ -93,27 +91,27 @@ fn main(
     let line = wid.x;
     let slot = sg * sg_size + lane; // position in scan order: subgroups fill in order
     if lid < INPUTS { carry[lid] = Elem(); }
-    var mine: array<Elem, EPI * INPUTS>;
+    var mine: array<Elem, PER_INVOCATION * INPUTS>;
     var before: array<Elem, INPUTS>;
     for (var base = 0u; base < line_len(); base += TILE) {
-        let first = base + slot * EPI;
+        let first = base + slot * PER_INVOCATION;
         for (var k = 0u; k < INPUTS; k++) {
             var run = Elem();
-            for (var j = 0u; j < EPI; j++) {
+            for (var j = 0u; j < PER_INVOCATION; j++) {
                 run += load(k, line, first + j);
-                mine[k * EPI + j] = run;
+                mine[k * PER_INVOCATION + j] = run;
             }
             before[k] = subgroupExclusiveAdd(run);
             let total = subgroupAdd(run);
-            if lane == 0u { scratch[k * SHARED + sg] = total; }
+            if lane == 0u { scratch[k * SHARED_LEN + sg] = total; }
         }
         workgroupBarrier();
         if lid == 0u {
             for (var k = 0u; k < INPUTS; k++) {
                 var acc = Elem();
                 for (var s = 0u; s < n_sg; s++) {
-                    let t = scratch[k * SHARED + s];
-                    scratch[k * SHARED + s] = acc;
+                    let t = scratch[k * SHARED_LEN + s];
+                    scratch[k * SHARED_LEN + s] = acc;
                     acc += t;
                 }
                 tile_total[k] = acc;
@@ -121,9 +119,9 @@ fn main(
         }
         workgroupBarrier();
         for (var k = 0u; k < INPUTS; k++) {
-            let prefix = carry[k] + scratch[k * SHARED + sg] + before[k];
-            for (var j = 0u; j < EPI; j++) {
-                store(k, line, first + j, prefix + mine[k * EPI + j]);
+            let prefix = carry[k] + scratch[k * SHARED_LEN + sg] + before[k];
+            for (var j = 0u; j < PER_INVOCATION; j++) {
+                store(k, line, first + j, prefix + mine[k * PER_INVOCATION + j]);
             }
         }
         workgroupBarrier();

@@ -29,11 +29,9 @@ fn index(k: u32, p: vec2<u32>) -> u32 {
     return (k * params.height + p.y) * params.width + p.x;
 }
 
+const SERIAL_COLUMN_GROUP: u32 = 64u; // columns per workgroup
 
-
-const GROUP: u32 = 64u; // columns per workgroup
-
-@compute @workgroup_size(GROUP)
+@compute @workgroup_size(SERIAL_COLUMN_GROUP)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let x = gid.x;
     if x >= params.width { return; }

@@ -24,24 +24,22 @@ const INPUTS: u32 = 2u; // textures scanned at once; output layer (plane) k is i
 @group(0) @binding(0) var<uniform> params: SatParams;
 // Output: a buffer holding one row-major width x height plane per input.
 @group(0) @binding(1) var<storage, read_write> table: array<Elem>;
+// Inputs: the textures themselves.
+@group(0) @binding(2) var src0: texture_2d<f32>;
+@group(0) @binding(3) var src1: texture_2d<f32>;
 
 fn index(k: u32, p: vec2<u32>) -> u32 {
     return (k * params.height + p.y) * params.width + p.x;
 }
 
-
-const WG: u32 = 256u;             // invocations per workgroup
+const WORKGROUP_SIZE: u32 = 256u; // invocations per workgroup
 const TILE: u32 = 512u;         // elements per tile
-const EPI: u32 = 2u;           // elements per invocation
-const TREE: u32 = 512u;     // entries of the shared-memory tree
+const PER_INVOCATION: u32 = 2u; // elements per invocation
+const TREE_LEN: u32 = 512u; // entries of the shared-memory tree
 const LOG_BANKS: u32 = 4u; // bank-conflict padding; 0 = none
-const SHARED: u32 = 544u; // workgroup array length per input, padding included
+const SHARED_LEN: u32 = 544u; // workgroup array length per input, padding included
 const ROWS: bool = true;          // rows: line = y, element = x; columns: line = x, element = y
-// Inputs: the textures themselves.
-@group(0) @binding(2) var src0: texture_2d<f32>;
-@group(0) @binding(3) var src1: texture_2d<f32>;
-
-var<workgroup> scratch: array<Elem, SHARED * INPUTS>;
+var<workgroup> scratch: array<Elem, SHARED_LEN * INPUTS>;
 var<workgroup> carry: array<Elem, INPUTS>;
 var<workgroup> tile_total: array<Elem, INPUTS>;
 
@@ -82,63 +80,63 @@ fn pad(i: u32) -> u32 {
     return i + (i >> LOG_BANKS) + (i >> (2u * LOG_BANKS));
 }
 
-// Work-efficient exclusive scan of scratch[0..TREE) per input (Blelloch): up-sweep, clear
+// Work-efficient exclusive scan of scratch[0..TREE_LEN) per input (Blelloch): up-sweep, clear
 // the root (its value is the tile total), down-sweep.
 fn tree_scan(lid: u32) {
     var stride = 1u;
-    for (var d = TREE >> 1u; d > 0u; d >>= 1u) {
+    for (var d = TREE_LEN >> 1u; d > 0u; d >>= 1u) {
         workgroupBarrier();
-        for (var t = lid; t < d; t += WG) {
+        for (var t = lid; t < d; t += WORKGROUP_SIZE) {
             let a = pad(stride * (2u * t + 1u) - 1u);
             let b = pad(stride * (2u * t + 2u) - 1u);
             for (var k = 0u; k < INPUTS; k++) {
-                scratch[k * SHARED + b] += scratch[k * SHARED + a];
+                scratch[k * SHARED_LEN + b] += scratch[k * SHARED_LEN + a];
             }
         }
         stride <<= 1u;
     }
     workgroupBarrier();
     if lid < INPUTS {
-        let root = lid * SHARED + pad(TREE - 1u);
+        let root = lid * SHARED_LEN + pad(TREE_LEN - 1u);
         tile_total[lid] = scratch[root];
         scratch[root] = Elem();
     }
-    for (var d = 1u; d < TREE; d <<= 1u) {
+    for (var d = 1u; d < TREE_LEN; d <<= 1u) {
         stride >>= 1u;
         workgroupBarrier();
-        for (var t = lid; t < d; t += WG) {
+        for (var t = lid; t < d; t += WORKGROUP_SIZE) {
             let a = pad(stride * (2u * t + 1u) - 1u);
             let b = pad(stride * (2u * t + 2u) - 1u);
             for (var k = 0u; k < INPUTS; k++) {
-                let left = scratch[k * SHARED + a];
-                scratch[k * SHARED + a] = scratch[k * SHARED + b];
-                scratch[k * SHARED + b] += left;
+                let left = scratch[k * SHARED_LEN + a];
+                scratch[k * SHARED_LEN + a] = scratch[k * SHARED_LEN + b];
+                scratch[k * SHARED_LEN + b] += left;
             }
         }
     }
     workgroupBarrier();
 }
 
-@compute @workgroup_size(WG)
+@compute @workgroup_size(WORKGROUP_SIZE)
 fn main(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: vec3<u32>) {
     let line = wid.x;
     if lid < INPUTS { carry[lid] = Elem(); }
-    var mine: array<Elem, EPI * INPUTS>;
+    var mine: array<Elem, PER_INVOCATION * INPUTS>;
     for (var base = 0u; base < line_len(); base += TILE) {
-        // Every element enters the tree; invocation lid owns elements lid + j * WG.
-        for (var j = 0u; j < EPI; j++) {
-            let i = lid + j * WG;
+        // Every element enters the tree; invocation lid owns elements lid + j * WORKGROUP_SIZE.
+        for (var j = 0u; j < PER_INVOCATION; j++) {
+            let i = lid + j * WORKGROUP_SIZE;
             for (var k = 0u; k < INPUTS; k++) {
                 let v = load(k, line, base + i);
-                mine[k * EPI + j] = v;
-                scratch[k * SHARED + pad(i)] = v;
+                mine[k * PER_INVOCATION + j] = v;
+                scratch[k * SHARED_LEN + pad(i)] = v;
             }
         }
         tree_scan(lid);
-        for (var j = 0u; j < EPI; j++) {
-            let i = lid + j * WG;
+        for (var j = 0u; j < PER_INVOCATION; j++) {
+            let i = lid + j * WORKGROUP_SIZE;
             for (var k = 0u; k < INPUTS; k++) {
-                store(k, line, base + i, carry[k] + scratch[k * SHARED + pad(i)] + mine[k * EPI + j]);
+                store(k, line, base + i, carry[k] + scratch[k * SHARED_LEN + pad(i)] + mine[k * PER_INVOCATION + j]);
             }
         }
         workgroupBarrier();

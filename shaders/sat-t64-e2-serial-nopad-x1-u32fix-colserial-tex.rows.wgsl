@@ -24,19 +24,17 @@ const INPUTS: u32 = 1u; // textures scanned at once; output layer (plane) k is i
 @group(0) @binding(0) var<uniform> params: SatParams;
 // Output: a 2D array texture, one layer per input.
 @group(0) @binding(1) var dst: texture_storage_2d_array<rgba32uint, write>;
-
-
-const WG: u32 = 32u;             // invocations per workgroup
-const TILE: u32 = 64u;         // elements per tile
-const EPI: u32 = 2u;           // elements per invocation
-const TREE: u32 = 0u;     // entries of the shared-memory tree
-const LOG_BANKS: u32 = 0u; // bank-conflict padding; 0 = none
-const SHARED: u32 = 1u; // workgroup array length per input, padding included
-const ROWS: bool = true;          // rows: line = y, element = x; columns: line = x, element = y
 // Inputs: the textures themselves.
 @group(0) @binding(2) var src0: texture_2d<f32>;
 
-var<workgroup> scratch: array<Elem, SHARED * INPUTS>;
+const WORKGROUP_SIZE: u32 = 32u; // invocations per workgroup
+const TILE: u32 = 64u;         // elements per tile
+const PER_INVOCATION: u32 = 2u; // elements per invocation
+const TREE_LEN: u32 = 0u; // entries of the shared-memory tree
+const LOG_BANKS: u32 = 0u; // bank-conflict padding; 0 = none
+const SHARED_LEN: u32 = 1u; // workgroup array length per input, padding included
+const ROWS: bool = true;          // rows: line = y, element = x; columns: line = x, element = y
+var<workgroup> scratch: array<Elem, SHARED_LEN * INPUTS>;
 var<workgroup> carry: array<Elem, INPUTS>;
 var<workgroup> tile_total: array<Elem, INPUTS>;
 
@@ -76,14 +74,14 @@ fn pad(i: u32) -> u32 {
     return i + (i >> LOG_BANKS) + (i >> (2u * LOG_BANKS));
 }
 
-// Serial: invocation g walks line g, EPI elements a step; no barriers.
-@compute @workgroup_size(WG)
+// Serial: invocation g walks line g, PER_INVOCATION elements a step; no barriers.
+@compute @workgroup_size(WORKGROUP_SIZE)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let line = gid.x;
     if line >= select(params.width, params.height, ROWS) { return; }
     var acc: array<Elem, INPUTS>;
-    for (var base = 0u; base < line_len(); base += EPI) {
-        for (var j = 0u; j < EPI; j++) {
+    for (var base = 0u; base < line_len(); base += PER_INVOCATION) {
+        for (var j = 0u; j < PER_INVOCATION; j++) {
             for (var k = 0u; k < INPUTS; k++) {
                 acc[k] += load(k, line, base + j);
                 store(k, line, base + j, acc[k]);

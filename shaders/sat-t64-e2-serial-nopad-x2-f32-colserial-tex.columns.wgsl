@@ -24,14 +24,12 @@ const INPUTS: u32 = 2u; // textures scanned at once; output layer (plane) k is i
 @group(0) @binding(0) var<uniform> params: SatParams;
 // Output: a 2D array texture, one layer per input.
 @group(0) @binding(1) var dst: texture_storage_2d_array<rgba32float, write>;
-
 // Input: the row pass's output.
 @group(0) @binding(2) var mid: texture_2d_array<f32>;
 
+const SERIAL_COLUMN_GROUP: u32 = 64u; // columns per workgroup
 
-const GROUP: u32 = 64u; // columns per workgroup
-
-@compute @workgroup_size(GROUP)
+@compute @workgroup_size(SERIAL_COLUMN_GROUP)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let x = gid.x;
     if x >= params.width { return; }

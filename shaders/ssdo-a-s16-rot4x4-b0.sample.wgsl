@@ -38,6 +38,11 @@ struct SsdoParams {
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
+@group(0) @binding(1) var nd: texture_2d<f32>;
+@group(0) @binding(2) var color: texture_2d<f32>;
+@group(0) @binding(3) var albedo: texture_2d<f32>;
+@group(0) @binding(4) var<storage, read_write> out_color: array<vec2<u32>>;
+@group(0) @binding(5) var<storage, read_write> out_indirect: array<vec2<u32>>;
 
 // What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
 // mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
@@ -110,24 +115,19 @@ fn project(q: vec3<f32>, size: vec2<f32>) -> vec2<f32> {
     return vec2((ndc.x + 1.0) * 0.5 * size.x, (1.0 - ndc.y) * 0.5 * size.y);
 }
 
-@group(0) @binding(1) var nd: texture_2d<f32>;
-@group(0) @binding(2) var color: texture_2d<f32>;
-@group(0) @binding(3) var albedo: texture_2d<f32>;
-@group(0) @binding(4) var<storage, read_write> out_color: array<vec2<u32>>;
-@group(0) @binding(5) var<storage, read_write> out_indirect: array<vec2<u32>>;
 
 // SSDO-A steps 5-7: compose the output from visibility and the bounce's irradiance factor.
 // Needs ssdo/common.wgsl and the pass's `color`, `albedo`, `out_color`, `out_indirect`.
 // A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass,
-// one `vec2<u32>` of four packed f16 per texel) with rows padded to ROW_TEXELS texels, copied
+// one `vec2<u32>` of four packed f16 per texel) with rows padded to OUTPUT_ROW_TEXELS texels, copied
 // into the rgba16float output textures after the pass (on lavapipe a buffer store plus the
 // copy costs about half a textureStore).
-const ROW_TEXELS: u32 = 32u;
+const OUTPUT_ROW_TEXELS: u32 = 32u;
 // Largest finite f16: values beyond it are clamped, since pack2x16float leaves them undefined.
 const F16_MAX: f32 = 65504.0;
 
 fn pitch() -> u32 {
-    return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
+    return (params.width + OUTPUT_ROW_TEXELS - 1u) / OUTPUT_ROW_TEXELS * OUTPUT_ROW_TEXELS;
 }
 
 // Four channels as f16, clamped to the finite range, NaN as 0 (tested on the bits: clamp leaves

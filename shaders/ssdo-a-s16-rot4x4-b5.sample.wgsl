@@ -38,6 +38,10 @@ struct SsdoParams {
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
+@group(0) @binding(1) var nd: texture_2d<f32>;
+@group(0) @binding(2) var color: texture_2d<f32>;
+// (visibility, irradiance) per pixel, row-major, for the blur passes.
+@group(0) @binding(3) var<storage, read_write> raw: array<vec4<f32>>;
 
 // What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
 // mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
@@ -110,10 +114,6 @@ fn project(q: vec3<f32>, size: vec2<f32>) -> vec2<f32> {
     return vec2((ndc.x + 1.0) * 0.5 * size.x, (1.0 - ndc.y) * 0.5 * size.y);
 }
 
-@group(0) @binding(1) var nd: texture_2d<f32>;
-@group(0) @binding(2) var color: texture_2d<f32>;
-// (visibility, irradiance) per pixel, row-major, for the blur passes.
-@group(0) @binding(3) var<storage, read_write> raw: array<vec4<f32>>;
 
 const SAMPLES = 16u;
 // Tangent-space offsets in units of the radius (xyz, z along the normal) and the direction's

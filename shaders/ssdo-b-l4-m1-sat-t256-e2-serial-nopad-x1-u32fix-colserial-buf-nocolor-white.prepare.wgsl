@@ -39,6 +39,10 @@ struct SsdoParams {
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
+@group(0) @binding(1) var nd: texture_2d<f32>;
+@group(0) @binding(2) var root_nd: texture_storage_2d<rgba32float, write>;
+// Full resolution: each texel's position is the average of its block's geometry pixels'.
+@group(0) @binding(3) var nd0: texture_2d<f32>;
 
 // What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
 // mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
@@ -127,12 +131,6 @@ fn mip_region(margin: u32) -> vec4<u32> {
     return vec4(lo - min(lo, vec2(margin)), min(hi + vec2(margin), mip_size()));
 }
 
-
-@group(0) @binding(1) var nd: texture_2d<f32>;
-
-@group(0) @binding(4) var root_nd: texture_storage_2d<rgba32float, write>;
-// Full resolution: each texel's position is the average of its block's geometry pixels'.
-@group(0) @binding(5) var nd0: texture_2d<f32>;
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -43,6 +43,19 @@ struct SsdoParams {
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
+@group(0) @binding(1) var nd0: texture_2d<f32>;
+@group(0) @binding(2) var color0: texture_2d<f32>;
+@group(0) @binding(3) var<storage, read_write> out_color: array<vec2<u32>>;
+@group(0) @binding(4) var<storage, read_write> out_indirect: array<vec2<u32>>;
+// The root layer's position + depth at MIP (sky = 0): its depth sizes each texel's box.
+@group(0) @binding(5) var nd_mip: texture_2d<f32>;
+@group(0) @binding(6) var albedo0: texture_2d<f32>;
+@group(0) @binding(7) var<storage, read> table0: array<TableElem>;
+@group(0) @binding(8) var<storage, read> table1: array<TableElem>;
+@group(0) @binding(9) var<storage, read> table2: array<TableElem>;
+@group(0) @binding(10) var<storage, read> table3: array<TableElem>;
+// The encoding every table was built with (SatPass::params_buffer).
+@group(0) @binding(11) var<uniform> sat: SatParams;
 
 // What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
 // mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
@@ -223,12 +236,6 @@ struct SatParams {
 }
 
 alias TableElem = vec4<u32>;
-@group(0) @binding(7) var<storage, read> table0: array<TableElem>;
-@group(0) @binding(8) var<storage, read> table1: array<TableElem>;
-@group(0) @binding(9) var<storage, read> table2: array<TableElem>;
-@group(0) @binding(10) var<storage, read> table3: array<TableElem>;
-// The encoding every table was built with (SatPass::params_buffer), undone per box below.
-@group(0) @binding(11) var<uniform> sat: SatParams;
 // The G-buffer mip level a pass reads, and its size (wgpu's rule: halve, floor, at least 1).
 const MIP: u32 = 1u;
 
@@ -339,15 +346,15 @@ fn heap_sums(b: Box) -> array<Sums, NODES> {
 }
 
 // A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass,
-// one `vec2<u32>` of four packed f16 per texel) with rows padded to ROW_TEXELS texels, copied
+// one `vec2<u32>` of four packed f16 per texel) with rows padded to OUTPUT_ROW_TEXELS texels, copied
 // into the rgba16float output textures after the pass (on lavapipe a buffer store plus the
 // copy costs about half a textureStore).
-const ROW_TEXELS: u32 = 32u;
+const OUTPUT_ROW_TEXELS: u32 = 32u;
 // Largest finite f16: values beyond it are clamped, since pack2x16float leaves them undefined.
 const F16_MAX: f32 = 65504.0;
 
 fn pitch() -> u32 {
-    return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
+    return (params.width + OUTPUT_ROW_TEXELS - 1u) / OUTPUT_ROW_TEXELS * OUTPUT_ROW_TEXELS;
 }
 
 // Four channels as f16, clamped to the finite range, NaN as 0 (tested on the bits: clamp leaves
@@ -365,14 +372,6 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
 }
 
 const MIN_COUNT: f32 = 0.5f;                 // ssdo_core::reference_b::MIN_COUNT
-
-@group(0) @binding(1) var nd0: texture_2d<f32>;
-@group(0) @binding(2) var color0: texture_2d<f32>;
-@group(0) @binding(3) var<storage, read_write> out_color: array<vec2<u32>>;
-@group(0) @binding(4) var<storage, read_write> out_indirect: array<vec2<u32>>;
-// The root layer's position + depth at MIP (sky = 0): its depth sizes each texel's box.
-@group(0) @binding(5) var nd_mip: texture_2d<f32>;
-@group(0) @binding(6) var albedo0: texture_2d<f32>;
 
 // What every pixel of one mip texel shares: the final layers' member counts, mean depths and
 // centroids, and the root's average colour.

@@ -41,6 +41,16 @@ struct SsdoParams {
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
+// The root inputs: position + depth, and colour + 1 (zeros for sky).
+@group(0) @binding(1) var root_nd: texture_2d<f32>;
+@group(0) @binding(2) var root_color: texture_2d<f32>;
+// Slot n: layers 2n, 2n + 1.
+@group(0) @binding(3) var masked: texture_storage_2d_array<rgba32float, write>;
+// Each texel's layer, updated in place.
+@group(0) @binding(4) var<storage, read_write> ids: array<u32>;
+@group(0) @binding(5) var<storage, read> table0: array<TableElem>;
+// The encoding every table was built with (SatPass::params_buffer).
+@group(0) @binding(6) var<uniform> sat: SatParams;
 
 // What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
 // mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
@@ -137,9 +147,6 @@ struct SatParams {
 }
 
 alias TableElem = vec4<u32>;
-@group(0) @binding(5) var<storage, read> table0: array<TableElem>;
-// The encoding every table was built with (SatPass::params_buffer), undone per box below.
-@group(0) @binding(6) var<uniform> sat: SatParams;
 // The G-buffer mip level a pass reads, and its size (wgpu's rule: halve, floor, at least 1).
 const MIP: u32 = 1u;
 
@@ -239,12 +246,6 @@ fn heap_sums(b: Box) -> array<Sums, NODES> {
 
 const FIRST_NODE: u32 = 0u;     // heap index of this level's first layer
 const SPLIT_MARGIN: f32 = 0.01f; // ssdo_core::reference_b::SPLIT_MARGIN
-
-@group(0) @binding(1) var root_nd: texture_2d<f32>;    // the root inputs: normal + depth,
-@group(0) @binding(2) var root_color: texture_2d<f32>; // colour + 1 (zeros for sky)
-
-@group(0) @binding(3) var masked: texture_storage_2d_array<rgba32float, write>; // slot n: layers 2n, 2n + 1
-@group(0) @binding(4) var<storage, read_write> ids: array<u32>; // each texel's layer, updated in place
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -8,7 +8,7 @@
 // facing away (n . n' <= 0) weighs 0. A sky tap and a tap outside the image weigh 0. The sums
 // are renormalised and the average normal too. A sky centre writes sky (zeros).
 // The taps are tap_stride() texels apart, from the mip's own depth at the centre texel, so
-// the footprint reaches the radius r at every depth. Each invocation blurs a run of RUN
+// the footprint reaches the radius r at every depth. Each invocation blurs a run of BLUR_RUN
 // texels along the axis. Only the texels of mip_region(1) are blurred (the rest of the frame
 // is sky, whose taps weigh 0): taps outside it are sky too.
 // Mirrored in f64 by ssdo_core::reference_c::blur_pass.
@@ -44,6 +44,9 @@ struct SsdoParams {
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
+@group(0) @binding(1) var src_nd: texture_2d<f32>;
+@group(0) @binding(2) var src_color: texture_2d<f32>;
+@group(0) @binding(3) var<storage, read_write> dst: array<Avg>;
 
 // What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
 // mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
@@ -247,10 +250,6 @@ fn average(sum: Avg, wsum: f32) -> Avg {
     return avg(vec4(n, sum.nd.w / wsum), avg_color(sum) / wsum, sum.pos / wsum);
 }
 
-@group(0) @binding(1) var src_nd: texture_2d<f32>;
-@group(0) @binding(2) var src_color: texture_2d<f32>;
-@group(0) @binding(3) var<storage, read_write> dst: array<Avg>;
-
 // The mip's own depth at texel `p`, which sets the tap stride: here the centre's, already
 // loaded.
 fn stride_depth(p: vec2<u32>, centre: Avg) -> f32 {
@@ -293,12 +292,12 @@ fn fetch(q: vec2<i32>, bounds: vec4<i32>) -> Avg {
 }
 
 // Taps along the axis, the centre one included.
-const TAPS: i32 = 5;
-const HALF: i32 = TAPS / 2;
+const KERNEL: i32 = 5;
+const HALF: i32 = KERNEL / 2;
 // The blur's axis.
 const AXIS = vec2<i32>(1, 0);
 // Texels per invocation along the axis.
-const RUN: i32 = 16;
+const BLUR_RUN: i32 = 16;
 // Floor of z * blur_depth_sigma: a sigma of 0 makes the depth weight a hard test, not 0/0.
 const MIN_DEPTH_SCALE: f32 = 1e-20f;
 // ssdo_core::reference_c::FULL_COVERAGE.
@@ -336,10 +335,10 @@ fn add_tap(acc: ptr<function, Acc>, centre: Avg, inv_scale: f32, t: Avg, g: f32)
 // texels over the kernel's half width in taps, in [1, MAX_STRIDE]
 // (ssdo_core::reference_c::tap_stride). Needs ssdo/common.wgsl (params) and MIP.
 const MAX_STRIDE: f32 = 8.0f;
-const HALF_TAPS: i32 = 2;
+const HALF_KERNEL: i32 = 2;
 fn tap_stride(z: f32) -> f32 {
     let texels = params.radius * params.proj.y * f32(params.height) / (2.0 * z * f32(1u << MIP));
-    return clamp(texels / f32(max(HALF_TAPS, 1)), 1.0, MAX_STRIDE);
+    return clamp(texels / f32(max(HALF_KERNEL, 1)), 1.0, MAX_STRIDE);
 }
 
 // Adds tap `j` (spatial weight `g`) at `j * stride` texels from `c` along the axis: between
@@ -360,12 +359,12 @@ fn add_split_tap(acc: ptr<function, Acc>, centre: Avg, inv_scale: f32, c: vec2<i
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = mip_size();
     let bounds = vec4<i32>(mip_region(1u));
-    // The run's first texel: invocations step RUN texels along the axis from the region's corner.
-    let first = bounds.xy + vec2<i32>(id.xy) * (vec2(1) + AXIS * (RUN - 1));
+    // The run's first texel: invocations step BLUR_RUN texels along the axis from the region's corner.
+    let first = bounds.xy + vec2<i32>(id.xy) * (vec2(1) + AXIS * (BLUR_RUN - 1));
     if (any(first >= bounds.zw)) {
         return;
     }
-    let end = min(RUN, dot(bounds.zw - first, AXIS));
+    let end = min(BLUR_RUN, dot(bounds.zw - first, AXIS));
     for (var n = 0; n < end; n++) {
         let c = first + AXIS * n;
         let centre = fetch(c, bounds);

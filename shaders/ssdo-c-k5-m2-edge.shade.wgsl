@@ -6,7 +6,7 @@
 // the nearest texel (smooth quantities, where the steps do not show). The depth box half
 // extent is the radius r, capped by the world size of the blur's footprint at the pixel's
 // depth. Sky pixels keep
-// their colour. Each invocation shades a column of COLUMN pixels, which share rows of their
+// their colour. Each invocation shades a column of SHADE_ROWS pixels, which share rows of their
 // bilinear footprints and (at mip >= 1) nearest texels; a column, not a square block, and
 // workgroups along a row, so that neighbouring invocations (lavapipe runs 8 side by side)
 // read and write neighbouring texels of the same few rows. The arithmetic per pixel is the
@@ -45,6 +45,15 @@ struct SsdoParams {
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
+@group(0) @binding(1) var nd0: texture_2d<f32>;
+@group(0) @binding(2) var color0: texture_2d<f32>;
+@group(0) @binding(3) var<storage, read> blurred_color: array<vec4<f32>>;
+// Per texel: the average view-space x, y, the average depth mu and the texel's coverage.
+@group(0) @binding(4) var<storage, read> blurred_depth: array<vec4<f32>>;
+// The outputs, row by row with rows of `pitch()` texels, copied into the output textures.
+@group(0) @binding(5) var<storage, read_write> out_color: array<vec2<u32>>;
+@group(0) @binding(6) var<storage, read_write> out_indirect: array<vec2<u32>>;
+@group(0) @binding(7) var albedo0: texture_2d<f32>;
 
 // What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
 // mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
@@ -218,15 +227,15 @@ fn mip_region(margin: u32) -> vec4<u32> {
 }
 
 // A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass,
-// one `vec2<u32>` of four packed f16 per texel) with rows padded to ROW_TEXELS texels, copied
+// one `vec2<u32>` of four packed f16 per texel) with rows padded to OUTPUT_ROW_TEXELS texels, copied
 // into the rgba16float output textures after the pass (on lavapipe a buffer store plus the
 // copy costs about half a textureStore).
-const ROW_TEXELS: u32 = 32u;
+const OUTPUT_ROW_TEXELS: u32 = 32u;
 // Largest finite f16: values beyond it are clamped, since pack2x16float leaves them undefined.
 const F16_MAX: f32 = 65504.0;
 
 fn pitch() -> u32 {
-    return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
+    return (params.width + OUTPUT_ROW_TEXELS - 1u) / OUTPUT_ROW_TEXELS * OUTPUT_ROW_TEXELS;
 }
 
 // Four channels as f16, clamped to the finite range, NaN as 0 (tested on the bits: clamp leaves
@@ -243,16 +252,6 @@ fn store_output(p: vec2<u32>, color: vec4<f32>, indirect: vec4<f32>) {
     out_indirect[o] = pack_f16(indirect);
 }
 
-@group(0) @binding(1) var nd0: texture_2d<f32>;
-@group(0) @binding(2) var color0: texture_2d<f32>;
-@group(0) @binding(3) var<storage, read> blurred_color: array<vec4<f32>>;
-// Per texel: the average view-space x, y, the average depth mu and the texel's coverage.
-@group(0) @binding(4) var<storage, read> blurred_depth: array<vec4<f32>>;
-// The outputs, row by row with rows of `pitch()` texels: the pass copies them into the output
-// textures (on lavapipe a storage-buffer store and a copy cost about half a texture store).
-@group(0) @binding(5) var<storage, read_write> out_color: array<vec2<u32>>;
-@group(0) @binding(6) var<storage, read_write> out_indirect: array<vec2<u32>>;
-@group(0) @binding(7) var albedo0: texture_2d<f32>;
 
 // Half width of the blur's footprint in full-resolution pixels: kernel / 2 texels of mip MIP.
 const FOOTPRINT_HALF_PX: f32 = 10.0f;
@@ -260,17 +259,17 @@ const FOOTPRINT_HALF_PX: f32 = 10.0f;
 // texels over the kernel's half width in taps, in [1, MAX_STRIDE]
 // (ssdo_core::reference_c::tap_stride). Needs ssdo/common.wgsl (params) and MIP.
 const MAX_STRIDE: f32 = 8.0f;
-const HALF_TAPS: i32 = 2;
+const HALF_KERNEL: i32 = 2;
 fn tap_stride(z: f32) -> f32 {
     let texels = params.radius * params.proj.y * f32(params.height) / (2.0 * z * f32(1u << MIP));
-    return clamp(texels / f32(max(HALF_TAPS, 1)), 1.0, MAX_STRIDE);
+    return clamp(texels / f32(max(HALF_KERNEL, 1)), 1.0, MAX_STRIDE);
 }
 // ssdo_core::reference_c::FULL_COVERAGE.
 const FULL_COVERAGE: f32 = 0.999f;
 // ssdo_core::reference_c::UPSAMPLE_DEPTH_CUT.
 const UPSAMPLE_DEPTH_CUT: f32 = 2.0f;
 // Pixels per invocation, in a column.
-const COLUMN: u32 = 4u;
+const SHADE_ROWS: u32 = 4u;
 
 // The first texel of the bilinear footprint of pixel `p`: below the pixel centre's position.
 fn footprint_base(p: vec2<u32>) -> vec2<i32> {
@@ -366,7 +365,7 @@ fn store(p: vec2<u32>, s: Pixel) {
 @compute @workgroup_size(64, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let r = region();
-    let p = r.xy + vec2(id.x, id.y * COLUMN);
+    let p = r.xy + vec2(id.x, id.y * SHADE_ROWS);
     if (any(p >= r.zw)) {
         return;
     }
@@ -374,9 +373,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     // A column whose nearest texels all have no geometry (coverage 0) is sky: its pixels keep
     // their colour, and its footprints are never loaded. Only inside the mip's blocks (past
     // 2^MIP * size a pixel's nearest texel is not its own block).
-    let inside = all(vec2(p.x, p.y + COLUMN) <= vec2<u32>(size) << vec2(MIP));
+    let inside = all(vec2(p.x, p.y + SHADE_ROWS) <= vec2<u32>(size) << vec2(MIP));
     if (inside && blurred_depth[nearest(p + vec2(0u, 0u), size)].w == 0.0) {
-        for (var k = 0u; k < COLUMN; k++) {
+        for (var k = 0u; k < SHADE_ROWS; k++) {
             let q = p + vec2(0u, k);
             if (q.y < r.w) {
                 store_output(q, vec4(clean_color(textureLoad(color0, q, 0)).rgb, 1.0), vec4(0.0));

@@ -1,8 +1,7 @@
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 {{ params }}
-@group(0) @binding(0) var<uniform> params: SsdoParams;
-
+{{ bindings }}
 {% include "ssdo/sanitise.wgsl" %}
 // The pixels that may hold geometry, (x0, y0, x1, y1) with x1, y1 exclusive: params.region, or
 // the whole frame where its size is zero (ssdo_core::Region::of_params). Everything

@@ -1,13 +1,13 @@
 // A final pass's output: storage buffers `out_color` and `out_indirect` (declared by the pass,
-// one `vec2<u32>` of four packed f16 per texel) with rows padded to ROW_TEXELS texels, copied
+// one `vec2<u32>` of four packed f16 per texel) with rows padded to OUTPUT_ROW_TEXELS texels, copied
 // into the rgba16float output textures after the pass (on lavapipe a buffer store plus the
 // copy costs about half a textureStore).
-const ROW_TEXELS: u32 = {{ row_texels }}u;
+const OUTPUT_ROW_TEXELS: u32 = {{ output_row_texels }}u;
 // Largest finite f16: values beyond it are clamped, since pack2x16float leaves them undefined.
 const F16_MAX: f32 = 65504.0;
 
 fn pitch() -> u32 {
-    return (params.width + ROW_TEXELS - 1u) / ROW_TEXELS * ROW_TEXELS;
+    return (params.width + OUTPUT_ROW_TEXELS - 1u) / OUTPUT_ROW_TEXELS * OUTPUT_ROW_TEXELS;
 }
 
 // Four channels as f16, clamped to the finite range, NaN as 0 (tested on the bits: clamp leaves

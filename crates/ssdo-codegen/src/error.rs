@@ -11,6 +11,9 @@ pub enum CodegenError {
         /// The constraint it breaks.
         refusal: ssdo_core::Refusal,
     },
+    /// A case file under `tests/cases/` does not parse (it names the file and row).
+    #[error("case file: {0}")]
+    Cases(String),
     /// A template failed to render.
     #[error("template {template} failed for {variant}: {message}")]
     Template {

@@ -2,7 +2,8 @@
 //! pass and the scene-features reduction.
 
 use crate::error::CodegenError;
-use crate::render::{Module, render_template};
+use crate::bindings::{Bindings, StorageFormat};
+use crate::render::{Module, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::uniforms::{RasterParams, UniformBlock};
@@ -22,7 +23,7 @@ fn context(name: &str) -> FixedContext {
         params: RasterParams::wgsl(),
         wg_x: IMAGE_WORKGROUP[0],
         wg_y: IMAGE_WORKGROUP[1],
-        pi: format!("{:.9}", std::f32::consts::PI),
+        pi: f32_literal(std::f32::consts::PI),
     }
 }
 
@@ -35,6 +36,7 @@ pub fn render_gbuffer() -> Result<Module, CodegenError> {
         "raster",
         "vs_main",
         false,
+        Bindings::new().uniform("frame", "RasterParams"),
     )
 }
 
@@ -47,6 +49,11 @@ pub fn render_mip() -> Result<Module, CodegenError> {
         "mip",
         "main",
         false,
+        Bindings::new()
+            .texture("src_nd")
+            .texture("src_color")
+            .storage_texture("dst_nd", StorageFormat::Rgba32Float, false)
+            .storage_texture("dst_color", StorageFormat::Rgba16Float, false),
     )
 }
 
@@ -71,7 +78,6 @@ struct FeaturesContext {
 
 /// The scene-features reduction (one workgroup per `ssdo_core::features::TILE` tile).
 pub fn render_features() -> Result<Module, CodegenError> {
-    use crate::render::f32_literal;
     use ssdo_core::features as f;
     let ctx = FeaturesContext {
         tile: f::TILE,
@@ -93,5 +99,11 @@ pub fn render_features() -> Result<Module, CodegenError> {
         "features",
         "main",
         false,
+        Bindings::new()
+            .texture("nd")
+            .texture("albedo")
+            .texture("color")
+            .read_write("records", "u32")
+            .uniform("params", "SsdoParams"),
     )
 }

@@ -1,6 +1,7 @@
 //! Code generation: tera templates to WGSL for each variant's passes, naga parsing and
 //! validation, SPIR-V output, `spirv-val`, and the manifest of the shipped shader set.
 
+pub mod bindings;
 pub mod check;
 pub mod error;
 pub mod fixed;
@@ -13,6 +14,7 @@ pub mod ssdo_b;
 pub mod ssdo_c;
 mod templates;
 
+pub use bindings::{Binding, Bindings, Resource, Sample, StorageFormat};
 pub use check::{ModuleReport, VariantReport, check_all, check_variant, code_hash};
 pub use error::CodegenError;
 pub use fixed::{FEATURES_WORKGROUP, render_features, render_gbuffer, render_mip};

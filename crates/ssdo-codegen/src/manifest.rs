@@ -91,6 +91,30 @@ pub fn requires(v: &Variant) -> Requires {
     }
 }
 
+/// Every module `shaders/` holds, in the order [`generate`] writes them: the curated
+/// variants' passes, the G-buffer passes, the features pass and the copy kernels. The
+/// snapshot test compares their WGSL with the files.
+pub fn shipped_modules() -> Result<Vec<Module>, CodegenError> {
+    let mut out = Vec::new();
+    let curated = ssdo_core::cases::curated().map_err(|e| CodegenError::Cases(e.to_string()))?;
+    for v in curated {
+        out.extend(render(&v)?);
+    }
+    out.extend([render_gbuffer()?, render_mip()?, render_features()?]);
+    for (inputs, storage) in COPIES {
+        out.push(render_copy(inputs, storage)?);
+    }
+    Ok(out)
+}
+
+/// The copy kernels shipped: every input count and output kind.
+const COPIES: [(InputSet, Storage); 4] = [
+    (InputSet::One, Storage::Buffer),
+    (InputSet::Two, Storage::Buffer),
+    (InputSet::One, Storage::Texture),
+    (InputSet::Two, Storage::Texture),
+];
+
 /// Generates the curated set in memory: WGSL, SPIR-V and the manifest. Fails on the first
 /// module that does not validate.
 pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError> {
@@ -146,16 +170,8 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
         });
         Ok(())
     };
-    let mut curated = ssdo_core::space::curated();
-    // SSDO-B's tables are built by its SAT variant: ship that too.
-    for v in curated.clone() {
-        if let Variant::B(b) = v {
-            let sat = Variant::Sat(b.sat);
-            if !curated.contains(&sat) {
-                curated.push(sat);
-            }
-        }
-    }
+    // The `shaders` rows of tests/cases/*.toml, and the SAT variant each B row builds with.
+    let curated = ssdo_core::cases::curated().map_err(|e| CodegenError::Cases(e.to_string()))?;
     for v in curated {
         add(v.name(), Some(v), requires(&v), render(&v)?)?;
     }
@@ -180,12 +196,7 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
         },
         vec![render_features()?],
     )?;
-    for (inputs, storage) in [
-        (InputSet::One, Storage::Buffer),
-        (InputSet::Two, Storage::Buffer),
-        (InputSet::One, Storage::Texture),
-        (InputSet::Two, Storage::Texture),
-    ] {
+    for (inputs, storage) in COPIES {
         let m = render_copy(inputs, storage)?;
         let requires = Requires {
             invocations_per_workgroup: 64,

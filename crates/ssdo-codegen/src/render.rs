@@ -1,5 +1,6 @@
 //! Variant -> template context -> WGSL, one module per pass.
 
+use crate::bindings::{Bindings, Sample, StorageFormat};
 use crate::error::CodegenError;
 use crate::templates::tera;
 use serde::Serialize;
@@ -19,6 +20,8 @@ pub struct Module {
     pub entry: &'static str,
     /// Whether the module uses subgroup operations (SPIR-V 1.3 / Vulkan 1.1 at least).
     pub subgroups: bool,
+    /// Its group-0 bindings, as the WGSL declares them (`{{ bindings }}` in the template).
+    pub bindings: Bindings,
     /// The WGSL text.
     pub wgsl: String,
 }
@@ -37,20 +40,18 @@ struct SatContext {
     pass: &'static str,
     params: String,
     elem: &'static str,
-    format: &'static str,
-    sampled: &'static str,
     precision: &'static str,
     inputs: u32,
     rows: bool,
     texture: bool,
-    wg: u32,
+    workgroup_size: u32,
     tile: u32,
-    epi: u32,
+    per_invocation: u32,
     tree_len: u32,
     log_banks: u32,
     shared_len: u32,
     scan: &'static str,
-    group: u32,
+    serial_column_group: u32,
     single_tile: bool,
 }
 
@@ -63,28 +64,49 @@ fn context(v: &SatVariant, pass: &'static str, rows: bool) -> SatContext {
             Precision::FixedU32 => "vec4<u32>",
             _ => "vec4<f32>",
         },
-        format: match v.precision {
-            Precision::FixedU32 => "rgba32uint",
-            _ => "rgba32float",
-        },
-        sampled: match v.precision {
-            Precision::FixedU32 => "u32",
-            _ => "f32",
-        },
         precision: v.precision.token(),
         inputs: v.inputs.count(),
         rows,
         texture: v.storage == Storage::Texture,
-        wg: v.workgroup_size(),
+        workgroup_size: v.workgroup_size(),
         tile: v.tile,
-        epi: v.per_invocation,
+        per_invocation: v.per_invocation,
         tree_len: v.tree_len(),
         log_banks: v.padding.log_banks(),
         shared_len: v.shared_len(),
         scan: v.scan.token(),
-        group: SERIAL_COLUMN_GROUP,
+        serial_column_group: SERIAL_COLUMN_GROUP,
         single_tile: v.single_tile,
     }
+}
+
+/// The bindings of a SAT pass (`rows`: it reads the input textures; else the row pass's
+/// output, in place when that is a buffer) or of the copy kernel (as a row pass).
+fn sat_bindings(v: &SatVariant, rows: bool) -> Bindings {
+    let texture = v.storage == Storage::Texture;
+    let (format, sampled) = match v.precision {
+        Precision::FixedU32 => (StorageFormat::Rgba32Uint, Sample::Uint),
+        _ => (StorageFormat::Rgba32Float, Sample::Float),
+    };
+    Bindings::new()
+        .uniform("params", "SatParams")
+        .when(texture, |b| {
+            b.storage_texture("dst", format, true)
+                .note("Output: a 2D array texture, one layer per input.")
+        })
+        .when(!texture, |b| {
+            b.read_write("table", "Elem")
+                .note("Output: a buffer holding one row-major width x height plane per input.")
+        })
+        .when(rows, |b| {
+            b.texture("src0")
+                .note("Inputs: the textures themselves.")
+                .when(v.inputs.count() == 2, |b| b.texture("src1"))
+        })
+        .when(!rows && texture, |b| {
+            b.texture_array("mid", sampled)
+                .note("Input: the row pass's output.")
+        })
 }
 
 fn render_one(
@@ -92,17 +114,21 @@ fn render_one(
     ctx: &SatContext,
     pass: &'static str,
     subgroups: bool,
+    bindings: Bindings,
 ) -> Result<Module, CodegenError> {
-    render_template(template, ctx, &ctx.name, pass, "main", subgroups)
+    render_template(template, ctx, &ctx.name, pass, "main", subgroups, bindings)
 }
 
-/// A WGSL `f32` literal that parses back to exactly `v` (Rust's shortest round-trip digits;
-/// naga parses `f`-suffixed literals with `str::parse::<f32>`).
-pub fn f32_literal(v: f32) -> String {
+/// A WGSL `f32` literal of `v` rounded to f32, that parses back to exactly that f32 (Rust's
+/// shortest round-trip digits; naga parses `f`-suffixed literals with `str::parse::<f32>`).
+/// The one float-literal helper of every template context.
+pub fn f32_literal(v: impl Into<f64>) -> String {
+    let v = v.into() as f32;
     format!("{v:?}f")
 }
 
-/// Renders one template with a serialisable context into a module of `variant`.
+/// Renders one template with a serialisable context into a module of `variant`; the template
+/// declares its bindings with `{{ bindings }}`, written from `bindings`.
 pub fn render_template(
     template: &'static str,
     ctx: &impl Serialize,
@@ -110,9 +136,11 @@ pub fn render_template(
     pass: &'static str,
     entry: &'static str,
     subgroups: bool,
+    bindings: Bindings,
 ) -> Result<Module, CodegenError> {
-    let c =
+    let mut c =
         tera::Context::from_serialize(ctx).map_err(|e| template_error(variant, template, &e))?;
+    c.insert("bindings", &bindings.wgsl());
     let wgsl = tera()
         .render(template, &c)
         .map_err(|e| template_error(variant, template, &e))?;
@@ -121,6 +149,7 @@ pub fn render_template(
         pass,
         entry,
         subgroups,
+        bindings,
         wgsl,
     })
 }
@@ -192,6 +221,7 @@ fn render_sat(v: &SatVariant) -> Result<Vec<Module>, CodegenError> {
         &context(v, "rows", true),
         "rows",
         subgroups,
+        sat_bindings(v, true),
     )?;
     let columns = match v.columns {
         ColumnPass::Tree => render_one(
@@ -199,12 +229,14 @@ fn render_sat(v: &SatVariant) -> Result<Vec<Module>, CodegenError> {
             &context(v, "columns", false),
             "columns",
             subgroups,
+            sat_bindings(v, false),
         )?,
         ColumnPass::Serial => render_one(
             "sat_columns_serial.wgsl.tera",
             &context(v, "columns", false),
             "columns",
             false,
+            sat_bindings(v, false),
         )?,
     };
     Ok(vec![rows, columns])
@@ -220,7 +252,7 @@ pub fn render_copy(inputs: InputSet, storage: Storage) -> Result<Module, Codegen
     };
     let mut ctx = context(&v, "copy", true);
     ctx.name = copy_name(inputs, storage);
-    render_one("copy.wgsl.tera", &ctx, "copy", false)
+    render_one("copy.wgsl.tera", &ctx, "copy", false, sat_bindings(&v, true))
 }
 
 /// Name of the copy kernel for an input set and output kind, e.g. `copy-x1-buf`.

@@ -1,6 +1,7 @@
 //! SSDO-A: variant -> template context -> WGSL, one module per pass: `sample`, and with the
 //! blur on `blur_h` and `blur_v` (the vertical pass composes the output).
 
+use crate::bindings::Bindings;
 use crate::error::CodegenError;
 use crate::render::{Module, render_template};
 use serde::Serialize;
@@ -10,7 +11,7 @@ use ssdo_core::reference_a::{
 };
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::uniforms::UniformBlock;
-use ssdo_core::{AVariant, Rotation};
+use ssdo_core::{APass, AVariant, Rotation};
 
 /// The templates of this method: `(name, text)`.
 pub(crate) const TEMPLATES: &[(&str, &str)] = &[
@@ -42,14 +43,13 @@ struct AContext {
     dist2_floor_fraction: String,
     rotation: &'static str,
     rotations: Vec<String>,
-    blur: bool,
+    blur: u32,
     horizontal: bool,
-    taps: u32,
     weights: Vec<String>,
-    row_texels: u32,
+    output_row_texels: u32,
 }
 
-pub use crate::render::f32_literal;
+use crate::render::f32_literal;
 
 fn vec_literal(v: &[f32]) -> String {
     let parts: Vec<String> = v.iter().map(|&c| f32_literal(c)).collect();
@@ -77,33 +77,56 @@ fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
             .iter()
             .map(|r| vec_literal(r))
             .collect(),
-        blur: v.blur > 0,
+        blur: v.blur,
         horizontal,
-        taps: v.blur,
         weights: blur_weights(v.blur).into_iter().map(f32_literal).collect(),
-        row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
+        output_row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
+    }
+}
+
+/// The bindings of one pass: the G-buffer it reads, the buffer between the passes and, in the
+/// last pass, the albedo and the two padded output rows the host copies into the output.
+pub fn bindings(v: &AVariant, pass: APass) -> Bindings {
+    let outputs = |b: Bindings| {
+        b.texture("albedo")
+            .read_write("out_color", "vec2<u32>")
+            .read_write("out_indirect", "vec2<u32>")
+    };
+    let b = Bindings::new()
+        .uniform("params", "SsdoParams")
+        .texture("nd");
+    match pass {
+        APass::Sample if v.blur > 0 => b.texture("color").read_write("raw", "vec4<f32>").note(
+            "(visibility, irradiance) per pixel, row-major, for the blur passes.",
+        ),
+        APass::Sample => outputs(b.texture("color")),
+        APass::BlurH => b.read("src", "vec4<f32>").read_write("dst", "vec4<f32>"),
+        APass::BlurV => outputs(b.read("src", "vec4<f32>").texture("color")),
     }
 }
 
 /// Renders every pass of an SSDO-A variant that `crate::render` has checked.
 pub(crate) fn render(v: &AVariant) -> Result<Vec<Module>, CodegenError> {
     let name = v.name();
-    let one = |template: &'static str, pass: &'static str, horizontal: bool| {
-        render_template(
-            template,
-            &context(v, pass, horizontal),
-            &name,
-            pass,
-            "main",
-            false,
-        )
-    };
-    let mut out = vec![one("ssdo_a_sample.wgsl.tera", "sample", false)?];
-    if v.blur > 0 {
-        out.push(one("ssdo_a_blur.wgsl.tera", "blur_h", true)?);
-        out.push(one("ssdo_a_blur.wgsl.tera", "blur_v", false)?);
-    }
-    Ok(out)
+    APass::of(v)
+        .iter()
+        .map(|&pass| {
+            let (template, horizontal) = match pass {
+                APass::Sample => ("ssdo_a_sample.wgsl.tera", false),
+                APass::BlurH => ("ssdo_a_blur.wgsl.tera", true),
+                APass::BlurV => ("ssdo_a_blur.wgsl.tera", false),
+            };
+            render_template(
+                template,
+                &context(v, pass.name(), horizontal),
+                &name,
+                pass.name(),
+                "main",
+                false,
+                bindings(v, pass),
+            )
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -1,14 +1,15 @@
 //! SSDO-B: variant -> template context -> WGSL, one module per pass: `prepare`, one `split{j}`
 //! per split level, `shade`. The SAT passes between them are the variant's own SAT modules.
 
+use crate::bindings::{Bindings, StorageFormat};
 use crate::error::CodegenError;
-use crate::render::{Module, render_template};
+use crate::render::{Module, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_b::{MIN_COUNT, SPLIT_MARGIN};
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::uniforms::{SatParams, UniformBlock};
-use ssdo_core::{BVariant, Precision};
+use ssdo_core::{BPass, BVariant, Precision};
 
 /// The templates of this method: `(name, text)`.
 pub(crate) const TEMPLATES: &[(&str, &str)] = &[
@@ -30,57 +31,83 @@ pub(crate) const TEMPLATES: &[(&str, &str)] = &[
     ),
 ];
 
-/// Pass names of the split levels, one per level of the largest layer count.
-const SPLIT_PASSES: [&str; 3] = ["split0", "split1", "split2"];
-// The names cover every level `LAYER_COUNTS` allows (`check_structure` runs before rendering).
-const _: () = assert!(
-    SPLIT_PASSES.len() as u32
-        == ssdo_core::ssdo_b::LAYER_COUNTS[ssdo_core::ssdo_b::LAYER_COUNTS.len() - 1]
-            .trailing_zeros()
-);
-
-/// Binding of the shade pass's first table (after the uniforms, nd, colour, the two outputs
-/// and the mip's normal + depth).
-pub const SHADE_FIRST_TABLE: u32 = 7;
-
-/// Binding of the SAT encoding uniform (`SatParams`), after a pass's tables.
-pub fn sat_binding(first_table: u32, tables: u32) -> u32 {
-    first_table + tables
-}
-
-/// Where a split pass expects its resources: binding 0 = uniforms, 1 = root normal + depth,
-/// 2 = root colour + count, 3 = the masked inputs, then the layer ids, then its tables.
+/// What split level `level` of a variant binds beyond the root inputs and the masked array.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SplitLayout {
-    /// Binding of the per-texel layer ids (a `u32` storage buffer of the mip's size, updated in
-    /// place), present with two split levels or more.
-    pub ids: Option<u32>,
+    /// Whether it binds the per-texel layer ids (a `u32` storage buffer of the mip's size,
+    /// updated in place): with two split levels or more.
+    pub ids: bool,
     /// Whether the split reads the ids (not at level 0: every texel is the root's).
     pub reads_ids: bool,
     /// Whether the split writes the ids (not at the last level: shading needs none).
     pub writes_ids: bool,
-    /// Binding of table 0; tables `0..tables` follow in order.
-    pub first_table: u32,
     /// Tables the split reads: every table built before it.
     pub tables: u32,
 }
 
 /// The layout of split level `level` of a variant.
 pub fn split_layout(v: &BVariant, level: u32) -> SplitLayout {
-    let ids = (v.levels() >= 2).then_some(4);
     SplitLayout {
-        ids,
+        ids: v.levels() >= 2,
         reads_ids: level > 0,
         writes_ids: level + 1 < v.levels(),
-        first_table: if ids.is_some() { 5 } else { 4 },
         tables: 1 << level,
     }
 }
 
-#[derive(Serialize)]
-struct TableBinding {
-    index: u32,
-    binding: u32,
+/// The name of table `t`'s binding (`table{t}`).
+pub fn table_name(t: u32) -> String {
+    format!("table{t}")
+}
+
+/// Adds `tables` tables and the encoding they were built with (`sat`).
+fn with_tables(b: Bindings, elem: &str, tables: u32) -> Bindings {
+    (0..tables)
+        .fold(b, |b, t| b.read(table_name(t), elem))
+        .uniform("sat", "SatParams")
+        .note("The encoding every table was built with (SatPass::params_buffer).")
+}
+
+/// The bindings of one of B's passes.
+pub fn bindings(v: &BVariant, pass: BPass) -> Bindings {
+    let b = Bindings::new().uniform("params", "SsdoParams");
+    let array = true;
+    match pass {
+        BPass::Prepare => b
+            .texture("nd")
+            .when(v.color, |b| {
+                b.texture("color")
+                    .storage_texture("root_color", StorageFormat::Rgba32Float, !array)
+            })
+            .storage_texture("root_nd", StorageFormat::Rgba32Float, !array)
+            .texture("nd0")
+            .note("Full resolution: each texel's position is the average of its block's geometry pixels'."),
+        BPass::Split(level) => {
+            let layout = split_layout(v, level);
+            let b = b
+                .texture("root_nd")
+                .note("The root inputs: position + depth, and colour + 1 (zeros for sky).")
+                .when(v.color, |b| b.texture("root_color"))
+                .storage_texture("masked", StorageFormat::Rgba32Float, array)
+                .note("Slot n: layers 2n, 2n + 1.")
+                .when(layout.ids, |b| {
+                    b.storage("ids", "u32", layout.writes_ids)
+                        .note("Each texel's layer, updated in place.")
+                });
+            with_tables(b, "TableElem", layout.tables)
+        }
+        BPass::Shade => {
+            let b = b
+                .texture("nd0")
+                .texture("color0")
+                .read_write("out_color", "vec2<u32>")
+                .read_write("out_indirect", "vec2<u32>")
+                .texture("nd_mip")
+                .note("The root layer's position + depth at MIP (sky = 0): its depth sizes each texel's box.")
+                .texture("albedo0");
+            with_tables(b, "TableElem", v.tables())
+        }
+    }
 }
 
 /// Table `table` (>= 1) sums heap node `first`; its sibling `second` is `parent` minus it.
@@ -102,31 +129,24 @@ struct BContext {
     precision: &'static str,
     table_elem: &'static str,
     sat_params: String,
-    sat_binding: u32,
-    tables: Vec<TableBinding>,
+    tables: Vec<u32>,
     nodes: u32,
     children: Vec<Child>,
     leaves: Vec<u32>,
     other_nodes: Vec<u32>,
     level: u32,
     first_node: u32,
-    ids: Option<u32>,
-    ids_access: &'static str,
+    ids: bool,
     reads_ids: bool,
     writes_ids: bool,
     split_margin: String,
     min_count: String,
-    row_texels: u32,
+    output_row_texels: u32,
     color: bool,
     white: bool,
 }
 
-/// A WGSL float literal of `v` at the shader's f32 precision.
-fn float(v: f64) -> String {
-    crate::render::f32_literal(v as f32)
-}
-
-fn context(v: &BVariant, tables: u32, first_table: u32) -> BContext {
+fn context(v: &BVariant, tables: u32) -> BContext {
     BContext {
         name: v.name(),
         params: SsdoParams::wgsl(),
@@ -140,13 +160,7 @@ fn context(v: &BVariant, tables: u32, first_table: u32) -> BContext {
             "vec4<f32>"
         },
         sat_params: SatParams::wgsl(),
-        sat_binding: sat_binding(first_table, tables),
-        tables: (0..tables)
-            .map(|index| TableBinding {
-                index,
-                binding: first_table + index,
-            })
-            .collect(),
+        tables: (0..tables).collect(),
         // Tables 0..tables define the heap down to the level below the last table's.
         nodes: (2 * tables).max(1) - 1,
         children: (1..tables)
@@ -161,13 +175,12 @@ fn context(v: &BVariant, tables: u32, first_table: u32) -> BContext {
         other_nodes: Vec::new(),
         level: 0,
         first_node: 0,
-        ids: None,
-        ids_access: "read",
+        ids: false,
         reads_ids: false,
         writes_ids: false,
-        split_margin: float(SPLIT_MARGIN),
-        min_count: float(MIN_COUNT),
-        row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
+        split_margin: f32_literal(SPLIT_MARGIN),
+        min_count: f32_literal(MIN_COUNT),
+        output_row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
         color: v.color,
         white: v.white,
     }
@@ -176,38 +189,30 @@ fn context(v: &BVariant, tables: u32, first_table: u32) -> BContext {
 /// Renders every pass of an SSDO-B variant that `crate::render` has checked.
 pub(crate) fn render(v: &BVariant) -> Result<Vec<Module>, CodegenError> {
     let name = v.name();
-    let one =
-        |template, ctx: &BContext, pass| render_template(template, ctx, &name, pass, "main", false);
-    let mut out = vec![one(
-        "ssdo_b_prepare.wgsl.tera",
-        &context(v, 0, 0),
-        "prepare",
-    )?];
-    for level in 0..v.levels() {
-        let pass = SPLIT_PASSES[level as usize];
-        let layout = split_layout(v, level);
-        let ctx = BContext {
-            level,
-            first_node: (1 << level) - 1,
-            other_nodes: (1 << level..(2 << level) - 1).collect(),
-            ids: layout.ids,
-            ids_access: if layout.writes_ids {
-                "read_write"
-            } else {
-                "read"
-            },
-            reads_ids: layout.reads_ids,
-            writes_ids: layout.writes_ids,
-            ..context(v, layout.tables, layout.first_table)
-        };
-        out.push(one("ssdo_b_split.wgsl.tera", &ctx, pass)?);
-    }
-    out.push(one(
-        "ssdo_b_shade.wgsl.tera",
-        &context(v, v.tables(), SHADE_FIRST_TABLE),
-        "shade",
-    )?);
-    Ok(out)
+    BPass::of(v)
+        .into_iter()
+        .map(|pass| {
+            let (template, ctx) = match pass {
+                BPass::Prepare => ("ssdo_b_prepare.wgsl.tera", context(v, 0)),
+                BPass::Split(level) => {
+                    let layout = split_layout(v, level);
+                    let ctx = BContext {
+                        level,
+                        first_node: (1 << level) - 1,
+                        other_nodes: (1 << level..(2 << level) - 1).collect(),
+                        ids: layout.ids,
+                        reads_ids: layout.reads_ids,
+                        writes_ids: layout.writes_ids,
+                        ..context(v, layout.tables)
+                    };
+                    ("ssdo_b_split.wgsl.tera", ctx)
+                }
+                BPass::Shade => ("ssdo_b_shade.wgsl.tera", context(v, v.tables())),
+            };
+            let bindings = bindings(v, pass);
+            render_template(template, &ctx, &name, pass.name(), "main", false, bindings)
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -233,48 +238,31 @@ mod tests {
             ..Default::default()
         };
         let layout = |level| split_layout(&v, level);
-        assert_eq!(
-            layout(0),
-            SplitLayout {
-                ids: Some(4),
-                reads_ids: false,
-                writes_ids: true,
-                first_table: 5,
-                tables: 1
-            }
-        );
-        assert_eq!(
-            layout(1),
-            SplitLayout {
-                ids: Some(4),
-                reads_ids: true,
-                writes_ids: true,
-                first_table: 5,
-                tables: 2
-            }
-        );
-        assert_eq!(
-            layout(2),
-            SplitLayout {
-                ids: Some(4),
-                reads_ids: true,
-                writes_ids: false,
-                first_table: 5,
-                tables: 4
-            }
-        );
+        let at = |reads_ids, writes_ids, tables| SplitLayout {
+            ids: true,
+            reads_ids,
+            writes_ids,
+            tables,
+        };
+        assert_eq!(layout(0), at(false, true, 1));
+        assert_eq!(layout(1), at(true, true, 2));
+        assert_eq!(layout(2), at(true, false, 4));
+        let split = bindings(&v, BPass::Split(2));
+        assert_eq!(split.index("ids"), Some(4));
+        assert_eq!(split.index("table3"), Some(8));
+        assert_eq!(split.index("sat"), Some(9));
         let v = BVariant {
             layers: 2,
             ..Default::default()
         };
         let none = SplitLayout {
-            ids: None,
+            ids: false,
             reads_ids: false,
             writes_ids: false,
-            first_table: 4,
             tables: 1,
         };
         assert_eq!(split_layout(&v, 0), none);
+        assert_eq!(bindings(&v, BPass::Split(0)).index("ids"), None);
     }
 
     #[test]

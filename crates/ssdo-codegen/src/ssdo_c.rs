@@ -1,10 +1,11 @@
 //! SSDO-C: variant -> template context -> WGSL, one module per pass: `blur_h` and `blur_v`
 //! (the aware Gaussian over mip `m`, along x then y) and `shade` (StatVO at full resolution).
 
+use crate::bindings::Bindings;
 use crate::error::CodegenError;
-use crate::render::{Module, render_template};
+use crate::render::{Module, f32_literal, render_template};
 use serde::Serialize;
-use ssdo_core::CVariant;
+use ssdo_core::{CPass, CVariant};
 use ssdo_core::SsdoParams;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_c::{
@@ -39,9 +40,14 @@ pub const SHADE_ROWS: u32 = 4;
 /// ssdo-core.
 pub use ssdo_core::image_pass::ROW_WORKGROUP;
 
-/// The workgroup of each pass in dispatch order: `blur_h`'s invocations walk along rows and
-/// keep [`IMAGE_WORKGROUP`] (a row-long workgroup measured no faster there).
-pub const PASS_WORKGROUPS: [[u32; 2]; 3] = [IMAGE_WORKGROUP, ROW_WORKGROUP, ROW_WORKGROUP];
+/// The workgroup of a pass: `blur_h`'s invocations walk along rows and keep
+/// [`IMAGE_WORKGROUP`] (a row-long workgroup measured no faster there).
+pub const fn workgroup(pass: CPass) -> [u32; 2] {
+    match pass {
+        CPass::BlurH => IMAGE_WORKGROUP,
+        CPass::BlurV | CPass::Shade => ROW_WORKGROUP,
+    }
+}
 
 /// Texels each blur invocation averages along the blur's axis, sliding one window of `kernel`
 /// texels: a source texel is loaded `(BLUR_RUN + kernel - 1) / BLUR_RUN` times instead of
@@ -106,68 +112,92 @@ struct CContext {
     wg_y: u32,
     mip: u32,
     kernel: u32,
-    half: u32,
+    half_kernel: u32,
     horizontal: bool,
     axis: &'static str,
-    run: u32,
+    blur_run: u32,
     taps: Vec<Tap>,
     footprint_half_px: String,
     upsample_depth_cut: String,
     max_stride: String,
     full_coverage: String,
     edge_fix: bool,
-    column: u32,
+    shade_rows: u32,
     rows: Vec<i64>,
     nearest: Vec<u32>,
     pixels: Vec<ColumnPixel>,
-    row_texels: u32,
+    output_row_texels: u32,
     min_depth_scale: String,
     min_normal_length: String,
     color: bool,
     white: bool,
 }
 
-/// An f32 WGSL literal of `x`: the shortest text that reads back as the same f32.
-fn literal(x: f64) -> String {
-    crate::render::f32_literal(x as f32)
+/// The bindings of one pass: the G-buffer mip and the buffers between the passes; the
+/// shading adds the full-resolution G-buffer and the two padded output rows.
+pub fn bindings(pass: CPass) -> Bindings {
+    let b = Bindings::new().uniform("params", "SsdoParams");
+    match pass {
+        CPass::BlurH => b
+            .texture("src_nd")
+            .texture("src_color")
+            .read_write("dst", "Avg"),
+        CPass::BlurV => b
+            .read("src", "Avg")
+            .read_write("dst_color", "vec4<f32>")
+            .read_write("dst_depth", "vec4<f32>")
+            .texture("stride_nd")
+            .note("The G-buffer's normal + depth at the mip: its depth sets the tap stride, as in the x pass."),
+        CPass::Shade => b
+            .texture("nd0")
+            .texture("color0")
+            .read("blurred_color", "vec4<f32>")
+            .read("blurred_depth", "vec4<f32>")
+            .note("Per texel: the average view-space x, y, the average depth mu and the texel's coverage.")
+            .read_write("out_color", "vec2<u32>")
+            .note("The outputs, row by row with rows of `pitch()` texels, copied into the output textures.")
+            .read_write("out_indirect", "vec2<u32>")
+            .texture("albedo0"),
+    }
 }
 
-fn context(v: &CVariant, index: usize, pass: &'static str, horizontal: bool) -> CContext {
+fn context(v: &CVariant, pass: CPass) -> CContext {
     let half = v.kernel / 2;
-    let [wg_x, wg_y] = PASS_WORKGROUPS[index];
+    let [wg_x, wg_y] = workgroup(pass);
+    let horizontal = pass == CPass::BlurH;
     CContext {
         name: v.name(),
-        pass,
+        pass: pass.name(),
         params: SsdoParams::wgsl(),
         wg_x,
         wg_y,
         mip: v.mip,
         kernel: v.kernel,
-        half,
+        half_kernel: half,
         horizontal,
         axis: if horizontal { "1, 0" } else { "0, 1" },
-        run: BLUR_RUN,
+        blur_run: BLUR_RUN,
         taps: spatial_weights(v.kernel)
             .into_iter()
             .enumerate()
             .map(|(index, g)| Tap {
                 index,
                 offset: index as i64 - half as i64,
-                weight: literal(g),
+                weight: f32_literal(g),
             })
             .collect(),
-        footprint_half_px: literal(footprint_half_px(v)),
-        upsample_depth_cut: literal(UPSAMPLE_DEPTH_CUT),
-        max_stride: literal(MAX_STRIDE as f64),
-        full_coverage: literal(FULL_COVERAGE as f64),
+        footprint_half_px: f32_literal(footprint_half_px(v)),
+        upsample_depth_cut: f32_literal(UPSAMPLE_DEPTH_CUT),
+        max_stride: f32_literal(MAX_STRIDE as f64),
+        full_coverage: f32_literal(FULL_COVERAGE as f64),
         edge_fix: v.edge_fix,
-        column: SHADE_ROWS,
+        shade_rows: SHADE_ROWS,
         rows: (0..column_pixels(v.mip).last().map_or(0, |p| p.start) + 2).collect(),
         nearest: column_nearest(v.mip),
         pixels: column_pixels(v.mip),
-        row_texels: OUTPUT_ROW_TEXELS,
-        min_depth_scale: literal(MIN_DEPTH_SCALE),
-        min_normal_length: literal(MIN_NORMAL_LENGTH),
+        output_row_texels: OUTPUT_ROW_TEXELS,
+        min_depth_scale: f32_literal(MIN_DEPTH_SCALE),
+        min_normal_length: f32_literal(MIN_NORMAL_LENGTH),
         color: v.color,
         white: v.white,
     }
@@ -177,29 +207,17 @@ fn context(v: &CVariant, index: usize, pass: &'static str, horizontal: bool) -> 
 /// `blur_h`, `blur_v`, `shade`.
 pub(crate) fn render(v: &CVariant) -> Result<Vec<Module>, CodegenError> {
     let name = v.name();
-    let blur = |index: usize, pass: &'static str, horizontal: bool| {
-        render_template(
-            "ssdo_c_blur.wgsl.tera",
-            &context(v, index, pass, horizontal),
-            &name,
-            pass,
-            "main",
-            false,
-        )
-    };
-    let shade = render_template(
-        "ssdo_c_shade.wgsl.tera",
-        &context(v, 2, "shade", false),
-        &name,
-        "shade",
-        "main",
-        false,
-    )?;
-    Ok(vec![
-        blur(0, "blur_h", true)?,
-        blur(1, "blur_v", false)?,
-        shade,
-    ])
+    CPass::of(v)
+        .iter()
+        .map(|&pass| {
+            let template = match pass {
+                CPass::BlurH | CPass::BlurV => "ssdo_c_blur.wgsl.tera",
+                CPass::Shade => "ssdo_c_shade.wgsl.tera",
+            };
+            let ctx = context(v, pass);
+            render_template(template, &ctx, &name, pass.name(), "main", false, bindings(pass))
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -262,7 +280,7 @@ mod tests {
             ..CVariant::default()
         };
         let m = render(&v).unwrap();
-        assert!(m[0].wgsl.contains("const TAPS: i32 = 7;"), "{}", m[0].wgsl);
+        assert!(m[0].wgsl.contains("const KERNEL: i32 = 7;"), "{}", m[0].wgsl);
         // The x pass reads the G-buffer; the y pass reads only the stride's depth from it.
         assert!(m[0].wgsl.contains("textureLoad(src_nd") && !m[1].wgsl.contains("src_nd"));
         assert!(m[1].wgsl.contains("textureLoad(stride_nd"));
@@ -288,7 +306,7 @@ mod tests {
         // The weights are the f64 reference's, symmetric, and the centre is no tap.
         let w = spatial_weights(7);
         for (offset, g) in [(-1, w[2]), (1, w[4])] {
-            let tap = format!("c, {offset}, stride, {}, bounds);", literal(g));
+            let tap = format!("c, {offset}, stride, {}, bounds);", f32_literal(g));
             assert!(m[0].wgsl.contains(&tap), "{tap}");
         }
         // The planner's forms: no colour accumulated, the tint a constant.

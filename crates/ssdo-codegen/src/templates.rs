@@ -9,10 +9,6 @@ const SOURCES: &[(&str, &str)] = &[
         include_str!("../../../templates/sat/header.wgsl"),
     ),
     (
-        "sat/sources.wgsl",
-        include_str!("../../../templates/sat/sources.wgsl"),
-    ),
-    (
         "sat/to_elem.wgsl",
         include_str!("../../../templates/sat/to_elem.wgsl"),
     ),

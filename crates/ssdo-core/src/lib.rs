@@ -1,6 +1,7 @@
 //! Vocabulary of the SSDO toolkit: the variant space, its constraints, device limits and
 //! CPU f64 references. No GPU dependency: everything here runs and tests on any machine.
 
+pub mod cases;
 pub mod error;
 pub mod features;
 pub mod gbuffer;
@@ -8,6 +9,7 @@ pub mod image_pass;
 pub mod limits;
 pub mod method;
 pub mod output;
+pub mod passes;
 pub mod plan;
 pub mod profile;
 pub mod projection;
@@ -34,6 +36,7 @@ pub use error::{ParseError, Refusal};
 pub use limits::DeviceLimits;
 pub use method::Method;
 pub use output::{Bounds, MethodOutput, OutputError};
+pub use passes::{APass, BPass, CPass, SatLines};
 pub use profile::{Profile, ProfileEntry};
 pub use projection::Projection;
 pub use region::Region;

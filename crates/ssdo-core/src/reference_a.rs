@@ -313,15 +313,22 @@ pub fn compose(params: &SsdoParams, data: &GBufferData, raw: &[Raw]) -> MethodOu
     }
 }
 
-/// SSDO-A of one variant over a G-buffer (level 0 and the albedo; mips are not read).
-pub fn reference(params: &SsdoParams, data: &GBufferData, v: &AVariant) -> MethodOutput {
+/// SSDO-A of one variant over a G-buffer (level 0 and the albedo; mips are not read) with
+/// the frame's uniforms: the same shape as every method's reference. Refuses variants that
+/// break the space's rules.
+pub fn reference(
+    data: &GBufferData,
+    params: &SsdoParams,
+    v: &AVariant,
+) -> Result<MethodOutput, crate::Refusal> {
+    v.check_structure()?;
     let l0 = &data.levels[0];
     let mut raw = sample_pass(params, l0, v);
     if v.blur > 0 {
         raw = blur_pass(params, l0, &raw, v.blur, true);
         raw = blur_pass(params, l0, &raw, v.blur, false);
     }
-    compose(params, data, &raw)
+    Ok(compose(params, data, &raw))
 }
 
 /// The projection the uniforms describe.
@@ -370,7 +377,7 @@ mod tests {
                     blur: 0,
                 },
             ] {
-                let out = reference(&p, &data, &v);
+                let out = reference(&data, &p, &v).unwrap();
                 crate::gbuffer::assert_hostile_output(&out, &data, &format!("{w}x{h} {v}"));
             }
         }
@@ -488,7 +495,7 @@ mod tests {
                     rotation,
                     blur,
                 };
-                let out = reference(&p, &data, &v);
+                let out = reference(&data, &p, &v).unwrap();
                 for (c, i) in out.color.iter().zip(&out.indirect) {
                     assert_eq!(c[3], 1.0, "{v}");
                     assert!((c[0] - 0.8).abs() < 1e-6 && i[0] == 0.0, "{v}: {c:?} {i:?}");
@@ -516,7 +523,7 @@ mod tests {
             rotation: Rotation::Interleaved4,
             blur: 0,
         };
-        let out = reference(&p, &data, &v);
+        let out = reference(&data, &p, &v).unwrap();
         let at = |x: u32, y: u32| (y * w + x) as usize;
         let near_wall = out.color[at(w / 2 - 1, h / 2)];
         let far = out.color[at(1, h / 2)];
@@ -542,14 +549,11 @@ mod tests {
         }
         let p = params(40, 30);
         for blur in [0, 9] {
-            let out = reference(
-                &p,
-                &data,
-                &AVariant {
-                    blur,
-                    ..Default::default()
-                },
-            );
+            let v = AVariant {
+                blur,
+                ..Default::default()
+            };
+            let out = reference(&data, &p, &v).unwrap();
             let l = &data.levels[0];
             for i in 0..out.color.len() {
                 assert!(

@@ -373,7 +373,7 @@ fn without_colour(v: &BVariant, params: &SsdoParams, root: Sums) -> Sums {
 
 /// SSDO-B on a G-buffer (all levels, as read back from the GPU) with the frame's uniforms.
 /// Refuses variants that break the space's rules and G-buffers without level `v.mip`.
-pub fn ssdo_b(
+pub fn reference(
     data: &GBufferData,
     params: &SsdoParams,
     v: &BVariant,
@@ -504,7 +504,7 @@ mod tests {
                         mip,
                         ..Default::default()
                     };
-                    let out = ssdo_b(&data, &p, &v).unwrap();
+                    let out = reference(&data, &p, &v).unwrap();
                     let what = format!("{w}x{h} {}", v.name());
                     crate::gbuffer::assert_hostile_output(&out, &data, &what);
                 }
@@ -601,7 +601,7 @@ mod tests {
                 layers,
                 ..Default::default()
             };
-            let out = ssdo_b(&data, &params(w, h), &v).unwrap();
+            let out = reference(&data, &params(w, h), &v).unwrap();
             assert!(
                 out.color.iter().all(|c| (c[3] - 1.0).abs() < 1e-6),
                 "layers {layers}"
@@ -619,7 +619,7 @@ mod tests {
                 ..SsdoSettings::default()
             };
             let p = SsdoParams::new(&synthetic_frame(w, h), &s);
-            let out = ssdo_b(&data, &p, &BVariant::default()).unwrap();
+            let out = reference(&data, &p, &BVariant::default()).unwrap();
             out.color.iter().map(|c| c[3]).fold(1.0f32, f32::min)
         };
         let (along_normal, along_view) = (darkest(1.0), darkest(0.0));
@@ -653,7 +653,7 @@ mod tests {
                 mip,
                 ..Default::default()
             };
-            let out = ssdo_b(&data, &params(w, h), &v).unwrap();
+            let out = reference(&data, &params(w, h), &v).unwrap();
             assert!(
                 out.color
                     .iter()
@@ -668,7 +668,7 @@ mod tests {
         }
         // A synthetic scene has creases: some pixels lose visibility.
         let clean = synthetic(w, h, 9).with_reference_mips(2);
-        let out = ssdo_b(&clean, &params(w, h), &BVariant::default()).unwrap();
+        let out = reference(&clean, &params(w, h), &BVariant::default()).unwrap();
         assert!(out.color.iter().any(|c| c[3] < 0.95));
     }
 
@@ -679,14 +679,14 @@ mod tests {
             mip: 1,
             ..Default::default()
         };
-        assert_eq!(ssdo_b(&data, &params(16, 8), &v).unwrap_err().knob, "mip");
+        assert_eq!(reference(&data, &params(16, 8), &v).unwrap_err().knob, "mip");
         let v = BVariant {
             layers: 3,
             mip: 0,
             ..Default::default()
         };
         assert_eq!(
-            ssdo_b(&data, &params(16, 8), &v).unwrap_err().knob,
+            reference(&data, &params(16, 8), &v).unwrap_err().knob,
             "layers"
         );
     }

@@ -347,7 +347,7 @@ fn nearest_color_d(
 
 /// SSDO-C of a G-buffer (all levels, as read back from the GPU) with a frame's uniforms.
 /// Refused as [`blur`] is.
-pub fn ssdo_c(
+pub fn reference(
     data: &GBufferData,
     params: &SsdoParams,
     v: &CVariant,
@@ -450,7 +450,7 @@ mod tests {
             ] {
                 let p = SsdoParams::new(&synthetic_frame(w, h), &settings);
                 for v in CVariant::space() {
-                    let out = ssdo_c(&data, &p, &v).unwrap();
+                    let out = reference(&data, &p, &v).unwrap();
                     crate::gbuffer::assert_hostile_output(&out, &data, &format!("{w}x{h} {v}"));
                 }
             }
@@ -466,7 +466,7 @@ mod tests {
         let mut settings = SsdoSettings::default();
         let darkest = |s: &SsdoSettings| {
             let p = SsdoParams::new(&synthetic_frame(w, h), s);
-            let out = ssdo_c(&data, &p, &CVariant::default()).unwrap();
+            let out = reference(&data, &p, &CVariant::default()).unwrap();
             out.color.iter().map(|c| c[3]).fold(1.0f32, f32::min)
         };
         settings.normal_frame = 1.0;
@@ -523,7 +523,7 @@ mod tests {
         let (w, h) = (24, 16);
         let p = params(w, h);
         for v in CVariant::space() {
-            let out = ssdo_c(&wall(w, h, 4.0), &p, &v).unwrap();
+            let out = reference(&wall(w, h, 4.0), &p, &v).unwrap();
             for (c, ind) in out.color.iter().zip(&out.indirect) {
                 assert!((c[3] - 1.0).abs() < 1e-6, "{v}: visibility {}", c[3]);
                 assert!(
@@ -630,7 +630,7 @@ mod tests {
         let g = g.with_reference_mips(2);
         let p = params(w, h);
         for v in CVariant::space() {
-            let out = ssdo_c(&g, &p, &v).unwrap();
+            let out = reference(&g, &p, &v).unwrap();
             assert!(
                 out.color
                     .iter()
@@ -657,13 +657,13 @@ mod tests {
             mip: 1,
             ..CVariant::default()
         };
-        let r = ssdo_c(&g, &params(8, 8), &m1).unwrap_err();
+        let r = reference(&g, &params(8, 8), &m1).unwrap_err();
         assert_eq!(r.knob, "mip");
         let mut g = g.with_reference_mips(1);
         g.levels[1].nd.pop();
-        let r = ssdo_c(&g, &params(8, 8), &m1).unwrap_err();
+        let r = reference(&g, &params(8, 8), &m1).unwrap_err();
         assert_eq!(r.knob, "G-buffer level");
         let bad = CVariant { kernel: 4, ..m1 };
-        assert_eq!(ssdo_c(&g, &params(8, 8), &bad).unwrap_err().knob, "kernel");
+        assert_eq!(reference(&g, &params(8, 8), &bad).unwrap_err().knob, "kernel");
     }
 }

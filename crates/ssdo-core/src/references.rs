@@ -12,9 +12,9 @@ pub fn run(
     params: &SsdoParams,
 ) -> Option<Result<MethodOutput, Refusal>> {
     match variant {
-        Variant::A(v) => Some(Ok(crate::reference_a::reference(params, data, v))),
-        Variant::B(v) => Some(crate::reference_b::ssdo_b(data, params, v)),
-        Variant::C(v) => Some(crate::reference_c::ssdo_c(data, params, v)),
+        Variant::A(v) => Some(crate::reference_a::reference(data, params, v)),
+        Variant::B(v) => Some(crate::reference_b::reference(data, params, v)),
+        Variant::C(v) => Some(crate::reference_c::reference(data, params, v)),
         Variant::Sat(_) => None,
     }
 }

@@ -1,4 +1,5 @@
-//! The knob space: every variant worth generating, and the curated set shipped in `shaders/`.
+//! The knob space: every variant worth generating (the curated set shipped in `shaders/` is
+//! the `shaders` rows of the case files, `crate::cases`).
 
 use crate::sat::{
     BankPadding, ColumnPass, InputSet, LOG_BANKS, MAX_TILE, MIN_TILE, PER_INVOCATION, Precision,
@@ -114,109 +115,6 @@ pub fn planned() -> Vec<Variant> {
     out
 }
 
-/// The curated method variants: each method's default preset, plus the layer counts the
-/// pictures compare (B with 1 layer shows StatVO's halos) and the blur-free A.
-pub fn curated_methods() -> Vec<Variant> {
-    use crate::ssdo_a::AVariant;
-    use crate::ssdo_b::BVariant;
-    use crate::ssdo_c::CVariant;
-    vec![
-        Variant::A(AVariant::default()),
-        Variant::A(AVariant {
-            blur: 0,
-            ..AVariant::default()
-        }),
-        Variant::B(BVariant::default()),
-        Variant::B(BVariant {
-            layers: 1,
-            ..BVariant::default()
-        }),
-        Variant::C(CVariant::default()),
-        // What the planner makes of the defaults for a grey scene under a white sun.
-        Variant::B(BVariant {
-            color: false,
-            white: true,
-            sat: SatVariant {
-                inputs: InputSet::One,
-                ..BVariant::default().sat
-            },
-            ..BVariant::default()
-        }),
-        Variant::C(CVariant {
-            color: false,
-            white: true,
-            ..CVariant::default()
-        }),
-    ]
-}
-
-/// The curated set written to `shaders/`: the default, the paper's configuration (fixed and
-/// as its code ran), and the variants that won somewhere, in each precision mode.
-pub fn curated() -> Vec<Variant> {
-    let base = SatVariant::default();
-    let mut out = Vec::new();
-    let shapes = [
-        // The default: portable (fits WebGPU's default limits).
-        base,
-        // The paper's scheme: Blelloch, 2 per invocation, tile 512, padded, tree columns.
-        SatVariant {
-            tile: 512,
-            per_invocation: 2,
-            scan: ScanAlgorithm::Blelloch,
-            padding: BankPadding::Gems { log_banks: 4 },
-            columns: ColumnPass::Tree,
-            ..base
-        },
-        // The paper's code as it ran: its padding macro evaluated to zero.
-        SatVariant {
-            tile: 512,
-            per_invocation: 2,
-            scan: ScanAlgorithm::Blelloch,
-            padding: BankPadding::None,
-            columns: ColumnPass::Tree,
-            ..base
-        },
-        // Raking: workgroup memory independent of elements per invocation; wide tiles.
-        SatVariant {
-            tile: 1024,
-            per_invocation: 4,
-            scan: ScanAlgorithm::Raking,
-            ..base
-        },
-        SatVariant {
-            tile: 4096,
-            per_invocation: 8,
-            scan: ScanAlgorithm::Raking,
-            ..base
-        },
-        // Subgroup scan where the device has subgroups.
-        SatVariant {
-            tile: 1024,
-            per_invocation: 4,
-            scan: ScanAlgorithm::Subgroup,
-            ..base
-        },
-        // Texture output: no storage-binding size limit (4096x4096 and beyond).
-        SatVariant {
-            storage: Storage::Texture,
-            ..base
-        },
-    ];
-    for shape in shapes {
-        for precision in Precision::ALL {
-            for inputs in [InputSet::One, InputSet::Two] {
-                out.push(Variant::Sat(SatVariant {
-                    precision,
-                    inputs,
-                    ..shape
-                }));
-            }
-        }
-    }
-    out.extend(curated_methods());
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -237,15 +135,5 @@ mod tests {
             fits < all.len(),
             "some variants must be refused by lavapipe's limits"
         );
-    }
-
-    #[test]
-    fn curated_variants_are_structurally_valid_and_unique() {
-        let c = curated();
-        let names: HashSet<String> = c.iter().map(|v| v.name()).collect();
-        assert_eq!(names.len(), c.len());
-        for v in &c {
-            v.check_structure().unwrap();
-        }
     }
 }

@@ -3,7 +3,8 @@
 
 use crate::context::GpuContext;
 use crate::error::GpuError;
-use crate::sat::{array_view, bind_group, params, params_buffer, pipeline, storage_array};
+use crate::sat::{array_view, bind_group, params, params_buffer, storage_array};
+use crate::util::Pipeline;
 use crate::timer::Timer;
 use ssdo_codegen::render_copy;
 use ssdo_core::{InputSet, Storage};
@@ -18,7 +19,7 @@ enum Output {
 pub struct CopyPass {
     width: u32,
     height: u32,
-    pipeline: wgpu::ComputePipeline,
+    pipeline: Pipeline,
     bind: wgpu::BindGroup,
     _output: Output,
 }
@@ -61,8 +62,11 @@ impl CopyPass {
                 Output::Buffer(b) => b.as_entire_binding(),
                 Output::Texture(v) => wgpu::BindingResource::TextureView(v),
             };
-            let pipeline = pipeline(ctx, "ssdo copy", &module.wgsl);
-            let bind = bind_group(ctx, &pipeline, &params, dst, inputs);
+            let pipeline = Pipeline::new(ctx, "ssdo copy", &module);
+            let srcs: Vec<(&str, &wgpu::TextureView)> =
+                ["src0", "src1"].into_iter().zip(inputs.iter().copied()).collect();
+            let texture = storage == Storage::Texture;
+            let bind = bind_group(ctx, &pipeline, &params, dst, texture, &srcs);
             CopyPass {
                 width,
                 height,
@@ -79,7 +83,7 @@ impl CopyPass {
             label: Some("ssdo copy"),
             timestamp_writes: timer.map(|(t, pair)| t.writes(pair)),
         });
-        pass.set_pipeline(&self.pipeline);
+        pass.set_pipeline(self.pipeline.raw());
         pass.set_bind_group(0, &self.bind, &[]);
         pass.dispatch_workgroups(self.width.div_ceil(64), self.height, 1);
     }

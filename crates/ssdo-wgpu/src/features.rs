@@ -6,13 +6,13 @@ use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::gbuffer::GBufferViews;
 use crate::timer::Timer;
-use crate::util::{bind_group, compute_pipeline, dispatch};
+use crate::util::{Pipeline, dispatch};
 use ssdo_core::SsdoParams;
 use ssdo_core::features::{SceneFeatures, TILE_WORDS, tile_grid};
 
 /// The reduction, compiled and bound to one G-buffer.
 pub struct FeaturesPass {
-    pipeline: wgpu::ComputePipeline,
+    pipeline: Pipeline,
     bind: wgpu::BindGroup,
     records: wgpu::Buffer,
     params: wgpu::Buffer,
@@ -25,7 +25,7 @@ impl FeaturesPass {
         let module = ssdo_codegen::render_features()?;
         let tiles = tile_grid(gbuffer.width, gbuffer.height);
         ctx.scoped("creating the features pass", || {
-            let pipeline = compute_pipeline(ctx, "ssdo features", &module.wgsl);
+            let pipeline = Pipeline::new(ctx, "ssdo features", &module);
             let records = ctx.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("ssdo feature records"),
                 size: Self::bytes(tiles),
@@ -35,16 +35,14 @@ impl FeaturesPass {
             let params =
                 crate::util::uniform_buffer(ctx, "ssdo features params", &SsdoParams::default());
             use wgpu::BindingResource::TextureView as Tex;
-            let bind = bind_group(
+            let bind = pipeline.bind(
                 ctx,
-                "ssdo features",
-                &pipeline,
                 &[
-                    Tex(&gbuffer.nd[0]),
-                    Tex(&gbuffer.albedo),
-                    Tex(&gbuffer.color[0]),
-                    records.as_entire_binding(),
-                    params.as_entire_binding(),
+                    ("nd", Tex(&gbuffer.nd[0])),
+                    ("albedo", Tex(&gbuffer.albedo)),
+                    ("color", Tex(&gbuffer.color[0])),
+                    ("records", records.as_entire_binding()),
+                    ("params", params.as_entire_binding()),
                 ],
             );
             FeaturesPass {
@@ -72,7 +70,7 @@ impl FeaturesPass {
         dispatch(
             encoder,
             "ssdo features",
-            &self.pipeline,
+            self.pipeline.raw(),
             &self.bind,
             groups,
             timer,

@@ -5,7 +5,7 @@ use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::readback::{read_rgba8, read_rgba16f, read_rgba32f};
 use crate::texture::check_dimensions;
-use crate::util::{bind_group, compute_pipeline, dispatch, level_view};
+use crate::util::{Pipeline, dispatch, level_view};
 use ssdo_codegen::render_mip;
 use ssdo_core::gbuffer::{GBufferData, GBufferLevel};
 use ssdo_core::image_pass::{MAX_MIP, image_groups, mip_size};
@@ -52,7 +52,7 @@ pub struct GBuffer {
     /// Depth attachment of the raster pass.
     pub depth: wgpu::Texture,
     views: GBufferViews,
-    mip_pipeline: wgpu::ComputePipeline,
+    mip_pipeline: Pipeline,
     mip_binds: Vec<wgpu::BindGroup>,
 }
 
@@ -131,19 +131,18 @@ impl GBuffer {
                 color: (0..levels).map(|k| level_view(&color, k)).collect(),
                 albedo: albedo.create_view(&Default::default()),
             };
-            let mip_pipeline = compute_pipeline(ctx, "ssdo gbuffer mip", &module.wgsl);
+            let mip_pipeline = Pipeline::new(ctx, "ssdo gbuffer mip", &module);
             let mip_binds = (1..levels)
                 .map(|k| {
                     let k = k as usize;
-                    bind_group(
+                    use wgpu::BindingResource::TextureView as Tex;
+                    mip_pipeline.bind(
                         ctx,
-                        "ssdo gbuffer mip",
-                        &mip_pipeline,
                         &[
-                            wgpu::BindingResource::TextureView(&views.nd[k - 1]),
-                            wgpu::BindingResource::TextureView(&views.color[k - 1]),
-                            wgpu::BindingResource::TextureView(&views.nd[k]),
-                            wgpu::BindingResource::TextureView(&views.color[k]),
+                            ("src_nd", Tex(&views.nd[k - 1])),
+                            ("src_color", Tex(&views.color[k - 1])),
+                            ("dst_nd", Tex(&views.nd[k])),
+                            ("dst_color", Tex(&views.color[k])),
                         ],
                     )
                 })
@@ -188,7 +187,7 @@ impl GBuffer {
             dispatch(
                 encoder,
                 "ssdo gbuffer mip",
-                &self.mip_pipeline,
+                self.mip_pipeline.raw(),
                 bind,
                 image_groups(w, h),
                 timer.map(|(t, first)| (t, first + i as u32)),

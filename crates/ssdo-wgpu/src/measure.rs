@@ -12,7 +12,7 @@ use ssdo_core::reference::{
     random_texels,
 };
 use ssdo_core::sat::DEFAULT_OFFSET;
-use ssdo_core::{Precision, SatVariant};
+use ssdo_core::{Precision, SatLines, SatVariant};
 use std::time::Instant;
 
 /// Median and spread of repeated timings, in milliseconds.
@@ -226,15 +226,17 @@ pub fn measure(
     // drivers (lavapipe) write a pass's end timestamp before its work is done unless the
     // work is waited for, so each submission is also timed on the wall clock and the
     // timestamps are used only when they account for at least half of it.
-    let mut samples: [Vec<f64>; 3] = Default::default(); // copy, rows, columns
+    // The kernels timed, in the order of `samples`: the copy, then the SAT's passes.
+    const KERNELS: [Option<SatLines>; 3] = [None, Some(SatLines::Rows), Some(SatLines::Columns)];
+    let mut samples: [Vec<f64>; 3] = Default::default();
     let mut walls: [Vec<f64>; 3] = Default::default();
     for run in 0..opts.warmup + opts.repeats.max(1) {
         for step in 0..3 {
             let which = (step + run) % 3;
             let pair = timer.as_ref().map(|t| (t, which as u32));
-            let (wall, ns) = submit_timed(ctx, timer.as_ref(), |enc| match which {
-                0 => copy.encode(enc, pair),
-                i => sat.encode_pass(enc, i as u32 - 1, pair),
+            let (wall, ns) = submit_timed(ctx, timer.as_ref(), |enc| match KERNELS[which] {
+                None => copy.encode(enc, pair),
+                Some(pass) => sat.encode_pass(enc, pass, pair),
             })?;
             if run >= opts.warmup {
                 walls[which].push(wall);

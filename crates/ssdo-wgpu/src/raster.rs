@@ -4,7 +4,7 @@
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::gbuffer::{ALBEDO_FORMAT, COLOR_FORMAT, DEPTH_FORMAT, GBuffer, ND_FORMAT};
-use crate::util::uniform_buffer;
+use crate::util::{bind_by_name, bind_group_layout, uniform_buffer};
 use glam::Vec3;
 use ssdo_codegen::render_gbuffer;
 use ssdo_core::uniforms::RasterParams;
@@ -113,11 +113,21 @@ impl SceneRaster {
                     write_mask: wgpu::ColorWrites::ALL,
                 })
             };
+            let stages = wgpu::ShaderStages::VERTEX_FRAGMENT;
+            let bind_layout =
+                bind_group_layout(ctx, "ssdo gbuffer raster", &module.bindings, stages);
+            let layout = ctx
+                .device
+                .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("ssdo gbuffer raster"),
+                    bind_group_layouts: &[Some(&bind_layout)],
+                    immediate_size: 0,
+                });
             let pipeline = ctx
                 .device
                 .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                     label: Some("ssdo gbuffer raster"),
-                    layout: None,
+                    layout: Some(&layout),
                     vertex: wgpu::VertexState {
                         module: &shader,
                         entry_point: Some("vs_main"),
@@ -168,14 +178,13 @@ impl SceneRaster {
                     usage: wgpu::BufferUsages::INDEX,
                 });
             let params = uniform_buffer(ctx, "ssdo raster params", &RasterParams::default());
-            let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("ssdo raster"),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: params.as_entire_binding(),
-                }],
-            });
+            let bind = bind_by_name(
+                ctx,
+                "ssdo raster",
+                &bind_layout,
+                &module.bindings,
+                &[("frame", params.as_entire_binding())],
+            );
             SceneRaster {
                 pipeline,
                 vertices,

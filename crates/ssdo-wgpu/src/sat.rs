@@ -5,12 +5,14 @@
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::timer::Timer;
+use crate::util::Pipeline;
 use ssdo_codegen::render;
 pub use ssdo_core::sat::Encoding;
 use ssdo_core::sat::{ELEMENT_BYTES, FIXED_SCALE, SERIAL_COLUMN_GROUP};
 use ssdo_core::uniforms::SatParams;
 use ssdo_core::{
-    ColumnPass, DeviceLimits, Precision, Region, SatVariant, ScanAlgorithm, Storage, Variant,
+    ColumnPass, DeviceLimits, Precision, Region, SatLines, SatVariant, ScanAlgorithm, Storage,
+    Variant,
 };
 use std::cell::Cell;
 
@@ -22,8 +24,8 @@ pub struct SatPass {
     /// The window of the inputs the next build covers (the whole input unless set).
     window: Cell<Region>,
     table: Table,
-    rows: (wgpu::ComputePipeline, wgpu::BindGroup),
-    columns: (wgpu::ComputePipeline, wgpu::BindGroup),
+    rows: (Pipeline, wgpu::BindGroup),
+    columns: (Pipeline, wgpu::BindGroup),
     params: wgpu::Buffer,
 }
 
@@ -126,37 +128,26 @@ pub fn check_size(
     Ok(())
 }
 
-pub(crate) use crate::util::compute_pipeline as pipeline;
-
-/// The bind group every SAT-family shader uses: params at 0, the output at 1, sources from 2.
+/// The bind group every SAT-family shader uses, by binding name: `params`, the output (`dst`
+/// for a texture, `table` for a buffer) and the sources (`src0`, `src1` for a row pass and
+/// the copy kernel, `mid` for a texture table's column pass).
 pub(crate) fn bind_group(
     ctx: &GpuContext,
-    pipeline: &wgpu::ComputePipeline,
+    pipeline: &Pipeline,
     params: &wgpu::Buffer,
     dst: wgpu::BindingResource<'_>,
-    srcs: &[&wgpu::TextureView],
+    texture_output: bool,
+    srcs: &[(&str, &wgpu::TextureView)],
 ) -> wgpu::BindGroup {
-    let mut entries = vec![
-        wgpu::BindGroupEntry {
-            binding: 0,
-            resource: params.as_entire_binding(),
-        },
-        wgpu::BindGroupEntry {
-            binding: 1,
-            resource: dst,
-        },
+    let mut resources = vec![
+        ("params", params.as_entire_binding()),
+        (if texture_output { "dst" } else { "table" }, dst),
     ];
-    for (i, view) in srcs.iter().enumerate() {
-        entries.push(wgpu::BindGroupEntry {
-            binding: 2 + i as u32,
-            resource: wgpu::BindingResource::TextureView(view),
-        });
-    }
-    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: None,
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &entries,
-    })
+    resources.extend(
+        srcs.iter()
+            .map(|&(name, view)| (name, wgpu::BindingResource::TextureView(view))),
+    );
+    pipeline.bind(ctx, &resources)
 }
 
 /// The uniform block for a size in a precision mode, with the default encoding: f32-offset
@@ -268,25 +259,28 @@ impl SatPass {
                 Table::Buffer(_) => None,
                 Table::Texture { table, mid } => Some((array_view(table), array_view(mid))),
             };
-            let bind = |p: &wgpu::ComputePipeline, rows: bool| {
+            let bind = |p: &Pipeline, pass: SatLines| {
                 let dst = match (&table, &views) {
                     (Table::Buffer(b), _) => b.as_entire_binding(),
-                    (_, Some((t, m))) => {
-                        wgpu::BindingResource::TextureView(if rows { m } else { t })
-                    }
+                    (_, Some((t, m))) => wgpu::BindingResource::TextureView(match pass {
+                        SatLines::Rows => m,
+                        SatLines::Columns => t,
+                    }),
                     _ => unreachable!("texture tables have views"),
                 };
-                let srcs: Vec<&wgpu::TextureView> = match (&views, rows) {
-                    (_, true) => inputs.to_vec(),
-                    (Some((_, m)), false) => vec![m],
-                    (None, false) => vec![],
+                let srcs: Vec<(&str, &wgpu::TextureView)> = match (&views, pass) {
+                    (_, SatLines::Rows) => ["src0", "src1"].into_iter().zip(inputs.iter().copied()).collect(),
+                    (Some((_, m)), SatLines::Columns) => vec![("mid", m)],
+                    (None, SatLines::Columns) => vec![],
                 };
-                bind_group(ctx, p, &params, dst, &srcs)
+                bind_group(ctx, p, &params, dst, views.is_some(), &srcs)
             };
-            let rows_p = pipeline(ctx, &format!("{name} rows"), &modules[0].wgsl);
-            let cols_p = pipeline(ctx, &format!("{name} columns"), &modules[1].wgsl);
-            let rows = (rows_p.clone(), bind(&rows_p, true));
-            let columns = (cols_p.clone(), bind(&cols_p, false));
+            let [rows, columns] = [SatLines::Rows, SatLines::Columns].map(|pass| {
+                let module = &modules[pass as usize];
+                let p = Pipeline::new(ctx, &format!("{name} {}", module.pass), module);
+                let b = bind(&p, pass);
+                (p, b)
+            });
             SatPass {
                 variant,
                 width,
@@ -367,30 +361,29 @@ impl SatPass {
     /// Encodes the row and column passes; with a timer, pass `first` times the rows and
     /// `first + 1` the columns.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, timer: Option<(&Timer, u32)>) {
-        for i in 0..2 {
-            self.encode_pass(encoder, i, timer.map(|(t, first)| (t, first + i)));
+        for (i, pass) in (0..).zip(SatLines::ALL) {
+            self.encode_pass(encoder, pass, timer.map(|(t, first)| (t, first + i)));
         }
     }
 
-    /// Encodes one pass (0: rows, 1: columns), timed as the given timer pair.
+    /// Encodes one pass, timed as the given timer pair.
     pub fn encode_pass(
         &self,
         encoder: &mut wgpu::CommandEncoder,
-        index: u32,
+        pass: SatLines,
         timer: Option<(&Timer, u32)>,
     ) {
         let w = self.window.get();
-        let groups = dispatch(&self.variant, w.width(), w.height())[index as usize];
-        let (label, (pipeline, bind)) = if index == 0 {
-            ("ssdo sat rows", &self.rows)
-        } else {
-            ("ssdo sat columns", &self.columns)
+        let [rows, columns] = dispatch(&self.variant, w.width(), w.height());
+        let (label, groups, (pipeline, bind)) = match pass {
+            SatLines::Rows => ("ssdo sat rows", rows, &self.rows),
+            SatLines::Columns => ("ssdo sat columns", columns, &self.columns),
         };
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some(label),
             timestamp_writes: timer.map(|(t, pair)| t.writes(pair)),
         });
-        pass.set_pipeline(pipeline);
+        pass.set_pipeline(pipeline.raw());
         pass.set_bind_group(0, bind, &[]);
         pass.dispatch_workgroups(groups, 1, 1);
     }

@@ -9,11 +9,11 @@ use crate::output::{Output, OutputStaging, timed};
 use crate::pass::SsdoPass;
 use crate::texture::check_dimensions;
 use crate::timer::Timer;
-use crate::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
+use crate::util::{Pipeline, dispatch, uniform_buffer};
 use ssdo_codegen::render;
 use ssdo_core::gbuffer::synthetic_frame;
 use ssdo_core::image_pass::image_groups;
-use ssdo_core::{AVariant, SsdoParams, SsdoSettings};
+use ssdo_core::{APass, AVariant, SsdoParams, SsdoSettings};
 
 /// Bytes of one texel of the (visibility, irradiance) intermediates: a `vec4<f32>`.
 const RAW_TEXEL_BYTES: u64 = 16;
@@ -22,8 +22,8 @@ const RAW_TEXEL_BYTES: u64 = 16;
 pub struct SsdoA {
     variant: AVariant,
     params: wgpu::Buffer,
-    /// `(pass name, pipeline)` in dispatch order.
-    pipelines: Vec<(&'static str, wgpu::ComputePipeline)>,
+    /// `(pass, pipeline)` in dispatch order.
+    pipelines: Vec<(APass, Pipeline)>,
     sized: Sized,
 }
 
@@ -59,14 +59,10 @@ impl SsdoA {
         );
         let (params, pipelines) = ctx.scoped(&format!("creating {name}"), || {
             let params = uniform_buffer(ctx, &format!("{name} params"), &placeholder);
-            let pipelines: Vec<_> = modules
+            let pipelines: Vec<_> = APass::of(&variant)
                 .iter()
-                .map(|m| {
-                    (
-                        m.pass,
-                        compute_pipeline(ctx, &format!("{name} {}", m.pass), &m.wgsl),
-                    )
-                })
+                .zip(&modules)
+                .map(|(&pass, m)| (pass, Pipeline::new(ctx, &format!("{name} {}", m.pass), m)))
                 .collect();
             (params, pipelines)
         })?;
@@ -118,7 +114,7 @@ impl Sized {
         ctx: &GpuContext,
         name: &str,
         params: &wgpu::Buffer,
-        pipelines: &[(&'static str, wgpu::ComputePipeline)],
+        pipelines: &[(APass, Pipeline)],
         g: &GBufferViews,
     ) -> Result<Self, GpuError> {
         ctx.scoped(
@@ -134,65 +130,52 @@ impl Sized {
                         mapped_at_creation: false,
                     })
                 };
-                // Bindings in the templates' order. Without blur, sample: params, nd 0, colour 0,
-                // albedo, output colour, output indirect. With blur, sample: params, nd 0,
-                // colour 0, sampled; blur_h: params, nd 0, sampled, rows; blur_v: params, nd 0,
-                // rows, colour 0, albedo, output colour, output indirect.
-                use wgpu::BindingResource::TextureView as T;
-                let u = params.as_entire_binding();
-                let (nd, color, albedo) = (&g.nd[0], &g.color[0], &g.albedo);
-                let (out_c, out_i) = (
-                    staging.color.as_entire_binding(),
-                    staging.indirect.as_entire_binding(),
-                );
-                let binds = if pipelines.len() == 1 {
-                    let p = &pipelines[0].1;
-                    vec![bind_group(
-                        ctx,
-                        name,
-                        p,
-                        &[u, T(nd), T(color), T(albedo), out_c, out_i],
-                    )]
-                } else {
-                    let (sampled, rows) = (
+                // The buffers between the passes, with the blur on: the sampled values and
+                // their rows blurred along x.
+                let blurred = pipelines.len() > 1;
+                let between = blurred.then(|| {
+                    (
                         raw(&format!("{name} sampled")),
                         raw(&format!("{name} rows")),
-                    );
-                    let (s, h, v) = (&pipelines[0].1, &pipelines[1].1, &pipelines[2].1);
-                    vec![
-                        bind_group(
-                            ctx,
-                            name,
-                            s,
-                            &[u.clone(), T(nd), T(color), sampled.as_entire_binding()],
-                        ),
-                        bind_group(
-                            ctx,
-                            name,
-                            h,
-                            &[
-                                u.clone(),
-                                T(nd),
-                                sampled.as_entire_binding(),
-                                rows.as_entire_binding(),
-                            ],
-                        ),
-                        bind_group(
-                            ctx,
-                            name,
-                            v,
-                            &[
-                                u,
-                                T(nd),
-                                rows.as_entire_binding(),
-                                T(color),
-                                T(albedo),
-                                out_c,
-                                out_i,
-                            ],
-                        ),
-                    ]
-                };
+                    )
+                });
+                use wgpu::BindingResource::TextureView as T;
+                let binds = pipelines
+                    .iter()
+                    .map(|(pass, p)| {
+                        let mut res = vec![
+                            ("params", params.as_entire_binding()),
+                            ("nd", T(&g.nd[0])),
+                        ];
+                        let outputs = [
+                            ("albedo", T(&g.albedo)),
+                            ("out_color", staging.color.as_entire_binding()),
+                            ("out_indirect", staging.indirect.as_entire_binding()),
+                        ];
+                        match (pass, &between) {
+                            (APass::Sample, Some((sampled, _))) => {
+                                res.push(("color", T(&g.color[0])));
+                                res.push(("raw", sampled.as_entire_binding()));
+                            }
+                            (APass::Sample, None) => {
+                                res.push(("color", T(&g.color[0])));
+                                res.extend(outputs);
+                            }
+                            (APass::BlurH, Some((sampled, rows))) => {
+                                res.push(("src", sampled.as_entire_binding()));
+                                res.push(("dst", rows.as_entire_binding()));
+                            }
+                            (APass::BlurV, Some((_, rows))) => {
+                                res.push(("src", rows.as_entire_binding()));
+                                res.push(("color", T(&g.color[0])));
+                                res.extend(outputs);
+                            }
+                            // A blur pass exists only with the buffers between the passes.
+                            (APass::BlurH | APass::BlurV, None) => {}
+                        }
+                        p.bind(ctx, &res)
+                    })
+                    .collect();
                 Sized {
                     width: g.width,
                     height: g.height,
@@ -211,7 +194,10 @@ impl SsdoPass for SsdoA {
     }
 
     fn pass_names(&self) -> Vec<String> {
-        self.pipelines.iter().map(|(p, _)| p.to_string()).collect()
+        self.pipelines
+            .iter()
+            .map(|(p, _)| p.name().to_string())
+            .collect()
     }
 
     fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams) {
@@ -232,7 +218,8 @@ impl SsdoPass for SsdoA {
         else {
             return;
         };
-        let label = format!("ssdo-a {pass}");
+        let label = format!("ssdo-a {}", pass.name());
+        let pipeline = pipeline.raw();
         if index as usize + 1 < self.pipelines.len() {
             dispatch(encoder, &label, pipeline, bind, groups, timer);
             return;

@@ -18,12 +18,10 @@ use crate::pass::SsdoPass;
 use crate::sat::{SatPass, Table, array_view};
 use crate::texture::check_dimensions;
 use crate::timer::Timer;
-use crate::util::{
-    bind_group, bind_group_at, compute_pipeline, dispatch, storage_texture, uniform_buffer,
-};
-use ssdo_codegen::ssdo_b::{SHADE_FIRST_TABLE, sat_binding, split_layout};
+use crate::util::{Pipeline, dispatch, storage_texture, uniform_buffer};
+use ssdo_codegen::ssdo_b::{split_layout, table_name};
 use ssdo_core::image_pass::{image_groups, mip_size};
-use ssdo_core::{BVariant, Refusal, Region, SsdoParams};
+use ssdo_core::{BPass, BVariant, Refusal, Region, SatLines, SsdoParams};
 use std::cell::Cell;
 
 /// Format of the table inputs (root and masked): the SAT's f32 precision, no rounding.
@@ -35,9 +33,9 @@ const INPUT_TEXEL_BYTES: u32 = 16;
 pub struct SsdoB {
     variant: BVariant,
     params: wgpu::Buffer,
-    prepare: wgpu::ComputePipeline,
-    splits: Vec<wgpu::ComputePipeline>,
-    shade: wgpu::ComputePipeline,
+    prepare: Pipeline,
+    splits: Vec<Pipeline>,
+    shade: Pipeline,
     frame: Frame,
     /// The mip texels the tables cover this frame (`mip_region(0)`, set by `set_frame`).
     window: Cell<Region>,
@@ -121,18 +119,31 @@ impl SsdoB {
         let modules = ssdo_codegen::render(&ssdo_core::Variant::B(variant))?;
         let name = variant.name();
         let (params, prepare, splits, shade) = ctx.scoped(&format!("creating {name}"), || {
-            let pipe = |i: usize| {
-                let m = &modules[i];
-                compute_pipeline(ctx, &format!("{name} {}", m.pass), &m.wgsl)
-            };
-            let last = modules.len() - 1;
+            let mut prepare = None;
+            let mut splits = Vec::new();
+            let mut shade = None;
+            for (pass, m) in BPass::of(&variant).into_iter().zip(&modules) {
+                let p = Pipeline::new(ctx, &format!("{name} {}", m.pass), m);
+                match pass {
+                    BPass::Prepare => prepare = Some(p),
+                    BPass::Split(_) => splits.push(p),
+                    BPass::Shade => shade = Some(p),
+                }
+            }
             (
                 uniform_buffer(ctx, "ssdo-b params", &SsdoParams::default()),
-                pipe(0),
-                (1..last).map(pipe).collect::<Vec<_>>(),
-                pipe(last),
+                prepare,
+                splits,
+                shade,
             )
         })?;
+        // render() returns one module per pass of BPass::of, prepare first and shade last.
+        let missing = || GpuError::Size {
+            what: "SSDO-B modules",
+            value: modules.len().to_string(),
+            limit: format!("one per pass of {name}"),
+        };
+        let (prepare, shade) = (prepare.ok_or_else(missing)?, shade.ok_or_else(missing)?);
         let frame = Frame::new(ctx, &variant, &params, &prepare, &splits, &shade, gbuffer)?;
         let window = Cell::new(Region::full(frame.mip_width, frame.mip_height));
         Ok(SsdoB {
@@ -158,9 +169,9 @@ impl Frame {
         ctx: &GpuContext,
         v: &BVariant,
         params: &wgpu::Buffer,
-        prepare: &wgpu::ComputePipeline,
-        splits: &[wgpu::ComputePipeline],
-        shade: &wgpu::ComputePipeline,
+        prepare: &Pipeline,
+        splits: &[Pipeline],
+        shade: &Pipeline,
         g: &GBufferViews,
     ) -> Result<Self, GpuError> {
         let m = v.mip as usize;
@@ -229,19 +240,30 @@ impl Frame {
         let encoding = sats[0].params_buffer();
         let (prepare, splits, shade, output, staging) = ctx.scoped("binding SSDO-B", || {
             use wgpu::BindingResource::TextureView as Tex;
-            // Bindings 2 and 3 (the G-buffer's colour, the root colour) only with colour tables.
-            let res: Vec<(u32, wgpu::BindingResource)> = [
-                (0, params.as_entire_binding()),
-                (1, Tex(&g.nd[m])),
-                (2, Tex(&g.color[m])),
-                (3, Tex(&root_color_view)),
-                (4, Tex(&root_nd_view)),
-                (5, Tex(&g.nd[0])),
-            ]
-            .into_iter()
-            .filter(|(b, _)| v.color || !matches!(b, 2 | 3))
-            .collect();
-            let prepare = bind_group_at(ctx, "ssdo-b prepare", prepare, &res);
+            let params = ("params", params.as_entire_binding());
+            let tables = |n: u32| {
+                let names = (0..n).map(table_name);
+                let mut res: Vec<(String, wgpu::BindingResource)> = names
+                    .zip(&buffers)
+                    .map(|(name, b)| (name, b.as_entire_binding()))
+                    .collect();
+                res.push(("sat".into(), encoding.as_entire_binding()));
+                res
+            };
+            // The G-buffer's colour and the root colour only with colour tables.
+            let mut res = vec![
+                params.clone(),
+                ("nd", Tex(&g.nd[m])),
+                ("root_nd", Tex(&root_nd_view)),
+                ("nd0", Tex(&g.nd[0])),
+            ];
+            if v.color {
+                res.extend([
+                    ("color", Tex(&g.color[m])),
+                    ("root_color", Tex(&root_color_view)),
+                ]);
+            }
+            let prepare = prepare.bind(ctx, &res);
             let masked_array = masked.as_ref().map(array_view);
             // Splits exist only with the masked array (at least two layers).
             let splits: Vec<wgpu::BindGroup> = splits
@@ -251,47 +273,35 @@ impl Frame {
                 .map(|(level, (pipeline, masked_array))| {
                     let layout = split_layout(v, level as u32);
                     let mut res = vec![
-                        params.as_entire_binding(),
-                        wgpu::BindingResource::TextureView(&root_nd_view),
-                        wgpu::BindingResource::TextureView(&root_color_view),
-                        wgpu::BindingResource::TextureView(masked_array),
+                        params.clone(),
+                        ("root_nd", Tex(&root_nd_view)),
+                        ("masked", Tex(masked_array)),
                     ];
-                    res.extend(layout.ids.and(ids.as_ref()).map(|b| b.as_entire_binding()));
-                    res.extend(
-                        buffers[..layout.tables as usize]
-                            .iter()
-                            .map(|b| b.as_entire_binding()),
-                    );
-                    debug_assert_eq!(
-                        res.len() as u32,
-                        sat_binding(layout.first_table, layout.tables)
-                    );
-                    res.push(encoding.as_entire_binding());
-                    // Binding 2 (the root colour) only with colour tables.
-                    let res: Vec<(u32, wgpu::BindingResource)> = res
-                        .into_iter()
-                        .enumerate()
-                        .map(|(i, r)| (i as u32, r))
-                        .filter(|(b, _)| v.color || *b != 2)
-                        .collect();
-                    bind_group_at(ctx, "ssdo-b split", pipeline, &res)
+                    if v.color {
+                        res.push(("root_color", Tex(&root_color_view)));
+                    }
+                    if let (true, Some(ids)) = (layout.ids, &ids) {
+                        res.push(("ids", ids.as_entire_binding()));
+                    }
+                    let tables = tables(layout.tables);
+                    res.extend(tables.iter().map(|(n, r)| (n.as_str(), r.clone())));
+                    pipeline.bind(ctx, &res)
                 })
                 .collect();
             let output = Output::new(ctx, g.width, g.height);
             let staging = OutputStaging::new(ctx, g.width, g.height);
             let mut res = vec![
-                params.as_entire_binding(),
-                wgpu::BindingResource::TextureView(&g.nd[0]),
-                wgpu::BindingResource::TextureView(&g.color[0]),
-                staging.color.as_entire_binding(),
-                staging.indirect.as_entire_binding(),
-                wgpu::BindingResource::TextureView(&root_nd_view),
-                wgpu::BindingResource::TextureView(&g.albedo),
+                params,
+                ("nd0", Tex(&g.nd[0])),
+                ("color0", Tex(&g.color[0])),
+                ("out_color", staging.color.as_entire_binding()),
+                ("out_indirect", staging.indirect.as_entire_binding()),
+                ("nd_mip", Tex(&root_nd_view)),
+                ("albedo0", Tex(&g.albedo)),
             ];
-            debug_assert_eq!(res.len() as u32, SHADE_FIRST_TABLE);
-            res.extend(buffers.iter().map(|b| b.as_entire_binding()));
-            res.push(encoding.as_entire_binding());
-            let shade = bind_group(ctx, "ssdo-b shade", shade, &res);
+            let tables = tables(v.tables());
+            res.extend(tables.iter().map(|(n, r)| (n.as_str(), r.clone())));
+            let shade = shade.bind(ctx, &res);
             (prepare, splits, shade, output, staging)
         })?;
         Ok(Frame {
@@ -367,8 +377,8 @@ impl Frame {
 enum Step {
     /// The root inputs.
     Prepare,
-    /// Pass 0 (rows) or 1 (columns) of table `t`.
-    Table(usize, u32),
+    /// One pass of table `t`.
+    Table(usize, SatLines),
     /// Split level `j`.
     Split(usize),
     /// The full-resolution shading.
@@ -379,7 +389,7 @@ impl SsdoB {
     /// Every dispatch of a frame, in order: prepare, the root table, then per split level the
     /// split and its first children's tables, then shade.
     fn steps(&self) -> Vec<Step> {
-        let table = |t: usize| [Step::Table(t, 0), Step::Table(t, 1)];
+        let table = |t: usize| SatLines::ALL.map(|pass| Step::Table(t, pass));
         let mut steps = vec![Step::Prepare];
         steps.extend(table(0));
         for level in 0..self.variant.levels() as usize {
@@ -400,7 +410,7 @@ impl SsdoB {
             Step::Prepare => dispatch(
                 encoder,
                 "ssdo-b prepare",
-                &self.prepare,
+                self.prepare.raw(),
                 &f.prepare,
                 window_groups,
                 timer,
@@ -411,7 +421,7 @@ impl SsdoB {
                 dispatch(
                     encoder,
                     "ssdo-b split",
-                    &self.splits[j],
+                    self.splits[j].raw(),
                     &f.splits[j],
                     window_groups,
                     timer,
@@ -423,7 +433,7 @@ impl SsdoB {
                 dispatch(
                     encoder,
                     "ssdo-b shade",
-                    &self.shade,
+                    self.shade.raw(),
                     &f.shade,
                     window_groups,
                     None,
@@ -467,11 +477,10 @@ impl SsdoPass for SsdoB {
         self.steps()
             .into_iter()
             .map(|step| match step {
-                Step::Prepare => "prepare".to_string(),
-                Step::Table(t, 0) => format!("table{t} rows"),
-                Step::Table(t, _) => format!("table{t} columns"),
-                Step::Split(j) => format!("split{j}"),
-                Step::Shade => "shade".into(),
+                Step::Prepare => BPass::Prepare.name().to_string(),
+                Step::Table(t, pass) => format!("table{t} {}", pass.name()),
+                Step::Split(j) => BPass::Split(j as u32).name().to_string(),
+                Step::Shade => BPass::Shade.name().to_string(),
             })
             .collect()
     }

@@ -10,10 +10,10 @@ use crate::gbuffer::GBufferViews;
 use crate::output::{Output, OutputStaging, timed};
 use crate::pass::SsdoPass;
 use crate::timer::Timer;
-use crate::util::{bind_group, compute_pipeline, dispatch, uniform_buffer};
-use ssdo_codegen::ssdo_c::{BLUR_RUN, PASS_WORKGROUPS, SHADE_ROWS};
+use crate::util::{Pipeline, dispatch, uniform_buffer};
+use ssdo_codegen::ssdo_c::{BLUR_RUN, SHADE_ROWS, workgroup};
 use ssdo_core::image_pass::mip_size;
-use ssdo_core::{CVariant, Refusal, Region, SsdoParams, Variant};
+use ssdo_core::{CPass, CVariant, Refusal, Region, SsdoParams, Variant};
 use std::cell::Cell;
 
 /// Bytes of one texel of the x pass's output: normal+depth and colour, two `vec4<f32>`.
@@ -25,9 +25,9 @@ const DEPTH_BYTES: u64 = 16;
 /// SSDO-C compiled for one variant and bound to one G-buffer.
 pub struct SsdoC {
     variant: CVariant,
-    names: Vec<String>,
     params: wgpu::Buffer,
-    pipelines: [wgpu::ComputePipeline; 3],
+    /// One pipeline per pass of [`CPass::ALL`], in that order.
+    pipelines: [Pipeline; 3],
     bound: Bound,
     /// The mip texels the blurs cover this frame (`mip_region(1)`, set by `set_frame`).
     window: Cell<Region>,
@@ -41,6 +41,7 @@ struct Bound {
     width: u32,
     height: u32,
     mip: (u32, u32),
+    /// One bind group per pass of [`CPass::ALL`], in that order.
     binds: [wgpu::BindGroup; 3],
     output: Output,
     /// The shading pass's colour and indirect rows, copied into `output`.
@@ -63,9 +64,10 @@ impl SsdoC {
         let name = variant.name();
         let (params, pipelines) = ctx.scoped(&format!("creating {name}"), || {
             let params = uniform_buffer(ctx, "ssdo-c params", &SsdoParams::default());
-            let pipelines = [0, 1, 2].map(|i| {
-                let m = &modules[i];
-                compute_pipeline(ctx, &format!("{name} {}", m.pass), &m.wgsl)
+            let pipelines = CPass::ALL.map(|pass| {
+                let m = &modules[pass as usize];
+                debug_assert_eq!(m.pass, pass.name());
+                Pipeline::new(ctx, &format!("{name} {}", m.pass), m)
             });
             (params, pipelines)
         })?;
@@ -74,7 +76,6 @@ impl SsdoC {
         let region = Cell::new((Region::full(bound.width, bound.height), [0.0; 3]));
         Ok(SsdoC {
             variant,
-            names: modules.iter().map(|m| m.pass.to_string()).collect(),
             params,
             pipelines,
             bound,
@@ -88,42 +89,49 @@ impl SsdoC {
         self.variant
     }
 
-    /// Records dispatch `index` alone (0 `blur_h`, 1 `blur_v`, 2 `shade` with its copies into
-    /// the output; others record nothing), timed as the given timer pair.
+    /// Records dispatch `index` of [`CPass::ALL`] alone (`shade` with its copies into the
+    /// output; an index past the last records nothing), timed as the given timer pair.
     pub fn encode_pass(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         index: u32,
         timer: Option<(&Timer, u32)>,
     ) {
+        if let Some(&pass) = CPass::ALL.get(index as usize) {
+            self.record(encoder, pass, timer);
+        }
+    }
+
+    /// Records one pass, timed as the given timer pair.
+    fn record(&self, encoder: &mut wgpu::CommandEncoder, pass: CPass, timer: Option<(&Timer, u32)>) {
         let b = &self.bound;
-        let i = index as usize;
-        let label = format!("ssdo-c {}", self.names.get(i).map_or("", String::as_str));
+        let i = pass as usize;
+        let label = format!("ssdo-c {}", pass.name());
         let window = self.window.get();
         let (w, h) = (window.width(), window.height());
         let (region, sky) = self.region.get();
         // Invocations per pass: blur runs along x, runs along y (over the window), shading
         // columns (over the region; the rest of the output is cleared to the sky).
-        let invocations = match index {
-            0 => [w.div_ceil(BLUR_RUN), h],
-            1 => [w, h.div_ceil(BLUR_RUN)],
-            2 => [region.width(), region.height().div_ceil(SHADE_ROWS)],
-            _ => return,
+        let invocations = match pass {
+            CPass::BlurH => [w.div_ceil(BLUR_RUN), h],
+            CPass::BlurV => [w, h.div_ceil(BLUR_RUN)],
+            CPass::Shade => [region.width(), region.height().div_ceil(SHADE_ROWS)],
         };
-        let wg = PASS_WORKGROUPS[i];
+        let wg = workgroup(pass);
         let groups = [
             invocations[0].div_ceil(wg[0]),
             invocations[1].div_ceil(wg[1]),
         ];
-        let (pipeline, bind) = (&self.pipelines[i], &b.binds[i]);
-        if index < 2 {
-            dispatch(encoder, &label, pipeline, bind, groups, timer);
-            return;
+        let (pipeline, bind) = (self.pipelines[i].raw(), &b.binds[i]);
+        match pass {
+            CPass::BlurH | CPass::BlurV => {
+                dispatch(encoder, &label, pipeline, bind, groups, timer)
+            }
+            CPass::Shade => timed(encoder, &label, timer, |encoder| {
+                dispatch(encoder, &label, pipeline, bind, groups, None);
+                b.shaded.encode_finish(encoder, &b.output, region, sky);
+            }),
         }
-        timed(encoder, &label, timer, |encoder| {
-            dispatch(encoder, &label, pipeline, bind, groups, None);
-            b.shaded.encode_finish(encoder, &b.output, region, sky);
-        });
     }
 }
 
@@ -188,7 +196,7 @@ fn bind(
     ctx: &GpuContext,
     v: &CVariant,
     params: &wgpu::Buffer,
-    pipelines: &[wgpu::ComputePipeline; 3],
+    pipelines: &[Pipeline; 3],
     g: &GBufferViews,
 ) -> Result<Bound, GpuError> {
     let m = v.mip as usize;
@@ -215,48 +223,33 @@ fn bind(
             let depth = buffer("ssdo-c blurred depth", texels * DEPTH_BYTES);
             let shaded = OutputStaging::new(ctx, g.width, g.height);
             let output = Output::new(ctx, g.width, g.height);
-            let uniforms = params.as_entire_binding();
             use wgpu::BindingResource::TextureView as Tex;
-            let binds = [
-                bind_group(
-                    ctx,
-                    "ssdo-c blur_h",
-                    &pipelines[0],
-                    &[
-                        uniforms.clone(),
-                        Tex(&g.nd[m]),
-                        Tex(&g.color[m]),
-                        across.as_entire_binding(),
-                    ],
-                ),
-                bind_group(
-                    ctx,
-                    "ssdo-c blur_v",
-                    &pipelines[1],
-                    &[
-                        uniforms.clone(),
-                        across.as_entire_binding(),
-                        color_d.as_entire_binding(),
-                        depth.as_entire_binding(),
-                        Tex(&g.nd[m]),
-                    ],
-                ),
-                bind_group(
-                    ctx,
-                    "ssdo-c shade",
-                    &pipelines[2],
-                    &[
-                        uniforms,
-                        Tex(&g.nd[0]),
-                        Tex(&g.color[0]),
-                        color_d.as_entire_binding(),
-                        depth.as_entire_binding(),
-                        shaded.color.as_entire_binding(),
-                        shaded.indirect.as_entire_binding(),
-                        Tex(&g.albedo),
-                    ],
-                ),
-            ];
+            let binds = CPass::ALL.map(|pass| {
+                let mut res = vec![("params", params.as_entire_binding())];
+                match pass {
+                    CPass::BlurH => res.extend([
+                        ("src_nd", Tex(&g.nd[m])),
+                        ("src_color", Tex(&g.color[m])),
+                        ("dst", across.as_entire_binding()),
+                    ]),
+                    CPass::BlurV => res.extend([
+                        ("src", across.as_entire_binding()),
+                        ("dst_color", color_d.as_entire_binding()),
+                        ("dst_depth", depth.as_entire_binding()),
+                        ("stride_nd", Tex(&g.nd[m])),
+                    ]),
+                    CPass::Shade => res.extend([
+                        ("nd0", Tex(&g.nd[0])),
+                        ("color0", Tex(&g.color[0])),
+                        ("blurred_color", color_d.as_entire_binding()),
+                        ("blurred_depth", depth.as_entire_binding()),
+                        ("out_color", shaded.color.as_entire_binding()),
+                        ("out_indirect", shaded.indirect.as_entire_binding()),
+                        ("albedo0", Tex(&g.albedo)),
+                    ]),
+                }
+                pipelines[pass as usize].bind(ctx, &res)
+            });
             Bound {
                 width: g.width,
                 height: g.height,
@@ -285,7 +278,7 @@ impl SsdoPass for SsdoC {
     }
 
     fn pass_names(&self) -> Vec<String> {
-        self.names.clone()
+        CPass::ALL.iter().map(|p| p.name().to_string()).collect()
     }
 
     fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams) {

@@ -1,10 +1,12 @@
-//! Small wgpu helpers every pass uses: pipelines from generated WGSL, bind groups by
-//! position, uniform buffers, storage textures.
+//! Small wgpu helpers every pass uses: pipelines from generated modules with bind groups by
+//! binding name, uniform buffers, storage textures.
 
 use crate::context::GpuContext;
+use ssdo_codegen::{Bindings, Module, Resource, Sample, StorageFormat};
 
-/// A compute pipeline (entry `main`, layout derived from the shader) from WGSL.
-pub fn compute_pipeline(ctx: &GpuContext, label: &str, wgsl: &str) -> wgpu::ComputePipeline {
+/// A compute pipeline (entry `main`, layout derived from the shader) from WGSL: for shaders
+/// the toolkit did not generate (external ones), whose bindings it checks by reflection.
+pub fn compute_pipeline_wgsl(ctx: &GpuContext, label: &str, wgsl: &str) -> wgpu::ComputePipeline {
     let module = ctx
         .device
         .create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -22,7 +24,169 @@ pub fn compute_pipeline(ctx: &GpuContext, label: &str, wgsl: &str) -> wgpu::Comp
         })
 }
 
-/// A bind group of group 0 whose entry `i` is `resources[i]` at binding `i`.
+/// The wgpu bind group layout entries of a module's declared bindings, visible to `stages`.
+pub fn layout_entries(
+    bindings: &Bindings,
+    stages: wgpu::ShaderStages,
+) -> Vec<wgpu::BindGroupLayoutEntry> {
+    let dimension = |array: bool| {
+        if array {
+            wgpu::TextureViewDimension::D2Array
+        } else {
+            wgpu::TextureViewDimension::D2
+        }
+    };
+    bindings
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupLayoutEntry {
+            binding: i as u32,
+            visibility: stages,
+            ty: match &b.resource {
+                Resource::Uniform(_) => wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                Resource::Storage { write, .. } => wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only: !write },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                Resource::Texture { sample, array } => wgpu::BindingType::Texture {
+                    sample_type: match sample {
+                        Sample::Float => wgpu::TextureSampleType::Float { filterable: false },
+                        Sample::Uint => wgpu::TextureSampleType::Uint,
+                    },
+                    view_dimension: dimension(*array),
+                    multisampled: false,
+                },
+                Resource::StorageTexture { format, array } => wgpu::BindingType::StorageTexture {
+                    access: wgpu::StorageTextureAccess::WriteOnly,
+                    format: match format {
+                        StorageFormat::Rgba32Float => wgpu::TextureFormat::Rgba32Float,
+                        StorageFormat::Rgba16Float => wgpu::TextureFormat::Rgba16Float,
+                        StorageFormat::Rgba32Uint => wgpu::TextureFormat::Rgba32Uint,
+                    },
+                    view_dimension: dimension(*array),
+                },
+            },
+            count: None,
+        })
+        .collect()
+}
+
+/// A bind group layout of `bindings`, visible to `stages`.
+pub fn bind_group_layout(
+    ctx: &GpuContext,
+    label: &str,
+    bindings: &Bindings,
+    stages: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayout {
+    ctx.device
+        .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(label),
+            entries: &layout_entries(bindings, stages),
+        })
+}
+
+/// A bind group of `layout` whose entries are `resources`, each placed at the binding that
+/// `bindings` declares under its name. A name `bindings` does not declare is a bug of the
+/// caller (a debug assertion); a declared binding left out fails as a wgpu validation error
+/// inside the caller's error scope.
+pub fn bind_by_name(
+    ctx: &GpuContext,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    bindings: &Bindings,
+    resources: &[(&str, wgpu::BindingResource<'_>)],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry<'_>> = resources
+        .iter()
+        .filter_map(|(name, r)| {
+            let binding = bindings.index(name);
+            debug_assert!(binding.is_some(), "{label}: no binding named `{name}`");
+            binding.map(|binding| wgpu::BindGroupEntry {
+                binding,
+                resource: r.clone(),
+            })
+        })
+        .collect();
+    debug_assert_eq!(
+        entries.len(),
+        bindings.len(),
+        "{label}: {} resources for {} bindings",
+        entries.len(),
+        bindings.len()
+    );
+    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &entries,
+    })
+}
+
+/// A compute pipeline built from a generated module, with the bind group layout of the
+/// bindings the module declares: resources are bound by their WGSL names.
+pub struct Pipeline {
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    bindings: Bindings,
+    label: String,
+}
+
+impl Pipeline {
+    /// Compiles `module` (entry `main`) with an explicit layout of its bindings.
+    pub fn new(ctx: &GpuContext, label: &str, module: &Module) -> Self {
+        let layout = bind_group_layout(ctx, label, &module.bindings, wgpu::ShaderStages::COMPUTE);
+        let pipeline_layout = ctx
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+        let shader = ctx
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(module.wgsl.as_str().into()),
+            });
+        let pipeline = ctx
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pipeline_layout),
+                module: &shader,
+                entry_point: Some(module.entry),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+        Pipeline {
+            pipeline,
+            layout,
+            bindings: module.bindings.clone(),
+            label: label.into(),
+        }
+    }
+
+    /// The wgpu pipeline.
+    pub fn raw(&self) -> &wgpu::ComputePipeline {
+        &self.pipeline
+    }
+
+    /// A bind group of `resources` by binding name (see [`bind_by_name`]).
+    pub fn bind(
+        &self,
+        ctx: &GpuContext,
+        resources: &[(&str, wgpu::BindingResource<'_>)],
+    ) -> wgpu::BindGroup {
+        bind_by_name(ctx, &self.label, &self.layout, &self.bindings, resources)
+    }
+}
+
+/// A bind group of group 0 whose entry `i` is `resources[i]` at binding `i`: for external
+/// shaders, whose bindings are numbered by the interface they were checked against.
 pub fn bind_group(
     ctx: &GpuContext,
     label: &str,
@@ -34,28 +198,6 @@ pub fn bind_group(
         .enumerate()
         .map(|(i, r)| wgpu::BindGroupEntry {
             binding: i as u32,
-            resource: r.clone(),
-        })
-        .collect();
-    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some(label),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &entries,
-    })
-}
-
-/// [`bind_group`] with entries whose bindings are given, for a shader that leaves some
-/// binding numbers unused (a variant without an optional pass's resources).
-pub fn bind_group_at(
-    ctx: &GpuContext,
-    label: &str,
-    pipeline: &wgpu::ComputePipeline,
-    resources: &[(u32, wgpu::BindingResource<'_>)],
-) -> wgpu::BindGroup {
-    let entries: Vec<wgpu::BindGroupEntry<'_>> = resources
-        .iter()
-        .map(|(binding, r)| wgpu::BindGroupEntry {
-            binding: *binding,
             resource: r.clone(),
         })
         .collect();
