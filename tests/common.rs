@@ -68,3 +68,68 @@ pub fn scene_gbuffer(
     let back = g.read(ctx).expect("readback");
     (g, back, frame.info)
 }
+
+/// Runs one frame of a method variant on `gbuffer` (whose read-back contents are `data`) with
+/// the default settings for `frame`, and holds it to its f64 reference under the variant's
+/// [`ssdo_core::Bounds`] (a tolerance struct: per-channel outlier threshold, RMS, outlier
+/// share): no non-finite value, every bound met, the numbers in the panic message. The one
+/// runner every method's GPU test uses. Returns the GPU output, the reference and the error.
+pub fn check_method(
+    ctx: &GpuContext,
+    gbuffer: &ssdo_wgpu::GBuffer,
+    data: &ssdo_core::gbuffer::GBufferData,
+    frame: &ssdo_core::FrameInfo,
+    variant: &ssdo_core::Variant,
+    label: &str,
+) -> (
+    ssdo_core::MethodOutput,
+    ssdo_core::MethodOutput,
+    ssdo_core::OutputError,
+) {
+    let params = ssdo_core::SsdoParams::new(frame, &ssdo_core::SsdoSettings::default());
+    check_method_with(ctx, gbuffer, data, &params, variant, label)
+}
+
+/// [`check_method`] with the frame's uniforms given.
+pub fn check_method_with(
+    ctx: &GpuContext,
+    gbuffer: &ssdo_wgpu::GBuffer,
+    data: &ssdo_core::gbuffer::GBufferData,
+    params: &ssdo_core::SsdoParams,
+    variant: &ssdo_core::Variant,
+    label: &str,
+) -> (
+    ssdo_core::MethodOutput,
+    ssdo_core::MethodOutput,
+    ssdo_core::OutputError,
+) {
+    let what = format!(
+        "{label} {variant} {}x{}",
+        gbuffer.width, gbuffer.height
+    );
+    let bounds = ssdo_core::Bounds::for_variant(variant)
+        .unwrap_or_else(|| panic!("{what}: not a method variant"));
+    let pass = ssdo_wgpu::methods::create(ctx, variant, gbuffer.views())
+        .unwrap_or_else(|e| panic!("{what}: {e}"));
+    let got = ssdo_wgpu::run_frame(ctx, pass.as_ref(), params)
+        .unwrap_or_else(|e| panic!("{what}: {e}"));
+    let want = ssdo_core::references::run(variant, data, params)
+        .expect("a method variant")
+        .unwrap_or_else(|e| panic!("{what}: reference refused: {e}"));
+    let e = ssdo_core::OutputError::between(&got, &want, bounds.channel);
+    eprintln!("{what}: {e:?}");
+    let gpu_finite = got
+        .color
+        .iter()
+        .chain(&got.indirect)
+        .all(|t| t.iter().all(|x| x.is_finite()));
+    assert!(gpu_finite && e.non_finite == 0, "{what}: non-finite output ({e:?})");
+    assert!(e.rms <= bounds.rms, "{what}: rms {} > {} ({e:?})", e.rms, bounds.rms);
+    assert!(
+        e.outlier_fraction <= bounds.outliers,
+        "{what}: outlier fraction {} > {} ({e:?})",
+        e.outlier_fraction,
+        bounds.outliers
+    );
+    (got, want, e)
+}

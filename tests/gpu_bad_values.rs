@@ -35,8 +35,8 @@ use ssdo_core::gbuffer::{
 };
 use ssdo_core::image_pass::mip_size;
 use ssdo_core::reference_a::reference as reference_a;
-use ssdo_core::reference_b::{self, ssdo_b};
-use ssdo_core::reference_c::{self, ssdo_c};
+use ssdo_core::reference_b::{self, reference as ssdo_b};
+use ssdo_core::reference_c::{self, reference as ssdo_c};
 use ssdo_core::{
     AVariant, BVariant, Bounds, CVariant, FrameInfo, MethodOutput, OutputError, Rotation,
     SsdoParams, SsdoSettings,
@@ -190,12 +190,12 @@ fn c_averages(data: &GBufferData, v: &CVariant, params: &SsdoParams) -> Vec<[f64
 }
 
 /// SSDO-B's `c_avg` per full-resolution pixel: the root layer's mean colour over the box of
-/// its mip texel (sized as `reference_b::ssdo_b` sizes it), zero where the box is empty.
+/// its mip texel (sized as `reference_b::reference` sizes it), zero where the box is empty.
 fn b_averages(data: &GBufferData, v: &BVariant, params: &SsdoParams) -> Vec<[f64; 3]> {
     let l0 = &data.levels[0];
     let level = &data.levels[v.mip as usize];
     let (mw, mh) = (level.width, level.height);
-    // As `reference_b::ssdo_b` runs the variant: its frame's uniforms, its tables' encoding.
+    // As `reference_b::reference` runs the variant: its frame's uniforms, its tables' encoding.
     let params = &v.frame_params(params);
     let encoding =
         (v.sat.precision == ssdo_core::Precision::FixedU32).then(|| v.table_encoding(params));
@@ -316,7 +316,7 @@ fn ssdo_a_is_finite_and_matches_its_reference_on_hostile_input() {
         for v in variants {
             let pass = SsdoA::new(&ctx, v, g.views()).expect("SsdoA");
             let got = run(&ctx, &pass, &p);
-            let want = reference_a(&p, &back, &v);
+            let want = reference_a(&back, &p, &v).expect("reference");
             let scale = colour_scale(&back, None);
             let what = format!("{w}x{h} {v}");
             check(&got, &want, &back, &scale, &kinds, A_BOUNDS, &what);

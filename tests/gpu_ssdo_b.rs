@@ -1,5 +1,8 @@
 //! SSDO-B on the GPU against its f64 reference (`ssdo_core::reference_b`), which builds its
-//! own f64 tables from the read-back G-buffer and makes its own layer decisions.
+//! own f64 tables from the read-back G-buffer and makes its own layer decisions. The variants
+//! of `tests/cases/ssdo_b.toml` (every layer count, mip and table precision) run in
+//! `gpu_cases.rs` under the same bounds; here: bad depth, resizing, the built-in scenes and
+//! the largest boxes.
 //!
 //! Norm: `OutputError` over every channel of both outputs (colour, visibility, indirect).
 //! Tolerances: at most 1% of pixels with any channel off by more than 1e-3, and RMS <= 1e-2.
@@ -15,32 +18,27 @@
 //! 0.42% outliers (160x90 at mip 0), largest difference 0.18.
 
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic_frame};
-use ssdo_core::reference_b::ssdo_b;
-use ssdo_core::{
-    BVariant, FrameInfo, OutputError, Precision, SatVariant, ScanAlgorithm, SsdoParams,
-    SsdoSettings,
-};
-use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
+use ssdo_core::reference_b::reference;
+use ssdo_core::{BVariant, FrameInfo, OutputError, Precision, SsdoParams, SsdoSettings, Variant};
+use ssdo_tests::{check_method, fresh_seed, gpu, synthetic_gbuffer};
 use ssdo_wgpu::ssdo_b::SsdoB;
-use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass};
+use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass, run_frame};
 
-/// Largest RMS difference over all channels: what the outlier allowance implies (1% of the
-/// pixels off by 0.1 in half their channels gives 7e-3); the outlier count does the rest.
-const RMS: f64 = ssdo_core::Bounds::B.rms;
-/// Per-channel difference, beyond one f16 step of the value (the outputs' storage rounding),
-/// past which a pixel is an outlier: 10x the f32 rounding measured away from flips, so that any
-/// error spread over the image counts.
-const TOLERANCE: f64 = ssdo_core::Bounds::B.channel;
-/// The tolerance for plain-f32 tables (`Precision::F32`): their box means carry the table's
+/// SSDO-B's bounds (`ssdo_core::Bounds::B`, or `B_F32` for plain-f32 tables): the RMS the
+/// outlier allowance implies (1% of the pixels off by 0.1 in half their channels gives 7e-3);
+/// the per-channel threshold beyond one f16 step, 10x the f32 rounding measured away from
+/// flips, so that any error spread over the image counts; the share of outlier pixels
+/// (decision flips; see the module docs). Plain-f32 tables' box means carry the table's
 /// cancellation error, which grows with the image (REFERENCES: SAT precision), and since B's
 /// bounce scales with the box's mean colour it reaches the output: measured up to 0.019 on a
 /// 64x48 frame at mip 0 (seed 1797337748546156579), against < 5e-4 with `F32Offset`.
-const F32_TOLERANCE: f64 = ssdo_core::Bounds::B_F32.channel;
-/// Largest fraction of outlier pixels (decision flips; see the module docs).
-const OUTLIERS: f64 = ssdo_core::Bounds::B.outliers;
+fn bounds(v: &BVariant) -> ssdo_core::Bounds {
+    ssdo_core::Bounds::for_variant(&Variant::B(*v)).expect("a method variant")
+}
 
 /// Runs `variant` on `gbuffer`, compares with the reference on `data` (what the GPU holds,
-/// read back) and returns the GPU output.
+/// read back; [`ssdo_tests::check_method`]) and returns the GPU output. The comparison is not
+/// vacuous: the frame has occlusion somewhere (a crease, a contact).
 fn check(
     ctx: &GpuContext,
     gbuffer: &GBuffer,
@@ -49,103 +47,10 @@ fn check(
     variant: BVariant,
     label: &str,
 ) -> ssdo_core::MethodOutput {
-    let params = SsdoParams::new(frame, &SsdoSettings::default());
-    let pass = SsdoB::new(ctx, variant, gbuffer.views()).expect("SsdoB");
-    pass.set_frame(&ctx.queue, &params);
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    pass.encode(&mut encoder, None);
-    ctx.queue.submit([encoder.finish()]);
-    let got = pass.output().read(ctx).expect("readback");
-    let want = ssdo_b(data, &params, &variant).expect("reference");
-    let tolerance = if variant.sat.precision == Precision::F32 {
-        F32_TOLERANCE
-    } else {
-        TOLERANCE
-    };
-    let e = OutputError::between(&got, &want, tolerance);
-    eprintln!("{label} {}: {e:?}", variant.name());
-    assert_eq!(e.non_finite, 0, "{label} {}: {e:?}", variant.name());
-    assert!(e.rms <= RMS, "{label} {}: {e:?}", variant.name());
-    assert!(
-        e.outlier_fraction <= OUTLIERS,
-        "{label} {}: {e:?}",
-        variant.name()
-    );
-    // The comparison is not vacuous: the frame has occlusion somewhere (a crease, a contact).
+    let (got, want, _) = check_method(ctx, gbuffer, data, frame, &Variant::B(variant), label);
     let occluded = want.color.iter().filter(|c| c[3] < 0.999).count();
     assert!(occluded > 0, "{label}: no occlusion in the reference");
     got
-}
-
-fn with_precision(v: BVariant, precision: Precision) -> BVariant {
-    BVariant {
-        sat: SatVariant { precision, ..v.sat },
-        ..v
-    }
-}
-
-#[test]
-fn default_variant_matches_the_reference_at_even_and_odd_sizes() {
-    let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
-    for (w, h) in [(64, 48), (45, 31)] {
-        let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
-        let frame = synthetic_frame(w, h);
-        for precision in [Precision::F32Offset, Precision::F32, Precision::FixedU32] {
-            let v = with_precision(BVariant::default(), precision);
-            check(&ctx, &g, &data, &frame, v, &format!("{w}x{h}"));
-        }
-    }
-}
-
-#[test]
-fn every_layer_count_and_mip_matches_the_reference() {
-    let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
-    let (w, h) = (64, 48);
-    let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
-    let frame = synthetic_frame(w, h);
-    for layers in [1, 2, 8] {
-        for precision in [Precision::F32Offset, Precision::F32, Precision::FixedU32] {
-            let v = with_precision(
-                BVariant {
-                    layers,
-                    ..Default::default()
-                },
-                precision,
-            );
-            check(&ctx, &g, &data, &frame, v, "layers");
-        }
-    }
-    for mip in [0, 2] {
-        for precision in [Precision::F32Offset, Precision::F32, Precision::FixedU32] {
-            let v = with_precision(
-                BVariant {
-                    mip,
-                    ..Default::default()
-                },
-                precision,
-            );
-            check(&ctx, &g, &data, &frame, v, "mip");
-        }
-    }
-    // At an odd size the last mip texel also covers the pixels past the mip's end.
-    let (g, data) = synthetic_gbuffer(&ctx, 45, 31, seed);
-    let v = BVariant {
-        mip: 2,
-        ..Default::default()
-    };
-    check(&ctx, &g, &data, &synthetic_frame(45, 31), v, "odd mip 2");
-    // The tree-scan SAT shape of the space, at an odd size.
-    let tree = BVariant::space()
-        .into_iter()
-        .find(|v| v.sat.scan == ScanAlgorithm::Blelloch)
-        .expect("the space has a tree-scan SAT");
-    let v = BVariant {
-        sat: tree.sat,
-        ..Default::default()
-    };
-    check(&ctx, &g, &data, &synthetic_frame(45, 31), v, "blelloch");
 }
 
 #[test]
@@ -208,17 +113,11 @@ fn pass_names_match_the_dispatch_count_and_resize_rebinds() {
     assert_eq!(pass.output().color.size().width, 45);
     // The resized pass computes what a fresh one does.
     let params = SsdoParams::new(&synthetic_frame(45, 31), &SsdoSettings::default());
-    pass.set_frame(&ctx.queue, &params);
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    pass.encode(&mut encoder, None);
-    ctx.queue.submit([encoder.finish()]);
-    let got = pass.output().read(&ctx).unwrap();
-    let want = ssdo_b(&data2, &params, &BVariant::default()).unwrap();
-    let e = OutputError::between(&got, &want, TOLERANCE);
-    assert!(
-        e.non_finite == 0 && e.rms <= RMS && e.outlier_fraction <= OUTLIERS,
-        "{e:?}"
-    );
+    let got = run_frame(&ctx, &pass, &params).unwrap();
+    let want = reference(&data2, &params, &BVariant::default()).unwrap();
+    let b = bounds(&BVariant::default());
+    let e = OutputError::between(&got, &want, b.channel);
+    assert!(b.hold(&e), "{e:?}");
     // A G-buffer without the variant's mip level is refused, not a panic.
     let tiny = GBuffer::new(&ctx, 1, 1).unwrap();
     assert!(
@@ -294,15 +193,6 @@ fn u32_tables_hold_the_largest_boxes_near_the_far_plane() {
     let p = v.frame_params(&params);
     let half = ssdo_core::reference_b::box_half(&p, zmax as f64 * 0.5, 0, w, h);
     assert_eq!(half, ssdo_core::ssdo_b::U32_MAX_BOX_HALF);
-    let pass = SsdoB::new(&ctx, v, g.views()).expect("SsdoB");
-    pass.set_frame(&ctx.queue, &params);
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    pass.encode(&mut encoder, None);
-    ctx.queue.submit([encoder.finish()]);
-    let got = pass.output().read(&ctx).expect("readback");
-    let want = ssdo_b(&data, &params, &v).expect("reference");
-    let e = OutputError::between(&got, &want, TOLERANCE);
-    eprintln!("far-plane boxes {}: {e:?}", v.name());
-    assert_eq!(e.non_finite, 0, "{e:?}");
-    assert!(e.rms <= RMS && e.outlier_fraction <= OUTLIERS, "{e:?}");
+    let (g_out, _, e) = ssdo_tests::check_method_with(&ctx, &g, &data, &params, &Variant::B(v), "far-plane boxes");
+    assert_eq!((g_out.width, g_out.height), (w, h), "{e:?}");
 }

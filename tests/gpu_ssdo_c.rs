@@ -4,9 +4,9 @@
 //! injected into level 0; after a resize.
 //!
 //! Norm: `OutputError` over every channel of both outputs. Bounds: no non-finite value, at
-//! most `OUTLIERS` = 0.3% of the pixels (4 of the 1,395 at 45x31) off by more than
-//! `TOLERANCE` = 1e-4 beyond one f16 step of the value (the outputs are rgba16float) in any
-//! channel, and rms <= `RMS` = 0.02. Measured: 0 outliers; the raw max |difference| is 4.4e-4
+//! most `BOUNDS.outliers` = 0.3% of the pixels (4 of the 1,395 at 45x31) off by more than
+//! `BOUNDS.channel` = 1e-4 beyond one f16 step of the value (the outputs are rgba16float) in any
+//! channel, and rms <= `BOUNDS.rms` = 0.02. Measured: 0 outliers; the raw max |difference| is 4.4e-4
 //! and the rms 6.9e-5, both the f16 rounding of the outputs (with f32 outputs they were 8e-6
 //! and 1.2e-7). Outliers are allowed because the method holds
 //! discontinuous decisions that f32 and f64 can take differently at a pixel: StatVO's falloff
@@ -17,19 +17,18 @@
 //! is continuous. A texel-addressing slip of 0.05 texel already puts 7% of pixels out.
 
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic};
-use ssdo_core::reference_c::ssdo_c;
-use ssdo_core::{CVariant, FrameInfo, MethodOutput, OutputError, SsdoParams, SsdoSettings};
-use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
+use ssdo_core::reference_c::reference;
+use ssdo_core::{
+    CVariant, FrameInfo, MethodOutput, OutputError, SsdoParams, SsdoSettings, Variant,
+};
+use ssdo_tests::{check_method, fresh_seed, gpu, synthetic_gbuffer};
 use ssdo_wgpu::ssdo_c::SsdoC;
-use ssdo_wgpu::{GBuffer, GpuContext, GpuError, SsdoPass};
+use ssdo_wgpu::{GBuffer, GpuContext, GpuError, SsdoPass, run_frame};
 
-/// Per-channel tolerance beyond one f16 step that the outlier fraction counts against (12x the
-/// largest difference seen with f32 outputs).
-const TOLERANCE: f64 = ssdo_core::Bounds::C.channel;
-/// Largest rms difference: what the allowed outliers can add.
-const RMS: f64 = ssdo_core::Bounds::C.rms;
-/// Largest fraction of pixels beyond `TOLERANCE`: a few discontinuous decisions per image.
-const OUTLIERS: f64 = ssdo_core::Bounds::C.outliers;
+/// SSDO-C's bounds (`ssdo_core::Bounds::C`): the per-channel threshold beyond one f16 step
+/// (12x the largest difference seen with f32 outputs), the RMS the allowed outliers can add,
+/// and the share of pixels beyond the threshold (a few discontinuous decisions per image).
+const BOUNDS: ssdo_core::Bounds = ssdo_core::Bounds::C;
 
 /// The sizes every variant runs at: even, and odd (mips that drop a column and a row).
 const SIZES: [(u32, u32); 2] = [(64, 48), (45, 31)];
@@ -39,34 +38,21 @@ fn params(frame: &FrameInfo) -> SsdoParams {
     SsdoParams::new(frame, &SsdoSettings::default())
 }
 
-/// The default variant (mip 2) and the kernel extremes at mips 0 and 1, with the edge fix off
-/// and on: every mip level between them.
-fn default_and_extremes() -> [CVariant; 3] {
-    [
-        CVariant::default(),
-        CVariant {
-            kernel: 3,
-            mip: 0,
-            edge_fix: false,
-            ..CVariant::default()
-        },
-        CVariant {
-            kernel: 9,
-            mip: 1,
-            edge_fix: true,
-            ..CVariant::default()
-        },
-    ]
+/// The `gpu` rows of `tests/cases/ssdo_c.toml`: the default (mip 2) and the kernel
+/// extremes at mips 0 and 1, with the edge fix off and on.
+fn default_and_extremes() -> Vec<CVariant> {
+    let rows = ssdo_core::cases::gpu(ssdo_core::cases::Family::C).expect("ssdo_c.toml");
+    rows.into_iter()
+        .filter_map(|c| match c.variant {
+            Variant::C(v) => Some(v),
+            _ => None,
+        })
+        .collect()
 }
 
-/// Encodes one frame of `pass`, waits and reads the output back.
+/// One frame of `pass` with `params`, read back.
 fn run(ctx: &GpuContext, pass: &SsdoC, params: &SsdoParams) -> MethodOutput {
-    pass.set_frame(&ctx.queue, params);
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    pass.encode(&mut encoder, None);
-    ctx.queue.submit([encoder.finish()]);
-    ctx.wait().expect("frame");
-    pass.output().read(ctx).expect("readback")
+    run_frame(ctx, pass, params).expect("frame")
 }
 
 /// Compares an output with the f64 reference on `data` and asserts the bounds.
@@ -77,29 +63,15 @@ fn compare(
     v: CVariant,
     label: &str,
 ) -> OutputError {
-    let cpu = ssdo_c(data, params, &v).expect("reference");
-    let e = OutputError::between(gpu, &cpu, TOLERANCE);
+    let cpu = reference(data, params, &v).expect("reference");
+    let e = OutputError::between(gpu, &cpu, BOUNDS.channel);
     eprintln!("{label} {v}: {e:?}");
-    let gpu_finite = gpu
-        .color
-        .iter()
-        .chain(&gpu.indirect)
-        .all(|t| t.iter().all(|x| x.is_finite()));
-    assert!(
-        gpu_finite && e.non_finite == 0,
-        "{label} {v}: non-finite output ({e:?})"
-    );
-    assert!(e.rms <= RMS, "{label} {v}: rms {} > {RMS} ({e:?})", e.rms);
-    assert!(
-        e.outlier_fraction <= OUTLIERS,
-        "{label} {v}: outliers {} > {OUTLIERS} ({e:?})",
-        e.outlier_fraction
-    );
+    assert!(BOUNDS.hold(&e), "{label} {v}: {e:?}");
     e
 }
 
 /// Runs `variant` on `gbuffer` (whose read-back contents are `data`) for `frame` and checks it
-/// against the f64 reference. Returns the error for further assertions.
+/// against the f64 reference ([`ssdo_tests::check_method`]). Returns the error.
 pub fn check(
     ctx: &GpuContext,
     gbuffer: &GBuffer,
@@ -108,9 +80,7 @@ pub fn check(
     variant: CVariant,
     label: &str,
 ) -> OutputError {
-    let pass = SsdoC::new(ctx, variant, gbuffer.views()).expect("SSDO-C pass");
-    let p = params(frame);
-    compare(&run(ctx, &pass, &p), data, &p, variant, label)
+    check_method(ctx, gbuffer, data, frame, &Variant::C(variant), label).2
 }
 
 #[test]
@@ -130,7 +100,7 @@ fn default_variant_matches_the_f64_reference() {
             &format!("synthetic {w}x{h}"),
         );
         // The comparison is not between two trivial images: the scene shows both effects.
-        let cpu = ssdo_c(&data, &params(&frame), &CVariant::default()).unwrap();
+        let cpu = reference(&data, &params(&frame), &CVariant::default()).unwrap();
         occluded += cpu.color.iter().filter(|c| c[3] < 0.99).count();
         lit += cpu
             .indirect
@@ -144,6 +114,8 @@ fn default_variant_matches_the_f64_reference() {
     );
 }
 
+/// Every variant of the space (the case file holds the default and the extremes), at both
+/// sizes: C's space is small enough to run whole.
 #[test]
 fn every_kernel_mip_and_edge_fix_matches_the_f64_reference() {
     let Some(ctx) = gpu() else { return };
@@ -159,14 +131,7 @@ fn every_kernel_mip_and_edge_fix_matches_the_f64_reference() {
         .collect();
     for v in CVariant::space() {
         for ((g, data), frame) in &scenes {
-            check(
-                &ctx,
-                g,
-                data,
-                frame,
-                v,
-                &format!("synthetic {}x{}", g.width, g.height),
-            );
+            check(&ctx, g, data, frame, v, "synthetic");
         }
     }
 }
@@ -198,9 +163,9 @@ fn normal_weighted_average_matches_the_f64_reference() {
             let label = format!("normal power 8 {w}x{h}");
             compare(&run(&ctx, &pass, &p), &data, &p, v, &label);
             // The weight reaches the output: power 0 differs somewhere.
-            let zero = ssdo_c(&data, &params(&frame), &v).unwrap();
-            let eight = ssdo_c(&data, &p, &v).unwrap();
-            assert!(OutputError::between(&zero, &eight, TOLERANCE).outlier_fraction > 0.0);
+            let zero = reference(&data, &params(&frame), &v).unwrap();
+            let eight = reference(&data, &p, &v).unwrap();
+            assert!(OutputError::between(&zero, &eight, BOUNDS.channel).outlier_fraction > 0.0);
         }
     }
 }
@@ -229,10 +194,10 @@ fn paper_shading_and_blended_frames_match_the_f64_reference() {
         let p = SsdoParams::new(&frame, &settings);
         let label = format!("paper {paper} frame {frame_k} {w}x{h}");
         compare(&run(&ctx, &pass, &p), &data, &p, v, &label);
-        let default = ssdo_c(&data, &params(&frame), &v).unwrap();
-        let this = ssdo_c(&data, &p, &v).unwrap();
+        let default = reference(&data, &params(&frame), &v).unwrap();
+        let this = reference(&data, &p, &v).unwrap();
         assert!(
-            OutputError::between(&default, &this, TOLERANCE).outlier_fraction > 0.0,
+            OutputError::between(&default, &this, BOUNDS.channel).outlier_fraction > 0.0,
             "{label}: no different from the defaults"
         );
     }

@@ -137,62 +137,61 @@ pub fn check_variant(v: &Variant, spirv_val: Option<&SpirvVal>) -> VariantReport
     }
 }
 
-/// Checks many variants on `threads` threads, checking each distinct module once: keyed by
-/// [`code_hash`], so a pass whose code is the same in many variants (the serial column pass
-/// of every SAT shape) is checked once. `progress(done, total)` is called as variants finish.
+/// Checks many variants on a rayon pool of `threads` threads, checking each distinct module
+/// once: keyed by [`code_hash`], so a pass whose code is the same in many variants (the serial
+/// column pass of every SAT shape) is checked once (a module two threads meet at once may be
+/// checked twice; the reports agree). `progress(done, total)` is called as variants finish.
+/// Reports come back in the order of `variants`.
 pub fn check_all(
     variants: &[Variant],
     spirv_val: Option<&SpirvVal>,
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Vec<VariantReport> {
+    use rayon::prelude::*;
     use std::collections::HashMap;
     use std::sync::Mutex;
     use std::sync::atomic::{AtomicUsize, Ordering};
 
     let cache: Mutex<HashMap<String, ModuleReport>> = Mutex::new(HashMap::new());
-    let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<VariantReport>>> = Mutex::new(vec![None; variants.len()]);
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(v) = variants.get(i) else { break };
-                    let modules = render(v).map_err(|e| e.to_string()).map(|mods| {
-                        mods.iter()
-                            .map(|m| {
-                                let key = code_hash(&m.wgsl);
-                                if let Some(r) = cache.lock().unwrap().get(&key) {
-                                    // The cached report, under this module's own pass name.
-                                    return ModuleReport {
-                                        pass: m.pass,
-                                        wgsl_hash: short_hash(&m.wgsl),
-                                        ..r.clone()
-                                    };
-                                }
-                                let r = check_module(m, spirv_val);
-                                cache.lock().unwrap().insert(key, r.clone());
-                                r
-                            })
-                            .collect()
-                    });
-                    results.lock().unwrap()[i] = Some(VariantReport {
-                        name: v.name(),
-                        modules,
-                    });
-                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, variants.len());
-                }
-            });
+    let check = |v: &Variant| {
+        let modules = render(v).map_err(|e| e.to_string()).map(|mods| {
+            mods.iter()
+                .map(|m| {
+                    let key = code_hash(&m.wgsl);
+                    let cached = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key).cloned();
+                    if let Some(r) = cached {
+                        // The cached report, under this module's own pass name.
+                        return ModuleReport {
+                            pass: m.pass,
+                            wgsl_hash: short_hash(&m.wgsl),
+                            ..r
+                        };
+                    }
+                    let r = check_module(m, spirv_val);
+                    cache
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .insert(key, r.clone());
+                    r
+                })
+                .collect()
+        });
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1, variants.len());
+        VariantReport {
+            name: v.name(),
+            modules,
         }
-    });
-    results
-        .into_inner()
-        .unwrap()
-        .into_iter()
-        .map(|r| r.expect("every index visited"))
-        .collect()
+    };
+    match rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+    {
+        Ok(pool) => pool.install(|| variants.par_iter().map(check).collect()),
+        // No pool (threads could not be spawned): check on this thread.
+        Err(_) => variants.iter().map(check).collect(),
+    }
 }
 
 #[cfg(test)]

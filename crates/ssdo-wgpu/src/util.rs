@@ -4,26 +4,6 @@
 use crate::context::GpuContext;
 use ssdo_codegen::{Bindings, Module, Resource, Sample, StorageFormat};
 
-/// A compute pipeline (entry `main`, layout derived from the shader) from WGSL: for shaders
-/// the toolkit did not generate (external ones), whose bindings it checks by reflection.
-pub fn compute_pipeline_wgsl(ctx: &GpuContext, label: &str, wgsl: &str) -> wgpu::ComputePipeline {
-    let module = ctx
-        .device
-        .create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(label),
-            source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-        });
-    ctx.device
-        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(label),
-            layout: None,
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        })
-}
-
 /// The wgpu bind group layout entries of a module's declared bindings, visible to `stages`.
 pub fn layout_entries(
     bindings: &Bindings,
@@ -183,29 +163,6 @@ impl Pipeline {
     ) -> wgpu::BindGroup {
         bind_by_name(ctx, &self.label, &self.layout, &self.bindings, resources)
     }
-}
-
-/// A bind group of group 0 whose entry `i` is `resources[i]` at binding `i`: for external
-/// shaders, whose bindings are numbered by the interface they were checked against.
-pub fn bind_group(
-    ctx: &GpuContext,
-    label: &str,
-    pipeline: &wgpu::ComputePipeline,
-    resources: &[wgpu::BindingResource<'_>],
-) -> wgpu::BindGroup {
-    let entries: Vec<wgpu::BindGroupEntry<'_>> = resources
-        .iter()
-        .enumerate()
-        .map(|(i, r)| wgpu::BindGroupEntry {
-            binding: i as u32,
-            resource: r.clone(),
-        })
-        .collect();
-    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some(label),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &entries,
-    })
 }
 
 /// A uniform buffer holding `value`, writable later with `queue.write_buffer`.
