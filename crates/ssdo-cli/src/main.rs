@@ -351,11 +351,12 @@ fn main() -> ExitCode {
                     // The kind of device (CPU, integrated, discrete): lavapipe's costs (dear
                     // barriers, cheap scattered loads) are not a GPU's.
                     println!(
-                        "{n} ({:?}, {:?}, driver {} {})\n{}",
+                        "{n} ({:?}, {:?}, driver {} {})\nshaders: {}\n{}",
                         i.device_type,
                         i.backend,
                         i.driver,
                         i.driver_info,
+                        ctx.shaders.describe(),
                         serde_json::to_string_pretty(&ctx.limits).expect("serialises")
                     );
                 }

@@ -66,20 +66,24 @@ const SHARED: &[(&str, &str)] = &[
     ),
 ];
 
+/// Every template and snippet: `(name, text)`.
+fn all() -> impl Iterator<Item = (&'static str, &'static str)> {
+    SOURCES
+        .iter()
+        .chain(SHARED)
+        .chain(crate::ssdo_a::TEMPLATES)
+        .chain(crate::ssdo_b::TEMPLATES)
+        .chain(crate::ssdo_c::TEMPLATES)
+        .copied()
+}
+
 /// The loaded template set, built once (autoescape off: this is WGSL, not HTML).
 pub(crate) fn tera() -> &'static tera::Tera {
     static TERA: OnceLock<tera::Tera> = OnceLock::new();
     TERA.get_or_init(|| {
         let mut t = tera::Tera::new();
         t.autoescape_on(Vec::<&str>::new());
-        let all = SOURCES
-            .iter()
-            .chain(SHARED)
-            .chain(crate::ssdo_a::TEMPLATES)
-            .chain(crate::ssdo_b::TEMPLATES)
-            .chain(crate::ssdo_c::TEMPLATES)
-            .copied();
-        t.add_raw_templates(all)
+        t.add_raw_templates(all())
             .expect("the embedded templates parse (checked by the snapshot tests)");
         t
     })
@@ -88,6 +92,14 @@ pub(crate) fn tera() -> &'static tera::Tera {
 #[cfg(test)]
 mod tests {
     use ssdo_core::gbuffer::{COLOR_MAX, FALLBACK_NORMAL, MAX_DEPTH, MIN_DEPTH};
+
+    /// Bindings are declared once, in Rust (`crate::bindings`): no template numbers one.
+    #[test]
+    fn no_template_declares_a_binding() {
+        for (name, text) in super::all() {
+            assert!(!text.contains("@binding("), "{name} declares a binding itself");
+        }
+    }
 
     /// The bad-value rules' constants in `templates/ssdo/sanitise.wgsl` are
     /// `ssdo_core::gbuffer`'s, which the references use.

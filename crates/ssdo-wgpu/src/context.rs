@@ -20,6 +20,52 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// The limits the constraints check against.
     pub limits: DeviceLimits,
+    /// How generated shaders reach the driver.
+    pub shaders: ShaderPath,
+}
+
+/// How the passes hand their generated shaders to the device.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShaderPath {
+    /// The exact SPIR-V `cargo xtask validate` checks with spirv-val (naga's writer with the
+    /// generator's fixed options, for the module's baseline target), passed through to a
+    /// Vulkan driver: what runs is what was validated.
+    ValidatedSpirv,
+    /// The WGSL, compiled by wgpu with its own options (its bounds checks included): not
+    /// byte for byte what spirv-val checked. Without Vulkan passthrough, or with
+    /// `SSDO_SHADER_PATH=wgsl`.
+    Wgsl,
+}
+
+/// Environment variable that forces [`ShaderPath::Wgsl`] when set to `wgsl`.
+pub const SHADER_PATH_ENV: &str = "SSDO_SHADER_PATH";
+
+impl ShaderPath {
+    /// The path a device takes: validated SPIR-V on Vulkan with passthrough, unless
+    /// [`SHADER_PATH_ENV`] asks for WGSL.
+    pub fn of(info: &wgpu::AdapterInfo, features: wgpu::Features) -> ShaderPath {
+        let forced = std::env::var(SHADER_PATH_ENV).is_ok_and(|v| v.eq_ignore_ascii_case("wgsl"));
+        if !forced
+            && info.backend == wgpu::Backend::Vulkan
+            && features.contains(wgpu::Features::PASSTHROUGH_SHADERS)
+        {
+            ShaderPath::ValidatedSpirv
+        } else {
+            ShaderPath::Wgsl
+        }
+    }
+
+    /// One line for `ssdo adapters`.
+    pub fn describe(self) -> &'static str {
+        match self {
+            ShaderPath::ValidatedSpirv => {
+                "the SPIR-V spirv-val validated, passed through (what runs is what was validated)"
+            }
+            ShaderPath::Wgsl => {
+                "WGSL compiled by wgpu with its own options (validation checked naga's SPIR-V with the generator's options, not this)"
+            }
+        }
+    }
 }
 
 /// Names of every adapter this machine offers.
@@ -177,7 +223,11 @@ impl GpuContext {
             }
         };
         let info = adapter.get_info();
-        let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SUBGROUP;
+        let mut wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SUBGROUP;
+        // The validated SPIR-V runs as it is only on Vulkan.
+        if info.backend == wgpu::Backend::Vulkan {
+            wanted |= wgpu::Features::PASSTHROUGH_SHADERS;
+        }
         let mut features = adapter.features() & wanted;
         let mut required = adapter.limits();
         if let Some(p) = preset {
@@ -197,12 +247,14 @@ impl GpuContext {
         if let Some(p) = preset {
             limits.source = format!("{} on {}", p.source, info.name);
         }
+        let shaders = ShaderPath::of(&info, device.features());
         Ok(GpuContext {
             adapter,
             device,
             queue,
             info,
             limits,
+            shaders,
         })
     }
 
@@ -212,12 +264,14 @@ impl GpuContext {
     pub fn from_device(adapter: wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue) -> Self {
         let info = adapter.get_info();
         let limits = device_limits(&info, &device.limits(), device.features());
+        let shaders = ShaderPath::of(&info, device.features());
         GpuContext {
             adapter,
             device,
             queue,
             info,
             limits,
+            shaders,
         }
     }
 

@@ -24,7 +24,7 @@ pub mod texture;
 pub mod timer;
 pub mod util;
 
-pub use context::GpuContext;
+pub use context::{GpuContext, ShaderPath};
 pub use copy::CopyPass;
 pub use error::GpuError;
 pub use external::{ExternalPass, ExternalShader};

@@ -1,8 +1,8 @@
 //! Small wgpu helpers every pass uses: pipelines from generated modules with bind groups by
 //! binding name, uniform buffers, storage textures.
 
-use crate::context::GpuContext;
-use ssdo_codegen::{Bindings, Module, Resource, Sample, StorageFormat};
+use crate::context::{GpuContext, ShaderPath};
+use ssdo_codegen::{Bindings, Module, Resource, Sample, SpirvTarget, StorageFormat};
 
 /// The wgpu bind group layout entries of a module's declared bindings, visible to `stages`.
 pub fn layout_entries(
@@ -113,6 +113,49 @@ pub struct Pipeline {
     layout: wgpu::BindGroupLayout,
     bindings: Bindings,
     label: String,
+    spirv: Option<Vec<u32>>,
+}
+
+/// The shader module of a generated module on `ctx`'s [`ShaderPath`]: the validated SPIR-V
+/// (`ssdo_codegen::check::spirv_for` at the module's baseline target, what `cargo xtask
+/// validate` runs spirv-val on) passed through, or the WGSL. Returns the SPIR-V it passed.
+pub fn shader_module(
+    ctx: &GpuContext,
+    label: &str,
+    module: &Module,
+) -> (wgpu::ShaderModule, Option<Vec<u32>>) {
+    let spirv = match ctx.shaders {
+        ShaderPath::ValidatedSpirv => {
+            let target = SpirvTarget::baseline(module.subgroups);
+            ssdo_codegen::check::spirv_for(module, target).ok()
+        }
+        ShaderPath::Wgsl => None,
+    };
+    let shader = match &spirv {
+        // SAFETY: the words are naga's SPIR-V of a module naga validated, for a target the
+        // device runs (Vulkan 1.0, or 1.1 with subgroups), and spirv-val accepts them (`cargo
+        // xtask validate`); the pipeline layout is the module's own declared bindings.
+        Some(words) => unsafe {
+            ctx.device
+                .create_shader_module_passthrough(wgpu::ShaderModuleDescriptorPassthrough {
+                    label: Some(label),
+                    entry_points: vec![wgpu::PassthroughShaderEntryPoint {
+                        name: module.entry.into(),
+                        workgroup_size: (0, 0, 0),
+                    }]
+                    .into(),
+                    spirv: Some(words.as_slice().into()),
+                    ..Default::default()
+                })
+        },
+        None => ctx
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(module.wgsl.as_str().into()),
+            }),
+    };
+    (shader, spirv)
 }
 
 impl Pipeline {
@@ -126,12 +169,7 @@ impl Pipeline {
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
             });
-        let shader = ctx
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(module.wgsl.as_str().into()),
-            });
+        let (shader, spirv) = shader_module(ctx, label, module);
         let pipeline = ctx
             .device
             .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -147,7 +185,13 @@ impl Pipeline {
             layout,
             bindings: module.bindings.clone(),
             label: label.into(),
+            spirv,
         }
+    }
+
+    /// The SPIR-V handed to the device, where it was passed through ([`ShaderPath`]).
+    pub fn spirv(&self) -> Option<&[u32]> {
+        self.spirv.as_deref()
     }
 
     /// The wgpu pipeline.
