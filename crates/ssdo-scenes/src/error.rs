@@ -113,6 +113,14 @@ pub enum ObjErrorKind {
         /// The offending token.
         token: String,
     },
+    /// tobj refuses the file from this line on, for a reason the line check does not know
+    /// (a `w` of zero, a `vt` with one value, a `v` with five values, ...).
+    #[error("tobj refuses the file from here: {reason}")]
+    Refused {
+        /// tobj's error.
+        #[source]
+        reason: tobj::LoadError,
+    },
     /// The mesh has more vertices than a `u32` index can address.
     #[error("too many vertices for 32-bit indices")]
     TooManyVertices,
