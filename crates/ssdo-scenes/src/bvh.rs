@@ -56,9 +56,180 @@ struct Node {
     count: u32,
 }
 
+/// Which BVH a [`Bvh`] uses (for the comparison in `examples/bvh_compare.rs`).
+#[doc(hidden)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BvhKind {
+    /// The hand-written binary SAH BVH.
+    Hand,
+    /// obvhs' compressed wide BVH (CWBVH).
+    Obvhs,
+}
+
 /// A BVH over a triangle list; build once, query from many threads.
 #[derive(Debug, Clone)]
-pub struct Bvh {
+pub struct Bvh(Backend);
+
+#[derive(Debug, Clone)]
+enum Backend {
+    Hand(Hand),
+    Obvhs(Wide),
+}
+
+impl Bvh {
+    /// Builds a BVH over `triangles` (their positions only).
+    pub fn new(triangles: &[Triangle]) -> Bvh {
+        Bvh::with_kind(triangles, BvhKind::Hand)
+    }
+
+    /// Builds a BVH of `kind` over `triangles`.
+    #[doc(hidden)]
+    pub fn with_kind(triangles: &[Triangle], kind: BvhKind) -> Bvh {
+        match kind {
+            BvhKind::Hand => Bvh(Backend::Hand(Hand::new(triangles))),
+            BvhKind::Obvhs => Bvh(Backend::Obvhs(Wide::new(triangles))),
+        }
+    }
+
+    /// Number of triangles indexed.
+    pub fn triangle_count(&self) -> usize {
+        match &self.0 {
+            Backend::Hand(b) => b.order.len(),
+            Backend::Obvhs(b) => b.count,
+        }
+    }
+
+    /// Number of nodes (a rough measure of the tree's size).
+    pub fn node_count(&self) -> usize {
+        match &self.0 {
+            Backend::Hand(b) => b.nodes.len(),
+            Backend::Obvhs(b) => b.bvh.as_ref().map_or(0, |b| b.nodes.len()),
+        }
+    }
+
+    /// The nearest hit with `t_min < t < t_max`, if any.
+    pub fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        match &self.0 {
+            Backend::Hand(b) => b.intersect(ray, t_min, t_max),
+            Backend::Obvhs(b) => b.intersect(ray, t_min, t_max),
+        }
+    }
+
+    /// True when anything lies along the ray with `t_min < t < t_max` (any-hit, early exit).
+    pub fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        match &self.0 {
+            Backend::Hand(b) => b.occluded(ray, t_min, t_max),
+            Backend::Obvhs(b) => b.occluded(ray, t_min, t_max),
+        }
+    }
+}
+
+/// obvhs' CWBVH over the triangles' bounds; the triangle test is this module's.
+#[derive(Debug, Clone)]
+struct Wide {
+    bvh: Option<obvhs::cwbvh::CwBvh>,
+    /// `tris[i]` is input triangle `bvh.primitive_indices[i]`.
+    tris: Vec<Packed>,
+    count: usize,
+}
+
+impl Wide {
+    fn new(triangles: &[Triangle]) -> Wide {
+        if triangles.is_empty() {
+            return Wide {
+                bvh: None,
+                tris: Vec::new(),
+                count: 0,
+            };
+        }
+        let prims: Vec<obvhs::triangle::Triangle> = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.positions.map(|p| p.to_array().into());
+                obvhs::triangle::Triangle {
+                    v0: a,
+                    v1: b,
+                    v2: c,
+                }
+            })
+            .collect();
+        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
+            &prims,
+            obvhs::BvhBuildParams::medium_build(),
+            &mut std::time::Duration::default(),
+        );
+        let tris = bvh
+            .primitive_indices
+            .iter()
+            .map(|&i| Packed::new(&triangles[i as usize].positions))
+            .collect();
+        Wide {
+            bvh: Some(bvh),
+            tris,
+            count: triangles.len(),
+        }
+    }
+
+    /// obvhs' ray for `ray`, started [`BACKOFF`] behind its origin.
+    fn ray(ray: &Ray, t_min: f32, t_max: f32) -> Option<obvhs::ray::Ray> {
+        (ray.origin.is_finite() && ray.dir.is_finite() && ray.dir != Vec3::ZERO).then(|| {
+            obvhs::ray::Ray::new(
+                (ray.origin - ray.dir * BACKOFF).to_array().into(),
+                ray.dir.to_array().into(),
+                t_min + BACKOFF,
+                t_max + BACKOFF,
+            )
+        })
+    }
+
+    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        let bvh = self.bvh.as_ref()?;
+        let r = Self::ray(ray, t_min, t_max)?;
+        let (o, d) = (ray.origin.to_array(), ray.dir.to_array());
+        // The triangle test runs on the ray as given, against the nearest hit so far.
+        let mut best: Option<(f32, usize, f32, f32)> = None;
+        let mut hit = obvhs::ray::RayHit::none();
+        bvh.ray_traverse(r, &mut hit, |_, i| {
+            let t_max = best.map_or(t_max, |b| b.0);
+            match hit_packed(&self.tris[i], o, d, t_min, t_max) {
+                Some((t, u, v)) => {
+                    best = Some((t, i, u, v));
+                    t + BACKOFF
+                }
+                None => f32::INFINITY,
+            }
+        });
+        best.map(|(t, i, u, v)| Hit {
+            t,
+            triangle: bvh.primitive_indices[i],
+            u,
+            v,
+        })
+    }
+
+    fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        let (Some(bvh), Some(r)) = (self.bvh.as_ref(), Self::ray(ray, t_min, t_max)) else {
+            return false;
+        };
+        let (o, d) = (ray.origin.to_array(), ray.dir.to_array());
+        !bvh.ray_traverse_miss(r, |_, i| {
+            // Any value below the ray's `tmax` ends the traversal as a hit.
+            hit_packed(&self.tris[i], o, d, t_min, t_max)
+                .map_or(f32::INFINITY, |_| f32::NEG_INFINITY)
+        })
+    }
+}
+
+/// How far behind a ray's origin (in units of its direction) obvhs starts it. obvhs' CWBVH
+/// box test ignores the ray's `tmin` and culls every box the ray leaves before t = 1e-4
+/// (`cwbvh::node::EPSILON`), which would hide what lies within 1e-4 of a secondary ray's
+/// origin: the contact creases the truth is about. Started twice that far back, no box the
+/// ray meets at t >= 0 is culled; hits are still found and measured on the ray as given.
+const BACKOFF: f32 = 2e-4;
+
+/// The hand-written binary BVH.
+#[derive(Debug, Clone)]
+struct Hand {
     nodes: Vec<Node>,
     tris: Vec<Packed>,
     /// `order[i]` is the input index of `tris[i]`.
@@ -176,9 +347,8 @@ struct BuildItem {
     index: u32,
 }
 
-impl Bvh {
-    /// Builds a BVH over `triangles` (their positions only).
-    pub fn new(triangles: &[Triangle]) -> Bvh {
+impl Hand {
+    fn new(triangles: &[Triangle]) -> Hand {
         let mut items: Vec<BuildItem> = triangles
             .iter()
             .enumerate()
@@ -194,7 +364,7 @@ impl Bvh {
                 }
             })
             .collect();
-        let mut bvh = Bvh {
+        let mut bvh = Hand {
             nodes: Vec::with_capacity(2 * triangles.len().max(1)),
             tris: Vec::new(),
             order: Vec::new(),
@@ -209,16 +379,6 @@ impl Bvh {
             .map(|&i| Packed::new(&triangles[i as usize].positions))
             .collect();
         bvh
-    }
-
-    /// Number of triangles indexed.
-    pub fn triangle_count(&self) -> usize {
-        self.order.len()
-    }
-
-    /// Number of nodes (a rough measure of the tree's size).
-    pub fn node_count(&self) -> usize {
-        self.nodes.len()
     }
 
     /// Builds the subtree over `items` (reordering them); `offset` is `items[0]`'s position.
@@ -271,8 +431,7 @@ impl Bvh {
         node_index
     }
 
-    /// The nearest hit with `t_min < t < t_max`, if any.
-    pub fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         if self.nodes.is_empty() {
             return None;
         }
@@ -338,8 +497,7 @@ impl Bvh {
         }
     }
 
-    /// True when anything lies along the ray with `t_min < t < t_max` (any-hit, early exit).
-    pub fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+    fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
@@ -475,11 +633,19 @@ mod tests {
             .collect()
     }
 
+    const KINDS: [BvhKind; 2] = [BvhKind::Hand, BvhKind::Obvhs];
+
     #[test]
     fn nearest_hit_matches_brute_force_on_random_soup() {
+        for kind in KINDS {
+            random_soup(kind);
+        }
+    }
+
+    fn random_soup(kind: BvhKind) {
         let mut rng = Rng(0xB0B);
         let tris = soup(&mut rng, 600);
-        let bvh = Bvh::new(&tris);
+        let bvh = Bvh::with_kind(&tris, kind);
         assert_eq!(bvh.triangle_count(), 600);
         let mut hits = 0;
         for _ in 0..400 {
@@ -490,7 +656,7 @@ mod tests {
             let t_max = if rng.f() < 0.3 { 3.0 } else { f32::INFINITY };
             let expected = intersect_brute(&tris, &ray, 0.0, t_max);
             let got = bvh.intersect(&ray, 0.0, t_max);
-            assert_eq!(got, expected, "ray {ray:?}");
+            assert_eq!(got, expected, "{kind:?} ray {ray:?}");
             assert_eq!(bvh.occluded(&ray, 0.0, t_max), expected.is_some());
             hits += expected.is_some() as usize;
         }
@@ -499,11 +665,17 @@ mod tests {
 
     #[test]
     fn nearest_hit_matches_brute_force_in_builtin_scenes() {
+        for kind in KINDS {
+            builtin_scenes(kind);
+        }
+    }
+
+    fn builtin_scenes(kind: BvhKind) {
         let mut rng = Rng(0xC0FFEE);
         for name in crate::BUILTIN_NAMES {
             let scene = crate::builtin(name).unwrap();
             let tris = scene.triangles();
-            let bvh = Bvh::new(&tris);
+            let bvh = Bvh::with_kind(&tris, kind);
             let b = scene.bounds();
             for _ in 0..200 {
                 let origin = b.min + (b.max - b.min) * Vec3::new(rng.f(), rng.f(), rng.f());
@@ -514,14 +686,24 @@ mod tests {
                 let expected = intersect_brute(&tris, &ray, 1e-4, f32::INFINITY);
                 let got = bvh.intersect(&ray, 1e-4, f32::INFINITY);
                 // Shared edges can tie; the distance must agree exactly either way.
-                assert_eq!(got.map(|h| h.t), expected.map(|h| h.t), "{name}: {ray:?}");
+                assert_eq!(
+                    got.map(|h| h.t),
+                    expected.map(|h| h.t),
+                    "{kind:?} {name}: {ray:?}"
+                );
             }
         }
     }
 
     #[test]
     fn empty_bvh_never_hits() {
-        let bvh = Bvh::new(&[]);
+        for kind in KINDS {
+            empty(kind);
+        }
+    }
+
+    fn empty(kind: BvhKind) {
+        let bvh = Bvh::with_kind(&[], kind);
         let ray = Ray {
             origin: Vec3::ZERO,
             dir: Vec3::X,
@@ -532,6 +714,56 @@ mod tests {
 
     #[test]
     fn axis_aligned_rays_hit_axis_aligned_boxes() {
+        for kind in KINDS {
+            axis_aligned(kind);
+        }
+    }
+
+    #[test]
+    fn geometry_right_at_a_ray_origin_is_hit() {
+        for kind in KINDS {
+            // A floor and a wall meeting in a crease; rays start 1e-5 above the floor and
+            // 1e-5 to 1e-6 from the wall, going into it or along the floor.
+            let floor =
+                crate::shapes::quad(Vec3::new(-1.0, 0.0, -1.0), Vec3::Z * 2.0, Vec3::X * 2.0);
+            let wall = crate::shapes::quad(Vec3::new(0.0, 0.0, -1.0), Vec3::Y * 2.0, Vec3::Z * 2.0);
+            let tris: Vec<Triangle> = [floor, wall]
+                .iter()
+                .flat_map(|m| {
+                    m.indices.iter().map(|t| Triangle {
+                        positions: t.map(|i| m.positions[i as usize]),
+                        normals: [Vec3::Y; 3],
+                        albedo: Vec3::ONE,
+                    })
+                })
+                .collect();
+            let bvh = Bvh::with_kind(&tris, kind);
+            for gap in [1e-5, 3e-6, 1e-6] {
+                for dir in [
+                    Vec3::X,
+                    Vec3::new(1.0, 1.0, 0.3),
+                    Vec3::new(1.0, -1e-3, 0.0),
+                    Vec3::NEG_Y,
+                ] {
+                    let ray = Ray {
+                        origin: Vec3::new(-gap, 1e-5, 0.2),
+                        dir: dir.normalize(),
+                    };
+                    let expected = intersect_brute(&tris, &ray, 0.0, f32::INFINITY);
+                    assert!(expected.is_some_and(|h| h.t < 1e-4), "{ray:?}");
+                    let got = bvh.intersect(&ray, 0.0, f32::INFINITY);
+                    assert_eq!(got.map(|h| h.t), expected.map(|h| h.t), "{kind:?} {ray:?}");
+                    assert!(bvh.occluded(&ray, 0.0, f32::INFINITY), "{kind:?} {ray:?}");
+                    assert!(
+                        !bvh.occluded(&ray, 0.0, expected.unwrap().t * 0.5),
+                        "{kind:?} {ray:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    fn axis_aligned(kind: BvhKind) {
         let tris: Vec<Triangle> = {
             let m = crate::shapes::cuboid(Vec3::ZERO, Vec3::ONE);
             m.indices
@@ -543,7 +775,7 @@ mod tests {
                 })
                 .collect()
         };
-        let bvh = Bvh::new(&tris);
+        let bvh = Bvh::with_kind(&tris, kind);
         // Ray along +x lying exactly in the box's z = 0 face plane (0 * inf in a naive slab test).
         let ray = Ray {
             origin: Vec3::new(-1.0, 0.5, 0.0),
