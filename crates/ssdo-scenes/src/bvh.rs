@@ -170,12 +170,15 @@ impl Wide {
         }
     }
 
-    /// obvhs' ray for `ray`, started [`BACKOFF`] behind its origin.
+    /// obvhs' ray for `ray`: started [`BACKOFF`] behind its origin, and with each `-0.0` of
+    /// its direction made `+0.0` (obvhs takes a `-0.0` for a positive direction when it picks
+    /// a box's near side, but inverts it to `-1 / EPSILON`, so such a ray misses every box).
     fn ray(ray: &Ray, t_min: f32, t_max: f32) -> Option<obvhs::ray::Ray> {
-        (ray.origin.is_finite() && ray.dir.is_finite() && ray.dir != Vec3::ZERO).then(|| {
+        let dir = ray.dir + Vec3::ZERO; // -0.0 + 0.0 = +0.0
+        (ray.origin.is_finite() && dir.is_finite() && dir != Vec3::ZERO).then(|| {
             obvhs::ray::Ray::new(
-                (ray.origin - ray.dir * BACKOFF).to_array().into(),
-                ray.dir.to_array().into(),
+                (ray.origin - dir * BACKOFF).to_array().into(),
+                dir.to_array().into(),
                 t_min + BACKOFF,
                 t_max + BACKOFF,
             )
@@ -710,6 +713,40 @@ mod tests {
         };
         assert!(bvh.intersect(&ray, 0.0, f32::INFINITY).is_none());
         assert!(!bvh.occluded(&ray, 0.0, f32::INFINITY));
+    }
+
+    #[test]
+    fn rays_along_negative_zero_components_hit() {
+        for kind in KINDS {
+            negative_zero(kind);
+        }
+    }
+
+    fn negative_zero(kind: BvhKind) {
+        // Two large plates; `-Vec3::Y` is (-0.0, -1.0, -0.0).
+        let plate = |y: f32| {
+            let m =
+                crate::shapes::quad(Vec3::new(-50.0, y, -50.0), Vec3::Z * 100.0, Vec3::X * 100.0);
+            m.indices
+                .iter()
+                .map(|t| Triangle {
+                    positions: t.map(|i| m.positions[i as usize]),
+                    normals: [Vec3::Y; 3],
+                    albedo: Vec3::ONE,
+                })
+                .collect::<Vec<_>>()
+        };
+        let tris = [plate(0.0), plate(1.0)].concat();
+        let bvh = Bvh::with_kind(&tris, kind);
+        for dir in [-Vec3::Y, Vec3::new(-0.0, -1.0, 0.0), -Vec3::X, -Vec3::Z] {
+            let ray = Ray {
+                origin: Vec3::new(0.3, 0.5, -2.0),
+                dir,
+            };
+            let expected = intersect_brute(&tris, &ray, 0.0, f32::INFINITY);
+            assert_eq!(bvh.intersect(&ray, 0.0, f32::INFINITY), expected, "{ray:?}");
+            assert_eq!(bvh.occluded(&ray, 0.0, f32::INFINITY), expected.is_some());
+        }
     }
 
     #[test]
