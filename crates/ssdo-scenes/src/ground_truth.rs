@@ -180,14 +180,8 @@ pub struct Tracer {
 impl Tracer {
     /// Builds the BVH for `scene`.
     pub fn new(scene: &Scene) -> Tracer {
-        Tracer::with_bvh(scene, crate::bvh::BvhKind::Hand)
-    }
-
-    /// Builds a BVH of `kind` for `scene` (for `examples/bvh_compare.rs`).
-    #[doc(hidden)]
-    pub fn with_bvh(scene: &Scene, kind: crate::bvh::BvhKind) -> Tracer {
         let triangles = scene.triangles();
-        let bvh = Bvh::with_kind(&triangles, kind);
+        let bvh = Bvh::new(&triangles);
         let b = scene.bounds();
         let scale = if b.is_empty() {
             1.0
