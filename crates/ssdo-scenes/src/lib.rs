@@ -34,7 +34,7 @@ pub use bvh::{Bvh, Hit, Ray};
 pub use camera::Camera;
 pub use catalog::{CATALOG, CatalogEntry, Split, View, views};
 pub use error::{ObjErrorKind, SceneError};
-pub use gltf_file::{load_gltf, parse_gltf};
+pub use gltf_file::{GltfScene, load_gltf, load_gltf_scene, parse_gltf, parse_gltf_scene};
 pub use ground_truth::{
     AdaptiveTruth, DEFAULT_TARGET_NOISE, Progress, TRACER_VERSION, ground_truth_adaptive,
     visibility_noise,

@@ -1,5 +1,6 @@
-//! Scene files: a bare `.obj`, a glTF 2.0 `.gltf` / `.glb` (`gltf_file`), or a small TOML file
-//! naming a mesh plus camera and lights.
+//! Scene files: a bare `.obj`, a glTF 2.0 `.gltf` / `.glb` (`gltf_file`; its first perspective
+//! camera is the scene's camera, otherwise the bounds are framed), or a small TOML file naming
+//! a mesh plus camera and lights. A bare `.obj` is framed automatically (`Camera::frame`).
 //!
 //! ```toml
 //! mesh = "bunny.obj"          # relative to this file
@@ -113,14 +114,19 @@ pub fn load_scene_with_stats(path: impl AsRef<Path>) -> Result<(Scene, LoadStats
             (scene, stats)
         }
         Some("gltf" | "glb") => {
-            let (objects, stats) = crate::gltf_file::load_gltf(path)?;
+            let gltf = crate::gltf_file::load_gltf_scene(path)?;
+            let (objects, stats) = (gltf.objects, gltf.stats);
             let bounds = objects
                 .iter()
                 .fold(crate::aabb::Aabb::EMPTY, |b, o| b.union(o.mesh.bounds()));
+            // The file's own (perspective) camera, or the bounds framed as for a bare `.obj`.
+            let camera = gltf
+                .camera
+                .unwrap_or_else(|| Camera::frame(&bounds, DEFAULT_FOV_Y_RADIANS));
             let scene = Scene {
                 name,
                 objects,
-                camera: Camera::frame(&bounds, DEFAULT_FOV_Y_RADIANS),
+                camera,
                 sun: DirectionalLight::new(DEFAULT_SUN_DIRECTION, DEFAULT_SUN_COLOR),
                 sky: DEFAULT_SKY,
                 radius: None,
