@@ -322,18 +322,20 @@ fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
     println!(
         "\n{scene} at {w}x{h} on {adapter} (medians; x A: ratio of medians, min xA: of the fastest runs, pair xA: median of the ratios run by run, against SSDO-A in this run)"
     );
-    println!(
-        "{:<8} {:<56} {:>4} {:>10} {:>17} {:>6} {:>6} {:>7} {:>6} {:>22}",
-        "method",
-        "variant",
-        "disp",
-        "ms",
-        "min..max",
-        "x A",
-        "min xA",
-        "pair xA",
-        "paper",
-        "error rms / outliers"
+    let mut t = crate::table::new(
+        [
+            "method",
+            "variant",
+            "disp",
+            "ms",
+            "min..max",
+            "x A",
+            "min xA",
+            "pair xA",
+            "paper",
+            "error rms / outliers",
+        ],
+        2..10,
     );
     for r in rows {
         let ratio = r.ratio_to_a.map_or("-".into(), |x| format!("{x:.3}"));
@@ -345,23 +347,29 @@ fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
         let err = r.error.map_or("-".into(), |e| {
             format!("{:.1e} / {:.2}%", e.rms, 100.0 * e.outlier_fraction)
         });
-        println!(
-            "{:<8} {:<56} {:>4} {:>10.3} {:>17} {:>6} {:>6} {:>7} {:>6} {:>22}",
-            r.method,
-            r.variant.as_deref().unwrap_or("-"),
-            r.dispatches,
-            r.gpu_ms_median,
+        t.add_row([
+            r.method.to_string(),
+            r.variant.as_deref().unwrap_or("-").to_string(),
+            r.dispatches.to_string(),
+            format!("{:.3}", r.gpu_ms_median),
             format!("{:.3}..{:.3}", r.gpu_ms_min, r.gpu_ms_max),
             ratio,
             ratio_min,
             paired,
             paper,
-            err
-        );
+            err,
+        ]);
+        // Each pass's median under its method, indented.
         for p in &r.passes {
-            println!("{:<8}   {:<54} {:>4} {:>10.3}", "", p.name, "", p.ms.median);
+            t.add_row([
+                String::new(),
+                format!("  {}", p.name),
+                String::new(),
+                format!("{:.3}", p.ms.median),
+            ]);
         }
     }
+    println!("{t}");
     if let Some(r) = rows.first().filter(|_| rows.len() > 1) {
         println!(
             "timing: {}",

@@ -258,34 +258,29 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         truth.compared.iter().filter(|c| **c).count(),
         truth.compared.len()
     );
-    println!(
-        "{:<22} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>8}",
-        "method",
-        "rmse",
-        "xnone",
-        "FLIP",
-        "xnone",
-        "SSIM",
-        "vis rms",
-        "xnone",
-        "vis cor",
-        "ind rms"
+    let mut t = crate::table::new(
+        [
+            "method", "rmse", "xnone", "FLIP", "xnone", "SSIM", "vis rms", "xnone", "vis cor",
+            "ind rms",
+        ],
+        1..10,
     );
     let x = |r: Option<f64>| r.map_or("-".to_string(), |r| format!("{r:.3}"));
     for (name, r) in &rows {
-        println!(
-            "{name:<22} {:>8.4} {:>7} {:>7.4} {:>7} {:>7.4} {:>7.4} {:>8} {:>7} {:>8.4}",
-            r.final_rmse,
+        t.add_row([
+            name.to_string(),
+            format!("{:.4}", r.final_rmse),
             x(r.final_rmse_ratio_to_none),
-            r.final_flip,
+            format!("{:.4}", r.final_flip),
             x(r.final_flip_ratio_to_none),
-            r.final_ssim,
-            r.visibility_rms,
+            format!("{:.4}", r.final_ssim),
+            format!("{:.4}", r.visibility_rms),
             x(r.visibility_rms_ratio_to_none),
             x(r.visibility_correlation),
-            r.indirect_rms
-        );
+            format!("{:.4}", r.indirect_rms),
+        ]);
     }
+    println!("{t}");
     println!(
         "the truth's own sampling noise in visibility: rms {:.4}",
         truth.noise

@@ -12,6 +12,7 @@ mod sat_cmd;
 mod stress_cmd;
 mod stress_methods;
 mod stress_plot;
+mod table;
 mod tune_cmd;
 mod tune_measure;
 mod tune_report;
@@ -155,19 +156,28 @@ fn variants(
     let mut all = ssdo_core::space::all();
     all.extend(ssdo_core::space::planned());
     let mut refused = Vec::new();
+    // `--fit`: the names alone, one a line; otherwise a table with each refusal's reason.
+    let mut t = table::new(["variant", "refused"], []);
     for v in &all {
         match v.check(&limits) {
             Ok(()) => {
                 fits += 1;
-                println!("{v}");
+                if fit {
+                    println!("{v}");
+                } else {
+                    t.add_row([v.name(), String::new()]);
+                }
             }
             Err(r) => {
                 if !fit {
-                    println!("{v}  refused: {r}");
+                    t.add_row([v.name(), r.to_string()]);
                 }
                 refused.push((v.name(), r.to_string()));
             }
         }
+    }
+    if !fit {
+        println!("{t}");
     }
     eprintln!("{fits} of {} variants fit {}", all.len(), limits.source);
     let Some(path) = json else { return Ok(()) };
@@ -228,19 +238,20 @@ fn variants(
 
 /// `ssdo scenes`: the catalog.
 fn scenes() -> Result<(), Failure> {
+    let mut t = table::new(["scene", "split", "radius", "views", "exercises"], [2]);
     for e in ssdo_scenes::CATALOG {
         let scene = ssdo_scenes::builtin(e.name).map_err(Failure::input)?;
         let views = ssdo_scenes::views(e.name).map_err(Failure::input)?;
         let names: Vec<&str> = views.iter().map(|v| v.name.as_str()).collect();
-        println!(
-            "{:<10} {:<9} radius {:<5} views {:<18} {}",
-            e.name,
+        t.add_row([
+            e.name.to_string(),
             format!("{:?}", e.split),
-            scene.reach().0,
+            scene.reach().0.to_string(),
             names.join(","),
-            e.exercises
-        );
+            e.exercises.to_string(),
+        ]);
     }
+    println!("{t}");
     Ok(())
 }
 

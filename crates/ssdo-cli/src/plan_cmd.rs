@@ -427,26 +427,28 @@ fn print_rows(adapter: &str, w: u32, h: u32, rows: &[PlanRow]) {
     println!(
         "planned against full variants at {w}x{h} on {adapter} (times: medians, ratio: paired)"
     );
-    println!(
-        "{:<20} {:<7} {:>9} {:>9} {:>7} {:>8} {:>8} {:>7}  rules",
-        "view", "method", "full ms", "plan ms", "ratio", "FLIP", "planned", "change"
+    let mut t = crate::table::new(
+        [
+            "view", "method", "full ms", "plan ms", "ratio", "FLIP", "planned", "change", "rules",
+        ],
+        2..8,
     );
     for r in rows {
-        println!(
-            "{:<20} {:<7} {:>9.3} {:>9.3} {:>7.3} {:>8.4} {:>8.4} {:>+6.1}%  {}",
-            r.view,
-            r.method,
-            r.full_ms,
-            r.planned_ms,
-            r.ratio_paired,
-            r.full_flip,
-            r.planned_flip,
-            100.0 * r.flip_change,
+        t.add_row([
+            r.view.to_string(),
+            r.method.to_string(),
+            format!("{:.3}", r.full_ms),
+            format!("{:.3}", r.planned_ms),
+            format!("{:.3}", r.ratio_paired),
+            format!("{:.4}", r.full_flip),
+            format!("{:.4}", r.planned_flip),
+            format!("{:+.1}%", 100.0 * r.flip_change),
             if r.rules.is_empty() {
                 "-".to_string()
             } else {
                 r.rules.join(", ")
-            }
-        );
+            },
+        ]);
     }
+    println!("{t}");
 }

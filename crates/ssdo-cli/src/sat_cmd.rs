@@ -85,42 +85,34 @@ fn report<'a>(adapter: &'a str, m: &'a SatMeasurement) -> SatReport<'a> {
 /// one, error, and which clock timed it.
 pub(crate) fn print_table(adapter: &str, rows: &[SatMeasurement]) {
     println!("adapter: {adapter}");
-    println!(
-        "{:<52} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>10} {:>8} {:>10}",
-        "variant",
-        "size",
-        "sat ms",
-        "spread",
-        "rows ms",
-        "cols ms",
-        "copy ms",
-        "÷copy",
-        "max err",
-        "rms err",
-        "err/tol",
-        "clock"
+    let mut t = crate::table::new(
+        [
+            "variant", "size", "sat ms", "spread", "rows ms", "cols ms", "copy ms", "÷copy",
+            "max err", "rms err", "err/tol", "clock",
+        ],
+        1..11,
     );
     for m in rows {
-        println!(
-            "{:<52} {:>10} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>7.2} {:>10.2e} {:>10.2e} {:>8} {:>10}",
-            m.variant,
+        t.add_row([
+            m.variant.to_string(),
             format!("{}x{}", m.width, m.height),
-            m.gpu_ms.median,
-            m.gpu_ms.max - m.gpu_ms.min,
-            m.rows_ms.median,
-            m.columns_ms.median,
-            m.copy_ms.median,
-            m.gpu_ms.median / m.copy_ms.median,
-            m.error.max_abs,
-            m.error.rms,
+            format!("{:.3}", m.gpu_ms.median),
+            format!("{:.3}", m.gpu_ms.max - m.gpu_ms.min),
+            format!("{:.3}", m.rows_ms.median),
+            format!("{:.3}", m.columns_ms.median),
+            format!("{:.3}", m.copy_ms.median),
+            format!("{:.2}", m.gpu_ms.median / m.copy_ms.median),
+            format!("{:.2e}", m.error.max_abs),
+            format!("{:.2e}", m.error.rms),
             if m.error.within_tolerance() {
                 format!("{:.1e}", m.error.max_over_tolerance)
             } else {
                 format!("{:.1e}!", m.error.max_over_tolerance)
             },
-            m.timing
-        );
+            m.timing.to_string(),
+        ]);
     }
+    println!("{t}");
 }
 
 /// Runs `ssdo sat`.

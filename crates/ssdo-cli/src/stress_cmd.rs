@@ -523,35 +523,51 @@ fn print_report(r: &StressReport) {
         "\nwhere each SAT precision mode breaks (depth box average, |error| > {:.0e}):",
         r.depth_tolerance
     );
-    print!("{:<8} {:>12}", "mode", "first fails");
-    for res in &r.resolutions {
-        print!(" {res:>11}");
-    }
-    println!();
+    let mut t = comfy_table::Table::new();
+    t.load_style(comfy_table::presets::UTF8_FULL_CONDENSED);
+    t.set_header(
+        ["mode", "first fails"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain(r.resolutions.iter().cloned())
+            .collect::<Vec<_>>(),
+    );
     for (name, m) in &r.modes {
-        print!(
-            "{name:<8} {:>12}",
-            m.first_failing_resolution.as_deref().unwrap_or("never")
+        t.add_row(
+            [
+                name.clone(),
+                m.first_failing_resolution
+                    .clone()
+                    .unwrap_or_else(|| "never".into()),
+            ]
+            .into_iter()
+            .chain(
+                r.resolutions
+                    .iter()
+                    .map(|res| format!("{:.2e}", m.max_abs_error[res])),
+            )
+            .collect::<Vec<_>>(),
         );
-        for res in &r.resolutions {
-            print!(" {:>11.2e}", m.max_abs_error[res]);
-        }
-        println!();
     }
+    right_align(&mut t, 1);
+    println!("{t}");
     // Per input: the worst box over every size and scan, per mode (every row is in the JSON).
     println!(
         "\nworst box average per input, over every size and scan (abs error; rel in brackets):"
     );
-    print!("{:<24}", "input");
-    for name in r.modes.keys() {
-        print!(" {name:>26}");
-    }
-    println!(" {:>10}", "err/bound");
+    let mut t = comfy_table::Table::new();
+    t.load_style(comfy_table::presets::UTF8_FULL_CONDENSED);
+    t.set_header(
+        std::iter::once("input".to_string())
+            .chain(r.modes.keys().cloned())
+            .chain(std::iter::once("err/bound".to_string()))
+            .collect::<Vec<_>>(),
+    );
     let mut inputs: Vec<&str> = r.inputs.iter().map(|x| x.input.as_str()).collect();
     inputs.dedup();
     let mut seen = std::collections::BTreeSet::new();
     for input in inputs.into_iter().filter(|i| seen.insert(*i)) {
-        print!("{input:<24}");
+        let mut row = vec![input.to_string()];
         let mut over: f64 = 0.0;
         for name in r.modes.keys() {
             let rows = r
@@ -564,25 +580,25 @@ fn print_report(r: &StressReport) {
             over = rows
                 .filter_map(|x| x.max_error_over_bound)
                 .fold(over, f64::max);
-            match worst {
-                Some(w) => print!(
-                    " {:>26}",
-                    format!(
-                        "{:.1e} ({:.0e}){}",
-                        w.max_abs_error,
-                        w.max_rel_error,
-                        match w.exact {
-                            Some(true) => " exact",
-                            Some(false) => " INEXACT",
-                            None => "",
-                        }
-                    )
+            row.push(match worst {
+                Some(w) => format!(
+                    "{:.1e} ({:.0e}){}",
+                    w.max_abs_error,
+                    w.max_rel_error,
+                    match w.exact {
+                        Some(true) => " exact",
+                        Some(false) => " INEXACT",
+                        None => "",
+                    }
                 ),
-                None => print!(" {:>26}", "-"),
-            }
+                None => "-".into(),
+            });
         }
-        println!(" {over:>10.1e}");
+        row.push(format!("{over:.1e}"));
+        t.add_row(row);
     }
+    right_align(&mut t, 1);
+    println!("{t}");
     if !r.methods.is_empty() {
         stress_methods::print_rows(&r.methods);
     }
@@ -602,6 +618,13 @@ fn print_report(r: &StressReport) {
         "\nnon-finite outputs over the grid: {}",
         r.non_finite_outputs
     );
+}
+
+/// Right-aligns every column from `from` on (the numbers).
+fn right_align(t: &mut comfy_table::Table, from: usize) {
+    for c in t.column_iter_mut().skip(from) {
+        c.set_cell_alignment(comfy_table::CellAlignment::Right);
+    }
 }
 
 /// Runs `ssdo stress`.

@@ -179,23 +179,32 @@ pub fn run(ctx: &GpuContext, sizes: &[(u32, u32)], seed: u64) -> Result<Vec<Meth
 
 /// Prints the methods' rows.
 pub fn print_rows(rows: &[MethodRow]) {
-    println!(
-        "\n{:<58} {:<11} {:>9} {:>10} {:>10} {:>9} {:>10} {:>4}",
-        "method variant", "input", "size", "rms", "max abs", "outliers", "non-finite", "ok"
+    let mut t = crate::table::new(
+        [
+            "method variant",
+            "input",
+            "size",
+            "rms",
+            "max abs",
+            "outliers",
+            "non-finite",
+            "ok",
+        ],
+        2..8,
     );
     for r in rows {
-        println!(
-            "{:<58} {:<11} {:>9} {:>10.2e} {:>10.2e} {:>8.2}% {:>10} {:>4}",
-            r.variant,
-            r.input,
-            r.resolution,
-            r.rms,
-            r.max_abs,
-            100.0 * r.outlier_fraction,
-            r.non_finite,
-            if r.within_tolerance { "yes" } else { "NO" }
-        );
+        t.add_row([
+            r.variant.to_string(),
+            r.input.to_string(),
+            r.resolution.to_string(),
+            format!("{:.2e}", r.rms),
+            format!("{:.2e}", r.max_abs),
+            format!("{:.2}%", 100.0 * r.outlier_fraction),
+            r.non_finite.to_string(),
+            if r.within_tolerance { "yes" } else { "NO" }.to_string(),
+        ]);
     }
+    println!("\n{t}");
 }
 
 /// What one step of SSDO-B's u32 tables is for its table values (view-space positions) on

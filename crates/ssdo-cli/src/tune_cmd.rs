@@ -651,25 +651,25 @@ fn report(
         r.baseline_ms,
         r.evals.first().map_or(0, |e| e.views)
     );
-    println!(
-        "{:>9} {:>7} {:>8}  {:<8} variant / settings",
-        "ms", "x base", "FLIP", "method"
+    let mut t = crate::table::new(
+        ["ms", "x base", "FLIP", "method", "variant / settings"],
+        0..3,
     );
     for e in &front {
-        println!(
-            "{:>9.3} {:>7.3} {:>8.5}  {:<8} {}",
-            e.gpu_ms_median,
-            e.paired_ratio,
-            e.final_flip,
-            e.method,
+        t.add_row([
+            format!("{:.3}", e.gpu_ms_median),
+            format!("{:.3}", e.paired_ratio),
+            format!("{:.5}", e.final_flip),
+            e.method.to_string(),
             Candidate {
                 method: e.method.clone(),
                 variant: e.variant.clone(),
-                settings: e.settings.clone()
+                settings: e.settings.clone(),
             }
-            .id()
-        );
+            .id(),
+        ]);
     }
+    println!("{t}");
     if let (Some(b), Some(e)) = (a.error_budget, by_error) {
         println!(
             "fastest with FLIP <= {b}: {} ({:.3} ms, FLIP {:.5})",

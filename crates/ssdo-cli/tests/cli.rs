@@ -1,26 +1,29 @@
 //! The `ssdo` binary on bad input: a clear message and exit code, never a panic.
 
-use std::process::{Command, Output};
+use assert_cmd::Command;
+use assert_cmd::cargo::cargo_bin_cmd;
+use predicates::prelude::*;
+use predicates::str::contains;
 
-fn ssdo(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_ssdo"));
-    c.args(args).env("XDG_RUNTIME_DIR", std::env::temp_dir());
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("ssdo runs")
+/// The built `ssdo`, with Mesa's runtime folder set.
+fn ssdo() -> Command {
+    let mut c = cargo_bin_cmd!("ssdo");
+    c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    c
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn no_panic(o: &Output) {
-    assert!(!stderr(o).contains("panicked"), "{}", stderr(o));
+/// Stderr without a panic.
+fn no_panic() -> impl Predicate<str> {
+    contains("panicked").not()
 }
 
 fn has_adapter() -> bool {
-    let ok = ssdo(&["adapters"], &[]).status.success();
+    let ok = ssdo()
+        .arg("adapters")
+        .output()
+        .expect("ssdo runs")
+        .status
+        .success();
     if !ok && std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() {
         panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
     }
@@ -29,54 +32,48 @@ fn has_adapter() -> bool {
 
 #[test]
 fn tile_not_a_power_of_two_is_refused_with_the_limit() {
-    let o = ssdo(
-        &[
+    ssdo()
+        .args([
             "sat",
             "--variant",
             "sat-t1000-e2-serial-nopad-x1-f32off-colserial-buf",
-        ],
-        &[],
-    );
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("tile = 1000") && stderr(&o).contains("power of two"),
-        "{}",
-        stderr(&o)
-    );
-    no_panic(&o);
+        ])
+        .assert()
+        .code(2)
+        .stderr(
+            contains("tile = 1000")
+                .and(contains("power of two"))
+                .and(no_panic()),
+        );
 }
 
 #[test]
 fn unknown_variant_name_says_the_accepted_form() {
-    let o = ssdo(&["sat", "--variant", "sat-fast"], &[]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("expected sat-t<TILE>"),
-        "{}",
-        stderr(&o)
-    );
-    no_panic(&o);
+    ssdo()
+        .args(["sat", "--variant", "sat-fast"])
+        .assert()
+        .code(2)
+        .stderr(contains("expected sat-t<TILE>").and(no_panic()));
 }
 
 #[test]
 fn zero_size_is_a_usage_error() {
-    let o = ssdo(&["sat", "--size", "0x100"], &[]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("at least 1"), "{}", stderr(&o));
+    ssdo()
+        .args(["sat", "--size", "0x100"])
+        .assert()
+        .code(2)
+        .stderr(contains("at least 1"));
 }
 
 #[test]
 fn no_adapter_at_all_says_how_to_get_one() {
-    let o = ssdo(
-        &["sat"],
-        &[
-            ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
-            ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
-        ],
-    );
-    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
-    assert!(stderr(&o).contains("mesa-vulkan-drivers"), "{}", stderr(&o));
-    no_panic(&o);
+    ssdo()
+        .arg("sat")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .assert()
+        .code(3)
+        .stderr(contains("mesa-vulkan-drivers").and(no_panic()));
 }
 
 #[test]
@@ -84,31 +81,25 @@ fn unknown_adapter_and_oversized_image_name_the_limit() {
     if !has_adapter() {
         return;
     }
-    let o = ssdo(&["sat", "--adapter", "no-such-gpu"], &[]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("available:"), "{}", stderr(&o));
-    let o = ssdo(&["sat", "--size", "100000x4"], &[]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("max_texture_dimension_2d"),
-        "{}",
-        stderr(&o)
-    );
-    let o = ssdo(
-        &[
+    ssdo()
+        .args(["sat", "--adapter", "no-such-gpu"])
+        .assert()
+        .code(2)
+        .stderr(contains("available:"));
+    ssdo()
+        .args(["sat", "--size", "100000x4"])
+        .assert()
+        .code(2)
+        .stderr(contains("max_texture_dimension_2d"));
+    ssdo()
+        .args([
             "sat",
             "--variant",
             "sat-t8192-e2-blelloch-nopad-x1-f32-coltree-buf",
-        ],
-        &[],
-    );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("invocations per workgroup"),
-        "{}",
-        stderr(&o)
-    );
-    no_panic(&o);
+        ])
+        .assert()
+        .code(2)
+        .stderr(contains("invocations per workgroup").and(no_panic()));
 }
 
 #[test]
@@ -116,12 +107,11 @@ fn sat_json_has_the_documented_fields() {
     if !has_adapter() {
         return;
     }
-    let o = ssdo(
-        &["sat", "--size", "200x50", "--repeats", "2", "--json"],
-        &[],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let text = String::from_utf8_lossy(&o.stdout);
+    let o = ssdo()
+        .args(["sat", "--size", "200x50", "--repeats", "2", "--json"])
+        .assert()
+        .success();
+    let text = String::from_utf8_lossy(&o.get_output().stdout);
     for key in [
         "gpu_ms_median",
         "copy_ms_median",
@@ -143,21 +133,19 @@ fn stress_quick_maps_every_mode_and_finds_no_non_finite_output() {
     if !has_adapter() {
         return;
     }
-    let dir = std::env::temp_dir().join(format!("ssdo-stress-{}", std::process::id()));
-    let (json, svg) = (dir.join("stress.json"), dir.join("stress.svg"));
-    let o = ssdo(
-        &[
-            "stress",
-            "--quick",
-            "--json",
-            json.to_str().unwrap(),
-            "--plot",
-            svg.to_str().unwrap(),
-        ],
-        &[],
+    let dir = tempfile::tempdir().unwrap();
+    let (json, svg) = (
+        dir.path().join("stress.json"),
+        dir.path().join("stress.svg"),
     );
-    assert!(o.status.success(), "{}", stderr(&o));
-    no_panic(&o);
+    ssdo()
+        .args(["stress", "--quick", "--json"])
+        .arg(&json)
+        .arg("--plot")
+        .arg(&svg)
+        .assert()
+        .success()
+        .stderr(no_panic());
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let resolutions = v["resolutions"].as_array().unwrap();
@@ -190,7 +178,6 @@ fn stress_quick_maps_every_mode_and_finds_no_non_finite_output() {
         plot.starts_with("<svg") && plot.contains("u32fix"),
         "{plot:.200}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -198,33 +185,27 @@ fn stress_refuses_a_size_above_the_device_and_an_unknown_input() {
     if !has_adapter() {
         return;
     }
-    let o = ssdo(&["stress", "--max-size", "999999", "--no-methods"], &[]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("max_texture_dimension_2d"),
-        "{}",
-        stderr(&o)
-    );
-    let o = ssdo(&["stress", "--quick", "--only", "nothing-like-this"], &[]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("depth-ndc"), "{}", stderr(&o));
-    no_panic(&o);
+    ssdo()
+        .args(["stress", "--max-size", "999999", "--no-methods"])
+        .assert()
+        .code(2)
+        .stderr(contains("max_texture_dimension_2d"));
+    ssdo()
+        .args(["stress", "--quick", "--only", "nothing-like-this"])
+        .assert()
+        .code(2)
+        .stderr(contains("depth-ndc").and(no_panic()));
 }
 
 #[test]
 fn variants_json_counts_modules_and_refuses_b_over_webgpu_storage_buffers() {
-    let path = std::env::temp_dir().join(format!("ssdo-variants-{}.json", std::process::id()));
-    let o = ssdo(
-        &[
-            "variants",
-            "--limits",
-            "webgpu",
-            "--json",
-            path.to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("variants.json");
+    ssdo()
+        .args(["variants", "--limits", "webgpu", "--json"])
+        .arg(&path)
+        .assert()
+        .success();
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let variants = v["variants"].as_u64().unwrap();
@@ -252,7 +233,6 @@ fn variants_json_counts_modules_and_refuses_b_over_webgpu_storage_buffers() {
             "{why}"
         );
     }
-    let _ = std::fs::remove_file(&path);
 }
 
 /// The example external shader, by absolute path.
@@ -261,22 +241,15 @@ const PLAIN_AO: &str = concat!(
     "/../../examples/external/plain-ao.wgsl"
 );
 
-/// A fresh temporary folder for one test.
-fn temp_dir(tag: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("ssdo-cli-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 #[test]
 fn bench_times_an_external_shader_beside_the_methods() {
     if !has_adapter() {
         return;
     }
-    let dir = temp_dir("bench-external");
-    let json = dir.join("bench.json");
-    let o = ssdo(
-        &[
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("bench.json");
+    ssdo()
+        .args([
             "bench",
             "--external",
             PLAIN_AO,
@@ -287,12 +260,11 @@ fn bench_times_an_external_shader_beside_the_methods() {
             "--repeats",
             "3",
             "--json",
-            json.to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    no_panic(&o);
+        ])
+        .arg(&json)
+        .assert()
+        .success()
+        .stderr(no_panic());
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let rows = v["methods"].as_array().unwrap();
@@ -319,7 +291,6 @@ fn bench_times_an_external_shader_beside_the_methods() {
     for m in ["none", "SSDO-A", "SSDO-B", "SSDO-C"] {
         assert!(rows.iter().any(|r| r["method"] == m), "{m} missing");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -327,10 +298,10 @@ fn compare_judges_an_external_shader_against_the_truth() {
     if !has_adapter() {
         return;
     }
-    let dir = temp_dir("compare-external");
-    let json = dir.join("compare.json");
-    let o = ssdo(
-        &[
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("compare.json");
+    ssdo()
+        .args([
             "compare",
             "--method",
             "none",
@@ -339,14 +310,13 @@ fn compare_judges_an_external_shader_against_the_truth() {
             "--size",
             "64x36",
             "--out",
-            dir.to_str().unwrap(),
-            "--json",
-            json.to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    no_panic(&o);
+        ])
+        .arg(dir.path())
+        .arg("--json")
+        .arg(&json)
+        .assert()
+        .success()
+        .stderr(no_panic());
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let rows = v["methods"].as_array().unwrap();
@@ -369,30 +339,31 @@ fn compare_judges_an_external_shader_against_the_truth() {
             .is_some_and(|r| r < 1.0),
         "{ext}"
     );
-    assert!(dir.join("cornell").join("truth-sheet.png").is_file());
-    let _ = std::fs::remove_dir_all(&dir);
+    assert!(dir.path().join("cornell").join("truth-sheet.png").is_file());
 }
 
 #[test]
 fn a_bad_external_shader_is_exit_code_2_naming_the_file() {
     // Checked before any adapter is opened, so this holds without a GPU too.
-    let o = ssdo(&["bench", "--external", "no/such/shader.wgsl"], &[]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("no/such/shader.wgsl"), "{}", stderr(&o));
-    no_panic(&o);
-    let dir = temp_dir("bad-external");
-    let path = dir.join("no-albedo.wgsl");
+    ssdo()
+        .args(["bench", "--external", "no/such/shader.wgsl"])
+        .assert()
+        .code(2)
+        .stderr(contains("no/such/shader.wgsl").and(no_panic()));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("no-albedo.wgsl");
     let text = std::fs::read_to_string(PLAIN_AO)
         .unwrap()
         .replace("@group(0) @binding(3)", "@group(0) @binding(7)");
     std::fs::write(&path, text).unwrap();
-    let o = ssdo(&["compare", "--external", path.to_str().unwrap()], &[]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    let e = stderr(&o);
-    assert!(
-        e.contains(path.to_str().unwrap()) && e.contains("@group(0) @binding(7)"),
-        "{e}"
-    );
-    no_panic(&o);
-    let _ = std::fs::remove_dir_all(&dir);
+    ssdo()
+        .args(["compare", "--external"])
+        .arg(&path)
+        .assert()
+        .code(2)
+        .stderr(
+            contains(path.to_str().unwrap())
+                .and(contains("@group(0) @binding(7)"))
+                .and(no_panic()),
+        );
 }

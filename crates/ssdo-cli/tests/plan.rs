@@ -1,32 +1,29 @@
 //! `ssdo plan` and `ssdo bench --plan auto` end to end: the documented JSON fields, the rules
 //! that fire on the floating scene, and the planned variant judged beside the full one.
 
-use std::process::{Command, Output};
+use assert_cmd::Command;
+use assert_cmd::cargo::cargo_bin_cmd;
+use predicates::prelude::*;
+use predicates::str::contains;
 
-fn ssdo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ssdo"))
-        .args(args)
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .output()
-        .expect("ssdo runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+/// The built `ssdo`, with Mesa's runtime folder set.
+fn ssdo() -> Command {
+    let mut c = cargo_bin_cmd!("ssdo");
+    c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    c
 }
 
 fn has_adapter() -> bool {
-    let ok = ssdo(&["adapters"]).status.success();
+    let ok = ssdo()
+        .arg("adapters")
+        .output()
+        .expect("ssdo runs")
+        .status
+        .success();
     if !ok && std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() {
         panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
     }
     ok
-}
-
-fn temp_dir(tag: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("ssdo-plan-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn json(path: &std::path::Path) -> serde_json::Value {
@@ -38,23 +35,25 @@ fn plan_json_has_the_variant_the_skips_and_the_features() {
     if !has_adapter() {
         return;
     }
-    let dir = temp_dir("json");
-    let path = dir.join("plan.json");
-    let picture = dir.join("plan.png");
-    let o = ssdo(&[
-        "plan",
-        "--scene",
-        "floating",
-        "--size",
-        "160x90",
-        "--json",
-        path.to_str().unwrap(),
-        "--picture",
-        picture.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plan.json");
+    let picture = dir.path().join("plan.png");
+    let o = ssdo()
+        .args([
+            "plan",
+            "--scene",
+            "floating",
+            "--size",
+            "160x90",
+            "--json",
+            path.to_str().unwrap(),
+            "--picture",
+            picture.to_str().unwrap(),
+        ])
+        .assert()
+        .success();
     assert!(std::fs::metadata(&picture).is_ok_and(|m| m.len() > 1000));
-    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stdout = String::from_utf8_lossy(&o.get_output().stdout);
     assert!(stdout.contains("sky_tiles"), "{stdout}");
     let v = json(&path);
     // The first planned method is B: no colour tables, a white sun.
@@ -92,18 +91,20 @@ fn plan_json_has_the_variant_the_skips_and_the_features() {
             .starts_with("ssdo-c-")
     );
     // The exact target keeps the approximate skips out.
-    let o = ssdo(&[
-        "plan",
-        "--scene",
-        "floating",
-        "--size",
-        "160x90",
-        "--quality",
-        "exact",
-        "--json",
-        path.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    ssdo()
+        .args([
+            "plan",
+            "--scene",
+            "floating",
+            "--size",
+            "160x90",
+            "--quality",
+            "exact",
+            "--json",
+            path.to_str().unwrap(),
+        ])
+        .assert()
+        .success();
     let v = json(&path);
     let rules: Vec<String> = v["skipped"]
         .as_array()
@@ -116,20 +117,25 @@ fn plan_json_has_the_variant_the_skips_and_the_features() {
             .iter()
             .any(|r| r == "weak_indirect" || r == "few_discontinuities")
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn plan_refuses_methods_it_has_no_rule_for_and_a_bad_quality() {
-    let o = ssdo(&["plan", "--method", "a"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("SSDO-B and SSDO-C"), "{}", stderr(&o));
-    let o = ssdo(&["plan", "--quality", "fast"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("exact or balanced"), "{}", stderr(&o));
-    let o = ssdo(&["bench", "--plan", "sometimes"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(!stderr(&o).contains("panicked"));
+    ssdo()
+        .args(["plan", "--method", "a"])
+        .assert()
+        .code(2)
+        .stderr(contains("SSDO-B and SSDO-C"));
+    ssdo()
+        .args(["plan", "--quality", "fast"])
+        .assert()
+        .code(2)
+        .stderr(contains("exact or balanced"));
+    ssdo()
+        .args(["bench", "--plan", "sometimes"])
+        .assert()
+        .code(2)
+        .stderr(contains("panicked").not());
 }
 
 #[test]
@@ -137,30 +143,32 @@ fn bench_plan_auto_judges_planned_beside_full_against_the_truth() {
     if !has_adapter() {
         return;
     }
-    let dir = temp_dir("bench");
-    let path = dir.join("bench.json");
-    let o = ssdo(&[
-        "bench",
-        "--plan",
-        "auto",
-        "--scene",
-        "floating",
-        "--view",
-        "main",
-        "--size",
-        "96x54",
-        "--repeats",
-        "2",
-        "--warmup",
-        "1",
-        "--samples",
-        "32",
-        "--out",
-        dir.to_str().unwrap(),
-        "--json",
-        path.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bench.json");
+    ssdo()
+        .args([
+            "bench",
+            "--plan",
+            "auto",
+            "--scene",
+            "floating",
+            "--view",
+            "main",
+            "--size",
+            "96x54",
+            "--repeats",
+            "2",
+            "--warmup",
+            "1",
+            "--samples",
+            "32",
+            "--out",
+            dir.path().to_str().unwrap(),
+            "--json",
+            path.to_str().unwrap(),
+        ])
+        .assert()
+        .success();
     let v = json(&path);
     let rows = v["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 2);
@@ -176,5 +184,4 @@ fn bench_plan_auto_judges_planned_beside_full_against_the_truth() {
         assert!(r["planned_ms"].as_f64().unwrap() > 0.0);
     }
     assert_eq!(v["all_within_tolerance"], true);
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,33 +1,28 @@
 //! `ssdo render`, `ssdo bench` and `ssdo compare` end to end: pictures written, bad scenes
 //! and methods refused with the valid choices, mesh errors with file and line, JSON reports.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+use assert_cmd::Command;
+use assert_cmd::assert::Assert;
+use assert_cmd::cargo::cargo_bin_cmd;
 
-fn ssdo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ssdo"))
-        .args(args)
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .output()
-        .expect("ssdo runs")
+/// The built `ssdo`, with Mesa's runtime folder set.
+fn ssdo() -> Command {
+    let mut c = cargo_bin_cmd!("ssdo");
+    c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    c
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn temp(tag: &str) -> PathBuf {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_nanos())
-        .unwrap_or(0);
-    let d = std::env::temp_dir().join(format!("ssdo-cli-{tag}-{}-{nanos}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn stderr(o: &Assert) -> String {
+    String::from_utf8_lossy(&o.get_output().stderr).into_owned()
 }
 
 fn has_adapter() -> bool {
-    let ok = ssdo(&["adapters"]).status.success();
+    let ok = ssdo()
+        .arg("adapters")
+        .output()
+        .expect("ssdo runs")
+        .status
+        .success();
     if !ok && std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() {
         panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
     }
@@ -36,8 +31,8 @@ fn has_adapter() -> bool {
 
 #[test]
 fn unknown_scene_lists_the_builtin_scenes() {
-    let o = ssdo(&["render", "--scene", "kitchen"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = ssdo().args(["render", "--scene", "kitchen"]).assert();
+    let o = o.code(2);
     let e = stderr(&o);
     assert!(
         e.contains("kitchen") && e.contains("cornell, contact, colonnade"),
@@ -47,8 +42,8 @@ fn unknown_scene_lists_the_builtin_scenes() {
 
 #[test]
 fn unknown_method_lists_the_valid_methods() {
-    let o = ssdo(&["render", "--method", "a,d"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = ssdo().args(["render", "--method", "a,d"]).assert();
+    let o = o.code(2);
     assert!(
         stderr(&o).contains("valid methods: none, a, b, c"),
         "{}",
@@ -58,15 +53,19 @@ fn unknown_method_lists_the_valid_methods() {
 
 #[test]
 fn truncated_mesh_names_the_file_and_line_and_missing_files_the_path() {
-    let dir = temp("obj");
-    let path = dir.join("broken.obj");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("broken.obj");
     std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n").unwrap();
-    let o = ssdo(&["render", "--scene", path.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = ssdo()
+        .args(["render", "--scene", path.to_str().unwrap()])
+        .assert();
+    let o = o.code(2);
     assert!(stderr(&o).contains("broken.obj:4"), "{}", stderr(&o));
-    let missing = dir.join("missing.obj");
-    let o = ssdo(&["render", "--scene", missing.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let missing = dir.path().join("missing.obj");
+    let o = ssdo()
+        .args(["render", "--scene", missing.to_str().unwrap()])
+        .assert();
+    let o = o.code(2);
     assert!(stderr(&o).contains("missing.obj"), "{}", stderr(&o));
 }
 
@@ -75,25 +74,27 @@ fn render_writes_every_picture_and_counts_degenerate_triangles() {
     if !has_adapter() {
         return;
     }
-    let dir = temp("render");
-    let obj = dir.join("tent.obj");
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("tent.obj");
     // Two real triangles and one degenerate (repeated vertex).
     std::fs::write(
         &obj,
         "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nv 0 1 0\nf 1 2 5\nf 2 3 5\nf 3 3 4\n",
     )
     .unwrap();
-    let out = dir.join("out");
-    let o = ssdo(&[
-        "render",
-        "--scene",
-        obj.to_str().unwrap(),
-        "--size",
-        "64x40",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("out");
+    let o = ssdo()
+        .args([
+            "render",
+            "--scene",
+            obj.to_str().unwrap(),
+            "--size",
+            "64x40",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .assert();
+    let o = o.success();
     assert!(
         stderr(&o).contains("1 degenerate triangles skipped"),
         "{}",
@@ -110,8 +111,8 @@ fn render_writes_every_picture_and_counts_degenerate_triangles() {
 }
 
 /// The `methods` of a successful run's JSON report, checked to be none, A, B and C in order.
-fn every_method(o: &Output, json: &std::path::Path, what: &str) -> Vec<serde_json::Value> {
-    assert!(o.status.success(), "{what}: {}", stderr(o));
+fn every_method(o: &Assert, json: &std::path::Path, what: &str) -> Vec<serde_json::Value> {
+    assert!(o.get_output().status.success(), "{what}: {}", stderr(o));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
     let methods = v["methods"].as_array().unwrap().clone();
@@ -128,19 +129,21 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
     if !has_adapter() {
         return;
     }
-    let dir = temp("bench");
-    let json = dir.join("bench.json");
-    let o = ssdo(&[
-        "bench",
-        "--size",
-        "96x64",
-        "--warmup",
-        "0",
-        "--repeats",
-        "2",
-        "--json",
-        json.to_str().unwrap(),
-    ]);
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("bench.json");
+    let o = ssdo()
+        .args([
+            "bench",
+            "--size",
+            "96x64",
+            "--warmup",
+            "0",
+            "--repeats",
+            "2",
+            "--json",
+            json.to_str().unwrap(),
+        ])
+        .assert();
     let methods = every_method(&o, &json, "bench");
     for m in &methods[1..] {
         assert!(m["gpu_ms_median"].as_f64().unwrap() > 0.0, "{m}");
@@ -165,24 +168,26 @@ fn compare_against_the_ray_tracer_on_every_builtin_scene() {
     if !has_adapter() {
         return;
     }
-    let dir = temp("compare");
+    let dir = tempfile::tempdir().unwrap();
     for scene in ["cornell", "contact", "colonnade"] {
-        let json = dir.join(format!("{scene}.json"));
-        let o = ssdo(&[
-            "compare",
-            "--scene",
-            scene,
-            "--size",
-            "96x64",
-            "--samples",
-            "64",
-            "--noise",
-            "1",
-            "--out",
-            dir.to_str().unwrap(),
-            "--json",
-            json.to_str().unwrap(),
-        ]);
+        let json = dir.path().join(format!("{scene}.json"));
+        let o = ssdo()
+            .args([
+                "compare",
+                "--scene",
+                scene,
+                "--size",
+                "96x64",
+                "--samples",
+                "64",
+                "--noise",
+                "1",
+                "--out",
+                dir.path().to_str().unwrap(),
+                "--json",
+                json.to_str().unwrap(),
+            ])
+            .assert();
         let methods = every_method(&o, &json, scene);
         let report: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -228,7 +233,7 @@ fn compare_against_the_ray_tracer_on_every_builtin_scene() {
             a["visibility_rms"].as_f64().unwrap() < none["visibility_rms"].as_f64().unwrap(),
             "{scene}: {a} vs {none}"
         );
-        let sheet = std::fs::read(dir.join(scene).join("truth-sheet.png")).unwrap();
+        let sheet = std::fs::read(dir.path().join(scene).join("truth-sheet.png")).unwrap();
         assert_eq!(&sheet[1..4], b"PNG");
     }
 }
@@ -238,8 +243,8 @@ fn compare_takes_a_mesh_on_a_ground_plane_and_derives_its_radius() {
     if !has_adapter() {
         return;
     }
-    let dir = temp("compare-obj");
-    let obj = dir.join("box.obj");
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("box.obj");
     // A unit cube in its own units, standing nowhere: --ground puts a floor under it.
     std::fs::write(
         &obj,
@@ -247,23 +252,25 @@ fn compare_takes_a_mesh_on_a_ground_plane_and_derives_its_radius() {
          f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n",
     )
     .unwrap();
-    let json = dir.join("box.json");
-    let o = ssdo(&[
-        "compare",
-        "--scene",
-        obj.to_str().unwrap(),
-        "--ground",
-        "--size",
-        "80x48",
-        "--samples",
-        "32",
-        "--noise",
-        "1",
-        "--out",
-        dir.to_str().unwrap(),
-        "--json",
-        json.to_str().unwrap(),
-    ]);
+    let json = dir.path().join("box.json");
+    let o = ssdo()
+        .args([
+            "compare",
+            "--scene",
+            obj.to_str().unwrap(),
+            "--ground",
+            "--size",
+            "80x48",
+            "--samples",
+            "32",
+            "--noise",
+            "1",
+            "--out",
+            dir.path().to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ])
+        .assert();
     let methods = every_method(&o, &json, "box on the ground");
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -284,43 +291,46 @@ fn fit_is_reproducible_and_reads_only_training_scenes_while_searching() {
     if !has_adapter() {
         return;
     }
-    let dir = temp("fit");
+    let dir = tempfile::tempdir().unwrap();
     let run = |out: &std::path::Path| {
-        let o = ssdo(&[
-            "fit",
-            "--method",
-            "c",
-            "--size",
-            "32x18",
-            "--samples",
-            "16",
-            "--noise",
-            "1",
-            "--scatter",
-            "2",
-            "--rounds",
-            "1",
-            "--steps",
-            "2",
-            "--only",
-            "occlusion_strength,normal_frame",
-            "--seed",
-            "5",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
+        ssdo()
+            .args([
+                "fit",
+                "--method",
+                "c",
+                "--size",
+                "32x18",
+                "--samples",
+                "16",
+                "--noise",
+                "1",
+                "--scatter",
+                "2",
+                "--rounds",
+                "1",
+                "--steps",
+                "2",
+                "--only",
+                "occlusion_strength,normal_frame",
+                "--seed",
+                "5",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .assert()
+            .success();
         std::fs::read_to_string(out.join("fit-c.toml")).unwrap()
     };
-    let (a, b) = (run(&dir.join("one")), run(&dir.join("two")));
+    let (a, b) = (run(&dir.path().join("one")), run(&dir.path().join("two")));
     assert_eq!(a, b, "the same seed must write the same settings");
     assert!(
         a.contains("[c]") && a.contains("occlusion_strength = "),
         "{a}"
     );
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("one").join("fit-c.json")).unwrap())
-            .unwrap();
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("one").join("fit-c.json")).unwrap(),
+    )
+    .unwrap();
     let views = report["views"].as_array().unwrap();
     let train: Vec<&str> = views
         .iter()
@@ -347,40 +357,44 @@ fn fit_is_reproducible_and_reads_only_training_scenes_while_searching() {
     let after = report["train_flip_after"].as_f64().unwrap();
     assert!((mean - after).abs() < 1e-9, "{mean} vs {after}");
     // The fitted file loads back as settings.
-    let o = ssdo(&[
-        "render",
-        "--size",
-        "32x18",
-        "--method",
-        "c",
-        "--settings",
-        dir.join("one").join("fit-c.toml").to_str().unwrap(),
-        "--out",
-        dir.join("render").to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    ssdo()
+        .args([
+            "render",
+            "--size",
+            "32x18",
+            "--method",
+            "c",
+            "--settings",
+            dir.path().join("one").join("fit-c.toml").to_str().unwrap(),
+            "--out",
+            dir.path().join("render").to_str().unwrap(),
+        ])
+        .assert()
+        .success();
 }
 
 #[test]
 fn settings_files_name_bad_keys_and_values() {
-    let dir = temp("settings");
+    let dir = tempfile::tempdir().unwrap();
     for (text, needle) in [
         ("[c]\nradious = 1\n", "radious"),
         ("occlusion_strength = \"high\"\n", "must be a number"),
         ("radius = -1\n", "radius = -1"),
     ] {
-        let path = dir.join("s.toml");
+        let path = dir.path().join("s.toml");
         std::fs::write(&path, text).unwrap();
-        let o = ssdo(&["render", "--settings", path.to_str().unwrap()]);
-        assert_eq!(o.status.code(), Some(2), "{text}: {}", stderr(&o));
+        let o = ssdo()
+            .args(["render", "--settings", path.to_str().unwrap()])
+            .assert();
+        let o = o.append_context("settings file", text).code(2);
         assert!(stderr(&o).contains(needle), "{text}: {}", stderr(&o));
     }
 }
 
 #[test]
 fn compare_refuses_zero_samples() {
-    let o = ssdo(&["compare", "--samples", "0"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = ssdo().args(["compare", "--samples", "0"]).assert();
+    let o = o.code(2);
     assert!(stderr(&o).contains("--samples 0"), "{}", stderr(&o));
 }
 
@@ -389,8 +403,8 @@ fn render_takes_a_gltf_scene_with_its_node_transform_and_material() {
     if !has_adapter() {
         return;
     }
-    let dir = temp("gltf");
-    let gltf = dir.join("quad.gltf");
+    let dir = tempfile::tempdir().unwrap();
+    let gltf = dir.path().join("quad.gltf");
     // A unit quad in the xz-plane (4 f32 positions, 6 u16 indices), scaled by 3, on a ground.
     let buffer = "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAACAPwAAAAAAAIC/AAAAAAAAAAAAAIC/AAABAAIAAAACAAMA";
     std::fs::write(
@@ -407,34 +421,38 @@ fn render_takes_a_gltf_scene_with_its_node_transform_and_material() {
         ),
     )
     .unwrap();
-    let o = ssdo(&[
-        "render",
-        "--scene",
-        gltf.to_str().unwrap(),
-        "--ground",
-        "--method",
-        "a",
-        "--size",
-        "64x48",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = ssdo()
+        .args([
+            "render",
+            "--scene",
+            gltf.to_str().unwrap(),
+            "--ground",
+            "--method",
+            "a",
+            "--size",
+            "64x48",
+            "--out",
+            dir.path().to_str().unwrap(),
+        ])
+        .assert();
+    let o = o.success();
     // 0.05 of the scaled quad's diagonal (3 sqrt 2), fixed before the ground was added.
     assert!(stderr(&o).contains("radius 0.2121"), "{}", stderr(&o));
-    let png = std::fs::read(dir.join("quad").join("a-final.png")).unwrap();
+    let png = std::fs::read(dir.path().join("quad").join("a-final.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
     // A truncated file is a clear error naming it, not a panic.
-    let cut = dir.join("cut.gltf");
+    let cut = dir.path().join("cut.gltf");
     std::fs::write(&cut, &std::fs::read(&gltf).unwrap()[..120]).unwrap();
-    let o = ssdo(&[
-        "render",
-        "--scene",
-        cut.to_str().unwrap(),
-        "--size",
-        "32x24",
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = ssdo()
+        .args([
+            "render",
+            "--scene",
+            cut.to_str().unwrap(),
+            "--size",
+            "32x24",
+        ])
+        .assert();
+    let o = o.code(2);
     assert!(stderr(&o).contains("cut.gltf"), "{}", stderr(&o));
     assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
 }

@@ -4,14 +4,19 @@
 //! hold exactly the unsharded run's measurements; the T4 export validates against the T4
 //! schema; an external shader is tuned beside the methods; bench runs the profile's pick.
 
+use assert_cmd::assert::Assert;
+use predicates::prelude::*;
+use predicates::str::contains;
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+/// The built `ssdo` (a `std` command: the interrupted sweep spawns it), with Mesa's runtime
+/// folder set and no shard of the surrounding job.
 fn ssdo() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_ssdo"));
+    let mut c = Command::new(assert_cmd::cargo::cargo_bin!("ssdo"));
     c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
     for k in [
         "SLURM_ARRAY_TASK_ID",
@@ -36,13 +41,6 @@ fn has_adapter() -> bool {
         panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
     }
     ok
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ssdo-tune-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// A small, cheap sweep: one view at 48x27, a cheap truth, `extra` arguments.
@@ -76,25 +74,16 @@ fn sweep(d: &Path, cache: &Path, extra: &[&str]) -> Command {
     c
 }
 
-fn run(mut c: Command) -> Output {
-    let o = c.output().expect("ssdo runs");
-    assert!(
-        !String::from_utf8_lossy(&o.stderr).contains("panicked"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
+/// Runs `c` to its end: it must not panic.
+fn run(c: Command) -> Assert {
+    assert_cmd::Command::from_std(c)
+        .assert()
+        .stderr(contains("panicked").not())
 }
 
-fn ok(c: Command) -> Output {
-    let o = run(c);
-    assert!(
-        o.status.success(),
-        "{}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
+/// Runs `c` to its end: it must succeed.
+fn ok(c: Command) -> Assert {
+    run(c).success()
 }
 
 fn json(p: &Path) -> Value {
@@ -119,7 +108,8 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
     if !has_adapter() {
         return;
     }
-    let d = dir("sigint");
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
     let cache = d.join("cache.jsonl");
     // none + 24 C variants x 2 radius scales: 49 measurements of one view.
     let space = [
@@ -130,7 +120,7 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
         "--levels",
         "1",
     ];
-    let mut c = sweep(&d, &cache, &space);
+    let mut c = sweep(d, &cache, &space);
     let mut child = c
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -168,7 +158,7 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
         before.len()
     );
     let json_path = d.join("r.json");
-    let mut c = sweep(&d, &cache, &space);
+    let mut c = sweep(d, &cache, &space);
     c.arg("--json").arg(&json_path);
     ok(c);
     let after = keys(&cache);
@@ -199,7 +189,7 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
         }
     }
     // The same command again measures nothing.
-    ok(sweep(&d, &cache, &space));
+    ok(sweep(d, &cache, &space));
     assert_eq!(keys(&cache).len(), 49);
 }
 
@@ -208,10 +198,11 @@ fn corrupt_and_torn_lines_are_reported_and_skipped() {
     if !has_adapter() {
         return;
     }
-    let d = dir("corrupt");
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
     let cache = d.join("cache.jsonl");
     let space = ["--method", "none,c", "--filter", "none,-k3-"];
-    ok(sweep(&d, &cache, &space));
+    ok(sweep(d, &cache, &space));
     let text = std::fs::read_to_string(&cache).unwrap();
     let mut lines: Vec<String> = text.lines().map(String::from).collect();
     let n = lines.len();
@@ -228,10 +219,10 @@ fn corrupt_and_torn_lines_are_reported_and_skipped() {
     broken.push_str(&last[..last.len() / 2]);
     std::fs::write(&cache, broken).unwrap();
     let json_path = d.join("r.json");
-    let mut c = sweep(&d, &cache, &space);
+    let mut c = sweep(d, &cache, &space);
     c.arg("--json").arg(&json_path);
     let o = ok(c);
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = String::from_utf8_lossy(&o.get_output().stderr);
     assert!(err.contains(":3: skipped"), "{err}");
     assert!(err.contains(&format!(":{n}: skipped")), "{err}");
     assert!(
@@ -259,7 +250,8 @@ fn three_shards_merged_hold_exactly_the_unsharded_run_and_t4_validates() {
     if !has_adapter() {
         return;
     }
-    let d = dir("shards");
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
     let external = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../examples/external/plain-ao.wgsl"
@@ -276,7 +268,7 @@ fn three_shards_merged_hold_exactly_the_unsharded_run_and_t4_validates() {
     let t4 = d.join("t4.json");
     let report = d.join("report");
     let json_path = d.join("whole.json");
-    let mut c = sweep(&d, &whole, &space);
+    let mut c = sweep(d, &whole, &space);
     c.arg("--t4")
         .arg(&t4)
         .arg("--report")
@@ -304,17 +296,17 @@ fn three_shards_merged_hold_exactly_the_unsharded_run_and_t4_validates() {
     );
     let shards: Vec<PathBuf> = (0..3).map(|k| d.join(format!("shard{k}.jsonl"))).collect();
     // One shard by flag, one as a Slurm array task, one as a Kubernetes Indexed Job pod.
-    let mut c = sweep(&d, &shards[0], &space);
+    let mut c = sweep(d, &shards[0], &space);
     c.args(["--shard", "0/3"]);
     ok(c);
-    let mut c = sweep(&d, &shards[1], &space);
+    let mut c = sweep(d, &shards[1], &space);
     c.envs([
         ("SLURM_ARRAY_TASK_ID", "2"),
         ("SLURM_ARRAY_TASK_MIN", "1"),
         ("SLURM_ARRAY_TASK_COUNT", "3"),
     ]);
     ok(c);
-    let mut c = sweep(&d, &shards[2], &space);
+    let mut c = sweep(d, &shards[2], &space);
     c.envs([("JOB_COMPLETION_INDEX", "2"), ("SSDO_SHARDS", "3")]);
     ok(c);
     let sizes: Vec<usize> = shards.iter().map(|s| keys(s).len()).collect();
@@ -354,15 +346,16 @@ fn bad_tune_arguments_name_the_value() {
         (&["--time-budget", "nan"], "--time-budget NaN"),
     ];
     for (args, needle) in cases {
-        let d = dir("bad");
-        let o = run(sweep(&d, &d.join("c.jsonl"), args));
-        let err = String::from_utf8_lossy(&o.stderr);
+        let tmp = tempfile::tempdir().unwrap();
+        let d = tmp.path();
+        let o = run(sweep(d, &d.join("c.jsonl"), args));
+        let err = String::from_utf8_lossy(&o.get_output().stderr);
         // 2 = bad input; 3 = no adapter (the space is checked against the device's limits).
         assert!(
-            matches!(o.status.code(), Some(2) | Some(3)),
+            matches!(o.get_output().status.code(), Some(2) | Some(3)),
             "{args:?}: {err}"
         );
-        if o.status.code() == Some(2) {
+        if o.get_output().status.code() == Some(2) {
             assert!(err.contains(needle), "{args:?}: {err}");
         }
     }
