@@ -1,6 +1,8 @@
-//! `cargo xtask`: the project's own commands (codegen, validate, bench, tune, test, demo).
+//! `cargo xtask`: the project's own commands (codegen, validate, bench, tune, measure, test,
+//! demo).
 
 mod codegen;
+mod measure;
 mod provision;
 mod tune;
 mod validate;
@@ -10,7 +12,7 @@ use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
 #[derive(Parser)]
-#[command(about = "Project tasks: codegen, validate, bench, tune, test, demo")]
+#[command(about = "Project tasks: codegen, validate, bench, tune, measure, test, demo")]
 struct Cli {
     #[command(subcommand)]
     task: Task,
@@ -50,6 +52,18 @@ enum Task {
         /// Extra arguments for every `ssdo tune` (e.g. `--adapter NAME`).
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
+    },
+    /// Regenerate docs/measurements.md: run a fixed list of `ssdo` commands (bench on cornell
+    /// at 1280x720, the SAT sweep, compare at 320x180), each writing its JSON to
+    /// docs/measurements/NAME.json with its date and adapter, then render the page from every
+    /// JSON there.
+    Measure {
+        /// Render docs/measurements.md from the JSON files already there; run nothing.
+        #[arg(long)]
+        render_only: bool,
+        /// Run only the commands whose name contains this (e.g. `compare`), then render all.
+        #[arg(long)]
+        only: Option<String>,
     },
     /// The main job: provision a driver, then run `ssdo demo` on the built-in default input.
     Demo {
@@ -110,6 +124,14 @@ fn main() -> ExitCode {
             run(c, "cargo test --workspace (SSDO_REQUIRE_ADAPTER=1: GPU tests fail without an adapter)")
         }),
         Task::Tune { args } => provision::ensure(true, true).and_then(|()| tune::run(&args)),
+        Task::Measure { render_only, only } => {
+            if render_only {
+                Ok(())
+            } else {
+                provision::ensure(true, false)
+            }
+            .and_then(|()| measure::run(render_only, only.as_deref()))
+        }
         Task::Demo { args } => provision::ensure(true, false).and_then(|()| run(ssdo(&["demo"], &args), "ssdo demo")),
     };
     match result {
