@@ -90,3 +90,26 @@ fn device_limits_refuse_before_any_shader_is_built() {
         other => panic!("expected a size error, got {:?}", other.err()),
     }
 }
+
+/// `measure` rotates the order of the copy, row and column passes between runs; a buffer
+/// table's column pass scans in place, so the error must come from a build of its own
+/// (before, two runs left the columns scanned twice: errors of 6.5e4).
+#[test]
+fn measured_error_does_not_depend_on_the_timing_runs() {
+    let Some(ctx) = gpu() else { return };
+    let v = SatVariant {
+        precision: Precision::F32Offset,
+        ..SatVariant::default()
+    };
+    assert_eq!(v.storage, Storage::Buffer);
+    for repeats in 1..=3 {
+        let opts = ssdo_wgpu::measure::MeasureOptions {
+            seed: 5,
+            warmup: 1,
+            repeats,
+            boxes: 512,
+        };
+        let m = ssdo_wgpu::measure::measure(&ctx, v, 97, 61, &opts).unwrap();
+        assert!(m.error.within_tolerance(), "{repeats} runs: {:?}", m.error);
+    }
+}

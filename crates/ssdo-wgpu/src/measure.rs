@@ -255,6 +255,10 @@ pub fn measure(
         .map(|(r, c)| r + c)
         .collect();
     let (copies, rows, cols) = (&chosen[0], &chosen[1], &chosen[2]);
+    // The rotation leaves the passes in any order, and a buffer table's column pass scans in
+    // place (running it twice, or last before the rows, leaves no SAT): the error is measured
+    // on one more build, rows then columns.
+    submit_timed(ctx, None, |enc| sat.encode(enc, None))?;
     let error = table_error(ctx, &sat, &texels, width, height, opts)?;
     Ok(SatMeasurement {
         variant: variant.name(),
