@@ -62,7 +62,11 @@ fn every_variant_check_accepts_builds_on_a_device_lowered_to_its_preset() {
     for name in ssdo_core::limits::PRESET_NAMES {
         let preset = DeviceLimits::preset(name).expect("listed preset");
         match GpuContext::with_limits(None, &preset) {
-            Ok(ctx) => {
+            Ok(mut ctx) => {
+                // wgpu's own path: it validates every module against the pipeline layout
+                // built from its declared bindings (a passed-through module is not looked at;
+                // gpu_shader_path.rs checks that path).
+                ctx.shaders = ssdo_wgpu::ShaderPath::Wgsl;
                 let (built, refused) = run_preset(&ctx);
                 eprintln!("{}: {built} built, {refused} refused", ctx.limits.source);
                 assert_eq!(built + refused, all);
