@@ -399,7 +399,7 @@ fn compare_refuses_zero_samples() {
 }
 
 #[test]
-fn render_takes_a_gltf_scene_with_its_node_transform_and_material() {
+fn render_takes_gltf_and_glb_scenes_with_their_node_transform_and_material() {
     if !has_adapter() {
         return;
     }
@@ -439,6 +439,53 @@ fn render_takes_a_gltf_scene_with_its_node_transform_and_material() {
     // 0.05 of the scaled quad's diagonal (3 sqrt 2), fixed before the ground was added.
     assert!(stderr(&o).contains("radius 0.2121"), "{}", stderr(&o));
     let png = std::fs::read(dir.path().join("quad").join("a-final.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    // The same scene as binary glTF: a JSON chunk and a BIN chunk holding the buffer.
+    let mut bin: Vec<u8> = [0f32, 0., 0., 1., 0., 0., 1., 0., -1., 0., 0., -1.]
+        .iter()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
+    bin.extend([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()));
+    let json = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+  "nodes": [{"mesh": 0, "translation": [0, 0.5, 0], "scale": [3, 3, 3]}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]}],
+  "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.1, 0.1, 1.0]}}],
+  "buffers": [{"byteLength": 60}],
+  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 12}],
+  "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, -1], "max": [1, 0, 0]},
+                {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}]}"#;
+    let mut json = json.as_bytes().to_vec();
+    json.resize(json.len().div_ceil(4) * 4, b' ');
+    bin.resize(bin.len().div_ceil(4) * 4, 0);
+    let mut glb = Vec::new();
+    glb.extend(b"glTF");
+    glb.extend(2u32.to_le_bytes());
+    glb.extend(((12 + 8 + json.len() + 8 + bin.len()) as u32).to_le_bytes());
+    glb.extend((json.len() as u32).to_le_bytes());
+    glb.extend(b"JSON");
+    glb.extend(&json);
+    glb.extend((bin.len() as u32).to_le_bytes());
+    glb.extend(b"BIN\0");
+    glb.extend(&bin);
+    let glb_path = dir.path().join("quadbin.glb");
+    std::fs::write(&glb_path, &glb).unwrap();
+    let o = ssdo()
+        .args([
+            "render",
+            "--scene",
+            glb_path.to_str().unwrap(),
+            "--ground",
+            "--method",
+            "a",
+            "--size",
+            "64x48",
+            "--out",
+            dir.path().to_str().unwrap(),
+        ])
+        .assert();
+    let o = o.success();
+    assert!(stderr(&o).contains("radius 0.2121"), "{}", stderr(&o));
+    let png = std::fs::read(dir.path().join("quadbin").join("a-final.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
     // A truncated file is a clear error naming it, not a panic.
     let cut = dir.path().join("cut.gltf");

@@ -127,6 +127,8 @@ pub fn shader_module(
     let spirv = match ctx.shaders {
         ShaderPath::ValidatedSpirv => {
             let target = SpirvTarget::baseline(module.subgroups);
+            // A module naga cannot write (never one of the validated space) goes the WGSL way,
+            // where wgpu reports what is wrong with it.
             ssdo_codegen::check::spirv_for(module, target).ok()
         }
         ShaderPath::Wgsl => None,
