@@ -103,16 +103,13 @@ pub fn check_method_with(
     ssdo_core::MethodOutput,
     ssdo_core::OutputError,
 ) {
-    let what = format!(
-        "{label} {variant} {}x{}",
-        gbuffer.width, gbuffer.height
-    );
+    let what = format!("{label} {variant} {}x{}", gbuffer.width, gbuffer.height);
     let bounds = ssdo_core::Bounds::for_variant(variant)
         .unwrap_or_else(|| panic!("{what}: not a method variant"));
     let pass = ssdo_wgpu::methods::create(ctx, variant, gbuffer.views())
         .unwrap_or_else(|e| panic!("{what}: {e}"));
-    let got = ssdo_wgpu::run_frame(ctx, pass.as_ref(), params)
-        .unwrap_or_else(|e| panic!("{what}: {e}"));
+    let got =
+        ssdo_wgpu::run_frame(ctx, pass.as_ref(), params).unwrap_or_else(|e| panic!("{what}: {e}"));
     let want = ssdo_core::references::run(variant, data, params)
         .expect("a method variant")
         .unwrap_or_else(|e| panic!("{what}: reference refused: {e}"));
@@ -123,8 +120,16 @@ pub fn check_method_with(
         .iter()
         .chain(&got.indirect)
         .all(|t| t.iter().all(|x| x.is_finite()));
-    assert!(gpu_finite && e.non_finite == 0, "{what}: non-finite output ({e:?})");
-    assert!(e.rms <= bounds.rms, "{what}: rms {} > {} ({e:?})", e.rms, bounds.rms);
+    assert!(
+        gpu_finite && e.non_finite == 0,
+        "{what}: non-finite output ({e:?})"
+    );
+    assert!(
+        e.rms <= bounds.rms,
+        "{what}: rms {} > {} ({e:?})",
+        e.rms,
+        bounds.rms
+    );
     assert!(
         e.outlier_fraction <= bounds.outliers,
         "{what}: outlier fraction {} > {} ({e:?})",

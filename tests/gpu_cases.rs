@@ -10,9 +10,9 @@
 //! the a priori f32 rounding bound otherwise). Under `SSDO_REQUIRE_ADAPTER=1` a row the adapter
 //! refuses fails; otherwise it is named as refused and skipped.
 
+use ssdo_core::Variant;
 use ssdo_core::cases::{self, Family};
 use ssdo_core::gbuffer::synthetic_frame;
-use ssdo_core::Variant;
 use ssdo_tests::{REQUIRE, check_method, fresh_seed, gpu, synthetic_gbuffer};
 use ssdo_wgpu::measure::{MeasureOptions, measure};
 
@@ -51,7 +51,11 @@ fn method_cases(family: Family) {
                 &format!("{} ({})", family.path(), case.why),
             );
             let occluded = want.color.iter().filter(|c| c[3] < 0.999).count();
-            assert!(occluded > 0, "{}: no occlusion in the reference", case.variant);
+            assert!(
+                occluded > 0,
+                "{}: no occlusion in the reference",
+                case.variant
+            );
         }
     }
 }

@@ -17,7 +17,11 @@ fn the_pass_api_hands_the_device_the_validated_spirv() {
     let required = std::env::var_os(REQUIRE).is_some();
     eprintln!("{}: shaders: {}", ctx.name(), ctx.shaders.describe());
     if ctx.info.backend == wgpu::Backend::Vulkan && required {
-        assert_eq!(ctx.shaders, ShaderPath::ValidatedSpirv, "Vulkan passes through");
+        assert_eq!(
+            ctx.shaders,
+            ShaderPath::ValidatedSpirv,
+            "Vulkan passes through"
+        );
     }
     let spirv_val = match SpirvVal::locate() {
         Ok(v) => Some(v),
@@ -42,7 +46,9 @@ fn the_pass_api_hands_the_device_the_validated_spirv() {
         let p = Pipeline::new(&ctx, &m.stem(), m);
         match ctx.shaders {
             ShaderPath::ValidatedSpirv => {
-                let handed = p.spirv().unwrap_or_else(|| panic!("{}: no SPIR-V", m.stem()));
+                let handed = p
+                    .spirv()
+                    .unwrap_or_else(|| panic!("{}: no SPIR-V", m.stem()));
                 let target = SpirvTarget::baseline(m.subgroups);
                 let validated = spirv_for(m, target).unwrap();
                 assert_eq!(handed, validated.as_slice(), "{}", m.stem());

@@ -48,7 +48,11 @@ fn check(
         vis += c[3] as f64;
         occluded += (c[3] < 0.99) as usize;
     }
-    let bounce: f64 = want.indirect.iter().map(|i| (i[0] + i[1] + i[2]) as f64).sum();
+    let bounce: f64 = want
+        .indirect
+        .iter()
+        .map(|i| (i[0] + i[1] + i[2]) as f64)
+        .sum();
     eprintln!(
         "{label} {variant}: mean vis {:.3}, occluded {:.3}, mean bounce {:.4}",
         vis / n.max(1) as f64,

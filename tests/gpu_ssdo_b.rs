@@ -193,6 +193,7 @@ fn u32_tables_hold_the_largest_boxes_near_the_far_plane() {
     let p = v.frame_params(&params);
     let half = ssdo_core::reference_b::box_half(&p, zmax as f64 * 0.5, 0, w, h);
     assert_eq!(half, ssdo_core::ssdo_b::U32_MAX_BOX_HALF);
-    let (g_out, _, e) = ssdo_tests::check_method_with(&ctx, &g, &data, &params, &Variant::B(v), "far-plane boxes");
+    let (g_out, _, e) =
+        ssdo_tests::check_method_with(&ctx, &g, &data, &params, &Variant::B(v), "far-plane boxes");
     assert_eq!((g_out.width, g_out.height), (w, h), "{e:?}");
 }

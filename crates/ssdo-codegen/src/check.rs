@@ -160,7 +160,11 @@ pub fn check_all(
             mods.iter()
                 .map(|m| {
                     let key = code_hash(&m.wgsl);
-                    let cached = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key).cloned();
+                    let cached = cache
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .get(&key)
+                        .cloned();
                     if let Some(r) = cached {
                         // The cached report, under this module's own pass name.
                         return ModuleReport {

@@ -1,8 +1,8 @@
 //! The passes every method shares and that have no knobs: the G-buffer raster pass, the mip
 //! pass and the scene-features reduction.
 
-use crate::error::CodegenError;
 use crate::bindings::{Bindings, StorageFormat};
+use crate::error::CodegenError;
 use crate::render::{Module, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;

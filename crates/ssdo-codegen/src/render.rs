@@ -252,7 +252,13 @@ pub fn render_copy(inputs: InputSet, storage: Storage) -> Result<Module, Codegen
     };
     let mut ctx = context(&v, "copy", true);
     ctx.name = copy_name(inputs, storage);
-    render_one("copy.wgsl.tera", &ctx, "copy", false, sat_bindings(&v, true))
+    render_one(
+        "copy.wgsl.tera",
+        &ctx,
+        "copy",
+        false,
+        sat_bindings(&v, true),
+    )
 }
 
 /// Name of the copy kernel for an input set and output kind, e.g. `copy-x1-buf`.

@@ -96,9 +96,10 @@ pub fn bindings(v: &AVariant, pass: APass) -> Bindings {
         .uniform("params", "SsdoParams")
         .texture("nd");
     match pass {
-        APass::Sample if v.blur > 0 => b.texture("color").read_write("raw", "vec4<f32>").note(
-            "(visibility, irradiance) per pixel, row-major, for the blur passes.",
-        ),
+        APass::Sample if v.blur > 0 => b
+            .texture("color")
+            .read_write("raw", "vec4<f32>")
+            .note("(visibility, irradiance) per pixel, row-major, for the blur passes."),
         APass::Sample => outputs(b.texture("color")),
         APass::BlurH => b.read("src", "vec4<f32>").read_write("dst", "vec4<f32>"),
         APass::BlurV => outputs(b.read("src", "vec4<f32>").texture("color")),

@@ -5,7 +5,6 @@ use crate::bindings::Bindings;
 use crate::error::CodegenError;
 use crate::render::{Module, f32_literal, render_template};
 use serde::Serialize;
-use ssdo_core::{CPass, CVariant};
 use ssdo_core::SsdoParams;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_c::{
@@ -13,6 +12,7 @@ use ssdo_core::reference_c::{
     footprint_half_px, spatial_weights,
 };
 use ssdo_core::uniforms::UniformBlock;
+use ssdo_core::{CPass, CVariant};
 
 /// The templates of this method: `(name, text)`.
 pub(crate) const TEMPLATES: &[(&str, &str)] = &[
@@ -215,7 +215,15 @@ pub(crate) fn render(v: &CVariant) -> Result<Vec<Module>, CodegenError> {
                 CPass::Shade => "ssdo_c_shade.wgsl.tera",
             };
             let ctx = context(v, pass);
-            render_template(template, &ctx, &name, pass.name(), "main", false, bindings(pass))
+            render_template(
+                template,
+                &ctx,
+                &name,
+                pass.name(),
+                "main",
+                false,
+                bindings(pass),
+            )
         })
         .collect()
 }
@@ -280,7 +288,11 @@ mod tests {
             ..CVariant::default()
         };
         let m = render(&v).unwrap();
-        assert!(m[0].wgsl.contains("const KERNEL: i32 = 7;"), "{}", m[0].wgsl);
+        assert!(
+            m[0].wgsl.contains("const KERNEL: i32 = 7;"),
+            "{}",
+            m[0].wgsl
+        );
         // The x pass reads the G-buffer; the y pass reads only the stride's depth from it.
         assert!(m[0].wgsl.contains("textureLoad(src_nd") && !m[1].wgsl.contains("src_nd"));
         assert!(m[1].wgsl.contains("textureLoad(stride_nd"));

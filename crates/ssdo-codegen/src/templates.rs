@@ -97,7 +97,10 @@ mod tests {
     #[test]
     fn no_template_declares_a_binding() {
         for (name, text) in super::all() {
-            assert!(!text.contains("@binding("), "{name} declares a binding itself");
+            assert!(
+                !text.contains("@binding("),
+                "{name} declares a binding itself"
+            );
         }
     }
 

@@ -117,12 +117,19 @@ pub fn parse(family: Family, text: &str) -> Result<Vec<Case>, CaseError> {
         let variant = Variant::parse(&row.variant)
             .map_err(|e| err(at, format!("variant `{}`: {e}", row.variant)))?;
         if Family::of(&variant) != family {
-            return Err(err(at, format!("`{}` is not of this file's family", row.variant)));
+            return Err(err(
+                at,
+                format!("`{}` is not of this file's family", row.variant),
+            ));
         }
         variant
             .check_structure()
             .map_err(|e| err(at, format!("`{}` is refused: {e}", row.variant)))?;
-        if let Some(c) = row.checks.iter().find(|c| !["shaders", "gpu"].contains(&c.as_str())) {
+        if let Some(c) = row
+            .checks
+            .iter()
+            .find(|c| !["shaders", "gpu"].contains(&c.as_str()))
+        {
             return Err(err(at, format!("unknown check `{c}` (shaders, gpu)")));
         }
         let sizes = row
@@ -239,15 +246,31 @@ pub fn uncovered(family: Family) -> Result<Vec<String>, CaseError> {
         }
     }
     let space: Vec<Variant> = match family {
-        Family::Sat => crate::space::sat_space().into_iter().map(Variant::Sat).collect(),
-        Family::A => crate::AVariant::space().into_iter().map(Variant::A).collect(),
-        Family::B => crate::BVariant::space().into_iter().map(Variant::B).collect(),
-        Family::C => crate::CVariant::space().into_iter().map(Variant::C).collect(),
+        Family::Sat => crate::space::sat_space()
+            .into_iter()
+            .map(Variant::Sat)
+            .collect(),
+        Family::A => crate::AVariant::space()
+            .into_iter()
+            .map(Variant::A)
+            .collect(),
+        Family::B => crate::BVariant::space()
+            .into_iter()
+            .map(Variant::B)
+            .collect(),
+        Family::C => crate::CVariant::space()
+            .into_iter()
+            .map(Variant::C)
+            .collect(),
     };
     let planned = crate::space::planned()
         .into_iter()
         .filter(|v| Family::of(v) == family);
-    let wanted: BTreeSet<String> = space.iter().chain(&planned.collect::<Vec<_>>()).flat_map(knobs).collect();
+    let wanted: BTreeSet<String> = space
+        .iter()
+        .chain(&planned.collect::<Vec<_>>())
+        .flat_map(knobs)
+        .collect();
     let seen: BTreeSet<String> = rows.iter().flat_map(knobs).collect();
     Ok(wanted.difference(&seen).cloned().collect())
 }
@@ -263,7 +286,11 @@ mod tests {
             assert!(!cases.is_empty(), "{f:?}");
             assert!(cases.iter().any(|c| c.gpu), "{f:?} has no GPU case");
             let missing = uncovered(f).unwrap();
-            assert!(missing.is_empty(), "{}: no `shaders` case has {missing:?}", f.path());
+            assert!(
+                missing.is_empty(),
+                "{}: no `shaders` case has {missing:?}",
+                f.path()
+            );
         }
         let curated = curated().unwrap();
         let names: std::collections::HashSet<String> = curated.iter().map(|v| v.name()).collect();
@@ -281,7 +308,13 @@ mod tests {
         assert!(e.message.contains("WxH"), "{e}");
         let e = parse(Family::A, &text.replace("\"gpu\"", "\"fast\"")).unwrap_err();
         assert!(e.message.contains("unknown check"), "{e}");
-        let no_sizes = "[[case]]\nvariant = \"ssdo-a-s16-rot4x4-b5\"\nchecks = [\"gpu\"]\nwhy = \"x\"\n";
-        assert!(parse(Family::A, no_sizes).unwrap_err().message.contains("sizes"));
+        let no_sizes =
+            "[[case]]\nvariant = \"ssdo-a-s16-rot4x4-b5\"\nchecks = [\"gpu\"]\nwhy = \"x\"\n";
+        assert!(
+            parse(Family::A, no_sizes)
+                .unwrap_err()
+                .message
+                .contains("sizes")
+        );
     }
 }

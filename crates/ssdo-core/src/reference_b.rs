@@ -679,7 +679,10 @@ mod tests {
             mip: 1,
             ..Default::default()
         };
-        assert_eq!(reference(&data, &params(16, 8), &v).unwrap_err().knob, "mip");
+        assert_eq!(
+            reference(&data, &params(16, 8), &v).unwrap_err().knob,
+            "mip"
+        );
         let v = BVariant {
             layers: 3,
             mip: 0,

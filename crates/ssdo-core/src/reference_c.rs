@@ -664,6 +664,9 @@ mod tests {
         let r = reference(&g, &params(8, 8), &m1).unwrap_err();
         assert_eq!(r.knob, "G-buffer level");
         let bad = CVariant { kernel: 4, ..m1 };
-        assert_eq!(reference(&g, &params(8, 8), &bad).unwrap_err().knob, "kernel");
+        assert_eq!(
+            reference(&g, &params(8, 8), &bad).unwrap_err().knob,
+            "kernel"
+        );
     }
 }

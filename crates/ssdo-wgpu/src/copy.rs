@@ -4,8 +4,8 @@
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::sat::{array_view, bind_group, params, params_buffer, storage_array};
-use crate::util::Pipeline;
 use crate::timer::Timer;
+use crate::util::Pipeline;
 use ssdo_codegen::render_copy;
 use ssdo_core::{InputSet, Storage};
 
@@ -63,8 +63,10 @@ impl CopyPass {
                 Output::Texture(v) => wgpu::BindingResource::TextureView(v),
             };
             let pipeline = Pipeline::new(ctx, "ssdo copy", &module);
-            let srcs: Vec<(&str, &wgpu::TextureView)> =
-                ["src0", "src1"].into_iter().zip(inputs.iter().copied()).collect();
+            let srcs: Vec<(&str, &wgpu::TextureView)> = ["src0", "src1"]
+                .into_iter()
+                .zip(inputs.iter().copied())
+                .collect();
             let texture = storage == Storage::Texture;
             let bind = bind_group(ctx, &pipeline, &params, dst, texture, &srcs);
             CopyPass {

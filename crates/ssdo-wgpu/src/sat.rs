@@ -269,7 +269,10 @@ impl SatPass {
                     _ => unreachable!("texture tables have views"),
                 };
                 let srcs: Vec<(&str, &wgpu::TextureView)> = match (&views, pass) {
-                    (_, SatLines::Rows) => ["src0", "src1"].into_iter().zip(inputs.iter().copied()).collect(),
+                    (_, SatLines::Rows) => ["src0", "src1"]
+                        .into_iter()
+                        .zip(inputs.iter().copied())
+                        .collect(),
                     (Some((_, m)), SatLines::Columns) => vec![("mid", m)],
                     (None, SatLines::Columns) => vec![],
                 };

@@ -143,10 +143,8 @@ impl Sized {
                 let binds = pipelines
                     .iter()
                     .map(|(pass, p)| {
-                        let mut res = vec![
-                            ("params", params.as_entire_binding()),
-                            ("nd", T(&g.nd[0])),
-                        ];
+                        let mut res =
+                            vec![("params", params.as_entire_binding()), ("nd", T(&g.nd[0]))];
                         let outputs = [
                             ("albedo", T(&g.albedo)),
                             ("out_color", staging.color.as_entire_binding()),

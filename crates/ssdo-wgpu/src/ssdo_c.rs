@@ -103,7 +103,12 @@ impl SsdoC {
     }
 
     /// Records one pass, timed as the given timer pair.
-    fn record(&self, encoder: &mut wgpu::CommandEncoder, pass: CPass, timer: Option<(&Timer, u32)>) {
+    fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        pass: CPass,
+        timer: Option<(&Timer, u32)>,
+    ) {
         let b = &self.bound;
         let i = pass as usize;
         let label = format!("ssdo-c {}", pass.name());
@@ -124,9 +129,7 @@ impl SsdoC {
         ];
         let (pipeline, bind) = (self.pipelines[i].raw(), &b.binds[i]);
         match pass {
-            CPass::BlurH | CPass::BlurV => {
-                dispatch(encoder, &label, pipeline, bind, groups, timer)
-            }
+            CPass::BlurH | CPass::BlurV => dispatch(encoder, &label, pipeline, bind, groups, timer),
             CPass::Shade => timed(encoder, &label, timer, |encoder| {
                 dispatch(encoder, &label, pipeline, bind, groups, None);
                 b.shaded.encode_finish(encoder, &b.output, region, sky);
