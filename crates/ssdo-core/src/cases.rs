@@ -224,18 +224,15 @@ pub fn uncovered(family: Family) -> Result<Vec<String>, CaseError> {
                 format!("rotation={:?}", a.rotation),
                 format!("blur={}", a.blur),
             ],
-            Variant::B(b) => {
-                let mut k = vec![
-                    format!("layers={}", b.layers),
-                    format!("mip={}", b.mip),
-                    format!("color={}", b.color),
-                    format!("white={}", b.white),
-                    format!("sat.precision={:?}", b.sat.precision),
-                    format!("sat.scan={:?}", b.sat.scan),
-                ];
-                k.push(format!("sat.inputs={:?}", b.sat.inputs));
-                k
-            }
+            Variant::B(b) => vec![
+                format!("layers={}", b.layers),
+                format!("mip={}", b.mip),
+                format!("color={}", b.color),
+                format!("white={}", b.white),
+                format!("sat.precision={:?}", b.sat.precision),
+                format!("sat.scan={:?}", b.sat.scan),
+                format!("sat.inputs={:?}", b.sat.inputs),
+            ],
             Variant::C(c) => vec![
                 format!("kernel={}", c.kernel),
                 format!("mip={}", c.mip),
