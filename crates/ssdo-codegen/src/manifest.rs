@@ -91,40 +91,86 @@ pub fn requires(v: &Variant) -> Requires {
     }
 }
 
-/// Every module `shaders/` holds, in the order [`generate`] writes them: the curated
-/// variants' passes, the G-buffer passes, the features pass and the copy kernels. The
-/// snapshot test compares their WGSL with the files.
-pub fn shipped_modules() -> Result<Vec<Module>, CodegenError> {
+/// One entry of the shipped set: its name, its variant (none for the fixed passes), what it
+/// requires of a device, and its modules.
+struct Shipped {
+    name: String,
+    knobs: Option<Variant>,
+    requires: Requires,
+    modules: Vec<Module>,
+}
+
+/// The shipped set, in the order `shaders/` and the manifest list it: the `shaders` rows of
+/// tests/cases/*.toml (and the SAT variant each B row builds with), the G-buffer passes,
+/// the features pass and the copy kernels.
+fn shipped() -> Result<Vec<Shipped>, CodegenError> {
     let mut out = Vec::new();
     let curated = ssdo_core::cases::curated().map_err(|e| CodegenError::Cases(e.to_string()))?;
     for v in curated {
-        out.extend(render(&v)?);
+        out.push(Shipped {
+            name: v.name(),
+            knobs: Some(v),
+            requires: requires(&v),
+            modules: render(&v)?,
+        });
     }
-    out.extend([render_gbuffer()?, render_mip()?, render_features()?]);
-    for (inputs, storage) in COPIES {
-        out.push(render_copy(inputs, storage)?);
+    out.push(Shipped {
+        name: "gbuffer".into(),
+        knobs: None,
+        requires: Requires {
+            invocations_per_workgroup: IMAGE_WORKGROUP[0] * IMAGE_WORKGROUP[1],
+            workgroup_storage_bytes: 0,
+            subgroups: false,
+        },
+        modules: vec![render_gbuffer()?, render_mip()?],
+    });
+    out.push(Shipped {
+        name: "features".into(),
+        knobs: None,
+        requires: Requires {
+            invocations_per_workgroup: FEATURES_WORKGROUP * FEATURES_WORKGROUP,
+            workgroup_storage_bytes: 4 * ssdo_core::features::TILE_WORDS as u32,
+            subgroups: false,
+        },
+        modules: vec![render_features()?],
+    });
+    // The copy kernels: every input count and output kind.
+    for storage in [Storage::Buffer, Storage::Texture] {
+        for inputs in [InputSet::One, InputSet::Two] {
+            let m = render_copy(inputs, storage)?;
+            out.push(Shipped {
+                name: m.variant.clone(),
+                knobs: None,
+                requires: Requires {
+                    invocations_per_workgroup: 64,
+                    workgroup_storage_bytes: 0,
+                    subgroups: false,
+                },
+                modules: vec![m],
+            });
+        }
     }
     Ok(out)
 }
 
-/// The copy kernels shipped: every input count and output kind.
-const COPIES: [(InputSet, Storage); 4] = [
-    (InputSet::One, Storage::Buffer),
-    (InputSet::Two, Storage::Buffer),
-    (InputSet::One, Storage::Texture),
-    (InputSet::Two, Storage::Texture),
-];
+/// Every module `shaders/` holds, in the order [`generate`] writes them. The snapshot test
+/// compares their WGSL with the files.
+pub fn shipped_modules() -> Result<Vec<Module>, CodegenError> {
+    Ok(shipped()?.into_iter().flat_map(|s| s.modules).collect())
+}
 
 /// Generates the curated set in memory: WGSL, SPIR-V and the manifest. Fails on the first
 /// module that does not validate.
 pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError> {
     let mut files = Vec::new();
     let mut entries = Vec::new();
-    let mut add = |name: String,
-                   knobs: Option<Variant>,
-                   requires: Requires,
-                   modules: Vec<Module>|
-     -> Result<(), CodegenError> {
+    for Shipped {
+        name,
+        knobs,
+        requires,
+        modules,
+    } in shipped()?
+    {
         let mut out = Vec::new();
         for m in &modules {
             let report = check_module(m, Some(spirv_val));
@@ -168,42 +214,6 @@ pub fn generate(spirv_val: &SpirvVal) -> Result<Vec<GeneratedFile>, CodegenError
             requires,
             modules: out,
         });
-        Ok(())
-    };
-    // The `shaders` rows of tests/cases/*.toml, and the SAT variant each B row builds with.
-    let curated = ssdo_core::cases::curated().map_err(|e| CodegenError::Cases(e.to_string()))?;
-    for v in curated {
-        add(v.name(), Some(v), requires(&v), render(&v)?)?;
-    }
-    let image = Requires {
-        invocations_per_workgroup: IMAGE_WORKGROUP[0] * IMAGE_WORKGROUP[1],
-        workgroup_storage_bytes: 0,
-        subgroups: false,
-    };
-    add(
-        "gbuffer".into(),
-        None,
-        image,
-        vec![render_gbuffer()?, render_mip()?],
-    )?;
-    add(
-        "features".into(),
-        None,
-        Requires {
-            invocations_per_workgroup: FEATURES_WORKGROUP * FEATURES_WORKGROUP,
-            workgroup_storage_bytes: 4 * ssdo_core::features::TILE_WORDS as u32,
-            subgroups: false,
-        },
-        vec![render_features()?],
-    )?;
-    for (inputs, storage) in COPIES {
-        let m = render_copy(inputs, storage)?;
-        let requires = Requires {
-            invocations_per_workgroup: 64,
-            workgroup_storage_bytes: 0,
-            subgroups: false,
-        };
-        add(m.variant.clone(), None, requires, vec![m])?;
     }
     let manifest = Manifest {
         generator: "cargo xtask codegen (ssdo-codegen)",

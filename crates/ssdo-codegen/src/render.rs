@@ -6,7 +6,9 @@ use crate::templates::tera;
 use serde::Serialize;
 use ssdo_core::sat::SERIAL_COLUMN_GROUP;
 use ssdo_core::uniforms::{SatParams, UniformBlock};
-use ssdo_core::{ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage, Variant};
+use ssdo_core::{
+    ColumnPass, InputSet, Precision, SatLines, SatVariant, ScanAlgorithm, Storage, Variant,
+};
 use std::error::Error as _;
 
 /// One generated shader module: one pass of one variant.
@@ -215,31 +217,25 @@ pub fn variant_code_hash(variant: &Variant) -> Result<String, CodegenError> {
 }
 
 fn render_sat(v: &SatVariant) -> Result<Vec<Module>, CodegenError> {
-    let subgroups = v.scan == ScanAlgorithm::Subgroup;
-    let rows = render_one(
-        "sat_lines.wgsl.tera",
-        &context(v, "rows", true),
-        "rows",
-        subgroups,
-        sat_bindings(v, true),
-    )?;
-    let columns = match v.columns {
-        ColumnPass::Tree => render_one(
-            "sat_lines.wgsl.tera",
-            &context(v, "columns", false),
-            "columns",
-            subgroups,
-            sat_bindings(v, false),
-        )?,
-        ColumnPass::Serial => render_one(
-            "sat_columns_serial.wgsl.tera",
-            &context(v, "columns", false),
-            "columns",
-            false,
-            sat_bindings(v, false),
-        )?,
-    };
-    Ok(vec![rows, columns])
+    SatLines::ALL
+        .iter()
+        .map(|&pass| {
+            let rows = pass == SatLines::Rows;
+            // The serial column pass walks columns one invocation each, with no scan.
+            let (template, subgroups) = match (pass, v.columns) {
+                (SatLines::Columns, ColumnPass::Serial) => ("sat_columns_serial.wgsl.tera", false),
+                _ => ("sat_lines.wgsl.tera", v.scan == ScanAlgorithm::Subgroup),
+            };
+            let ctx = context(v, pass.name(), rows);
+            render_one(
+                template,
+                &ctx,
+                pass.name(),
+                subgroups,
+                sat_bindings(v, rows),
+            )
+        })
+        .collect()
 }
 
 /// Renders the copy kernel (the bandwidth floor) for one or two inputs and an output kind.

@@ -196,51 +196,41 @@ pub fn gpu(family: Family) -> Result<Vec<Case>, CaseError> {
 /// A knob value the `shaders` rows of a family never take, as `knob=value`: empty when the
 /// rows cover every value of every knob (the snapshot covers the whole space's code paths).
 pub fn uncovered(family: Family) -> Result<Vec<String>, CaseError> {
+    Ok(uncovered_by(family, &load(family)?))
+}
+
+/// [`uncovered`] for the given rows of `family`.
+fn uncovered_by(family: Family, cases: &[Case]) -> Vec<String> {
     use std::collections::BTreeSet;
-    let rows: Vec<Variant> = load(family)?
-        .into_iter()
+    let rows: Vec<Variant> = cases
+        .iter()
         .filter(|c| c.shaders)
         .map(|c| c.variant)
         .collect();
-    // Every knob of a variant as `knob=value`.
+    // Every knob of a variant as `knob=value`, read from the variant type's own serialised
+    // fields (nested ones, such as B's SAT, as `sat.tile`), so no list restates them.
     fn knobs(v: &Variant) -> Vec<String> {
-        let sat = |s: &crate::SatVariant| {
-            vec![
-                format!("tile={}", s.tile),
-                format!("per_invocation={}", s.per_invocation),
-                format!("scan={:?}", s.scan),
-                format!("padding={:?}", s.padding),
-                format!("inputs={:?}", s.inputs),
-                format!("precision={:?}", s.precision),
-                format!("columns={:?}", s.columns),
-                format!("storage={:?}", s.storage),
-                format!("single_tile={}", s.single_tile),
-            ]
-        };
-        match v {
-            Variant::Sat(s) => sat(s),
-            Variant::A(a) => vec![
-                format!("samples={}", a.samples),
-                format!("rotation={:?}", a.rotation),
-                format!("blur={}", a.blur),
-            ],
-            Variant::B(b) => vec![
-                format!("layers={}", b.layers),
-                format!("mip={}", b.mip),
-                format!("color={}", b.color),
-                format!("white={}", b.white),
-                format!("sat.precision={:?}", b.sat.precision),
-                format!("sat.scan={:?}", b.sat.scan),
-                format!("sat.inputs={:?}", b.sat.inputs),
-            ],
-            Variant::C(c) => vec![
-                format!("kernel={}", c.kernel),
-                format!("mip={}", c.mip),
-                format!("edge_fix={}", c.edge_fix),
-                format!("color={}", c.color),
-                format!("white={}", c.white),
-            ],
+        fn flatten(prefix: &str, value: &toml::Value, out: &mut Vec<String>) {
+            match value {
+                toml::Value::Table(t) => {
+                    for (k, v) in t {
+                        let key = if prefix.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{prefix}.{k}")
+                        };
+                        flatten(&key, v, out);
+                    }
+                }
+                leaf => out.push(format!("{prefix}={leaf}")),
+            }
         }
+        let mut out = Vec::new();
+        // A variant always serialises (plain fields and unit or tagged enums).
+        if let Ok(value) = toml::Value::try_from(v) {
+            flatten("", &value, &mut out);
+        }
+        out
     }
     let space: Vec<Variant> = match family {
         Family::Sat => crate::space::sat_space()
@@ -269,7 +259,7 @@ pub fn uncovered(family: Family) -> Result<Vec<String>, CaseError> {
         .flat_map(knobs)
         .collect();
     let seen: BTreeSet<String> = rows.iter().flat_map(knobs).collect();
-    Ok(wanted.difference(&seen).cloned().collect())
+    wanted.difference(&seen).cloned().collect()
 }
 
 #[cfg(test)]
@@ -292,6 +282,27 @@ mod tests {
         let curated = curated().unwrap();
         let names: std::collections::HashSet<String> = curated.iter().map(|v| v.name()).collect();
         assert_eq!(names.len(), curated.len(), "curated names repeat");
+    }
+
+    #[test]
+    fn a_knob_value_no_row_takes_is_named() {
+        let one =
+            "[[case]]\nvariant = \"ssdo-a-s16-rot4x4-b5\"\nchecks = [\"shaders\"]\nwhy = \"x\"\n";
+        let missing = uncovered_by(Family::A, &parse(Family::A, one).unwrap());
+        for knob in ["samples=4", "rotation=\"hash\"", "blur=0"] {
+            assert!(
+                missing.iter().any(|m| m == knob),
+                "{knob} not in {missing:?}"
+            );
+        }
+        assert!(!missing.iter().any(|m| m == "samples=16"), "{missing:?}");
+        // Nested knobs are named with their path.
+        let b = "[[case]]\nvariant = \"ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf\"\nchecks = [\"shaders\"]\nwhy = \"x\"\n";
+        let missing = uncovered_by(Family::B, &parse(Family::B, b).unwrap());
+        assert!(
+            missing.iter().any(|m| m.starts_with("sat.precision=")),
+            "{missing:?}"
+        );
     }
 
     #[test]

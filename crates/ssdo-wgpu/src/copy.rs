@@ -3,7 +3,7 @@
 
 use crate::context::GpuContext;
 use crate::error::GpuError;
-use crate::sat::{array_view, bind_group, params, params_buffer, storage_array};
+use crate::sat::{Sources, array_view, bind_group, params, params_buffer, storage_array};
 use crate::timer::Timer;
 use crate::util::Pipeline;
 use ssdo_codegen::render_copy;
@@ -63,12 +63,15 @@ impl CopyPass {
                 Output::Texture(v) => wgpu::BindingResource::TextureView(v),
             };
             let pipeline = Pipeline::new(ctx, "ssdo copy", &module);
-            let srcs: Vec<(&str, &wgpu::TextureView)> = ["src0", "src1"]
-                .into_iter()
-                .zip(inputs.iter().copied())
-                .collect();
             let texture = storage == Storage::Texture;
-            let bind = bind_group(ctx, &pipeline, &params, dst, texture, &srcs);
+            let bind = bind_group(
+                ctx,
+                &pipeline,
+                &params,
+                dst,
+                texture,
+                Sources::Inputs(inputs),
+            );
             CopyPass {
                 width,
                 height,

@@ -128,25 +128,40 @@ pub fn check_size(
     Ok(())
 }
 
+/// What a SAT-family pass reads.
+pub(crate) enum Sources<'a> {
+    /// The input textures (`src0`, `src1`): a row pass and the copy kernel.
+    Inputs(&'a [&'a wgpu::TextureView]),
+    /// The row pass's output (`mid`): a texture table's column pass.
+    Mid(&'a wgpu::TextureView),
+    /// Nothing besides its output, which it scans in place: a buffer table's column pass.
+    InPlace,
+}
+
 /// The bind group every SAT-family shader uses, by binding name: `params`, the output (`dst`
-/// for a texture, `table` for a buffer) and the sources (`src0`, `src1` for a row pass and
-/// the copy kernel, `mid` for a texture table's column pass).
+/// for a texture, `table` for a buffer) and its [`Sources`].
 pub(crate) fn bind_group(
     ctx: &GpuContext,
     pipeline: &Pipeline,
     params: &wgpu::Buffer,
     dst: wgpu::BindingResource<'_>,
     texture_output: bool,
-    srcs: &[(&str, &wgpu::TextureView)],
+    sources: Sources<'_>,
 ) -> wgpu::BindGroup {
+    use wgpu::BindingResource::TextureView as Tex;
     let mut resources = vec![
         ("params", params.as_entire_binding()),
         (if texture_output { "dst" } else { "table" }, dst),
     ];
-    resources.extend(
-        srcs.iter()
-            .map(|&(name, view)| (name, wgpu::BindingResource::TextureView(view))),
-    );
+    match sources {
+        Sources::Inputs(views) => resources.extend(
+            ["src0", "src1"]
+                .into_iter()
+                .zip(views.iter().map(|v| Tex(v))),
+        ),
+        Sources::Mid(view) => resources.push(("mid", Tex(view))),
+        Sources::InPlace => {}
+    }
     pipeline.bind(ctx, &resources)
 }
 
@@ -268,15 +283,12 @@ impl SatPass {
                     }),
                     _ => unreachable!("texture tables have views"),
                 };
-                let srcs: Vec<(&str, &wgpu::TextureView)> = match (&views, pass) {
-                    (_, SatLines::Rows) => ["src0", "src1"]
-                        .into_iter()
-                        .zip(inputs.iter().copied())
-                        .collect(),
-                    (Some((_, m)), SatLines::Columns) => vec![("mid", m)],
-                    (None, SatLines::Columns) => vec![],
+                let sources = match (&views, pass) {
+                    (_, SatLines::Rows) => Sources::Inputs(inputs),
+                    (Some((_, m)), SatLines::Columns) => Sources::Mid(m),
+                    (None, SatLines::Columns) => Sources::InPlace,
                 };
-                bind_group(ctx, p, &params, dst, views.is_some(), &srcs)
+                bind_group(ctx, p, &params, dst, views.is_some(), sources)
             };
             let [rows, columns] = [SatLines::Rows, SatLines::Columns].map(|pass| {
                 let module = &modules[pass as usize];
