@@ -5,7 +5,7 @@
 //! Run: `cargo run -p ssdo-examples --example engine -- [VARIANT]` (default: SSDO-C's).
 
 use ssdo_core::{CVariant, SsdoParams, SsdoSettings, Variant};
-use ssdo_wgpu::{GBuffer, GpuContext, SceneFrame, SceneRaster, methods};
+use ssdo_wgpu::{GBuffer, GpuContext, SceneRaster, methods};
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // 3. Scene geometry and the toolkit's passes, created once.
     let mut scene = ssdo_scenes::builtin("contact")?;
-    let raster = SceneRaster::new(&ctx, &scene)?;
+    let raster = SceneRaster::new(&ctx, &scene.mesh_data(), scene.sky.to_array())?;
     let (mut width, mut height) = (640, 360);
     let mut gbuffer = GBuffer::new(&ctx, width, height)?;
     let mut pass = methods::create(&ctx, &variant, gbuffer.views())?;
@@ -49,7 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // Per frame: orbit the camera, write uniforms, record everything into one encoder.
         let angle = frame_index as f32 * 0.15;
         scene.camera.eye = centre + glam::Quat::from_rotation_y(angle) * offset;
-        let frame = SceneFrame::new(&scene, width, height);
+        let frame = scene.frame(width, height);
         raster.set_frame(&ctx.queue, &frame);
         pass.set_frame(&ctx.queue, &SsdoParams::new(&frame.info, &settings));
         let start = Instant::now();

@@ -64,7 +64,8 @@ pub fn scene_gbuffer(
     ssdo_core::FrameInfo,
 ) {
     let scene = ssdo_scenes::builtin(name).expect("built-in scene");
-    let (g, frame) = ssdo_wgpu::render_scene(ctx, &scene, width, height).expect("raster");
+    let frame = scene.frame(width, height);
+    let g = ssdo_wgpu::rasterise(ctx, &scene.mesh_data(), &frame).expect("raster");
     let back = g.read(ctx).expect("readback");
     (g, back, frame.info)
 }

@@ -23,9 +23,7 @@ use ssdo_core::{
     ScanAlgorithm, SsdoParams, SsdoSettings, Variant,
 };
 use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
-use ssdo_wgpu::{
-    FeaturesPass, GpuContext, PlannedPass, SceneFrame, SceneRaster, methods, run_frame,
-};
+use ssdo_wgpu::{FeaturesPass, GpuContext, PlannedPass, SceneRaster, methods, run_frame};
 
 fn run(ctx: &GpuContext, g: &ssdo_wgpu::GBuffer, v: &Variant, p: &SsdoParams) -> MethodOutput {
     let pass = methods::create(ctx, v, g.views()).expect("pass");
@@ -50,10 +48,10 @@ fn a_region_leaves_the_picture_as_it_is() {
     let Some(ctx) = gpu() else { return };
     let (w, h) = (128, 72);
     let scene = ssdo_scenes::builtin("floating").unwrap();
-    let raster = SceneRaster::new(&ctx, &scene).unwrap();
+    let raster = SceneRaster::new(&ctx, &scene.mesh_data(), scene.sky.to_array()).unwrap();
     let g = ssdo_wgpu::GBuffer::new(&ctx, w, h).unwrap();
     let draw = |scene: &ssdo_scenes::Scene| {
-        let sf = SceneFrame::new(scene, w, h);
+        let sf = scene.frame(w, h);
         raster.set_frame(&ctx.queue, &sf);
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         raster.encode(&mut enc, &g);
@@ -216,7 +214,7 @@ fn a_camera_path_switches_variants_a_handful_of_times() {
     let (w, h) = (96, 54);
     let mut scene = ssdo_scenes::builtin("floating").unwrap();
     let target = scene.camera.target;
-    let raster = SceneRaster::new(&ctx, &scene).unwrap();
+    let raster = SceneRaster::new(&ctx, &scene.mesh_data(), scene.sky.to_array()).unwrap();
     let gbuffer = ssdo_wgpu::GBuffer::new(&ctx, w, h).unwrap();
     let limits = ctx.limits.clone();
     let mut passes: Vec<PlannedPass> = [
@@ -240,7 +238,7 @@ fn a_camera_path_switches_variants_a_handful_of_times() {
         if frame == 60 {
             scene.sun.color = glam::Vec3::new(2.6, 2.2, 1.6);
         }
-        let sf = SceneFrame::new(&scene, w, h);
+        let sf = scene.frame(w, h);
         raster.set_frame(&ctx.queue, &sf);
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         raster.encode(&mut enc, &gbuffer);

@@ -60,7 +60,8 @@ fn a_quad_and_a_sphere_against_the_sky_stay_unoccluded() {
     ];
     let (w, h) = (128, 80);
     for scene in &scenes {
-        let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, scene, w, h).expect("raster");
+        let frame = scene.frame(w, h);
+        let gbuffer = ssdo_wgpu::rasterise(&ctx, &scene.mesh_data(), &frame).expect("raster");
         let data = gbuffer.read(&ctx).expect("readback");
         let l0 = &data.levels[0];
         let geometry: Vec<usize> = (0..l0.nd.len()).filter(|&i| !is_sky(l0.nd[i][3])).collect();
@@ -80,7 +81,7 @@ fn a_quad_and_a_sphere_against_the_sky_stay_unoccluded() {
             ]
         });
         for (m, settings) in runs {
-            let v = methods::default_variant(m).unwrap();
+            let v = methods::default_variant(&ctx, m).unwrap();
             let settings = settings.with_scene_radius(scene.reach().0);
             let pass = methods::create(&ctx, &v, gbuffer.views()).expect("pass");
             pass.set_frame(&ctx.queue, &SsdoParams::new(&frame.info, &settings));

@@ -121,7 +121,12 @@ fn main() -> ExitCode {
             validate::run(None)?;
             let mut c = cargo();
             c.args(["test", "--workspace"]).args(&args).env("SSDO_REQUIRE_ADAPTER", "1");
-            run(c, "cargo test --workspace (SSDO_REQUIRE_ADAPTER=1: GPU tests fail without an adapter)")
+            run(c, "cargo test --workspace (SSDO_REQUIRE_ADAPTER=1: GPU tests fail without an adapter)")?;
+            // The pass library on its own: no `generate` feature, so no tera in the build; the
+            // defaults run from the modules compiled in from shaders/.
+            let mut c = cargo();
+            c.args(["test", "-p", "ssdo-wgpu", "--test", "prebuilt"]).env("SSDO_REQUIRE_ADAPTER", "1");
+            run(c, "cargo test -p ssdo-wgpu --test prebuilt (the library without tera)")
         }),
         Task::Tune { args } => provision::ensure(true, true).and_then(|()| tune::run(&args)),
         Task::Measure { render_only, only } => {

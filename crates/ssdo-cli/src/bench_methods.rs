@@ -157,13 +157,14 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     if b.plan.is_some() {
         return crate::plan_cmd::bench(b);
     }
-    let lineup = b.methods.lineup()?;
+    let ctx = GpuContext::new(b.adapter.as_deref())?;
+    let lineup = b.methods.lineup(ctx.kind())?;
     let externals = b.methods.externals()?;
     let scene = b.scene.load()?;
     let settings = b.methods.settings(&scene)?;
-    let ctx = GpuContext::new(b.adapter.as_deref())?;
     let (w, h) = b.size;
-    let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
+    let frame = scene.frame(w, h);
+    let gbuffer = ssdo_wgpu::rasterise(&ctx, &scene.mesh_data(), &frame)?;
     let mut passes: Vec<(Method, Variant, Box<dyn SsdoPass>)> = Vec::new();
     // The colour-free variants (`-nocolor`) read the frame's mean colour: measured once.
     let mut features = None;

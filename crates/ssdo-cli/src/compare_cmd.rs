@@ -117,7 +117,8 @@ fn ratio(x: f64, none: Option<f64>) -> Option<f64> {
 /// Runs `ssdo compare`.
 pub fn run(a: &CompareArgs) -> Result<(), Failure> {
     let budget = a.truth.budget()?;
-    let mut lineup = a.methods.lineup()?;
+    let ctx = GpuContext::new(a.adapter.as_deref())?;
+    let mut lineup = a.methods.lineup(ctx.kind())?;
     let externals = a.methods.externals()?;
     // "none" is always a row: every ratio is to it.
     if !lineup.iter().any(|(m, _)| *m == Method::None) {
@@ -125,9 +126,9 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
     }
     let scene = a.scene.load()?;
     let settings = a.methods.settings(&scene)?;
-    let ctx = GpuContext::new(a.adapter.as_deref())?;
     let (w, h) = a.size;
-    let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
+    let frame = scene.frame(w, h);
+    let gbuffer = ssdo_wgpu::rasterise(&ctx, &scene.mesh_data(), &frame)?;
     let data = gbuffer.read(&ctx)?;
     let start = Instant::now();
     let truth = truth_frame(

@@ -83,7 +83,8 @@ fn cases(
             let mut scene = base.clone();
             scene.camera = view.camera;
             let radius = scene.reach().0;
-            let (gbuffer, frame) = ssdo_wgpu::render_scene(ctx, &scene, a.size.0, a.size.1)?;
+            let frame = scene.frame(a.size.0, a.size.1);
+            let gbuffer = ssdo_wgpu::rasterise(ctx, &scene.mesh_data(), &frame)?;
             let data = gbuffer.read(ctx)?;
             let truth = truth_frame(&cache, &scene, a.size, radius, budget, &data)?;
             if !truth.reached {
@@ -163,7 +164,7 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
             "--method none: none has no settings; fit a, b or c",
         ));
     }
-    let variant = match &a.variant {
+    let named = match &a.variant {
         Some(name) => {
             let v = Variant::parse(name).map_err(Failure::input)?;
             if methods::method_of(&v) != Some(method) {
@@ -172,9 +173,9 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
                     method.token().to_uppercase()
                 )));
             }
-            v
+            Some(v)
         }
-        None => methods::default_variant(method).expect("a, b and c have defaults"),
+        None => None,
     };
     let mut ranges = ranges_for(method);
     if !a.only.is_empty() {
@@ -196,6 +197,9 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         ..Default::default()
     };
     let ctx = GpuContext::new(a.adapter.as_deref())?;
+    let variant = named
+        .or_else(|| methods::default_variant(&ctx, method))
+        .expect("a, b and c have defaults");
     eprintln!(
         "fitting {variant} on the training views at {}x{}",
         a.size.0, a.size.1

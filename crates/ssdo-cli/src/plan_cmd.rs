@@ -9,6 +9,7 @@ use crate::render_cmd::{MethodArgs, SceneArgs};
 use crate::{Failure, parse_size};
 use clap::Args;
 use serde::Serialize;
+use ssdo_core::DeviceKind;
 use ssdo_core::features::SceneFeatures;
 use ssdo_core::plan::{Plan, Quality, Skip, plan};
 use ssdo_core::{Method, Region, Variant};
@@ -76,9 +77,9 @@ struct PlanReport<'a> {
 
 /// The methods a plan is made for, with their full variants: the lineup's B and C (the
 /// planner has no rule for A); `all` gives B and C.
-fn planned_methods(m: &MethodArgs) -> Result<Vec<(Method, Variant)>, Failure> {
+fn planned_methods(m: &MethodArgs, kind: DeviceKind) -> Result<Vec<(Method, Variant)>, Failure> {
     let out: Vec<(Method, Variant)> = m
-        .lineup()?
+        .lineup(kind)?
         .into_iter()
         .filter(|(k, _)| matches!(k, Method::B | Method::C))
         .filter_map(|(k, v)| v.map(|v| (k, v)))
@@ -102,12 +103,13 @@ fn features(
 
 /// Runs `ssdo plan`.
 pub fn run(a: &PlanArgs) -> Result<(), Failure> {
-    let wanted = planned_methods(&a.methods)?;
+    let ctx = GpuContext::new(a.adapter.as_deref())?;
+    let wanted = planned_methods(&a.methods, ctx.kind())?;
     let scene = a.scene.load()?;
     let settings = a.methods.settings(&scene)?;
-    let ctx = GpuContext::new(a.adapter.as_deref())?;
     let (w, h) = a.size;
-    let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
+    let frame = scene.frame(w, h);
+    let gbuffer = ssdo_wgpu::rasterise(&ctx, &scene.mesh_data(), &frame)?;
     let f = features(&ctx, &gbuffer, &settings.params(&frame.info, Method::B))?;
     print_features(&scene.name, w, h, &f);
     let mut plans = Vec::new();
@@ -310,15 +312,16 @@ type PlannedPair = (Method, Plan, Box<dyn SsdoPass>, Box<dyn SsdoPass>);
 
 /// Runs `ssdo bench --plan auto`.
 pub fn bench(b: &MethodBench) -> Result<(), Failure> {
-    let wanted = planned_methods(&b.methods)?;
     let budget: TruthBudget = b.truth.budget()?;
     let ctx = GpuContext::new(b.adapter.as_deref())?;
+    let wanted = planned_methods(&b.methods, ctx.kind())?;
     let (w, h) = b.size;
     let cache = truth_cache(&b.out);
     let mut rows: Vec<PlanRow> = Vec::new();
     for (label, scene) in views_of(&b.scene)? {
         let settings = b.methods.settings(&scene)?;
-        let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
+        let frame = scene.frame(w, h);
+        let gbuffer = ssdo_wgpu::rasterise(&ctx, &scene.mesh_data(), &frame)?;
         let data = gbuffer.read(&ctx)?;
         let truth = truth_frame(&cache, &scene, (w, h), settings.reach.radius, budget, &data)?;
         let f = features(&ctx, &gbuffer, &settings.params(&frame.info, Method::B))?;

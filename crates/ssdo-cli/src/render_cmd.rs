@@ -5,6 +5,7 @@ use crate::picture::{INDIRECT_GAIN, Picture, contact_sheet};
 use crate::{Failure, parse_size};
 use clap::Args;
 use glam::Vec3;
+use ssdo_core::DeviceKind;
 use ssdo_core::{
     FrameInfo, Method, MethodOutput, MethodSettings, SsdoParams, SsdoSettings, Variant,
 };
@@ -201,9 +202,10 @@ impl RunSettings {
 }
 
 impl MethodArgs {
-    /// The methods asked for with their variants.
-    pub fn lineup(&self) -> Result<Vec<(Method, Option<Variant>)>, Failure> {
-        let mut out = lineup(&self.method, &self.variant, self.layers)?;
+    /// The methods asked for with their variants (a method's default is the one for `kind`
+    /// of device).
+    pub fn lineup(&self, kind: DeviceKind) -> Result<Vec<(Method, Option<Variant>)>, Failure> {
+        let mut out = lineup(&self.method, &self.variant, self.layers, kind)?;
         let named: Vec<Method> = self
             .variant
             .iter()
@@ -237,7 +239,7 @@ impl MethodArgs {
             )));
         }
         let p = ssdo_core::Profile::load(path).map_err(Failure::input)?;
-        let wanted = lineup(&self.method, &[], None)?;
+        let wanted = lineup(&self.method, &[], None, DeviceKind::Cpu)?;
         let mut out = Vec::new();
         for (m, _) in wanted.into_iter().filter(|(m, _)| *m != Method::None) {
             match p.pick(m.token(), self.budget_ms) {
@@ -403,6 +405,7 @@ pub fn lineup(
     methods: &[String],
     variants: &[String],
     layers: Option<u32>,
+    kind: DeviceKind,
 ) -> Result<Vec<(Method, Option<Variant>)>, Failure> {
     let mut wanted: Vec<Method> = Vec::new();
     for m in methods {
@@ -415,7 +418,7 @@ pub fn lineup(
     let mut out: Vec<(Method, Option<Variant>)> = Method::ALL
         .into_iter()
         .filter(|m| wanted.contains(m))
-        .map(|m| (m, methods::default_variant(m)))
+        .map(|m| (m, ssdo_core::default_variant(m, kind)))
         .collect();
     // The first --variant of a method replaces its default; further ones are added beside it.
     let mut replaced: Vec<Method> = Vec::new();
@@ -538,14 +541,15 @@ pub fn label(
 
 /// Runs `ssdo render`.
 pub fn run(a: &RenderArgs) -> Result<(), Failure> {
-    let lineup = a.methods.lineup()?;
+    let ctx = GpuContext::new(a.adapter.as_deref())?;
+    let lineup = a.methods.lineup(ctx.kind())?;
     let externals = a.methods.externals()?;
     let scene = a.scene.load()?;
     let settings = a.methods.settings(&scene)?;
-    let ctx = GpuContext::new(a.adapter.as_deref())?;
     let (w, h) = a.size;
     eprintln!("rendering {} at {w}x{h} on {}", scene.name, ctx.name());
-    let (gbuffer, frame) = ssdo_wgpu::render_scene(&ctx, &scene, w, h)?;
+    let frame = scene.frame(w, h);
+    let gbuffer = ssdo_wgpu::rasterise(&ctx, &scene.mesh_data(), &frame)?;
     let data = gbuffer.read(&ctx)?;
     let dir = a.out.join(&scene.name);
     let mut finals = Vec::new();

@@ -9,7 +9,7 @@ use ssdo_wgpu::measure::{MeasureOptions, SatMeasurement, measure};
 /// Arguments of `ssdo sat`.
 #[derive(Args)]
 pub struct SatArgs {
-    /// Variant name (see `ssdo variants`); default: the default variant.
+    /// Variant name (see `ssdo variants`); default: the default for this kind of device (CPU or GPU).
     #[arg(long)]
     variant: Option<String>,
     /// Image size, WIDTHxHEIGHT.
@@ -117,15 +117,16 @@ pub(crate) fn print_table(adapter: &str, rows: &[SatMeasurement]) {
 
 /// Runs `ssdo sat`.
 pub fn run(args: &SatArgs) -> Result<(), Failure> {
-    let variant = match &args.variant {
-        Some(name) => parse_variant(name)?,
-        None => SatVariant::default(),
-    };
+    let named = args.variant.as_deref().map(parse_variant).transpose()?;
     // Device-independent constraints first: no adapter is needed to refuse a bad tile.
-    variant
-        .check_structure()
-        .map_err(|r| Failure::input(format!("variant {variant} refused: {r}")))?;
+    if let Some(variant) = &named {
+        variant
+            .check_structure()
+            .map_err(|r| Failure::input(format!("variant {variant} refused: {r}")))?;
+    }
     let ctx = GpuContext::new(args.adapter.as_deref())?;
+    // Without --variant: the builder for this kind of device (`ssdo_core::defaults`).
+    let variant = named.unwrap_or_else(|| SatVariant::default_for(ctx.kind()));
     let opts = MeasureOptions {
         seed: args.seed,
         warmup: args.warmup,

@@ -77,13 +77,13 @@ fn inputs(
     ]
 }
 
-/// The variants: each method's default, and B in its other precision modes.
-fn variants() -> Vec<Variant> {
+/// The variants: each method's default on this device, and B in its other precision modes.
+fn variants(ctx: &GpuContext) -> Vec<Variant> {
     let mut out: Vec<Variant> = [Method::A, Method::B, Method::C]
         .into_iter()
-        .filter_map(ssdo_wgpu::methods::default_variant)
+        .filter_map(|m| ssdo_wgpu::methods::default_variant(ctx, m))
         .collect();
-    let b = BVariant::default();
+    let b = BVariant::default_for(ctx.kind());
     for precision in Precision::ALL {
         if precision != b.sat.precision {
             out.push(Variant::B(BVariant {
@@ -144,7 +144,7 @@ pub fn run(ctx: &GpuContext, sizes: &[(u32, u32)], seed: u64) -> Result<Vec<Meth
             // The references read what the GPU holds (f16 colour, mips built on the GPU).
             let held = g.read(ctx)?;
             let params = SsdoParams::new(&frame, &settings);
-            for v in variants() {
+            for v in variants(ctx) {
                 let pass = ssdo_wgpu::methods::create(ctx, &v, g.views())?;
                 pass.set_frame(&ctx.queue, &params);
                 let mut enc = ctx.device.create_command_encoder(&Default::default());

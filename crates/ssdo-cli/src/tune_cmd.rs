@@ -17,8 +17,8 @@ use ssdo_tune::pareto::{Point, hypervolume};
 use ssdo_tune::shard::Shard;
 use ssdo_tune::space::{Candidate, Space, SpaceSpec};
 use ssdo_tune::strategy::{Ask, Fidelity, Observations};
+use ssdo_wgpu::GpuContext;
 use ssdo_wgpu::measure::Stats;
-use ssdo_wgpu::{GpuContext, methods};
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -712,7 +712,8 @@ fn report(
             measured,
             cached,
             failed,
-            baseline: methods::default_variant(Method::A)
+            // A's default is the same on every kind of device (`ssdo_core::defaults`).
+            baseline: ssdo_core::default_variant(Method::A, ssdo_core::DeviceKind::Cpu)
                 .expect("A has a default")
                 .name(),
             baseline_ms: r.baseline_ms,

@@ -156,7 +156,8 @@ impl Ctx<'_> {
                 let mut scene = base.clone();
                 scene.camera = camera;
                 let radius = scene.reach().0;
-                let (gbuffer, frame) = ssdo_wgpu::render_scene(&self.gpu, &scene, size.0, size.1)?;
+                let frame = scene.frame(size.0, size.1);
+                let gbuffer = ssdo_wgpu::rasterise(&self.gpu, &scene.mesh_data(), &frame)?;
                 let data = gbuffer.read(&self.gpu)?;
                 let truth = truth_frame(&cache, &scene, size, radius, budget, &data)?;
                 let none = judge(&none_output(&data), &truth)?.0;
@@ -189,7 +190,7 @@ impl Ctx<'_> {
         let gbuffer = GBuffer::new(&self.gpu, size.0, size.1)?;
         let baseline = methods::create(
             &self.gpu,
-            &methods::default_variant(Method::A).expect("A has a default"),
+            &methods::default_variant(&self.gpu, Method::A).expect("A has a default"),
             gbuffer.views(),
         )?;
         Ok(Bench {

@@ -148,7 +148,6 @@ pub fn check_all(
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Vec<VariantReport> {
-    use rayon::prelude::*;
     use std::collections::HashMap;
     use std::sync::Mutex;
     use std::sync::atomic::{AtomicUsize, Ordering};
@@ -188,14 +187,19 @@ pub fn check_all(
             modules,
         }
     };
-    match rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.max(1))
-        .build()
+    #[cfg(feature = "generate")]
     {
-        Ok(pool) => pool.install(|| variants.par_iter().map(check).collect()),
-        // No pool (threads could not be spawned): check on this thread.
-        Err(_) => variants.iter().map(check).collect(),
+        use rayon::prelude::*;
+        if let Ok(pool) = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.max(1))
+            .build()
+        {
+            return pool.install(|| variants.par_iter().map(check).collect());
+        }
     }
+    // No pool (no `generate` feature, or threads could not be spawned): this thread.
+    let _ = threads;
+    variants.iter().map(check).collect()
 }
 
 #[cfg(test)]

@@ -24,6 +24,21 @@ pub enum CodegenError {
         /// tera's message, with its cause chain.
         message: String,
     },
+    /// This build has no template engine (`generate` feature off) and the module is not
+    /// among the prebuilt ones (the curated set in `shaders/`).
+    #[error(
+        "{variant} ({pass} pass, template {template}) is not prebuilt: only the curated \
+         variants in shaders/ are compiled in; enable the `generate` feature (ssdo-wgpu's or \
+         ssdo-codegen's) to generate other variants at run time"
+    )]
+    NotPrebuilt {
+        /// Variant name.
+        variant: String,
+        /// Pass name.
+        pass: &'static str,
+        /// The template that would render it.
+        template: &'static str,
+    },
     /// naga rejected the generated WGSL (parse or validation); the message shows the span.
     #[error("naga rejected {variant} ({pass} pass):\n{message}")]
     Naga {

@@ -1,17 +1,22 @@
 //! Code generation: tera templates to WGSL for each variant's passes, naga parsing and
 //! validation, SPIR-V output, `spirv-val`, and the manifest of the shipped shader set.
+//!
+//! Without the `generate` feature (on by default) there is no tera: `render` hands out the
+//! shipped modules compiled into the library ([`prebuilt`]) and refuses any other variant.
 
 pub mod bindings;
 pub mod check;
 pub mod error;
 pub mod fixed;
 pub mod manifest;
+pub mod prebuilt;
 pub mod render;
 pub mod spirv;
 pub mod spirv_val;
 pub mod ssdo_a;
 pub mod ssdo_b;
 pub mod ssdo_c;
+#[cfg(feature = "generate")]
 mod templates;
 
 pub use bindings::{Binding, Bindings, Resource, Sample, StorageFormat};

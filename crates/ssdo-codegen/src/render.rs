@@ -2,14 +2,12 @@
 
 use crate::bindings::{Bindings, Sample, StorageFormat};
 use crate::error::CodegenError;
-use crate::templates::tera;
 use serde::Serialize;
 use ssdo_core::sat::SERIAL_COLUMN_GROUP;
 use ssdo_core::uniforms::{SatParams, UniformBlock};
 use ssdo_core::{
     ColumnPass, InputSet, Precision, SatLines, SatVariant, ScanAlgorithm, Storage, Variant,
 };
-use std::error::Error as _;
 
 /// One generated shader module: one pass of one variant.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -140,12 +138,7 @@ pub fn render_template(
     subgroups: bool,
     bindings: Bindings,
 ) -> Result<Module, CodegenError> {
-    let mut c =
-        tera::Context::from_serialize(ctx).map_err(|e| template_error(variant, template, &e))?;
-    c.insert("bindings", &bindings.wgsl());
-    let wgsl = tera()
-        .render(template, &c)
-        .map_err(|e| template_error(variant, template, &e))?;
+    let wgsl = text(template, ctx, variant, pass, &bindings)?;
     Ok(Module {
         variant: variant.into(),
         pass,
@@ -156,11 +149,49 @@ pub fn render_template(
     })
 }
 
+/// The module's WGSL: the template rendered by tera.
+#[cfg(feature = "generate")]
+fn text(
+    template: &'static str,
+    ctx: &impl Serialize,
+    variant: &str,
+    _pass: &'static str,
+    bindings: &Bindings,
+) -> Result<String, CodegenError> {
+    let mut c =
+        tera::Context::from_serialize(ctx).map_err(|e| template_error(variant, template, &e))?;
+    c.insert("bindings", &bindings.wgsl());
+    crate::templates::tera()
+        .render(template, &c)
+        .map_err(|e| template_error(variant, template, &e))
+}
+
+/// The module's WGSL: the prebuilt one (no tera in this build).
+#[cfg(not(feature = "generate"))]
+fn text(
+    template: &'static str,
+    _ctx: &impl Serialize,
+    variant: &str,
+    pass: &'static str,
+    _bindings: &Bindings,
+) -> Result<String, CodegenError> {
+    let stem = format!("{variant}.{pass}");
+    crate::prebuilt::wgsl(&stem)
+        .map(str::to_owned)
+        .ok_or_else(|| CodegenError::NotPrebuilt {
+            variant: variant.into(),
+            pass,
+            template,
+        })
+}
+
+#[cfg(feature = "generate")]
 pub(crate) fn template_error(
     variant: &str,
     template: &'static str,
     e: &tera::Error,
 ) -> CodegenError {
+    use std::error::Error as _;
     let mut message = e.to_string();
     let mut source = e.source();
     while let Some(s) = source {

@@ -14,6 +14,7 @@ use ssdo_core::uniforms::UniformBlock;
 use ssdo_core::{APass, AVariant, Rotation};
 
 /// The templates of this method: `(name, text)`.
+#[cfg(feature = "generate")]
 pub(crate) const TEMPLATES: &[(&str, &str)] = &[
     (
         "ssdo_a_compose.wgsl.tera",

@@ -12,6 +12,7 @@ use ssdo_core::uniforms::{SatParams, UniformBlock};
 use ssdo_core::{BPass, BVariant, Precision};
 
 /// The templates of this method: `(name, text)`.
+#[cfg(feature = "generate")]
 pub(crate) const TEMPLATES: &[(&str, &str)] = &[
     (
         "ssdo_b_tables.wgsl.tera",

@@ -15,6 +15,7 @@ use ssdo_core::uniforms::UniformBlock;
 use ssdo_core::{CPass, CVariant};
 
 /// The templates of this method: `(name, text)`.
+#[cfg(feature = "generate")]
 pub(crate) const TEMPLATES: &[(&str, &str)] = &[
     (
         "ssdo_c_blur.wgsl.tera",

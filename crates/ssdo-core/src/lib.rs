@@ -2,6 +2,7 @@
 //! CPU f64 references. No GPU dependency: everything here runs and tests on any machine.
 
 pub mod cases;
+pub mod defaults;
 pub mod error;
 pub mod features;
 pub mod gbuffer;
@@ -13,6 +14,7 @@ pub mod passes;
 pub mod plan;
 pub mod profile;
 pub mod projection;
+pub mod raster;
 pub mod reference;
 pub mod reference_a;
 pub mod reference_b;
@@ -32,6 +34,7 @@ pub mod tuning;
 pub mod uniforms;
 pub mod variant;
 
+pub use defaults::{DeviceKind, default_variant};
 pub use error::{ParseError, Refusal};
 pub use limits::DeviceLimits;
 pub use method::Method;
@@ -39,6 +42,7 @@ pub use output::{Bounds, MethodOutput, OutputError};
 pub use passes::{APass, BPass, CPass, SatLines};
 pub use profile::{Profile, ProfileEntry};
 pub use projection::Projection;
+pub use raster::{MeshData, SceneFrame};
 pub use region::Region;
 pub use sat::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
 pub use settings::{FrameInfo, SsdoParams, SsdoSettings};

@@ -70,47 +70,57 @@ pub fn all() -> Vec<Variant> {
     out
 }
 
-/// The forms the planner (`crate::plan`) makes of the B and C spaces: without the colour
-/// tables or colour blur (they read the plan's mean colour), for a white sun, both; and B's
-/// tree-scan variants with single-tile lines. `cargo xtask validate` checks them with
-/// [`all`].
+/// The forms the planner (`crate::plan`) makes of the B and C spaces: [`planned_forms`] of
+/// every B and C variant. `cargo xtask validate` checks them with [`all`].
 pub fn planned() -> Vec<Variant> {
+    let b = crate::ssdo_b::BVariant::space().into_iter().map(Variant::B);
+    let c = crate::ssdo_c::CVariant::space().into_iter().map(Variant::C);
+    b.chain(c).flat_map(|v| planned_forms(&v)).collect()
+}
+
+/// The forms the planner may run in place of one variant: without the colour tables or
+/// colour blur (they read the plan's mean colour), for a white sun, both; and B's tree-scan
+/// variants with single-tile lines. None for A and SAT variants.
+pub fn planned_forms(v: &Variant) -> Vec<Variant> {
     use crate::ssdo_b::BVariant;
     use crate::ssdo_c::CVariant;
     let mut out = Vec::new();
-    for b in BVariant::space() {
-        let plain = BVariant {
-            color: false,
-            sat: SatVariant {
-                inputs: InputSet::One,
-                ..b.sat
-            },
-            ..b
-        };
-        for v in [
-            plain,
-            BVariant { white: true, ..b },
-            BVariant {
-                white: true,
-                ..plain
-            },
-        ] {
-            out.push(Variant::B(v));
-        }
-        if b.sat.scan != ScanAlgorithm::Serial {
-            out.push(Variant::B(BVariant {
+    match *v {
+        Variant::B(b) => {
+            let plain = BVariant {
+                color: false,
                 sat: SatVariant {
-                    single_tile: true,
+                    inputs: InputSet::One,
                     ..b.sat
                 },
                 ..b
-            }));
+            };
+            for v in [
+                plain,
+                BVariant { white: true, ..b },
+                BVariant {
+                    white: true,
+                    ..plain
+                },
+            ] {
+                out.push(Variant::B(v));
+            }
+            if b.sat.scan != ScanAlgorithm::Serial {
+                out.push(Variant::B(BVariant {
+                    sat: SatVariant {
+                        single_tile: true,
+                        ..b.sat
+                    },
+                    ..b
+                }));
+            }
         }
-    }
-    for c in CVariant::space() {
-        for (color, white) in [(false, false), (true, true), (false, true)] {
-            out.push(Variant::C(CVariant { color, white, ..c }));
+        Variant::C(c) => {
+            for (color, white) in [(false, false), (true, true), (false, true)] {
+                out.push(Variant::C(CVariant { color, white, ..c }));
+            }
         }
+        Variant::A(_) | Variant::Sat(_) => {}
     }
     out
 }

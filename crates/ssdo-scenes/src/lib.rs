@@ -42,12 +42,13 @@ pub use ground_truth::{
 pub use ground_truth::{
     GroundTruth, GroundTruthParams, HemisphereResult, SurfaceHit, Tracer, ground_truth, to_srgb8,
 };
-pub use mesh::{Mesh, MeshData, Triangle};
+pub use mesh::{Mesh, Triangle};
 pub use obj::{LoadStats, load_obj, parse_obj};
 pub use scene::{
     DEFAULT_RADIUS_FRACTION, DirectionalLight, GROUND_EXTENT, Object, ReachSource, Scene,
 };
 pub use scene_file::{load_scene, load_scene_with_stats, scene_from_spec};
+pub use ssdo_core::{MeshData, SceneFrame};
 pub use truth_cache::{CacheOutcome, TruthCache, TruthCacheError};
 
 #[cfg(test)]

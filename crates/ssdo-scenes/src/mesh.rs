@@ -1,4 +1,5 @@
-//! Indexed triangle meshes, flat triangles and GPU-ready vertex/index buffers.
+//! Indexed triangle meshes and flat triangles (the GPU-ready buffers are
+//! [`ssdo_core::MeshData`]).
 
 use glam::{Mat3, Mat4, Vec3};
 
@@ -25,31 +26,6 @@ pub struct Triangle {
     pub normals: [Vec3; 3],
     /// Linear-RGB diffuse albedo.
     pub albedo: Vec3,
-}
-
-/// Flat buffers ready for a GPU raster pass: per-vertex attributes and a `u32` index list.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct MeshData {
-    /// Vertex positions.
-    pub positions: Vec<[f32; 3]>,
-    /// Unit vertex normals.
-    pub normals: Vec<[f32; 3]>,
-    /// Linear-RGB albedo per vertex.
-    pub albedo: Vec<[f32; 3]>,
-    /// Triangle list indices (three per triangle, counter-clockwise).
-    pub indices: Vec<u32>,
-}
-
-impl MeshData {
-    /// Number of vertices.
-    pub fn vertex_count(&self) -> usize {
-        self.positions.len()
-    }
-
-    /// Number of triangles.
-    pub fn triangle_count(&self) -> usize {
-        self.indices.len() / 3
-    }
 }
 
 impl Triangle {

@@ -6,8 +6,10 @@ use serde::{Deserialize, Serialize};
 use crate::aabb::Aabb;
 use crate::camera::Camera;
 use crate::error::SceneError;
-use crate::mesh::{Mesh, MeshData, Triangle};
+use crate::mesh::{Mesh, Triangle};
 use crate::shapes::quad;
+use ssdo_core::uniforms::RasterParams;
+use ssdo_core::{FrameInfo, MeshData, Projection, SceneFrame};
 
 /// A directional light (the sun).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -153,6 +155,41 @@ impl Scene {
             }));
         }
         out
+    }
+
+    /// The frame of the scene's own camera and lights at a size: the raster pass's uniforms
+    /// and what the methods need (projection, view-space light, sky).
+    pub fn frame(&self, width: u32, height: u32) -> SceneFrame {
+        let cam = &self.camera;
+        let aspect = width as f32 / height.max(1) as f32;
+        let view = cam.view();
+        let proj = cam.projection(aspect);
+        let light = view
+            .transform_vector3(self.sun.direction)
+            .normalize_or(Vec3::Z);
+        let v4 = |v: Vec3| [v.x, v.y, v.z, 0.0];
+        SceneFrame {
+            raster: RasterParams {
+                view: view.to_cols_array_2d(),
+                proj: proj.to_cols_array_2d(),
+                light_dir: v4(light),
+                light_color: v4(self.sun.color),
+                sky_color: v4(self.sky),
+            },
+            info: FrameInfo {
+                width,
+                height,
+                projection: Projection {
+                    p00: proj.x_axis.x,
+                    p11: proj.y_axis.y,
+                    near: cam.near,
+                    far: cam.far,
+                },
+                light_dir: light.to_array(),
+                light_color: self.sun.color.to_array(),
+                sky_color: self.sky.to_array(),
+            },
+        }
     }
 
     /// Flat vertex and index buffers for a GPU raster pass (albedo replicated per vertex).

@@ -187,6 +187,15 @@ fn lower(
 }
 
 impl GpuContext {
+    /// The kind of device, for the defaults (`ssdo_core::defaults`): a CPU driver, or a GPU
+    /// (integrated, discrete, virtual, or of a type the driver does not say).
+    pub fn kind(&self) -> ssdo_core::DeviceKind {
+        match self.info.device_type {
+            wgpu::DeviceType::Cpu => ssdo_core::DeviceKind::Cpu,
+            _ => ssdo_core::DeviceKind::Gpu,
+        }
+    }
+
     /// Opens the first adapter, or the first whose name contains `name` (case-insensitive).
     pub fn new(name: Option<&str>) -> Result<Self, GpuError> {
         Self::open(name, None)

@@ -33,8 +33,9 @@ pub use gbuffer::{GBuffer, GBufferViews};
 pub use output::Output;
 pub use pass::{SsdoPass, run_frame};
 pub use planned::{PlannedFrame, PlannedPass};
-pub use raster::{SceneFrame, SceneRaster, render_scene};
+pub use raster::{SceneRaster, rasterise};
 pub use sat::SatPass;
+pub use ssdo_core::{MeshData, SceneFrame};
 pub use timer::Timer;
 /// The wgpu this crate is built on, for callers that hold its textures.
 pub use wgpu;

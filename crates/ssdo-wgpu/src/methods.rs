@@ -5,16 +5,12 @@ use crate::error::GpuError;
 use crate::gbuffer::GBufferViews;
 use crate::pass::SsdoPass;
 use crate::{ssdo_a::SsdoA, ssdo_b::SsdoB, ssdo_c::SsdoC};
-use ssdo_core::{AVariant, BVariant, CVariant, Method, Profile, Refusal, SsdoSettings, Variant};
+use ssdo_core::{Method, Profile, Refusal, SsdoSettings, Variant};
 
-/// The default variant of a method (`None` for the baseline, which has no passes).
-pub fn default_variant(method: Method) -> Option<Variant> {
-    match method {
-        Method::None => None,
-        Method::A => Some(Variant::A(AVariant::default())),
-        Method::B => Some(Variant::B(BVariant::default())),
-        Method::C => Some(Variant::C(CVariant::default())),
-    }
+/// A method's default variant on this context's kind of device (`None` for the baseline,
+/// which has no passes); `ssdo_core::defaults` says why each kind gets what it gets.
+pub fn default_variant(ctx: &GpuContext, method: Method) -> Option<Variant> {
+    ssdo_core::default_variant(method, ctx.kind())
 }
 
 /// The method a variant belongs to, or `None` for a variant that is not a method (`sat-`).

@@ -5,60 +5,13 @@ use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::gbuffer::{ALBEDO_FORMAT, COLOR_FORMAT, DEPTH_FORMAT, GBuffer, ND_FORMAT};
 use crate::util::{bind_by_name, bind_group_layout, uniform_buffer};
-use glam::Vec3;
 use ssdo_codegen::render_gbuffer;
 use ssdo_core::uniforms::RasterParams;
-use ssdo_core::{FrameInfo, Projection};
-use ssdo_scenes::{MeshData, Scene};
+use ssdo_core::{MeshData, SceneFrame};
 use wgpu::util::DeviceExt;
 
 /// Bytes of one vertex: position, normal, albedo (3 x f32 each).
 const VERTEX_BYTES: u64 = 36;
-
-/// The camera and lights of one frame, for the raster pass and for the methods.
-#[derive(Debug, Clone, Copy)]
-pub struct SceneFrame {
-    /// The raster pass's uniforms.
-    pub raster: RasterParams,
-    /// What the methods need (projection, view-space light, sky).
-    pub info: FrameInfo,
-}
-
-impl SceneFrame {
-    /// The frame of a scene's own camera and lights at a size.
-    pub fn new(scene: &Scene, width: u32, height: u32) -> Self {
-        let cam = &scene.camera;
-        let aspect = width as f32 / height as f32;
-        let view = cam.view();
-        let proj = cam.projection(aspect);
-        let light = view
-            .transform_vector3(scene.sun.direction)
-            .normalize_or(Vec3::Z);
-        let v4 = |v: Vec3| [v.x, v.y, v.z, 0.0];
-        SceneFrame {
-            raster: RasterParams {
-                view: view.to_cols_array_2d(),
-                proj: proj.to_cols_array_2d(),
-                light_dir: v4(light),
-                light_color: v4(scene.sun.color),
-                sky_color: v4(scene.sky),
-            },
-            info: FrameInfo {
-                width,
-                height,
-                projection: Projection {
-                    p00: proj.x_axis.x,
-                    p11: proj.y_axis.y,
-                    near: cam.near,
-                    far: cam.far,
-                },
-                light_dir: light.to_array(),
-                light_color: scene.sun.color.to_array(),
-                sky_color: scene.sky.to_array(),
-            },
-        }
-    }
-}
 
 /// A scene's geometry on the GPU and the pipeline that rasterises it.
 pub struct SceneRaster {
@@ -72,13 +25,9 @@ pub struct SceneRaster {
 }
 
 impl SceneRaster {
-    /// Uploads a scene's triangles and compiles the raster pipeline.
-    pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<Self, GpuError> {
-        Self::from_mesh(ctx, &scene.mesh_data(), scene.sky.to_array())
-    }
-
-    /// Uploads merged triangles (with per-vertex albedo) and compiles the raster pipeline.
-    pub fn from_mesh(ctx: &GpuContext, mesh: &MeshData, sky: [f32; 3]) -> Result<Self, GpuError> {
+    /// Uploads merged triangles (with per-vertex albedo) and compiles the raster pipeline;
+    /// `sky` is the colour the pass clears to (`SceneFrame::sky`).
+    pub fn new(ctx: &GpuContext, mesh: &MeshData, sky: [f32; 3]) -> Result<Self, GpuError> {
         let module = render_gbuffer()?;
         let interleaved: Vec<f32> = (0..mesh.vertex_count())
             .flat_map(|i| {
@@ -261,23 +210,22 @@ impl SceneRaster {
     }
 }
 
-/// Rasterises `scene` at a size into a new G-buffer and waits: returns the G-buffer and the
-/// frame (what a method's `set_frame` needs).
-pub fn render_scene(
+/// Rasterises triangles under one frame's camera and lights into a new G-buffer of the
+/// frame's size, with its mips, and waits (`ssdo_scenes::Scene::{mesh_data, frame}` build both
+/// for a scene).
+pub fn rasterise(
     ctx: &GpuContext,
-    scene: &Scene,
-    width: u32,
-    height: u32,
-) -> Result<(GBuffer, SceneFrame), GpuError> {
-    let gbuffer = GBuffer::new(ctx, width, height)?;
-    let raster = SceneRaster::new(ctx, scene)?;
-    let frame = SceneFrame::new(scene, width, height);
-    raster.set_frame(&ctx.queue, &frame);
+    mesh: &MeshData,
+    frame: &SceneFrame,
+) -> Result<GBuffer, GpuError> {
+    let gbuffer = GBuffer::new(ctx, frame.info.width, frame.info.height)?;
+    let raster = SceneRaster::new(ctx, mesh, frame.sky())?;
+    raster.set_frame(&ctx.queue, frame);
     ctx.scoped("rasterising the G-buffer", || {
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         raster.encode(&mut encoder, &gbuffer);
         ctx.queue.submit([encoder.finish()]);
     })?;
     ctx.wait()?;
-    Ok((gbuffer, frame))
+    Ok(gbuffer)
 }

@@ -1,0 +1,154 @@
+//! The pass library without a template engine: every variant it picks by itself is among the
+//! modules compiled in from `shaders/`, and `ssdo-wgpu` depends on neither tera nor the
+//! scenes crate.
+//!
+//! `cargo xtask test` runs this file twice: in the workspace (with the `generate` feature the
+//! CLI turns on) and as `cargo test -p ssdo-wgpu --test prebuilt` (no `generate`: no tera
+//! in the build at all), where a variant outside the shipped set must be refused by name.
+
+use ssdo_codegen::{CodegenError, prebuilt, render_with_tables};
+use ssdo_core::space::planned_forms;
+use ssdo_core::{DeviceKind, Method, SatVariant, Variant, default_variant};
+
+/// Every variant the library may run without being asked for it by name: each method's
+/// default on each kind of device, the planner's forms of it, and `ssdo sat`'s builder.
+fn picked_by_the_library() -> Vec<Variant> {
+    let mut out = Vec::new();
+    for kind in DeviceKind::ALL {
+        for m in Method::ALL {
+            if let Some(v) = default_variant(m, kind) {
+                out.extend(planned_forms(&v));
+                out.push(v);
+            }
+        }
+        out.push(Variant::Sat(SatVariant::default_for(kind)));
+    }
+    out
+}
+
+#[test]
+fn every_variant_the_library_picks_is_prebuilt() {
+    let stems: Vec<&str> = prebuilt::stems().collect();
+    let mut missing = Vec::new();
+    for v in picked_by_the_library() {
+        match render_with_tables(&v) {
+            Ok(modules) => missing.extend(
+                modules
+                    .iter()
+                    .map(|m| m.stem())
+                    .filter(|s| !stems.contains(&s.as_str())),
+            ),
+            Err(CodegenError::NotPrebuilt { variant, pass, .. }) => {
+                missing.push(format!("{variant}.{pass}"))
+            }
+            Err(e) => panic!("{}: {e}", v.name()),
+        }
+    }
+    missing.sort();
+    missing.dedup();
+    assert!(
+        missing.is_empty(),
+        "not in shaders/ (add a `shaders` row to tests/cases/*.toml, then `cargo xtask codegen`):\n{}",
+        missing.join("\n")
+    );
+    for fixed in [
+        ssdo_codegen::render_gbuffer(),
+        ssdo_codegen::render_mip(),
+        ssdo_codegen::render_features(),
+    ] {
+        let m = fixed.expect("the fixed passes render");
+        assert_eq!(prebuilt::wgsl(&m.stem()), Some(m.wgsl.as_str()));
+    }
+}
+
+#[test]
+fn a_variant_outside_the_shipped_set_needs_the_generate_feature() {
+    // A's 64 samples without rotation or blur: valid, not curated.
+    let v = Variant::parse("ssdo-a-s64-rotnone-b0").expect("a valid name");
+    assert!(prebuilt::wgsl(&format!("{}.sample", v.name())).is_none());
+    match ssdo_codegen::render(&v) {
+        Ok(m) => assert!(prebuilt::GENERATES, "rendered {} without tera", m[0].stem()),
+        Err(e @ CodegenError::NotPrebuilt { .. }) => {
+            assert!(!prebuilt::GENERATES);
+            let text = e.to_string();
+            assert!(
+                text.contains("ssdo-a-s64-rotnone-b0") && text.contains("`generate`"),
+                "{text}"
+            );
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// `cargo tree` of the library's normal dependencies holds neither tera (without `generate`)
+/// nor the scenes crate (BVH, OBJ, glTF).
+#[test]
+fn the_pass_library_depends_on_neither_tera_nor_the_scenes() {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = std::process::Command::new(cargo)
+        .args([
+            "tree",
+            "-p",
+            "ssdo-wgpu",
+            "-e",
+            "normal",
+            "--prefix",
+            "none",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cargo tree runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let tree = String::from_utf8_lossy(&out.stdout);
+    let crates: Vec<&str> = tree.lines().filter_map(|l| l.split(' ').next()).collect();
+    for banned in ["ssdo-scenes", "tera", "obvhs", "tobj", "gltf", "rayon"] {
+        assert!(
+            !crates.contains(&banned),
+            "ssdo-wgpu depends on {banned}:\n{tree}"
+        );
+    }
+}
+
+/// Each method's default on each kind of device, built from whatever this build has (the
+/// prebuilt modules, without `generate`), runs and matches its f64 reference on a synthetic
+/// G-buffer (seed 7) within the bounds its GPU test holds it to. Without an adapter it is
+/// skipped, unless `SSDO_REQUIRE_ADAPTER` is set.
+#[test]
+fn the_defaults_run_from_the_prebuilt_modules() {
+    let ctx = match ssdo_wgpu::GpuContext::new(None) {
+        Ok(ctx) => ctx,
+        Err(e) if std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() => {
+            panic!("SSDO_REQUIRE_ADAPTER is set but: {e}")
+        }
+        Err(e) => return eprintln!("skipping (set SSDO_REQUIRE_ADAPTER=1 to fail instead): {e}"),
+    };
+    let (w, h) = (64, 48);
+    let data = ssdo_core::gbuffer::synthetic(w, h, 7);
+    let g = ssdo_wgpu::GBuffer::new(&ctx, w, h).expect("G-buffer");
+    g.upload(&ctx, &data).expect("upload");
+    let held = g.read(&ctx).expect("readback");
+    let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
+    let params = ssdo_core::SsdoParams::new(&frame, &ssdo_core::SsdoSettings::default());
+    for kind in DeviceKind::ALL {
+        for m in [Method::A, Method::B, Method::C] {
+            let v = default_variant(m, kind).expect("a method");
+            let pass = ssdo_wgpu::methods::create(&ctx, &v, g.views())
+                .unwrap_or_else(|e| panic!("{}: {e}", v.name()));
+            let got = ssdo_wgpu::run_frame(&ctx, pass.as_ref(), &params).expect("runs");
+            let want = ssdo_core::references::run(&v, &held, &params)
+                .expect("a method")
+                .expect("the reference runs");
+            let bounds = ssdo_core::Bounds::for_variant(&v).expect("a method");
+            let e = ssdo_core::OutputError::between(&got, &want, bounds.channel);
+            assert!(
+                bounds.hold(&e),
+                "{} on {kind:?}: {e:?} beyond {bounds:?}",
+                v.name()
+            );
+        }
+    }
+}
