@@ -34,19 +34,26 @@ pub fn synthetic_gbuffer(
     (g, back)
 }
 
-/// A seed that differs from run to run (printed so a failure can be replayed with
-/// `SSDO_TEST_SEED`).
-pub fn fresh_seed() -> u64 {
-    if let Some(s) = std::env::var("SSDO_TEST_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-    {
-        return s;
-    }
-    let s = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_nanos() as u64)
-        .unwrap_or(1);
+/// The test's seed: fixed per test (a hash of the test's name, which the harness gives its
+/// thread), so a run is repeatable; printed, so a failure names it. `SSDO_TEST_SEED=N`
+/// replays seed N in every test; `SSDO_TEST_SEED=random` draws one from the clock (a soak run).
+pub fn test_seed() -> u64 {
+    let s = match std::env::var("SSDO_TEST_SEED").ok().as_deref() {
+        Some("random") => std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_nanos() as u64)
+            .unwrap_or(1),
+        Some(n) => n
+            .parse()
+            .unwrap_or_else(|_| panic!("SSDO_TEST_SEED={n}: a u64 or `random`")),
+        None => {
+            // FNV-1a of the test's name: stable across runs and platforms.
+            let name = std::thread::current().name().unwrap_or("main").to_string();
+            name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+                (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+            })
+        }
+    };
     eprintln!("seed {s} (replay with SSDO_TEST_SEED={s})");
     s
 }
@@ -91,6 +98,30 @@ pub fn check_method(
     check_method_with(ctx, gbuffer, data, &params, variant, label)
 }
 
+/// With `SSDO_TEST_ERRORS=FILE`, appends one line per comparison (variant, size, rms, largest
+/// difference, outlier fraction) to FILE: the measured levels `ssdo_core::Bounds` is set from
+/// (`docs/tolerances.md`).
+pub fn record(variant: &ssdo_core::Variant, w: u32, h: u32, e: &ssdo_core::OutputError) {
+    use std::io::Write as _;
+    let Some(path) = std::env::var_os("SSDO_TEST_ERRORS") else {
+        return;
+    };
+    let line = format!(
+        "{} {w}x{h} rms={:e} max_abs={:e} outliers={:e}\n",
+        variant.name(),
+        e.rms,
+        e.max_abs,
+        e.outlier_fraction
+    );
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path);
+    if let Ok(mut f) = file {
+        let _ = f.write_all(line.as_bytes());
+    }
+}
+
 /// [`check_method`] with the frame's uniforms given.
 pub fn check_method_with(
     ctx: &GpuContext,
@@ -116,6 +147,7 @@ pub fn check_method_with(
         .unwrap_or_else(|e| panic!("{what}: reference refused: {e}"));
     let e = ssdo_core::OutputError::between(&got, &want, bounds.channel);
     eprintln!("{what}: {e:?}");
+    record(variant, gbuffer.width, gbuffer.height, &e);
     let gpu_finite = got
         .color
         .iter()

@@ -12,9 +12,9 @@
 //! - every bad-depth texel is sky in the output: its colour (the sanitised G-buffer colour),
 //!   visibility 1, no indirect light;
 //! - the output matches the method's f64 reference under the norm and bounds of that method's
-//!   own GPU test (`gpu_ssdo_a.rs`: per-channel tolerance 1e-3 beyond one f16 step, at most 2%
-//!   outlier pixels, rms <= 1e-3; `gpu_ssdo_b.rs`: 3e-2 (its tolerance for tables that carry
-//!   cancellation error, see `B_BOUNDS`), 1%, 1e-2; `gpu_ssdo_c.rs`: 1e-4, 0.3%, 2e-2), that
+//!   own GPU test (`ssdo_core::Bounds`: A, per-channel tolerance 1e-3 beyond one f16 step, at
+//!   most 1.5% outlier pixels, rms <= 5e-4; B, 2e-3 (its tolerance for tables that carry
+//!   cancellation error, see `B_BOUNDS`), 0.3%, 4e-4; C, 1e-4, 0.1%, 4e-4), that
 //!   is `OutputError` over every channel of both outputs, with one change the HDR colours
 //!   force: each channel is measured in units of the largest magnitude its computation
 //!   involves, where that exceeds 1 (both sides divided by it): the reference value itself, the
@@ -27,7 +27,7 @@
 //! - the G-buffer's mips match the f64 `downsample` of the level above (relative difference
 //!   1e-3) and hold no non-finite value.
 //!
-//! Seeds are fresh each run and printed; replay one with `SSDO_TEST_SEED`.
+//! Seeds are fixed per test and printed; replay one with `SSDO_TEST_SEED` (`ssdo_tests::test_seed`).
 
 use ssdo_core::gbuffer::{
     GBufferData, HOSTILE_KINDS, clean_color, downsample, hostile, hostile_texels, is_sky,
@@ -41,7 +41,7 @@ use ssdo_core::{
     AVariant, BVariant, Bounds, CVariant, FrameInfo, MethodOutput, OutputError, Rotation,
     SsdoParams, SsdoSettings,
 };
-use ssdo_tests::{fresh_seed, gpu};
+use ssdo_tests::{gpu, test_seed};
 use ssdo_wgpu::ssdo_a::SsdoA;
 use ssdo_wgpu::ssdo_b::SsdoB;
 use ssdo_wgpu::ssdo_c::SsdoC;
@@ -55,9 +55,8 @@ const A_BOUNDS: Bounds = Bounds::A;
 /// `gpu_ssdo_b.rs`'s bounds for plain-f32 tables, whose box means carry f32 cancellation
 /// error, which is what HDR colours do to every table: a 65504 texel adds 65504 to every
 /// corner sum below and right of it, whose f32 rounding (about 65504 2^-24 per such texel) no
-/// longer cancels between corners, so the box means of colour there are off by up to about
-/// 1e-3 and, through the bounce, the output by up to 3e-3 (measured; the paper's shading, 8
-/// layers at mip 0) where `Bounds::B`'s channel bound is 1e-3.
+/// longer cancels between corners. The variants here build u32 tables (B's default), and
+/// measured at most 2.5e-4 (relative), within either bound.
 const B_BOUNDS: Bounds = Bounds::B_F32;
 /// `gpu_ssdo_c.rs`'s bounds.
 const C_BOUNDS: Bounds = Bounds::C;
@@ -262,7 +261,7 @@ fn params(frame: &FrameInfo, settings: &SsdoSettings) -> SsdoParams {
 #[test]
 fn hostile_gbuffer_holds_every_kind_and_its_mips_stay_finite() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     for (w, h) in SIZES {
         let texels = hostile_texels(w, h, seed);
         for kind in HOSTILE_KINDS {
@@ -295,7 +294,7 @@ fn hostile_gbuffer_holds_every_kind_and_its_mips_stay_finite() {
 #[test]
 fn ssdo_a_is_finite_and_matches_its_reference_on_hostile_input() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let variants = [
         AVariant::default(),
         AVariant {
@@ -327,7 +326,7 @@ fn ssdo_a_is_finite_and_matches_its_reference_on_hostile_input() {
 #[test]
 fn ssdo_b_is_finite_and_matches_its_reference_on_hostile_input() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let variants = [
         BVariant::default(),
         BVariant {
@@ -365,7 +364,7 @@ fn ssdo_b_is_finite_and_matches_its_reference_on_hostile_input() {
 #[test]
 fn ssdo_c_is_finite_and_matches_its_reference_on_hostile_input() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let variants = [
         CVariant::default(),
         CVariant {

@@ -1,5 +1,5 @@
 //! Every `gpu` row of `tests/cases/*.toml` on the GPU against its f64 reference, at each of
-//! its sizes, on synthetic G-buffers drawn fresh (the seed is printed; replay it with
+//! its sizes, on synthetic G-buffers drawn from the test's seed (fixed per test, printed; replay it with
 //! `SSDO_TEST_SEED`). Adding a row to a case file is enough for it to run here.
 //!
 //! Methods: `ssdo_tests::check_method`, under the variant's `ssdo_core::Bounds` (each
@@ -13,7 +13,7 @@
 use ssdo_core::Variant;
 use ssdo_core::cases::{self, Family};
 use ssdo_core::gbuffer::synthetic_frame;
-use ssdo_tests::{REQUIRE, check_method, fresh_seed, gpu, synthetic_gbuffer};
+use ssdo_tests::{REQUIRE, check_method, gpu, synthetic_gbuffer, test_seed};
 use ssdo_wgpu::measure::{MeasureOptions, measure};
 
 /// Whether the adapter runs `v`: a refusal is printed, and fails the test under
@@ -33,7 +33,7 @@ fn runs(ctx: &ssdo_wgpu::GpuContext, v: &Variant) -> bool {
 
 fn method_cases(family: Family) {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let rows = cases::gpu(family).unwrap_or_else(|e| panic!("{e}"));
     assert!(!rows.is_empty(), "{}: no gpu case", family.path());
     for case in rows {

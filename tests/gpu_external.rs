@@ -5,7 +5,7 @@
 
 use ssdo_core::gbuffer::{GBufferData, hostile, is_sky, synthetic_frame};
 use ssdo_core::{MethodOutput, SsdoParams, SsdoSettings};
-use ssdo_tests::{fresh_seed, gpu, scene_gbuffer};
+use ssdo_tests::{gpu, scene_gbuffer, test_seed};
 use ssdo_wgpu::{ExternalPass, ExternalShader, GBuffer, GpuContext, GpuError, SsdoPass};
 use std::path::Path;
 
@@ -35,7 +35,7 @@ fn upload(ctx: &GpuContext, data: &GBufferData) -> (GBuffer, GBufferData) {
 fn plain_ao_is_finite_and_in_range_on_a_hostile_gbuffer_at_two_sizes() {
     let Some(ctx) = gpu() else { return };
     let shader = plain_ao();
-    let seed = fresh_seed();
+    let seed = test_seed();
     let (g, _) = upload(&ctx, &hostile(64, 48, seed));
     let mut pass = ExternalPass::new(&ctx, &shader, g.views()).unwrap();
     assert_eq!(pass.variant_name(), "external:plain-ao");

@@ -1,5 +1,5 @@
 //! The scene-features reduction on the GPU against its CPU mirror
-//! (`ssdo_core::features::tile_records`), on a synthetic G-buffer drawn fresh each run (with
+//! (`ssdo_core::features::tile_records`), on a synthetic G-buffer drawn from the test's seed (with
 //! NaN, +inf and negative depths injected) and on built-in scenes.
 //!
 //! Norm: per tile and word. Bounds: geometry counts and depth bounds exactly equal (both
@@ -14,7 +14,7 @@ use ssdo_core::features::{
 };
 use ssdo_core::gbuffer::GBufferData;
 use ssdo_core::{SsdoParams, SsdoSettings};
-use ssdo_tests::{fresh_seed, gpu, scene_gbuffer};
+use ssdo_tests::{gpu, scene_gbuffer, test_seed};
 use ssdo_wgpu::{FeaturesPass, GBuffer, GpuContext};
 
 fn check(ctx: &GpuContext, g: &GBuffer, data: &GBufferData, p: &SsdoParams, label: &str) {
@@ -57,7 +57,7 @@ fn check(ctx: &GpuContext, g: &GBuffer, data: &GBufferData, p: &SsdoParams, labe
 #[test]
 fn records_match_the_cpu_mirror_on_a_fresh_gbuffer_with_bad_depths() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let (w, h) = (77, 45);
     let mut data = ssdo_core::gbuffer::synthetic(w, h, seed);
     let l = &mut data.levels[0];

@@ -1,7 +1,7 @@
 //! The G-buffer's mip pass against its f64 reference, and what it does with NaN depth.
 
 use ssdo_core::gbuffer::{GBufferData, downsample, is_sky};
-use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
+use ssdo_tests::{gpu, synthetic_gbuffer, test_seed};
 
 /// Largest difference between two levels' normal+depth and colour texels.
 fn max_diff(a: &ssdo_core::gbuffer::GBufferLevel, b: &ssdo_core::gbuffer::GBufferLevel) -> f64 {
@@ -17,7 +17,7 @@ fn max_diff(a: &ssdo_core::gbuffer::GBufferLevel, b: &ssdo_core::gbuffer::GBuffe
 #[test]
 fn mip_levels_match_the_f64_downsampling_of_the_level_above() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     for (w, h) in [(64, 48), (37, 23), (5, 3)] {
         let (g, back) = synthetic_gbuffer(&ctx, w, h, seed);
         assert_eq!(back.levels.len() as u32, g.levels());
@@ -38,7 +38,7 @@ fn mip_levels_match_the_f64_downsampling_of_the_level_above() {
 #[test]
 fn nan_and_infinite_depth_become_sky_in_the_mips() {
     let Some(ctx) = gpu() else { return };
-    let mut data: GBufferData = ssdo_core::gbuffer::synthetic(32, 32, fresh_seed());
+    let mut data: GBufferData = ssdo_core::gbuffer::synthetic(32, 32, test_seed());
     let l0 = &mut data.levels[0];
     for y in 10..14 {
         for x in 10..14 {
@@ -68,7 +68,7 @@ fn nan_and_infinite_depth_become_sky_in_the_mips() {
 fn upload_refuses_data_of_another_size_or_without_levels() {
     let Some(ctx) = gpu() else { return };
     let g = ssdo_wgpu::GBuffer::new(&ctx, 16, 8).unwrap();
-    let other = ssdo_core::gbuffer::synthetic(15, 8, fresh_seed());
+    let other = ssdo_core::gbuffer::synthetic(15, 8, test_seed());
     let e = g.upload(&ctx, &other).unwrap_err().to_string();
     assert!(e.contains("15x8") && e.contains("16x8"), "{e}");
     let mut short = ssdo_core::gbuffer::synthetic(16, 8, 1);

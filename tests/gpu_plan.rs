@@ -9,7 +9,7 @@
 //!   one f16 step of the value for B's f32-offset tables (their corner sums start elsewhere).
 //! - The planned variants (no colour tables or colour blur, a white sun, single-tile SAT
 //!   scans) against their f64 references, by each method's GPU-test bounds
-//!   (`ssdo_core::Bounds`), on a synthetic G-buffer drawn fresh each run.
+//!   (`ssdo_core::Bounds`), on a synthetic G-buffer drawn from the test's seed.
 //! - Along a scripted camera path of 120 frames (an orbit with a dolly in and out, the sun
 //!   turning from white to warm half way), the planned pass changes variant at least once (the
 //!   sun's) and at most 5 times, never on two frames in a row; every frame's region holds all
@@ -22,7 +22,7 @@ use ssdo_core::{
     BVariant, Bounds, CVariant, ColumnPass, MethodOutput, OutputError, Precision, SatVariant,
     ScanAlgorithm, SsdoParams, SsdoSettings, Variant,
 };
-use ssdo_tests::{fresh_seed, gpu, synthetic_gbuffer};
+use ssdo_tests::{gpu, synthetic_gbuffer, test_seed};
 use ssdo_wgpu::{FeaturesPass, GpuContext, PlannedPass, SceneRaster, methods, run_frame};
 
 fn run(ctx: &GpuContext, g: &ssdo_wgpu::GBuffer, v: &Variant, p: &SsdoParams) -> MethodOutput {
@@ -141,13 +141,14 @@ fn check_reference(
     let bounds = Bounds::for_variant(&v).expect("bounds");
     let e = OutputError::between(&got, &want, bounds.channel);
     eprintln!("{v}: {e:?}");
+    ssdo_tests::record(&v, got.width, got.height, &e);
     assert!(bounds.hold(&e), "{v}: {e:?} outside {bounds:?}");
 }
 
 #[test]
 fn planned_variants_match_their_f64_references() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let (w, h) = (64, 48);
     let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
     let mut p = SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default());

@@ -3,7 +3,7 @@
 //! and refuses an entry naming another method's variant.
 
 use ssdo_core::{CVariant, Method, Profile, ProfileEntry, SsdoSettings, Variant};
-use ssdo_tests::{fresh_seed, gpu};
+use ssdo_tests::{gpu, test_seed};
 use ssdo_wgpu::{GBuffer, GpuError, methods};
 use std::collections::BTreeMap;
 
@@ -20,7 +20,7 @@ fn entry(method: &str, ms: f64, flip: f64, variant: &str, radius_scale: f32) -> 
 #[test]
 fn create_from_profile_builds_the_pick_within_the_budget() {
     let Some(ctx) = gpu() else { return };
-    let data = ssdo_core::gbuffer::hostile(40, 24, fresh_seed());
+    let data = ssdo_core::gbuffer::hostile(40, 24, test_seed());
     let g = GBuffer::new(&ctx, 40, 24).unwrap();
     g.upload(&ctx, &data).unwrap();
     let fast = CVariant::space()[0];

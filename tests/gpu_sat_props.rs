@@ -195,7 +195,7 @@ proptest! {
                 Precision::FixedU32 => {
                     let sum = table.box_sum_u32(w, r).expect("u32 table");
                     prop_assert_eq!(sum.map(u64::from), want_q, "{} {}x{} {:?}", v, w, h, r);
-                    0.5 / 65535.0 + 1e-9
+                    ssdo_core::reference::box_tolerance(v.precision, offset, w, h, r)
                 }
                 _ => f32_box_average_bound(w, h, r.area(), m),
             };

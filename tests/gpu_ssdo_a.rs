@@ -15,7 +15,7 @@ use ssdo_core::reference_a::reference;
 use ssdo_core::{
     AVariant, FrameInfo, MethodOutput, OutputError, Rotation, SsdoParams, SsdoSettings, Variant,
 };
-use ssdo_tests::{check_method, fresh_seed, gpu, synthetic_gbuffer};
+use ssdo_tests::{check_method, gpu, synthetic_gbuffer, test_seed};
 use ssdo_wgpu::ssdo_a::SsdoA;
 use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass, run_frame};
 
@@ -76,7 +76,7 @@ fn synthetic_case(
 #[test]
 fn default_variant_matches_the_reference_and_occludes() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     for (w, h) in [(64, 48), (45, 31)] {
         let (g, data, frame) = synthetic_case(&ctx, w, h, seed);
         check(&ctx, &g, &data, &frame, AVariant::default(), "synthetic");
@@ -100,7 +100,7 @@ fn default_variant_matches_the_reference_and_occludes() {
 fn nan_and_infinite_depth_are_sky_and_never_nan() {
     let Some(ctx) = gpu() else { return };
     let (w, h) = (45, 31);
-    let mut data = synthetic(w, h, fresh_seed());
+    let mut data = synthetic(w, h, test_seed());
     let l0 = &mut data.levels[0];
     let mut bad = Vec::new();
     for y in 14..19 {
@@ -153,7 +153,7 @@ fn nan_and_infinite_depth_are_sky_and_never_nan() {
 #[test]
 fn resize_rebinds_to_a_g_buffer_of_another_size() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let (small, _, _) = synthetic_case(&ctx, 45, 31, seed);
     let (g, data, frame) = synthetic_case(&ctx, 64, 48, seed);
     let variant = AVariant::default();
@@ -165,6 +165,7 @@ fn resize_rebinds_to_a_g_buffer_of_another_size() {
     assert_eq!((got.width, got.height), (64, 48));
     let want = reference(&data, &params, &variant).unwrap();
     let e = OutputError::between(&got, &want, BOUNDS.channel);
+    ssdo_tests::record(&Variant::A(variant), 64, 48, &e);
     assert!(BOUNDS.hold(&e), "resized: {e:?}");
 }
 

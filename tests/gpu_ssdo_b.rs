@@ -5,33 +5,25 @@
 //! the largest boxes.
 //!
 //! Norm: `OutputError` over every channel of both outputs (colour, visibility, indirect).
-//! Tolerances: at most 1% of pixels with any channel off by more than 1e-3, and RMS <= 1e-2.
+//! Tolerances: `ssdo_core::Bounds::B` (at most 0.3% of pixels with any channel off by more
+//! than 1e-3, RMS <= 4e-4; each the measured level times a stated margin, `docs/tolerances.md`).
 //! The outlier allowance exists because the method makes discontinuous decisions that f32
 //! and f64 can take differently near their thresholds: the box half size rounds to whole
 //! texels, a texel joins a first child only below its layer's mean by the split margin, and
 //! a layer with no members drops out of the blend; one flip changes a pixel's box or layer,
-//! and so its shading, by up to about 0.1, which also lifts the RMS. Measured on synthetic
-//! G-buffers over 35 fresh seeds x 18 comparisons: rounding alone stays below 1e-4 per
-//! channel; flips touched at most 0.33% of the pixels of a comparison (10 pixels, 8 layers;
-//! most comparisons have none), largest difference 0.11, RMS <= 2.5e-3. The three built-in
-//! scenes at 64x48, 45x31 and 160x90, every layer count and mip: RMS <= 7.6e-4, at most
-//! 0.42% outliers (160x90 at mip 0), largest difference 0.18.
+//! and so its shading, by up to about 0.1. Measured on 2026-12-18 over five seeds (250
+//! comparisons, the built-in scenes included): no flip at all, RMS <= 1.1e-4.
 
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic_frame};
 use ssdo_core::reference_b::reference;
 use ssdo_core::{BVariant, FrameInfo, OutputError, Precision, SsdoParams, SsdoSettings, Variant};
-use ssdo_tests::{check_method, fresh_seed, gpu, synthetic_gbuffer};
+use ssdo_tests::{check_method, gpu, synthetic_gbuffer, test_seed};
 use ssdo_wgpu::ssdo_b::SsdoB;
 use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass, run_frame};
 
-/// SSDO-B's bounds (`ssdo_core::Bounds::B`, or `B_F32` for plain-f32 tables): the RMS the
-/// outlier allowance implies (1% of the pixels off by 0.1 in half their channels gives 7e-3);
-/// the per-channel threshold beyond one f16 step, 10x the f32 rounding measured away from
-/// flips, so that any error spread over the image counts; the share of outlier pixels
-/// (decision flips; see the module docs). Plain-f32 tables' box means carry the table's
-/// cancellation error, which grows with the image (REFERENCES: SAT precision), and since B's
-/// bounce scales with the box's mean colour it reaches the output: measured up to 0.019 on a
-/// 64x48 frame at mip 0 (seed 1797337748546156579), against < 5e-4 with `F32Offset`.
+/// SSDO-B's bounds (`ssdo_core::Bounds::B`, or `B_F32` for plain-f32 tables, whose box means
+/// carry the table's cancellation error, which grows with the image: REFERENCES, SAT
+/// precision). Each is the measured level times a stated margin (`ssdo_core::Bounds`).
 fn bounds(v: &BVariant) -> ssdo_core::Bounds {
     ssdo_core::Bounds::for_variant(&Variant::B(*v)).expect("a method variant")
 }
@@ -57,7 +49,7 @@ fn check(
 fn nan_and_infinite_depth_are_sky_and_never_nan() {
     let Some(ctx) = gpu() else { return };
     let (w, h) = (45, 31);
-    let mut data = ssdo_core::gbuffer::synthetic(w, h, fresh_seed());
+    let mut data = ssdo_core::gbuffer::synthetic(w, h, test_seed());
     let l0 = &mut data.levels[0];
     let mut bad = Vec::new();
     for y in 12..20 {
@@ -92,7 +84,7 @@ fn nan_and_infinite_depth_are_sky_and_never_nan() {
 #[test]
 fn pass_names_match_the_dispatch_count_and_resize_rebinds() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let (g, _) = synthetic_gbuffer(&ctx, 32, 24, seed);
     for layers in [1, 2, 4, 8] {
         let v = BVariant {
@@ -117,6 +109,7 @@ fn pass_names_match_the_dispatch_count_and_resize_rebinds() {
     let want = reference(&data2, &params, &BVariant::default()).unwrap();
     let b = bounds(&BVariant::default());
     let e = OutputError::between(&got, &want, b.channel);
+    ssdo_tests::record(&Variant::B(BVariant::default()), 45, 31, &e);
     assert!(b.hold(&e), "{e:?}");
     // A G-buffer without the variant's mip level is refused, not a panic.
     let tiny = GBuffer::new(&ctx, 1, 1).unwrap();
@@ -162,7 +155,7 @@ fn u32_tables_hold_the_largest_boxes_near_the_far_plane() {
     // a box of n texels: past i32's range for the largest boxes (half size 127) of texels near
     // the far plane, where depth's steps are largest.
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let (w, h) = (256, 192);
     let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
     let zmax = data.levels[0]

@@ -1,19 +1,15 @@
 //! SSDO-C on the GPU against its f64 reference (`ssdo_core::reference_c`), on synthetic
-//! G-buffers drawn fresh each run, for every kernel, mip level and edge-fix setting, at an even
+//! G-buffers drawn from the test's seed, for every kernel, mip level and edge-fix setting, at an even
 //! and an odd size; with the averaging blur's normal weight on; with NaN and +inf depth
 //! injected into level 0; after a resize.
 //!
-//! Norm: `OutputError` over every channel of both outputs. Bounds: no non-finite value, at
-//! most `BOUNDS.outliers` = 0.3% of the pixels (4 of the 1,395 at 45x31) off by more than
-//! `BOUNDS.channel` = 1e-4 beyond one f16 step of the value (the outputs are rgba16float) in any
-//! channel, and rms <= `BOUNDS.rms` = 0.02. Measured: 0 outliers; the raw max |difference| is 4.4e-4
-//! and the rms 6.9e-5, both the f16 rounding of the outputs (with f32 outputs they were 8e-6
-//! and 1.2e-7). Outliers are allowed because the method holds
-//! discontinuous decisions that f32 and f64 can take differently at a pixel: StatVO's falloff
-//! (occlusion from up to 1 down to 0 where mu crosses z - r) and the edge fix's threshold;
-//! one such pixel moves up to 7 channels by up to about 1, so the rms bound is the one those
-//! outliers need (0.3% of pixels off by 0.5 in half their channels), and the tight check is
-//! the outlier count. Everything else (the aware weights, the bilinear depth lookup, eq. 7-9)
+//! Norm: `OutputError` over every channel of both outputs. Bounds (`ssdo_core::Bounds::C`):
+//! no non-finite value, at most 0.1% of the pixels off by more than 1e-4 beyond one f16 step
+//! of the value (the outputs are rgba16float) in any channel, and rms <= 4e-4. Measured
+//! (2026-12-18, five seeds, 540 comparisons): 0 outliers, rms <= 9.9e-5, the f16 rounding of
+//! the outputs. Outliers are allowed because the method holds discontinuous decisions that
+//! f32 and f64 can take differently at a pixel: StatVO's falloff (occlusion from up to 1 down
+//! to 0 where mu crosses z - r) and the edge fix's threshold. Everything else (the aware weights, the bilinear depth lookup, eq. 7-9)
 //! is continuous. A texel-addressing slip of 0.05 texel already puts 7% of pixels out.
 
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic};
@@ -21,13 +17,11 @@ use ssdo_core::reference_c::reference;
 use ssdo_core::{
     CVariant, FrameInfo, MethodOutput, OutputError, SsdoParams, SsdoSettings, Variant,
 };
-use ssdo_tests::{check_method, fresh_seed, gpu, synthetic_gbuffer};
+use ssdo_tests::{check_method, gpu, synthetic_gbuffer, test_seed};
 use ssdo_wgpu::ssdo_c::SsdoC;
 use ssdo_wgpu::{GBuffer, GpuContext, GpuError, SsdoPass, run_frame};
 
-/// SSDO-C's bounds (`ssdo_core::Bounds::C`): the per-channel threshold beyond one f16 step
-/// (12x the largest difference seen with f32 outputs), the RMS the allowed outliers can add,
-/// and the share of pixels beyond the threshold (a few discontinuous decisions per image).
+/// SSDO-C's bounds (`ssdo_core::Bounds::C`): the measured levels times a stated margin.
 const BOUNDS: ssdo_core::Bounds = ssdo_core::Bounds::C;
 
 /// The sizes every variant runs at: even, and odd (mips that drop a column and a row).
@@ -66,6 +60,7 @@ fn compare(
     let cpu = reference(data, params, &v).expect("reference");
     let e = OutputError::between(gpu, &cpu, BOUNDS.channel);
     eprintln!("{label} {v}: {e:?}");
+    ssdo_tests::record(&ssdo_core::Variant::C(v), gpu.width, gpu.height, &e);
     assert!(BOUNDS.hold(&e), "{label} {v}: {e:?}");
     e
 }
@@ -86,7 +81,7 @@ pub fn check(
 #[test]
 fn default_variant_matches_the_f64_reference() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let (mut occluded, mut lit) = (0, 0);
     for (w, h) in SIZES {
         let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
@@ -119,7 +114,7 @@ fn default_variant_matches_the_f64_reference() {
 #[test]
 fn every_kernel_mip_and_edge_fix_matches_the_f64_reference() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let scenes: Vec<_> = SIZES
         .iter()
         .map(|&(w, h)| {
@@ -141,7 +136,7 @@ fn every_kernel_mip_and_edge_fix_matches_the_f64_reference() {
 #[test]
 fn normal_weighted_average_matches_the_f64_reference() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     for (w, h) in SIZES {
         let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
         let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
@@ -176,7 +171,7 @@ fn normal_weighted_average_matches_the_f64_reference() {
 #[test]
 fn paper_shading_and_blended_frames_match_the_f64_reference() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let (w, h) = SIZES[0];
     let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
     let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
@@ -207,7 +202,7 @@ fn paper_shading_and_blended_frames_match_the_f64_reference() {
 fn nan_and_infinite_depth_are_sky_and_never_reach_the_output() {
     let Some(ctx) = gpu() else { return };
     let (w, h) = (45, 31);
-    let mut data = synthetic(w, h, fresh_seed());
+    let mut data = synthetic(w, h, test_seed());
     let l0 = &mut data.levels[0];
     let mut bad = Vec::new();
     for y in 12..17 {
@@ -250,7 +245,7 @@ fn nan_and_infinite_depth_are_sky_and_never_reach_the_output() {
 #[test]
 fn resize_rebinds_to_another_gbuffer() {
     let Some(ctx) = gpu() else { return };
-    let seed = fresh_seed();
+    let seed = test_seed();
     let v = CVariant {
         kernel: 7,
         ..CVariant::default()

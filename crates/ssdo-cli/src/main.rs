@@ -361,13 +361,16 @@ fn main() -> ExitCode {
                     let i = &ctx.info;
                     // The kind of device (CPU, integrated, discrete): lavapipe's costs (dear
                     // barriers, cheap scattered loads) are not a GPU's.
+                    let b = ssdo_core::default_variant(ssdo_core::Method::B, ctx.kind())
+                        .expect("B has a default");
                     println!(
-                        "{n} ({:?}, {:?}, driver {} {})\nshaders: {}\n{}",
+                        "{n} ({:?}, {:?}, driver {} {})\nshaders: {}\ndefaults: the {} ones (SSDO-B {b}; ssdo_core::defaults says why)\n{}",
                         i.device_type,
                         i.backend,
                         i.driver,
                         i.driver_info,
                         ctx.shaders.describe(),
+                        ctx.kind().token(),
                         serde_json::to_string_pretty(&ctx.limits).expect("serialises")
                     );
                 }

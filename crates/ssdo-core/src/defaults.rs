@@ -48,13 +48,14 @@ impl DeviceKind {
 }
 
 impl SatVariant {
-    /// The coalesced SAT builder for GPUs: Blelloch tiles of 512 texels (256 invocations,
-    /// 2 elements each: WebGPU's default invocation limit) across each row, serial columns
-    /// with invocations across x, no bank padding (a tree of 512 entries x 16 bytes x 2 inputs
-    /// is WebGPU's whole 16 KiB of workgroup memory; padding would exceed it).
+    /// The coalesced SAT builder for GPUs: Blelloch tiles of 256 texels (128 invocations,
+    /// 2 elements each) across each row, serial columns with invocations across x, no bank
+    /// padding. The tile is the largest whose tree fits WebGPU's 16 KiB of workgroup memory
+    /// with two inputs (256 entries x 16 bytes x 2 = 8 KiB; 512 would need 16 KiB plus the
+    /// carries), so the default runs wherever wgpu does.
     pub fn coalesced(self) -> SatVariant {
         SatVariant {
-            tile: 512,
+            tile: 256,
             per_invocation: 2,
             scan: ScanAlgorithm::Blelloch,
             padding: crate::BankPadding::None,

@@ -32,8 +32,13 @@ pub fn storable(x: f64) -> f32 {
 }
 
 /// How close a method's GPU output must stay to its f64 reference, by [`OutputError`]: one
-/// set per method, the bounds its GPU test (`tests/gpu_ssdo_{a,b,c}.rs`) explains and holds
-/// it to, and that `ssdo bench` and `ssdo stress` apply too.
+/// set per method, the bounds its GPU tests (`tests/gpu_cases.rs`, `tests/gpu_ssdo_{a,b,c}.rs`)
+/// hold it to, and that `ssdo bench` and `ssdo stress` apply too.
+///
+/// Each bound is the level measured on lavapipe times a stated margin (`docs/tolerances.md`:
+/// every GPU comparison of the tests over five seeds, 2026-12-18, and the stress suite's
+/// method rows up to 1920x1080). An outlier budget stays below one image row at every size
+/// the tests run (a row of 64x48 is 2.1% of its pixels), so a broken row fails.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Bounds {
     /// Per-channel difference beyond one f16 step that makes a pixel an outlier.
@@ -45,28 +50,34 @@ pub struct Bounds {
 }
 
 impl Bounds {
-    /// SSDO-A.
+    /// SSDO-A. RMS: measured 1.45e-4 at most (165 comparisons), x3.4. Outliers: 0.57% at most
+    /// (a sample whose depth test flips on rounding changes a pixel by more than 1e-3), x2.6.
     pub const A: Bounds = Bounds {
         channel: 1e-3,
-        rms: 1e-3,
-        outliers: 0.02,
+        rms: 5e-4,
+        outliers: 0.015,
     };
-    /// SSDO-B with u32 or offset-f32 tables.
+    /// SSDO-B with u32 or offset-f32 tables. RMS: measured 1.1e-4 at most (250 comparisons),
+    /// x3.6. Outliers: none in the tests; 0.10% in the stress suite (far depths at 640x360),
+    /// x3.
     pub const B: Bounds = Bounds {
         channel: 1e-3,
-        rms: 1e-2,
-        outliers: 0.01,
+        rms: 4e-4,
+        outliers: 0.003,
     };
-    /// SSDO-B with plain f32 tables, whose box means carry the tables' cancellation error.
+    /// SSDO-B with plain f32 tables, whose box means carry the tables' cancellation error:
+    /// the channel threshold is 2e-3, above the 1.5e-3 largest difference the stress suite
+    /// measured at 1920x1080 (4.9e-4 in the tests); otherwise B's.
     pub const B_F32: Bounds = Bounds {
-        channel: 3e-2,
+        channel: 2e-3,
         ..Bounds::B
     };
-    /// SSDO-C.
+    /// SSDO-C. RMS: measured 9.9e-5 at most (540 comparisons), x4. Outliers: none measured in
+    /// the tests or the stress suite; 0.1% is three pixels of 64x48.
     pub const C: Bounds = Bounds {
         channel: 1e-4,
-        rms: 0.02,
-        outliers: 0.003,
+        rms: 4e-4,
+        outliers: 0.001,
     };
 
     /// The bounds of a method variant (`None` for a SAT variant).

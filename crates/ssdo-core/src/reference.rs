@@ -250,12 +250,14 @@ impl BoxError {
 }
 
 /// What a box average of inputs in [0, 1] may be off by in a precision mode, at a table size:
-/// u32, half a quantisation step (its sums are exact); f32 modes, the a priori rounding bound
+/// u32, half a quantisation step plus the f32 rounding of `value * scale` before it is
+/// rounded (half an ulp of 65535: 2^-9 of a step; the sums are exact, so nothing else adds;
+/// found by `gpu_sat_props` on a constant 0.68463415, off by 0.501 steps); f32 modes, the a priori rounding bound
 /// of a sequential table ([`crate::stress::f32_box_average_bound`], which tree scans stay
 /// inside), with `|value - offset|` at most `max(offset, 1 - offset)`.
 pub fn box_tolerance(precision: Precision, offset: f32, width: u32, height: u32, r: Rect) -> f64 {
     match precision {
-        Precision::FixedU32 => 0.5 / FIXED_SCALE as f64 + 1e-9,
+        Precision::FixedU32 => (0.5 + 2f64.powi(-9)) / FIXED_SCALE as f64 + 1e-9,
         _ => {
             let m = (offset as f64).max(1.0 - offset as f64);
             crate::stress::f32_box_average_bound(width, height, r.area(), m)
