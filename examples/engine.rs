@@ -2,7 +2,9 @@
 //! toolkit contributes a G-buffer raster pass and one SSDO method pass, both recorded into
 //! the engine's own command encoder each frame. Halfway through, the window "resizes".
 //!
-//! Run: `cargo run -p ssdo-examples --example engine -- [VARIANT]` (default: SSDO-C's).
+//! Run: `cargo run -p ssdo-examples --example engine -- [VARIANT]` (default: SSDO-C's). The
+//! example uses `ssdo-wgpu` without its `generate` feature, as an engine would: built on its
+//! own (`-p ssdo-examples`), only the shipped variants run, from modules compiled in.
 
 use ssdo_core::{CVariant, SsdoParams, SsdoSettings, Variant};
 use ssdo_wgpu::{GBuffer, GpuContext, SceneRaster, methods};

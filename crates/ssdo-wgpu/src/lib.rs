@@ -1,5 +1,11 @@
 //! The run-time side: a wgpu context with the adapter's own limits, the SAT passes an engine
 //! can embed, the copy kernel (the bandwidth floor), GPU timers and readback.
+//!
+//! Features: without `generate` (the default) the passes are built from the shipped modules
+//! compiled into `ssdo-codegen` (every default on every kind of device and the planner's forms
+//! of them; no template engine in the build), and any other variant is refused by name; with
+//! `generate`, any variant of the space is rendered from the templates at run time. The crate
+//! does not depend on `ssdo-scenes`: the raster pass takes `ssdo_core::{MeshData, SceneFrame}`.
 
 pub mod context;
 pub mod copy;
