@@ -137,7 +137,8 @@ pub fn check_variant(v: &Variant, spirv_val: Option<&SpirvVal>) -> VariantReport
     }
 }
 
-/// Checks many variants on a rayon pool of `threads` threads, checking each distinct module
+/// Checks many variants on a rayon pool of `threads` threads (on the calling thread without
+/// the `generate` feature, which brings rayon), checking each distinct module
 /// once: keyed by [`code_hash`], so a pass whose code is the same in many variants (the serial
 /// column pass of every SAT shape) is checked once (a module two threads meet at once may be
 /// checked twice; the reports agree). `progress(done, total)` is called as variants finish.
