@@ -230,20 +230,17 @@ impl SsdoSettings {
 /// (`docs/accuracy.md` has the runs: `ssdo fit --method M --seed 1 --size 320x180` on
 /// llvmpipe; train FLIP is the mean final-colour FLIP over the training views, none 0.0492).
 pub const FITTED: &[(Method, &str, f32)] = &[
-    // A, refitted 2026-12-18 with the thin-geometry training scene `trellis`: train FLIP
-    // 0.0532 -> 0.0397 (held-out 0.0444 with the previous values -> 0.0430, none 0.0500):
+    // A, train FLIP 0.0500 -> 0.0403 (held-out 0.0459 -> 0.0439, none 0.0486):
     // a wider hemisphere than the truth's r: A's samples crowd near the pixel.
-    (Method::A, "radius_scale", 1.27),
-    // 0.29 of eq. 5's darkening: 16 samples overstate thin occluders, whose far sides bounce
-    // light that no screen-space sample sees (before trellis the fit kept 0.54).
-    (Method::A, "occlusion_strength", 0.2887),
-    // Four times eq. 6's bounce (the top of its range): its discs of pi r^2 / N undercount
-    // the truth's senders.
-    (Method::A, "indirect_strength", 4.0),
-    (Method::A, "depth_bias", 0.07024),
-    // The denoiser keeps to 2.5% depth steps and about 30 degree normals.
-    (Method::A, "blur_depth_sigma", 0.02515),
-    (Method::A, "blur_normal_power", 8.04),
+    (Method::A, "radius_scale", 1.343),
+    // Half of eq. 5's darkening: 16 samples overstate thin occluders.
+    (Method::A, "occlusion_strength", 0.5367),
+    // Four times eq. 6's bounce: its discs of pi r^2 / N undercount the truth's senders.
+    (Method::A, "indirect_strength", 3.901),
+    (Method::A, "depth_bias", 0.0462),
+    // The denoiser keeps to 3% depth steps and about 25 degree normals.
+    (Method::A, "blur_depth_sigma", 0.02962),
+    (Method::A, "blur_normal_power", 11.34),
     // B, fitted with the light model and eq. 2 along the normal held (`--only`): train FLIP
     // 0.0494 -> 0.0476 (held-out 0.0510 -> 0.0466, none 0.0486). The unrestricted search
     // stopped in a worse optimum (0.0493: the view ray at a quarter strength, nearly none).
