@@ -51,11 +51,18 @@ fn every_variant_the_library_picks_is_prebuilt() {
         "not in shaders/ (add a `shaders` row to tests/cases/*.toml, then `cargo xtask codegen`):\n{}",
         missing.join("\n")
     );
+    use ssdo_core::{InputSet, Storage};
+    let copies = [InputSet::One, InputSet::Two]
+        .into_iter()
+        .flat_map(|i| [Storage::Buffer, Storage::Texture].map(|s| ssdo_codegen::render_copy(i, s)));
     for fixed in [
         ssdo_codegen::render_gbuffer(),
         ssdo_codegen::render_mip(),
         ssdo_codegen::render_features(),
-    ] {
+    ]
+    .into_iter()
+    .chain(copies)
+    {
         let m = fixed.expect("the fixed passes render");
         assert_eq!(prebuilt::wgsl(&m.stem()), Some(m.wgsl.as_str()));
     }
