@@ -12,9 +12,9 @@
 //! - every bad-depth texel is sky in the output: its colour (the sanitised G-buffer colour),
 //!   visibility 1, no indirect light;
 //! - the output matches the method's f64 reference under the norm and bounds of that method's
-//!   own GPU test (`ssdo_core::Bounds`: A, per-channel tolerance 1e-3 beyond one f16 step, at
-//!   most 1.5% outlier pixels, rms <= 5e-4; B, 2e-3 (its tolerance for tables that carry
-//!   cancellation error, see `B_BOUNDS`), 0.3%, 4e-4; C, 1e-4, 0.1%, 4e-4), that
+//!   own GPU test (`ssdo_core::Bounds`: a per-channel tolerance beyond one f16 step, a share of
+//!   outlier pixels and an rms; B's are those for tables that carry cancellation error, see
+//!   `B_BOUNDS`), that
 //!   is `OutputError` over every channel of both outputs, with one change the HDR colours
 //!   force: each channel is measured in units of the largest magnitude its computation
 //!   involves, where that exceeds 1 (both sides divided by it): the reference value itself, the

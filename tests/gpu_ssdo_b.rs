@@ -5,14 +5,13 @@
 //! the largest boxes.
 //!
 //! Norm: `OutputError` over every channel of both outputs (colour, visibility, indirect).
-//! Tolerances: `ssdo_core::Bounds::B` (at most 0.3% of pixels with any channel off by more
-//! than 1e-3, RMS <= 4e-4; each the measured level times a stated margin, `docs/tolerances.md`).
+//! Tolerances: `ssdo_core::Bounds::B` (a share of pixels with any channel off by more than a
+//! threshold, and an RMS; each the measured level times a stated margin, `docs/tolerances.md`).
 //! The outlier allowance exists because the method makes discontinuous decisions that f32
 //! and f64 can take differently near their thresholds: the box half size rounds to whole
 //! texels, a texel joins a first child only below its layer's mean by the split margin, and
 //! a layer with no members drops out of the blend; one flip changes a pixel's box or layer,
-//! and so its shading, by up to about 0.1. Measured on 2026-12-18 over five seeds (250
-//! comparisons, the built-in scenes included): no flip at all, RMS <= 1.1e-4.
+//! and so its shading, by up to about 0.1.
 
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic_frame};
 use ssdo_core::reference_b::reference;

@@ -3,11 +3,11 @@
 //! and an odd size; with the averaging blur's normal weight on; with NaN and +inf depth
 //! injected into level 0; after a resize.
 //!
-//! Norm: `OutputError` over every channel of both outputs. Bounds (`ssdo_core::Bounds::C`):
-//! no non-finite value, at most 0.1% of the pixels off by more than 1e-4 beyond one f16 step
-//! of the value (the outputs are rgba16float) in any channel, and rms <= 4e-4. Measured
-//! (2026-12-18, five seeds, 540 comparisons): 0 outliers, rms <= 9.9e-5, the f16 rounding of
-//! the outputs. Outliers are allowed because the method holds discontinuous decisions that
+//! Norm: `OutputError` over every channel of both outputs. Bounds (`ssdo_core::Bounds::C`,
+//! each the measured level times a stated margin, `docs/tolerances.md`): no non-finite value,
+//! a share of pixels off by more than the channel threshold beyond one f16 step of the value
+//! (the outputs are rgba16float) in any channel, and an rms; what remains is the f16 rounding
+//! of the outputs. Outliers are allowed because the method holds discontinuous decisions that
 //! f32 and f64 can take differently at a pixel: StatVO's falloff (occlusion from up to 1 down
 //! to 0 where mu crosses z - r) and the edge fix's threshold. Everything else (the aware weights, the bilinear depth lookup, eq. 7-9)
 //! is continuous. A texel-addressing slip of 0.05 texel already puts 7% of pixels out.

@@ -224,14 +224,7 @@ pub fn weak_indirect(i: &RuleInput, v: &Variant, region: Option<Region>) -> Opti
         return None;
     };
     let planned = match *v {
-        Variant::B(b) if b.color => Variant::B(BVariant {
-            color: false,
-            sat: crate::SatVariant {
-                inputs: crate::InputSet::One,
-                ..b.sat
-            },
-            ..b
-        }),
+        Variant::B(b) if b.color => Variant::B(b.without_color()),
         Variant::C(c) if c.color => Variant::C(CVariant { color: false, ..c }),
         _ => return None,
     };

@@ -87,14 +87,7 @@ pub fn planned_forms(v: &Variant) -> Vec<Variant> {
     let mut out = Vec::new();
     match *v {
         Variant::B(b) => {
-            let plain = BVariant {
-                color: false,
-                sat: SatVariant {
-                    inputs: InputSet::One,
-                    ..b.sat
-                },
-                ..b
-            };
+            let plain = b.without_color();
             for v in [
                 plain,
                 BVariant { white: true, ..b },

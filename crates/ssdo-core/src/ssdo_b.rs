@@ -69,6 +69,19 @@ impl Default for BVariant {
 }
 
 impl BVariant {
+    /// This variant without the colour tables: one SAT input (position, count, depth), the
+    /// frame's mean colour standing in (the planner's `weak_indirect` form).
+    pub fn without_color(self) -> BVariant {
+        BVariant {
+            color: false,
+            sat: SatVariant {
+                inputs: InputSet::One,
+                ..self.sat
+            },
+            ..self
+        }
+    }
+
     /// Stable name, e.g. `ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf`,
     /// then `-nocolor` without the colour tables and `-white` for a white sun.
     pub fn name(&self) -> String {
