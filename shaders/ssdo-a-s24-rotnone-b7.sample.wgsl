@@ -5,7 +5,9 @@
 // in front of it by more than the bias and by less than the radius. Visibility is the
 // cosine-weighted fraction of unoccluded samples (eq. 5 with a uniform sky); each occluded
 // sample's texel sends its direct colour back to P as a disc of area A_s = pi r^2 / N (eq. 6).
-// Mirrored in f64 by ssdo_core::reference_a::sample_pass.
+// Marched variants (MARCH > 0) test each sample's direction in MARCH steps out to the radius
+// instead: the first occluded step blocks it, and the direction brings that texel's colour in
+// place of the sky's. Mirrored in f64 by ssdo_core::reference_a::sample_pass.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 struct SsdoParams {
@@ -32,7 +34,7 @@ struct SsdoParams {
     brightness: f32,
     paper_shading: f32,
     normal_frame: f32,
-    _pad5: u32,
+    thickness: f32,
     _pad6: u32,
     _pad7: u32,
 }
@@ -149,6 +151,7 @@ const INV_WEIGHT_SUM = 0.083333336f;
 // Floor of |d|^2 in units of radius^2: a sender cannot subtend more than its 2 pi / N share.
 const DIST2_FLOOR_FRACTION = 0.5f;
 
+
 fn rotation(p: vec2<u32>) -> vec2<f32> {
     return vec2(1.0, 0.0);
 }
@@ -171,24 +174,39 @@ struct Sum {
     bounce: vec3<f32>,
 }
 
-// Adds kernel sample k (tangent-space offset xyz, cosine weight w): steps 4 and 6.
-fn add_sample(acc: Sum, px: Pixel, k: vec4<f32>) -> Sum {
-    let q = px.p + px.t * k.x + px.b * k.y + px.nr * k.z;
+// Where a view-space point lands: its texel and that texel's normal and depth, and whether
+// the surface there lies in front of it by more than the bias and less than the thickness
+// (marched: the surface is the texel's tangent plane; points: its centre's depth).
+struct Probe {
+    texel: vec2<u32>,
+    nd: vec4<f32>,
+    // 0: not occluded, 1: occluded, 2: off the image or before the near plane.
+    state: u32,
+}
+
+fn probe(q: vec3<f32>, size: vec2<f32>) -> Probe {
     let qz = -q.z;
-    if (qz <= params.proj.z) {
-        return acc;
-    }
-    let s = project(q, px.size);
-    if (any(s < vec2(0.0)) || any(s >= px.size)) {
-        return acc;
+    let s = project(q, size);
+    if (qz <= params.proj.z || any(s < vec2(0.0)) || any(s >= size)) {
+        return Probe(vec2(0u), vec4(0.0), 2u);
     }
     let texel = vec2<u32>(s);
-    let sender = textureLoad(nd, texel, 0);
-    let zs = sender.w;
-    if (is_sky(zs) || !(zs < qz - params.depth_bias * params.radius && qz - zs < params.radius)) {
+    let nd_s = textureLoad(nd, texel, 0);
+    let zs = nd_s.w;
+    let hit = !is_sky(zs) && zs < qz - params.depth_bias * params.radius && qz - zs < params.thickness * params.radius;
+
+    return Probe(texel, nd_s, select(0u, 1u, hit));
+}
+
+// Adds kernel sample k (tangent-space offset xyz, cosine weight w): steps 4 and 6.
+fn add_sample(acc: Sum, px: Pixel, k: vec4<f32>, start: f32) -> Sum {
+    let o = probe(px.p + px.t * k.x + px.b * k.y + px.nr * k.z, px.size);
+    if (o.state != 1u) {
         return acc;
     }
-    let d = view_position(vec2<f32>(texel) + 0.5, zs, px.size) - px.p;
+    let texel = o.texel;
+    let sender = o.nd;
+    let d = view_position(vec2<f32>(texel) + 0.5, sender.w, px.size) - px.p;
     let d2 = dot(d, d);
     let inv_len = select(0.0, inverseSqrt(d2), d2 > 0.0);
     let cos_r = dot(px.n, d) * inv_len;
@@ -227,32 +245,33 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     // One call per kernel entry, unrolled: a loop indexing KERNEL by a variable makes naga
     // copy the whole array every iteration, which ran 3.5x slower on lavapipe.
     var sum = Sum(0.0, vec3(0.0));
-    sum = add_sample(sum, px, KERNEL[0]);
-    sum = add_sample(sum, px, KERNEL[1]);
-    sum = add_sample(sum, px, KERNEL[2]);
-    sum = add_sample(sum, px, KERNEL[3]);
-    sum = add_sample(sum, px, KERNEL[4]);
-    sum = add_sample(sum, px, KERNEL[5]);
-    sum = add_sample(sum, px, KERNEL[6]);
-    sum = add_sample(sum, px, KERNEL[7]);
-    sum = add_sample(sum, px, KERNEL[8]);
-    sum = add_sample(sum, px, KERNEL[9]);
-    sum = add_sample(sum, px, KERNEL[10]);
-    sum = add_sample(sum, px, KERNEL[11]);
-    sum = add_sample(sum, px, KERNEL[12]);
-    sum = add_sample(sum, px, KERNEL[13]);
-    sum = add_sample(sum, px, KERNEL[14]);
-    sum = add_sample(sum, px, KERNEL[15]);
-    sum = add_sample(sum, px, KERNEL[16]);
-    sum = add_sample(sum, px, KERNEL[17]);
-    sum = add_sample(sum, px, KERNEL[18]);
-    sum = add_sample(sum, px, KERNEL[19]);
-    sum = add_sample(sum, px, KERNEL[20]);
-    sum = add_sample(sum, px, KERNEL[21]);
-    sum = add_sample(sum, px, KERNEL[22]);
-    sum = add_sample(sum, px, KERNEL[23]);
+    sum = add_sample(sum, px, KERNEL[0], 0.0);
+    sum = add_sample(sum, px, KERNEL[1], 0.0);
+    sum = add_sample(sum, px, KERNEL[2], 0.0);
+    sum = add_sample(sum, px, KERNEL[3], 0.0);
+    sum = add_sample(sum, px, KERNEL[4], 0.0);
+    sum = add_sample(sum, px, KERNEL[5], 0.0);
+    sum = add_sample(sum, px, KERNEL[6], 0.0);
+    sum = add_sample(sum, px, KERNEL[7], 0.0);
+    sum = add_sample(sum, px, KERNEL[8], 0.0);
+    sum = add_sample(sum, px, KERNEL[9], 0.0);
+    sum = add_sample(sum, px, KERNEL[10], 0.0);
+    sum = add_sample(sum, px, KERNEL[11], 0.0);
+    sum = add_sample(sum, px, KERNEL[12], 0.0);
+    sum = add_sample(sum, px, KERNEL[13], 0.0);
+    sum = add_sample(sum, px, KERNEL[14], 0.0);
+    sum = add_sample(sum, px, KERNEL[15], 0.0);
+    sum = add_sample(sum, px, KERNEL[16], 0.0);
+    sum = add_sample(sum, px, KERNEL[17], 0.0);
+    sum = add_sample(sum, px, KERNEL[18], 0.0);
+    sum = add_sample(sum, px, KERNEL[19], 0.0);
+    sum = add_sample(sum, px, KERNEL[20], 0.0);
+    sum = add_sample(sum, px, KERNEL[21], 0.0);
+    sum = add_sample(sum, px, KERNEL[22], 0.0);
+    sum = add_sample(sum, px, KERNEL[23], 0.0);
     let visibility = clamp(1.0 - params.occlusion_strength * sum.occluded * INV_WEIGHT_SUM, 0.0, 1.0);
     // indirect_strength * A_s / pi, with A_s = pi r^2 / N.
     let irradiance = params.indirect_strength * params.radius * params.radius / f32(SAMPLES) * sum.bounce;
+
     raw[id.y * params.width + id.x] = vec4(visibility, irradiance);
 }

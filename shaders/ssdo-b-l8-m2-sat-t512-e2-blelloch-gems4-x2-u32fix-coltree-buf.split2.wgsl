@@ -35,7 +35,7 @@ struct SsdoParams {
     brightness: f32,
     paper_shading: f32,
     normal_frame: f32,
-    _pad5: u32,
+    thickness: f32,
     _pad6: u32,
     _pad7: u32,
 }

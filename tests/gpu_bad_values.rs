@@ -50,8 +50,10 @@ use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass};
 /// The sizes every variant runs at: even, and odd (mips that drop a column and a row).
 const SIZES: [(u32, u32); 2] = [(64, 48), (45, 31)];
 
-/// `gpu_ssdo_a.rs`'s bounds.
-const A_BOUNDS: Bounds = Bounds::A;
+/// `gpu_ssdo_a.rs`'s bounds, per variant (marched directions have their own).
+fn a_bounds(v: AVariant) -> Bounds {
+    Bounds::for_variant(&ssdo_core::Variant::A(v)).expect("a method variant")
+}
 /// `gpu_ssdo_b.rs`'s bounds for plain-f32 tables, whose box means carry f32 cancellation
 /// error, which is what HDR colours do to every table: a 65504 texel adds 65504 to every
 /// corner sum below and right of it, whose f32 rounding (about 65504 2^-24 per such texel) no
@@ -301,11 +303,13 @@ fn ssdo_a_is_finite_and_matches_its_reference_on_hostile_input() {
             samples: 32,
             rotation: Rotation::Hash,
             blur: 9,
+            march: 0,
         },
         AVariant {
             samples: 4,
             rotation: Rotation::None,
             blur: 0,
+            march: 0,
         },
     ];
     for (w, h) in SIZES {
@@ -318,7 +322,7 @@ fn ssdo_a_is_finite_and_matches_its_reference_on_hostile_input() {
             let want = reference_a(&back, &p, &v).expect("reference");
             let scale = colour_scale(&back, None);
             let what = format!("{w}x{h} {v}");
-            check(&got, &want, &back, &scale, &kinds, A_BOUNDS, &what);
+            check(&got, &want, &back, &scale, &kinds, a_bounds(v), &what);
         }
     }
 }

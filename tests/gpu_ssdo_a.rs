@@ -2,9 +2,9 @@
 //! G-buffers and the built-in scenes, and what it does with NaN and infinite depth. The
 //! variants of `tests/cases/ssdo_a.toml` run in `gpu_cases.rs` under the same bounds.
 //!
-//! Norm and tolerance (`BOUNDS`): over every channel of both output textures, `rms <=
-//! BOUNDS.rms`, and at most `BOUNDS.outliers` of the pixels may differ by more than
-//! `BOUNDS.channel` in any channel. The
+//! Norm and tolerance (`bounds`): over every channel of both output textures, `rms <=
+//! bounds.rms`, and at most `bounds.outliers` of the pixels may differ by more than
+//! `bounds.channel` in any channel. The
 //! outliers are real discontinuities, not drift: a sample's texel (`floor` of its projected
 //! position) and its depth comparisons can flip between f32 and f64 when they sit on a
 //! boundary, which moves that pixel's visibility by a whole sample weight (up to 2/N) and its
@@ -19,11 +19,14 @@ use ssdo_tests::{check_method, gpu, synthetic_gbuffer, test_seed};
 use ssdo_wgpu::ssdo_a::SsdoA;
 use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass, run_frame};
 
-/// SSDO-A's bounds (`ssdo_core::Bounds::A`): the per-channel outlier threshold beyond one
-/// f16 step of the value (f32 arithmetic on values of order 1 drifts by about 1e-6; 1e-3 is far
-/// above that and far below one sample's weight, >= 1/32 of 2/N), the RMS over all channels
-/// (outliers included, they stay a small share) and the share of outlier pixels.
-const BOUNDS: ssdo_core::Bounds = ssdo_core::Bounds::A;
+/// SSDO-A's bounds (`ssdo_core::Bounds::for_variant`: `A`, or `A_MARCHED` for marched
+/// directions): the per-channel outlier threshold beyond one f16 step of the value (f32
+/// arithmetic on values of order 1 drifts by about 1e-6; 1e-3 is far above that and far below
+/// one sample's weight, >= 1/32 of 2/N), the RMS over all channels (outliers included, they
+/// stay a small share) and the share of outlier pixels.
+fn bounds(v: AVariant) -> ssdo_core::Bounds {
+    ssdo_core::Bounds::for_variant(&Variant::A(v)).expect("a method variant")
+}
 
 /// SSDO-A of `variant` on `gbuffer` (whose contents, read back, are `data`) against the f64
 /// reference with the same uniforms ([`ssdo_tests::check_method`]); panics past the bounds,
@@ -129,6 +132,7 @@ fn nan_and_infinite_depth_are_sky_and_never_nan() {
             samples: 32,
             rotation: Rotation::Hash,
             blur: 9,
+            march: 0,
         },
     ] {
         let out = check(&ctx, &g, &back, &frame, variant, "nan+inf");
@@ -164,9 +168,9 @@ fn resize_rebinds_to_a_g_buffer_of_another_size() {
     let got = run_frame(&ctx, &pass, &params).unwrap();
     assert_eq!((got.width, got.height), (64, 48));
     let want = reference(&data, &params, &variant).unwrap();
-    let e = OutputError::between(&got, &want, BOUNDS.channel);
+    let e = OutputError::between(&got, &want, bounds(variant).channel);
     ssdo_tests::record(&Variant::A(variant), 64, 48, &e);
-    assert!(BOUNDS.hold(&e), "resized: {e:?}");
+    assert!(bounds(variant).hold(&e), "resized: {e:?}");
 }
 
 /// Every built-in scene, rasterised at 96x64, under the same bounds as the synthetic inputs;

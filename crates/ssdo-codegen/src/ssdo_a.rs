@@ -8,6 +8,7 @@ use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_a::{
     DIST2_FLOOR_FRACTION, blur_weights, interleaved_rotations, inverse_weight_sum, kernel,
+    GRAZING, ray_kernel, ray_starts, ray_step,
 };
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::uniforms::UniformBlock;
@@ -39,6 +40,10 @@ struct AContext {
     wg_x: u32,
     wg_y: u32,
     samples: u32,
+    march: u32,
+    ray_starts: String,
+    ray_step: String,
+    grazing: String,
     kernel: Vec<String>,
     inv_weight_sum: String,
     dist2_floor_fraction: String,
@@ -58,7 +63,15 @@ fn vec_literal(v: &[f32]) -> String {
 }
 
 fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
-    let k = kernel(v.samples);
+    let k = if v.march > 0 {
+        ray_kernel(v.samples)
+    } else {
+        kernel(v.samples)
+    };
+    let starts: Vec<String> = ray_starts(v.samples, v.march)
+        .into_iter()
+        .map(f32_literal)
+        .collect();
     AContext {
         name: v.name(),
         pass,
@@ -66,6 +79,10 @@ fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
         wg_x: IMAGE_WORKGROUP[0],
         wg_y: IMAGE_WORKGROUP[1],
         samples: v.samples,
+        march: v.march,
+        ray_starts: starts.join(", "),
+        ray_step: f32_literal(ray_step(v.march)),
+        grazing: f32_literal(GRAZING as f32),
         kernel: k.iter().map(|s| vec_literal(s)).collect(),
         inv_weight_sum: f32_literal(inverse_weight_sum(&k) as f32),
         dist2_floor_fraction: f32_literal(DIST2_FLOOR_FRACTION as f32),
@@ -141,7 +158,7 @@ mod tests {
     #[test]
     fn every_variant_renders_and_passes_naga() {
         let space = AVariant::space();
-        assert_eq!(space.len(), 8 * 3 * 5);
+        assert_eq!(space.len(), 8 * 3 * 5 * 4);
         for v in space {
             let r = check_variant(&Variant::A(v), None);
             assert!(r.naga_passed(), "{}: {:?}", v, r.modules);
@@ -203,6 +220,7 @@ mod tests {
                     samples,
                     rotation,
                     blur: 9,
+                    march: 0,
                 };
                 let mods = render(&v).unwrap();
                 let sample = validate(&mods[0]).unwrap().module;
@@ -236,6 +254,28 @@ mod tests {
                     .collect();
                 assert_eq!(got, want);
             }
+        }
+    }
+
+    #[test]
+    fn marched_tables_are_bit_identical_to_the_rust_ones() {
+        for (samples, march) in [(4, 4), (8, 16), (64, 8)] {
+            let v = AVariant {
+                samples,
+                march,
+                ..Default::default()
+            };
+            let sample = validate(&render(&v).unwrap()[0]).unwrap().module;
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
+            let dirs: Vec<f32> = ray_kernel(samples).into_iter().flatten().collect();
+            assert_eq!(bits(&constant(&sample, "KERNEL")), bits(&dirs), "{v}");
+            assert_eq!(
+                bits(&constant(&sample, "RAY_STARTS")),
+                bits(&ray_starts(samples, march)),
+                "{v}"
+            );
+            assert_eq!(bits(&constant(&sample, "RAY_STEP")), bits(&[ray_step(march)]));
+            assert_eq!(bits(&constant(&sample, "GRAZING")), bits(&[GRAZING as f32]));
         }
     }
 

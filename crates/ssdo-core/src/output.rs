@@ -57,6 +57,18 @@ impl Bounds {
         rms: 5e-4,
         outliers: 0.015,
     };
+    /// SSDO-A with marched directions (`march > 0`). Its up to 16 depth tests per direction
+    /// flip on rounding more often than one point test, and one flipped direction moves an
+    /// unblurred pixel by its share of the cosine weight (up to 0.19 at 4 directions): at 45x31
+    /// one such pixel is an RMS of 2.3e-3 on its own. RMS: measured 2.3e-3 at most (28
+    /// comparisons over five seeds, 2026-12-18: that one pixel of `s4-rothash-b0-m4`; the
+    /// blurred default 3.7e-4); the bound holds about three such pixels. Outliers: 0.59% at
+    /// most, A's 1.5%.
+    pub const A_MARCHED: Bounds = Bounds {
+        channel: 1e-3,
+        rms: 4e-3,
+        outliers: 0.015,
+    };
     /// SSDO-B with u32 or offset-f32 tables. RMS: measured 1.1e-4 at most (250 comparisons),
     /// x3.6. Outliers: none in the tests; 0.10% in the stress suite (far depths at 640x360),
     /// x3.
@@ -83,6 +95,7 @@ impl Bounds {
     /// The bounds of a method variant (`None` for a SAT variant).
     pub fn for_variant(v: &crate::Variant) -> Option<Bounds> {
         match v {
+            crate::Variant::A(a) if a.march > 0 => Some(Bounds::A_MARCHED),
             crate::Variant::A(_) => Some(Bounds::A),
             crate::Variant::B(b) if b.sat.precision == crate::Precision::F32 => Some(Bounds::B_F32),
             crate::Variant::B(_) => Some(Bounds::B),

@@ -7,6 +7,10 @@
 //!   occluded when the depth buffer lies in front of it by more than the bias and by less than
 //!   the radius. Visibility is the cosine-weighted fraction of unoccluded samples; each
 //!   occluded sample's texel sends its direct colour back as a disc of area `pi r^2 / N`;
+//! - marched variants (`march > 0`) test each sample's direction in `march` steps out to the
+//!   radius instead: the first step behind the depth buffer blocks the direction, which then
+//!   brings that texel's colour in place of the sky's (`sum(L w) / sum(w)`), the truth's own
+//!   definition of visibility and bounce rather than eq. 5's volume of points;
 //! - an optional separable depth- and normal-aware blur of (visibility, irradiance);
 //! - compose: `direct = c - albedo * sky * (1 - visibility)`, `indirect = albedo * irradiance`.
 //!
@@ -72,6 +76,43 @@ pub fn kernel(samples: u32) -> Vec<[f32; 4]> {
                 cos as f32,
             ]
         })
+        .collect()
+}
+
+/// The marched variants' directions (`march > 0`): the [`kernel`]'s Hammersley directions at
+/// unit length (`xyz`), with the same cosine weight (`w`).
+pub fn ray_kernel(samples: u32) -> Vec<[f32; 4]> {
+    kernel(samples)
+        .into_iter()
+        .map(|k| {
+            let len = (k[0] as f64).hypot(k[1] as f64).hypot(k[2] as f64);
+            [
+                (k[0] as f64 / len) as f32,
+                (k[1] as f64 / len) as f32,
+                (k[2] as f64 / len) as f32,
+                k[3],
+            ]
+        })
+        .collect()
+}
+
+/// Length of one step of a direction marched in `march` steps, in units of the radius: the
+/// steps share the span from [`MIN_SAMPLE_LENGTH`] to 1 evenly.
+pub fn ray_step(march: u32) -> f32 {
+    ((1.0 - MIN_SAMPLE_LENGTH) / march.max(1) as f64) as f32
+}
+
+/// Sine of the angle between a view ray and a texel's tangent plane below which a marched
+/// step does not count the texel as an occluder: nearer parallel, the plane's depth on the ray
+/// runs off far from the texel, and its centre's depth is no better (the floor at the horizon).
+pub const GRAZING: f64 = 0.002;
+
+/// Where each direction's first step lies, in units of the radius: `MIN_SAMPLE_LENGTH` plus
+/// a fraction of one step from the base-3 radical inverse (the point kernel's length
+/// sequence), so the directions' steps interleave instead of testing the same distances.
+pub fn ray_starts(samples: u32, march: u32) -> Vec<f32> {
+    (0..samples.max(1))
+        .map(|i| (MIN_SAMPLE_LENGTH + radical_inverse(3, i) * ray_step(march) as f64) as f32)
         .collect()
 }
 
@@ -150,22 +191,68 @@ pub fn unit_normal(t: [f32; 4]) -> [f64; 3] {
     crate::gbuffer::unit_normal([t[0], t[1], t[2]])
 }
 
-/// What the sample pass writes per pixel: visibility and the bounce's irradiance factor
-/// `indirect_strength * A_s / pi * sum(L cos_s cos_r / max(d^2, floor))` (the albedo is
-/// applied when composing, so the blur does not smear texture detail). Sky: `(1, 0, 0, 0)`.
+/// What the sample pass writes per pixel: visibility and the bounce's irradiance factor,
+/// `indirect_strength * A_s / pi * sum(L cos_s cos_r / max(d^2, floor))` for point samples
+/// and `indirect_strength * sum(L w) / sum(w)` over the blocked directions of marched ones
+/// (the albedo is applied when composing, so the blur does not smear texture detail).
+/// Sky: `(1, 0, 0, 0)`.
 pub type Raw = [f64; 4];
 
 /// The sample pass over level 0 (eq. 5 and 6, before composing).
 pub fn sample_pass(params: &SsdoParams, l0: &GBufferLevel, v: &AVariant) -> Vec<Raw> {
     let (w, h) = (l0.width, l0.height);
     let proj = projection(params);
-    let k = kernel(v.samples);
+    let marched = v.march > 0;
+    let k = if marched {
+        ray_kernel(v.samples)
+    } else {
+        kernel(v.samples)
+    };
+    let starts = ray_starts(v.samples, v.march);
+    let step = ray_step(v.march) as f64;
     let inv_wsum = inverse_weight_sum(&k);
     let r = params.radius as f64;
     let near = params.proj[2] as f64;
     let bias = params.depth_bias as f64 * r;
+    let thickness = params.thickness as f64 * r;
     let floor = DIST2_FLOOR_FRACTION * r * r;
-    let area = params.indirect_strength as f64 * r * r / k.len() as f64;
+    // Points: A_s / pi per sender; rays: each direction's share of the cosine weight.
+    let scale = params.indirect_strength as f64
+        * if marched {
+            inv_wsum
+        } else {
+            r * r / k.len() as f64
+        };
+    // The texel a point at `q` lands on, and whether the surface there lies in front of it by
+    // more than the bias and less than the thickness (None: off the image or the near plane).
+    let occluder = |q: [f64; 3]| -> Option<(u32, u32, bool)> {
+        let qz = -q[2];
+        if qz <= near {
+            return None;
+        }
+        let sp = proj.project(q, w, h)?;
+        if !(sp[0] >= 0.0 && sp[1] >= 0.0 && sp[0] < w as f64 && sp[1] < h as f64) {
+            return None;
+        }
+        let (tx, ty) = (sp[0] as u32, sp[1] as u32);
+        let texel = l0.nd[l0.index(tx, ty)];
+        let zs = texel[3] as f64;
+        // Marched: the depth where q's view ray meets the texel's tangent plane (a plane at a
+        // grazing angle changes depth by more than the bias within a texel); a texel whose
+        // plane the ray meets within GRAZING is no occluder. Points: the centre's depth.
+        let z = if marched {
+            let s = proj.pixel_position(tx, ty, zs, w, h);
+            let ns = unit_normal(texel);
+            let along = dot(q, ns);
+            if along >= -(GRAZING as f32 as f64) * dot(q, q).sqrt() {
+                return Some((tx, ty, false));
+            }
+            qz * dot(s, ns) / along
+        } else {
+            zs
+        };
+        Some((tx, ty, !is_sky(texel[3]) && z < qz - bias && qz - z < thickness))
+    };
     let mut out = Vec::with_capacity(l0.nd.len());
     for y in 0..h {
         for x in 0..w {
@@ -182,28 +269,34 @@ pub fn sample_pass(params: &SsdoParams, l0: &GBufferLevel, v: &AVariant) -> Vec<
             let b = [0, 1, 2].map(|i| c * b0[i] - s * t0[i]);
             let mut occ = 0.0;
             let mut bounce = [0.0f64; 3];
-            for kk in &k {
-                let q = [0, 1, 2].map(|i| {
-                    p[i] + r * (t[i] * kk[0] as f64 + b[i] * kk[1] as f64 + n[i] * kk[2] as f64)
+            for (kk, &start) in k.iter().zip(&starts) {
+                let dir = [0, 1, 2].map(|i| {
+                    r * (t[i] * kk[0] as f64 + b[i] * kk[1] as f64 + n[i] * kk[2] as f64)
                 });
-                let qz = -q[2];
-                if qz <= near {
+                if marched {
+                    for j in 0..v.march {
+                        let len = start as f64 + j as f64 * step;
+                        match occluder([0, 1, 2].map(|i| p[i] + dir[i] * len)) {
+                            None => break,
+                            Some((_, _, false)) => continue,
+                            Some((tx, ty, true)) => {
+                                occ += kk[3] as f64;
+                                let l = clean_color(l0.color[l0.index(tx, ty)]);
+                                for i in 0..3 {
+                                    bounce[i] += l[i] as f64 * kk[3] as f64;
+                                }
+                                break;
+                            }
+                        }
+                    }
                     continue;
                 }
-                let Some(sp) = proj.project(q, w, h) else {
+                let Some((tx, ty, true)) = occluder([0, 1, 2].map(|i| p[i] + dir[i])) else {
                     continue;
                 };
-                if !(sp[0] >= 0.0 && sp[1] >= 0.0 && sp[0] < w as f64 && sp[1] < h as f64) {
-                    continue;
-                }
-                let (tx, ty) = (sp[0] as u32, sp[1] as u32);
-                let sender = l0.nd[l0.index(tx, ty)];
-                let zs = sender[3] as f64;
-                if is_sky(sender[3]) || !(zs < qz - bias && qz - zs < r) {
-                    continue;
-                }
                 occ += kk[3] as f64;
-                let sp = proj.pixel_position(tx, ty, zs, w, h);
+                let sender = l0.nd[l0.index(tx, ty)];
+                let sp = proj.pixel_position(tx, ty, sender[3] as f64, w, h);
                 let d = [0, 1, 2].map(|i| sp[i] - p[i]);
                 let d2 = dot(d, d);
                 let inv_len = if d2 > 0.0 { 1.0 / d2.sqrt() } else { 0.0 };
@@ -217,7 +310,7 @@ pub fn sample_pass(params: &SsdoParams, l0: &GBufferLevel, v: &AVariant) -> Vec<
                 }
             }
             let vis = (1.0 - params.occlusion_strength as f64 * occ * inv_wsum).clamp(0.0, 1.0);
-            out.push([vis, area * bounce[0], area * bounce[1], area * bounce[2]]);
+            out.push([vis, scale * bounce[0], scale * bounce[1], scale * bounce[2]]);
         }
     }
     out
@@ -370,11 +463,13 @@ mod tests {
                     samples: 32,
                     rotation: Rotation::Hash,
                     blur: 9,
+                    march: 0,
                 },
                 AVariant {
                     samples: 4,
                     rotation: Rotation::None,
                     blur: 0,
+                    march: 0,
                 },
             ] {
                 let out = reference(&data, &p, &v).unwrap();
@@ -494,6 +589,7 @@ mod tests {
                     samples: 16,
                     rotation,
                     blur,
+                    march: 0,
                 };
                 let out = reference(&data, &p, &v).unwrap();
                 for (c, i) in out.color.iter().zip(&out.indirect) {
@@ -522,6 +618,7 @@ mod tests {
             samples: 32,
             rotation: Rotation::Interleaved4,
             blur: 0,
+            march: 0,
         };
         let out = reference(&data, &p, &v).unwrap();
         let at = |x: u32, y: u32| (y * w + x) as usize;
@@ -534,6 +631,120 @@ mod tests {
         for c in &out.color {
             assert!(c.iter().all(|v| v.is_finite()) && (0.0..=1.0).contains(&c[3]));
         }
+    }
+
+    /// A floor (view-space plane y = -1, normal +y) seen level, so its rows run from under the
+    /// camera to the horizon at mid-height; above it sky.
+    fn grazing_floor(w: u32, h: u32, p: &SsdoParams) -> GBufferData {
+        let proj = projection(p);
+        let mut data = flat(w, h, 4.0);
+        let l = &mut data.levels[0];
+        for y in 0..h {
+            for x in 0..w {
+                let i = l.index(x, y);
+                // the view ray through the pixel, at depth 1
+                let d = proj.position(x as f64 + 0.5, y as f64 + 0.5, 1.0, w, h);
+                l.nd[i] = if d[1] < -1e-3 {
+                    [0.0, 1.0, 0.0, (-1.0 / d[1]) as f32]
+                } else {
+                    [0.0, 0.0, 0.0, f32::INFINITY]
+                };
+            }
+        }
+        data
+    }
+
+    #[test]
+    fn marched_directions_leave_a_grazing_floor_unoccluded_without_a_bias() {
+        // The texel centre's depth on a floor near the horizon lies metres in front of a step
+        // that lands off the centre: only the tangent-plane test keeps the floor open.
+        let (w, h) = (48, 64);
+        let mut p = params(w, h);
+        p.depth_bias = 0.0;
+        let data = grazing_floor(w, h, &p);
+        for rotation in Rotation::ALL {
+            let v = AVariant {
+                samples: 8,
+                rotation,
+                blur: 0,
+                march: 16,
+            };
+            let raw = sample_pass(&p, &data.levels[0], &v);
+            for (i, r) in raw.iter().enumerate() {
+                assert!(r[0] > 1.0 - 1e-9 && r[1] == 0.0, "{v} pixel {i}: {r:?}");
+            }
+        }
+        // the depth test of point samples does see the floor occlude itself there
+        let points = AVariant {
+            samples: 8,
+            rotation: Rotation::None,
+            blur: 0,
+            march: 0,
+        };
+        let raw = sample_pass(&p, &data.levels[0], &points);
+        assert!(raw.iter().any(|r| r[0] < 0.9), "points: no self-occlusion to fix");
+    }
+
+    #[test]
+    fn a_marched_direction_brings_its_blockers_colour_in_the_skys_place() {
+        // The wall of `a_wall_in_front_occludes_and_bounces_its_colour`: every direction the
+        // floor sees blocked hits red (1, 0, 0), so with unit strengths its bounce is exactly
+        // the blocked share: irradiance = (1 - V) in red, 0 in green and blue.
+        let (w, h) = (64, 32);
+        let mut data = flat(w, h, 4.0);
+        let l = &mut data.levels[0];
+        for y in 0..h {
+            for x in w / 2..w {
+                let i = l.index(x, y);
+                l.nd[i] = [-1.0, 0.0, 0.0, 3.7];
+                l.color[i] = [1.0, 0.0, 0.0, 1.0];
+            }
+        }
+        let p = params(w, h);
+        for march in [4, 8, 16] {
+            let v = AVariant {
+                samples: 12,
+                rotation: Rotation::Interleaved4,
+                blur: 0,
+                march,
+            };
+            let raw = sample_pass(&p, &data.levels[0], &v);
+            let near = raw[(h / 2 * w + w / 2 - 1) as usize];
+            assert!(near[0] < 0.95, "{v}: the wall's foot is open: {near:?}");
+            // the floor's pixels (the wall's own rays may pass behind the floor, which is grey)
+            for (i, r) in raw.iter().enumerate().filter(|(i, _)| (*i as u32 % w) < w / 2) {
+                assert!((r[1] - (1.0 - r[0])).abs() < 1e-12, "{v} pixel {i}: {r:?}");
+                assert!(r[2] == 0.0 && r[3] == 0.0, "{v} pixel {i}: {r:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_thin_slat_blocks_only_the_directions_that_meet_it() {
+        // A 2-texel band 0.3 in front of a floor facing the camera: with a thickness of the
+        // whole radius every step behind the band counts as blocked; at a tenth of it, the
+        // rays pass behind it and the floor beside the band is more open.
+        let (w, h) = (48, 32);
+        let mut data = flat(w, h, 4.0);
+        let l = &mut data.levels[0];
+        for y in 0..h {
+            for x in 20..22 {
+                let i = l.index(x, y);
+                l.nd[i][3] = 3.7;
+            }
+        }
+        let v = AVariant {
+            samples: 8,
+            rotation: Rotation::None,
+            blur: 0,
+            march: 16,
+        };
+        let mut p = params(w, h);
+        let thick = sample_pass(&p, &data.levels[0], &v);
+        p.thickness = 0.1;
+        let thin = sample_pass(&p, &data.levels[0], &v);
+        let i = (h / 2 * w + 24) as usize;
+        assert!(thin[i][0] > thick[i][0], "{:?} vs {:?}", thin[i], thick[i]);
     }
 
     #[test]
@@ -584,6 +795,7 @@ mod tests {
                 samples: 8,
                 rotation: Rotation::Hash,
                 blur: 0,
+                march: 0,
             },
         );
         let smooth = blur_pass(&p, l0, &blur_pass(&p, l0, &noisy, 9, true), 9, false);

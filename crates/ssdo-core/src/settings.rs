@@ -46,6 +46,10 @@ pub struct SsdoSettings {
     /// the neighbourhood's centroid above the tangent plane), where a tilted plane's mean lies
     /// on the plane and so never occludes itself; between: a blend.
     pub normal_frame: f32,
+    /// How far behind the depth buffer, as a fraction of the radius, an A sample still counts
+    /// as occluded: screen space cannot see how thick a surface is, and a thin slat seen from
+    /// the front must not block the rays that pass behind it.
+    pub thickness: f32,
 }
 
 impl Default for SsdoSettings {
@@ -89,6 +93,9 @@ impl Default for SsdoSettings {
             // 1: the view ray's box darkens every plane seen at an angle (its depths are not
             // linear in the screen) and misses creases whose far side lies behind the pixel.
             normal_frame: 1.0,
+            // 1: anything within the radius behind the depth buffer (eq. 5 as the paper
+            // tests it) until a fit says otherwise.
+            thickness: 1.0,
         }
     }
 }
@@ -158,8 +165,8 @@ uniform_block! {
         pub paper_shading: f32,
         /// [`SsdoSettings::normal_frame`].
         pub normal_frame: f32,
-        /// Unused; keeps the block a whole number of vectors.
-        pub _pad5: u32,
+        /// [`SsdoSettings::thickness`].
+        pub thickness: f32,
         /// Unused.
         pub _pad6: u32,
         /// Unused.
@@ -210,6 +217,7 @@ impl SsdoParams {
             brightness: s.brightness,
             paper_shading: s.paper_shading,
             normal_frame: s.normal_frame,
+            thickness: s.thickness,
             ..Default::default()
         }
     }

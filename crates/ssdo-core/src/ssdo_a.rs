@@ -5,10 +5,13 @@ use crate::limits::DeviceLimits;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
-/// Sample counts the space enumerates (the authors' code used 14; 16 is the default).
+/// Sample counts the space enumerates (the authors' code used 14; the marched default 8).
 pub const SAMPLE_COUNTS: &[u32] = &[4, 8, 12, 16, 24, 32, 48, 64];
 /// Blur sizes the space enumerates (0 = no blur); odd, so the kernel has a centre.
 pub const BLUR_SIZES: &[u32] = &[0, 3, 5, 7, 9];
+/// Steps per direction the space enumerates: 0 = the paper's point samples, more = each
+/// sample is a ray marched in that many steps (the first step it finds occluded ends it).
+pub const MARCH_STEPS: &[u32] = &[0, 4, 8, 16];
 
 /// How the sample kernel is rotated about the normal from pixel to pixel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -45,30 +48,48 @@ pub struct AVariant {
     pub rotation: Rotation,
     /// Taps of the separable geometry-aware blur per direction; 0 turns it off.
     pub blur: u32,
+    /// 0: the paper's point samples (eq. 5 and 6: a sample behind the depth buffer is
+    /// occluded and sends its texel's colour back as a disc). n > 0: each sample is a
+    /// direction marched in n steps to the radius; the first occluded step blocks it and the
+    /// direction brings its texel's colour instead of the sky's (the truth's own definition
+    /// of visibility and bounce). Named `-m{n}` at the end, only when not 0.
+    pub march: u32,
 }
 
 impl Default for AVariant {
-    /// 16 samples (the authors' 14, rounded up to fill the 4x4 pattern evenly), the 4x4
-    /// rotation (16 kernels x 16 samples = 256 directions over a block) and a 5-tap blur
-    /// (covers the 4-texel period of the pattern).
+    /// 8 directions marched in 16 steps, the 4x4 rotation (16 kernels x 8 directions = 128
+    /// directions over a block) and a 5-tap blur (covers the 4-texel period of the pattern).
+    /// Marched because the paper's point samples count a volume, not the directions the truth
+    /// integrates: at the same 128 loads, 16 directions of 8 steps measured a higher error
+    /// than 8 of 16 on every view tried (`docs/accuracy.md`, "SSDO-A marched").
     fn default() -> Self {
         AVariant {
-            samples: 16,
+            samples: 8,
             rotation: Rotation::Interleaved4,
             blur: 5,
+            march: 16,
         }
     }
 }
 
 impl AVariant {
-    /// Stable name, e.g. `ssdo-a-s16-rot4x4-b5`.
+    /// Stable name, e.g. `ssdo-a-s16-rot4x4-b5` or, marched, `ssdo-a-s16-rot4x4-b5-m4`.
     pub fn name(&self) -> String {
+        let march = match self.march {
+            0 => String::new(),
+            n => format!("-m{n}"),
+        };
         format!(
-            "ssdo-a-s{}-{}-b{}",
+            "ssdo-a-s{}-{}-b{}{march}",
             self.samples,
             self.rotation.token(),
             self.blur
         )
+    }
+
+    /// Depth-buffer loads per pixel of the sample pass: one per sample, or one per step.
+    pub fn loads(&self) -> u32 {
+        self.samples * self.march.max(1)
     }
 
     /// Compute dispatches per frame: the sampling pass, plus two blur passes when on.
@@ -92,6 +113,13 @@ impl AVariant {
                 format!("one of {BLUR_SIZES:?} (0 = off)"),
             ));
         }
+        if !MARCH_STEPS.contains(&self.march) {
+            return Err(Refusal::new(
+                "march",
+                self.march,
+                format!("one of {MARCH_STEPS:?} (0 = point samples)"),
+            ));
+        }
         Ok(())
     }
 
@@ -103,12 +131,18 @@ impl AVariant {
 
     /// Parses a name written by [`AVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let n = NameFields::split(
-            name,
-            "ssdo-a-",
-            3,
-            "ssdo-a-s{samples}-{rotnone|rot4x4|rothash}-b{blur}",
-        )?;
+        let form = "ssdo-a-s{samples}-{rotnone|rot4x4|rothash}-b{blur}[-m{march}]";
+        let (base, march) = match name.rsplit_once("-m") {
+            Some((base, steps)) if !steps.is_empty() && steps.bytes().all(|c| c.is_ascii_digit()) => {
+                let march = steps.parse::<u32>().map_err(|_| ParseError {
+                    name: name.into(),
+                    reason: format!("bad march field `m{steps}`; expected {form}"),
+                })?;
+                (base, march)
+            }
+            _ => (name, 0),
+        };
+        let n = NameFields::split(base, "ssdo-a-", 3, form)?;
         let r = n.fields[1];
         let rotation = Rotation::ALL
             .into_iter()
@@ -118,6 +152,7 @@ impl AVariant {
             samples: n.number(0, "s", "samples")?,
             rotation,
             blur: n.number(2, "b", "blur")?,
+            march,
         })
     }
 
@@ -127,11 +162,14 @@ impl AVariant {
         for &samples in SAMPLE_COUNTS {
             for rotation in Rotation::ALL {
                 for &blur in BLUR_SIZES {
-                    out.push(AVariant {
-                        samples,
-                        rotation,
-                        blur,
-                    });
+                    for &march in MARCH_STEPS {
+                        out.push(AVariant {
+                            samples,
+                            rotation,
+                            blur,
+                            march,
+                        });
+                    }
                 }
             }
         }
@@ -169,6 +207,15 @@ mod tests {
         .check_structure()
         .unwrap_err();
         assert_eq!(r.knob, "blur");
+        let r = AVariant {
+            march: 3,
+            ..Default::default()
+        }
+        .check_structure()
+        .unwrap_err();
+        assert_eq!(r.knob, "march");
         assert!(AVariant::parse("ssdo-a-s16-rotx-b5").is_err());
+        assert!(AVariant::parse("ssdo-a-s16-rot4x4-b5-mx").is_err());
+        assert_eq!(AVariant::parse("ssdo-a-s16-rot4x4-b5-m4").unwrap().march, 4);
     }
 }

@@ -65,6 +65,14 @@ pub const RANGES: &[SettingRange] = &[
         why: "no bias up to 30% of the radius, beyond which creases vanish",
     },
     SettingRange {
+        name: "thickness",
+        lo: 0.05,
+        hi: 1.0,
+        log: true,
+        methods: A,
+        why: "a twentieth of the radius (a slat) up to all of it (the paper's test)",
+    },
+    SettingRange {
         name: "blur_depth_sigma",
         lo: 0.005,
         hi: 0.5,
@@ -191,6 +199,7 @@ impl SsdoSettings {
             "edge_threshold" => &mut self.edge_threshold,
             "paper_shading" => &mut self.paper_shading,
             "normal_frame" => &mut self.normal_frame,
+            "thickness" => &mut self.thickness,
             _ => return Err(SettingError::Unknown(name.to_string())),
         })
     }
@@ -228,32 +237,38 @@ impl SsdoSettings {
 
 /// The shipped per-method values that `ssdo fit` found, each with the figure behind it
 /// (`docs/accuracy.md` has the runs: `ssdo fit --method M --seed 1 --size 320x180` on
-/// llvmpipe; train FLIP is the mean final-colour FLIP over the training views, none 0.0492).
+/// llvmpipe; train FLIP is the mean final-colour FLIP over the training views, none 0.0490).
 pub const FITTED: &[(Method, &str, f32)] = &[
-    // A, train FLIP 0.0500 -> 0.0403 (held-out 0.0459 -> 0.0439, none 0.0486):
-    // a wider hemisphere than the truth's r: A's samples crowd near the pixel.
-    (Method::A, "radius_scale", 1.343),
-    // Half of eq. 5's darkening: 16 samples overstate thin occluders.
-    (Method::A, "occlusion_strength", 0.5367),
-    // Four times eq. 6's bounce: its discs of pi r^2 / N undercount the truth's senders.
-    (Method::A, "indirect_strength", 3.901),
-    (Method::A, "depth_bias", 0.0462),
-    // The denoiser keeps to 3% depth steps and about 25 degree normals.
-    (Method::A, "blur_depth_sigma", 0.02962),
-    (Method::A, "blur_normal_power", 11.34),
-    // B, fitted with the light model and eq. 2 along the normal held (`--only`): train FLIP
-    // 0.0494 -> 0.0476 (held-out 0.0510 -> 0.0466, none 0.0486). The unrestricted search
-    // stopped in a worse optimum (0.0493: the view ray at a quarter strength, nearly none).
-    // A reach of 0.43 r capped at 10.5 texels, 0.61 of the occlusion, the bounce as is.
-    (Method::B, "radius_scale", 0.4309),
-    (Method::B, "occlusion_strength", 0.6128),
-    (Method::B, "indirect_strength", 1.01),
-    (Method::B, "box_max_texels", 10.53),
+    // A (the marched default ssdo-a-s8-rot4x4-b5-m16), train FLIP 0.0327 -> 0.0232 with
+    // trellis among the training scenes (held-out 0.0297, none 0.0500): the reach, darkening
+    // and bounce stay exactly as the light model has them (1, 1, 1), since marched directions
+    // estimate the truth's own integrals.
+    (Method::A, "radius_scale", 1.0),
+    (Method::A, "occlusion_strength", 1.0),
+    (Method::A, "indirect_strength", 1.0),
+    // No bias: the tangent-plane test keeps planes from occluding themselves.
+    (Method::A, "depth_bias", 0.0),
+    // A third of the radius: the trellis's laths must not block the rays passing behind them.
+    (Method::A, "thickness", 0.3252),
+    // The denoiser crosses depth steps up to 25% and keeps to about 20 degree normals.
+    (Method::A, "blur_depth_sigma", 0.2506),
+    (Method::A, "blur_normal_power", 15.04),
+    // B, fitted with the light model and eq. 2 along the normal held (`--only`), trellis
+    // among the training scenes (docs/fit/trellis/fit-b.md): train FLIP 0.0564 -> 0.0465
+    // (the values fitted without trellis: 0.0475). The unrestricted search stopped in a worse
+    // optimum (the view ray at a quarter strength, nearly none). A reach of 0.73 r capped at
+    // 6.4 texels, 0.42 of the occlusion, 0.63 of the bounce.
+    (Method::B, "radius_scale", 0.7281),
+    (Method::B, "occlusion_strength", 0.4157),
+    (Method::B, "indirect_strength", 0.6325),
+    (Method::B, "box_max_texels", 6.393),
     // C, fitted with the light model held (`--only`; normal_frame searched, stayed 1; the full fit
     // turned the darkening off through eq. 8's weight for a FLIP within 0.2%): train FLIP
     // 0.0521 -> 0.0485 (held-out 0.0583 -> 0.0483, none 0.0486). A reach of 0.29 r (the tap
     // stride's floor of one texel already spans more at mip 2), half the occlusion, 0.78 of
-    // the bounce, a tight depth blur and edge fix.
+    // the bounce, a tight depth blur and edge fix. Refitted with trellis among the training
+    // scenes (docs/fit/trellis/fit-c.md) the search ended at 0.0480, above these values' 0.0477
+    // on the same views, so they stay.
     (Method::C, "radius_scale", 0.2872),
     (Method::C, "occlusion_strength", 0.5),
     (Method::C, "indirect_strength", 0.775),

@@ -38,6 +38,7 @@ pub fn builtin(name: &str) -> Result<Scene, SceneError> {
         "cluster" => Ok(cluster()),
         "ground" => Ok(ground()),
         "floating" => Ok(floating()),
+        "trellis" => Ok(trellis()),
         _ => Err(unknown_builtin(name)),
     }
 }
@@ -225,11 +226,106 @@ pub(crate) fn builtin_views(name: &str) -> Result<Vec<View>, SceneError> {
                 60.0,
             ),
         )],
+        "trellis" => vec![
+            View::new(
+                "close",
+                look(
+                    Vec3::new(-0.25, 0.7, 0.75),
+                    Vec3::new(-0.45, 0.55, 0.05),
+                    50.0,
+                    0.02,
+                    20.0,
+                ),
+            ),
+            View::new(
+                "low",
+                look(
+                    Vec3::new(1.6, 0.25, 1.9),
+                    Vec3::new(0.2, 0.35, 0.3),
+                    45.0,
+                    0.02,
+                    20.0,
+                ),
+            ),
+        ],
         _ => return Err(unknown_builtin(name)),
     };
     Ok(std::iter::once(View::new("main", main))
         .chain(extra)
         .collect())
+}
+
+/// Thin geometry for training (the held-out `slats` is thin too, built otherwise): a garden
+/// trellis of 1.2 cm laths in a 10 cm grid 8 cm before a wall, a slatted bench of 2 cm boards
+/// with 1.5 cm gaps, and four 1 cm poles before them; radius 0.1 m.
+pub fn trellis() -> Scene {
+    let mut laths = Mesh::default();
+    for i in 0..15 {
+        let x = -1.2 + i as f32 * 0.1;
+        laths.append(&cuboid(
+            Vec3::new(x, 0.1, 0.08),
+            Vec3::new(x + 0.03, 1.3, 0.092),
+        ));
+    }
+    for j in 0..12 {
+        let y = 0.15 + j as f32 * 0.1;
+        laths.append(&cuboid(
+            Vec3::new(-1.25, y, 0.092),
+            Vec3::new(0.25, y + 0.03, 0.104),
+        ));
+    }
+    let mut bench = Mesh::default();
+    for k in 0..5 {
+        let z = 0.55 + k as f32 * 0.075;
+        bench.append(&cuboid(
+            Vec3::new(0.4, 0.42, z),
+            Vec3::new(1.6, 0.44, z + 0.06),
+        ));
+    }
+    for x in [0.45, 1.5] {
+        bench.append(&cuboid(
+            Vec3::new(x, 0.0, 0.57),
+            Vec3::new(x + 0.05, 0.42, 0.89),
+        ));
+    }
+    let mut poles = Mesh::default();
+    for (i, x) in [-0.9f32, -0.6, -0.3, 0.0].into_iter().enumerate() {
+        poles.append(&cylinder(
+            Vec3::new(x, 0.0, 0.6 + 0.08 * i as f32),
+            0.01,
+            1.1,
+            10,
+        ));
+    }
+    let objects = vec![
+        object(
+            "ground",
+            quad(Vec3::new(-3.0, 0.0, 0.0), Vec3::Z * 4.0, Vec3::X * 6.0),
+            Vec3::new(0.5, 0.55, 0.4),
+        ),
+        object(
+            "wall",
+            quad(Vec3::new(-3.0, 0.0, 0.0), Vec3::X * 6.0, Vec3::Y * 2.0),
+            Vec3::new(0.7, 0.68, 0.62),
+        ),
+        object("laths", laths, Vec3::new(0.55, 0.38, 0.25)),
+        object("bench", bench, Vec3::new(0.35, 0.5, 0.65)),
+        object("poles", poles, Vec3::new(0.6, 0.6, 0.62)),
+    ];
+    Scene {
+        name: "trellis".to_string(),
+        objects,
+        camera: look(
+            Vec3::new(-0.2, 1.2, 2.4),
+            Vec3::new(0.0, 0.55, 0.3),
+            45.0,
+            0.05,
+            20.0,
+        ),
+        sun: DirectionalLight::new(Vec3::new(0.5, 0.8, 0.45), Vec3::new(2.5, 2.45, 2.3)),
+        sky: Vec3::new(0.34, 0.4, 0.52),
+        radius: Some(0.1),
+    }
 }
 
 /// An island in the sky: crates stacked on a pallet, a ball and a ring in the creases at
@@ -807,7 +903,7 @@ mod tests {
     #[test]
     fn every_builtin_is_valid_and_every_view_sees_geometry() {
         assert_eq!(BUILTIN_NAMES[0], DEFAULT_SCENE);
-        assert_eq!(BUILTIN_NAMES.len(), 9);
+        assert_eq!(BUILTIN_NAMES.len(), 10);
         for name in BUILTIN_NAMES {
             let scene = builtin(name).unwrap();
             assert_eq!(scene.name, *name);

@@ -92,6 +92,11 @@ pub const CATALOG: &[CatalogEntry] = &[
         split: Split::HeldOut,
         exercises: "an island of geometry in open sky, about a quarter of the frame",
     },
+    CatalogEntry {
+        name: "trellis",
+        split: Split::Train,
+        exercises: "thin geometry for training: a lath trellis before a wall, a slatted bench, thin poles",
+    },
 ];
 
 /// The views of built-in scene `name` (at least two; views[0].camera == builtin(name).camera).
