@@ -177,7 +177,7 @@ const MARCH = 4u;
 // (ssdo_core::reference_a::ray_starts and ray_step).
 const RAY_STARTS = array<f32, SAMPLES>(0.1f, 0.175f, 0.25f, 0.125f);
 const RAY_STEP = 0.225f;
-// Sine of the angle below which a view ray is too close to a texel's plane to meet it there.
+// Sine of the angle below which a view ray is too close to a texel's plane to meet it there (ssdo_core::reference_a::GRAZING).
 const GRAZING = 0.002f;
 
 
@@ -236,15 +236,17 @@ fn probe(q: vec3<f32>, size: vec2<f32>) -> Probe {
     let texel = vec2<u32>(s);
     let nd_s = textureLoad(nd, texel, 0);
     let zs = nd_s.w;
-    // The depth where q's view ray meets the texel's tangent plane, not its centre's depth: a
-    // plane seen at a grazing angle changes depth by more than the bias within one texel. A
-    // texel whose plane the ray meets within about 3 degrees is not an occluder: its depth
+    // In front of q both where q's view ray meets the texel's tangent plane and at the texel's
+    // centre: the centre's depth alone is more than the bias off within one texel of a plane
+    // seen at a grazing angle, the plane's alone on a curved surface near its silhouette. A
+    // texel whose plane the ray meets within a tenth of a degree is not an occluder: its depth
     // there is unknown (the floor at the horizon, a silhouette; the next step decides).
     let ps = view_position(vec2<f32>(texel) + 0.5, zs, size);
     let ns = unit_normal(nd_s.xyz);
     let along = dot(q, ns);
     let z = qz * dot(ps, ns) / along;
-    let hit = !is_sky(zs) && along < -GRAZING * length(q) && z < qz - params.depth_bias * params.radius && qz - z < params.thickness * params.radius;
+    let bias = params.depth_bias * params.radius;
+    let hit = !is_sky(zs) && along < -GRAZING * length(q) && z < qz - bias && zs < qz - bias && qz - z < params.thickness * params.radius;
 
     return Probe(texel, nd_s, select(0u, 1u, hit));
 }

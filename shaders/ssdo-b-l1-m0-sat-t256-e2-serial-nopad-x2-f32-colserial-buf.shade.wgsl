@@ -8,7 +8,10 @@
 // front (psi = 0) counts as empty space rather than as an occluder: no halo. v is measured
 // along the view ray (the layer's mean depth) or along the pixel's normal (the height of the
 // layer's centroid above the tangent plane), per params.normal_frame. Eq. 7-9 run once per
-// pixel with the root's average colour and the pixel's own normal. Only the texels of the
+// pixel with the root's average colour and the pixel's own normal. With `horizons`, eq. 2 gives
+// way to four horizons (ssdo_core::reference_b::horizon_occlusion): the box's four halves each
+// give the highest layer centroid's elevation, and the bounce takes that layer's colour. Only
+// the texels of the
 // tables' window (mip_region(0)) are shaded: the host clears the rest of the output to the sky
 // colour.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
@@ -409,7 +412,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var t: Texel;
     t.members = false;
     if !is_sky(z_box) {
-        t = texel_stats(heap_sums(box_at(vec2<i32>(m), box_half(z_box))));
+        let half = box_half(z_box);
+        t = texel_stats(heap_sums(box_at(vec2<i32>(m), half)));
     }
     for (var y = lo.y; y < hi.y; y++) {
         for (var x = lo.x; x < hi.x; x++) {
@@ -425,6 +429,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                 let n = unit_normal(nd.xyz);
                 let d = directional(n, params.light_dir.xyz, params.directional_power);
                 let shaded = shade(c, a, layered_occlusion(t, z, q, n), d, t.c_avg);
+
                 color = vec4(shaded.color, shaded.visibility);
                 indirect = vec4(shaded.indirect, 0.0);
             }

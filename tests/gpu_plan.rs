@@ -72,12 +72,15 @@ fn a_region_leaves_the_picture_as_it_is() {
     assert!(f.region_share < 0.6, "{f:?}");
     let mut cut = full;
     cut.region = region.to_uniform();
+    // Offset-f32 tables round differently from another table origin; in eq. 2's form that
+    // stays within one f16 step. (The four horizons' half boxes of a few members amplify it to
+    // about 2.5 steps; the default's exact u32 tables are held to no difference at all.)
     let f32off = BVariant {
         sat: SatVariant {
             precision: Precision::F32Offset,
             ..BVariant::default().sat
         },
-        ..BVariant::default()
+        ..BVariant::default().paper()
     };
     for (v, steps) in [
         (Variant::B(BVariant::default()), 0.0),

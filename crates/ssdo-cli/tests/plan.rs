@@ -59,7 +59,7 @@ fn plan_json_has_the_variant_the_skips_and_the_features() {
     // The first planned method is B: no colour tables, a white sun.
     let variant = v["variant"].as_str().unwrap();
     assert!(
-        variant.starts_with("ssdo-b-") && variant.ends_with("-nocolor-white"),
+        variant.starts_with("ssdo-b-") && variant.contains("-nocolor-white"),
         "{variant}"
     );
     let rules: Vec<&str> = v["skipped"]

@@ -6,7 +6,7 @@ use crate::error::CodegenError;
 use crate::render::{Module, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
-use ssdo_core::reference_b::{MIN_COUNT, SPLIT_MARGIN};
+use ssdo_core::reference_b::{HORIZON_MEMBERS, HORIZON_REACH, MIN_BLOCKED, MIN_COUNT, SPLIT_MARGIN};
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::uniforms::{SatParams, UniformBlock};
 use ssdo_core::{BPass, BVariant, Precision};
@@ -145,6 +145,10 @@ struct BContext {
     output_row_texels: u32,
     color: bool,
     white: bool,
+    horizons: bool,
+    horizon_reach: String,
+    min_blocked: String,
+    horizon_members: String,
 }
 
 fn context(v: &BVariant, tables: u32) -> BContext {
@@ -184,6 +188,10 @@ fn context(v: &BVariant, tables: u32) -> BContext {
         output_row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
         color: v.color,
         white: v.white,
+        horizons: v.horizons,
+        horizon_reach: f32_literal(HORIZON_REACH),
+        min_blocked: f32_literal(MIN_BLOCKED),
+        horizon_members: f32_literal(HORIZON_MEMBERS),
     }
 }
 

@@ -695,7 +695,7 @@ mod tests {
         for v in [b(), c()] {
             let p = plan(&v, &f, &DeviceLimits::lavapipe(), Quality::Exact);
             assert_eq!(p.skipped.last().map(|s| s.rule), Some("white_light"));
-            assert!(p.variant.ends_with("-white"), "{}", p.variant);
+            assert!(p.variant.contains("-white"), "{}", p.variant);
             assert_eq!(Variant::parse(&p.variant).unwrap(), p.planned);
         }
     }
@@ -725,10 +725,10 @@ mod tests {
         for _ in 0..Planner::HOLD {
             planner.update(&f);
         }
-        assert!(planner.update(&f).0.variant.ends_with("-white"));
+        assert!(planner.update(&f).0.variant.contains("-white"));
         f.light_white = false;
         let (p, s) = planner.update(&f);
-        assert!(s && !p.variant.ends_with("-white"), "{}", p.variant);
+        assert!(s && !p.variant.contains("-white"), "{}", p.variant);
         // The region follows every frame without a switch.
         f.geometry_region = Some(Region {
             x0: 0,

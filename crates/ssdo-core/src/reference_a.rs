@@ -237,9 +237,10 @@ pub fn sample_pass(params: &SsdoParams, l0: &GBufferLevel, v: &AVariant) -> Vec<
         let (tx, ty) = (sp[0] as u32, sp[1] as u32);
         let texel = l0.nd[l0.index(tx, ty)];
         let zs = texel[3] as f64;
-        // Marched: the depth where q's view ray meets the texel's tangent plane (a plane at a
-        // grazing angle changes depth by more than the bias within a texel); a texel whose
-        // plane the ray meets within GRAZING is no occluder. Points: the centre's depth.
+        // Marched: in front of q both where q's view ray meets the texel's tangent plane and
+        // at the texel's centre (the centre alone is off on a plane at a grazing angle, the
+        // plane alone on a curved surface near its silhouette); a texel whose plane the ray
+        // meets within GRAZING is no occluder. Points: the centre's depth.
         let z = if marched {
             let s = proj.pixel_position(tx, ty, zs, w, h);
             let ns = unit_normal(texel);
@@ -251,7 +252,7 @@ pub fn sample_pass(params: &SsdoParams, l0: &GBufferLevel, v: &AVariant) -> Vec<
         } else {
             zs
         };
-        Some((tx, ty, !is_sky(texel[3]) && z < qz - bias && qz - z < thickness))
+        Some((tx, ty, !is_sky(texel[3]) && z < qz - bias && zs < qz - bias && qz - z < thickness))
     };
     let mut out = Vec::with_capacity(l0.nd.len());
     for y in 0..h {

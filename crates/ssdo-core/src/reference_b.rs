@@ -54,6 +54,20 @@ pub const SPLIT_MARGIN: f64 = 0.01;
 /// half absorbs any rounding of f32 corner sums).
 pub const MIN_COUNT: f64 = 0.5;
 
+/// A layer's centroid sets a horizon at full height within one radius of the pixel, fading
+/// linearly to none at this many radii (the four-horizon variants), as eq. 2's `psi` fades a
+/// layer past its box: every term stays continuous in the tables' sums.
+pub const HORIZON_REACH: f64 = 2.0;
+
+/// A layer of fewer members than this (texels of the tables' mip) in a half box sets a
+/// proportionally lower horizon: the centroid of a texel or two is noise (f32 sums, a stray
+/// pixel of an edge), and its weight must fade with its count, as eq. 2's blend by count does.
+pub const HORIZON_MEMBERS: f64 = 4.0;
+
+/// Below this blocked share (of the four horizons' `sin^2`, summed) the bounce keeps the
+/// box's average colour instead of the horizon layers' (nothing blocks, so its weight is ~0).
+pub const MIN_BLOCKED: f64 = 1e-6;
+
 /// The box sums of one layer: normal + depth (`nd`) and colour + member count (`color`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sums {
@@ -357,6 +371,92 @@ pub fn shade_layers(
     Some(shade(params, c, a, occ, d, c_avg))
 }
 
+/// The four halves of a box (left, right, upper, lower), each sharing the centre column or
+/// row `(x, y)` (clamped into the box).
+pub fn half_rects(r: Rect, x: u32, y: u32) -> [Rect; 4] {
+    let (x, y) = (x.clamp(r.x0, r.x1), y.clamp(r.y0, r.y1));
+    [
+        Rect { x1: x, ..r },
+        Rect { x0: x, ..r },
+        Rect { y1: y, ..r },
+        Rect { y0: y, ..r },
+    ]
+}
+
+/// The four-horizon occlusion of the pixel at view position `p` with normal `n`, from the
+/// final layers' sums over each half of its box. Each layer centroid at `d` from the pixel
+/// rises `e = max(n . d / |d|, 0) * fade` above the tangent plane (`fade` 1 within one radius,
+/// 0 at [`HORIZON_REACH`]); per half, the highest `e` is the horizon `sin` and the half's
+/// colour is its layers' colours weighted by `e^2`. The blocked share is the mean of the four
+/// horizons' `sin^2` (the cosine-weighted share of directions below a horizon), the bounce
+/// colour the halves' colours weighted by it (`c_avg` where nothing blocks). Maxima and
+/// weights, not a choice of one layer, so the result is continuous in the sums.
+pub fn horizon_occlusion(
+    params: &SsdoParams,
+    p: [f64; 3],
+    n: [f64; 3],
+    c_avg: [f64; 3],
+    halves: &[Vec<Sums>; 4],
+) -> (f64, [f64; 3]) {
+    let r = params.radius as f64;
+    let (mut blocked, mut color) = (0.0, [0.0f64; 3]);
+    for leaves in halves {
+        let (mut best, mut weight, mut c) = (0.0f64, 0.0f64, [0.0f64; 3]);
+        for s in leaves {
+            let m = s.color[3];
+            if m < MIN_COUNT {
+                continue;
+            }
+            let d = [s.nd[0] / m - p[0], s.nd[1] / m - p[1], -s.nd[3] / m - p[2]];
+            let len = crate::statvo::dot(d, d).sqrt();
+            if len <= 0.0 {
+                continue;
+            }
+            let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
+            let e = (crate::statvo::dot(n, d) / len).max(0.0) * fade * (m / HORIZON_MEMBERS).min(1.0);
+            best = best.max(e);
+            weight += e * e;
+            for j in 0..3 {
+                c[j] += e * e * s.color[j] / m;
+            }
+        }
+        if weight > 0.0 {
+            blocked += best * best;
+            for j in 0..3 {
+                color[j] += best * best * c[j] / weight;
+            }
+        }
+    }
+    let c = if blocked > MIN_BLOCKED {
+        color.map(|x| x / blocked)
+    } else {
+        c_avg
+    };
+    (blocked / 4.0, c)
+}
+
+/// One pixel's shading with the four-horizon occlusion ([`horizon_occlusion`]) in place of
+/// eq. 2's; `None` when the box has no members.
+pub fn shade_horizons(
+    params: &SsdoParams,
+    p: [f64; 3],
+    n: [f64; 3],
+    c: [f64; 3],
+    a: [f64; 3],
+    root: &Sums,
+    halves: &[Vec<Sums>; 4],
+) -> Option<crate::statvo::Shaded> {
+    let count = root.color[3];
+    if count < MIN_COUNT {
+        return None;
+    }
+    let c_avg = [0, 1, 2].map(|j| root.color[j] / count);
+    let (occ, c_blocker) = horizon_occlusion(params, p, n, c_avg, halves);
+    let light = [0, 1, 2].map(|j| params.light_dir[j] as f64);
+    let d = directional(n, light, params.directional_power as f64);
+    Some(shade(params, c, a, occ, d, c_blocker))
+}
+
 /// The root's sums as a variant without colour tables sees them (`v.color` off): the frame's
 /// mean colour (`params.mean_color`) times the member count; as they are otherwise.
 fn without_colour(v: &BVariant, params: &SsdoParams, root: Sums) -> Sums {
@@ -438,16 +538,20 @@ pub fn reference(
                     let a = [al[0] as f64, al[1] as f64, al[2] as f64];
                     let nd = l0.nd[i];
                     let p = crate::reference_a::projection(params).pixel_position(x, y, z, w, h);
-                    shade_layers(
-                        params,
-                        z,
-                        p,
-                        unit_normal([nd[0], nd[1], nd[2]]),
-                        c3,
-                        a,
-                        &without_colour(v, params, layers.node_sums(0, r)),
-                        &layers.leaf_sums(r),
-                    )
+                    let n = unit_normal([nd[0], nd[1], nd[2]]);
+                    let root = without_colour(v, params, layers.node_sums(0, r));
+                    if v.horizons {
+                        let halves = half_rects(r, tx, ty).map(|h| {
+                            layers
+                                .leaf_sums(h)
+                                .into_iter()
+                                .map(|s| without_colour(v, params, s))
+                                .collect::<Vec<_>>()
+                        });
+                        shade_horizons(params, p, n, c3, a, &root, &halves)
+                    } else {
+                        shade_layers(params, z, p, n, c3, a, &root, &layers.leaf_sums(r))
+                    }
                 }
             };
             match shaded {
@@ -619,10 +723,14 @@ mod tests {
                 ..SsdoSettings::default()
             };
             let p = SsdoParams::new(&synthetic_frame(w, h), &s);
-            let out = reference(&data, &p, &BVariant::default()).unwrap();
+            let out = reference(&data, &p, &BVariant::default().paper()).unwrap();
             out.color.iter().map(|c| c[3]).fold(1.0f32, f32::min)
         };
         let (along_normal, along_view) = (darkest(1.0), darkest(0.0));
+        // The four horizons measure elevation above the tangent plane: a plane has none.
+        let out = reference(&data, &params(w, h), &BVariant::default()).unwrap();
+        let horizons = out.color.iter().map(|c| c[3]).fold(1.0f32, f32::min);
+        assert!(horizons > 0.999, "horizons: visibility down to {horizons}");
         assert!(
             along_normal > 0.999,
             "normal frame: visibility down to {along_normal}"
@@ -631,6 +739,43 @@ mod tests {
             along_view < 0.99,
             "view frame: visibility down to {along_view}"
         );
+    }
+
+    #[test]
+    fn horizons_darken_beside_a_wall_and_bounce_the_walls_own_colour() {
+        // Left: a grey floor facing the camera at depth 4; right: a red wall 0.3 nearer,
+        // facing left. Beside the wall the horizon towards it rises; the bounce is the wall's
+        // layer's colour alone (pure red), where eq. 2's box mean mixes in the grey floor.
+        let (w, h) = (64, 32);
+        let mut data = synthetic(w, h, 5);
+        let l0 = &mut data.levels[0];
+        for y in 0..h {
+            for x in 0..w {
+                let i = l0.index(x, y);
+                let wall = x >= w / 2;
+                l0.nd[i] = if wall {
+                    [-1.0, 0.0, 0.0, 3.7]
+                } else {
+                    [0.0, 0.0, 1.0, 4.0]
+                };
+                l0.color[i] = if wall {
+                    [1.0, 0.0, 0.0, 1.0]
+                } else {
+                    [0.5, 0.5, 0.5, 1.0]
+                };
+                data.albedo[i] = [0.5, 0.5, 0.5, 1.0];
+            }
+        }
+        let data = data.with_reference_mips(2);
+        let p = params(w, h);
+        let at = (h / 2 * w + w / 2 - 2) as usize;
+        let far = (h / 2 * w + 1) as usize;
+        let horizons = reference(&data, &p, &BVariant::default()).unwrap();
+        let paper = reference(&data, &p, &BVariant::default().paper()).unwrap();
+        let (c, i) = (horizons.color[at], horizons.indirect[at]);
+        assert!(c[3] < 0.95 && horizons.color[far][3] > c[3], "{c:?}");
+        assert!(i[0] > 0.0 && i[1] == 0.0 && i[2] == 0.0, "{i:?}");
+        assert!(paper.indirect[at][1] > 0.0, "{:?}", paper.indirect[at]);
     }
 
     #[test]

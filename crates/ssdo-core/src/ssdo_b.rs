@@ -39,10 +39,18 @@ pub struct BVariant {
     /// `white_light` rule).
     #[serde(default)]
     pub white: bool,
+    /// Occlusion from four horizons instead of eq. 2's one box (a departure from the paper):
+    /// the box's left, right, upper and lower halves each give the highest elevation of a
+    /// layer's centroid above the tangent plane, and the blocked share is the mean of their
+    /// `sin^2` (the cosine-weighted share of directions below such a horizon); the bounce
+    /// takes the colour of the layers that set the horizons. Four times the table reads.
+    #[serde(default)]
+    pub horizons: bool,
 }
 
 impl Default for BVariant {
-    /// The paper's 4 layers from mip 1, with the SAT variant that was fastest on lavapipe
+    /// Four horizons (`docs/accuracy.md`: against the truth they beat eq. 2's one box on every
+    /// view tried) over the paper's 4 layers from mip 1, with the SAT variant that was fastest on lavapipe
     /// (serial rows and columns, no barriers) in the u32 mode: `ssdo stress` measured it the
     /// most accurate against f64 tables (1920x1080: largest difference 4.9e-4, against 7.9e-3
     /// for f32off and 1.5e-3 for f32; equal at 640x360 and below) and `ssdo bench` no slower
@@ -64,6 +72,7 @@ impl Default for BVariant {
             },
             color: true,
             white: false,
+            horizons: true,
         }
     }
 }
@@ -83,16 +92,26 @@ impl BVariant {
     }
 
     /// Stable name, e.g. `ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf`,
-    /// then `-nocolor` without the colour tables and `-white` for a white sun.
+    /// then `-nocolor` without the colour tables, `-white` for a white sun and `-horizons`
+    /// for the four-horizon occlusion.
     pub fn name(&self) -> String {
         format!(
-            "ssdo-b-l{}-m{}-{}{}{}",
+            "ssdo-b-l{}-m{}-{}{}{}{}",
             self.layers,
             self.mip,
             self.sat.name(),
             if self.color { "" } else { "-nocolor" },
-            if self.white { "-white" } else { "" }
+            if self.white { "-white" } else { "" },
+            if self.horizons { "-horizons" } else { "" }
         )
+    }
+
+    /// This variant with eq. 2's one centred box, as the paper has it.
+    pub fn paper(self) -> BVariant {
+        BVariant {
+            horizons: false,
+            ..self
+        }
     }
 
     /// SAT inputs per table: position + depth, and colour + count with the colour tables.
@@ -219,13 +238,14 @@ impl BVariant {
 
     /// Parses a name written by [`BVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let (rest, white) = strip_flag(name, "white");
+        let (rest, horizons) = strip_flag(name, "horizons");
+        let (rest, white) = strip_flag(rest, "white");
         let (rest, nocolor) = strip_flag(rest, "nocolor");
         let n = NameFields::split(
             rest,
             "ssdo-b-",
             3,
-            "ssdo-b-l{layers}-m{mip}-{sat variant name}[-nocolor][-white]",
+            "ssdo-b-l{layers}-m{mip}-{sat variant name}[-nocolor][-white][-horizons]",
         )?;
         let sat = SatVariant::parse(n.fields[2]).map_err(|e| n.bad(&e.reason))?;
         Ok(BVariant {
@@ -234,6 +254,7 @@ impl BVariant {
             sat,
             color: !nocolor,
             white,
+            horizons,
         })
     }
 
@@ -262,12 +283,15 @@ impl BVariant {
         for &layers in LAYER_COUNTS {
             for mip in 0..=MAX_MIP {
                 for sat in sats {
-                    out.push(BVariant {
-                        layers,
-                        mip,
-                        sat,
-                        ..base
-                    });
+                    for horizons in [false, true] {
+                        out.push(BVariant {
+                            layers,
+                            mip,
+                            sat,
+                            horizons,
+                            ..base
+                        });
+                    }
                 }
             }
         }

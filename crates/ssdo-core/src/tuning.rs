@@ -239,35 +239,34 @@ impl SsdoSettings {
 /// (`docs/accuracy.md` has the runs: `ssdo fit --method M --seed 1 --size 320x180` on
 /// llvmpipe; train FLIP is the mean final-colour FLIP over the training views, none 0.0490).
 pub const FITTED: &[(Method, &str, f32)] = &[
-    // A (the marched default ssdo-a-s8-rot4x4-b5-m16), train FLIP 0.0327 -> 0.0232 with
-    // trellis among the training scenes (held-out 0.0297, none 0.0500): the reach, darkening
-    // and bounce stay exactly as the light model has them (1, 1, 1), since marched directions
-    // estimate the truth's own integrals.
+    // A (the marched default ssdo-a-s8-rot4x4-b5-m16), trellis among the training scenes:
+    // train FLIP 0.0329 (unfitted) -> 0.0236 (held-out 0.0299, none 0.0500). The reach,
+    // darkening and bounce stay exactly as the light model has them (1, 1, 1): marched
+    // directions estimate the truth's own integrals.
     (Method::A, "radius_scale", 1.0),
     (Method::A, "occlusion_strength", 1.0),
     (Method::A, "indirect_strength", 1.0),
-    // No bias: the tangent-plane test keeps planes from occluding themselves.
+    // No bias: the tangent-plane and centre-depth tests keep planes from occluding themselves.
     (Method::A, "depth_bias", 0.0),
     // A third of the radius: the trellis's laths must not block the rays passing behind them.
     (Method::A, "thickness", 0.3252),
-    // The denoiser crosses depth steps up to 25% and keeps to about 20 degree normals.
-    (Method::A, "blur_depth_sigma", 0.2506),
-    (Method::A, "blur_normal_power", 15.04),
-    // B, fitted with the light model and eq. 2 along the normal held (`--only`), trellis
-    // among the training scenes (docs/fit/trellis/fit-b.md): train FLIP 0.0564 -> 0.0465
-    // (the values fitted without trellis: 0.0475). The unrestricted search stopped in a worse
-    // optimum (the view ray at a quarter strength, nearly none). A reach of 0.73 r capped at
-    // 6.4 texels, 0.42 of the occlusion, 0.63 of the bounce.
-    (Method::B, "radius_scale", 0.7281),
-    (Method::B, "occlusion_strength", 0.4157),
-    (Method::B, "indirect_strength", 0.6325),
-    (Method::B, "box_max_texels", 6.393),
+    // The denoiser crosses depth steps up to 30% and keeps to about 25 degree normals.
+    (Method::A, "blur_depth_sigma", 0.3155),
+    (Method::A, "blur_normal_power", 9.3),
+    // B (four horizons, the default), fitted with the light model held (`--only`), trellis
+    // among the training scenes (docs/fit/fit-b.md): train FLIP 0.0578 (unfitted) -> 0.0418
+    // (held-out 0.0479, none 0.0500; eq. 2's fitted form: 0.0465 and 0.0503). A reach of
+    // 0.83 r capped at 37 texels, 0.38 of the blocked share, the bounce nearly as is.
+    (Method::B, "radius_scale", 0.8299),
+    (Method::B, "occlusion_strength", 0.3755),
+    (Method::B, "indirect_strength", 0.9563),
+    (Method::B, "box_max_texels", 36.56),
     // C, fitted with the light model held (`--only`; normal_frame searched, stayed 1; the full fit
     // turned the darkening off through eq. 8's weight for a FLIP within 0.2%): train FLIP
     // 0.0521 -> 0.0485 (held-out 0.0583 -> 0.0483, none 0.0486). A reach of 0.29 r (the tap
     // stride's floor of one texel already spans more at mip 2), half the occlusion, 0.78 of
     // the bounce, a tight depth blur and edge fix. Refitted with trellis among the training
-    // scenes (docs/fit/trellis/fit-c.md) the search ended at 0.0480, above these values' 0.0477
+    // scenes (docs/fit/fit-c-trellis.md) the search ended at 0.0480, above these values' 0.0477
     // on the same views, so they stay.
     (Method::C, "radius_scale", 0.2872),
     (Method::C, "occlusion_strength", 0.5),
