@@ -56,10 +56,14 @@ fn plan_json_has_the_variant_the_skips_and_the_features() {
     let stdout = String::from_utf8_lossy(&o.get_output().stdout);
     assert!(stdout.contains("sky_tiles"), "{stdout}");
     let v = json(&path);
-    // The first planned method is B: no colour tables, a white sun.
+    // The first planned method is B: a white sun; its four horizons keep the colour tables
+    // for this grey albedo (the bounce takes the blockers' own direct colour).
     let variant = v["variant"].as_str().unwrap();
     assert!(
-        variant.starts_with("ssdo-b-") && variant.contains("-nocolor-white"),
+        variant.starts_with("ssdo-b-")
+            && variant.contains("-white")
+            && variant.contains("-horizons")
+            && !variant.contains("-nocolor"),
         "{variant}"
     );
     let rules: Vec<&str> = v["skipped"]
@@ -71,9 +75,10 @@ fn plan_json_has_the_variant_the_skips_and_the_features() {
             s["rule"].as_str().unwrap()
         })
         .collect();
-    for r in ["sky_tiles", "weak_indirect", "white_light"] {
+    for r in ["sky_tiles", "white_light"] {
         assert!(rules.contains(&r), "{rules:?}");
     }
+    assert!(!rules.contains(&"weak_indirect"), "{rules:?}");
     let f = &v["features"];
     let sky = f["sky_share"].as_f64().unwrap();
     assert!((0.6..0.9).contains(&sky), "{f}");

@@ -8,7 +8,8 @@
 //!   frame's sky colour, which the features check).
 //! - `weak_indirect`: no colour tables (B) or colour blur (C) when the indirect term is off
 //!   (exact) or, at the balanced target, when the albedo is grey and uniform, so that every
-//!   neighbourhood's colour is close to the frame's mean.
+//!   neighbourhood's colour is close to the frame's mean (not for B's four horizons, whose
+//!   bounce takes the blockers' own direct colour).
 //! - `few_discontinuities`: fewer adaptive layers (B) where few pixels meet a depth step
 //!   (balanced target only).
 //! - `single_pass_scan`: tree-scan SAT variants whose lines fit one tile skip the running sum
@@ -209,6 +210,10 @@ pub fn weak_indirect(i: &RuleInput, v: &Variant, region: Option<Region>) -> Opti
     let reason = if f.indirect_strength == 0.0 {
         "indirect_strength is 0: the neighbourhood colour is never used".to_string()
     } else if i.quality == Quality::Balanced
+        // B's four horizons bounce the blocking layers' direct colour, which follows their
+        // facing to the sun however grey the albedo: the mean colour cannot stand in for it
+        // (floating main at 96x54: +3.2% FLIP without the colour tables).
+        && !matches!(v, Variant::B(b) if b.horizons)
         && f.albedo_saturation < GREY_SATURATION * i.stretch
         && f.albedo_variance < UNIFORM_VARIANCE * i.stretch
     {
@@ -629,6 +634,10 @@ mod tests {
         grey.albedo_saturation = 0.05;
         grey.albedo_variance = 0.001;
         assert!(fired(c(), &grey, Quality::Balanced).contains(&"weak_indirect"));
+        // B's four horizons keep their colour tables for a grey albedo; eq. 2's form drops them.
+        assert!(!fired(b(), &grey, Quality::Balanced).contains(&"weak_indirect"));
+        let paper = Variant::B(BVariant::default().paper());
+        assert!(fired(paper, &grey, Quality::Balanced).contains(&"weak_indirect"));
         // Not at the exact target, and not with saturated or varied albedo.
         assert!(!fired(c(), &grey, Quality::Exact).contains(&"weak_indirect"));
         grey.albedo_saturation = GREY_SATURATION;

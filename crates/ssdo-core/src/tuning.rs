@@ -254,13 +254,13 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     (Method::A, "blur_depth_sigma", 0.3155),
     (Method::A, "blur_normal_power", 9.3),
     // B (four horizons, the default), fitted with the light model held (`--only`), trellis
-    // among the training scenes (docs/fit/fit-b.md): train FLIP 0.0578 (unfitted) -> 0.0418
-    // (held-out 0.0479, none 0.0500; eq. 2's fitted form: 0.0465 and 0.0503). A reach of
-    // 0.83 r capped at 37 texels, 0.38 of the blocked share, the bounce nearly as is.
+    // among the training scenes (docs/fit/fit-b.md): train FLIP 0.0470 (unfitted) -> 0.0410
+    // (held-out 0.0452, none 0.0500; eq. 2's fitted form: 0.0465 and 0.0503). A reach of
+    // 0.83 r capped at 25 texels, 0.68 of the blocked share, the bounce nearly as is.
     (Method::B, "radius_scale", 0.8299),
-    (Method::B, "occlusion_strength", 0.3755),
+    (Method::B, "occlusion_strength", 0.6847),
     (Method::B, "indirect_strength", 0.9563),
-    (Method::B, "box_max_texels", 36.56),
+    (Method::B, "box_max_texels", 24.8),
     // C, fitted with the light model held (`--only`; normal_frame searched, stayed 1; the full fit
     // turned the darkening off through eq. 8's weight for a FLIP within 0.2%): train FLIP
     // 0.0521 -> 0.0485 (held-out 0.0583 -> 0.0483, none 0.0486). A reach of 0.29 r (the tap
