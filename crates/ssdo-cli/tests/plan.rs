@@ -179,7 +179,9 @@ fn bench_plan_auto_judges_planned_beside_full_against_the_truth() {
     assert_eq!(rows.len(), 2);
     for r in rows {
         assert_ne!(r["full"], r["planned"], "{r}");
-        assert!(r["rules"].as_array().unwrap().len() >= 3, "{r}");
+        // sky_tiles and white_light at least (B's horizons keep their colour tables and
+        // layers; C drops its colour blur too).
+        assert!(r["rules"].as_array().unwrap().len() >= 2, "{r}");
         let (ff, fp) = (
             r["full_flip"].as_f64().unwrap(),
             r["planned_flip"].as_f64().unwrap(),

@@ -10,8 +10,8 @@
 //!   (exact) or, at the balanced target, when the albedo is grey and uniform, so that every
 //!   neighbourhood's colour is close to the frame's mean (not for B's four horizons, whose
 //!   bounce takes the blockers' own direct colour).
-//! - `few_discontinuities`: fewer adaptive layers (B) where few pixels meet a depth step
-//!   (balanced target only).
+//! - `few_discontinuities`: fewer adaptive layers (B in eq. 2's form) where few pixels meet
+//!   a depth step (balanced target only).
 //! - `single_pass_scan`: tree-scan SAT variants whose lines fit one tile skip the running sum
 //!   between tiles (exact).
 //! - `white_light`: a white sun drops the light-colour normalisation (exact).
@@ -249,7 +249,10 @@ pub fn weak_indirect(i: &RuleInput, v: &Variant, region: Option<Region>) -> Opti
 /// Fewer adaptive layers (B, balanced) where few pixels meet a depth discontinuity.
 pub fn few_discontinuities(i: &RuleInput, v: &Variant, region: Option<Region>) -> Option<Change> {
     let Variant::B(b) = *v else { return None };
-    if i.quality != Quality::Balanced {
+    // B's four horizons need the layers to tell a blocker from the pixel's own surface: on
+    // floating main (320x180) two layers instead of four cost them 7% FLIP, one 19%. The
+    // thresholds below were set for eq. 2's form.
+    if i.quality != Quality::Balanced || b.horizons {
         return None;
     }
     let e = i.features.depth_steps;
@@ -650,8 +653,9 @@ mod tests {
     #[test]
     fn few_discontinuities_lowers_the_layers_of_b_only_below_its_thresholds() {
         let mut f = busy();
+        let paper = Variant::B(BVariant::default().paper());
         let layers =
-            |f: &SceneFeatures, q| match plan(&b(), f, &DeviceLimits::lavapipe(), q).planned {
+            |f: &SceneFeatures, q| match plan(&paper, f, &DeviceLimits::lavapipe(), q).planned {
                 Variant::B(v) => v.layers,
                 _ => unreachable!(),
             };
@@ -662,10 +666,12 @@ mod tests {
         assert_eq!(layers(&f, Quality::Balanced), 1);
         assert_eq!(layers(&f, Quality::Exact), 4);
         assert!(!fired(c(), &f, Quality::Balanced).contains(&"few_discontinuities"));
+        // B's four horizons keep their layers.
+        assert!(!fired(b(), &f, Quality::Balanced).contains(&"few_discontinuities"));
         // Never more layers than the full variant has.
         let one = Variant::B(BVariant {
             layers: 1,
-            ..BVariant::default()
+            ..BVariant::default().paper()
         });
         f.depth_steps = TWO_LAYER_EDGES * 0.5;
         assert!(!fired(one, &f, Quality::Balanced).contains(&"few_discontinuities"));
@@ -711,7 +717,9 @@ mod tests {
 
     #[test]
     fn the_planner_holds_a_variant_and_switches_at_once_when_it_stops_being_exact() {
-        let mut planner = Planner::new(b(), DeviceLimits::lavapipe(), Quality::Balanced);
+        // Eq. 2's form, whose layers the depth steps lower.
+        let paper = Variant::B(BVariant::default().paper());
+        let mut planner = Planner::new(paper, DeviceLimits::lavapipe(), Quality::Balanced);
         let mut f = busy();
         let (_, s) = planner.update(&f);
         assert!(!s);
