@@ -2,7 +2,7 @@
 //
 // SSDO-A (eq. 5 and 6): SAMPLES points in the hemisphere of radius params.radius around each
 // pixel's view-space position P. A sample Q is occluded when the depth buffer at its texel lies
-// in front of it by more than the bias and by less than the radius. Visibility is the
+// in front of it by more than the bias and by less than thickness * radius. Visibility is the
 // cosine-weighted fraction of unoccluded samples (eq. 5 with a uniform sky); each occluded
 // sample's texel sends its direct colour back to P as a disc of area A_s = pi r^2 / N (eq. 6).
 // Marched variants (MARCH > 0) test each sample's direction in MARCH steps out to the radius

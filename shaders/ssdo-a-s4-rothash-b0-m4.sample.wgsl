@@ -2,7 +2,7 @@
 //
 // SSDO-A (eq. 5 and 6): SAMPLES points in the hemisphere of radius params.radius around each
 // pixel's view-space position P. A sample Q is occluded when the depth buffer at its texel lies
-// in front of it by more than the bias and by less than the radius. Visibility is the
+// in front of it by more than the bias and by less than thickness * radius. Visibility is the
 // cosine-weighted fraction of unoccluded samples (eq. 5 with a uniform sky); each occluded
 // sample's texel sends its direct colour back to P as a disc of area A_s = pi r^2 / N (eq. 6).
 // Marched variants (MARCH > 0) test each sample's direction in MARCH steps out to the radius
@@ -177,7 +177,8 @@ const MARCH = 4u;
 // (ssdo_core::reference_a::ray_starts and ray_step).
 const RAY_STARTS = array<f32, SAMPLES>(0.1f, 0.175f, 0.25f, 0.125f);
 const RAY_STEP = 0.225f;
-// Sine of the angle below which a view ray is too close to a texel's plane to meet it there (ssdo_core::reference_a::GRAZING).
+// Sine of the angle below which a view ray is too close to a texel's plane to meet it there
+// (ssdo_core::reference_a::GRAZING).
 const GRAZING = 0.002f;
 
 

@@ -7,8 +7,8 @@ use crate::render::{Module, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_a::{
-    DIST2_FLOOR_FRACTION, blur_weights, interleaved_rotations, inverse_weight_sum, kernel,
-    GRAZING, ray_kernel, ray_starts, ray_step,
+    DIST2_FLOOR_FRACTION, GRAZING, blur_weights, interleaved_rotations, inverse_weight_sum, kernel,
+    ray_kernel, ray_starts, ray_step,
 };
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::uniforms::UniformBlock;
@@ -274,7 +274,10 @@ mod tests {
                 bits(&ray_starts(samples, march)),
                 "{v}"
             );
-            assert_eq!(bits(&constant(&sample, "RAY_STEP")), bits(&[ray_step(march)]));
+            assert_eq!(
+                bits(&constant(&sample, "RAY_STEP")),
+                bits(&[ray_step(march)])
+            );
             assert_eq!(bits(&constant(&sample, "GRAZING")), bits(&[GRAZING as f32]));
         }
     }

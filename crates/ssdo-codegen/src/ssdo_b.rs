@@ -6,7 +6,9 @@ use crate::error::CodegenError;
 use crate::render::{Module, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
-use ssdo_core::reference_b::{HORIZON_MEMBERS, HORIZON_REACH, MIN_BLOCKED, MIN_COUNT, SPLIT_MARGIN};
+use ssdo_core::reference_b::{
+    HORIZON_MEMBERS, HORIZON_REACH, MIN_BLOCKED, MIN_COUNT, SPLIT_MARGIN,
+};
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::uniforms::{SatParams, UniformBlock};
 use ssdo_core::{BPass, BVariant, Precision};

@@ -252,7 +252,11 @@ pub fn sample_pass(params: &SsdoParams, l0: &GBufferLevel, v: &AVariant) -> Vec<
         } else {
             zs
         };
-        Some((tx, ty, !is_sky(texel[3]) && z < qz - bias && zs < qz - bias && qz - z < thickness))
+        Some((
+            tx,
+            ty,
+            !is_sky(texel[3]) && z < qz - bias && zs < qz - bias && qz - z < thickness,
+        ))
     };
     let mut out = Vec::with_capacity(l0.nd.len());
     for y in 0..h {
@@ -271,9 +275,8 @@ pub fn sample_pass(params: &SsdoParams, l0: &GBufferLevel, v: &AVariant) -> Vec<
             let mut occ = 0.0;
             let mut bounce = [0.0f64; 3];
             for (kk, &start) in k.iter().zip(&starts) {
-                let dir = [0, 1, 2].map(|i| {
-                    r * (t[i] * kk[0] as f64 + b[i] * kk[1] as f64 + n[i] * kk[2] as f64)
-                });
+                let dir = [0, 1, 2]
+                    .map(|i| r * (t[i] * kk[0] as f64 + b[i] * kk[1] as f64 + n[i] * kk[2] as f64));
                 if marched {
                     for j in 0..v.march {
                         let len = start as f64 + j as f64 * step;
@@ -683,7 +686,10 @@ mod tests {
             march: 0,
         };
         let raw = sample_pass(&p, &data.levels[0], &points);
-        assert!(raw.iter().any(|r| r[0] < 0.9), "points: no self-occlusion to fix");
+        assert!(
+            raw.iter().any(|r| r[0] < 0.9),
+            "points: no self-occlusion to fix"
+        );
     }
 
     #[test]
@@ -713,7 +719,11 @@ mod tests {
             let near = raw[(h / 2 * w + w / 2 - 1) as usize];
             assert!(near[0] < 0.95, "{v}: the wall's foot is open: {near:?}");
             // the floor's pixels (the wall's own rays may pass behind the floor, which is grey)
-            for (i, r) in raw.iter().enumerate().filter(|(i, _)| (*i as u32 % w) < w / 2) {
+            for (i, r) in raw
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| (*i as u32 % w) < w / 2)
+            {
                 assert!((r[1] - (1.0 - r[0])).abs() < 1e-12, "{v} pixel {i}: {r:?}");
                 assert!(r[2] == 0.0 && r[3] == 0.0, "{v} pixel {i}: {r:?}");
             }

@@ -23,6 +23,9 @@
 //!    bands), and a layer far in front (`psi = 0`) counts as empty space, not as an occluder
 //!    (no halo). Eq. 7-9 run once with the root's average colour and the pixel's own normal
 //!    (the tables hold positions, not normals).
+//!    With `horizons` (the default), eq. 2 gives way to [`horizon_occlusion`]: the final
+//!    layers' sums over the box's four halves ([`half_rects`]) give four horizons, and the
+//!    bounce takes the rising layers' colours instead of the root's average.
 //!
 //! Layers are nodes of a binary tree in heap order: the root is 0, the children of node `i`
 //! are `2i + 1` (first) and `2i + 2` (second). Table 0 is the root's; table `t >= 1` is the
@@ -413,17 +416,18 @@ pub fn horizon_occlusion(
                 continue;
             }
             let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
-            let e = (crate::statvo::dot(n, d) / len).max(0.0) * fade * (m / HORIZON_MEMBERS).min(1.0);
+            let e =
+                (crate::statvo::dot(n, d) / len).max(0.0) * fade * (m / HORIZON_MEMBERS).min(1.0);
             best = best.max(e);
             weight += e * e;
-            for j in 0..3 {
-                c[j] += e * e * s.color[j] / m;
+            for (c, &x) in c.iter_mut().zip(&s.color) {
+                *c += e * e * x / m;
             }
         }
         if weight > 0.0 {
             blocked += best * best;
-            for j in 0..3 {
-                color[j] += best * best * c[j] / weight;
+            for (sum, &x) in color.iter_mut().zip(&c) {
+                *sum += best * best * x / weight;
             }
         }
     }

@@ -61,7 +61,7 @@ impl Default for AVariant {
     /// directions over a block) and a 5-tap blur (covers the 4-texel period of the pattern).
     /// Marched because the paper's point samples count a volume, not the directions the truth
     /// integrates: at the same 128 loads, 16 directions of 8 steps measured a higher error
-    /// than 8 of 16 on every view tried (`docs/accuracy.md`, "SSDO-A marched").
+    /// than 8 of 16 on the three views tried (`docs/accuracy.md`, "SSDO-A: marched directions").
     fn default() -> Self {
         AVariant {
             samples: 8,
@@ -85,11 +85,6 @@ impl AVariant {
             self.rotation.token(),
             self.blur
         )
-    }
-
-    /// Depth-buffer loads per pixel of the sample pass: one per sample, or one per step.
-    pub fn loads(&self) -> u32 {
-        self.samples * self.march.max(1)
     }
 
     /// Compute dispatches per frame: the sampling pass, plus two blur passes when on.
@@ -133,7 +128,9 @@ impl AVariant {
     pub fn parse(name: &str) -> Result<Self, ParseError> {
         let form = "ssdo-a-s{samples}-{rotnone|rot4x4|rothash}-b{blur}[-m{march}]";
         let (base, march) = match name.rsplit_once("-m") {
-            Some((base, steps)) if !steps.is_empty() && steps.bytes().all(|c| c.is_ascii_digit()) => {
+            Some((base, steps))
+                if !steps.is_empty() && steps.bytes().all(|c| c.is_ascii_digit()) =>
+            {
                 let march = steps.parse::<u32>().map_err(|_| ParseError {
                     name: name.into(),
                     reason: format!("bad march field `m{steps}`; expected {form}"),

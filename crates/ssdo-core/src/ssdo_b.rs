@@ -43,14 +43,16 @@ pub struct BVariant {
     /// the box's left, right, upper and lower halves each give the highest elevation of a
     /// layer's centroid above the tangent plane, and the blocked share is the mean of their
     /// `sin^2` (the cosine-weighted share of directions below such a horizon); the bounce
-    /// takes the colour of the layers that set the horizons. Four times the table reads.
+    /// takes the colours of the layers that rise. The shade pass reads five boxes' corners
+    /// instead of one.
     #[serde(default)]
     pub horizons: bool,
 }
 
 impl Default for BVariant {
-    /// Four horizons (`docs/accuracy.md`: against the truth they beat eq. 2's one box on every
-    /// view tried) over the paper's 4 layers from mip 1, with the SAT variant that was fastest on lavapipe
+    /// Four horizons (`docs/accuracy.md`, "SSDO-B: four horizons": fitted, below eq. 2's fitted
+    /// form in FLIP on 15 of the 18 training views, held-out 0.0452 against 0.0503) over the
+    /// paper's 4 layers from mip 1, with the SAT variant that was fastest on lavapipe
     /// (serial rows and columns, no barriers) in the u32 mode: `ssdo stress` measured it the
     /// most accurate against f64 tables (1920x1080: largest difference 4.9e-4, against 7.9e-3
     /// for f32off and 1.5e-3 for f32; equal at 640x360 and below) and `ssdo bench` no slower
