@@ -158,7 +158,13 @@ mod tests {
     #[test]
     fn every_variant_renders_and_passes_naga() {
         let space = AVariant::space();
-        assert_eq!(space.len(), 8 * 3 * 5 * 4);
+        assert_eq!(
+            space.len(),
+            ssdo_core::ssdo_a::SAMPLE_COUNTS.len()
+                * Rotation::ALL.len()
+                * ssdo_core::ssdo_a::BLUR_SIZES.len()
+                * ssdo_core::ssdo_a::MARCH_STEPS.len()
+        );
         for v in space {
             let r = check_variant(&Variant::A(v), None);
             assert!(r.naga_passed(), "{}: {:?}", v, r.modules);

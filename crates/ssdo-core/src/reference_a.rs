@@ -608,15 +608,7 @@ mod tests {
     fn a_wall_in_front_occludes_and_bounces_its_colour() {
         // left half a far floor at z = 4, right half a red wall 0.3 nearer, facing left
         let (w, h) = (64, 32);
-        let mut data = flat(w, h, 4.0);
-        let l = &mut data.levels[0];
-        for y in 0..h {
-            for x in w / 2..w {
-                let i = l.index(x, y);
-                l.nd[i] = [-1.0, 0.0, 0.0, 3.7];
-                l.color[i] = [1.0, 0.0, 0.0, 1.0];
-            }
-        }
+        let data = crate::gbuffer::floor_beside_wall(w, h);
         let p = params(w, h);
         let v = AVariant {
             samples: 32,
@@ -698,15 +690,7 @@ mod tests {
         // floor sees blocked hits red (1, 0, 0), so with unit strengths its bounce is exactly
         // the blocked share: irradiance = (1 - V) in red, 0 in green and blue.
         let (w, h) = (64, 32);
-        let mut data = flat(w, h, 4.0);
-        let l = &mut data.levels[0];
-        for y in 0..h {
-            for x in w / 2..w {
-                let i = l.index(x, y);
-                l.nd[i] = [-1.0, 0.0, 0.0, 3.7];
-                l.color[i] = [1.0, 0.0, 0.0, 1.0];
-            }
-        }
+        let data = crate::gbuffer::floor_beside_wall(w, h);
         let p = params(w, h);
         for march in [4, 8, 16] {
             let v = AVariant {

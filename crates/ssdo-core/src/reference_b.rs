@@ -751,25 +751,7 @@ mod tests {
         // facing left. Beside the wall the horizon towards it rises; the bounce is the wall's
         // layer's colour alone (pure red), where eq. 2's box mean mixes in the grey floor.
         let (w, h) = (64, 32);
-        let mut data = synthetic(w, h, 5);
-        let l0 = &mut data.levels[0];
-        for y in 0..h {
-            for x in 0..w {
-                let i = l0.index(x, y);
-                let wall = x >= w / 2;
-                l0.nd[i] = if wall {
-                    [-1.0, 0.0, 0.0, 3.7]
-                } else {
-                    [0.0, 0.0, 1.0, 4.0]
-                };
-                l0.color[i] = if wall {
-                    [1.0, 0.0, 0.0, 1.0]
-                } else {
-                    [0.5, 0.5, 0.5, 1.0]
-                };
-                data.albedo[i] = [0.5, 0.5, 0.5, 1.0];
-            }
-        }
+        let data = crate::gbuffer::floor_beside_wall(w, h);
         let data = data.with_reference_mips(2);
         let p = params(w, h);
         let at = (h / 2 * w + w / 2 - 2) as usize;
