@@ -7,8 +7,9 @@ use crate::render::{Module, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::SsdoParams;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
+use ssdo_core::reference_b::{HORIZON_REACH, MIN_BLOCKED};
 use ssdo_core::reference_c::{
-    FULL_COVERAGE, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT,
+    FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT,
     footprint_half_px, spatial_weights,
 };
 use ssdo_core::uniforms::UniformBlock;
@@ -132,6 +133,10 @@ struct CContext {
     min_normal_length: String,
     color: bool,
     white: bool,
+    horizons: bool,
+    horizon_steps: u32,
+    horizon_reach: String,
+    min_blocked: String,
 }
 
 /// The bindings of one pass: the G-buffer mip and the buffers between the passes; the
@@ -201,6 +206,10 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
         min_normal_length: f32_literal(MIN_NORMAL_LENGTH),
         color: v.color,
         white: v.white,
+        horizons: v.horizons,
+        horizon_steps: HORIZON_STEPS,
+        horizon_reach: f32_literal(HORIZON_REACH),
+        min_blocked: f32_literal(MIN_BLOCKED),
     }
 }
 

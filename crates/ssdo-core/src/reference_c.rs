@@ -345,6 +345,144 @@ fn nearest_color_d(
     ([a.color[0], a.color[1], a.color[2]], d)
 }
 
+/// Points along each screen axis at which the four-horizon occlusion (`CVariant::horizons`)
+/// reads the blurred positions: at `k / HORIZON_STEPS` of the radius's size in pixels,
+/// `k = 1..=HORIZON_STEPS`. Three: one point near the pixel (a crease), one at the radius and
+/// one between, 48 blurred depths and colours per pixel.
+pub const HORIZON_STEPS: u32 = 3;
+
+/// The full-resolution pixel at the centre of mip-`mip` texel `(tx, ty)`:
+/// `t * 2^mip + 2^mip / 2`, clamped to the image.
+pub fn centre_pixel(tx: u32, ty: u32, mip: u32, width: u32, height: u32) -> (u32, u32) {
+    let half = (1u32 << mip) / 2;
+    (
+        ((tx << mip) + half).min(width - 1),
+        ((ty << mip) + half).min(height - 1),
+    )
+}
+
+/// One point of a horizon at continuous full-resolution position `s` (pixels), seen from view
+/// position `p` with normal `n` and radius `r`: each of the bilinear lookup's four texels at
+/// mip `mip` (outside the mip, of sky or only partly covered: skipped) rises
+/// `e = max(n . d / |d|, 0) * fade` above the tangent plane, `d` from `p` to the texel's blurred
+/// centroid `(x, y, -mu)` and `fade` 1 within one radius, 0 at
+/// `crate::reference_b::HORIZON_REACH` radii. With the edge fix, a texel is skipped as well
+/// where its blurred depth `mu` and the full-resolution depth `z_c` at its centre pixel
+/// ([`centre_pixel`]) disagree, `|z_c - mu| / z_c > edge_threshold` (or `z_c` is sky): it
+/// straddles a silhouette, and its centroid floats between the surfaces. Returns the elevation `sum w e` over the kept
+/// texels (skipped ones rise nothing, so the output is continuous where texels turn to sky;
+/// elevations are interpolated, not positions, so a column in front of a wall is no occluder
+/// halfway between them) and the sums `sum w e^2` and `sum w e^2 c` that weigh the texels'
+/// colours.
+#[allow(clippy::too_many_arguments)]
+fn horizon_point(
+    buffer: &[Avg],
+    l0: &GBufferLevel,
+    v: &CVariant,
+    params: &SsdoParams,
+    s: [f64; 2],
+    p: [f64; 3],
+    n: [f64; 3],
+) -> (f64, f64, [f64; 3]) {
+    use crate::reference_b::HORIZON_REACH;
+    let r = params.radius as f64;
+    let (width, height) = (l0.width, l0.height);
+    let (mw, mh) = mip_size(width, height, v.mip);
+    let scale = (1u32 << v.mip) as f64;
+    // Far outside the mip, every texel is skipped anyway; the clamp keeps the indices small.
+    let q = [
+        (s[0] / scale - 0.5).clamp(-2.0, mw as f64 + 1.0),
+        (s[1] / scale - 0.5).clamp(-2.0, mh as f64 + 1.0),
+    ];
+    let base = q.map(f64::floor);
+    let f = [q[0] - base[0], q[1] - base[1]];
+    let (mut rise, mut weight, mut color) = (0.0, 0.0, [0.0; 3]);
+    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+        let (tx, ty) = (base[0] as i64 + dx, base[1] as i64 + dy);
+        if tx < 0 || ty < 0 || tx >= mw as i64 || ty >= mh as i64 {
+            continue;
+        }
+        let t = buffer[(ty * mw as i64 + tx) as usize];
+        if is_sky(t.nd[3] as f32) || t.coverage < FULL_COVERAGE {
+            continue;
+        }
+        if v.edge_fix {
+            let (cx, cy) = centre_pixel(tx as u32, ty as u32, v.mip, width, height);
+            let zc = l0.nd[l0.index(cx, cy)][3];
+            if is_sky(zc) || (zc as f64 - t.nd[3]).abs() / zc as f64 > params.edge_threshold as f64 {
+                continue;
+            }
+        }
+        let d = [t.pos[0] - p[0], t.pos[1] - p[1], -t.nd[3] - p[2]];
+        let len = dot(d, d).sqrt();
+        if len <= 0.0 {
+            continue;
+        }
+        let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
+        let e = (dot(n, d) / len).max(0.0) * fade;
+        let w = (if dx == 0 { 1.0 - f[0] } else { f[0] }) * (if dy == 0 { 1.0 - f[1] } else { f[1] });
+        let c = if v.color {
+            [t.color[0], t.color[1], t.color[2]]
+        } else {
+            [0, 1, 2].map(|k| params.mean_color[k] as f64)
+        };
+        rise += w * e;
+        weight += w * e * e;
+        for k in 0..3 {
+            color[k] += w * e * e * c[k];
+        }
+    }
+    (rise, weight, color)
+}
+
+/// The four horizons of full-resolution pixel `(x, y)` at view position `p`, normal `n`
+/// (`CVariant::horizons`): along each screen axis (left, right, up, down), [`HORIZON_STEPS`]
+/// points out to the radius's size in pixels ([`horizon_point`]); per axis the highest point's
+/// elevation is the horizon's sine and the axis's colour the texels' colours weighted by
+/// `e^2`. Returns the blocked share (the mean `sin^2`) and the bounce colour (the axes'
+/// colours weighted by their `sin^2`; `c_avg` where the sum is at most
+/// `crate::reference_b::MIN_BLOCKED`).
+#[allow(clippy::too_many_arguments)]
+fn horizon_occlusion(
+    buffer: &[Avg],
+    l0: &GBufferLevel,
+    v: &CVariant,
+    params: &SsdoParams,
+    (x, y): (u32, u32),
+    p: [f64; 3],
+    n: [f64; 3],
+    c_avg: [f64; 3],
+) -> (f64, [f64; 3]) {
+    use crate::reference_b::MIN_BLOCKED;
+    let r_px = params.radius as f64 * params.proj[1] as f64 * l0.height as f64 / (2.0 * -p[2]);
+    let (mut blocked, mut color) = (0.0, [0.0; 3]);
+    for dir in [[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]] {
+        let (mut best, mut weight, mut c) = (0.0f64, 0.0, [0.0; 3]);
+        for k in 1..=HORIZON_STEPS {
+            let t = k as f64 / HORIZON_STEPS as f64 * r_px;
+            let s = [x as f64 + 0.5 + dir[0] * t, y as f64 + 0.5 + dir[1] * t];
+            let (rise, w, wc) = horizon_point(buffer, l0, v, params, s, p, n);
+            best = best.max(rise);
+            weight += w;
+            for j in 0..3 {
+                c[j] += wc[j];
+            }
+        }
+        if weight > 0.0 {
+            blocked += best * best;
+            for j in 0..3 {
+                color[j] += best * best * c[j] / weight;
+            }
+        }
+    }
+    let bounce = if blocked > MIN_BLOCKED {
+        color.map(|x| x / blocked)
+    } else {
+        c_avg
+    };
+    (blocked * 0.25, bounce)
+}
+
 /// SSDO-C of a G-buffer (all levels, as read back from the GPU) with a frame's uniforms.
 /// Refused as [`blur`] is.
 pub fn reference(
@@ -369,22 +507,29 @@ pub fn reference(
             }
             let z = nd[3] as f64;
             let c = [c[0] as f64, c[1] as f64, c[2] as f64];
-            let (c_avg, d) = nearest_color_d(&blurred, v, params, width, height, x, y);
+            let (mut c_avg, d) = nearest_color_d(&blurred, v, params, width, height, x, y);
             let mut occ = 0.0;
+            let p = crate::reference_a::projection(params).pixel_position(x, y, z, width, height);
+            let n = unit_normal([nd[0], nd[1], nd[2]]);
+            if v.horizons {
+                let (blocked, bounce) =
+                    horizon_occlusion(&blurred, l0, v, params, (x, y), p, n, c_avg);
+                occ = blocked;
+                c_avg = bounce;
+            }
             // The radius, capped by the footprint's world size at the pixel's tap stride (as
             // the shader).
             let stride = tap_stride(params, nd[3], v.mip, v.kernel) as f64;
             let r = (params.radius as f64)
                 .min(half_px * stride * 2.0 * z / (params.proj[1] as f64 * height as f64));
             if let Some([cx, cy, mu]) = lookup_depth(&blurred, v.mip, width, height, x, y, z, r) {
-                // Eq. 2 along the view ray, or along the normal: the height of the
-                // neighbourhood's centroid above the pixel's tangent plane.
-                let p =
-                    crate::reference_a::projection(params).pixel_position(x, y, z, width, height);
-                let n = unit_normal([nd[0], nd[1], nd[2]]);
-                let height = dot(n, [cx - p[0], cy - p[1], -mu - p[2]]);
-                let k = params.normal_frame as f64;
-                occ = statvo(z, mu, r) * (1.0 - k) + statvo(0.0, -height, r) * k;
+                if !v.horizons {
+                    // Eq. 2 along the view ray, or along the normal: the height of the
+                    // neighbourhood's centroid above the pixel's tangent plane.
+                    let height = dot(n, [cx - p[0], cy - p[1], -mu - p[2]]);
+                    let k = params.normal_frame as f64;
+                    occ = statvo(z, mu, r) * (1.0 - k) + statvo(0.0, -height, r) * k;
+                }
                 // Edge fix: the mip average straddles a silhouette (mip-m jaggies over a
                 // full-resolution edge), so its occlusion is not this pixel's.
                 if v.edge_fix && (z - mu).abs() / z > params.edge_threshold as f64 {
@@ -483,6 +628,50 @@ mod tests {
             along_view < 0.99,
             "view frame: visibility down to {along_view}"
         );
+    }
+
+    #[test]
+    fn reference_c_horizons_leave_a_tilted_plane_open() {
+        let (w, h) = (96, 64);
+        let data = crate::gbuffer::tilted_plane(w, h, 20.0);
+        let v = CVariant {
+            horizons: true,
+            ..CVariant::default()
+        };
+        let out = reference(&data, &params(w, h), &v).unwrap();
+        let darkest = out.color.iter().map(|c| c[3]).fold(1.0f32, f32::min);
+        assert!(darkest > 0.999, "horizons: visibility down to {darkest}");
+    }
+
+    #[test]
+    fn reference_c_horizons_darken_beside_a_wall_and_bounce_the_walls_colour() {
+        // Left: a grey floor facing the camera at depth 4; right: a red wall 0.3 nearer,
+        // facing left. Beside the wall the horizon towards it rises and the bounce is the
+        // blurred colour where it rises: with the normal weight on, mostly the wall's (red; the
+        // bilinear lookups beside the crease mix in some floor), where eq. 2's one centroid
+        // takes the neighbourhood's colour.
+        let (w, h) = (64, 32);
+        let data = crate::gbuffer::floor_beside_wall(w, h).with_reference_mips(2);
+        let settings = SsdoSettings {
+            average_normal_power: 8.0,
+            ..SsdoSettings::default()
+        };
+        let p = SsdoParams::new(&synthetic_frame(w, h), &settings);
+        let at = (h / 2 * w + w / 2 - 2) as usize;
+        let far = (h / 2 * w + 1) as usize;
+        let v = CVariant {
+            horizons: true,
+            edge_fix: false,
+            ..CVariant::default()
+        };
+        let horizons = reference(&data, &p, &v).unwrap();
+        let (c, i) = (horizons.color[at], horizons.indirect[at]);
+        assert!(c[3] < 0.95 && horizons.color[far][3] > c[3], "{c:?}");
+        let paper = reference(&data, &p, &v.paper()).unwrap();
+        let pi = paper.indirect[at];
+        assert!(i[0] > 2.0 * i[1] && i[1] == i[2], "{i:?}");
+        assert!(i[0] / i[1] > 1.5 * pi[0] / pi[1], "{i:?} against {pi:?}");
+        assert!(paper.color[at][3] > c[3], "{:?} against {c:?}", paper.color[at]);
     }
 
     /// A flat, fronto-parallel wall at depth `z` with one colour.

@@ -27,6 +27,14 @@ pub struct CVariant {
     /// `white_light` rule).
     #[serde(default)]
     pub white: bool,
+    /// Occlusion from four horizons instead of eq. 2's one centroid (a departure from the
+    /// paper, as B's `horizons`): the shade pass reads the blurred positions at
+    /// [`crate::reference_c::HORIZON_STEPS`] points along each of the four screen axes out to
+    /// the radius; per axis the highest elevation of a blurred centroid above the tangent
+    /// plane is that direction's horizon, and the blocked share is the mean of their `sin^2`;
+    /// the bounce takes the blurred colours where they rise.
+    #[serde(default)]
+    pub horizons: bool,
 }
 
 impl Default for CVariant {
@@ -40,22 +48,32 @@ impl Default for CVariant {
             edge_fix: true,
             color: true,
             white: false,
+            horizons: false,
         }
     }
 }
 
 impl CVariant {
-    /// Stable name, e.g. `ssdo-c-k5-m1-edge`, then `-nocolor` without the colour blur and
-    /// `-white` for a white sun.
+    /// Stable name, e.g. `ssdo-c-k5-m1-edge`, then `-nocolor` without the colour blur,
+    /// `-white` for a white sun and `-horizons` for the four-horizon occlusion.
     pub fn name(&self) -> String {
         format!(
-            "ssdo-c-k{}-m{}-{}{}{}",
+            "ssdo-c-k{}-m{}-{}{}{}{}",
             self.kernel,
             self.mip,
             if self.edge_fix { "edge" } else { "noedge" },
             if self.color { "" } else { "-nocolor" },
-            if self.white { "-white" } else { "" }
+            if self.white { "-white" } else { "" },
+            if self.horizons { "-horizons" } else { "" }
         )
+    }
+
+    /// This variant with eq. 2's one centroid, as the paper has it.
+    pub fn paper(self) -> CVariant {
+        CVariant {
+            horizons: false,
+            ..self
+        }
     }
 
     /// Compute dispatches per frame: horizontal blur, vertical blur, shading.
@@ -92,13 +110,14 @@ impl CVariant {
 
     /// Parses a name written by [`CVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let (rest, white) = strip_flag(name, "white");
+        let (rest, horizons) = strip_flag(name, "horizons");
+        let (rest, white) = strip_flag(rest, "white");
         let (rest, nocolor) = strip_flag(rest, "nocolor");
         let n = NameFields::split(
             rest,
             "ssdo-c-",
             3,
-            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white]",
+            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white][-horizons]",
         )?;
         let edge_fix = match n.fields[2] {
             "edge" => true,
@@ -111,6 +130,7 @@ impl CVariant {
             edge_fix,
             color: !nocolor,
             white,
+            horizons,
         })
     }
 
@@ -120,12 +140,15 @@ impl CVariant {
         for &kernel in KERNELS {
             for mip in 0..=MAX_MIP {
                 for edge_fix in [false, true] {
-                    out.push(CVariant {
-                        kernel,
-                        mip,
-                        edge_fix,
-                        ..CVariant::default()
-                    });
+                    for horizons in [false, true] {
+                        out.push(CVariant {
+                            kernel,
+                            mip,
+                            edge_fix,
+                            horizons,
+                            ..CVariant::default()
+                        });
+                    }
                 }
             }
         }
