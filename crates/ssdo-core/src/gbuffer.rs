@@ -526,7 +526,8 @@ pub(crate) fn floor_beside_wall(w: u32, h: u32) -> GBufferData {
 }
 
 /// A floor plane seen at an angle: view-space plane through (0, -1, -4) with normal
-/// (0, cos a, sin a), every pixel ray intersected exactly (depth not linear in the screen).
+/// (0, cos a, sin a), every pixel ray intersected exactly (depth not linear in the screen);
+/// sky (depth 0, coverage 0) beyond 100 units.
 #[cfg(test)]
 pub(crate) fn tilted_plane(w: u32, h: u32, tilt_deg: f64) -> GBufferData {
     let proj = synthetic_frame(w, h).projection;
@@ -544,11 +545,16 @@ pub(crate) fn tilted_plane(w: u32, h: u32, tilt_deg: f64) -> GBufferData {
             nd.push([n[0] as f32, n[1] as f32, n[2] as f32, z]);
         }
     }
+    // Alpha is the pixel's coverage: 0 for the sky above the horizon.
+    let color = nd
+        .iter()
+        .map(|t| [0.4, 0.5, 0.6, if t[3] > 0.0 { 1.0 } else { 0.0 }])
+        .collect();
     let level = GBufferLevel {
         width: w,
         height: h,
         nd,
-        color: vec![[0.4, 0.5, 0.6, 1.0]; (w * h) as usize],
+        color,
     };
     GBufferData {
         albedo: vec![[0.5; 4]; (w * h) as usize],

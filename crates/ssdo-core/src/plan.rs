@@ -213,7 +213,9 @@ pub fn weak_indirect(i: &RuleInput, v: &Variant, region: Option<Region>) -> Opti
         // B's four horizons bounce the blocking layers' direct colour, which follows their
         // facing to the sun however grey the albedo: the mean colour cannot stand in for it
         // (floating main at 96x54: +3.2% FLIP without the colour tables).
+        // C's four horizons bounce the blurred texels' direct colour where they rise, likewise.
         && !matches!(v, Variant::B(b) if b.horizons)
+        && !matches!(v, Variant::C(c) if c.horizons)
         && f.albedo_saturation < GREY_SATURATION * i.stretch
         && f.albedo_variance < UNIFORM_VARIANCE * i.stretch
     {
@@ -636,8 +638,11 @@ mod tests {
         let mut grey = busy();
         grey.albedo_saturation = 0.05;
         grey.albedo_variance = 0.001;
+        // The four horizons of B and C keep their colour for a grey albedo; eq. 2's forms
+        // drop it.
+        assert!(!fired(c(), &grey, Quality::Balanced).contains(&"weak_indirect"));
+        let c = || Variant::C(CVariant::paper_default());
         assert!(fired(c(), &grey, Quality::Balanced).contains(&"weak_indirect"));
-        // B's four horizons keep their colour tables for a grey albedo; eq. 2's form drops them.
         assert!(!fired(b(), &grey, Quality::Balanced).contains(&"weak_indirect"));
         let paper = Variant::B(BVariant::default().paper());
         assert!(fired(paper, &grey, Quality::Balanced).contains(&"weak_indirect"));

@@ -38,17 +38,19 @@ pub struct CVariant {
 }
 
 impl Default for CVariant {
-    /// The paper's configuration: a 5x5 kernel over its "second mip level" (mip 2; the authors'
-    /// code takes the edge fix from mip 2 as well; `ssdo compare` at 1280x720 finds mip 2 closer
-    /// to the ray tracer than mip 1 on cornell and contact, farther on colonnade), edge fix on.
+    /// Four horizons (`docs/accuracy.md`, "SSDO-C: four horizons": fitted, held-out FLIP
+    /// below eq. 2's fitted form) over mip 1 with a 5x5 kernel and the edge fix. Mip 1 was
+    /// chosen on the training views (unfitted, radius, darkening and bounce at 1: FLIP 0.774 of
+    /// none's at mip 1, 0.798 at mip 2); the kernel barely matters there (k3 0.799, k7 0.801 at
+    /// mip 2). [`CVariant::paper`] gives the paper's eq. 2 form (its "second mip level": mip 2).
     fn default() -> Self {
         CVariant {
             kernel: 5,
-            mip: 2,
+            mip: 1,
             edge_fix: true,
             color: true,
             white: false,
-            horizons: false,
+            horizons: true,
         }
     }
 }
@@ -73,6 +75,16 @@ impl CVariant {
         CVariant {
             horizons: false,
             ..self
+        }
+    }
+
+    /// The paper's configuration: eq. 2 over its "second mip level" (mip 2; the authors' code
+    /// takes the edge fix from mip 2 as well) with a 5x5 kernel and the edge fix.
+    pub fn paper_default() -> CVariant {
+        CVariant {
+            kernel: 5,
+            mip: 2,
+            ..CVariant::default().paper()
         }
     }
 
