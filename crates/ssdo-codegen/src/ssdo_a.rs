@@ -116,6 +116,7 @@ pub fn bindings(v: &AVariant, pass: APass) -> Bindings {
     match pass {
         APass::Sample if v.blur > 0 => b
             .texture("color")
+            .texture("albedo")
             .read_write("raw", "vec4<f32>")
             .note("(visibility, irradiance) per pixel, row-major, for the blur passes."),
         APass::Sample => outputs(b.texture("color")),

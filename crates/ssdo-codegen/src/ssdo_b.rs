@@ -7,7 +7,7 @@ use crate::render::{Module, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_b::{
-    HORIZON_MEMBERS, HORIZON_REACH, MIN_BLOCKED, MIN_COUNT, SPLIT_MARGIN,
+    HORIZON_MEMBERS, HORIZON_NEAR, HORIZON_REACH, MIN_BLOCKED, MIN_COUNT, SPLIT_MARGIN,
 };
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::uniforms::{SatParams, UniformBlock};
@@ -151,6 +151,7 @@ struct BContext {
     horizon_reach: String,
     min_blocked: String,
     horizon_members: String,
+    horizon_near: String,
 }
 
 fn context(v: &BVariant, tables: u32) -> BContext {
@@ -194,6 +195,7 @@ fn context(v: &BVariant, tables: u32) -> BContext {
         horizon_reach: f32_literal(HORIZON_REACH),
         min_blocked: f32_literal(MIN_BLOCKED),
         horizon_members: f32_literal(HORIZON_MEMBERS),
+        horizon_near: f32_literal(HORIZON_NEAR),
     }
 }
 

@@ -527,7 +527,7 @@ pub(crate) fn floor_beside_wall(w: u32, h: u32) -> GBufferData {
 
 /// A floor plane seen at an angle: view-space plane through (0, -1, -4) with normal
 /// (0, cos a, sin a), every pixel ray intersected exactly (depth not linear in the screen);
-/// sky (depth 0, coverage 0) beyond 100 units.
+/// sky (depth 0, coverage 0) beyond the far plane of [`synthetic_frame`] (50 units).
 #[cfg(test)]
 pub(crate) fn tilted_plane(w: u32, h: u32, tilt_deg: f64) -> GBufferData {
     let proj = synthetic_frame(w, h).projection;
@@ -541,7 +541,7 @@ pub(crate) fn tilted_plane(w: u32, h: u32, tilt_deg: f64) -> GBufferData {
             let d = proj.pixel_position(x, y, 1.0, w, h);
             let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
             let t = dot(n, p0) / dot(n, d);
-            let z = if t > 0.0 && t < 100.0 { t as f32 } else { 0.0 };
+            let z = if t > 0.0 && t < proj.far as f64 { t as f32 } else { 0.0 };
             nd.push([n[0] as f32, n[1] as f32, n[2] as f32, z]);
         }
     }

@@ -694,6 +694,7 @@ mod tests {
                     columns: ColumnPass::Tree,
                     ..BVariant::default().sat
                 },
+                mip: 1,
                 ..BVariant::default()
             })
         };

@@ -198,8 +198,37 @@ pub fn unit_normal(t: [f32; 4]) -> [f64; 3] {
 /// Sky: `(1, 0, 0, 0)`.
 pub type Raw = [f64; 4];
 
+/// What the blocking texel `(tx, ty)` of a marched direction radiates towards the pixel at
+/// view position `p`: its direct colour `c` where its plane faces the pixel
+/// (`n_s . (p - p_s) >= 0`, `p_s` the texel centre's view position) or `far_side` is 0; where
+/// it faces away, the pixel sees its far side, which the G-buffer does not hold, and it
+/// radiates `mix(c, f, far_side)` with `f = a (L_sky + E max(-n_s . L, 0) / pi)`, a thin
+/// surface's far side under the light model (`a` the texel's albedo). The truth's blockers
+/// are two-sided: a ray meets the side facing it.
+fn sender_color(params: &SsdoParams, data: &GBufferData, p: [f64; 3], tx: u32, ty: u32) -> [f64; 3] {
+    let l0 = &data.levels[0];
+    let (w, h) = (l0.width, l0.height);
+    let i = l0.index(tx, ty);
+    let texel = l0.nd[i];
+    let c = clean_color(l0.color[i]).map(|x| x as f64);
+    let ns = unit_normal(texel);
+    let ps = projection(params).pixel_position(tx, ty, texel[3] as f64, w, h);
+    let k = params.far_side as f64;
+    if k == 0.0 || dot(ns, [p[0] - ps[0], p[1] - ps[1], p[2] - ps[2]]) >= 0.0 {
+        return [c[0], c[1], c[2]];
+    }
+    let a = clean_color(data.albedo[i]).map(|x| x as f64);
+    let light = [0, 1, 2].map(|k| params.light_dir[k] as f64);
+    let sun = (-dot(ns, light)).max(0.0) * std::f64::consts::FRAC_1_PI;
+    [0, 1, 2].map(|j| {
+        let far = a[j] * (params.sky_color[j] as f64 + params.light_color[j] as f64 * sun);
+        c[j] * (1.0 - k) + far * k
+    })
+}
+
 /// The sample pass over level 0 (eq. 5 and 6, before composing).
-pub fn sample_pass(params: &SsdoParams, l0: &GBufferLevel, v: &AVariant) -> Vec<Raw> {
+pub fn sample_pass(params: &SsdoParams, data: &GBufferData, v: &AVariant) -> Vec<Raw> {
+    let l0 = &data.levels[0];
     let (w, h) = (l0.width, l0.height);
     let proj = projection(params);
     let marched = v.march > 0;
@@ -285,9 +314,9 @@ pub fn sample_pass(params: &SsdoParams, l0: &GBufferLevel, v: &AVariant) -> Vec<
                             Some((_, _, false)) => continue,
                             Some((tx, ty, true)) => {
                                 occ += kk[3] as f64;
-                                let l = clean_color(l0.color[l0.index(tx, ty)]);
+                                let l = sender_color(params, data, p, tx, ty);
                                 for i in 0..3 {
-                                    bounce[i] += l[i] as f64 * kk[3] as f64;
+                                    bounce[i] += l[i] * kk[3] as f64;
                                 }
                                 break;
                             }
@@ -420,7 +449,7 @@ pub fn reference(
 ) -> Result<MethodOutput, crate::Refusal> {
     v.check_structure()?;
     let l0 = &data.levels[0];
-    let mut raw = sample_pass(params, l0, v);
+    let mut raw = sample_pass(params, data, v);
     if v.blur > 0 {
         raw = blur_pass(params, l0, &raw, v.blur, true);
         raw = blur_pass(params, l0, &raw, v.blur, false);
@@ -665,7 +694,7 @@ mod tests {
                 blur: 0,
                 march: 16,
             };
-            let raw = sample_pass(&p, &data.levels[0], &v);
+            let raw = sample_pass(&p, &data, &v);
             for (i, r) in raw.iter().enumerate() {
                 assert!(r[0] > 1.0 - 1e-9 && r[1] == 0.0, "{v} pixel {i}: {r:?}");
             }
@@ -677,7 +706,7 @@ mod tests {
             blur: 0,
             march: 0,
         };
-        let raw = sample_pass(&p, &data.levels[0], &points);
+        let raw = sample_pass(&p, &data, &points);
         assert!(
             raw.iter().any(|r| r[0] < 0.9),
             "points: no self-occlusion to fix"
@@ -699,7 +728,7 @@ mod tests {
                 blur: 0,
                 march,
             };
-            let raw = sample_pass(&p, &data.levels[0], &v);
+            let raw = sample_pass(&p, &data, &v);
             let near = raw[(h / 2 * w + w / 2 - 1) as usize];
             assert!(near[0] < 0.95, "{v}: the wall's foot is open: {near:?}");
             // the floor's pixels (the wall's own rays may pass behind the floor, which is grey)
@@ -712,6 +741,59 @@ mod tests {
                 assert!(r[2] == 0.0 && r[3] == 0.0, "{v} pixel {i}: {r:?}");
             }
         }
+    }
+
+    #[test]
+    fn a_blocker_seen_from_behind_brings_its_far_side_by_far_side() {
+        // The red wall beside the floor, turned to face the camera and away from the floor
+        // (normal (0.6, 0, 0.8)): the floor sees its far side, which the G-buffer does not
+        // hold. At far_side 0 the bounce is the wall's own red; at 1 a thin surface's far side,
+        // a (sky + E max(-n . L, 0) / pi), grey albedo 0.5; at 0.5 the mean of the two.
+        let (w, h) = (64, 32);
+        let mut data = crate::gbuffer::floor_beside_wall(w, h);
+        let l0 = &mut data.levels[0];
+        for y in 0..h {
+            for x in w / 2..w {
+                let i = l0.index(x, y);
+                l0.nd[i] = [0.6, 0.0, 0.8, 3.7];
+            }
+        }
+        let v = AVariant {
+            samples: 12,
+            rotation: Rotation::Interleaved4,
+            blur: 0,
+            march: 8,
+        };
+        let far = |p: &SsdoParams| {
+            let n = [0.6, 0.0, 0.8];
+            let light = [0, 1, 2].map(|k| p.light_dir[k] as f64);
+            let sun = (-dot(n, light)).max(0.0) / std::f64::consts::PI;
+            [0, 1, 2].map(|k| 0.5 * (p.sky_color[k] as f64 + p.light_color[k] as f64 * sun))
+        };
+        let mut blocked = 0;
+        for k in [0.0, 0.5, 1.0] {
+            let p = SsdoParams::new(
+                &synthetic_frame(w, h),
+                &SsdoSettings {
+                    far_side: k,
+                    ..SsdoSettings::default()
+                },
+            );
+            let f = far(&p);
+            let want = [0, 1, 2].map(|j| [1.0, 0.0, 0.0][j] * (1.0 - k as f64) + f[j] * k as f64);
+            let raw = sample_pass(&p, &data, &v);
+            for (i, r) in raw.iter().enumerate().filter(|(i, _)| (*i as u32 % w) < w / 2) {
+                let share = 1.0 - r[0];
+                blocked += (share > 0.0) as u32;
+                for j in 0..3 {
+                    assert!(
+                        (r[1 + j] - share * want[j]).abs() < 1e-9,
+                        "far_side {k}, pixel {i}: {r:?}, want {want:?} x {share}"
+                    );
+                }
+            }
+        }
+        assert!(blocked > 30, "only {blocked} floor pixels see the wall");
     }
 
     #[test]
@@ -735,9 +817,9 @@ mod tests {
             march: 16,
         };
         let mut p = params(w, h);
-        let thick = sample_pass(&p, &data.levels[0], &v);
+        let thick = sample_pass(&p, &data, &v);
         p.thickness = 0.1;
-        let thin = sample_pass(&p, &data.levels[0], &v);
+        let thin = sample_pass(&p, &data, &v);
         let i = (h / 2 * w + 24) as usize;
         assert!(thin[i][0] > thick[i][0], "{:?} vs {:?}", thin[i], thick[i]);
     }
@@ -785,7 +867,7 @@ mod tests {
         let l0 = &data.levels[0];
         let noisy = sample_pass(
             &p,
-            l0,
+            &data,
             &AVariant {
                 samples: 8,
                 rotation: Rotation::Hash,

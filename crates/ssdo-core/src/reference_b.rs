@@ -67,6 +67,12 @@ pub const HORIZON_REACH: f64 = 2.0;
 /// pixel of an edge), and its weight must fade with its count, as eq. 2's blend by count does.
 pub const HORIZON_MEMBERS: f64 = 4.0;
 
+/// A layer centroid nearer to the pixel than this many radii rises in proportion to its
+/// distance (`sin e = n . d / max(|d|, HORIZON_NEAR r)`): at mip 0 the pixel's own layer's
+/// centroid lies on the pixel, where the tables' rounding alone would tilt it by any angle
+/// (a plane far from the camera lost up to 18% of its visibility to it).
+pub const HORIZON_NEAR: f64 = 0.1;
+
 /// Below this blocked share (of the four horizons' `sin^2`, summed) the bounce keeps the
 /// box's average colour instead of the horizon layers' (nothing blocks, so its weight is ~0).
 pub const MIN_BLOCKED: f64 = 1e-6;
@@ -388,7 +394,7 @@ pub fn half_rects(r: Rect, x: u32, y: u32) -> [Rect; 4] {
 
 /// The four-horizon occlusion of the pixel at view position `p` with normal `n`, from the
 /// final layers' sums over each half of its box. Each layer centroid at `d` from the pixel
-/// rises `e = max(n . d / |d|, 0) * fade` above the tangent plane (`fade` 1 within one radius,
+/// rises `e = max(n . d / max(|d|, HORIZON_NEAR r), 0) * fade` above the tangent plane (`fade` 1 within one radius,
 /// 0 at [`HORIZON_REACH`]); per half, the highest `e` is the horizon `sin` and the half's
 /// colour is its layers' colours weighted by `e^2`. The blocked share is the mean of the four
 /// horizons' `sin^2` (the cosine-weighted share of directions below a horizon), the bounce
@@ -416,8 +422,9 @@ pub fn horizon_occlusion(
                 continue;
             }
             let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
-            let e =
-                (crate::statvo::dot(n, d) / len).max(0.0) * fade * (m / HORIZON_MEMBERS).min(1.0);
+            let e = (crate::statvo::dot(n, d) / len.max(HORIZON_NEAR * r)).max(0.0)
+                * fade
+                * (m / HORIZON_MEMBERS).min(1.0);
             best = best.max(e);
             weight += e * e;
             for (c, &x) in c.iter_mut().zip(&s.color) {

@@ -50,6 +50,12 @@ pub struct SsdoSettings {
     /// as occluded: screen space cannot see how thick a surface is, and a thin slat seen from
     /// the front must not block the rays that pass behind it.
     pub thickness: f32,
+    /// How much of a blocker's far side SSDO-A's marched bounce takes where the blocking
+    /// texel faces away from the pixel: the pixel then sees the blocker's other side, which
+    /// the G-buffer does not hold. 0 = the texel's own direct colour; 1 = a thin surface's far
+    /// side under the light model (its albedo under the sky and the sun at the opposite
+    /// normal); between: a blend.
+    pub far_side: f32,
 }
 
 impl Default for SsdoSettings {
@@ -96,6 +102,9 @@ impl Default for SsdoSettings {
             // 1: anything within the radius behind the depth buffer (eq. 5 as the paper
             // tests it) until a fit says otherwise.
             thickness: 1.0,
+            // 0: the G-buffer's own colour, as the paper's eq. 6 sends it, until a fit says
+            // otherwise.
+            far_side: 0.0,
         }
     }
 }
@@ -167,8 +176,8 @@ uniform_block! {
         pub normal_frame: f32,
         /// [`SsdoSettings::thickness`].
         pub thickness: f32,
-        /// Unused.
-        pub _pad6: u32,
+        /// [`SsdoSettings::far_side`].
+        pub far_side: f32,
         /// Unused.
         pub _pad7: u32,
     }
@@ -218,6 +227,7 @@ impl SsdoParams {
             paper_shading: s.paper_shading,
             normal_frame: s.normal_frame,
             thickness: s.thickness,
+            far_side: s.far_side,
             ..Default::default()
         }
     }

@@ -51,8 +51,11 @@ pub struct BVariant {
 
 impl Default for BVariant {
     /// Four horizons (`docs/accuracy.md`, "SSDO-B: four horizons": fitted, below eq. 2's fitted
-    /// form in FLIP on 15 of the 18 training views, held-out 0.0452 against 0.0503) over the
-    /// paper's 4 layers from mip 1, with the SAT variant that was fastest on lavapipe
+    /// form in FLIP on 15 of the 18 training views) over the paper's 4 layers from mip 0: a
+    /// slat or a lath is one texel wide at mip 1, where the layers mix it with what lies
+    /// behind (with mip 1's fitted settings, mip 0 measured training FLIP 0.0390 against mip
+    /// 1's 0.0410 at 320x180; `docs/accuracy.md`, "SSDO-B at full resolution"), with the SAT
+    /// variant that was fastest on lavapipe
     /// (serial rows and columns, no barriers) in the u32 mode: `ssdo stress` measured it the
     /// most accurate against f64 tables (1920x1080: largest difference 4.9e-4, against 7.9e-3
     /// for f32off and 1.5e-3 for f32; equal at 640x360 and below) and `ssdo bench` no slower
@@ -61,7 +64,7 @@ impl Default for BVariant {
     fn default() -> Self {
         BVariant {
             layers: 4,
-            mip: 1,
+            mip: 0,
             sat: SatVariant {
                 tile: 256,
                 per_invocation: 2,

@@ -73,6 +73,14 @@ pub const RANGES: &[SettingRange] = &[
         why: "a twentieth of the radius (a slat) up to all of it (the paper's test)",
     },
     SettingRange {
+        name: "far_side",
+        lo: 0.0,
+        hi: 1.0,
+        log: false,
+        methods: A,
+        why: "a blocker seen from behind radiates its own colour (0) up to a thin surface's far side (1)",
+    },
+    SettingRange {
         name: "blur_depth_sigma",
         lo: 0.005,
         hi: 0.5,
@@ -200,6 +208,7 @@ impl SsdoSettings {
             "paper_shading" => &mut self.paper_shading,
             "normal_frame" => &mut self.normal_frame,
             "thickness" => &mut self.thickness,
+            "far_side" => &mut self.far_side,
             _ => return Err(SettingError::Unknown(name.to_string())),
         })
     }
@@ -261,17 +270,17 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     (Method::B, "occlusion_strength", 0.6847),
     (Method::B, "indirect_strength", 0.9563),
     (Method::B, "box_max_texels", 24.8),
-    // C, fitted with the light model held (`--only`; normal_frame searched, stayed 1; the full fit
-    // turned the darkening off through eq. 8's weight for a FLIP within 0.2%): train FLIP
-    // 0.0521 -> 0.0485 (held-out 0.0583 -> 0.0483, none 0.0486). A reach of 0.29 r (the tap
-    // stride's floor of one texel already spans more at mip 2), half the occlusion, 0.78 of
-    // the bounce, a tight depth blur and edge fix. Refitted with trellis among the training
-    // scenes (docs/fit/fit-c-trellis.md) the search ended at 0.0480, above these values' 0.0477
-    // on the same views, so they stay.
-    (Method::C, "radius_scale", 0.2872),
-    (Method::C, "occlusion_strength", 0.5),
-    (Method::C, "indirect_strength", 0.775),
-    (Method::C, "blur_depth_sigma", 0.01315),
+    // C (four horizons over mip 1, the default), fitted with the bounce's light model searched
+    // too (`--only`, docs/fit/fit-c.md): train FLIP 0.0424 (unfitted) -> 0.0344 (held-out
+    // 0.0403, none 0.0500; eq. 2's fitted form at mip 2: 0.0477 and 0.0495). A reach of 0.85 r,
+    // 1.65 times the blocked share (the mean of four sin^2 misses what lies between the axes),
+    // the bounce as is, a tight depth blur that keeps to about 40 degree normals, and an edge
+    // fix at 2% of the depth.
+    (Method::C, "radius_scale", 0.8468),
+    (Method::C, "occlusion_strength", 1.648),
+    (Method::C, "indirect_strength", 1.0),
+    (Method::C, "blur_depth_sigma", 0.005482),
+    (Method::C, "average_normal_power", 2.59),
     (Method::C, "edge_threshold", 0.02),
 ];
 

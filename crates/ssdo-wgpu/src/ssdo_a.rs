@@ -153,6 +153,7 @@ impl Sized {
                         match (pass, &between) {
                             (APass::Sample, Some((sampled, _))) => {
                                 res.push(("color", T(&g.color[0])));
+                                res.push(("albedo", T(&g.albedo)));
                                 res.push(("raw", sampled.as_entire_binding()));
                             }
                             (APass::Sample, None) => {
