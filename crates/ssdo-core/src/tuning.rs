@@ -248,28 +248,31 @@ impl SsdoSettings {
 /// (`docs/accuracy.md` has the runs: `ssdo fit --method M --seed 1 --size 320x180` on
 /// llvmpipe; train FLIP is the mean final-colour FLIP over the training views, none 0.0490).
 pub const FITTED: &[(Method, &str, f32)] = &[
-    // A (the marched default ssdo-a-s8-rot4x4-b5-m16), trellis among the training scenes:
-    // train FLIP 0.0329 (unfitted) -> 0.0236 (held-out 0.0299, none 0.0500). The reach,
-    // darkening and bounce stay exactly as the light model has them (1, 1, 1): marched
-    // directions estimate the truth's own integrals.
+    // A (the marched default ssdo-a-s8-rot4x4-b5-m16), every setting searched, trellis among the
+    // training scenes (docs/fit/fit-a.md): train FLIP 0.0329 (unfitted) -> 0.0232 (held-out
+    // 0.0295, none 0.0500). The reach, darkening and bounce stay exactly as the light model has
+    // them (1, 1, 1): marched directions estimate the truth's own integrals.
     (Method::A, "radius_scale", 1.0),
     (Method::A, "occlusion_strength", 1.0),
     (Method::A, "indirect_strength", 1.0),
     // No bias: the tangent-plane and centre-depth tests keep planes from occluding themselves.
     (Method::A, "depth_bias", 0.0),
-    // A third of the radius: the trellis's laths must not block the rays passing behind them.
-    (Method::A, "thickness", 0.3252),
-    // The denoiser crosses depth steps up to 30% and keeps to about 25 degree normals.
-    (Method::A, "blur_depth_sigma", 0.3155),
-    (Method::A, "blur_normal_power", 9.3),
-    // B (four horizons, the default), fitted with the light model held (`--only`), trellis
-    // among the training scenes (docs/fit/fit-b.md): train FLIP 0.0470 (unfitted) -> 0.0410
-    // (held-out 0.0452, none 0.0500; eq. 2's fitted form: 0.0465 and 0.0503). A reach of
-    // 0.83 r capped at 25 texels, 0.68 of the blocked share, the bounce nearly as is.
-    (Method::B, "radius_scale", 0.8299),
-    (Method::B, "occlusion_strength", 0.6847),
-    (Method::B, "indirect_strength", 0.9563),
-    (Method::B, "box_max_texels", 24.8),
+    // 0.29 of the radius: the trellis's laths must not block the rays passing behind them.
+    (Method::A, "thickness", 0.2885),
+    // A blocker seen from behind radiates 43% of a thin surface's far side: slats are thin,
+    // the cluster's and the colonnade's solids are not.
+    (Method::A, "far_side", 0.43),
+    // The denoiser crosses depth steps up to 40% and keeps to about 30 degree normals.
+    (Method::A, "blur_depth_sigma", 0.3972),
+    (Method::A, "blur_normal_power", 6.0),
+    // B (four horizons at mip 0, the default), fitted with the light model held (`--only`),
+    // trellis among the training scenes (docs/fit/fit-b.md): train FLIP 0.0445 (unfitted) ->
+    // 0.0365 (held-out 0.0387, none 0.0500; the same form at mip 1: 0.0410 and 0.0452). A reach
+    // of 0.66 r capped at 36 pixels, the blocked share and the bounce as they are.
+    (Method::B, "radius_scale", 0.6598),
+    (Method::B, "occlusion_strength", 1.0),
+    (Method::B, "indirect_strength", 1.0),
+    (Method::B, "box_max_texels", 35.75),
     // C (four horizons over mip 1, the default), fitted with the bounce's light model searched
     // too (`--only`, docs/fit/fit-c.md): train FLIP 0.0424 (unfitted) -> 0.0344 (held-out
     // 0.0403, none 0.0500; eq. 2's fitted form at mip 2: 0.0477 and 0.0495). A reach of 0.85 r,
