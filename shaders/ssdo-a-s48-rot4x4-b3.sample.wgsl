@@ -35,15 +35,16 @@ struct SsdoParams {
     paper_shading: f32,
     normal_frame: f32,
     thickness: f32,
-    _pad6: u32,
+    far_side: f32,
     _pad7: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
 @group(0) @binding(1) var nd: texture_2d<f32>;
 @group(0) @binding(2) var color: texture_2d<f32>;
+@group(0) @binding(3) var albedo: texture_2d<f32>;
 // (visibility, irradiance) per pixel, row-major, for the blur passes.
-@group(0) @binding(3) var<storage, read_write> raw: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> raw: array<vec4<f32>>;
 
 // What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
 // mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must

@@ -35,15 +35,16 @@ struct SsdoParams {
     paper_shading: f32,
     normal_frame: f32,
     thickness: f32,
-    _pad6: u32,
+    far_side: f32,
     _pad7: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
 @group(0) @binding(1) var nd: texture_2d<f32>;
 @group(0) @binding(2) var color: texture_2d<f32>;
+@group(0) @binding(3) var albedo: texture_2d<f32>;
 // (visibility, irradiance) per pixel, row-major, for the blur passes.
-@group(0) @binding(3) var<storage, read_write> raw: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> raw: array<vec4<f32>>;
 
 // What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
 // mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
@@ -218,6 +219,24 @@ fn probe(q: vec3<f32>, size: vec2<f32>) -> Probe {
     return Probe(texel, nd_s, select(0u, 1u, hit));
 }
 
+// 1 / pi.
+const INV_PI: f32 = 0.31830988618;
+
+// What a blocking texel radiates towards the pixel: its direct colour where it faces the
+// pixel; where it faces away, the pixel sees its far side, which the G-buffer does not hold:
+// a blend (params.far_side) towards a thin surface's far side, lit by the sky and by the sun
+// at the opposite normal (the light model). ssdo_core::reference_a::sender_color.
+fn sender_color(px: Pixel, o: Probe) -> vec3<f32> {
+    let c = clean_color(textureLoad(color, o.texel, 0)).rgb;
+    let ns = unit_normal(o.nd.xyz);
+    let ps = view_position(vec2<f32>(o.texel) + 0.5, o.nd.w, px.size);
+    if (params.far_side == 0.0 || dot(ns, px.p - ps) >= 0.0) {
+        return c;
+    }
+    let a = clean_color(textureLoad(albedo, o.texel, 0)).rgb;
+    return mix(c, a * (params.sky_color.rgb + params.light_color.rgb * max(-dot(ns, params.light_dir.xyz), 0.0) * INV_PI), params.far_side);
+}
+
 // Marches kernel direction k (cosine weight w) from `start` in MARCH steps: the first
 // occluded step blocks it and brings its texel's colour, weighted by w.
 fn add_sample(acc: Sum, px: Pixel, k: vec4<f32>, start: f32) -> Sum {
@@ -228,7 +247,7 @@ fn add_sample(acc: Sum, px: Pixel, k: vec4<f32>, start: f32) -> Sum {
             break;
         }
         if (o.state == 1u) {
-            return Sum(acc.occluded + k.w, acc.bounce + clean_color(textureLoad(color, o.texel, 0)).rgb * k.w);
+            return Sum(acc.occluded + k.w, acc.bounce + sender_color(px, o) * k.w);
         }
     }
     return acc;

@@ -39,7 +39,7 @@ struct SsdoParams {
     paper_shading: f32,
     normal_frame: f32,
     thickness: f32,
-    _pad6: u32,
+    far_side: f32,
     _pad7: u32,
 }
 

@@ -40,7 +40,7 @@ struct SsdoParams {
     paper_shading: f32,
     normal_frame: f32,
     thickness: f32,
-    _pad6: u32,
+    far_side: f32,
     _pad7: u32,
 }
 
@@ -331,14 +331,16 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
     let w = select(vec4(g.x * g.y, f.x * g.y, g.x * f.y, f.x * f.y), vec4(0.0), sky_mu | far | partial);
     let weight = dot(w, vec4(1.0));
     let mu = dot(w, mus) / weight;
+    let full = vec2<f32>(f32(params.width), f32(params.height));
+    let here = view_position(vec2<f32>(p) + 0.5, z, full);
     // The neighbourhood's centroid and its height above the pixel's tangent plane.
     let centroid = vec3(
         dot(w, vec4(lo.a.x, lo.b.x, hi.a.x, hi.b.x)) / weight,
         dot(w, vec4(lo.a.y, lo.b.y, hi.a.y, hi.b.y)) / weight,
         -mu,
     );
-    let full = vec2<f32>(f32(params.width), f32(params.height));
-    let height = dot(n, centroid - view_position(vec2<f32>(p) + 0.5, z, full));
+    let height = dot(n, centroid - here);
+    let c_avg = avg.rgb;
     // Eq. 2 along the view ray (the paper), or along the normal (normal_frame = 1): the
     // centroid of a plane lies on it, so a tilted plane never occludes itself.
     // Uniform branches: only the frames that weigh anything are computed.
@@ -353,7 +355,7 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
     // Edge fix: the mip average straddles a silhouette (mip-2 jaggies over a
     // full-resolution edge), so its occlusion is not this pixel's.
     occ = select(occ, 0.0, abs(z - mu) / z > params.edge_threshold);
-    let s = shade(c, textureLoad(albedo0, p, 0).rgb, occ, avg.w, avg.rgb);
+    let s = shade(c, textureLoad(albedo0, p, 0).rgb, occ, avg.w, c_avg);
     return Pixel(vec4(s.color, s.visibility), vec4(s.indirect, 0.0));
 }
 

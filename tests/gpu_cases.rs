@@ -75,6 +75,42 @@ fn ssdo_c_cases_match_the_f64_reference() {
     method_cases(Family::C);
 }
 
+/// Each method's default variant with the settings it ships with (`SsdoSettings::for_method`:
+/// A's `far_side` and thickness, B's and C's fitted reach, C's normal-weighted blur), which
+/// the case rows (run at the unfitted defaults) leave out. Not vacuous: for A, the fitted far
+/// side changes the reference's bounce on the synthetic scene.
+#[test]
+fn every_default_with_its_fitted_settings_matches_the_f64_reference() {
+    use ssdo_core::{DeviceKind, Method, SsdoParams, SsdoSettings, default_variant};
+    let Some(ctx) = gpu() else { return };
+    let seed = test_seed();
+    for method in [Method::A, Method::B, Method::C] {
+        let v = default_variant(method, DeviceKind::Cpu).expect("a method");
+        let settings = SsdoSettings::for_method(method);
+        for (w, h) in [(64, 48), (45, 31)] {
+            let (g, data) = synthetic_gbuffer(&ctx, w, h, seed ^ ((w as u64) << 16 | h as u64));
+            let params = SsdoParams::new(&synthetic_frame(w, h), &settings);
+            let label = format!("{method:?} fitted");
+            let (_, want, _) = ssdo_tests::check_method_with(&ctx, &g, &data, &params, &v, &label);
+            let occluded = want.color.iter().filter(|c| c[3] < 0.999).count();
+            assert!(occluded > 0, "{v}: no occlusion in the reference");
+            if method == Method::A {
+                let near = SsdoParams::new(
+                    &synthetic_frame(w, h),
+                    &SsdoSettings {
+                        far_side: 0.0,
+                        ..settings
+                    },
+                );
+                let own = ssdo_core::references::run(&v, &data, &near)
+                    .expect("a method variant")
+                    .expect("the reference runs");
+                assert_ne!(own.indirect, want.indirect, "{v}: far_side changed nothing");
+            }
+        }
+    }
+}
+
 #[test]
 fn sat_cases_match_the_f64_reference() {
     let Some(ctx) = gpu() else { return };

@@ -9,8 +9,8 @@ use ssdo_core::SsdoParams;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_b::{HORIZON_REACH, MIN_BLOCKED};
 use ssdo_core::reference_c::{
-    FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT,
-    footprint_half_px, spatial_weights,
+    FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH,
+    UPSAMPLE_DEPTH_CUT, footprint_half_px, spatial_weights,
 };
 use ssdo_core::uniforms::UniformBlock;
 use ssdo_core::{CPass, CVariant};

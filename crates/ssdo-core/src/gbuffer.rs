@@ -541,7 +541,11 @@ pub(crate) fn tilted_plane(w: u32, h: u32, tilt_deg: f64) -> GBufferData {
             let d = proj.pixel_position(x, y, 1.0, w, h);
             let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
             let t = dot(n, p0) / dot(n, d);
-            let z = if t > 0.0 && t < proj.far as f64 { t as f32 } else { 0.0 };
+            let z = if t > 0.0 && t < proj.far as f64 {
+                t as f32
+            } else {
+                0.0
+            };
             nd.push([n[0] as f32, n[1] as f32, n[2] as f32, z]);
         }
     }

@@ -205,7 +205,13 @@ pub type Raw = [f64; 4];
 /// radiates `mix(c, f, far_side)` with `f = a (L_sky + E max(-n_s . L, 0) / pi)`, a thin
 /// surface's far side under the light model (`a` the texel's albedo). The truth's blockers
 /// are two-sided: a ray meets the side facing it.
-fn sender_color(params: &SsdoParams, data: &GBufferData, p: [f64; 3], tx: u32, ty: u32) -> [f64; 3] {
+fn sender_color(
+    params: &SsdoParams,
+    data: &GBufferData,
+    p: [f64; 3],
+    tx: u32,
+    ty: u32,
+) -> [f64; 3] {
     let l0 = &data.levels[0];
     let (w, h) = (l0.width, l0.height);
     let i = l0.index(tx, ty);
@@ -782,7 +788,11 @@ mod tests {
             let f = far(&p);
             let want = [0, 1, 2].map(|j| [1.0, 0.0, 0.0][j] * (1.0 - k as f64) + f[j] * k as f64);
             let raw = sample_pass(&p, &data, &v);
-            for (i, r) in raw.iter().enumerate().filter(|(i, _)| (*i as u32 % w) < w / 2) {
+            for (i, r) in raw
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| (*i as u32 % w) < w / 2)
+            {
                 let share = 1.0 - r[0];
                 blocked += (share > 0.0) as u32;
                 for j in 0..3 {

@@ -409,7 +409,8 @@ fn horizon_point(
         if v.edge_fix {
             let (cx, cy) = centre_pixel(tx as u32, ty as u32, v.mip, width, height);
             let zc = l0.nd[l0.index(cx, cy)][3];
-            if is_sky(zc) || (zc as f64 - t.nd[3]).abs() / zc as f64 > params.edge_threshold as f64 {
+            if is_sky(zc) || (zc as f64 - t.nd[3]).abs() / zc as f64 > params.edge_threshold as f64
+            {
                 continue;
             }
         }
@@ -420,7 +421,8 @@ fn horizon_point(
         }
         let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
         let e = (dot(n, d) / len).max(0.0) * fade;
-        let w = (if dx == 0 { 1.0 - f[0] } else { f[0] }) * (if dy == 0 { 1.0 - f[1] } else { f[1] });
+        let w =
+            (if dx == 0 { 1.0 - f[0] } else { f[0] }) * (if dy == 0 { 1.0 - f[1] } else { f[1] });
         let c = if v.color {
             [t.color[0], t.color[1], t.color[2]]
         } else {
