@@ -49,6 +49,7 @@ struct SsdoParams {
 @group(0) @binding(3) var<storage, read_write> dst_depth: array<vec4<f32>>;
 // The G-buffer's normal + depth at the mip: its depth sets the tap stride, as in the x pass.
 @group(0) @binding(4) var stride_nd: texture_2d<f32>;
+@group(0) @binding(5) var<storage, read_write> dst_normal: array<vec4<f32>>;
 
 // What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
 // mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
@@ -263,6 +264,8 @@ fn store(i: u32, a: Avg) {
     let d = directional(a.nd.xyz, params.light_dir.xyz, params.directional_power);
     dst_color[i] = select(vec4(avg_color(a).rgb, d), vec4(0.0), is_sky(a.nd.w));
     dst_depth[i] = vec4(a.pos.xy, a.nd.w, a.pos.z);
+    // The average normal, for the shading's far side of a blocker (sky: zeros).
+    dst_normal[i] = vec4(a.nd.xyz, 0.0);
 }
 
 fn load(p: vec2<u32>) -> Avg {

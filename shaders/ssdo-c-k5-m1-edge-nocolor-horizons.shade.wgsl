@@ -54,6 +54,8 @@ struct SsdoParams {
 @group(0) @binding(5) var<storage, read_write> out_color: array<vec2<u32>>;
 @group(0) @binding(6) var<storage, read_write> out_indirect: array<vec2<u32>>;
 @group(0) @binding(7) var albedo0: texture_2d<f32>;
+// Per texel: the average normal (xyz, unit or zero), for the far side of a blocker.
+@group(0) @binding(8) var<storage, read> blurred_normal: array<vec4<f32>>;
 
 // What the G-buffer's bad values become (docs/bad-values.md), for every pass that reads it;
 // mirrored by ssdo_core::gbuffer::{is_sky, unit_normal, clean_color}. The tests that must
@@ -268,6 +270,18 @@ fn tap_stride(z: f32) -> f32 {
 const FULL_COVERAGE: f32 = 0.999f;
 // ssdo_core::reference_c::UPSAMPLE_DEPTH_CUT.
 const UPSAMPLE_DEPTH_CUT: f32 = 2.0f;
+// The edge fix's ramp, as a share of edge_threshold, and its smallest width
+// (ssdo_core::reference_c::EDGE_RAMP, MIN_EDGE_RAMP).
+const EDGE_RAMP: f32 = 0.25f;
+const MIN_EDGE_RAMP: f32 = 1e-6f;
+
+// How much the edge fix keeps at relative depth disagreement `rel`: all up to
+// edge_threshold, nothing from (1 + EDGE_RAMP) times it, linearly between
+// (ssdo_core::reference_c::edge_keep).
+fn edge_keep(rel: f32) -> f32 {
+    let t = params.edge_threshold;
+    return clamp(1.0 - (rel - t) / max(t * EDGE_RAMP, MIN_EDGE_RAMP), 0.0, 1.0);
+}
 // Pixels per invocation, in a column.
 const SHADE_ROWS: u32 = 4u;
 
@@ -304,7 +318,8 @@ const MIN_BLOCKED: f32 = 1e-6f;
 // `q` with normal `n`: `rise` = the bilinear sum of its texels' elevations (texels outside the
 // blurred window, of sky, only partly covered or, with the edge fix, straddling a silhouette
 // skipped), `weight` = the sum of w e^2 and
-// `color` = the sum of w e^2 c (ssdo_core::reference_c::horizon_point).
+// `color` = the sum of w e^2 c, c the texel's colour, or a blend (params.far_side) towards its
+// far side where it faces away from the pixel (ssdo_core::reference_c::horizon_point).
 struct Point {
     rise: f32,
     weight: f32,
@@ -330,19 +345,47 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
             // at its centre pixel straddles a silhouette (ssdo_core::reference_c::centre_pixel).
             let centre = min((vec2<u32>(texel) << vec2(MIP)) + vec2((1u << MIP) / 2u), vec2(params.width, params.height) - 1u);
             let zc = textureLoad(nd0, centre, 0).w;
-            keep = keep && !is_sky(zc) && !(abs(zc - b.z) / zc > params.edge_threshold);
+            keep = keep && !is_sky(zc);
+            let share = edge_keep(abs(zc - b.z) / zc);
+            keep = keep && share > 0.0;
             if (keep) {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = max(dot(n, d) / len, 0.0) * fade;
                 let wxy = select(1.0 - f, f, o == vec2(1));
-                let w = wxy.x * wxy.y;
+                let w = share * wxy.x * wxy.y;
                 pt.rise += w * e;
                 pt.weight += w * e * e;
-                pt.color += w * e * e * params.mean_color.rgb;
+                var c = params.mean_color.rgb;
+                // A texel facing away from the pixel shows it the blocker's far side: fully once
+                // its normal turns FAR_SIDE_RAMP past edge-on, so the colour is continuous.
+                let nt = blurred_normal[i].xyz;
+                let k = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if (k > 0.0) {
+                    c = mix(c, far_side(c, nt), k);
+                }
+                pt.color += w * e * e * c;
             }
         }
     }
     return pt;
+}
+
+// 1 / pi.
+const INV_PI_C: f32 = 0.31830988618;
+// How far past edge-on a texel's normal turns before its far side counts fully
+// (ssdo_core::reference_c::FAR_SIDE_RAMP).
+const FAR_SIDE_RAMP: f32 = 0.1f;
+// Smallest irradiance factor a colour is divided by (ssdo_core::reference_c::MIN_IRRADIANCE).
+const MIN_IRRADIANCE: f32 = 1e-6f;
+
+// The far side of a thin surface of direct colour `c` and normal `n` under the light model:
+// c's albedo, c / (sky + E max(n . L, 0) / pi), under the sky and the sun at the opposite
+// normal (ssdo_core::reference_c::far_side).
+fn far_side(c: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    let l = params.light_dir.xyz;
+    let front = params.sky_color.rgb + params.light_color.rgb * max(dot(n, l), 0.0) * INV_PI_C;
+    let back = params.sky_color.rgb + params.light_color.rgb * max(-dot(n, l), 0.0) * INV_PI_C;
+    return c * back / max(front, vec3(MIN_IRRADIANCE));
 }
 
 // The four horizons of pixel `p` at view position `q`, normal `n`
@@ -423,7 +466,7 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
     let c_avg = h.rgb;
     // Edge fix: the mip average straddles a silhouette (mip-1 jaggies over a
     // full-resolution edge), so its occlusion is not this pixel's.
-    occ = select(occ, 0.0, abs(z - mu) / z > params.edge_threshold);
+    occ *= edge_keep(abs(z - mu) / z);
     let s = shade(c, textureLoad(albedo0, p, 0).rgb, occ, avg.w, c_avg);
     return Pixel(vec4(s.color, s.visibility), vec4(s.indirect, 0.0));
 }

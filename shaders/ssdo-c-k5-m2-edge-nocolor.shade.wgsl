@@ -268,6 +268,18 @@ fn tap_stride(z: f32) -> f32 {
 const FULL_COVERAGE: f32 = 0.999f;
 // ssdo_core::reference_c::UPSAMPLE_DEPTH_CUT.
 const UPSAMPLE_DEPTH_CUT: f32 = 2.0f;
+// The edge fix's ramp, as a share of edge_threshold, and its smallest width
+// (ssdo_core::reference_c::EDGE_RAMP, MIN_EDGE_RAMP).
+const EDGE_RAMP: f32 = 0.25f;
+const MIN_EDGE_RAMP: f32 = 1e-6f;
+
+// How much the edge fix keeps at relative depth disagreement `rel`: all up to
+// edge_threshold, nothing from (1 + EDGE_RAMP) times it, linearly between
+// (ssdo_core::reference_c::edge_keep).
+fn edge_keep(rel: f32) -> f32 {
+    let t = params.edge_threshold;
+    return clamp(1.0 - (rel - t) / max(t * EDGE_RAMP, MIN_EDGE_RAMP), 0.0, 1.0);
+}
 // Pixels per invocation, in a column.
 const SHADE_ROWS: u32 = 4u;
 
@@ -354,7 +366,7 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
     occ = select(0.0, occ, weight > 0.0);
     // Edge fix: the mip average straddles a silhouette (mip-2 jaggies over a
     // full-resolution edge), so its occlusion is not this pixel's.
-    occ = select(occ, 0.0, abs(z - mu) / z > params.edge_threshold);
+    occ *= edge_keep(abs(z - mu) / z);
     let s = shade(c, textureLoad(albedo0, p, 0).rgb, occ, avg.w, c_avg);
     return Pixel(vec4(s.color, s.visibility), vec4(s.indirect, 0.0));
 }

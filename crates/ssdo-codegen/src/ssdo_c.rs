@@ -9,8 +9,9 @@ use ssdo_core::SsdoParams;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_b::{HORIZON_REACH, MIN_BLOCKED};
 use ssdo_core::reference_c::{
-    FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_NORMAL_LENGTH,
-    UPSAMPLE_DEPTH_CUT, footprint_half_px, spatial_weights,
+    EDGE_RAMP, FAR_SIDE_RAMP, FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE,
+    MIN_EDGE_RAMP, MIN_IRRADIANCE, MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT, footprint_half_px,
+    spatial_weights,
 };
 use ssdo_core::uniforms::UniformBlock;
 use ssdo_core::{CPass, CVariant};
@@ -135,35 +136,55 @@ struct CContext {
     white: bool,
     horizons: bool,
     horizon_steps: u32,
+    min_irradiance: String,
+    far_side_ramp: String,
+    edge_ramp: String,
+    min_edge_ramp: String,
     horizon_reach: String,
     min_blocked: String,
 }
 
 /// The bindings of one pass: the G-buffer mip and the buffers between the passes; the
-/// shading adds the full-resolution G-buffer and the two padded output rows.
-pub fn bindings(pass: CPass) -> Bindings {
+/// shading adds the full-resolution G-buffer and the two padded output rows. With `horizons`
+/// the vertical blur also writes, and the shading reads, each texel's average normal.
+pub fn bindings(v: &CVariant, pass: CPass) -> Bindings {
     let b = Bindings::new().uniform("params", "SsdoParams");
     match pass {
         CPass::BlurH => b
             .texture("src_nd")
             .texture("src_color")
             .read_write("dst", "Avg"),
-        CPass::BlurV => b
-            .read("src", "Avg")
-            .read_write("dst_color", "vec4<f32>")
-            .read_write("dst_depth", "vec4<f32>")
-            .texture("stride_nd")
-            .note("The G-buffer's normal + depth at the mip: its depth sets the tap stride, as in the x pass."),
-        CPass::Shade => b
-            .texture("nd0")
-            .texture("color0")
-            .read("blurred_color", "vec4<f32>")
-            .read("blurred_depth", "vec4<f32>")
-            .note("Per texel: the average view-space x, y, the average depth mu and the texel's coverage.")
-            .read_write("out_color", "vec2<u32>")
-            .note("The outputs, row by row with rows of `pitch()` texels, copied into the output textures.")
-            .read_write("out_indirect", "vec2<u32>")
-            .texture("albedo0"),
+        CPass::BlurV => {
+            let b = b
+                .read("src", "Avg")
+                .read_write("dst_color", "vec4<f32>")
+                .read_write("dst_depth", "vec4<f32>")
+                .texture("stride_nd")
+                .note("The G-buffer's normal + depth at the mip: its depth sets the tap stride, as in the x pass.");
+            if v.horizons {
+                b.read_write("dst_normal", "vec4<f32>")
+            } else {
+                b
+            }
+        }
+        CPass::Shade => {
+            let b = b
+                .texture("nd0")
+                .texture("color0")
+                .read("blurred_color", "vec4<f32>")
+                .read("blurred_depth", "vec4<f32>")
+                .note("Per texel: the average view-space x, y, the average depth mu and the texel's coverage.")
+                .read_write("out_color", "vec2<u32>")
+                .note("The outputs, row by row with rows of `pitch()` texels, copied into the output textures.")
+                .read_write("out_indirect", "vec2<u32>")
+                .texture("albedo0");
+            if v.horizons {
+                b.read("blurred_normal", "vec4<f32>")
+                    .note("Per texel: the average normal (xyz, unit or zero), for the far side of a blocker.")
+            } else {
+                b
+            }
+        }
     }
 }
 
@@ -208,6 +229,10 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
         white: v.white,
         horizons: v.horizons,
         horizon_steps: HORIZON_STEPS,
+        min_irradiance: f32_literal(MIN_IRRADIANCE),
+        far_side_ramp: f32_literal(FAR_SIDE_RAMP),
+        edge_ramp: f32_literal(EDGE_RAMP),
+        min_edge_ramp: f32_literal(MIN_EDGE_RAMP),
         horizon_reach: f32_literal(HORIZON_REACH),
         min_blocked: f32_literal(MIN_BLOCKED),
     }
@@ -232,7 +257,7 @@ pub(crate) fn render(v: &CVariant) -> Result<Vec<Module>, CodegenError> {
                 pass.name(),
                 "main",
                 false,
-                bindings(pass),
+                bindings(v, pass),
             )
         })
         .collect()

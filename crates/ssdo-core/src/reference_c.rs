@@ -32,7 +32,8 @@
 //!    with the footprint half width `h = kernel / 2 * 2^m * stride` pixels, and
 //!    `occ = statvo(z, mu, r)` along the view ray blended (`normal_frame`) with
 //!    `statvo(0, -height, r)` along the normal, `height` the average position's height above the
-//!    pixel's tangent plane; cut to 0 by the edge fix where `|z - mu| / z > edge_threshold`;
+//!    pixel's tangent plane; cut to 0 by the edge fix where `|z - mu| / z > edge_threshold`
+//!    (ramped over [`EDGE_RAMP`] of it: [`edge_keep`]);
 //!    then the shading of `crate::statvo::shade`. A sky nearest
 //!    texel gives `D = 0` and `c_avg = 0`, which leave the pixel's colour as it is (no
 //!    darkening; the bleed is scaled by `c_avg`), as `occ = 0, c_avg = c` would.
@@ -351,6 +352,45 @@ fn nearest_color_d(
 /// one between, 48 blurred depths and colours per pixel.
 pub const HORIZON_STEPS: u32 = 3;
 
+/// Width of the edge fix's ramp, as a share of `edge_threshold`: a texel whose
+/// relative depth disagreement `rel` is at most the threshold counts fully, one at
+/// `(1 + EDGE_RAMP)` times it not at all, linearly between ([`edge_keep`]).
+pub const EDGE_RAMP: f64 = 0.25;
+
+/// Smallest ramp width [`edge_keep`] divides by (an `edge_threshold` of 0 keeps only texels
+/// that agree exactly).
+pub const MIN_EDGE_RAMP: f64 = 1e-6;
+
+/// How much of a texel the four horizons' edge fix keeps at relative depth disagreement
+/// `rel = |z_c - mu| / z_c`: `clamp(1 - (rel - threshold) / max(threshold EDGE_RAMP,
+/// MIN_EDGE_RAMP), 0, 1)`. Continuous, so the GPU and the f64 reference cannot round a texel
+/// to opposite sides of a hard cut.
+pub fn edge_keep(rel: f64, threshold: f64) -> f64 {
+    (1.0 - (rel - threshold) / (threshold * EDGE_RAMP).max(MIN_EDGE_RAMP)).clamp(0.0, 1.0)
+}
+
+/// How far (the sine of the angle) a texel's average normal must turn past edge-on, away
+/// from the pixel, before the pixel takes [`far_side`]'s full share of its far side: the blend
+/// grows linearly from edge-on, so the bounce is continuous where a surface turns away.
+pub const FAR_SIDE_RAMP: f64 = 0.1;
+
+/// Smallest irradiance factor `L_sky + E max(n . L, 0) / pi` (per channel) that
+/// [`far_side`] divides a colour by: a black sky on a face turned from the sun.
+pub const MIN_IRRADIANCE: f64 = 1e-6;
+
+/// The far side of a thin surface of direct colour `c` and unit (or zero) normal `n` under
+/// the light model: `c`'s albedo, `c / (L_sky + E max(n . L, 0) / pi)`, under the sky and the
+/// sun at the opposite normal, `L_sky + E max(-n . L, 0) / pi` (per channel).
+pub fn far_side(params: &SsdoParams, c: [f64; 3], n: [f64; 3]) -> [f64; 3] {
+    let l = [0, 1, 2].map(|k| params.light_dir[k] as f64);
+    let inv_pi = std::f64::consts::FRAC_1_PI;
+    let (front, back) = (dot(n, l).max(0.0) * inv_pi, (-dot(n, l)).max(0.0) * inv_pi);
+    [0, 1, 2].map(|k| {
+        let (sky, sun) = (params.sky_color[k] as f64, params.light_color[k] as f64);
+        c[k] * (sky + sun * back) / (sky + sun * front).max(MIN_IRRADIANCE)
+    })
+}
+
 /// The full-resolution pixel at the centre of mip-`mip` texel `(tx, ty)`:
 /// `t * 2^mip + 2^mip / 2`, clamped to the image.
 pub fn centre_pixel(tx: u32, ty: u32, mip: u32, width: u32, height: u32) -> (u32, u32) {
@@ -369,11 +409,15 @@ pub fn centre_pixel(tx: u32, ty: u32, mip: u32, width: u32, height: u32) -> (u32
 /// `crate::reference_b::HORIZON_REACH` radii. With the edge fix, a texel is skipped as well
 /// where its blurred depth `mu` and the full-resolution depth `z_c` at its centre pixel
 /// ([`centre_pixel`]) disagree, `|z_c - mu| / z_c > edge_threshold` (or `z_c` is sky): it
-/// straddles a silhouette, and its centroid floats between the surfaces. Returns the elevation `sum w e` over the kept
+/// straddles a silhouette, and its centroid floats between the surfaces. The cut ramps in
+/// ([`edge_keep`]), so no rounding flips a texel in or out. Returns the elevation `sum w e` over the kept
 /// texels (skipped ones rise nothing, so the output is continuous where texels turn to sky;
 /// elevations are interpolated, not positions, so a column in front of a wall is no occluder
 /// halfway between them) and the sums `sum w e^2` and `sum w e^2 c` that weigh the texels'
-/// colours.
+/// colours: `c` the texel's blurred colour or, where its average normal faces away from the
+/// pixel (`n_t . d > 0`), `mix(c, far_side(c, n_t), far_side * min(n_t . d / (|d|
+/// FAR_SIDE_RAMP), 1))` (the pixel sees the blocker's far side, which the G-buffer does not
+/// hold; [`far_side`], [`FAR_SIDE_RAMP`]).
 #[allow(clippy::too_many_arguments)]
 fn horizon_point(
     buffer: &[Avg],
@@ -406,11 +450,16 @@ fn horizon_point(
         if is_sky(t.nd[3] as f32) || t.coverage < FULL_COVERAGE {
             continue;
         }
+        let mut keep = 1.0;
         if v.edge_fix {
             let (cx, cy) = centre_pixel(tx as u32, ty as u32, v.mip, width, height);
             let zc = l0.nd[l0.index(cx, cy)][3];
-            if is_sky(zc) || (zc as f64 - t.nd[3]).abs() / zc as f64 > params.edge_threshold as f64
-            {
+            if is_sky(zc) {
+                continue;
+            }
+            let rel = (zc as f64 - t.nd[3]).abs() / zc as f64;
+            keep = edge_keep(rel, params.edge_threshold as f64);
+            if keep <= 0.0 {
                 continue;
             }
         }
@@ -421,13 +470,22 @@ fn horizon_point(
         }
         let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
         let e = (dot(n, d) / len).max(0.0) * fade;
-        let w =
-            (if dx == 0 { 1.0 - f[0] } else { f[0] }) * (if dy == 0 { 1.0 - f[1] } else { f[1] });
-        let c = if v.color {
+        let w = keep
+            * (if dx == 0 { 1.0 - f[0] } else { f[0] })
+            * (if dy == 0 { 1.0 - f[1] } else { f[1] });
+        let mut c = if v.color {
             [t.color[0], t.color[1], t.color[2]]
         } else {
             [0, 1, 2].map(|k| params.mean_color[k] as f64)
         };
+        // A texel facing away from the pixel shows it the blocker's far side: fully once its
+        // normal turns FAR_SIDE_RAMP (as a sine) past edge-on, so the colour is continuous.
+        let nt = [t.nd[0], t.nd[1], t.nd[2]];
+        let k = params.far_side as f64 * (dot(nt, d) / (len * FAR_SIDE_RAMP)).clamp(0.0, 1.0);
+        if k > 0.0 {
+            let f = far_side(params, c, nt);
+            c = [0, 1, 2].map(|j| c[j] * (1.0 - k) + f[j] * k);
+        }
         rise += w * e;
         weight += w * e * e;
         for k in 0..3 {
@@ -534,8 +592,8 @@ pub fn reference(
                 }
                 // Edge fix: the mip average straddles a silhouette (mip-m jaggies over a
                 // full-resolution edge), so its occlusion is not this pixel's.
-                if v.edge_fix && (z - mu).abs() / z > params.edge_threshold as f64 {
-                    occ = 0.0;
+                if v.edge_fix {
+                    occ *= edge_keep((z - mu).abs() / z, params.edge_threshold as f64);
                 }
             }
             let al = data.albedo[i];
@@ -668,6 +726,73 @@ mod tests {
         let pi = paper.indirect[at];
         assert!(i[0] > 2.0 * i[1] && i[1] == i[2], "{i:?}");
         assert!(i[0] / i[1] > 1.5 * pi[0] / pi[1], "{i:?} against {pi:?}");
+    }
+
+    #[test]
+    fn edge_keep_ramps_from_the_threshold_and_has_no_step() {
+        assert_eq!(edge_keep(0.0, 0.1), 1.0);
+        assert_eq!(edge_keep(0.1, 0.1), 1.0);
+        assert!((edge_keep(0.1 * (1.0 + EDGE_RAMP / 2.0), 0.1) - 0.5).abs() < 1e-12);
+        assert!(edge_keep(0.1 * (1.0 + EDGE_RAMP), 0.1) < 1e-12);
+        assert_eq!(edge_keep(1.0, 0.1), 0.0);
+        // A threshold of 0 keeps exact agreement only, and never divides by zero.
+        assert_eq!(edge_keep(0.0, 0.0), 1.0);
+        assert_eq!(edge_keep(1e-3, 0.0), 0.0);
+        // No step anywhere: neighbouring arguments give neighbouring shares.
+        for i in 0..1000 {
+            let rel = i as f64 * 2e-4;
+            let step = (edge_keep(rel + 1e-9, 0.1) - edge_keep(rel, 0.1)).abs();
+            assert!(step <= 1e-9 / (0.1 * EDGE_RAMP) + 1e-12, "a step of {step} at {rel}");
+        }
+    }
+
+    #[test]
+    fn reference_c_a_wall_seen_from_behind_bounces_its_far_side() {
+        // The red wall beside the floor, turned to face the camera and the sun but away from
+        // the floor (normal (0.6, 0, 0.8), n . L = 0.6): the floor sees its far side, lit by
+        // the sky alone. far_side = 1 scales each such texel's colour by
+        // sky / (sky + E n.L / pi), so the bounce stays red and grows darker.
+        let (w, h) = (64, 32);
+        let mut data = crate::gbuffer::floor_beside_wall(w, h);
+        let l0 = &mut data.levels[0];
+        for y in 0..h {
+            for x in w / 2..w {
+                let i = l0.index(x, y);
+                l0.nd[i] = [0.6, 0.0, 0.8, 3.7];
+            }
+        }
+        let data = data.with_reference_mips(2);
+        let v = CVariant {
+            edge_fix: false,
+            ..CVariant::default()
+        };
+        let run = |k: f32| {
+            let s = SsdoSettings {
+                far_side: k,
+                average_normal_power: 8.0,
+                ..SsdoSettings::default()
+            };
+            let p = SsdoParams::new(&synthetic_frame(w, h), &s);
+            reference(&data, &p, &v).unwrap()
+        };
+        let (own, far) = (run(0.0), run(1.0));
+        let at = (h / 2 * w + w / 2 - 2) as usize;
+        let (a, b) = (own.indirect[at], far.indirect[at]);
+        assert!(a[0] > 0.0 && b[0] < 0.9 * a[0], "{a:?} -> {b:?}");
+        assert_eq!(own.color[at][3], far.color[at][3], "the visibility changed");
+        // The far side of a surface with no normal is the surface itself, and a face turned
+        // from the sun keeps its colour on both sides.
+        let p = SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default());
+        assert_eq!(far_side(&p, [0.3, 0.2, 0.1], [0.0; 3]), [0.3, 0.2, 0.1]);
+        let l = [0, 1, 2].map(|k| p.light_dir[k] as f64);
+        let perpendicular = unit_normal([l[1] as f32, -l[0] as f32, 0.0]);
+        let f = far_side(&p, [0.3, 0.2, 0.1], perpendicular);
+        assert!(
+            f.iter()
+                .zip([0.3, 0.2, 0.1])
+                .all(|(a, b)| (a - b).abs() < 1e-6),
+            "{f:?}"
+        );
     }
 
     /// A flat, fronto-parallel wall at depth `z` with one colour.

@@ -35,7 +35,7 @@ pub struct SsdoSettings {
     /// Exponent of the normal weight of SSDO-C's averaging blur (0 = depth-aware only).
     pub average_normal_power: f32,
     /// Relative depth difference between the mip and full resolution beyond which C's edge
-    /// fix drops occlusion.
+    /// fix drops occlusion (fully from 1.25 times it, `reference_c::edge_keep`).
     pub edge_threshold: f32,
     /// B's and C's shading: 0 = the light model (the sky term scaled by StatVO's visibility,
     /// the bounce radiating the neighbourhood's colour, as A does); 1 = the paper's eq. 8-9
@@ -50,11 +50,11 @@ pub struct SsdoSettings {
     /// as occluded: screen space cannot see how thick a surface is, and a thin slat seen from
     /// the front must not block the rays that pass behind it.
     pub thickness: f32,
-    /// How much of a blocker's far side SSDO-A's marched bounce takes where the blocking
-    /// texel faces away from the pixel: the pixel then sees the blocker's other side, which
-    /// the G-buffer does not hold. 0 = the texel's own direct colour; 1 = a thin surface's far
-    /// side under the light model (its albedo under the sky and the sun at the opposite
-    /// normal); between: a blend.
+    /// How much of a blocker's far side SSDO-A's marched bounce and SSDO-C's four horizons
+    /// take where the blocking texel faces away from the pixel: the pixel then sees the
+    /// blocker's other side, which the G-buffer does not hold. 0 = the texel's own direct
+    /// colour; 1 = a thin surface's far side under the light model (its albedo under the sky
+    /// and the sun at the opposite normal); between: a blend.
     pub far_side: f32,
 }
 

@@ -77,7 +77,7 @@ pub const RANGES: &[SettingRange] = &[
         lo: 0.0,
         hi: 1.0,
         log: false,
-        methods: A,
+        methods: AC,
         why: "a blocker seen from behind radiates its own colour (0) up to a thin surface's far side (1)",
     },
     SettingRange {
@@ -275,16 +275,18 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     (Method::B, "box_max_texels", 35.75),
     // C (four horizons over mip 1, the default), fitted with the bounce's light model searched
     // too (`--only`, docs/fit/fit-c.md): train FLIP 0.0424 (unfitted) -> 0.0344 (held-out
-    // 0.0403, none 0.0500; eq. 2's fitted form at mip 2: 0.0477 and 0.0495). A reach of 0.85 r,
+    // 0.0409, none 0.0500; eq. 2's fitted form at mip 2: 0.0477 and 0.0495). A reach of 0.85 r,
     // 1.65 times the blocked share (the mean of four sin^2 misses what lies between the axes),
-    // the bounce as is, a tight depth blur that keeps to about 40 degree normals, and an edge
+    // the bounce as is, a tight depth blur that keeps to about 27 degree normals (half weight), and an edge
     // fix at 2% of the depth.
     (Method::C, "radius_scale", 0.8468),
     (Method::C, "occlusion_strength", 1.648),
     (Method::C, "indirect_strength", 1.0),
-    (Method::C, "blur_depth_sigma", 0.005482),
-    (Method::C, "average_normal_power", 2.59),
+    (Method::C, "blur_depth_sigma", 0.008297),
+    (Method::C, "average_normal_power", 5.92),
     (Method::C, "edge_threshold", 0.02),
+    // A blocker seen from behind radiates 41% of a thin surface's far side (as A's 43%).
+    (Method::C, "far_side", 0.405),
 ];
 
 /// Settings per method, as front ends hand them to the passes.

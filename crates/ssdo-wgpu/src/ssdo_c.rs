@@ -22,6 +22,8 @@ const AVG_BYTES: u64 = 48;
 const COLOR_D_BYTES: u64 = 16;
 /// Bytes of one texel of the y pass's depth output: mu, one `f32`.
 const DEPTH_BYTES: u64 = 16;
+/// Bytes per texel of the blurred normals (horizons variants).
+const NORMAL_BYTES: u64 = 16;
 /// SSDO-C compiled for one variant and bound to one G-buffer.
 pub struct SsdoC {
     variant: CVariant,
@@ -46,7 +48,7 @@ struct Bound {
     output: Output,
     /// The shading pass's colour and indirect rows, copied into `output`.
     shaded: OutputStaging,
-    _buffers: [wgpu::Buffer; 3],
+    _buffers: [wgpu::Buffer; 4],
 }
 
 impl SsdoC {
@@ -224,6 +226,11 @@ fn bind(
             let across = buffer("ssdo-c blur x", texels * AVG_BYTES);
             let color_d = buffer("ssdo-c blurred colour and D", texels * COLOR_D_BYTES);
             let depth = buffer("ssdo-c blurred depth", texels * DEPTH_BYTES);
+            // The average normals (horizons variants only; a 4-byte stub otherwise).
+            let normal = buffer(
+                "ssdo-c blurred normal",
+                if v.horizons { texels * NORMAL_BYTES } else { 4 },
+            );
             let shaded = OutputStaging::new(ctx, g.width, g.height);
             let output = Output::new(ctx, g.width, g.height);
             use wgpu::BindingResource::TextureView as Tex;
@@ -251,6 +258,14 @@ fn bind(
                         ("albedo0", Tex(&g.albedo)),
                     ]),
                 }
+                if v.horizons && pass != CPass::BlurH {
+                    let name = if pass == CPass::BlurV {
+                        "dst_normal"
+                    } else {
+                        "blurred_normal"
+                    };
+                    res.push((name, normal.as_entire_binding()));
+                }
                 pipelines[pass as usize].bind(ctx, &res)
             });
             Bound {
@@ -260,7 +275,7 @@ fn bind(
                 binds,
                 output,
                 shaded,
-                _buffers: [across, color_d, depth],
+                _buffers: [across, color_d, depth, normal],
             }
         },
     )
