@@ -274,11 +274,11 @@ const EDGE_RAMP: f32 = 0.25f;
 const MIN_EDGE_RAMP: f32 = 1e-6f;
 
 // How much the edge fix keeps at relative depth disagreement `rel`: all up to
-// edge_threshold, nothing from (1 + EDGE_RAMP) times it, linearly between
+// (1 - EDGE_RAMP) times edge_threshold, nothing from the threshold on, linearly between
 // (ssdo_core::reference_c::edge_keep).
 fn edge_keep(rel: f32) -> f32 {
     let t = params.edge_threshold;
-    return clamp(1.0 - (rel - t) / max(t * EDGE_RAMP, MIN_EDGE_RAMP), 0.0, 1.0);
+    return clamp((t - rel) / max(t * EDGE_RAMP, MIN_EDGE_RAMP), 0.0, 1.0);
 }
 // Pixels per invocation, in a column.
 const SHADE_ROWS: u32 = 4u;

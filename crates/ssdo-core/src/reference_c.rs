@@ -33,7 +33,7 @@
 //!    `occ = statvo(z, mu, r)` along the view ray blended (`normal_frame`) with
 //!    `statvo(0, -height, r)` along the normal, `height` the average position's height above the
 //!    pixel's tangent plane; cut to 0 by the edge fix where `|z - mu| / z > edge_threshold`
-//!    (ramped over [`EDGE_RAMP`] of it: [`edge_keep`]);
+//!    (ramped in over the last [`EDGE_RAMP`] of it: [`edge_keep`]);
 //!    then the shading of `crate::statvo::shade`. A sky nearest
 //!    texel gives `D = 0` and `c_avg = 0`, which leave the pixel's colour as it is (no
 //!    darkening; the bleed is scaled by `c_avg`), as `occ = 0, c_avg = c` would.
@@ -353,20 +353,19 @@ fn nearest_color_d(
 pub const HORIZON_STEPS: u32 = 3;
 
 /// Width of the edge fix's ramp, as a share of `edge_threshold`: a texel whose
-/// relative depth disagreement `rel` is at most the threshold counts fully, one at
-/// `(1 + EDGE_RAMP)` times it not at all, linearly between ([`edge_keep`]).
+/// relative depth disagreement `rel` is at most `(1 - EDGE_RAMP)` times the threshold counts
+/// fully, one at the threshold or beyond not at all, linearly between ([`edge_keep`]).
 pub const EDGE_RAMP: f64 = 0.25;
 
-/// Smallest ramp width [`edge_keep`] divides by (an `edge_threshold` of 0 keeps only texels
-/// that agree exactly).
+/// Smallest ramp width [`edge_keep`] divides by (an `edge_threshold` of 0 keeps nothing).
 pub const MIN_EDGE_RAMP: f64 = 1e-6;
 
 /// How much of a texel the four horizons' edge fix keeps at relative depth disagreement
-/// `rel = |z_c - mu| / z_c`: `clamp(1 - (rel - threshold) / max(threshold EDGE_RAMP,
+/// `rel = |z_c - mu| / z_c`: `clamp((threshold - rel) / max(threshold EDGE_RAMP,
 /// MIN_EDGE_RAMP), 0, 1)`. Continuous, so the GPU and the f64 reference cannot round a texel
-/// to opposite sides of a hard cut.
+/// to opposite sides of a hard cut; what the cut dropped (`rel > threshold`) stays dropped.
 pub fn edge_keep(rel: f64, threshold: f64) -> f64 {
-    (1.0 - (rel - threshold) / (threshold * EDGE_RAMP).max(MIN_EDGE_RAMP)).clamp(0.0, 1.0)
+    ((threshold - rel) / (threshold * EDGE_RAMP).max(MIN_EDGE_RAMP)).clamp(0.0, 1.0)
 }
 
 /// How far (the sine of the angle) a texel's average normal must turn past edge-on, away
@@ -731,12 +730,13 @@ mod tests {
     #[test]
     fn edge_keep_ramps_from_the_threshold_and_has_no_step() {
         assert_eq!(edge_keep(0.0, 0.1), 1.0);
-        assert_eq!(edge_keep(0.1, 0.1), 1.0);
-        assert!((edge_keep(0.1 * (1.0 + EDGE_RAMP / 2.0), 0.1) - 0.5).abs() < 1e-12);
-        assert!(edge_keep(0.1 * (1.0 + EDGE_RAMP), 0.1) < 1e-12);
+        assert!(edge_keep(0.1 * (1.0 - EDGE_RAMP), 0.1) > 1.0 - 1e-12);
+        assert_eq!(edge_keep(0.05, 0.1), 1.0);
+        assert!((edge_keep(0.1 * (1.0 - EDGE_RAMP / 2.0), 0.1) - 0.5).abs() < 1e-12);
+        assert!(edge_keep(0.1, 0.1) < 1e-12);
         assert_eq!(edge_keep(1.0, 0.1), 0.0);
-        // A threshold of 0 keeps exact agreement only, and never divides by zero.
-        assert_eq!(edge_keep(0.0, 0.0), 1.0);
+        // A threshold of 0 keeps nothing, and never divides by zero.
+        assert_eq!(edge_keep(0.0, 0.0), 0.0);
         assert_eq!(edge_keep(1e-3, 0.0), 0.0);
         // No step anywhere: neighbouring arguments give neighbouring shares.
         for i in 0..1000 {

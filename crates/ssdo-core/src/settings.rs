@@ -35,7 +35,7 @@ pub struct SsdoSettings {
     /// Exponent of the normal weight of SSDO-C's averaging blur (0 = depth-aware only).
     pub average_normal_power: f32,
     /// Relative depth difference between the mip and full resolution beyond which C's edge
-    /// fix drops occlusion (fully from 1.25 times it, `reference_c::edge_keep`).
+    /// fix drops occlusion (ramped in from 0.75 times it, `reference_c::edge_keep`).
     pub edge_threshold: f32,
     /// B's and C's shading: 0 = the light model (the sky term scaled by StatVO's visibility,
     /// the bounce radiating the neighbourhood's colour, as A does); 1 = the paper's eq. 8-9
