@@ -103,6 +103,28 @@ fn keys(cache: &Path) -> Vec<String> {
         .collect()
 }
 
+/// The evaluations of the sweep below: `none`, and every C variant of the space at each
+/// radius scale the one-level grid holds (its middle, and C's shipped value where that differs).
+fn c_radius_sweep_evaluations() -> usize {
+    use ssdo_core::{Method, SsdoSettings, Variant};
+    let variants = ssdo_core::space::all()
+        .iter()
+        .filter(|v| matches!(v, Variant::C(_)))
+        .count();
+    let range = ssdo_core::tuning::RANGES
+        .iter()
+        .find(|r| r.name == "radius_scale")
+        .expect("radius_scale is tunable");
+    let middle = ssdo_tune::space::grid(range, 1)[0];
+    let shipped = SsdoSettings::for_method(Method::C).radius_scale;
+    let scales = if (middle - shipped).abs() < 1e-4 {
+        1
+    } else {
+        2
+    };
+    1 + variants * scales
+}
+
 #[test]
 fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
     if !has_adapter() {
@@ -111,7 +133,8 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     let cache = d.join("cache.jsonl");
-    // none + 24 C variants x 2 radius scales: 49 measurements of one view.
+    // none + every C variant x 2 radius scales: 97 measurements of one view (2026-12-18).
+    let total = c_radius_sweep_evaluations();
     let space = [
         "--method",
         "none,c",
@@ -153,7 +176,7 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
     );
     let before = keys(&cache);
     assert!(
-        before.len() >= 8 && before.len() < 49,
+        before.len() >= 8 && before.len() < total,
         "{} lines",
         before.len()
     );
@@ -169,11 +192,14 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
     );
     let unique: BTreeSet<&String> = after.iter().collect();
     assert_eq!(unique.len(), after.len(), "a measurement was repeated");
-    assert_eq!(after.len(), 49);
+    assert_eq!(after.len(), total);
     let r = json(&json_path);
-    assert_eq!(r["measured"].as_u64().unwrap() as usize, 49 - before.len());
+    assert_eq!(
+        r["measured"].as_u64().unwrap() as usize,
+        total - before.len()
+    );
     assert_eq!(r["cached"].as_u64().unwrap() as usize, before.len());
-    assert_eq!(r["evaluations"], 49);
+    assert_eq!(r["evaluations"].as_u64().unwrap() as usize, total);
     assert_eq!(r["strategy"], "exhaustive");
     let front = r["front"].as_array().unwrap();
     assert!(!front.is_empty());
@@ -190,7 +216,7 @@ fn an_interrupted_sweep_resumes_keeping_everything_and_repeating_nothing() {
     }
     // The same command again measures nothing.
     ok(sweep(d, &cache, &space));
-    assert_eq!(keys(&cache).len(), 49);
+    assert_eq!(keys(&cache).len(), total);
 }
 
 #[test]

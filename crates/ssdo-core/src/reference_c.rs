@@ -742,7 +742,10 @@ mod tests {
         for i in 0..1000 {
             let rel = i as f64 * 2e-4;
             let step = (edge_keep(rel + 1e-9, 0.1) - edge_keep(rel, 0.1)).abs();
-            assert!(step <= 1e-9 / (0.1 * EDGE_RAMP) + 1e-12, "a step of {step} at {rel}");
+            assert!(
+                step <= 1e-9 / (0.1 * EDGE_RAMP) + 1e-12,
+                "a step of {step} at {rel}"
+            );
         }
     }
 
