@@ -268,18 +268,6 @@ fn tap_stride(z: f32) -> f32 {
 const FULL_COVERAGE: f32 = 0.999f;
 // ssdo_core::reference_c::UPSAMPLE_DEPTH_CUT.
 const UPSAMPLE_DEPTH_CUT: f32 = 2.0f;
-// The edge fix's ramp, as a share of edge_threshold, and its smallest width
-// (ssdo_core::reference_c::EDGE_RAMP, MIN_EDGE_RAMP).
-const EDGE_RAMP: f32 = 0.25f;
-const MIN_EDGE_RAMP: f32 = 1e-6f;
-
-// How much the edge fix keeps at relative depth disagreement `rel`: all up to
-// (1 - EDGE_RAMP) times edge_threshold, nothing from the threshold on, linearly between
-// (ssdo_core::reference_c::edge_keep).
-fn edge_keep(rel: f32) -> f32 {
-    let t = params.edge_threshold;
-    return clamp((t - rel) / max(t * EDGE_RAMP, MIN_EDGE_RAMP), 0.0, 1.0);
-}
 // Pixels per invocation, in a column.
 const SHADE_ROWS: u32 = 4u;
 
