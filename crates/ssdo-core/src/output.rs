@@ -91,6 +91,7 @@ impl Bounds {
         rms: 4e-4,
         outliers: 0.001,
     };
+
     /// The bounds of a method variant (`None` for a SAT variant).
     pub fn for_variant(v: &crate::Variant) -> Option<Bounds> {
         match v {

@@ -360,8 +360,8 @@ pub const EDGE_RAMP: f64 = 0.25;
 /// Smallest ramp width [`edge_keep`] divides by (an `edge_threshold` of 0 keeps nothing).
 pub const MIN_EDGE_RAMP: f64 = 1e-6;
 
-/// How much of a texel the four horizons' edge fix keeps at relative depth disagreement
-/// `rel = |z_c - mu| / z_c`: `clamp((threshold - rel) / max(threshold EDGE_RAMP,
+/// How much the edge fix keeps of a horizons texel, or of a pixel's occlusion, at relative
+/// depth disagreement `rel = |z_c - mu| / z_c`: `clamp((threshold - rel) / max(threshold EDGE_RAMP,
 /// MIN_EDGE_RAMP), 0, 1)`. Continuous, so the GPU and the f64 reference cannot round a texel
 /// to opposite sides of a hard cut; what the cut dropped (`rel > threshold`) stays dropped.
 pub fn edge_keep(rel: f64, threshold: f64) -> f64 {
@@ -409,8 +409,8 @@ pub fn centre_pixel(tx: u32, ty: u32, mip: u32, width: u32, height: u32) -> (u32
 /// where its blurred depth `mu` and the full-resolution depth `z_c` at its centre pixel
 /// ([`centre_pixel`]) disagree, `|z_c - mu| / z_c > edge_threshold` (or `z_c` is sky): it
 /// straddles a silhouette, and its centroid floats between the surfaces. The cut ramps in
-/// ([`edge_keep`]), so no rounding flips a texel in or out. Returns the elevation `sum w e` over the kept
-/// texels (skipped ones rise nothing, so the output is continuous where texels turn to sky;
+/// ([`edge_keep`]), so no rounding flips a texel in or out. Returns the elevation `sum w e`
+/// over the kept texels (skipped ones rise nothing, so the output is continuous where texels turn to sky;
 /// elevations are interpolated, not positions, so a column in front of a wall is no occluder
 /// halfway between them) and the sums `sum w e^2` and `sum w e^2 c` that weigh the texels'
 /// colours: `c` the texel's blurred colour or, where its average normal faces away from the

@@ -276,10 +276,9 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     // C (four horizons over mip 1, the default), fitted with the bounce's light model searched
     // too (`--only`, docs/fit/fit-c.md): train FLIP 0.0424 (unfitted) -> 0.0344; with the
     // edge fix ramped in since, 0.0343 (held-out 0.0411, none 0.0500; eq. 2's fitted form at
-    // mip 2: 0.0477 and 0.0495). A reach of 0.85 r,
-    // 1.65 times the blocked share (the mean of four sin^2 misses what lies between the axes),
-    // the bounce as is, a tight depth blur that keeps to about 27 degree normals (half weight), and an edge
-    // fix at 2% of the depth.
+    // mip 2: 0.0477 and 0.0495). A reach of 0.85 r, 1.65 times the blocked share (the mean of
+    // four sin^2 misses what lies between the axes), the bounce as is, a tight depth blur
+    // whose normal weight halves at about 27 degrees, and an edge fix at 2% of the depth.
     (Method::C, "radius_scale", 0.8468),
     (Method::C, "occlusion_strength", 1.648),
     (Method::C, "indirect_strength", 1.0),
