@@ -110,6 +110,16 @@ fn view_position(p: vec2<f32>, z: f32, size: vec2<f32>) -> vec3<f32> {
     return vec3(ndc.x * z / params.proj.x, ndc.y * z / params.proj.y, -z);
 }
 
+// 1 / pi.
+const INV_PI: f32 = 0.31830988618;
+
+// The light model's irradiance factor on a surface of unit (or zero) normal `n`, per channel:
+// sky + E max(n . L, 0) / pi; a surface of albedo a there has direct colour a times it
+// (ssdo_core::statvo::irradiance).
+fn irradiance(n: vec3<f32>) -> vec3<f32> {
+    return params.sky_color.rgb + params.light_color.rgb * max(dot(n, params.light_dir.xyz), 0.0) * INV_PI;
+}
+
 // Continuous pixel coordinate of a view-space point with -q.z > 0.
 fn project(q: vec3<f32>, size: vec2<f32>) -> vec2<f32> {
     let z = -q.z;
@@ -219,9 +229,6 @@ fn probe(q: vec3<f32>, size: vec2<f32>) -> Probe {
     return Probe(texel, nd_s, select(0u, 1u, hit));
 }
 
-// 1 / pi.
-const INV_PI: f32 = 0.31830988618;
-
 // What a blocking texel radiates towards the pixel: its direct colour where it faces the
 // pixel; where it faces away, the pixel sees its far side, which the G-buffer does not hold:
 // a blend (params.far_side) towards a thin surface's far side, lit by the sky and by the sun
@@ -234,7 +241,7 @@ fn sender_color(px: Pixel, o: Probe) -> vec3<f32> {
         return c;
     }
     let a = clean_color(textureLoad(albedo, o.texel, 0)).rgb;
-    return mix(c, a * (params.sky_color.rgb + params.light_color.rgb * max(-dot(ns, params.light_dir.xyz), 0.0) * INV_PI), params.far_side);
+    return mix(c, a * irradiance(-ns), params.far_side);
 }
 
 // Marches kernel direction k (cosine weight w) from `start` in MARCH steps: the first

@@ -116,6 +116,16 @@ fn view_position(p: vec2<f32>, z: f32, size: vec2<f32>) -> vec3<f32> {
     return vec3(ndc.x * z / params.proj.x, ndc.y * z / params.proj.y, -z);
 }
 
+// 1 / pi.
+const INV_PI: f32 = 0.31830988618;
+
+// The light model's irradiance factor on a surface of unit (or zero) normal `n`, per channel:
+// sky + E max(n . L, 0) / pi; a surface of albedo a there has direct colour a times it
+// (ssdo_core::statvo::irradiance).
+fn irradiance(n: vec3<f32>) -> vec3<f32> {
+    return params.sky_color.rgb + params.light_color.rgb * max(dot(n, params.light_dir.xyz), 0.0) * INV_PI;
+}
+
 // Continuous pixel coordinate of a view-space point with -q.z > 0.
 fn project(q: vec3<f32>, size: vec2<f32>) -> vec2<f32> {
     let z = -q.z;

@@ -121,6 +121,16 @@ fn view_position(p: vec2<f32>, z: f32, size: vec2<f32>) -> vec3<f32> {
     return vec3(ndc.x * z / params.proj.x, ndc.y * z / params.proj.y, -z);
 }
 
+// 1 / pi.
+const INV_PI: f32 = 0.31830988618;
+
+// The light model's irradiance factor on a surface of unit (or zero) normal `n`, per channel:
+// sky + E max(n . L, 0) / pi; a surface of albedo a there has direct colour a times it
+// (ssdo_core::statvo::irradiance).
+fn irradiance(n: vec3<f32>) -> vec3<f32> {
+    return params.sky_color.rgb + params.light_color.rgb * max(dot(n, params.light_dir.xyz), 0.0) * INV_PI;
+}
+
 // Continuous pixel coordinate of a view-space point with -q.z > 0.
 fn project(q: vec3<f32>, size: vec2<f32>) -> vec2<f32> {
     let z = -q.z;
@@ -166,9 +176,6 @@ fn hue_flip(c: vec3<f32>) -> vec3<f32> {
     let lo = min(c.x, min(c.y, c.z));
     return vec3(hi + lo) - c;
 }
-
-// 1 / pi.
-const INV_PI: f32 = 0.31830988618;
 
 struct Shaded {
     color: vec3<f32>,
@@ -370,8 +377,6 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
     return pt;
 }
 
-// 1 / pi.
-const INV_PI_C: f32 = 0.31830988618;
 // How far past edge-on a texel's normal turns before its far side counts fully
 // (ssdo_core::reference_c::FAR_SIDE_RAMP).
 const FAR_SIDE_RAMP: f32 = 0.1f;
@@ -382,10 +387,7 @@ const MIN_IRRADIANCE: f32 = 1e-6f;
 // c's albedo, c / (sky + E max(n . L, 0) / pi), under the sky and the sun at the opposite
 // normal (ssdo_core::reference_c::far_side).
 fn far_side(c: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
-    let l = params.light_dir.xyz;
-    let front = params.sky_color.rgb + params.light_color.rgb * max(dot(n, l), 0.0) * INV_PI_C;
-    let back = params.sky_color.rgb + params.light_color.rgb * max(-dot(n, l), 0.0) * INV_PI_C;
-    return c * back / max(front, vec3(MIN_IRRADIANCE));
+    return c * irradiance(-n) / max(irradiance(n), vec3(MIN_IRRADIANCE));
 }
 
 // The four horizons of pixel `p` at view position `q`, normal `n`

@@ -37,9 +37,6 @@ fn hue_flip(c: vec3<f32>) -> vec3<f32> {
     return vec3(hi + lo) - c;
 }
 
-// 1 / pi.
-const INV_PI: f32 = 0.31830988618;
-
 struct Shaded {
     color: vec3<f32>,
     visibility: f32,

@@ -224,12 +224,8 @@ fn sender_color(
         return [c[0], c[1], c[2]];
     }
     let a = clean_color(data.albedo[i]).map(|x| x as f64);
-    let light = [0, 1, 2].map(|k| params.light_dir[k] as f64);
-    let sun = (-dot(ns, light)).max(0.0) * std::f64::consts::FRAC_1_PI;
-    [0, 1, 2].map(|j| {
-        let far = a[j] * (params.sky_color[j] as f64 + params.light_color[j] as f64 * sun);
-        c[j] * (1.0 - k) + far * k
-    })
+    let e = crate::statvo::irradiance(params, ns.map(|x| -x));
+    [0, 1, 2].map(|j| c[j] * (1.0 - k) + a[j] * e[j] * k)
 }
 
 /// The sample pass over level 0 (eq. 5 and 6, before composing).

@@ -48,7 +48,7 @@ use crate::image_pass::mip_size;
 use crate::output::{MethodOutput, storable};
 use crate::settings::SsdoParams;
 use crate::ssdo_c::CVariant;
-use crate::statvo::{directional, dot, shade, statvo};
+use crate::statvo::{directional, dot, irradiance, shade, statvo};
 
 /// Spatial sigma of the blur in texels per tap of the kernel: `sigma = kernel / 4`, so the
 /// footprint's half width `kernel / 2` (the `r` of StatVO) is two sigmas and the Gaussian's
@@ -381,13 +381,8 @@ pub const MIN_IRRADIANCE: f64 = 1e-6;
 /// the light model: `c`'s albedo, `c / (L_sky + E max(n . L, 0) / pi)`, under the sky and the
 /// sun at the opposite normal, `L_sky + E max(-n . L, 0) / pi` (per channel).
 pub fn far_side(params: &SsdoParams, c: [f64; 3], n: [f64; 3]) -> [f64; 3] {
-    let l = [0, 1, 2].map(|k| params.light_dir[k] as f64);
-    let inv_pi = std::f64::consts::FRAC_1_PI;
-    let (front, back) = (dot(n, l).max(0.0) * inv_pi, (-dot(n, l)).max(0.0) * inv_pi);
-    [0, 1, 2].map(|k| {
-        let (sky, sun) = (params.sky_color[k] as f64, params.light_color[k] as f64);
-        c[k] * (sky + sun * back) / (sky + sun * front).max(MIN_IRRADIANCE)
-    })
+    let (front, back) = (irradiance(params, n), irradiance(params, n.map(|x| -x)));
+    [0, 1, 2].map(|k| c[k] * back[k] / front[k].max(MIN_IRRADIANCE))
 }
 
 /// The full-resolution pixel at the centre of mip-`mip` texel `(tx, ty)`:

@@ -25,6 +25,15 @@ pub fn psi(v: f64) -> f64 {
     }
 }
 
+/// The light model's irradiance factor on a surface of unit (or zero) normal `n`, per
+/// channel: `L_sky + E max(n . L, 0) / pi`; a surface of albedo `a` there has direct colour
+/// `a` times it. Mirrored by `templates/ssdo/common.wgsl`'s `irradiance`.
+pub fn irradiance(params: &SsdoParams, n: [f64; 3]) -> [f64; 3] {
+    let l = [0, 1, 2].map(|k| params.light_dir[k] as f64);
+    let sun = dot(n, l).max(0.0) * std::f64::consts::FRAC_1_PI;
+    [0, 1, 2].map(|k| params.sky_color[k] as f64 + params.light_color[k] as f64 * sun)
+}
+
 /// Occlusion from a volume share: a half-space (flat surface) fills 1/2 of the box.
 pub fn occlusion_from_share(v: f64) -> f64 {
     (2.0 * v - 1.0).clamp(0.0, 1.0)
