@@ -180,6 +180,19 @@ fn hue_flip(c: vec3<f32>) -> vec3<f32> {
     return vec3(hi + lo) - c;
 }
 
+// How far past edge-on a blocker's normal turns before its far side counts fully
+// (ssdo_core::statvo::FAR_SIDE_RAMP).
+const FAR_SIDE_RAMP: f32 = 0.1f;
+// Smallest irradiance factor a colour is divided by (ssdo_core::statvo::MIN_IRRADIANCE).
+const MIN_IRRADIANCE: f32 = 1e-6f;
+
+// The far side of a thin surface of direct colour `c` and normal `n` under the light model:
+// c's albedo, c / (sky + E max(n . L, 0) / pi), under the sky and the sun at the opposite
+// normal (ssdo_core::statvo::far_side).
+fn far_side(c: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    return c * irradiance(-n) / max(irradiance(n), vec3(MIN_IRRADIANCE));
+}
+
 struct Shaded {
     color: vec3<f32>,
     visibility: f32,
@@ -383,6 +396,8 @@ const HORIZON_REACH: f32 = 2.0f;         // ssdo_core::reference_b::HORIZON_REAC
 const MIN_BLOCKED: f32 = 1e-6f;             // ssdo_core::reference_b::MIN_BLOCKED
 const HORIZON_MEMBERS: f32 = 4.0f;     // ssdo_core::reference_b::HORIZON_MEMBERS
 const HORIZON_NEAR: f32 = 0.1f;           // ssdo_core::reference_b::HORIZON_NEAR
+const THICKNESS_RAMP: f32 = 0.5f;       // ssdo_core::reference_b::THICKNESS_RAMP
+const MIN_THICKNESS: f32 = 1e-9f;         // ssdo_core::reference_b::MIN_THICKNESS
 
 // What every pixel of one mip texel shares: the final layers' member counts, mean depths and
 // centroids, and the root's average colour.
@@ -468,13 +483,32 @@ fn half_boxes(p: vec2<i32>, h: i32) -> array<Box, 4> {
     );
 }
 
+// The full-resolution G-buffer (normal, depth) of the pixel a layer centroid q projects to,
+// clamped into the image (ssdo_core::reference_b::Surface::at; the caller tests for sky and
+// for q in front of the camera).
+fn surface_at(q: vec3<f32>) -> vec4<f32> {
+    let size = vec2(params.width, params.height);
+    let s = clamp(floor(project(q, vec2<f32>(size))), vec2(0.0), vec2<f32>(size - 1u));
+    return textureLoad(nd0, vec2<u32>(s), 0);
+}
+
+// How much a layer centroid at depth zc blocks where the depth buffer under it is zb, with
+// t = thickness * r (ssdo_core::reference_b::support).
+fn support(zc: f32, zb: f32, t: f32) -> f32 {
+    return select(0.0, clamp((t - abs(zb - zc)) / (THICKNESS_RAMP * t), 0.0, 1.0), t > MIN_THICKNESS);
+}
+
 // The four horizons of the pixel at view position p, normal n: each layer centroid rises
-// e = max(n . d / max(|d|, HORIZON_NEAR r), 0) * fade above the tangent plane (fade 1 within one radius, 0 at
-// HORIZON_REACH); per half the highest e is the horizon and the half's colour its layers'
-// colours weighted by e^2. rgb = the bounce colour (the halves' colours weighted by the
-// horizons' sin^2, or c_avg where nothing blocks), w = the blocked share, the mean sin^2.
+// e = max(n . d / max(|d|, HORIZON_NEAR r), 0) * fade * support above the tangent plane (fade 1
+// within one radius, 0 at HORIZON_REACH; support: the depth buffer has a surface near the
+// centroid, of normal n_t); per half the highest e is the horizon and the half's colour its
+// layers' colours weighted by e^2, each blended towards its far side where n_t faces away from
+// the pixel. rgb = the bounce colour (the halves' colours weighted by the horizons' sin^2, or
+// c_avg where nothing blocks), w = the blocked share, the mean sin^2
+// (ssdo_core::reference_b::horizon_occlusion).
 fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg: vec3<f32>) -> vec4<f32> {
     let r = params.radius;
+    let t = params.thickness * r;
     var blocked = 0.0;
     var color = vec3(0.0);
     {
@@ -482,47 +516,91 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
         var weight = 0.0;
         var c = vec3(0.0);
         if halves[0].counts[0] >= MIN_COUNT {
-            let d = halves[0].centroids[0] - p;
+            let q = halves[0].centroids[0];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[0].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[0].colors[0];
+                var cl = halves[0].colors[0];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[0].counts[1] >= MIN_COUNT {
-            let d = halves[0].centroids[1] - p;
+            let q = halves[0].centroids[1];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[0].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[0].colors[1];
+                var cl = halves[0].colors[1];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[0].counts[2] >= MIN_COUNT {
-            let d = halves[0].centroids[2] - p;
+            let q = halves[0].centroids[2];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[0].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[0].colors[2];
+                var cl = halves[0].colors[2];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[0].counts[3] >= MIN_COUNT {
-            let d = halves[0].centroids[3] - p;
+            let q = halves[0].centroids[3];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[0].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[0].colors[3];
+                var cl = halves[0].colors[3];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if weight > 0.0 {
@@ -535,47 +613,91 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
         var weight = 0.0;
         var c = vec3(0.0);
         if halves[1].counts[0] >= MIN_COUNT {
-            let d = halves[1].centroids[0] - p;
+            let q = halves[1].centroids[0];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[1].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[1].colors[0];
+                var cl = halves[1].colors[0];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[1].counts[1] >= MIN_COUNT {
-            let d = halves[1].centroids[1] - p;
+            let q = halves[1].centroids[1];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[1].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[1].colors[1];
+                var cl = halves[1].colors[1];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[1].counts[2] >= MIN_COUNT {
-            let d = halves[1].centroids[2] - p;
+            let q = halves[1].centroids[2];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[1].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[1].colors[2];
+                var cl = halves[1].colors[2];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[1].counts[3] >= MIN_COUNT {
-            let d = halves[1].centroids[3] - p;
+            let q = halves[1].centroids[3];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[1].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[1].colors[3];
+                var cl = halves[1].colors[3];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if weight > 0.0 {
@@ -588,47 +710,91 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
         var weight = 0.0;
         var c = vec3(0.0);
         if halves[2].counts[0] >= MIN_COUNT {
-            let d = halves[2].centroids[0] - p;
+            let q = halves[2].centroids[0];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[2].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[2].colors[0];
+                var cl = halves[2].colors[0];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[2].counts[1] >= MIN_COUNT {
-            let d = halves[2].centroids[1] - p;
+            let q = halves[2].centroids[1];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[2].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[2].colors[1];
+                var cl = halves[2].colors[1];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[2].counts[2] >= MIN_COUNT {
-            let d = halves[2].centroids[2] - p;
+            let q = halves[2].centroids[2];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[2].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[2].colors[2];
+                var cl = halves[2].colors[2];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[2].counts[3] >= MIN_COUNT {
-            let d = halves[2].centroids[3] - p;
+            let q = halves[2].centroids[3];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[2].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[2].colors[3];
+                var cl = halves[2].colors[3];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if weight > 0.0 {
@@ -641,47 +807,91 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
         var weight = 0.0;
         var c = vec3(0.0);
         if halves[3].counts[0] >= MIN_COUNT {
-            let d = halves[3].centroids[0] - p;
+            let q = halves[3].centroids[0];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[3].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[3].colors[0];
+                var cl = halves[3].colors[0];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[3].counts[1] >= MIN_COUNT {
-            let d = halves[3].centroids[1] - p;
+            let q = halves[3].centroids[1];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[3].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[3].colors[1];
+                var cl = halves[3].colors[1];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[3].counts[2] >= MIN_COUNT {
-            let d = halves[3].centroids[2] - p;
+            let q = halves[3].centroids[2];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[3].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[3].colors[2];
+                var cl = halves[3].colors[2];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if halves[3].counts[3] >= MIN_COUNT {
-            let d = halves[3].centroids[3] - p;
+            let q = halves[3].centroids[3];
+            let d = q - p;
             let len = length(d);
-            if len > 0.0 {
+            var under = vec4(0.0);
+            if len > 0.0 && -q.z > 0.0 {
+                under = surface_at(q);
+            }
+            if !is_sky(under.w) {
+                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * min(halves[3].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * halves[3].colors[3];
+                var cl = halves[3].colors[3];
+                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+                if f > 0.0 {
+                    cl = mix(cl, far_side(cl, nt), f);
+                }
+                c += e * e * cl;
             }
         }
         if weight > 0.0 {

@@ -170,6 +170,19 @@ fn hue_flip(c: vec3<f32>) -> vec3<f32> {
     return vec3(hi + lo) - c;
 }
 
+// How far past edge-on a blocker's normal turns before its far side counts fully
+// (ssdo_core::statvo::FAR_SIDE_RAMP).
+const FAR_SIDE_RAMP: f32 = 0.1f;
+// Smallest irradiance factor a colour is divided by (ssdo_core::statvo::MIN_IRRADIANCE).
+const MIN_IRRADIANCE: f32 = 1e-6f;
+
+// The far side of a thin surface of direct colour `c` and normal `n` under the light model:
+// c's albedo, c / (sky + E max(n . L, 0) / pi), under the sky and the sun at the opposite
+// normal (ssdo_core::statvo::far_side).
+fn far_side(c: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    return c * irradiance(-n) / max(irradiance(n), vec3(MIN_IRRADIANCE));
+}
+
 struct Shaded {
     color: vec3<f32>,
     visibility: f32,

@@ -7,9 +7,11 @@ use crate::render::{Module, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_b::{
-    HORIZON_MEMBERS, HORIZON_NEAR, HORIZON_REACH, MIN_BLOCKED, MIN_COUNT, SPLIT_MARGIN,
+    HORIZON_MEMBERS, HORIZON_NEAR, HORIZON_REACH, MIN_BLOCKED, MIN_COUNT, MIN_THICKNESS,
+    SPLIT_MARGIN, THICKNESS_RAMP,
 };
 use ssdo_core::settings::SsdoParams;
+use ssdo_core::statvo::{FAR_SIDE_RAMP, MIN_IRRADIANCE};
 use ssdo_core::uniforms::{SatParams, UniformBlock};
 use ssdo_core::{BPass, BVariant, Precision};
 
@@ -152,6 +154,10 @@ struct BContext {
     min_blocked: String,
     horizon_members: String,
     horizon_near: String,
+    thickness_ramp: String,
+    min_thickness: String,
+    min_irradiance: String,
+    far_side_ramp: String,
 }
 
 fn context(v: &BVariant, tables: u32) -> BContext {
@@ -196,6 +202,10 @@ fn context(v: &BVariant, tables: u32) -> BContext {
         min_blocked: f32_literal(MIN_BLOCKED),
         horizon_members: f32_literal(HORIZON_MEMBERS),
         horizon_near: f32_literal(HORIZON_NEAR),
+        thickness_ramp: f32_literal(THICKNESS_RAMP),
+        min_thickness: f32_literal(MIN_THICKNESS),
+        min_irradiance: f32_literal(MIN_IRRADIANCE),
+        far_side_ramp: f32_literal(FAR_SIDE_RAMP),
     }
 }
 

@@ -45,7 +45,9 @@ use crate::reference::{Rect, SatF64};
 use crate::sat::{Encoding, Precision};
 use crate::settings::SsdoParams;
 use crate::ssdo_b::BVariant;
-use crate::statvo::{directional, occlusion_from_share, psi, shade, volume_share};
+use crate::statvo::{
+    FAR_SIDE_RAMP, directional, far_side, occlusion_from_share, psi, shade, volume_share,
+};
 
 /// A texel counts as in front of its layer's mean only when it is nearer by this fraction of
 /// the radius: on a plane the mean equals the centre depth up to rounding, and a split decided
@@ -72,6 +74,16 @@ pub const HORIZON_MEMBERS: f64 = 4.0;
 /// centroid lies on the pixel, where the tables' rounding alone would tilt it by any angle
 /// (a plane far from the camera lost up to 18% of its visibility to it).
 pub const HORIZON_NEAR: f64 = 0.1;
+
+/// A layer centroid blocks in full only within `(1 - THICKNESS_RAMP) * thickness` radii of the
+/// depth buffer where it projects (in front or behind), and not at all past `thickness` radii:
+/// the blend is continuous in the sums. A centroid floating far in front of what the camera
+/// sees there averages surfaces that lie apart (a rod and the wall behind it), and one far
+/// behind it is hidden by something nearer: neither is a blocker the pixel sees.
+pub const THICKNESS_RAMP: f64 = 0.5;
+
+/// A `thickness` of at most this (in world units) lets no layer centroid block.
+pub const MIN_THICKNESS: f64 = 1e-9;
 
 /// Below this blocked share (of the four horizons' `sin^2`, summed) the bounce keeps the
 /// box's average colour instead of the horizon layers' (nothing blocks, so its weight is ~0).
@@ -392,22 +404,63 @@ pub fn half_rects(r: Rect, x: u32, y: u32) -> [Rect; 4] {
     ]
 }
 
+/// The full-resolution G-buffer where the four-horizon shade pass reads it: the depth and
+/// normal of the pixel a layer centroid projects to.
+pub struct Surface<'a> {
+    /// Level 0 of the G-buffer.
+    pub level: &'a GBufferLevel,
+    /// The frame's projection.
+    pub proj: crate::Projection,
+}
+
+impl Surface<'_> {
+    /// Depth and unit normal of the pixel that view-space point `q` projects to (clamped into
+    /// the image); `None` where that pixel is sky or `q` is not in front of the camera.
+    pub fn at(&self, q: [f64; 3]) -> Option<(f64, [f64; 3])> {
+        let (w, h) = (self.level.width, self.level.height);
+        let s = self.proj.project(q, w, h)?;
+        let x = s[0].floor().clamp(0.0, (w - 1) as f64) as u32;
+        let y = s[1].floor().clamp(0.0, (h - 1) as f64) as u32;
+        let nd = self.level.nd[self.level.index(x, y)];
+        if is_sky(nd[3]) {
+            return None;
+        }
+        let n = unit_normal([nd[0], nd[1], nd[2]]);
+        Some((nd[3] as f64, n))
+    }
+}
+
+/// How much a layer centroid at depth `zc` blocks where the depth buffer under it is `zb`:
+/// 1 within `(1 - THICKNESS_RAMP) t`, 0 past `t = thickness * r` ([`THICKNESS_RAMP`]).
+pub fn support(zc: f64, zb: f64, t: f64) -> f64 {
+    if t <= MIN_THICKNESS {
+        return 0.0;
+    }
+    ((t - (zb - zc).abs()) / (THICKNESS_RAMP * t)).clamp(0.0, 1.0)
+}
+
 /// The four-horizon occlusion of the pixel at view position `p` with normal `n`, from the
 /// final layers' sums over each half of its box. Each layer centroid at `d` from the pixel
-/// rises `e = max(n . d / max(|d|, HORIZON_NEAR r), 0) * fade` above the tangent plane (`fade` 1 within one radius,
-/// 0 at [`HORIZON_REACH`]); per half, the highest `e` is the horizon `sin` and the half's
-/// colour is its layers' colours weighted by `e^2`. The blocked share is the mean of the four
-/// horizons' `sin^2` (the cosine-weighted share of directions below a horizon), the bounce
-/// colour the halves' colours weighted by it (`c_avg` where nothing blocks). Maxima and
-/// weights, not a choice of one layer, so the result is continuous in the sums.
+/// rises `e = max(n . d / max(|d|, HORIZON_NEAR r), 0) * fade * support` above the tangent
+/// plane (`fade` 1 within one radius, 0 at [`HORIZON_REACH`]; `support` whether the depth
+/// buffer has a surface near the centroid, [`support`], with that surface's normal `n_t`);
+/// per half, the highest `e` is the horizon `sin` and the half's colour is its layers' colours
+/// weighted by `e^2`, each blended towards its far side where `n_t` faces away from the pixel
+/// (`far_side * min(n_t . d / (|d| FAR_SIDE_RAMP), 1)`, as SSDO-C's texels). The blocked share
+/// is the mean of the four horizons' `sin^2` (the cosine-weighted share of directions below a
+/// horizon), the bounce colour the halves' colours weighted by it (`c_avg` where nothing
+/// blocks). Maxima and weights, not a choice of one layer, so the result is continuous in the
+/// sums (but for the depth buffer's pixel steps under a moving centroid).
 pub fn horizon_occlusion(
     params: &SsdoParams,
+    surface: &Surface,
     p: [f64; 3],
     n: [f64; 3],
     c_avg: [f64; 3],
     halves: &[Vec<Sums>; 4],
 ) -> (f64, [f64; 3]) {
     let r = params.radius as f64;
+    let t = params.thickness as f64 * r;
     let (mut blocked, mut color) = (0.0, [0.0f64; 3]);
     for leaves in halves {
         let (mut best, mut weight, mut c) = (0.0f64, 0.0f64, [0.0f64; 3]);
@@ -416,19 +469,31 @@ pub fn horizon_occlusion(
             if m < MIN_COUNT {
                 continue;
             }
-            let d = [s.nd[0] / m - p[0], s.nd[1] / m - p[1], -s.nd[3] / m - p[2]];
+            let q = [s.nd[0] / m, s.nd[1] / m, -s.nd[3] / m];
+            let d = [0, 1, 2].map(|j| q[j] - p[j]);
             let len = crate::statvo::dot(d, d).sqrt();
             if len <= 0.0 {
                 continue;
             }
+            let Some((zb, nt)) = surface.at(q) else {
+                continue;
+            };
             let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
             let e = (crate::statvo::dot(n, d) / len.max(HORIZON_NEAR * r)).max(0.0)
                 * fade
+                * support(-q[2], zb, t)
                 * (m / HORIZON_MEMBERS).min(1.0);
             best = best.max(e);
             weight += e * e;
-            for (c, &x) in c.iter_mut().zip(&s.color) {
-                *c += e * e * x / m;
+            let mut cl = [0, 1, 2].map(|j| s.color[j] / m);
+            let k = params.far_side as f64
+                * (crate::statvo::dot(nt, d) / (len * FAR_SIDE_RAMP)).clamp(0.0, 1.0);
+            if k > 0.0 {
+                let f = far_side(params, cl, nt);
+                cl = [0, 1, 2].map(|j| cl[j] + (f[j] - cl[j]) * k);
+            }
+            for (c, &x) in c.iter_mut().zip(&cl) {
+                *c += e * e * x;
             }
         }
         if weight > 0.0 {
@@ -450,6 +515,7 @@ pub fn horizon_occlusion(
 /// eq. 2's; `None` when the box has no members.
 pub fn shade_horizons(
     params: &SsdoParams,
+    surface: &Surface,
     p: [f64; 3],
     n: [f64; 3],
     c: [f64; 3],
@@ -462,7 +528,7 @@ pub fn shade_horizons(
         return None;
     }
     let c_avg = [0, 1, 2].map(|j| root.color[j] / count);
-    let (occ, c_blocker) = horizon_occlusion(params, p, n, c_avg, halves);
+    let (occ, c_blocker) = horizon_occlusion(params, surface, p, n, c_avg, halves);
     let light = [0, 1, 2].map(|j| params.light_dir[j] as f64);
     let d = directional(n, light, params.directional_power as f64);
     Some(shade(params, c, a, occ, d, c_blocker))
@@ -510,6 +576,10 @@ pub fn reference(
     }
     let encoding = (v.sat.precision == Precision::FixedU32).then(|| v.table_encoding(params));
     let layers = Layers::build(level, params, v.layers, v.mip, l0, encoding);
+    let surface = Surface {
+        level: l0,
+        proj: crate::reference_a::projection(params),
+    };
     let mut out = MethodOutput {
         width: w,
         height: h,
@@ -559,7 +629,7 @@ pub fn reference(
                                 .map(|s| without_colour(v, params, s))
                                 .collect::<Vec<_>>()
                         });
-                        shade_horizons(params, p, n, c3, a, &root, &halves)
+                        shade_horizons(params, &surface, p, n, c3, a, &root, &halves)
                     } else {
                         shade_layers(params, z, p, n, c3, a, &root, &layers.leaf_sums(r))
                     }
@@ -769,6 +839,84 @@ mod tests {
         assert!(c[3] < 0.95 && horizons.color[far][3] > c[3], "{c:?}");
         assert!(i[0] > 0.0 && i[1] == 0.0 && i[2] == 0.0, "{i:?}");
         assert!(paper.indirect[at][1] > 0.0, "{:?}", paper.indirect[at]);
+    }
+
+    /// One layer of 10 texels in the left half whose centroid lies half a radius to the right
+    /// of a pixel at depth 2 facing +x (so it rises at 90 degrees), with a depth buffer of
+    /// normal `nt` at depth `zb` everywhere: `(blocked share, bounce colour)`.
+    fn one_blocker(thickness: f32, far_side: f32, zb: f32, nt: [f32; 3]) -> (f64, [f64; 3]) {
+        let (w, h) = (32, 16);
+        let s = SsdoSettings {
+            thickness,
+            far_side,
+            ..SsdoSettings::default()
+        };
+        let p = SsdoParams::new(&synthetic_frame(w, h), &s);
+        let level = GBufferLevel {
+            width: w,
+            height: h,
+            nd: vec![[nt[0], nt[1], nt[2], zb]; (w * h) as usize],
+            color: vec![[0.5, 0.5, 0.5, 1.0]; (w * h) as usize],
+        };
+        let surface = Surface {
+            level: &level,
+            proj: crate::reference_a::projection(&p),
+        };
+        let r = p.radius as f64;
+        let (m, q) = (10.0, [0.5 * r, 0.0, -2.0]);
+        let layer = Sums {
+            nd: [q[0] * m, q[1] * m, 0.0, -q[2] * m],
+            color: [0.6 * m, 0.3 * m, 0.1 * m, m],
+        };
+        let halves = [vec![layer], Vec::new(), Vec::new(), Vec::new()];
+        horizon_occlusion(
+            &p,
+            &surface,
+            [0.0, 0.0, -2.0],
+            [1.0, 0.0, 0.0],
+            [0.0; 3],
+            &halves,
+        )
+    }
+
+    #[test]
+    fn a_centroid_blocks_only_near_the_depth_buffer_under_it() {
+        let r = params(32, 16).radius as f64;
+        // On the surface the camera sees there: the full horizon, a quarter of the hemisphere.
+        let (on, _) = one_blocker(0.5, 0.0, 2.0, [0.0, 0.0, 1.0]);
+        assert!((on - 0.25).abs() < 1e-9, "{on}");
+        // Floating 2 r in front of the depth buffer (a rod's and a wall's texels averaged) or
+        // hidden 2 r behind it: no blocker at all.
+        for zb in [2.0 + 2.0 * r, 2.0 - 2.0 * r] {
+            let (off, c) = one_blocker(0.5, 0.0, zb as f32, [0.0, 0.0, 1.0]);
+            assert_eq!((off, c), (0.0, [0.0; 3]), "depth buffer at {zb}");
+        }
+        // 0.375 r away with a thickness of 0.5 r: half way down the ramp, half the horizon's
+        // sine, a quarter of its share.
+        let (half, _) = one_blocker(0.5, 0.0, (2.0 + 0.375 * r) as f32, [0.0, 0.0, 1.0]);
+        assert!((half - 0.25 * 0.25).abs() < 1e-6, "{half}");
+        // No thickness: nothing blocks (and no division by zero).
+        assert_eq!(one_blocker(0.0, 0.0, 2.0, [0.0, 0.0, 1.0]).0, 0.0);
+    }
+
+    #[test]
+    fn a_blocker_facing_away_bounces_its_far_side() {
+        let p = params(32, 16);
+        let own = [0.6, 0.3, 0.1];
+        // Facing the pixel (-x): its own colour, whatever far_side is.
+        let (_, c) = one_blocker(0.5, 1.0, 2.0, [-1.0, 0.0, 0.0]);
+        assert!((0..3).all(|k| (c[k] - own[k]).abs() < 1e-9), "{c:?}");
+        // Facing away (+x): the far side, or half way to it.
+        let far = far_side(&p, own, [1.0, 0.0, 0.0]);
+        assert!((0..3).any(|k| (far[k] - own[k]).abs() > 1e-3), "{far:?}");
+        for k_far in [1.0, 0.5] {
+            let (_, c) = one_blocker(0.5, k_far as f32, 2.0, [1.0, 0.0, 0.0]);
+            let want = [0, 1, 2].map(|k| own[k] + (far[k] - own[k]) * k_far);
+            assert!(
+                (0..3).all(|k| (c[k] - want[k]).abs() < 1e-6),
+                "{k_far}: {c:?} {want:?}"
+            );
+        }
     }
 
     #[test]

@@ -48,7 +48,7 @@ use crate::image_pass::mip_size;
 use crate::output::{MethodOutput, storable};
 use crate::settings::SsdoParams;
 use crate::ssdo_c::CVariant;
-use crate::statvo::{directional, dot, irradiance, shade, statvo};
+use crate::statvo::{FAR_SIDE_RAMP, directional, dot, far_side, shade, statvo};
 
 /// Spatial sigma of the blur in texels per tap of the kernel: `sigma = kernel / 4`, so the
 /// footprint's half width `kernel / 2` (the `r` of StatVO) is two sigmas and the Gaussian's
@@ -366,23 +366,6 @@ pub const MIN_EDGE_RAMP: f64 = 1e-6;
 /// to opposite sides of a hard cut; what the cut dropped (`rel > threshold`) stays dropped.
 pub fn edge_keep(rel: f64, threshold: f64) -> f64 {
     ((threshold - rel) / (threshold * EDGE_RAMP).max(MIN_EDGE_RAMP)).clamp(0.0, 1.0)
-}
-
-/// How far (the sine of the angle) a texel's average normal must turn past edge-on, away
-/// from the pixel, before the pixel takes [`far_side`]'s full share of its far side: the blend
-/// grows linearly from edge-on, so the bounce is continuous where a surface turns away.
-pub const FAR_SIDE_RAMP: f64 = 0.1;
-
-/// Smallest irradiance factor `L_sky + E max(n . L, 0) / pi` (per channel) that
-/// [`far_side`] divides a colour by: a black sky on a face turned from the sun.
-pub const MIN_IRRADIANCE: f64 = 1e-6;
-
-/// The far side of a thin surface of direct colour `c` and unit (or zero) normal `n` under
-/// the light model: `c`'s albedo, `c / (L_sky + E max(n . L, 0) / pi)`, under the sky and the
-/// sun at the opposite normal, `L_sky + E max(-n . L, 0) / pi` (per channel).
-pub fn far_side(params: &SsdoParams, c: [f64; 3], n: [f64; 3]) -> [f64; 3] {
-    let (front, back) = (irradiance(params, n), irradiance(params, n.map(|x| -x)));
-    [0, 1, 2].map(|k| c[k] * back[k] / front[k].max(MIN_IRRADIANCE))
 }
 
 /// The full-resolution pixel at the centre of mip-`mip` texel `(tx, ty)`:

@@ -48,13 +48,16 @@ pub struct SsdoSettings {
     pub normal_frame: f32,
     /// How far behind the depth buffer, as a fraction of the radius, an A sample still counts
     /// as occluded: screen space cannot see how thick a surface is, and a thin slat seen from
-    /// the front must not block the rays that pass behind it.
+    /// the front must not block the rays that pass behind it. SSDO-B's four horizons: how far
+    /// from the depth buffer where it projects (in front or behind) a layer centroid still
+    /// blocks (`ssdo_core::reference_b::support`): a centroid floating far in front of what the
+    /// camera sees averages surfaces that lie apart.
     pub thickness: f32,
-    /// How much of a blocker's far side SSDO-A's marched bounce and SSDO-C's four horizons
-    /// take where the blocking texel faces away from the pixel: the pixel then sees the
-    /// blocker's other side, which the G-buffer does not hold. 0 = the texel's own direct
-    /// colour; 1 = a thin surface's far side under the light model (its albedo under the sky
-    /// and the sun at the opposite normal); between: a blend.
+    /// How much of a blocker's far side SSDO-A's marched bounce and the four horizons of
+    /// SSDO-B and SSDO-C take where the blocker faces away from the pixel: the pixel then sees
+    /// the blocker's other side, which the G-buffer does not hold. 0 = the blocker's own
+    /// direct colour; 1 = a thin surface's far side under the light model (its albedo under
+    /// the sky and the sun at the opposite normal); between: a blend.
     pub far_side: f32,
 }
 

@@ -34,6 +34,24 @@ pub fn irradiance(params: &SsdoParams, n: [f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|k| params.sky_color[k] as f64 + params.light_color[k] as f64 * sun)
 }
 
+/// How far (the sine of the angle) a blocker's normal must turn past edge-on, away from the
+/// pixel, before the pixel takes [`far_side`]'s full share of its far side (the horizons of
+/// SSDO-B and SSDO-C): the blend grows linearly from edge-on, so the bounce is continuous
+/// where a surface turns away.
+pub const FAR_SIDE_RAMP: f64 = 0.1;
+
+/// Smallest irradiance factor `L_sky + E max(n . L, 0) / pi` (per channel) that
+/// [`far_side`] divides a colour by: a black sky on a face turned from the sun.
+pub const MIN_IRRADIANCE: f64 = 1e-6;
+
+/// The far side of a thin surface of direct colour `c` and unit (or zero) normal `n` under
+/// the light model: `c`'s albedo, `c / (L_sky + E max(n . L, 0) / pi)`, under the sky and the
+/// sun at the opposite normal, `L_sky + E max(-n . L, 0) / pi` (per channel).
+pub fn far_side(params: &SsdoParams, c: [f64; 3], n: [f64; 3]) -> [f64; 3] {
+    let (front, back) = (irradiance(params, n), irradiance(params, n.map(|x| -x)));
+    [0, 1, 2].map(|k| c[k] * back[k] / front[k].max(MIN_IRRADIANCE))
+}
+
 /// Occlusion from a volume share: a half-space (flat surface) fills 1/2 of the box.
 pub fn occlusion_from_share(v: f64) -> f64 {
     (2.0 * v - 1.0).clamp(0.0, 1.0)

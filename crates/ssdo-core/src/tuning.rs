@@ -28,6 +28,7 @@ const C: &[Method] = &[Method::C];
 const AB_C: &[Method] = &[Method::A, Method::B, Method::C];
 const BC: &[Method] = &[Method::B, Method::C];
 const AC: &[Method] = &[Method::A, Method::C];
+const AB: &[Method] = &[Method::A, Method::B];
 
 /// Every tunable setting. `radius` itself is not here: it belongs to the scene (the truth uses
 /// it too); a method's reach is tuned through `radius_scale`.
@@ -69,7 +70,7 @@ pub const RANGES: &[SettingRange] = &[
         lo: 0.05,
         hi: 1.0,
         log: true,
-        methods: A,
+        methods: AB,
         why: "a twentieth of the radius (a slat) up to all of it (the paper's test)",
     },
     SettingRange {
@@ -77,7 +78,7 @@ pub const RANGES: &[SettingRange] = &[
         lo: 0.0,
         hi: 1.0,
         log: false,
-        methods: AC,
+        methods: AB_C,
         why: "a blocker seen from behind radiates its own colour (0) up to a thin surface's far side (1)",
     },
     SettingRange {
@@ -273,6 +274,8 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     (Method::B, "occlusion_strength", 1.0),
     (Method::B, "indirect_strength", 1.0),
     (Method::B, "box_max_texels", 35.75),
+    (Method::B, "thickness", 0.5),
+    (Method::B, "far_side", 0.4),
     // C (four horizons over mip 1, the default), fitted with the bounce's light model searched
     // too (`--only`, docs/fit/fit-c.md): train FLIP 0.0424 (unfitted) -> 0.0344; with the
     // edge fix ramped in since, 0.0343 (held-out 0.0411, none 0.0500; eq. 2's fitted form at
