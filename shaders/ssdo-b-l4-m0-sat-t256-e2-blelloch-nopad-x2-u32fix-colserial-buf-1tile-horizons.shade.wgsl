@@ -519,14 +519,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[0].centroids[0];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[0].colors[0];
@@ -541,14 +543,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[0].centroids[1];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[0].colors[1];
@@ -563,14 +567,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[0].centroids[2];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[0].colors[2];
@@ -585,14 +591,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[0].centroids[3];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[0].colors[3];
@@ -616,14 +624,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[1].centroids[0];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[1].colors[0];
@@ -638,14 +648,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[1].centroids[1];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[1].colors[1];
@@ -660,14 +672,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[1].centroids[2];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[1].colors[2];
@@ -682,14 +696,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[1].centroids[3];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[1].colors[3];
@@ -713,14 +729,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[2].centroids[0];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[2].colors[0];
@@ -735,14 +753,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[2].centroids[1];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[2].colors[1];
@@ -757,14 +777,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[2].centroids[2];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[2].colors[2];
@@ -779,14 +801,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[2].centroids[3];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[2].colors[3];
@@ -810,14 +834,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[3].centroids[0];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[3].colors[0];
@@ -832,14 +858,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[3].centroids[1];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[3].colors[1];
@@ -854,14 +882,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[3].centroids[2];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[3].colors[2];
@@ -876,14 +906,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[3].centroids[3];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[3].colors[3];

@@ -522,14 +522,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[0].centroids[0];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[0].colors[0];
@@ -544,14 +546,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[0].centroids[1];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[0].colors[1];
@@ -566,14 +570,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[0].centroids[2];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[0].colors[2];
@@ -588,14 +594,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[0].centroids[3];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[0].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[0].colors[3];
@@ -619,14 +627,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[1].centroids[0];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[1].colors[0];
@@ -641,14 +651,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[1].centroids[1];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[1].colors[1];
@@ -663,14 +675,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[1].centroids[2];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[1].colors[2];
@@ -685,14 +699,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[1].centroids[3];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[1].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[1].colors[3];
@@ -716,14 +732,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[2].centroids[0];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[2].colors[0];
@@ -738,14 +756,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[2].centroids[1];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[2].colors[1];
@@ -760,14 +780,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[2].centroids[2];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[2].colors[2];
@@ -782,14 +804,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[2].centroids[3];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[2].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[2].colors[3];
@@ -813,14 +837,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[3].centroids[0];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[3].colors[0];
@@ -835,14 +861,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[3].centroids[1];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[3].colors[1];
@@ -857,14 +885,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[3].centroids[2];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[3].colors[2];
@@ -879,14 +909,16 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
             let q = halves[3].centroids[3];
             let d = q - p;
             let len = length(d);
+            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
+            // others skip the G-buffer load.
             var under = vec4(0.0);
-            if len > 0.0 && -q.z > 0.0 {
+            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
                 let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / max(len, HORIZON_NEAR * r), 0.0) * fade * support(-q.z, under.w, t) * min(halves[3].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
                 var cl = halves[3].colors[3];

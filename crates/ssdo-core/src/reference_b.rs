@@ -472,7 +472,9 @@ pub fn horizon_occlusion(
             let q = [s.nd[0] / m, s.nd[1] / m, -s.nd[3] / m];
             let d = [0, 1, 2].map(|j| q[j] - p[j]);
             let len = crate::statvo::dot(d, d).sqrt();
-            if len <= 0.0 {
+            // Only a centroid within reach and above the tangent plane can rise (the shader
+            // skips the others' G-buffer load).
+            if len <= 0.0 || len >= HORIZON_REACH * r || crate::statvo::dot(n, d) <= 0.0 {
                 continue;
             }
             let Some((zb, nt)) = surface.at(q) else {

@@ -68,10 +68,10 @@ pub const RANGES: &[SettingRange] = &[
     SettingRange {
         name: "thickness",
         lo: 0.05,
-        hi: 1.0,
+        hi: 4.0,
         log: true,
         methods: AB,
-        why: "a twentieth of the radius (a slat) up to all of it (the paper's test)",
+        why: "a twentieth of the radius (a slat) up to four radii: A's paper test is one; B's centroids lie within two of the pixel",
     },
     SettingRange {
         name: "far_side",
@@ -267,15 +267,19 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     (Method::A, "blur_depth_sigma", 0.3972),
     (Method::A, "blur_normal_power", 6.0),
     // B (four horizons at mip 0, the default), fitted with the light model held (`--only`),
-    // trellis among the training scenes (docs/fit/fit-b.md): train FLIP 0.0445 (unfitted) ->
-    // 0.0365 (held-out 0.0387, none 0.0500; the same form at mip 1: 0.0410 and 0.0452). A reach
-    // of 0.66 r capped at 36 pixels, the blocked share and the bounce as they are.
-    (Method::B, "radius_scale", 0.6598),
-    (Method::B, "occlusion_strength", 1.0),
-    (Method::B, "indirect_strength", 1.0),
-    (Method::B, "box_max_texels", 35.75),
-    (Method::B, "thickness", 0.5),
-    (Method::B, "far_side", 0.4),
+    // trellis among the training scenes (docs/fit/fit-b.md, `--rounds 4`): train FLIP 0.0404
+    // (unfitted) -> 0.0354 (held-out 0.0400, none 0.0500; the form before centroid support and
+    // far side, fitted: 0.0365 and 0.0387). A reach of 0.77 r capped at 35 pixels, 0.9 of the
+    // blocked share, 1.1 of the bounce.
+    (Method::B, "radius_scale", 0.7749),
+    (Method::B, "occlusion_strength", 0.9),
+    (Method::B, "indirect_strength", 1.096),
+    (Method::B, "box_max_texels", 34.97),
+    // A layer centroid blocks in full within 0.66 r of the depth buffer under it, not past
+    // 1.3 r: a rod's and a wall's texels averaged float further than that.
+    (Method::B, "thickness", 1.324),
+    // A blocker seen from behind radiates 31% of a thin surface's far side (A 43%, C 41%).
+    (Method::B, "far_side", 0.312),
     // C (four horizons over mip 1, the default), fitted with the bounce's light model searched
     // too (`--only`, docs/fit/fit-c.md): train FLIP 0.0424 (unfitted) -> 0.0344; with the
     // edge fix ramped in since, 0.0343 (held-out 0.0411, none 0.0500; eq. 2's fitted form at
