@@ -515,6 +515,7 @@ pub fn horizon_occlusion(
 
 /// One pixel's shading with the four-horizon occlusion ([`horizon_occlusion`]) in place of
 /// eq. 2's; `None` when the box has no members.
+#[allow(clippy::too_many_arguments)]
 pub fn shade_horizons(
     params: &SsdoParams,
     surface: &Surface,
