@@ -10,10 +10,10 @@
 // layer's centroid above the tangent plane), per params.normal_frame. Eq. 7-9 run once per
 // pixel with the root's average colour and the pixel's own normal. With `horizons`, eq. 2 gives
 // way to four horizons (ssdo_core::reference_b::horizon_occlusion): the box's four halves each
-// give the highest layer centroid's elevation, and the bounce takes that layer's colour. Only
-// the texels of the
-// tables' window (mip_region(0)) are shaded: the host clears the rest of the output to the sky
-// colour.
+// give the highest layer centroid's elevation (as far as the depth buffer under the centroid
+// lies near it), and the bounce takes that layer's colour (its far side where the normal under
+// it faces away). Only the texels of the tables' window (mip_region(0)) are shaded: the host
+// clears the rest of the output to the sky colour.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 struct SsdoParams {

@@ -25,7 +25,10 @@
 //!    (the tables hold positions, not normals).
 //!    With `horizons` (the default), eq. 2 gives way to [`horizon_occlusion`]: the final
 //!    layers' sums over the box's four halves ([`half_rects`]) give four horizons, and the
-//!    bounce takes the rising layers' colours instead of the root's average.
+//!    bounce takes the rising layers' colours instead of the root's average. A centroid counts
+//!    only as far as the full-resolution depth buffer where it projects lies near it
+//!    ([`support`], `thickness`), and the normal there turns a blocker seen from behind to its
+//!    far side (`far_side`).
 //!
 //! Layers are nodes of a binary tree in heap order: the root is 0, the children of node `i`
 //! are `2i + 1` (first) and `2i + 2` (second). Table 0 is the root's; table `t >= 1` is the
