@@ -193,6 +193,14 @@ fn far_side(c: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return c * irradiance(-n) / max(irradiance(n), vec3(MIN_IRRADIANCE));
 }
 
+// The colour a blocker of direct colour `c` and normal `nt` shows a pixel it lies at offset `d`
+// (length `len` > 0) from: c where it faces the pixel, blended towards its far side where it
+// faces away (ssdo_core::statvo::seen_color).
+fn seen_color(c: vec3<f32>, nt: vec3<f32>, d: vec3<f32>, len: f32) -> vec3<f32> {
+    let k = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+    return select(c, mix(c, far_side(c, nt), k), k > 0.0);
+}
+
 struct Shaded {
     color: vec3<f32>,
     visibility: f32,
@@ -529,17 +537,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[0].colors[0];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[0].colors[0], unit_normal(under.xyz), d, len);
             }
         }
         if halves[0].counts[1] >= MIN_COUNT {
@@ -553,17 +555,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[0].colors[1];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[0].colors[1], unit_normal(under.xyz), d, len);
             }
         }
         if halves[0].counts[2] >= MIN_COUNT {
@@ -577,17 +573,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[0].colors[2];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[0].colors[2], unit_normal(under.xyz), d, len);
             }
         }
         if halves[0].counts[3] >= MIN_COUNT {
@@ -601,17 +591,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[0].colors[3];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[0].colors[3], unit_normal(under.xyz), d, len);
             }
         }
         if weight > 0.0 {
@@ -634,17 +618,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[1].colors[0];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[1].colors[0], unit_normal(under.xyz), d, len);
             }
         }
         if halves[1].counts[1] >= MIN_COUNT {
@@ -658,17 +636,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[1].colors[1];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[1].colors[1], unit_normal(under.xyz), d, len);
             }
         }
         if halves[1].counts[2] >= MIN_COUNT {
@@ -682,17 +654,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[1].colors[2];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[1].colors[2], unit_normal(under.xyz), d, len);
             }
         }
         if halves[1].counts[3] >= MIN_COUNT {
@@ -706,17 +672,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[1].colors[3];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[1].colors[3], unit_normal(under.xyz), d, len);
             }
         }
         if weight > 0.0 {
@@ -739,17 +699,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[2].colors[0];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[2].colors[0], unit_normal(under.xyz), d, len);
             }
         }
         if halves[2].counts[1] >= MIN_COUNT {
@@ -763,17 +717,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[2].colors[1];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[2].colors[1], unit_normal(under.xyz), d, len);
             }
         }
         if halves[2].counts[2] >= MIN_COUNT {
@@ -787,17 +735,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[2].colors[2];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[2].colors[2], unit_normal(under.xyz), d, len);
             }
         }
         if halves[2].counts[3] >= MIN_COUNT {
@@ -811,17 +753,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[2].colors[3];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[2].colors[3], unit_normal(under.xyz), d, len);
             }
         }
         if weight > 0.0 {
@@ -844,17 +780,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[3].colors[0];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[3].colors[0], unit_normal(under.xyz), d, len);
             }
         }
         if halves[3].counts[1] >= MIN_COUNT {
@@ -868,17 +798,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[3].colors[1];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[3].colors[1], unit_normal(under.xyz), d, len);
             }
         }
         if halves[3].counts[2] >= MIN_COUNT {
@@ -892,17 +816,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[3].colors[2];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[3].colors[2], unit_normal(under.xyz), d, len);
             }
         }
         if halves[3].counts[3] >= MIN_COUNT {
@@ -916,17 +834,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[3].colors[3];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[3].colors[3], unit_normal(under.xyz), d, len);
             }
         }
         if weight > 0.0 {

@@ -193,6 +193,14 @@ fn far_side(c: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return c * irradiance(-n) / max(irradiance(n), vec3(MIN_IRRADIANCE));
 }
 
+// The colour a blocker of direct colour `c` and normal `nt` shows a pixel it lies at offset `d`
+// (length `len` > 0) from: c where it faces the pixel, blended towards its far side where it
+// faces away (ssdo_core::statvo::seen_color).
+fn seen_color(c: vec3<f32>, nt: vec3<f32>, d: vec3<f32>, len: f32) -> vec3<f32> {
+    let k = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+    return select(c, mix(c, far_side(c, nt), k), k > 0.0);
+}
+
 struct Shaded {
     color: vec3<f32>,
     visibility: f32,
@@ -526,17 +534,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[0].colors[0];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[0].colors[0], unit_normal(under.xyz), d, len);
             }
         }
         if halves[0].counts[1] >= MIN_COUNT {
@@ -550,17 +552,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[0].colors[1];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[0].colors[1], unit_normal(under.xyz), d, len);
             }
         }
         if halves[0].counts[2] >= MIN_COUNT {
@@ -574,17 +570,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[0].colors[2];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[0].colors[2], unit_normal(under.xyz), d, len);
             }
         }
         if halves[0].counts[3] >= MIN_COUNT {
@@ -598,17 +588,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[0].colors[3];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[0].colors[3], unit_normal(under.xyz), d, len);
             }
         }
         if weight > 0.0 {
@@ -631,17 +615,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[1].colors[0];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[1].colors[0], unit_normal(under.xyz), d, len);
             }
         }
         if halves[1].counts[1] >= MIN_COUNT {
@@ -655,17 +633,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[1].colors[1];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[1].colors[1], unit_normal(under.xyz), d, len);
             }
         }
         if halves[1].counts[2] >= MIN_COUNT {
@@ -679,17 +651,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[1].colors[2];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[1].colors[2], unit_normal(under.xyz), d, len);
             }
         }
         if halves[1].counts[3] >= MIN_COUNT {
@@ -703,17 +669,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[1].colors[3];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[1].colors[3], unit_normal(under.xyz), d, len);
             }
         }
         if weight > 0.0 {
@@ -736,17 +696,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[2].colors[0];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[2].colors[0], unit_normal(under.xyz), d, len);
             }
         }
         if halves[2].counts[1] >= MIN_COUNT {
@@ -760,17 +714,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[2].colors[1];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[2].colors[1], unit_normal(under.xyz), d, len);
             }
         }
         if halves[2].counts[2] >= MIN_COUNT {
@@ -784,17 +732,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[2].colors[2];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[2].colors[2], unit_normal(under.xyz), d, len);
             }
         }
         if halves[2].counts[3] >= MIN_COUNT {
@@ -808,17 +750,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[2].colors[3];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[2].colors[3], unit_normal(under.xyz), d, len);
             }
         }
         if weight > 0.0 {
@@ -841,17 +777,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[3].colors[0];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[3].colors[0], unit_normal(under.xyz), d, len);
             }
         }
         if halves[3].counts[1] >= MIN_COUNT {
@@ -865,17 +795,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[3].colors[1];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[3].colors[1], unit_normal(under.xyz), d, len);
             }
         }
         if halves[3].counts[2] >= MIN_COUNT {
@@ -889,17 +813,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[3].colors[2];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[3].colors[2], unit_normal(under.xyz), d, len);
             }
         }
         if halves[3].counts[3] >= MIN_COUNT {
@@ -913,17 +831,11 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
                 under = surface_at(q);
             }
             if !is_sky(under.w) {
-                let nt = unit_normal(under.xyz);
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
                 let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                var cl = halves[3].colors[3];
-                let f = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if f > 0.0 {
-                    cl = mix(cl, far_side(cl, nt), f);
-                }
-                c += e * e * cl;
+                c += e * e * seen_color(halves[3].colors[3], unit_normal(under.xyz), d, len);
             }
         }
         if weight > 0.0 {

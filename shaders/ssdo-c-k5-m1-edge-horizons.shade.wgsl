@@ -190,6 +190,14 @@ fn far_side(c: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return c * irradiance(-n) / max(irradiance(n), vec3(MIN_IRRADIANCE));
 }
 
+// The colour a blocker of direct colour `c` and normal `nt` shows a pixel it lies at offset `d`
+// (length `len` > 0) from: c where it faces the pixel, blended towards its far side where it
+// faces away (ssdo_core::statvo::seen_color).
+fn seen_color(c: vec3<f32>, nt: vec3<f32>, d: vec3<f32>, len: f32) -> vec3<f32> {
+    let k = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+    return select(c, mix(c, far_side(c, nt), k), k > 0.0);
+}
+
 struct Shaded {
     color: vec3<f32>,
     visibility: f32,
@@ -375,15 +383,9 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
                 let w = share * wxy.x * wxy.y;
                 pt.rise += w * e;
                 pt.weight += w * e * e;
-                var c = blurred_color[i].rgb;
-                // A texel facing away from the pixel shows it the blocker's far side: fully once
-                // its normal turns FAR_SIDE_RAMP past edge-on, so the colour is continuous.
-                let nt = blurred_normal[i].xyz;
-                let k = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-                if (k > 0.0) {
-                    c = mix(c, far_side(c, nt), k);
-                }
-                pt.color += w * e * e * c;
+                let c = blurred_color[i].rgb;
+                // A texel facing away from the pixel shows it the blocker's far side.
+                pt.color += w * e * e * seen_color(c, blurred_normal[i].xyz, d, len);
             }
         }
     }

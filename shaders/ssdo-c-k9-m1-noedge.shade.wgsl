@@ -188,6 +188,14 @@ fn far_side(c: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return c * irradiance(-n) / max(irradiance(n), vec3(MIN_IRRADIANCE));
 }
 
+// The colour a blocker of direct colour `c` and normal `nt` shows a pixel it lies at offset `d`
+// (length `len` > 0) from: c where it faces the pixel, blended towards its far side where it
+// faces away (ssdo_core::statvo::seen_color).
+fn seen_color(c: vec3<f32>, nt: vec3<f32>, d: vec3<f32>, len: f32) -> vec3<f32> {
+    let k = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
+    return select(c, mix(c, far_side(c, nt), k), k > 0.0);
+}
+
 struct Shaded {
     color: vec3<f32>,
     visibility: f32,

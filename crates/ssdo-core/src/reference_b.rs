@@ -48,9 +48,7 @@ use crate::reference::{Rect, SatF64};
 use crate::sat::{Encoding, Precision};
 use crate::settings::SsdoParams;
 use crate::ssdo_b::BVariant;
-use crate::statvo::{
-    FAR_SIDE_RAMP, directional, far_side, occlusion_from_share, psi, shade, volume_share,
-};
+use crate::statvo::{directional, occlusion_from_share, psi, seen_color, shade, volume_share};
 
 /// A texel counts as in front of its layer's mean only when it is nearer by this fraction of
 /// the radius: on a plane the mean equals the centre depth up to rounding, and a split decided
@@ -448,8 +446,8 @@ pub fn support(zc: f64, zb: f64, t: f64) -> f64 {
 /// plane (`fade` 1 within one radius, 0 at [`HORIZON_REACH`]; `support` whether the depth
 /// buffer has a surface near the centroid, [`support`], with that surface's normal `n_t`);
 /// per half, the highest `e` is the horizon `sin` and the half's colour is its layers' colours
-/// weighted by `e^2`, each blended towards its far side where `n_t` faces away from the pixel
-/// (`far_side * min(n_t . d / (|d| FAR_SIDE_RAMP), 1)`, as SSDO-C's texels). The blocked share
+/// weighted by `e^2`, each as `n_t` shows it to the pixel ([`seen_color`]: towards its far side
+/// where `n_t` faces away, as SSDO-C's texels). The blocked share
 /// is the mean of the four horizons' `sin^2` (the cosine-weighted share of directions below a
 /// horizon), the bounce colour the halves' colours weighted by it (`c_avg` where nothing
 /// blocks). Maxima and weights, not a choice of one layer, so the result is continuous in the
@@ -490,13 +488,7 @@ pub fn horizon_occlusion(
                 * (m / HORIZON_MEMBERS).min(1.0);
             best = best.max(e);
             weight += e * e;
-            let mut cl = [0, 1, 2].map(|j| s.color[j] / m);
-            let k = params.far_side as f64
-                * (crate::statvo::dot(nt, d) / (len * FAR_SIDE_RAMP)).clamp(0.0, 1.0);
-            if k > 0.0 {
-                let f = far_side(params, cl, nt);
-                cl = [0, 1, 2].map(|j| cl[j] + (f[j] - cl[j]) * k);
-            }
+            let cl = seen_color(params, [0, 1, 2].map(|j| s.color[j] / m), nt, d, len);
             for (c, &x) in c.iter_mut().zip(&cl) {
                 *c += e * e * x;
             }
@@ -672,6 +664,7 @@ mod tests {
     use crate::gbuffer::{synthetic, synthetic_frame};
     use crate::reference::random_rects;
     use crate::settings::SsdoSettings;
+    use crate::statvo::far_side;
 
     fn params(w: u32, h: u32) -> SsdoParams {
         SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default())

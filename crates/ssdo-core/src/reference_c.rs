@@ -48,7 +48,7 @@ use crate::image_pass::mip_size;
 use crate::output::{MethodOutput, storable};
 use crate::settings::SsdoParams;
 use crate::ssdo_c::CVariant;
-use crate::statvo::{FAR_SIDE_RAMP, directional, dot, far_side, shade, statvo};
+use crate::statvo::{directional, dot, seen_color, shade, statvo};
 
 /// Spatial sigma of the blur in texels per tap of the kernel: `sigma = kernel / 4`, so the
 /// footprint's half width `kernel / 2` (the `r` of StatVO) is two sigmas and the Gaussian's
@@ -391,10 +391,8 @@ pub fn centre_pixel(tx: u32, ty: u32, mip: u32, width: u32, height: u32) -> (u32
 /// over the kept texels (skipped ones rise nothing, so the output is continuous where texels turn to sky;
 /// elevations are interpolated, not positions, so a column in front of a wall is no occluder
 /// halfway between them) and the sums `sum w e^2` and `sum w e^2 c` that weigh the texels'
-/// colours: `c` the texel's blurred colour or, where its average normal faces away from the
-/// pixel (`n_t . d > 0`), `mix(c, far_side(c, n_t), far_side * min(n_t . d / (|d|
-/// FAR_SIDE_RAMP), 1))` (the pixel sees the blocker's far side, which the G-buffer does not
-/// hold; [`far_side`], [`FAR_SIDE_RAMP`]).
+/// colours: `c` the texel's blurred colour as its average normal `n_t` shows it to the pixel
+/// ([`seen_color`]: towards its far side where `n_t` faces away).
 #[allow(clippy::too_many_arguments)]
 fn horizon_point(
     buffer: &[Avg],
@@ -450,19 +448,13 @@ fn horizon_point(
         let w = keep
             * (if dx == 0 { 1.0 - f[0] } else { f[0] })
             * (if dy == 0 { 1.0 - f[1] } else { f[1] });
-        let mut c = if v.color {
+        let c = if v.color {
             [t.color[0], t.color[1], t.color[2]]
         } else {
             [0, 1, 2].map(|k| params.mean_color[k] as f64)
         };
-        // A texel facing away from the pixel shows it the blocker's far side: fully once its
-        // normal turns FAR_SIDE_RAMP (as a sine) past edge-on, so the colour is continuous.
-        let nt = [t.nd[0], t.nd[1], t.nd[2]];
-        let k = params.far_side as f64 * (dot(nt, d) / (len * FAR_SIDE_RAMP)).clamp(0.0, 1.0);
-        if k > 0.0 {
-            let f = far_side(params, c, nt);
-            c = [0, 1, 2].map(|j| c[j] * (1.0 - k) + f[j] * k);
-        }
+        // A texel facing away from the pixel shows it the blocker's far side.
+        let c = seen_color(params, c, [t.nd[0], t.nd[1], t.nd[2]], d, len);
         rise += w * e;
         weight += w * e * e;
         for k in 0..3 {
@@ -613,6 +605,7 @@ mod tests {
     use super::*;
     use crate::gbuffer::{synthetic, synthetic_frame};
     use crate::settings::SsdoSettings;
+    use crate::statvo::far_side;
 
     fn params(w: u32, h: u32) -> SsdoParams {
         SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default())

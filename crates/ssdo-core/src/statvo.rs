@@ -52,6 +52,26 @@ pub fn far_side(params: &SsdoParams, c: [f64; 3], n: [f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|k| c[k] * back[k] / front[k].max(MIN_IRRADIANCE))
 }
 
+/// The colour a blocker of direct colour `c` and unit (or zero) normal `n_t` shows a pixel it
+/// lies at offset `d` (length `len > 0`) from: `c` where it faces the pixel; where it faces
+/// away (`n_t . d > 0`) the pixel sees its far side, which the G-buffer does not hold:
+/// `mix(c, far_side(c, n_t), far_side * min(n_t . d / (len FAR_SIDE_RAMP), 1))` (the horizons
+/// of SSDO-B and SSDO-C; `params.far_side` the share).
+pub fn seen_color(
+    params: &SsdoParams,
+    c: [f64; 3],
+    n_t: [f64; 3],
+    d: [f64; 3],
+    len: f64,
+) -> [f64; 3] {
+    let k = params.far_side as f64 * (dot(n_t, d) / (len * FAR_SIDE_RAMP)).clamp(0.0, 1.0);
+    if k <= 0.0 {
+        return c;
+    }
+    let f = far_side(params, c, n_t);
+    [0, 1, 2].map(|j| c[j] * (1.0 - k) + f[j] * k)
+}
+
 /// Occlusion from a volume share: a half-space (flat surface) fills 1/2 of the box.
 pub fn occlusion_from_share(v: f64) -> f64 {
     (2.0 * v - 1.0).clamp(0.0, 1.0)
