@@ -87,7 +87,7 @@ struct SsdoParams {
     normal_frame: f32,
     thickness: f32,
     far_side: f32,
-    _pad7: u32,
+    split_margin: f32,
 }
 
 

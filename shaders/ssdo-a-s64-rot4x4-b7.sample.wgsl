@@ -36,7 +36,7 @@ struct SsdoParams {
     normal_frame: f32,
     thickness: f32,
     far_side: f32,
-    _pad7: u32,
+    split_margin: f32,
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;

@@ -47,11 +47,37 @@ pub struct FitArgs {
     /// Only these settings (comma-separated; default: every setting that acts on the method).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
+    /// Start the search from this settings file (as `--settings` takes it, e.g. an earlier
+    /// fit's `fit-{method}.toml`) instead of the unfitted defaults: a refinement. Settings it
+    /// names but the search leaves alone keep its values, and the written TOML names them too.
+    #[arg(long)]
+    pub from: Option<PathBuf>,
     #[command(flatten)]
     pub truth: TruthArgs,
     /// Adapter name (substring).
     #[arg(long)]
     pub adapter: Option<String>,
+}
+
+/// Where the search starts: the unfitted defaults, or `--from`'s settings for `method`
+/// (which may not name a radius: that belongs to each scene).
+fn start_settings(a: &FitArgs, method: Method) -> Result<SsdoSettings, Failure> {
+    let Some(p) = &a.from else {
+        return Ok(SsdoSettings::default());
+    };
+    let unfitted = ssdo_core::MethodSettings {
+        a: SsdoSettings::default(),
+        b: SsdoSettings::default(),
+        c: SsdoSettings::default(),
+    };
+    let (ms, _, reach) = crate::render_cmd::read_settings(p, unfitted)?;
+    if reach.is_some() {
+        return Err(Failure::input(format!(
+            "--from {}: names `radius`, which belongs to each scene (a fit tunes `radius_scale`)",
+            p.display()
+        )));
+    }
+    Ok(*ms.get(method))
 }
 
 /// One view of a built-in scene, ready to run: its G-buffer, truth and the method's pass.
@@ -196,6 +222,9 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         steps: a.steps.max(2),
         ..Default::default()
     };
+    // The search starts from the unfitted defaults (or `--from`'s file), so a rerun does not
+    // depend on what an earlier fit shipped; "before" in the report is what ships now.
+    let start = start_settings(a, method)?;
     let ctx = GpuContext::new(a.adapter.as_deref())?;
     let variant = named
         .or_else(|| methods::default_variant(&ctx, method))
@@ -205,9 +234,6 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         a.size.0, a.size.1
     );
     let train = cases(&ctx, a, &variant, Split::Train)?;
-    // The search starts from the unfitted defaults, so a rerun does not depend on what an
-    // earlier fit shipped; "before" in the report is what ships now.
-    let start = SsdoSettings::default();
     let shipped = SsdoSettings::for_method(method);
     let total =
         1 + config.scatter as u64 + (config.rounds * config.steps) as u64 * ranges.len() as u64;
@@ -267,13 +293,9 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         println!("wrote {}", path.display());
         Ok(path)
     };
-    let only = if a.only.is_empty() {
-        String::new()
-    } else {
-        format!(" --only {}", a.only.join(","))
-    };
+    let options = command_options(a);
     let mut toml = format!(
-        "# ssdo fit --method {}{only} --seed {} at {}x{} on {}: train FLIP {:.5} -> {:.5}\n[{}]\n",
+        "# ssdo fit --method {}{options} --seed {} at {}x{} on {}: train FLIP {:.5} -> {:.5}\n[{}]\n",
         method.token(),
         a.seed,
         a.size.0,
@@ -283,9 +305,14 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         result.best_score,
         method.token()
     );
-    for name in &tuned {
-        let v = result.best.get(name).expect("declared");
-        writeln!(toml, "{name} = {v}").expect("to a string");
+    // The tuned settings, and those `--from` fixed (they differ from the unfitted defaults),
+    // so that the file alone reproduces the fitted settings.
+    let unfitted = SsdoSettings::default();
+    for r in ranges_for(method) {
+        let v = result.best.get(r.name).expect("declared");
+        if tuned.contains(&r.name) || v != unfitted.get(r.name).expect("declared") {
+            writeln!(toml, "{} = {v}", r.name).expect("to a string");
+        }
     }
     write("toml", toml)?;
     write(
@@ -315,6 +342,22 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The options that shaped the search beyond method and seed: ` --rounds N` where it is not
+/// the default, ` --only ...`, ` --from FILE`.
+fn command_options(a: &FitArgs) -> String {
+    let mut s = String::new();
+    if a.rounds != FitConfig::default().rounds {
+        let _ = write!(s, " --rounds {}", a.rounds);
+    }
+    if !a.only.is_empty() {
+        let _ = write!(s, " --only {}", a.only.join(","));
+    }
+    if let Some(p) = &a.from {
+        let _ = write!(s, " --from {}", p.display());
+    }
+    s
+}
+
 /// The Markdown report: settings before and after, then every view, train and held-out apart.
 #[allow(clippy::too_many_arguments)]
 fn markdown(
@@ -337,19 +380,20 @@ fn markdown(
         a.seed,
         a.size.0,
         a.size.1,
-        if a.only.is_empty() {
-            String::new()
-        } else {
-            format!(" --only {}", a.only.join(","))
-        },
+        command_options(a),
         ctx.name(),
         result.trials.len()
     );
     let _ = writeln!(
         w,
-        "\"before\" is what ships now (`SsdoSettings::for_method`); the search starts from the \
-         unfitted defaults (train FLIP {:.5}) and ends at {:.5}.\n",
-        result.start_score, result.best_score
+        "\"before\" is what ships now (`SsdoSettings::for_method`); the search starts from {} \
+         (train FLIP {:.5}) and ends at {:.5}.\n",
+        match &a.from {
+            Some(p) => format!("`{}`", p.display()),
+            None => "the unfitted defaults".to_string(),
+        },
+        result.start_score,
+        result.best_score
     );
     let _ = writeln!(w, "| setting | before | fitted |\n|---|---|---|");
     for name in tuned {

@@ -323,53 +323,10 @@ pub fn settings(
     scene: &Scene,
     base: MethodSettings,
 ) -> Result<RunSettings, Failure> {
-    let mut ms = base;
-    let mut external = SsdoSettings::default();
-    let mut reach = None;
-    if let Some(p) = path {
-        let bad = |e: String| Failure::input(format!("{}: {e}", p.display()));
-        let text = std::fs::read_to_string(p).map_err(|e| bad(e.to_string()))?;
-        let table: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
-        let number = |key: &str, v: &toml::Value| match v {
-            toml::Value::Float(f) => Ok(*f as f32),
-            toml::Value::Integer(i) => Ok(*i as f32),
-            other => Err(bad(format!("`{key}` = {other:?}: must be a number"))),
-        };
-        for (key, value) in &table {
-            match (key.as_str(), value) {
-                (m @ ("a" | "b" | "c"), toml::Value::Table(t)) => {
-                    let method: Method = m.parse().map_err(Failure::input)?;
-                    for (k, v) in t {
-                        let x = number(k, v)?;
-                        ms.get_mut(method)
-                            .set(k, x)
-                            .map_err(|e| bad(format!("[{m}] {e}")))?;
-                    }
-                }
-                ("external", toml::Value::Table(t)) => {
-                    for (k, v) in t {
-                        let x = number(k, v)?;
-                        external
-                            .set(k, x)
-                            .map_err(|e| bad(format!("[external] {e}")))?;
-                    }
-                }
-                ("radius", v) => {
-                    reach = Some(Reach {
-                        radius: number(key, v)?,
-                        source: format!("from {}", p.display()),
-                    })
-                }
-                (k, v) => {
-                    let x = number(k, v)?;
-                    for m in [Method::A, Method::B, Method::C] {
-                        ms.get_mut(m).set(k, x).map_err(|e| bad(e.to_string()))?;
-                    }
-                    external.set(k, x).map_err(|e| bad(e.to_string()))?;
-                }
-            }
-        }
-    }
+    let (ms, external, mut reach) = match path {
+        Some(p) => read_settings(p, base)?,
+        None => (base, SsdoSettings::default(), None),
+    };
     if let Some(r) = radius {
         reach = Some(Reach {
             radius: r,
@@ -398,6 +355,61 @@ pub fn settings(
         external: external.with_scene_radius(reach.radius),
         reach,
     })
+}
+
+/// A settings file (top-level keys for every method, `[a]`/`[b]`/`[c]` tables for one,
+/// `[external]` for an external shader) applied to `base`: each method's settings, the
+/// external shader's, and the radius where the file names one.
+pub fn read_settings(
+    p: &Path,
+    base: MethodSettings,
+) -> Result<(MethodSettings, SsdoSettings, Option<Reach>), Failure> {
+    let mut ms = base;
+    let mut external = SsdoSettings::default();
+    let mut reach = None;
+    let bad = |e: String| Failure::input(format!("{}: {e}", p.display()));
+    let text = std::fs::read_to_string(p).map_err(|e| bad(e.to_string()))?;
+    let table: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let number = |key: &str, v: &toml::Value| match v {
+        toml::Value::Float(f) => Ok(*f as f32),
+        toml::Value::Integer(i) => Ok(*i as f32),
+        other => Err(bad(format!("`{key}` = {other:?}: must be a number"))),
+    };
+    for (key, value) in &table {
+        match (key.as_str(), value) {
+            (m @ ("a" | "b" | "c"), toml::Value::Table(t)) => {
+                let method: Method = m.parse().map_err(Failure::input)?;
+                for (k, v) in t {
+                    let x = number(k, v)?;
+                    ms.get_mut(method)
+                        .set(k, x)
+                        .map_err(|e| bad(format!("[{m}] {e}")))?;
+                }
+            }
+            ("external", toml::Value::Table(t)) => {
+                for (k, v) in t {
+                    let x = number(k, v)?;
+                    external
+                        .set(k, x)
+                        .map_err(|e| bad(format!("[external] {e}")))?;
+                }
+            }
+            ("radius", v) => {
+                reach = Some(Reach {
+                    radius: number(key, v)?,
+                    source: format!("from {}", p.display()),
+                })
+            }
+            (k, v) => {
+                let x = number(k, v)?;
+                for m in [Method::A, Method::B, Method::C] {
+                    ms.get_mut(m).set(k, x).map_err(|e| bad(e.to_string()))?;
+                }
+                external.set(k, x).map_err(|e| bad(e.to_string()))?;
+            }
+        }
+    }
+    Ok((ms, external, reach))
 }
 
 /// The methods asked for, in table order, each with its variant.

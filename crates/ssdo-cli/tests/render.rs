@@ -371,6 +371,68 @@ fn fit_is_reproducible_and_reads_only_training_scenes_while_searching() {
         ])
         .assert()
         .success();
+    // A refinement from that file starts exactly where the first search ended; one from a
+    // file that fixes a setting it does not search keeps that value, writes it and says
+    // where it started.
+    let refine = |from: &std::path::Path, out: &std::path::Path| {
+        ssdo()
+            .args([
+                "fit",
+                "--method",
+                "c",
+                "--size",
+                "32x18",
+                "--samples",
+                "16",
+                "--noise",
+                "1",
+                "--scatter",
+                "0",
+                "--rounds",
+                "1",
+                "--steps",
+                "2",
+                "--only",
+                "occlusion_strength",
+                "--seed",
+                "5",
+                "--from",
+                from.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .assert()
+            .success();
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("fit-c.json")).unwrap())
+                .unwrap();
+        let toml = std::fs::read_to_string(out.join("fit-c.toml")).unwrap();
+        (json["train_flip_before"].as_f64().unwrap(), toml)
+    };
+    let (before, _) = refine(
+        &dir.path().join("one").join("fit-c.toml"),
+        &dir.path().join("r1"),
+    );
+    assert!((before - after).abs() < 1e-9, "{before} vs {after}");
+    let start = dir.path().join("start.toml");
+    std::fs::write(&start, "[c]\nnormal_frame = 0.5\n").unwrap();
+    let (_, text) = refine(&start, &dir.path().join("r2"));
+    assert!(
+        text.contains("\nnormal_frame = 0.5\n") && text.contains("--from "),
+        "{text}"
+    );
+}
+
+#[test]
+fn fit_refuses_a_start_that_names_the_radius() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("radius.toml");
+    std::fs::write(&bad, "radius = 2\n[c]\nocclusion_strength = 1\n").unwrap();
+    let o = ssdo()
+        .args(["fit", "--method", "c", "--from", bad.to_str().unwrap()])
+        .assert()
+        .code(2);
+    assert!(stderr(&o).contains("names `radius`"), "{}", stderr(&o));
 }
 
 #[test]

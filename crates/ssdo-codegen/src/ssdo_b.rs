@@ -8,7 +8,7 @@ use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_b::{
     HORIZON_MEMBERS, HORIZON_NEAR, HORIZON_REACH, MIN_BLOCKED, MIN_COUNT, MIN_THICKNESS,
-    SPLIT_MARGIN, THICKNESS_RAMP,
+    THICKNESS_RAMP,
 };
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::statvo::{FAR_SIDE_RAMP, MIN_IRRADIANCE};
@@ -144,7 +144,6 @@ struct BContext {
     ids: bool,
     reads_ids: bool,
     writes_ids: bool,
-    split_margin: String,
     min_count: String,
     output_row_texels: u32,
     color: bool,
@@ -192,7 +191,6 @@ fn context(v: &BVariant, tables: u32) -> BContext {
         ids: false,
         reads_ids: false,
         writes_ids: false,
-        split_margin: f32_literal(SPLIT_MARGIN),
         min_count: f32_literal(MIN_COUNT),
         output_row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
         color: v.color,

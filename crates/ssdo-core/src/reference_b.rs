@@ -8,7 +8,8 @@
 //! 2. Box: half size `h = min(max(floor(s + 1/2), 1), box_max_texels, max(mw, mh))` texels with
 //!    `s = radius * pixels_per_unit(z, height) / 2^m` (round half up), clipped to the image.
 //! 3. Split, `log2(layers)` times: a texel of layer `L` goes to `L`'s first child when its
-//!    depth is below `L`'s box mean by more than [`SPLIT_MARGIN`] radii, else to the second
+//!    depth is below `L`'s box mean by more than `split_margin` radii
+//!    ([`crate::SsdoSettings::split_margin`], fitted), else to the second
 //!    child. Only first children get a table; a second child's sums are its parent's minus
 //!    its first sibling's. Means divide by the layer's own count, not by the box area (the fix
 //!    for the paper's "holes", where the zeros of non-members dragged averages down).
@@ -49,12 +50,6 @@ use crate::sat::{Encoding, Precision};
 use crate::settings::SsdoParams;
 use crate::ssdo_b::BVariant;
 use crate::statvo::{directional, occlusion_from_share, psi, seen_color, shade, volume_share};
-
-/// A texel counts as in front of its layer's mean only when it is nearer by this fraction of
-/// the radius: on a plane the mean equals the centre depth up to rounding, and a split decided
-/// by rounding noise would scatter a plane over layers (and differ between f32 and f64); a
-/// deviation this small moves StatVO's `v` by only 0.5%, so keeping it together loses nothing.
-pub const SPLIT_MARGIN: f64 = 0.01;
 
 /// Member counts are whole numbers; a layer whose box count is below one half is empty (the
 /// half absorbs any rounding of f32 corner sums).
@@ -291,7 +286,7 @@ impl Layers {
             input,
             encoding,
         };
-        let margin = SPLIT_MARGIN * params.radius as f64;
+        let margin = params.split_margin as f64 * params.radius as f64;
         for level in 0..layers.trailing_zeros() {
             let next: Vec<Option<u32>> = (0..mh)
                 .flat_map(|y| (0..mw).map(move |x| (x, y)))
@@ -768,6 +763,40 @@ mod tests {
                     "texel ({x},{y})"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn the_split_margin_keeps_a_receding_plane_whole_and_still_cuts_a_step() {
+        let (w, h) = (40, 20);
+        let level = |depth: &dyn Fn(u32) -> f32| GBufferLevel {
+            width: w,
+            height: h,
+            nd: (0..w * h).map(|i| [0.0, 0.0, 1.0, depth(i % w)]).collect(),
+            color: vec![[0.5, 0.5, 0.5, 1.0]; (w * h) as usize],
+        };
+        // Depth rising 5 cm per texel: a box clipped by the image's edge has its mean behind
+        // the texel, by far more than 1% of the radius but far less than the radius.
+        let ramp = level(&|x| 2.0 + 0.05 * x as f32);
+        // A step of 5 radii at x = 20.
+        let step = level(&|x| if x < 20 { 2.0 } else { 5.0 });
+        let split = |level: &GBufferLevel, margin: f32| {
+            let settings = SsdoSettings {
+                split_margin: margin,
+                ..SsdoSettings::default()
+            };
+            let p = SsdoParams::new(&synthetic_frame(w, h), &settings);
+            Layers::build(level, &p, 2, 0, level, None).node
+        };
+        let firsts = |node: &[Option<u32>]| node.iter().filter(|&&n| n == Some(1)).count();
+        assert!(firsts(&split(&ramp, 0.01)) > 0, "1% scatters the ramp");
+        assert_eq!(firsts(&split(&ramp, 1.0)), 0, "a radius keeps it whole");
+        // The step's near texels beside it still go to the first child, its far ones never.
+        let node = split(&step, 1.0);
+        for y in 0..h {
+            let row = |x: u32| node[(y * w + x) as usize];
+            assert_eq!(row(19), Some(1), "row {y}");
+            assert!((20..w).all(|x| row(x) == Some(2)), "row {y}");
         }
     }
 

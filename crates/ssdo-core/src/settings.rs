@@ -59,6 +59,13 @@ pub struct SsdoSettings {
     /// direct colour; 1 = a thin surface's far side under the light model (its albedo under
     /// the sky and the sun at the opposite normal); between: a blend.
     pub far_side: f32,
+    /// SSDO-B's layer split, as a fraction of the radius: a texel joins its layer's first
+    /// (nearer) child only when its depth lies this far in front of the layer's mean over its
+    /// box (`ssdo_core::reference_b`'s split). Small: a plane seen at an angle (whose texels lie
+    /// on both sides of their box means) scatters over both children, and a thin rod's layer
+    /// takes in the near half of the wall behind it. Below 0.01, rounding noise alone splits a
+    /// plane (and f32 and f64 split it differently).
+    pub split_margin: f32,
 }
 
 impl Default for SsdoSettings {
@@ -108,6 +115,9 @@ impl Default for SsdoSettings {
             // 0: the G-buffer's own colour, as the paper's eq. 6 sends it, until a fit says
             // otherwise.
             far_side: 0.0,
+            // 1% of the radius: above the rounding noise of a plane's box mean, below any
+            // depth step, until a fit says otherwise.
+            split_margin: 0.01,
         }
     }
 }
@@ -181,8 +191,8 @@ uniform_block! {
         pub thickness: f32,
         /// [`SsdoSettings::far_side`].
         pub far_side: f32,
-        /// Unused.
-        pub _pad7: u32,
+        /// [`SsdoSettings::split_margin`].
+        pub split_margin: f32,
     }
 }
 
@@ -231,6 +241,7 @@ impl SsdoParams {
             normal_frame: s.normal_frame,
             thickness: s.thickness,
             far_side: s.far_side,
+            split_margin: s.split_margin,
             ..Default::default()
         }
     }

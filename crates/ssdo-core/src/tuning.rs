@@ -82,6 +82,14 @@ pub const RANGES: &[SettingRange] = &[
         why: "a blocker seen from behind radiates its own colour (0) up to a thin surface's far side (1)",
     },
     SettingRange {
+        name: "split_margin",
+        lo: 0.01,
+        hi: 1.0,
+        log: true,
+        methods: B,
+        why: "from just above a plane's rounding noise (1% of the radius) up to the radius itself, past which no depth step splits",
+    },
+    SettingRange {
         name: "blur_depth_sigma",
         lo: 0.005,
         hi: 0.5,
@@ -210,6 +218,7 @@ impl SsdoSettings {
             "normal_frame" => &mut self.normal_frame,
             "thickness" => &mut self.thickness,
             "far_side" => &mut self.far_side,
+            "split_margin" => &mut self.split_margin,
             _ => return Err(SettingError::Unknown(name.to_string())),
         })
     }
@@ -267,19 +276,24 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     (Method::A, "blur_depth_sigma", 0.3972),
     (Method::A, "blur_normal_power", 6.0),
     // B (four horizons at mip 0, the default), fitted with the light model held (`--only`),
-    // trellis among the training scenes (docs/fit/fit-b.md, `--rounds 4`): train FLIP 0.0404
-    // (unfitted) -> 0.0354 (held-out 0.0400, none 0.0500; the form before centroid support and
-    // far side, fitted: 0.0365 and 0.0387). A reach of 0.77 r capped at 35 pixels, 0.9 of the
-    // blocked share, 1.1 of the bounce.
-    (Method::B, "radius_scale", 0.7749),
-    (Method::B, "occlusion_strength", 0.9),
+    // trellis among the training scenes, refined from the fit before `split_margin` was a
+    // setting (docs/fit/fit-b.md: `--rounds 4 --from docs/fit/superseded/fit-b-fixed-split-margin.toml`):
+    // train FLIP 0.0404 (unfitted) -> 0.0354 (that fit) -> 0.0346 (held-out 0.0397, none
+    // 0.0500). A reach of 0.74 r capped at 41 pixels, 0.95 of the blocked share, 1.1 of the
+    // bounce.
+    (Method::B, "radius_scale", 0.7413),
+    (Method::B, "occlusion_strength", 0.9487),
     (Method::B, "indirect_strength", 1.096),
-    (Method::B, "box_max_texels", 34.97),
-    // A layer centroid blocks in full within 0.66 r of the depth buffer under it, not past
-    // 1.3 r: a rod's and a wall's texels averaged float further than that.
-    (Method::B, "thickness", 1.324),
-    // A blocker seen from behind radiates 31% of a thin surface's far side (A 43%, C 41%).
-    (Method::B, "far_side", 0.312),
+    (Method::B, "box_max_texels", 40.67),
+    // A layer centroid blocks in full within 0.8 r of the depth buffer under it, not past
+    // 1.6 r: a rod's and a wall's texels averaged float further than that.
+    (Method::B, "thickness", 1.593),
+    // A blocker seen from behind radiates 43% of a thin surface's far side (A 43%, C 41%).
+    (Method::B, "far_side", 0.43),
+    // A texel joins the nearer layer only 0.11 r in front of its box's mean (0.01 r before:
+    // train 0.0354): a wall seen at an angle stays in one layer instead of lending its near
+    // half to the rod before it.
+    (Method::B, "split_margin", 0.1117),
     // C (four horizons over mip 1, the default), fitted with the bounce's light model searched
     // too (`--only`, docs/fit/fit-c.md): train FLIP 0.0424 (unfitted) -> 0.0344; with the
     // edge fix ramped in since, 0.0343 (held-out 0.0411, none 0.0500; eq. 2's fitted form at
