@@ -126,7 +126,11 @@ fn main() -> ExitCode {
             // defaults run from the modules compiled in from shaders/.
             let mut c = cargo();
             c.args(["test", "-p", "ssdo-wgpu", "--test", "prebuilt"]).env("SSDO_REQUIRE_ADAPTER", "1");
-            run(c, "cargo test -p ssdo-wgpu --test prebuilt (the library without tera)")
+            run(c, "cargo test -p ssdo-wgpu --test prebuilt (the library without tera)")?;
+            // Every intra-doc link resolves (the public items' docs are part of the interface).
+            let mut c = cargo();
+            c.args(["doc", "--no-deps", "--workspace"]).env("RUSTDOCFLAGS", "-D warnings");
+            run(c, "cargo doc --no-deps --workspace (RUSTDOCFLAGS=-D warnings)")
         }),
         Task::Tune { args } => provision::ensure(true, true).and_then(|()| tune::run(&args)),
         Task::Measure { render_only, only } => {

@@ -65,7 +65,7 @@ pub fn write(m: &Module, v: &Validated, target: SpirvTarget) -> Result<Vec<u32>,
     })
 }
 
-/// SPIR-V of a validated module for a target (what [`write`] runs): with `entry`, only that
+/// SPIR-V of a validated module for a target (what [`write()`] runs): with `entry`, only that
 /// compute entry point; without, every entry point. `Err` is naga's message.
 pub fn write_words(
     v: &Validated,

@@ -159,7 +159,7 @@ impl GpuTable<'_> {
     }
 }
 
-/// The four table entries of one box query, in the order [`corners`] reads them:
+/// The four table entries of one box query, in the order `corners` reads them:
 /// above-left, above-right, below-left and the box's own bottom-right corner.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Corners {

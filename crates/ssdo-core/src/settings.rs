@@ -153,7 +153,7 @@ uniform_block! {
         /// The frame's mean direct colour over its geometry (rgb; w = 0): the neighbourhood
         /// colour of the variants that drop their colour tables or colour blur.
         pub mean_color: [f32; 4],
-        /// Projection: (P[0][0], P[1][1], near, far) of a symmetric perspective.
+        /// Projection: (`P[0][0]`, `P[1][1]`, near, far) of a symmetric perspective.
         pub proj: [f32; 4],
         /// Unit view-space direction towards the sun (w = 0).
         pub light_dir: [f32; 4],

@@ -37,7 +37,7 @@ impl View {
 /// One built-in scene: its name, split and what it exercises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct CatalogEntry {
-    /// The name [`crate::builtin`] accepts.
+    /// The name [`crate::builtin()`] accepts.
     pub name: &'static str,
     /// Train or held-out.
     pub split: Split,
@@ -99,7 +99,7 @@ pub const CATALOG: &[CatalogEntry] = &[
     },
 ];
 
-/// The views of built-in scene `name` (at least two; views[0].camera == builtin(name).camera).
+/// The views of built-in scene `name` (at least two; `views[0].camera == builtin(name).camera`).
 pub fn views(name: &str) -> Result<Vec<View>, SceneError> {
     crate::builtin::builtin_views(name)
 }

@@ -10,7 +10,7 @@ use ssdo_core::{MethodOutput, Region};
 /// Format of both outputs: f16, an engine's usual HDR colour format. Against f32 it halves the
 /// output stores and copies (C's shading dispatch, copies included, measured about 5% faster
 /// on lavapipe); comparisons with the f64 references allow one f16 step
-/// ([`ssdo_core::output::F16_STEP`]).
+/// ([`ssdo_core::output::f16_step`]).
 pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// A method's output: `color` = final colour (rgb) and visibility (a); `indirect` = the

@@ -69,6 +69,8 @@ fn every_variant_the_library_picks_is_prebuilt() {
 }
 
 #[test]
+// `GENERATES` is a constant per build: which one this build is, is what the test checks.
+#[allow(clippy::assertions_on_constants)]
 fn a_variant_outside_the_shipped_set_needs_the_generate_feature() {
     // A's 64 samples without rotation or blur: valid, not curated.
     let v = Variant::parse("ssdo-a-s64-rotnone-b0").expect("a valid name");
