@@ -286,6 +286,28 @@ fn compare_takes_a_mesh_on_a_ground_plane_and_derives_its_radius() {
     );
 }
 
+/// `ssdo fit --method c` at 32x18 with a cheap truth and a one-round search of two steps,
+/// seed 5, into `out`, with `extra` arguments.
+fn tiny_fit_c(out: &std::path::Path, extra: &[&str]) {
+    ssdo()
+        .args([
+            "fit",
+            "--method",
+            "c",
+            "--size",
+            "32x18",
+            "--samples",
+            "16",
+            "--noise",
+            "1",
+        ])
+        .args(["--rounds", "1", "--steps", "2", "--seed", "5", "--out"])
+        .arg(out)
+        .args(extra)
+        .assert()
+        .success();
+}
+
 #[test]
 fn fit_is_reproducible_and_reads_only_training_scenes_while_searching() {
     if !has_adapter() {
@@ -293,32 +315,15 @@ fn fit_is_reproducible_and_reads_only_training_scenes_while_searching() {
     }
     let dir = tempfile::tempdir().unwrap();
     let run = |out: &std::path::Path| {
-        ssdo()
-            .args([
-                "fit",
-                "--method",
-                "c",
-                "--size",
-                "32x18",
-                "--samples",
-                "16",
-                "--noise",
-                "1",
+        tiny_fit_c(
+            out,
+            &[
                 "--scatter",
-                "2",
-                "--rounds",
-                "1",
-                "--steps",
                 "2",
                 "--only",
                 "occlusion_strength,normal_frame",
-                "--seed",
-                "5",
-                "--out",
-                out.to_str().unwrap(),
-            ])
-            .assert()
-            .success();
+            ],
+        );
         std::fs::read_to_string(out.join("fit-c.toml")).unwrap()
     };
     let (a, b) = (run(&dir.path().join("one")), run(&dir.path().join("two")));
@@ -375,34 +380,18 @@ fn fit_is_reproducible_and_reads_only_training_scenes_while_searching() {
     // file that fixes a setting it does not search keeps that value, writes it and says
     // where it started.
     let refine = |from: &std::path::Path, out: &std::path::Path| {
-        ssdo()
-            .args([
-                "fit",
-                "--method",
-                "c",
-                "--size",
-                "32x18",
-                "--samples",
-                "16",
-                "--noise",
-                "1",
+        let from = from.to_str().unwrap();
+        tiny_fit_c(
+            out,
+            &[
                 "--scatter",
                 "0",
-                "--rounds",
-                "1",
-                "--steps",
-                "2",
                 "--only",
                 "occlusion_strength",
-                "--seed",
-                "5",
                 "--from",
-                from.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-            ])
-            .assert()
-            .success();
+                from,
+            ],
+        );
         let json: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("fit-c.json")).unwrap())
                 .unwrap();
