@@ -87,7 +87,7 @@ pub const RANGES: &[SettingRange] = &[
         hi: 1.0,
         log: true,
         methods: B,
-        why: "from just above a plane's rounding noise (1% of the radius) up to the radius itself, past which no depth step splits",
+        why: "from just above a plane's rounding noise (1% of the radius) up to the radius, where a layer splits off only what lies a whole reach in front of its mean",
     },
     SettingRange {
         name: "blur_depth_sigma",
