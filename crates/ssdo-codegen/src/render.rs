@@ -119,6 +119,24 @@ fn render_one(
     render_template(template, ctx, &ctx.name, pass, "main", subgroups, bindings)
 }
 
+/// The constants `templates/ssdo/statvo.wgsl` declares, from `ssdo_core::statvo`: every
+/// context whose template includes it flattens this in.
+#[derive(Serialize)]
+pub struct StatvoConsts {
+    min_irradiance: String,
+    far_side_ramp: String,
+}
+
+impl Default for StatvoConsts {
+    /// `ssdo_core::statvo`'s values as WGSL literals.
+    fn default() -> Self {
+        StatvoConsts {
+            min_irradiance: f32_literal(ssdo_core::statvo::MIN_IRRADIANCE),
+            far_side_ramp: f32_literal(ssdo_core::statvo::FAR_SIDE_RAMP),
+        }
+    }
+}
+
 /// A WGSL `f32` literal of `v` rounded to f32, that parses back to exactly that f32 (Rust's
 /// shortest round-trip digits; naga parses `f`-suffixed literals with `str::parse::<f32>`).
 /// The one float-literal helper of every template context.

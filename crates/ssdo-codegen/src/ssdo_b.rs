@@ -3,7 +3,7 @@
 
 use crate::bindings::{Bindings, StorageFormat};
 use crate::error::CodegenError;
-use crate::render::{Module, f32_literal, render_template};
+use crate::render::{Module, StatvoConsts, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_b::{
@@ -11,7 +11,6 @@ use ssdo_core::reference_b::{
     THICKNESS_RAMP,
 };
 use ssdo_core::settings::SsdoParams;
-use ssdo_core::statvo::{FAR_SIDE_RAMP, MIN_IRRADIANCE};
 use ssdo_core::uniforms::{SatParams, UniformBlock};
 use ssdo_core::{BPass, BVariant, Precision};
 
@@ -155,8 +154,8 @@ struct BContext {
     horizon_near: String,
     thickness_ramp: String,
     min_thickness: String,
-    min_irradiance: String,
-    far_side_ramp: String,
+    #[serde(flatten)]
+    statvo: StatvoConsts,
 }
 
 fn context(v: &BVariant, tables: u32) -> BContext {
@@ -202,8 +201,7 @@ fn context(v: &BVariant, tables: u32) -> BContext {
         horizon_near: f32_literal(HORIZON_NEAR),
         thickness_ramp: f32_literal(THICKNESS_RAMP),
         min_thickness: f32_literal(MIN_THICKNESS),
-        min_irradiance: f32_literal(MIN_IRRADIANCE),
-        far_side_ramp: f32_literal(FAR_SIDE_RAMP),
+        statvo: StatvoConsts::default(),
     }
 }
 

@@ -3,7 +3,7 @@
 
 use crate::bindings::Bindings;
 use crate::error::CodegenError;
-use crate::render::{Module, f32_literal, render_template};
+use crate::render::{Module, StatvoConsts, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::SsdoParams;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
@@ -12,7 +12,6 @@ use ssdo_core::reference_c::{
     EDGE_RAMP, FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_EDGE_RAMP,
     MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT, footprint_half_px, spatial_weights,
 };
-use ssdo_core::statvo::{FAR_SIDE_RAMP, MIN_IRRADIANCE};
 use ssdo_core::uniforms::UniformBlock;
 use ssdo_core::{CPass, CVariant};
 
@@ -136,8 +135,8 @@ struct CContext {
     white: bool,
     horizons: bool,
     horizon_steps: u32,
-    min_irradiance: String,
-    far_side_ramp: String,
+    #[serde(flatten)]
+    statvo: StatvoConsts,
     edge_ramp: String,
     min_edge_ramp: String,
     horizon_reach: String,
@@ -229,8 +228,7 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
         white: v.white,
         horizons: v.horizons,
         horizon_steps: HORIZON_STEPS,
-        min_irradiance: f32_literal(MIN_IRRADIANCE),
-        far_side_ramp: f32_literal(FAR_SIDE_RAMP),
+        statvo: StatvoConsts::default(),
         edge_ramp: f32_literal(EDGE_RAMP),
         min_edge_ramp: f32_literal(MIN_EDGE_RAMP),
         horizon_reach: f32_literal(HORIZON_REACH),
