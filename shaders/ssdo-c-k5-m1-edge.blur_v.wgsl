@@ -176,19 +176,35 @@ const FAR_SIDE_RAMP: f32 = 0.1f;
 // Smallest irradiance factor a colour is divided by (ssdo_core::statvo::MIN_IRRADIANCE).
 const MIN_IRRADIANCE: f32 = 1e-6f;
 
-// The far side of a thin surface of direct colour `c` and normal `n` under the light model:
-// c's albedo, c / (sky + E max(n . L, 0) / pi), under the sky and the sun at the opposite
-// normal (ssdo_core::statvo::far_side).
-fn far_side(c: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
-    return c * irradiance(-n) / max(irradiance(n), vec3(MIN_IRRADIANCE));
+// The colour of a face of normal `n_to` on the surface whose face of normal `n_c` has direct
+// colour `c`: c's albedo, c / (sky + E max(n_c . L, 0) / pi), under the sky and the sun at
+// `n_to` (ssdo_core::statvo::relit).
+fn relit(c: vec3<f32>, n_c: vec3<f32>, n_to: vec3<f32>) -> vec3<f32> {
+    return c * irradiance(n_to) / max(irradiance(n_c), vec3(MIN_IRRADIANCE));
+}
+
+// Below this length the side direction of hidden_side is undefined
+// (ssdo_core::statvo::MIN_SIDE).
+const MIN_SIDE: f32 = 1e-6f;
+
+// What a pixel sees of a blocker of colour `c` and normal `nt` facing away from it (f = nt . dh
+// > 0, dh the unit offset to it): its back face (-nt) and the side face turned to the pixel,
+// weighted by the areas they show it, f and sqrt(1 - f^2) (ssdo_core::statvo::hidden_side).
+fn hidden_side(c: vec3<f32>, nt: vec3<f32>, dh: vec3<f32>) -> vec3<f32> {
+    let f = dot(nt, dh);
+    let w = dh - f * nt;
+    let wl = length(w);
+    let back = relit(c, nt, -nt);
+    let side = relit(c, nt, -w / max(wl, MIN_SIDE));
+    return (f * back + wl * side) / max(f + wl, MIN_SIDE);
 }
 
 // The colour a blocker of direct colour `c` and normal `nt` shows a pixel it lies at offset `d`
-// (length `len` > 0) from: c where it faces the pixel, blended towards its far side where it
+// (length `len` > 0) from: c where it faces the pixel, blended towards hidden_side where it
 // faces away (ssdo_core::statvo::seen_color).
 fn seen_color(c: vec3<f32>, nt: vec3<f32>, d: vec3<f32>, len: f32) -> vec3<f32> {
     let k = params.far_side * clamp(dot(nt, d) / (len * FAR_SIDE_RAMP), 0.0, 1.0);
-    return select(c, mix(c, far_side(c, nt), k), k > 0.0);
+    return select(c, mix(c, hidden_side(c, nt, d / len), k), k > 0.0);
 }
 
 struct Shaded {

@@ -125,6 +125,7 @@ fn render_one(
 pub struct StatvoConsts {
     min_irradiance: String,
     far_side_ramp: String,
+    min_side: String,
 }
 
 impl Default for StatvoConsts {
@@ -133,6 +134,7 @@ impl Default for StatvoConsts {
         StatvoConsts {
             min_irradiance: f32_literal(ssdo_core::statvo::MIN_IRRADIANCE),
             far_side_ramp: f32_literal(ssdo_core::statvo::FAR_SIDE_RAMP),
+            min_side: f32_literal(ssdo_core::statvo::MIN_SIDE),
         }
     }
 }

@@ -41,22 +41,47 @@ pub fn irradiance(params: &SsdoParams, n: [f64; 3]) -> [f64; 3] {
 pub const FAR_SIDE_RAMP: f64 = 0.1;
 
 /// Smallest irradiance factor `L_sky + E max(n . L, 0) / pi` (per channel) that
-/// [`far_side`] divides a colour by: a black sky on a face turned from the sun.
+/// [`relit`] divides a colour by: a black sky on a face turned from the sun.
 pub const MIN_IRRADIANCE: f64 = 1e-6;
 
-/// The far side of a thin surface of direct colour `c` and unit (or zero) normal `n` under
-/// the light model: `c`'s albedo, `c / (L_sky + E max(n . L, 0) / pi)`, under the sky and the
-/// sun at the opposite normal, `L_sky + E max(-n . L, 0) / pi` (per channel).
-pub fn far_side(params: &SsdoParams, c: [f64; 3], n: [f64; 3]) -> [f64; 3] {
-    let (front, back) = (irradiance(params, n), irradiance(params, n.map(|x| -x)));
+/// The colour of a face of normal `n_to` on the surface whose face of normal `n_c` has direct
+/// colour `c`: `c`'s albedo, `c / (L_sky + E max(n_c . L, 0) / pi)`, under the sky and the sun
+/// at `n_to`, `L_sky + E max(n_to . L, 0) / pi` (per channel).
+pub fn relit(params: &SsdoParams, c: [f64; 3], n_c: [f64; 3], n_to: [f64; 3]) -> [f64; 3] {
+    let (front, back) = (irradiance(params, n_c), irradiance(params, n_to));
     [0, 1, 2].map(|k| c[k] * back[k] / front[k].max(MIN_IRRADIANCE))
 }
 
+/// The far side of a thin surface of direct colour `c` and unit (or zero) normal `n` under
+/// the light model: [`relit`] at the opposite normal `-n`.
+pub fn far_side(params: &SsdoParams, c: [f64; 3], n: [f64; 3]) -> [f64; 3] {
+    relit(params, c, n, n.map(|x| -x))
+}
+
+/// What a pixel sees of a blocker of direct colour `c` and unit normal `n_t` that faces away
+/// from it (`f = n_t . d_hat > 0`, `d_hat` the unit offset from the pixel to the blocker): the
+/// faces of a box turned to the pixel, its back (normal `-n_t`, [`far_side`]) and the side
+/// face between (normal `u = -(d_hat - f n_t) / |d_hat - f n_t|`, the direction back to the
+/// pixel across `n_t`), weighted by the areas they show it, `f` and `sqrt(1 - f^2)`. A plate
+/// seen from straight behind shows its back; a rail above the pixel, seen from below its front
+/// face's plane, shows its underside.
+pub fn hidden_side(params: &SsdoParams, c: [f64; 3], n_t: [f64; 3], d_hat: [f64; 3]) -> [f64; 3] {
+    let f = dot(n_t, d_hat);
+    let w: [f64; 3] = std::array::from_fn(|k| d_hat[k] - f * n_t[k]);
+    let wl = dot(w, w).sqrt();
+    let u = w.map(|x| -x / wl.max(MIN_SIDE));
+    let (back, side) = (far_side(params, c, n_t), relit(params, c, n_t, u));
+    [0, 1, 2].map(|k| (f * back[k] + wl * side[k]) / (f + wl).max(MIN_SIDE))
+}
+
+/// Below this length the side direction of [`hidden_side`] is undefined (its weight is ~0).
+pub const MIN_SIDE: f64 = 1e-6;
+
 /// The colour a blocker of direct colour `c` and unit (or zero) normal `n_t` shows a pixel it
 /// lies at offset `d` (length `len > 0`) from: `c` where it faces the pixel; where it faces
-/// away (`n_t . d > 0`) the pixel sees its far side, which the G-buffer does not hold:
-/// `mix(c, far_side(c, n_t), far_side * min(n_t . d / (len FAR_SIDE_RAMP), 1))` (the horizons
-/// of SSDO-B and SSDO-C; `params.far_side` the share).
+/// away (`n_t . d > 0`) the pixel sees faces the G-buffer does not hold, [`hidden_side`]:
+/// `mix(c, hidden_side(c, n_t, d / len), far_side * min(n_t . d / (len FAR_SIDE_RAMP), 1))`
+/// (the horizons of SSDO-B and SSDO-C; `params.far_side` the share).
 pub fn seen_color(
     params: &SsdoParams,
     c: [f64; 3],
@@ -68,8 +93,8 @@ pub fn seen_color(
     if k <= 0.0 {
         return c;
     }
-    let f = far_side(params, c, n_t);
-    [0, 1, 2].map(|j| c[j] * (1.0 - k) + f[j] * k)
+    let h = hidden_side(params, c, n_t, d.map(|x| x / len));
+    [0, 1, 2].map(|j| c[j] * (1.0 - k) + h[j] * k)
 }
 
 /// Occlusion from a volume share: a half-space (flat surface) fills 1/2 of the box.
@@ -207,5 +232,60 @@ mod tests {
         }
         // Saturated occlusion: visibility 0, never negative.
         assert_eq!(shade(&p, c, a, 0.9, 0.5, c_avg).visibility, 0.0);
+    }
+
+    #[test]
+    fn a_blocker_seen_from_behind_shows_its_back_head_on_and_its_side_edge_on() {
+        // The sun above and in front (+y, +z); a rail of albedo 1/2 whose front face (+z,
+        // towards the camera) the G-buffer holds.
+        let p = SsdoParams {
+            light_color: [3.0, 3.0, 3.0, 0.0],
+            light_dir: [0.0, 0.8, 0.6, 0.0],
+            sky_color: [0.2, 0.3, 0.4, 0.0],
+            far_side: 1.0,
+            ..Default::default()
+        };
+        let lit = |n: [f64; 3]| irradiance(&p, n).map(|e| 0.5 * e);
+        let n_t = [0.0, 0.0, 1.0];
+        let (c, top, bottom) = (lit(n_t), lit([0.0, 1.0, 0.0]), lit([0.0, -1.0, 0.0]));
+        let near = |a: [f64; 3], b: [f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-6);
+        // Straight behind: the back face, lit by the sky alone, as far_side says.
+        let back = hidden_side(&p, c, n_t, [0.0, 0.0, 1.0]);
+        assert!(
+            near(back, far_side(&p, c, n_t)) && near(back, bottom) && !near(back, c),
+            "{back:?}"
+        );
+        // A pixel just behind the front's plane, below the rail: the underside (sky only);
+        // above it, the sunlit top.
+        let s = 0.05f64;
+        let below = [0.0, (1.0 - s * s).sqrt(), s];
+        let under = hidden_side(&p, c, n_t, below);
+        // (back and underside are both lit by the sky alone)
+        assert!(near(under, bottom), "{under:?} {bottom:?}");
+        let over = hidden_side(&p, c, n_t, [0.0, -(1.0 - s * s).sqrt(), s]);
+        assert!(
+            (0..3).all(|k| over[k] > under[k] + 0.1),
+            "{over:?} {under:?}"
+        );
+        // The two faces blend by the areas they show: half way round, half and half.
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let mid = hidden_side(&p, c, n_t, [0.0, -h, h]);
+        assert!(
+            near(mid, [0, 1, 2].map(|k| 0.5 * (bottom[k] + top[k]))),
+            "{mid:?}"
+        );
+        // seen_color: its own colour where the blocker faces the pixel, and the hidden side
+        // blended in over FAR_SIDE_RAMP as it turns away, by the far_side share.
+        let d = [0.0, -1.0, 0.0];
+        assert_eq!(seen_color(&p, c, n_t, d, 1.0), c);
+        let turned = [0.0, -(1.0 - 0.05f64.powi(2)).sqrt(), 0.05];
+        let half = seen_color(&p, c, n_t, turned, 1.0);
+        let full = hidden_side(&p, c, n_t, turned);
+        assert!(
+            near(half, [0, 1, 2].map(|k| 0.5 * (c[k] + full[k]))),
+            "{half:?}"
+        );
+        let p0 = SsdoParams { far_side: 0.0, ..p };
+        assert_eq!(seen_color(&p0, c, n_t, [0.0, 0.0, 1.0], 1.0), c);
     }
 }
