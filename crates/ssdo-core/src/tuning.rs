@@ -276,38 +276,42 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     (Method::A, "blur_depth_sigma", 0.3972),
     (Method::A, "blur_normal_power", 6.0),
     // B (four horizons at mip 0, the default), fitted with the light model held (`--only`),
-    // trellis among the training scenes, refined from the fit before `split_margin` was a
-    // setting (docs/fit/fit-b.md: `--rounds 4 --from docs/fit/superseded/fit-b-fixed-split-margin.toml`):
-    // train FLIP 0.0404 (unfitted) -> 0.0354 (that fit) -> 0.0346 (held-out 0.0397, none
-    // 0.0500). A reach of 0.74 r capped at 41 pixels, 0.95 of the blocked share, 1.1 of the
-    // bounce.
+    // trellis among the training scenes, refined from the fit before a blocker seen from
+    // behind showed its side faces (docs/fit/fit-b.md: `--rounds 4 --from
+    // docs/fit/superseded/fit-b-far-side-back-only.toml`): train FLIP 0.0404 (unfitted) ->
+    // 0.0346 (that fit) -> 0.0341 (its values with the side faces) -> 0.0338 (held-out 0.0382,
+    // none 0.0500). A reach of 0.74 r capped at 41 pixels, the blocked share as is (1.02), 1.1
+    // of the bounce.
     (Method::B, "radius_scale", 0.7413),
-    (Method::B, "occlusion_strength", 0.9487),
+    (Method::B, "occlusion_strength", 1.018),
     (Method::B, "indirect_strength", 1.096),
     (Method::B, "box_max_texels", 40.67),
-    // A layer centroid blocks in full within 0.8 r of the depth buffer under it, not past
-    // 1.6 r: a rod's and a wall's texels averaged float further than that.
-    (Method::B, "thickness", 1.593),
-    // A blocker seen from behind radiates 43% of a thin surface's far side (A 43%, C 41%).
-    (Method::B, "far_side", 0.43),
-    // A texel joins the nearer layer only 0.11 r in front of its box's mean (0.01 r before:
-    // train 0.0354): a wall seen at an angle stays in one layer instead of lending its near
-    // half to the rod before it.
-    (Method::B, "split_margin", 0.1117),
+    // A layer centroid blocks in full within 0.9 r of the depth buffer under it, not past
+    // 1.75 r: a rod's and a wall's texels averaged float further than that.
+    (Method::B, "thickness", 1.749),
+    // A blocker seen from behind shows 57% of its hidden faces (back and side; A 43% of a
+    // back alone, C 55%).
+    (Method::B, "far_side", 0.5735),
+    // A texel joins the nearer layer only 0.12 r in front of its box's mean (0.01 r before
+    // the margin was fitted: train 0.0354 against 0.0349): a wall seen at an angle stays in
+    // one layer instead of lending its near half to the rod before it.
+    (Method::B, "split_margin", 0.1202),
     // C (four horizons over mip 1, the default), fitted with the bounce's light model searched
-    // too (`--only`, docs/fit/fit-c.md): train FLIP 0.0424 (unfitted) -> 0.0344; with the
-    // edge fix ramped in since, 0.0343 (held-out 0.0411, none 0.0500; eq. 2's fitted form at
-    // mip 2: 0.0477 and 0.0495). A reach of 0.85 r, 1.65 times the blocked share (the mean of
-    // four sin^2 misses what lies between the axes), the bounce as is, a tight depth blur
-    // whose normal weight halves at about 27 degrees, and an edge fix at 2% of the depth.
-    (Method::C, "radius_scale", 0.8468),
-    (Method::C, "occlusion_strength", 1.648),
+    // too (`--only`), refined from the fit before a blocker seen from behind showed its side
+    // faces (docs/fit/fit-c.md: `--from docs/fit/superseded/fit-c-far-side-back-only.toml`):
+    // train FLIP 0.0424 (unfitted) -> 0.0344 (that fit) -> 0.0340 (its values with the side
+    // faces) -> 0.0327 (held-out 0.0396, none 0.0500; eq. 2's fitted form at mip 2: 0.0477 and
+    // 0.0495). A reach of 0.76 r, 1.84 times the blocked share (the mean of four sin^2 misses
+    // what lies between the axes), the bounce as is, a tight depth blur whose normal weight
+    // halves at about 24 degrees (the range's top, 8), and an edge fix at 2.2% of the depth.
+    (Method::C, "radius_scale", 0.7579),
+    (Method::C, "occlusion_strength", 1.841),
     (Method::C, "indirect_strength", 1.0),
-    (Method::C, "blur_depth_sigma", 0.008297),
-    (Method::C, "average_normal_power", 5.92),
-    (Method::C, "edge_threshold", 0.02),
-    // A blocker seen from behind radiates 41% of a thin surface's far side (as A's 43%).
-    (Method::C, "far_side", 0.405),
+    (Method::C, "blur_depth_sigma", 0.00574),
+    (Method::C, "average_normal_power", 8.0),
+    (Method::C, "edge_threshold", 0.02163),
+    // A blocker seen from behind shows 55% of its hidden faces (as B's 57%).
+    (Method::C, "far_side", 0.5525),
 ];
 
 /// Settings per method, as front ends hand them to the passes.
