@@ -37,6 +37,10 @@ struct SsdoParams {
     thickness: f32,
     far_side: f32,
     split_margin: f32,
+    blur_reach: f32,
+    _pad2: u32,
+    _pad3: u32,
+    _pad4: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;

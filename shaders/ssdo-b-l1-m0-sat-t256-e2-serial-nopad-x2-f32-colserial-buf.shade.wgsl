@@ -13,7 +13,8 @@
 // give the highest layer centroid's elevation (as far as the depth buffer under the centroid
 // lies near it), and the bounce takes that layer's colour (its far side where the normal under
 // it faces away). Only the texels of the tables' window (mip_region(0)) are shaded: the host
-// clears the rest of the output to the sky colour.
+// clears the rest of the output to the sky colour. With the blur, the pass writes each pixel's
+// (blocked share, blocked share x bounce colour) to `raw` instead, and the blur passes shade.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 struct SsdoParams {
@@ -43,6 +44,10 @@ struct SsdoParams {
     thickness: f32,
     far_side: f32,
     split_margin: f32,
+    blur_reach: f32,
+    _pad2: u32,
+    _pad3: u32,
+    _pad4: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: SsdoParams;
@@ -468,12 +473,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             var color = vec4(c, 1.0);
             var indirect = vec4(0.0);
             if !is_sky(z) && t.members {
-                let a = textureLoad(albedo0, p, 0).rgb;
                 let q = view_position(vec2<f32>(p) + 0.5, z, vec2<f32>(size));
                 let n = unit_normal(nd.xyz);
+                let occ = layered_occlusion(t, z, q, n);
+                let bounce = t.c_avg;
+                let a = textureLoad(albedo0, p, 0).rgb;
                 let d = directional(n, params.light_dir.xyz, params.directional_power);
-                let shaded = shade(c, a, layered_occlusion(t, z, q, n), d, t.c_avg);
-
+                let shaded = shade(c, a, occ, d, bounce);
                 color = vec4(shaded.color, shaded.visibility);
                 indirect = vec4(shaded.indirect, 0.0);
             }

@@ -189,3 +189,40 @@ fn u32_tables_hold_the_largest_boxes_near_the_far_plane() {
         ssdo_tests::check_method_with(&ctx, &g, &data, &params, &Variant::B(v), "far-plane boxes");
     assert_eq!((g_out.width, g_out.height), (w, h), "{e:?}");
 }
+
+/// The blur with its taps spread by `blur_reach` (several pixels apart near the camera, one
+/// far away) against the reference, on synthetic input and on the slats scene, blurred and
+/// through eq. 2's layered form; the spacing must exceed one pixel somewhere, or the test would
+/// only repeat the default's.
+#[test]
+fn a_blur_with_spread_taps_matches_the_reference() {
+    let Some(ctx) = gpu() else { return };
+    let settings = SsdoSettings {
+        blur_reach: 1.5,
+        ..SsdoSettings::default()
+    };
+    let (w, h) = (64, 48);
+    let (g, data) = synthetic_gbuffer(&ctx, w, h, test_seed());
+    let frame = synthetic_frame(w, h);
+    let (sg, sdata, sframe) = ssdo_tests::scene_gbuffer(&ctx, "slats", 96, 64);
+    for (g, data, frame, label) in [(&g, &data, &frame, "synthetic"), (&sg, &sdata, &sframe, "slats")] {
+        let params = SsdoParams::new(frame, &settings);
+        for v in [
+            BVariant::default(),
+            BVariant {
+                horizons: false,
+                blur: 5,
+                ..BVariant::default()
+            },
+        ] {
+            let spread = data.levels[0]
+                .nd
+                .iter()
+                .filter(|nd| !is_sky(nd[3]))
+                .filter(|nd| ssdo_core::reference_b::blur_stride(&params, nd[3], v.blur) > 1.5)
+                .count();
+            assert!(spread > 0, "{label} {}: every tap one pixel apart", v.name());
+            ssdo_tests::check_method_with(&ctx, g, data, &params, &Variant::B(v), label);
+        }
+    }
+}

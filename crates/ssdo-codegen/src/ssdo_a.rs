@@ -36,6 +36,8 @@ pub(crate) const TEMPLATES: &[(&str, &str)] = &[
 struct AContext {
     name: String,
     pass: &'static str,
+    /// The blur template's method: "a".
+    method: &'static str,
     params: String,
     wg_x: u32,
     wg_y: u32,
@@ -75,6 +77,7 @@ fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
     AContext {
         name: v.name(),
         pass,
+        method: "a",
         params: SsdoParams::wgsl(),
         wg_x: IMAGE_WORKGROUP[0],
         wg_y: IMAGE_WORKGROUP[1],

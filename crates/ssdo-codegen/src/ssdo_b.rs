@@ -6,8 +6,9 @@ use crate::error::CodegenError;
 use crate::render::{Module, StatvoConsts, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
+use ssdo_core::reference_a::blur_weights;
 use ssdo_core::reference_b::{
-    HORIZON_MEMBERS, HORIZON_NEAR, HORIZON_REACH, MIN_BLOCKED, MIN_COUNT, MIN_THICKNESS,
+    HORIZON_MEMBERS, HORIZON_NEAR, HORIZON_REACH, MAX_BLUR_STRIDE, MIN_BLOCKED, MIN_COUNT, MIN_THICKNESS,
     THICKNESS_RAMP,
 };
 use ssdo_core::settings::SsdoParams;
@@ -32,6 +33,10 @@ pub(crate) const TEMPLATES: &[(&str, &str)] = &[
     (
         "ssdo_b_shade.wgsl.tera",
         include_str!("../../../templates/ssdo_b_shade.wgsl.tera"),
+    ),
+    (
+        "ssdo_b_compose.wgsl.tera",
+        include_str!("../../../templates/ssdo_b_compose.wgsl.tera"),
     ),
 ];
 
@@ -100,6 +105,15 @@ pub fn bindings(v: &BVariant, pass: BPass) -> Bindings {
                 });
             with_tables(b, "TableElem", layout.tables)
         }
+        BPass::Shade if v.blur > 0 => {
+            let b = b
+                .texture("nd0")
+                .read_write("raw", "vec4<f32>")
+                .note("(blocked share, blocked share x bounce colour) per pixel, row-major, for the blur passes.")
+                .texture("nd_mip")
+                .note("The root layer's position + depth at MIP (sky = 0): its depth sizes each texel's box.");
+            with_tables(b, "TableElem", v.tables())
+        }
         BPass::Shade => {
             let b = b
                 .texture("nd0")
@@ -111,6 +125,57 @@ pub fn bindings(v: &BVariant, pass: BPass) -> Bindings {
                 .texture("albedo0");
             with_tables(b, "TableElem", v.tables())
         }
+        BPass::BlurH => b
+            .texture("nd")
+            .read("src", "vec4<f32>")
+            .read_write("dst", "vec4<f32>"),
+        BPass::BlurV => b
+            .texture("nd")
+            .read("src", "vec4<f32>")
+            .texture("color")
+            .texture("albedo")
+            .read_write("out_color", "vec2<u32>")
+            .read_write("out_indirect", "vec2<u32>"),
+    }
+}
+
+/// What the blur template reads for SSDO-B (SSDO-A's blur, shading with B's compose).
+#[derive(Serialize)]
+struct BlurContext {
+    name: String,
+    pass: &'static str,
+    /// The blur template's method: "b".
+    method: &'static str,
+    params: String,
+    wg_x: u32,
+    wg_y: u32,
+    blur: u32,
+    horizontal: bool,
+    weights: Vec<String>,
+    output_row_texels: u32,
+    white: bool,
+    min_blocked: String,
+    max_blur_stride: String,
+    #[serde(flatten)]
+    statvo: StatvoConsts,
+}
+
+fn blur_context(v: &BVariant, pass: BPass) -> BlurContext {
+    BlurContext {
+        name: v.name(),
+        pass: pass.name(),
+        method: "b",
+        params: SsdoParams::wgsl(),
+        wg_x: IMAGE_WORKGROUP[0],
+        wg_y: IMAGE_WORKGROUP[1],
+        blur: v.blur,
+        horizontal: pass == BPass::BlurH,
+        weights: blur_weights(v.blur).into_iter().map(f32_literal).collect(),
+        output_row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
+        white: v.white,
+        min_blocked: f32_literal(MIN_BLOCKED),
+        max_blur_stride: f32_literal(MAX_BLUR_STRIDE),
+        statvo: StatvoConsts::default(),
     }
 }
 
@@ -154,6 +219,7 @@ struct BContext {
     horizon_near: String,
     thickness_ramp: String,
     min_thickness: String,
+    blur: bool,
     #[serde(flatten)]
     statvo: StatvoConsts,
 }
@@ -201,6 +267,7 @@ fn context(v: &BVariant, tables: u32) -> BContext {
         horizon_near: f32_literal(HORIZON_NEAR),
         thickness_ramp: f32_literal(THICKNESS_RAMP),
         min_thickness: f32_literal(MIN_THICKNESS),
+        blur: v.blur > 0,
         statvo: StatvoConsts::default(),
     }
 }
@@ -211,6 +278,19 @@ pub(crate) fn render(v: &BVariant) -> Result<Vec<Module>, CodegenError> {
     BPass::of(v)
         .into_iter()
         .map(|pass| {
+            if matches!(pass, BPass::BlurH | BPass::BlurV) {
+                let ctx = blur_context(v, pass);
+                let bindings = bindings(v, pass);
+                return render_template(
+                    "ssdo_a_blur.wgsl.tera",
+                    &ctx,
+                    &name,
+                    pass.name(),
+                    "main",
+                    false,
+                    bindings,
+                );
+            }
             let (template, ctx) = match pass {
                 BPass::Prepare => ("ssdo_b_prepare.wgsl.tera", context(v, 0)),
                 BPass::Split(level) => {
@@ -226,7 +306,9 @@ pub(crate) fn render(v: &BVariant) -> Result<Vec<Module>, CodegenError> {
                     };
                     ("ssdo_b_split.wgsl.tera", ctx)
                 }
-                BPass::Shade => ("ssdo_b_shade.wgsl.tera", context(v, v.tables())),
+                BPass::Shade | BPass::BlurH | BPass::BlurV => {
+                    ("ssdo_b_shade.wgsl.tera", context(v, v.tables()))
+                }
             };
             let bindings = bindings(v, pass);
             render_template(template, &ctx, &name, pass.name(), "main", false, bindings)
@@ -246,7 +328,8 @@ mod tests {
             let report = check_variant(&Variant::B(v), None);
             assert!(report.naga_passed(), "{}: {:?}", v.name(), report.modules);
             let modules = render(&v).unwrap();
-            assert_eq!(modules.len() as u32, 2 + v.levels(), "{}", v.name());
+            let blur = if v.blur > 0 { 2 } else { 0 };
+            assert_eq!(modules.len() as u32, 2 + v.levels() + blur, "{}", v.name());
         }
     }
 

@@ -42,8 +42,13 @@ pub enum BPass {
     Prepare,
     /// Split level `j` (`0..levels()`).
     Split(u32),
-    /// The full-resolution shading.
+    /// The full-resolution shading (with the blur on: the blocked share and bounce colour the
+    /// blur passes shade).
     Shade,
+    /// The blur along x.
+    BlurH,
+    /// The blur along y, shading the output.
+    BlurV,
 }
 
 /// Names of B's split levels, one per level of the largest layer count.
@@ -61,6 +66,8 @@ impl BPass {
             BPass::Prepare => "prepare",
             BPass::Split(j) => SPLIT_NAMES.get(j as usize).copied().unwrap_or("split"),
             BPass::Shade => "shade",
+            BPass::BlurH => APass::BlurH.name(),
+            BPass::BlurV => APass::BlurV.name(),
         }
     }
 
@@ -69,6 +76,9 @@ impl BPass {
         let mut out = vec![BPass::Prepare];
         out.extend((0..v.levels()).map(BPass::Split));
         out.push(BPass::Shade);
+        if v.blur > 0 {
+            out.extend([BPass::BlurH, BPass::BlurV]);
+        }
         out
     }
 }

@@ -360,6 +360,26 @@ pub fn blur_pass(
     taps: u32,
     horizontal: bool,
 ) -> Vec<Raw> {
+    blur_pass_strided(params, l0, src, taps, horizontal, |_| 1.0)
+}
+
+/// The pixel offset of blur tap `o` (taps from the centre) when taps lie `stride` (>= 1)
+/// pixels apart: `sign(o) floor(|o| stride + 1/2)`, in f32 as the shader computes it; `o`
+/// itself at stride 1.
+pub fn tap_offset(o: i64, stride: f32) -> i64 {
+    let k = ((o.unsigned_abs() as f32) * stride + 0.5).floor() as i64;
+    if o < 0 { -k } else { k }
+}
+
+/// [`blur_pass`] with taps `stride(z)` pixels apart around a pixel of depth `z` ([`tap_offset`]).
+pub fn blur_pass_strided(
+    params: &SsdoParams,
+    l0: &GBufferLevel,
+    src: &[Raw],
+    taps: u32,
+    horizontal: bool,
+    stride: impl Fn(f32) -> f32,
+) -> Vec<Raw> {
     let (w, h) = (l0.width as i64, l0.height as i64);
     let weights = blur_weights(taps);
     let half = (taps / 2) as i64;
@@ -376,10 +396,11 @@ pub fn blur_pass(
             }
             let z = centre[3] as f64;
             let nc = unit_normal(centre);
+            let s = stride(centre[3]);
             let mut sum = [0.0f64; 4];
             let mut wsum = 0.0;
             for (j, &ws) in weights.iter().enumerate() {
-                let o = j as i64 - half;
+                let o = tap_offset(j as i64 - half, s);
                 let (qx, qy) = if horizontal { (x + o, y) } else { (x, y + o) };
                 if qx < 0 || qy < 0 || qx >= w || qy >= h {
                     continue;

@@ -49,6 +49,7 @@ use crate::reference::{Rect, SatF64};
 use crate::sat::{Encoding, Precision};
 use crate::settings::SsdoParams;
 use crate::ssdo_b::BVariant;
+use crate::reference_a::{Raw, blur_pass_strided};
 use crate::statvo::{directional, occlusion_from_share, psi, seen_color, shade, volume_share};
 
 /// Member counts are whole numbers; a layer whose box count is below one half is empty (the
@@ -359,6 +360,80 @@ pub fn shade_layers(
     root: &Sums,
     leaves: &[Sums],
 ) -> Option<crate::statvo::Shaded> {
+    layered_blocked(params, z, p, n, root, leaves).map(|b| b.shade(params, n, c, a))
+}
+
+/// Largest spacing of the blur's taps, in pixels ([`blur_stride`]): a 9-tap blur then reaches
+/// 16 pixels each way, and a thin feature still lies under a tap.
+pub const MAX_BLUR_STRIDE: f32 = 4.0;
+
+/// The spacing of the blur's taps (`taps` of them) around a pixel of depth `z`: the method
+/// radius's size in pixels there times `blur_reach`, over the half width in taps, in
+/// `[1, MAX_BLUR_STRIDE]`; in f32, as the shader computes it.
+pub fn blur_stride(params: &SsdoParams, z: f32, taps: u32) -> f32 {
+    let px = params.radius * params.proj[1] * params.height as f32 / (2.0 * z);
+    let half = (taps / 2).max(1) as f32;
+    (px * params.blur_reach / half).clamp(1.0, MAX_BLUR_STRIDE)
+}
+
+/// What a pixel's occlusion estimate hands the shading: the blocked share (before
+/// `occlusion_strength`) and the colour the blocked directions bounce back.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Blocked {
+    /// The blocked share.
+    pub occ: f64,
+    /// The bounce colour.
+    pub color: [f64; 3],
+}
+
+impl Blocked {
+    /// Eq. 7-9 or the light model (`statvo::shade`) for a pixel of normal `n`, direct colour
+    /// `c` and albedo `a`.
+    pub fn shade(
+        &self,
+        params: &SsdoParams,
+        n: [f64; 3],
+        c: [f64; 3],
+        a: [f64; 3],
+    ) -> crate::statvo::Shaded {
+        let light = [0, 1, 2].map(|j| params.light_dir[j] as f64);
+        let d = directional(n, light, params.directional_power as f64);
+        shade(params, c, a, self.occ, d, self.color)
+    }
+
+    /// The blur's input: (blocked share, blocked share x bounce colour).
+    pub fn raw(&self) -> Raw {
+        [
+            self.occ,
+            self.occ * self.color[0],
+            self.occ * self.color[1],
+            self.occ * self.color[2],
+        ]
+    }
+
+    /// A blurred raw value back: the bounce colour is the weighted colour over the blocked
+    /// share, or `own` (the pixel's own colour) where the blur left at most [`MIN_BLOCKED`].
+    pub fn from_raw(raw: Raw, own: [f64; 3]) -> Blocked {
+        let occ = raw[0];
+        let color = if occ > MIN_BLOCKED {
+            [raw[1] / occ, raw[2] / occ, raw[3] / occ]
+        } else {
+            own
+        };
+        Blocked { occ, color }
+    }
+}
+
+/// Eq. 2's layered occlusion of [`shade_layers`] and the root's average colour; `None` when
+/// the box has no members.
+pub fn layered_blocked(
+    params: &SsdoParams,
+    z: f64,
+    p: [f64; 3],
+    n: [f64; 3],
+    root: &Sums,
+    leaves: &[Sums],
+) -> Option<Blocked> {
     let count = root.color[3];
     if count < MIN_COUNT {
         return None;
@@ -382,10 +457,8 @@ pub fn shade_layers(
     } else {
         0.0
     };
-    let light = [0, 1, 2].map(|j| params.light_dir[j] as f64);
-    let d = directional(n, light, params.directional_power as f64);
     let c_avg = [0, 1, 2].map(|j| root.color[j] / count);
-    Some(shade(params, c, a, occ, d, c_avg))
+    Some(Blocked { occ, color: c_avg })
 }
 
 /// The four halves of a box (left, right, upper, lower), each sharing the centre column or
@@ -516,15 +589,26 @@ pub fn shade_horizons(
     root: &Sums,
     halves: &[Vec<Sums>; 4],
 ) -> Option<crate::statvo::Shaded> {
+    horizons_blocked(params, surface, p, n, root, halves).map(|b| b.shade(params, n, c, a))
+}
+
+/// The four-horizon occlusion of [`shade_horizons`] and its bounce colour; `None` when the
+/// box has no members.
+pub fn horizons_blocked(
+    params: &SsdoParams,
+    surface: &Surface,
+    p: [f64; 3],
+    n: [f64; 3],
+    root: &Sums,
+    halves: &[Vec<Sums>; 4],
+) -> Option<Blocked> {
     let count = root.color[3];
     if count < MIN_COUNT {
         return None;
     }
     let c_avg = [0, 1, 2].map(|j| root.color[j] / count);
-    let (occ, c_blocker) = horizon_occlusion(params, surface, p, n, c_avg, halves);
-    let light = [0, 1, 2].map(|j| params.light_dir[j] as f64);
-    let d = directional(n, light, params.directional_power as f64);
-    Some(shade(params, c, a, occ, d, c_blocker))
+    let (occ, color) = horizon_occlusion(params, surface, p, n, c_avg, halves);
+    Some(Blocked { occ, color })
 }
 
 /// The root's sums as a variant without colour tables sees them (`v.color` off): the frame's
@@ -573,80 +657,108 @@ pub fn reference(
         level: l0,
         proj: crate::reference_a::projection(params),
     };
+    // Each geometry pixel's blocked share and bounce colour (None: sky, or a box without
+    // members).
+    let mut blocked: Vec<Option<Blocked>> = Vec::with_capacity(l0.nd.len());
+    for y in 0..h {
+        for x in 0..w {
+            let i = l0.index(x, y);
+            let z = l0.nd[i][3];
+            if is_sky(z) {
+                blocked.push(None);
+                continue;
+            }
+            let z = z as f64;
+            // The box belongs to the mip texel: sized by its depth, or by the depth of its
+            // first pixel where the texel is sky (the extra row/column of odd sizes).
+            let (tx, ty) = ((x >> v.mip).min(mw - 1), (y >> v.mip).min(mh - 1));
+            let zq = level.nd[(ty * mw + tx) as usize][3];
+            let z_box = if is_sky(zq) {
+                l0.nd[l0.index(tx << v.mip, ty << v.mip)][3]
+            } else {
+                zq
+            };
+            if is_sky(z_box) {
+                blocked.push(None);
+                continue;
+            }
+            let r = box_rect(
+                tx,
+                ty,
+                box_half(params, z_box as f64, v.mip, mw, mh),
+                mw,
+                mh,
+            );
+            let nd = l0.nd[i];
+            let p = crate::reference_a::projection(params).pixel_position(x, y, z, w, h);
+            let n = unit_normal([nd[0], nd[1], nd[2]]);
+            let root = without_colour(v, params, layers.node_sums(0, r));
+            blocked.push(if v.horizons {
+                let halves = half_rects(r, tx, ty).map(|h| {
+                    layers
+                        .leaf_sums(h)
+                        .into_iter()
+                        .map(|s| without_colour(v, params, s))
+                        .collect::<Vec<_>>()
+                });
+                horizons_blocked(params, &surface, p, n, &root, &halves)
+            } else {
+                layered_blocked(params, z, p, n, &root, &layers.leaf_sums(r))
+            });
+        }
+    }
+    let own = |i: usize| {
+        let c = clean_color(l0.color[i]);
+        [c[0] as f64, c[1] as f64, c[2] as f64]
+    };
+    // With the blur, every geometry pixel is shaded from its blurred (blocked share, weighted
+    // colour): a box without members counts as nothing blocked.
+    if v.blur > 0 {
+        let raw: Vec<Raw> = blocked
+            .iter()
+            .map(|b| b.map_or([0.0; 4], |b| b.raw()))
+            .collect();
+        let stride = |z: f32| blur_stride(params, z, v.blur);
+        let rows = blur_pass_strided(params, l0, &raw, v.blur, true, stride);
+        let blurred = blur_pass_strided(params, l0, &rows, v.blur, false, stride);
+        for (i, b) in blocked.iter_mut().enumerate() {
+            if !is_sky(l0.nd[i][3]) {
+                *b = Some(Blocked::from_raw(blurred[i], own(i)));
+            }
+        }
+    }
     let mut out = MethodOutput {
         width: w,
         height: h,
         color: Vec::with_capacity(l0.nd.len()),
         indirect: Vec::with_capacity(l0.nd.len()),
     };
-    for y in 0..h {
-        for x in 0..w {
-            let i = l0.index(x, y);
-            let c = clean_color(l0.color[i]);
-            let z = l0.nd[i][3];
-            let c3 = [c[0] as f64, c[1] as f64, c[2] as f64];
-            let shaded = if is_sky(z) {
-                None
-            } else {
-                let z = z as f64;
-                // The box belongs to the mip texel: sized by its depth, or by the depth of its
-                // first pixel where the texel is sky (the extra row/column of odd sizes).
-                let (tx, ty) = ((x >> v.mip).min(mw - 1), (y >> v.mip).min(mh - 1));
-                let zq = level.nd[(ty * mw + tx) as usize][3];
-                let z_box = if is_sky(zq) {
-                    l0.nd[l0.index(tx << v.mip, ty << v.mip)][3]
-                } else {
-                    zq
-                };
-                if is_sky(z_box) {
-                    None
-                } else {
-                    let r = box_rect(
-                        tx,
-                        ty,
-                        box_half(params, z_box as f64, v.mip, mw, mh),
-                        mw,
-                        mh,
-                    );
-                    let al = data.albedo[i];
-                    let a = [al[0] as f64, al[1] as f64, al[2] as f64];
-                    let nd = l0.nd[i];
-                    let p = crate::reference_a::projection(params).pixel_position(x, y, z, w, h);
-                    let n = unit_normal([nd[0], nd[1], nd[2]]);
-                    let root = without_colour(v, params, layers.node_sums(0, r));
-                    if v.horizons {
-                        let halves = half_rects(r, tx, ty).map(|h| {
-                            layers
-                                .leaf_sums(h)
-                                .into_iter()
-                                .map(|s| without_colour(v, params, s))
-                                .collect::<Vec<_>>()
-                        });
-                        shade_horizons(params, &surface, p, n, c3, a, &root, &halves)
-                    } else {
-                        shade_layers(params, z, p, n, c3, a, &root, &layers.leaf_sums(r))
-                    }
-                }
-            };
-            match shaded {
-                Some(s) => {
-                    out.color.push([
-                        storable(s.color[0]),
-                        storable(s.color[1]),
-                        storable(s.color[2]),
-                        s.visibility as f32,
-                    ]);
-                    out.indirect.push([
-                        storable(s.indirect[0]),
-                        storable(s.indirect[1]),
-                        storable(s.indirect[2]),
-                        0.0,
-                    ]);
-                }
-                None => {
-                    out.color.push([c[0], c[1], c[2], 1.0]);
-                    out.indirect.push([0.0; 4]);
-                }
+    for (i, b) in blocked.iter().enumerate() {
+        let c = clean_color(l0.color[i]);
+        let shaded = b.map(|b| {
+            let al = data.albedo[i];
+            let a = [al[0] as f64, al[1] as f64, al[2] as f64];
+            let n = unit_normal([l0.nd[i][0], l0.nd[i][1], l0.nd[i][2]]);
+            b.shade(params, n, own(i), a)
+        });
+        match shaded {
+            Some(s) => {
+                out.color.push([
+                    storable(s.color[0]),
+                    storable(s.color[1]),
+                    storable(s.color[2]),
+                    s.visibility as f32,
+                ]);
+                out.indirect.push([
+                    storable(s.indirect[0]),
+                    storable(s.indirect[1]),
+                    storable(s.indirect[2]),
+                    0.0,
+                ]);
+            }
+            None => {
+                out.color.push([c[0], c[1], c[2], 1.0]);
+                out.indirect.push([0.0; 4]);
             }
         }
     }
@@ -663,6 +775,56 @@ mod tests {
 
     fn params(w: u32, h: u32) -> SsdoParams {
         SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default())
+    }
+
+    #[test]
+    fn the_blur_averages_each_pixels_neighbourhood_and_round_trips_its_raw_values() {
+        let b = Blocked {
+            occ: 0.3,
+            color: [0.2, 0.5, 0.7],
+        };
+        let back = Blocked::from_raw(b.raw(), [1.0; 3]);
+        assert!((back.occ - 0.3).abs() < 1e-12);
+        assert!(back.color.iter().zip(b.color).all(|(x, y)| (x - y).abs() < 1e-12));
+        // Nothing blocked: the pixel's own colour, so eq. 9's bleed is zero.
+        let none = Blocked::from_raw([0.0; 4], [0.4, 0.1, 0.9]);
+        assert_eq!(none.color, [0.4, 0.1, 0.9]);
+        // A blurred pixel's visibility lies within the range of the unblurred visibilities of
+        // the (2 half + 1)^2 pixels its two passes reach, and the blur changes the image.
+        let (w, h) = (48, 36);
+        let data = synthetic(w, h, 23).with_reference_mips(1);
+        let p = params(w, h);
+        let v = BVariant::default();
+        assert!(v.blur > 0);
+        let blurred = reference(&data, &p, &v).unwrap();
+        let plain = reference(&data, &p, &v.unblurred()).unwrap();
+        let half = (v.blur / 2) as i64;
+        let mut changed = 0;
+        for y in 0..h as i64 {
+            for x in 0..w as i64 {
+                let i = (y * w as i64 + x) as usize;
+                if is_sky(data.levels[0].nd[i][3]) {
+                    assert_eq!(blurred.color[i], plain.color[i], "sky pixel {x},{y}");
+                    continue;
+                }
+                let (mut lo, mut hi) = (f32::MAX, f32::MIN);
+                for qy in (y - half).max(0)..=(y + half).min(h as i64 - 1) {
+                    for qx in (x - half).max(0)..=(x + half).min(w as i64 - 1) {
+                        let q = (qy * w as i64 + qx) as usize;
+                        if !is_sky(data.levels[0].nd[q][3]) {
+                            lo = lo.min(plain.color[q][3]);
+                            hi = hi.max(plain.color[q][3]);
+                        }
+                    }
+                }
+                let got = blurred.color[i][3];
+                assert!(got >= lo - 1e-5 && got <= hi + 1e-5, "{x},{y}: {got} outside [{lo}, {hi}]");
+                if (got - plain.color[i][3]).abs() > 1e-3 {
+                    changed += 1;
+                }
+            }
+        }
+        assert!(changed > (w * h / 10) as usize, "the blur changed only {changed} pixels");
     }
 
     #[test]

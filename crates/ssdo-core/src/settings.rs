@@ -66,6 +66,11 @@ pub struct SsdoSettings {
     /// takes in the near half of the wall behind it. Below 0.01, rounding noise alone splits a
     /// plane (and f32 and f64 split it differently).
     pub split_margin: f32,
+    /// SSDO-B's blur: its half width as a fraction of the method radius on screen at the
+    /// pixel's depth, so that it covers the same share of a box at every resolution. Its taps
+    /// lie `clamp(r_px * blur_reach / half, 1, reference_b::MAX_BLUR_STRIDE)` pixels apart
+    /// (`half` = taps / 2); 0 keeps them one pixel apart, as SSDO-A's.
+    pub blur_reach: f32,
 }
 
 impl Default for SsdoSettings {
@@ -118,6 +123,8 @@ impl Default for SsdoSettings {
             // 1% of the radius: above the rounding noise of a plane's box mean, below any
             // depth step, until a fit says otherwise.
             split_margin: 0.01,
+            // 0: adjacent taps, as A's blur, until a fit says otherwise.
+            blur_reach: 0.0,
         }
     }
 }
@@ -193,6 +200,14 @@ uniform_block! {
         pub far_side: f32,
         /// [`SsdoSettings::split_margin`].
         pub split_margin: f32,
+        /// [`SsdoSettings::blur_reach`].
+        pub blur_reach: f32,
+        /// Unused; pads the block to 16 bytes.
+        pub _pad2: u32,
+        /// Unused; pads the block to 16 bytes.
+        pub _pad3: u32,
+        /// Unused; pads the block to 16 bytes.
+        pub _pad4: u32,
     }
 }
 
@@ -242,6 +257,7 @@ impl SsdoParams {
             thickness: s.thickness,
             far_side: s.far_side,
             split_margin: s.split_margin,
+            blur_reach: s.blur_reach,
             ..Default::default()
         }
     }

@@ -6,6 +6,7 @@ use crate::image_pass::MAX_MIP;
 use crate::limits::DeviceLimits;
 use crate::sat::{ColumnPass, Encoding, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
 use crate::settings::SsdoParams;
+use crate::ssdo_a::BLUR_SIZES;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -19,6 +20,14 @@ pub const SHADE_OUTPUT_BUFFERS: u32 = 2;
 
 /// Layer counts the space enumerates: 1 (plain StatVO), 2, 4 (the paper) and 8.
 pub const LAYER_COUNTS: &[u32] = &[1, 2, 4, 8];
+
+/// The default's blur taps: 9, the widest of SSDO-A's sizes (`docs/accuracy.md`, "SSDO-B:
+/// a blur before shading": training RMSE fell more with 9 taps than with 5).
+pub const DEFAULT_BLUR: u32 = 9;
+
+/// Storage buffers a blur pass binds: its source and destination, or its source and the two
+/// outputs.
+pub const BLUR_BUFFERS: u32 = 3;
 
 /// One SSDO-B variant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -47,6 +56,13 @@ pub struct BVariant {
     /// instead of one.
     #[serde(default)]
     pub horizons: bool,
+    /// Taps per direction of a separable geometry-aware blur (SSDO-A's, with B's own
+    /// `blur_depth_sigma` and `blur_normal_power`) over each pixel's blocked share and bounce
+    /// colour before they are shaded; 0 turns it off. A box of a few texels split across
+    /// layers gives a noisy horizon from pixel to pixel, which the blur averages. Named
+    /// `-blur{n}` at the end, only when not 0.
+    #[serde(default)]
+    pub blur: u32,
 }
 
 impl Default for BVariant {
@@ -60,7 +76,8 @@ impl Default for BVariant {
     /// most accurate against f64 tables (1920x1080: largest difference 4.9e-4, against 7.9e-3
     /// for f32off and 1.5e-3 for f32; equal at 640x360 and below) and `ssdo bench` no slower
     /// (0.94x f32off at 1280x720 on lavapipe). Its colour tables clamp at the brightest
-    /// direct light (sun / pi + sky): for HDR G-buffers beyond that, pick f32.
+    /// direct light (sun / pi + sky): for HDR G-buffers beyond that, pick f32. Blurred
+    /// ([`DEFAULT_BLUR`] taps) before shading.
     fn default() -> Self {
         BVariant {
             layers: 4,
@@ -78,6 +95,7 @@ impl Default for BVariant {
             color: true,
             white: false,
             horizons: true,
+            blur: DEFAULT_BLUR,
         }
     }
 }
@@ -97,18 +115,27 @@ impl BVariant {
     }
 
     /// Stable name, e.g. `ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf`,
-    /// then `-nocolor` without the colour tables, `-white` for a white sun and `-horizons`
-    /// for the four-horizon occlusion.
+    /// then `-nocolor` without the colour tables, `-white` for a white sun, `-horizons`
+    /// for the four-horizon occlusion and `-blur{n}` for an n-tap blur.
     pub fn name(&self) -> String {
         format!(
-            "ssdo-b-l{}-m{}-{}{}{}{}",
+            "ssdo-b-l{}-m{}-{}{}{}{}{}",
             self.layers,
             self.mip,
             self.sat.name(),
             if self.color { "" } else { "-nocolor" },
             if self.white { "-white" } else { "" },
-            if self.horizons { "-horizons" } else { "" }
+            if self.horizons { "-horizons" } else { "" },
+            match self.blur {
+                0 => String::new(),
+                n => format!("-blur{n}"),
+            }
         )
+    }
+
+    /// This variant without the blur.
+    pub fn unblurred(self) -> BVariant {
+        BVariant { blur: 0, ..self }
     }
 
     /// This variant with eq. 2's one centred box, as the paper has it.
@@ -168,7 +195,7 @@ impl BVariant {
     /// Storage buffers of the pass that binds the most: the shade pass's tables and its two
     /// outputs (a split binds at most half the tables and the layer ids).
     pub fn storage_buffers(&self) -> u32 {
-        self.tables() + SHADE_OUTPUT_BUFFERS
+        (self.tables() + SHADE_OUTPUT_BUFFERS).max(if self.blur > 0 { BLUR_BUFFERS } else { 0 })
     }
 
     /// Split levels: log2 of the layer count.
@@ -182,9 +209,10 @@ impl BVariant {
         self.layers
     }
 
-    /// Compute dispatches per frame: prepare, two per table, one split per level, shade.
+    /// Compute dispatches per frame: prepare, two per table, one split per level, shade, and
+    /// two blur passes when on.
     pub fn dispatches(&self) -> u32 {
-        1 + 2 * self.tables() + self.levels() + 1
+        1 + 2 * self.tables() + self.levels() + 1 + if self.blur > 0 { 2 } else { 0 }
     }
 
     /// Checks the knobs against the space's rules.
@@ -198,6 +226,13 @@ impl BVariant {
         }
         if self.mip > MAX_MIP {
             return Err(Refusal::new("mip", self.mip, format!("0..={MAX_MIP}")));
+        }
+        if !BLUR_SIZES.contains(&self.blur) {
+            return Err(Refusal::new(
+                "blur",
+                self.blur,
+                format!("one of {BLUR_SIZES:?} (0 = off)"),
+            ));
         }
         if self.sat.inputs != self.table_inputs() {
             return Err(Refusal::new(
@@ -243,14 +278,24 @@ impl BVariant {
 
     /// Parses a name written by [`BVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let (rest, horizons) = strip_flag(name, "horizons");
+        let (rest, blur) = match name.rsplit_once("-blur") {
+            Some((rest, taps)) if !taps.is_empty() && taps.bytes().all(|c| c.is_ascii_digit()) => {
+                let blur = taps.parse::<u32>().map_err(|_| ParseError {
+                    name: name.into(),
+                    reason: format!("bad blur field `blur{taps}`"),
+                })?;
+                (rest, blur)
+            }
+            _ => (name, 0),
+        };
+        let (rest, horizons) = strip_flag(rest, "horizons");
         let (rest, white) = strip_flag(rest, "white");
         let (rest, nocolor) = strip_flag(rest, "nocolor");
         let n = NameFields::split(
             rest,
             "ssdo-b-",
             3,
-            "ssdo-b-l{layers}-m{mip}-{sat variant name}[-nocolor][-white][-horizons]",
+            "ssdo-b-l{layers}-m{mip}-{sat variant name}[-nocolor][-white][-horizons][-blur{taps}]",
         )?;
         let sat = SatVariant::parse(n.fields[2]).map_err(|e| n.bad(&e.reason))?;
         Ok(BVariant {
@@ -260,6 +305,7 @@ impl BVariant {
             color: !nocolor,
             white,
             horizons,
+            blur,
         })
     }
 
@@ -289,13 +335,16 @@ impl BVariant {
             for mip in 0..=MAX_MIP {
                 for sat in sats {
                     for horizons in [false, true] {
-                        out.push(BVariant {
-                            layers,
-                            mip,
-                            sat,
-                            horizons,
-                            ..base
-                        });
+                        for blur in [0, base.blur] {
+                            out.push(BVariant {
+                                layers,
+                                mip,
+                                sat,
+                                horizons,
+                                blur,
+                                ..base
+                            });
+                        }
                     }
                 }
             }
@@ -393,7 +442,15 @@ mod tests {
             assert_eq!(BVariant::parse(&v.name()).unwrap(), v);
             v.check_structure().unwrap();
         }
-        assert_eq!(BVariant::default().dispatches(), 12);
+        assert_eq!(BVariant::default().dispatches(), 14);
+        assert_eq!(BVariant::default().unblurred().dispatches(), 12);
+        let r = BVariant {
+            blur: 4,
+            ..Default::default()
+        }
+        .check_structure()
+        .unwrap_err();
+        assert_eq!(r.knob, "blur");
         let r = BVariant {
             layers: 3,
             ..Default::default()

@@ -27,7 +27,6 @@ const B: &[Method] = &[Method::B];
 const C: &[Method] = &[Method::C];
 const AB_C: &[Method] = &[Method::A, Method::B, Method::C];
 const BC: &[Method] = &[Method::B, Method::C];
-const AC: &[Method] = &[Method::A, Method::C];
 const AB: &[Method] = &[Method::A, Method::B];
 
 /// Every tunable setting. `radius` itself is not here: it belongs to the scene (the truth uses
@@ -94,15 +93,23 @@ pub const RANGES: &[SettingRange] = &[
         lo: 0.005,
         hi: 0.5,
         log: true,
-        methods: AC,
+        methods: AB_C,
         why: "0.5% (cuts every slope) to 50% (crosses every step) of the depth",
+    },
+    SettingRange {
+        name: "blur_reach",
+        lo: 0.0,
+        hi: 2.0,
+        log: false,
+        methods: B,
+        why: "adjacent taps (0) up to a blur twice as wide as the box (2)",
     },
     SettingRange {
         name: "blur_normal_power",
         lo: 0.0,
         hi: 32.0,
         log: false,
-        methods: A,
+        methods: AB,
         why: "no normal test up to a cut at about 15 degrees",
     },
     SettingRange {
@@ -219,6 +226,7 @@ impl SsdoSettings {
             "thickness" => &mut self.thickness,
             "far_side" => &mut self.far_side,
             "split_margin" => &mut self.split_margin,
+            "blur_reach" => &mut self.blur_reach,
             _ => return Err(SettingError::Unknown(name.to_string())),
         })
     }
@@ -275,27 +283,30 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     // The denoiser crosses depth steps up to 40% and keeps to about 30 degree normals.
     (Method::A, "blur_depth_sigma", 0.3972),
     (Method::A, "blur_normal_power", 6.0),
-    // B (four horizons at mip 0, the default), fitted with the light model held (`--only`),
-    // trellis among the training scenes, refined from the fit before a blocker seen from
-    // behind showed its side faces (docs/fit/fit-b.md: `--rounds 4 --from
-    // docs/fit/superseded/fit-b-far-side-back-only.toml`): train FLIP 0.0404 (unfitted) ->
-    // 0.0346 (that fit) -> 0.0341 (its values with the side faces) -> 0.0338 (held-out 0.0382,
-    // none 0.0500). A reach of 0.74 r capped at 41 pixels, the blocked share as is (1.02), 1.1
-    // of the bounce.
-    (Method::B, "radius_scale", 0.7413),
-    (Method::B, "occlusion_strength", 1.018),
+    // B (four horizons at mip 0 with the 9-tap blur, the default), fitted with the light model
+    // held (`--only`), trellis among the training scenes, refined from the fit before the
+    // blur (docs/fit/fit-b.md: `--rounds 4 --from docs/fit/superseded/fit-b-unblurred.toml`):
+    // train FLIP 0.0404 (unfitted) -> 0.0338 (that fit, unblurred) -> 0.0335 (its values,
+    // blurred) -> 0.0334 (held-out 0.0378, none 0.0500). A reach of 0.71 r capped at 39
+    // pixels, 1.06 of the blocked share, 1.1 of the bounce.
+    (Method::B, "radius_scale", 0.7091),
+    (Method::B, "occlusion_strength", 1.064),
     (Method::B, "indirect_strength", 1.096),
-    (Method::B, "box_max_texels", 40.67),
-    // A layer centroid blocks in full within 0.9 r of the depth buffer under it, not past
-    // 1.75 r: a rod's and a wall's texels averaged float further than that.
-    (Method::B, "thickness", 1.749),
-    // A blocker seen from behind shows 57% of its hidden faces (back and side; A 43% of a
+    (Method::B, "box_max_texels", 38.66),
+    // A layer centroid blocks in full within r of the depth buffer under it, not past 2 r:
+    // a rod's and a wall's texels averaged float further than that.
+    (Method::B, "thickness", 2.012),
+    // A blocker seen from behind shows 61% of its hidden faces (back and side; A 43% of a
     // back alone, C 55%).
-    (Method::B, "far_side", 0.5735),
+    (Method::B, "far_side", 0.6135),
     // A texel joins the nearer layer only 0.12 r in front of its box's mean (0.01 r before
     // the margin was fitted: train 0.0354 against 0.0349): a wall seen at an angle stays in
     // one layer instead of lending its near half to the rod before it.
     (Method::B, "split_margin", 0.1202),
+    // The blur crosses depth steps up to 3% and hardly tests normals (a weight of cos^1.3):
+    // a crease's two faces share one horizon's noise, a step between objects does not.
+    (Method::B, "blur_depth_sigma", 0.03013),
+    (Method::B, "blur_normal_power", 1.308),
     // C (four horizons over mip 1, the default), fitted with the bounce's light model searched
     // too (`--only`), refined from the fit before a blocker seen from behind showed its side
     // faces (docs/fit/fit-c.md: `--from docs/fit/superseded/fit-c-far-side-back-only.toml`):

@@ -36,6 +36,8 @@ pub struct SsdoB {
     prepare: Pipeline,
     splits: Vec<Pipeline>,
     shade: Pipeline,
+    /// The blur's two passes (along x, then along y shading the output), when on.
+    blur: Vec<Pipeline>,
     frame: Frame,
     /// The mip texels the tables cover this frame (`mip_region(0)`, set by `set_frame`).
     window: Cell<Region>,
@@ -60,10 +62,15 @@ struct Frame {
     prepare: wgpu::BindGroup,
     splits: Vec<wgpu::BindGroup>,
     shade: wgpu::BindGroup,
+    /// The blur passes' bind groups (empty without the blur).
+    blur: Vec<wgpu::BindGroup>,
     output: Output,
-    /// The shade pass's padded rows, copied into `output`.
+    /// The final pass's padded rows, copied into `output`.
     staging: OutputStaging,
 }
+
+/// Bytes of one texel of the blur's intermediates: a `vec4<f32>`.
+const RAW_TEXEL_BYTES: u64 = 16;
 
 /// A view of one layer of an array texture, as the 2D texture a SAT pass reads.
 fn layer_view(t: &wgpu::Texture, layer: u32) -> wgpu::TextureView {
@@ -118,16 +125,18 @@ impl SsdoB {
         variant.check(&ctx.limits).map_err(refused)?;
         let modules = ssdo_codegen::render(&ssdo_core::Variant::B(variant))?;
         let name = variant.name();
-        let (params, prepare, splits, shade) = ctx.scoped(&format!("creating {name}"), || {
+        let (params, prepare, splits, shade, blur) = ctx.scoped(&format!("creating {name}"), || {
             let mut prepare = None;
             let mut splits = Vec::new();
             let mut shade = None;
+            let mut blur = Vec::new();
             for (pass, m) in BPass::of(&variant).into_iter().zip(&modules) {
                 let p = Pipeline::new(ctx, &format!("{name} {}", m.pass), m);
                 match pass {
                     BPass::Prepare => prepare = Some(p),
                     BPass::Split(_) => splits.push(p),
                     BPass::Shade => shade = Some(p),
+                    BPass::BlurH | BPass::BlurV => blur.push(p),
                 }
             }
             (
@@ -135,6 +144,7 @@ impl SsdoB {
                 prepare,
                 splits,
                 shade,
+                blur,
             )
         })?;
         // render() returns one module per pass of BPass::of, prepare first and shade last.
@@ -144,7 +154,13 @@ impl SsdoB {
             limit: format!("one per pass of {name}"),
         };
         let (prepare, shade) = (prepare.ok_or_else(missing)?, shade.ok_or_else(missing)?);
-        let frame = Frame::new(ctx, &variant, &params, &prepare, &splits, &shade, gbuffer)?;
+        let pipelines = Pipelines {
+            prepare: &prepare,
+            splits: &splits,
+            shade: &shade,
+            blur: &blur,
+        };
+        let frame = Frame::new(ctx, &variant, &params, pipelines, gbuffer)?;
         let window = Cell::new(Region::full(frame.mip_width, frame.mip_height));
         Ok(SsdoB {
             variant,
@@ -152,6 +168,7 @@ impl SsdoB {
             prepare,
             splits,
             shade,
+            blur,
             frame,
             window,
             sky: Cell::new([0.0; 3]),
@@ -164,16 +181,29 @@ impl SsdoB {
     }
 }
 
+/// The pipelines a frame binds.
+#[derive(Clone, Copy)]
+struct Pipelines<'a> {
+    prepare: &'a Pipeline,
+    splits: &'a [Pipeline],
+    shade: &'a Pipeline,
+    blur: &'a [Pipeline],
+}
+
 impl Frame {
     fn new(
         ctx: &GpuContext,
         v: &BVariant,
         params: &wgpu::Buffer,
-        prepare: &Pipeline,
-        splits: &[Pipeline],
-        shade: &Pipeline,
+        pipelines: Pipelines,
         g: &GBufferViews,
     ) -> Result<Self, GpuError> {
+        let Pipelines {
+            prepare,
+            splits,
+            shade,
+            blur,
+        } = pipelines;
         let m = v.mip as usize;
         if g.nd.len() <= m || g.color.len() <= m {
             return Err(GpuError::Size {
@@ -183,6 +213,17 @@ impl Frame {
             });
         }
         check_dimensions(&ctx.limits, g.width, g.height)?;
+        let raw_bytes = g.width as u64 * g.height as u64 * RAW_TEXEL_BYTES;
+        if v.blur > 0 && raw_bytes > ctx.limits.max_storage_buffer_binding_size {
+            return Err(GpuError::Size {
+                what: "blur intermediate",
+                value: format!("{}x{} x 16 B = {raw_bytes} bytes", g.width, g.height),
+                limit: format!(
+                    "at most {} bytes in one storage buffer binding (max_storage_buffer_binding_size of {}); pick a variant without -blur",
+                    ctx.limits.max_storage_buffer_binding_size, ctx.limits.source
+                ),
+            });
+        }
         let (mw, mh) = mip_size(g.width, g.height, v.mip);
         let levels = v.levels();
         let (root_color, root_nd, masked, ids, zeros) =
@@ -238,7 +279,7 @@ impl Frame {
             .collect::<Result<Vec<_>, _>>()?;
         // Every table shares one encoding (set per frame): the consumers read the root's.
         let encoding = sats[0].params_buffer();
-        let (prepare, splits, shade, output, staging) = ctx.scoped("binding SSDO-B", || {
+        let (prepare, splits, shade, blur, output, staging) = ctx.scoped("binding SSDO-B", || {
             use wgpu::BindingResource::TextureView as Tex;
             let params = ("params", params.as_entire_binding());
             let tables = |n: u32| {
@@ -290,19 +331,65 @@ impl Frame {
                 .collect();
             let output = Output::new(ctx, g.width, g.height);
             let staging = OutputStaging::new(ctx, g.width, g.height);
-            let mut res = vec![
-                params,
-                ("nd0", Tex(&g.nd[0])),
-                ("color0", Tex(&g.color[0])),
+            let outputs = [
                 ("out_color", staging.color.as_entire_binding()),
                 ("out_indirect", staging.indirect.as_entire_binding()),
-                ("nd_mip", Tex(&root_nd_view)),
-                ("albedo0", Tex(&g.albedo)),
             ];
+            // With the blur: the shaded (blocked share, weighted colour), and its rows
+            // blurred along x.
+            let between = (v.blur > 0).then(|| {
+                let raw = |label: &str| {
+                    ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some(label),
+                        size: raw_bytes,
+                        usage: wgpu::BufferUsages::STORAGE,
+                        mapped_at_creation: false,
+                    })
+                };
+                (raw("ssdo-b blocked"), raw("ssdo-b blocked rows"))
+            });
+            let mut res = vec![
+                params.clone(),
+                ("nd0", Tex(&g.nd[0])),
+                ("nd_mip", Tex(&root_nd_view)),
+            ];
+            match &between {
+                Some((blocked, _)) => res.push(("raw", blocked.as_entire_binding())),
+                None => {
+                    res.extend([("color0", Tex(&g.color[0])), ("albedo0", Tex(&g.albedo))]);
+                    res.extend(outputs.clone());
+                }
+            }
             let tables = tables(v.tables());
             res.extend(tables.iter().map(|(n, r)| (n.as_str(), r.clone())));
             let shade = shade.bind(ctx, &res);
-            (prepare, splits, shade, output, staging)
+            let blur: Vec<wgpu::BindGroup> = match (&between, blur) {
+                (Some((blocked, rows)), [h, v]) => vec![
+                    h.bind(
+                        ctx,
+                        &[
+                            params.clone(),
+                            ("nd", Tex(&g.nd[0])),
+                            ("src", blocked.as_entire_binding()),
+                            ("dst", rows.as_entire_binding()),
+                        ],
+                    ),
+                    v.bind(
+                        ctx,
+                        &[
+                            params.clone(),
+                            ("nd", Tex(&g.nd[0])),
+                            ("src", rows.as_entire_binding()),
+                            ("color", Tex(&g.color[0])),
+                            ("albedo", Tex(&g.albedo)),
+                            outputs[0].clone(),
+                            outputs[1].clone(),
+                        ],
+                    ),
+                ],
+                _ => Vec::new(),
+            };
+            (prepare, splits, shade, blur, output, staging)
         })?;
         Ok(Frame {
             mip_width: mw,
@@ -315,6 +402,7 @@ impl Frame {
             prepare,
             splits,
             shade,
+            blur,
             output,
             staging,
         })
@@ -383,6 +471,8 @@ enum Step {
     Split(usize),
     /// The full-resolution shading.
     Shade,
+    /// Blur pass `k` (0: along x; 1: along y, shading the output).
+    Blur(usize),
 }
 
 impl SsdoB {
@@ -399,6 +489,7 @@ impl SsdoB {
             }
         }
         steps.push(Step::Shade);
+        steps.extend((0..self.blur.len()).map(Step::Blur));
         steps
     }
 
@@ -426,6 +517,31 @@ impl SsdoB {
                     window_groups,
                     timer,
                 )
+            }
+            // With the blur, shade writes the blur's input, and the blur runs over the whole
+            // image (every pixel outside the window is sky).
+            Step::Shade if !self.blur.is_empty() => dispatch(
+                encoder,
+                "ssdo-b shade",
+                self.shade.raw(),
+                &f.shade,
+                window_groups,
+                timer,
+            ),
+            Step::Blur(k) => {
+                let groups = image_groups(f.output.color.size().width, f.output.color.size().height);
+                let (Some(pipeline), Some(bind)) = (self.blur.get(k), f.blur.get(k)) else {
+                    return;
+                };
+                if k + 1 < self.blur.len() {
+                    dispatch(encoder, "ssdo-b blur_h", pipeline.raw(), bind, groups, timer);
+                    return;
+                }
+                // The last pass writes padded rows; the copy into the output belongs to it.
+                timed(encoder, "ssdo-b blur_v", timer, |encoder| {
+                    dispatch(encoder, "ssdo-b blur_v", pipeline.raw(), bind, groups, None);
+                    f.staging.encode_copy(encoder, &f.output);
+                });
             }
             // The shade pass writes padded rows; the copy into the output (and the sky clear
             // around a window) belongs to it.
@@ -481,6 +597,8 @@ impl SsdoPass for SsdoB {
                 Step::Table(t, pass) => format!("table{t} {}", pass.name()),
                 Step::Split(j) => BPass::Split(j as u32).name().to_string(),
                 Step::Shade => BPass::Shade.name().to_string(),
+                Step::Blur(0) => BPass::BlurH.name().to_string(),
+                Step::Blur(_) => BPass::BlurV.name().to_string(),
             })
             .collect()
     }
@@ -509,15 +627,13 @@ impl SsdoPass for SsdoB {
     }
 
     fn resize(&mut self, ctx: &GpuContext, gbuffer: &GBufferViews) -> Result<(), GpuError> {
-        self.frame = Frame::new(
-            ctx,
-            &self.variant,
-            &self.params,
-            &self.prepare,
-            &self.splits,
-            &self.shade,
-            gbuffer,
-        )?;
+        let pipelines = Pipelines {
+            prepare: &self.prepare,
+            splits: &self.splits,
+            shade: &self.shade,
+            blur: &self.blur,
+        };
+        self.frame = Frame::new(ctx, &self.variant, &self.params, pipelines, gbuffer)?;
         self.window
             .set(Region::full(self.frame.mip_width, self.frame.mip_height));
         Ok(())
