@@ -307,6 +307,14 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     // a crease's two faces share one horizon's noise, a step between objects does not.
     (Method::B, "blur_depth_sigma", 0.03013),
     (Method::B, "blur_normal_power", 1.308),
+    // The blur reaches 0.6 of the method radius on screen, wherever that exceeds its 4 taps a
+    // side one pixel apart (MAX_BLUR_STRIDE caps the spacing at 4 pixels): with the
+    // fit's other values, 0, 0.3, 0.6, 0.9 and 1.2 gave training FLIP 0.0334, 0.0332, 0.0330,
+    // 0.0334 and 0.0338 at 320x180 and 0.0336, 0.0329, 0.0328, 0.0330 and 0.0331 at
+    // 640x360 (the fit's size and `ssdo compare`'s). A fit that searched it with the rest
+    // (docs/fit/superseded/fit-b-blur-reach.md) reached 0.0327 at 320x180 but 0.0351 at
+    // 640x360: its box cap (24 texels) and thickness (4 r, the range's top) fit one size.
+    (Method::B, "blur_reach", 0.6),
     // C (four horizons over mip 1, the default), fitted with the bounce's light model searched
     // too (`--only`), refined from the fit before a blocker seen from behind showed its side
     // faces (docs/fit/fit-c.md: `--from docs/fit/superseded/fit-c-far-side-back-only.toml`):
