@@ -205,7 +205,10 @@ fn a_blur_with_spread_taps_matches_the_reference() {
     let (g, data) = synthetic_gbuffer(&ctx, w, h, test_seed());
     let frame = synthetic_frame(w, h);
     let (sg, sdata, sframe) = ssdo_tests::scene_gbuffer(&ctx, "slats", 96, 64);
-    for (g, data, frame, label) in [(&g, &data, &frame, "synthetic"), (&sg, &sdata, &sframe, "slats")] {
+    for (g, data, frame, label) in [
+        (&g, &data, &frame, "synthetic"),
+        (&sg, &sdata, &sframe, "slats"),
+    ] {
         let params = SsdoParams::new(frame, &settings);
         for v in [
             BVariant::default(),
@@ -221,7 +224,11 @@ fn a_blur_with_spread_taps_matches_the_reference() {
                 .filter(|nd| !is_sky(nd[3]))
                 .filter(|nd| ssdo_core::reference_b::blur_stride(&params, nd[3], v.blur) > 1.5)
                 .count();
-            assert!(spread > 0, "{label} {}: every tap one pixel apart", v.name());
+            assert!(
+                spread > 0,
+                "{label} {}: every tap one pixel apart",
+                v.name()
+            );
             ssdo_tests::check_method_with(&ctx, g, data, &params, &Variant::B(v), label);
         }
     }

@@ -8,8 +8,8 @@ use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference_a::blur_weights;
 use ssdo_core::reference_b::{
-    HORIZON_MEMBERS, HORIZON_NEAR, HORIZON_REACH, MAX_BLUR_STRIDE, MIN_BLOCKED, MIN_COUNT, MIN_THICKNESS,
-    THICKNESS_RAMP,
+    HORIZON_MEMBERS, HORIZON_NEAR, HORIZON_REACH, MAX_BLUR_STRIDE, MIN_BLOCKED, MIN_COUNT,
+    MIN_THICKNESS, THICKNESS_RAMP,
 };
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::uniforms::{SatParams, UniformBlock};

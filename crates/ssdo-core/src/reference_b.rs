@@ -46,10 +46,10 @@ use crate::gbuffer::{GBufferData, GBufferLevel, clean_color, is_sky, unit_normal
 use crate::image_pass::mip_size;
 use crate::output::{MethodOutput, storable};
 use crate::reference::{Rect, SatF64};
+use crate::reference_a::{Raw, blur_pass_strided};
 use crate::sat::{Encoding, Precision};
 use crate::settings::SsdoParams;
 use crate::ssdo_b::BVariant;
-use crate::reference_a::{Raw, blur_pass_strided};
 use crate::statvo::{directional, occlusion_from_share, psi, seen_color, shade, volume_share};
 
 /// Member counts are whole numbers; a layer whose box count is below one half is empty (the
@@ -785,7 +785,12 @@ mod tests {
         };
         let back = Blocked::from_raw(b.raw(), [1.0; 3]);
         assert!((back.occ - 0.3).abs() < 1e-12);
-        assert!(back.color.iter().zip(b.color).all(|(x, y)| (x - y).abs() < 1e-12));
+        assert!(
+            back.color
+                .iter()
+                .zip(b.color)
+                .all(|(x, y)| (x - y).abs() < 1e-12)
+        );
         // Nothing blocked: the pixel's own colour, so eq. 9's bleed is zero.
         let none = Blocked::from_raw([0.0; 4], [0.4, 0.1, 0.9]);
         assert_eq!(none.color, [0.4, 0.1, 0.9]);
@@ -818,13 +823,19 @@ mod tests {
                     }
                 }
                 let got = blurred.color[i][3];
-                assert!(got >= lo - 1e-5 && got <= hi + 1e-5, "{x},{y}: {got} outside [{lo}, {hi}]");
+                assert!(
+                    got >= lo - 1e-5 && got <= hi + 1e-5,
+                    "{x},{y}: {got} outside [{lo}, {hi}]"
+                );
                 if (got - plain.color[i][3]).abs() > 1e-3 {
                     changed += 1;
                 }
             }
         }
-        assert!(changed > (w * h / 10) as usize, "the blur changed only {changed} pixels");
+        assert!(
+            changed > (w * h / 10) as usize,
+            "the blur changed only {changed} pixels"
+        );
     }
 
     #[test]

@@ -125,28 +125,29 @@ impl SsdoB {
         variant.check(&ctx.limits).map_err(refused)?;
         let modules = ssdo_codegen::render(&ssdo_core::Variant::B(variant))?;
         let name = variant.name();
-        let (params, prepare, splits, shade, blur) = ctx.scoped(&format!("creating {name}"), || {
-            let mut prepare = None;
-            let mut splits = Vec::new();
-            let mut shade = None;
-            let mut blur = Vec::new();
-            for (pass, m) in BPass::of(&variant).into_iter().zip(&modules) {
-                let p = Pipeline::new(ctx, &format!("{name} {}", m.pass), m);
-                match pass {
-                    BPass::Prepare => prepare = Some(p),
-                    BPass::Split(_) => splits.push(p),
-                    BPass::Shade => shade = Some(p),
-                    BPass::BlurH | BPass::BlurV => blur.push(p),
+        let (params, prepare, splits, shade, blur) =
+            ctx.scoped(&format!("creating {name}"), || {
+                let mut prepare = None;
+                let mut splits = Vec::new();
+                let mut shade = None;
+                let mut blur = Vec::new();
+                for (pass, m) in BPass::of(&variant).into_iter().zip(&modules) {
+                    let p = Pipeline::new(ctx, &format!("{name} {}", m.pass), m);
+                    match pass {
+                        BPass::Prepare => prepare = Some(p),
+                        BPass::Split(_) => splits.push(p),
+                        BPass::Shade => shade = Some(p),
+                        BPass::BlurH | BPass::BlurV => blur.push(p),
+                    }
                 }
-            }
-            (
-                uniform_buffer(ctx, "ssdo-b params", &SsdoParams::default()),
-                prepare,
-                splits,
-                shade,
-                blur,
-            )
-        })?;
+                (
+                    uniform_buffer(ctx, "ssdo-b params", &SsdoParams::default()),
+                    prepare,
+                    splits,
+                    shade,
+                    blur,
+                )
+            })?;
         // render() returns one module per pass of BPass::of, prepare first and shade last.
         let missing = || GpuError::Size {
             what: "SSDO-B modules",
@@ -279,118 +280,119 @@ impl Frame {
             .collect::<Result<Vec<_>, _>>()?;
         // Every table shares one encoding (set per frame): the consumers read the root's.
         let encoding = sats[0].params_buffer();
-        let (prepare, splits, shade, blur, output, staging) = ctx.scoped("binding SSDO-B", || {
-            use wgpu::BindingResource::TextureView as Tex;
-            let params = ("params", params.as_entire_binding());
-            let tables = |n: u32| {
-                let names = (0..n).map(table_name);
-                let mut res: Vec<(String, wgpu::BindingResource)> = names
-                    .zip(&buffers)
-                    .map(|(name, b)| (name, b.as_entire_binding()))
-                    .collect();
-                res.push(("sat".into(), encoding.as_entire_binding()));
-                res
-            };
-            // The G-buffer's colour and the root colour only with colour tables.
-            let mut res = vec![
-                params.clone(),
-                ("nd", Tex(&g.nd[m])),
-                ("root_nd", Tex(&root_nd_view)),
-                ("nd0", Tex(&g.nd[0])),
-            ];
-            if v.color {
-                res.extend([
-                    ("color", Tex(&g.color[m])),
-                    ("root_color", Tex(&root_color_view)),
-                ]);
-            }
-            let prepare = prepare.bind(ctx, &res);
-            let masked_array = masked.as_ref().map(array_view);
-            // Splits exist only with the masked array (at least two layers).
-            let splits: Vec<wgpu::BindGroup> = splits
-                .iter()
-                .zip(std::iter::repeat_n(masked_array.as_ref(), splits.len()).flatten())
-                .enumerate()
-                .map(|(level, (pipeline, masked_array))| {
-                    let layout = split_layout(v, level as u32);
-                    let mut res = vec![
-                        params.clone(),
-                        ("root_nd", Tex(&root_nd_view)),
-                        ("masked", Tex(masked_array)),
-                    ];
-                    if v.color {
-                        res.push(("root_color", Tex(&root_color_view)));
-                    }
-                    if let (true, Some(ids)) = (layout.ids, &ids) {
-                        res.push(("ids", ids.as_entire_binding()));
-                    }
-                    let tables = tables(layout.tables);
-                    res.extend(tables.iter().map(|(n, r)| (n.as_str(), r.clone())));
-                    pipeline.bind(ctx, &res)
-                })
-                .collect();
-            let output = Output::new(ctx, g.width, g.height);
-            let staging = OutputStaging::new(ctx, g.width, g.height);
-            let outputs = [
-                ("out_color", staging.color.as_entire_binding()),
-                ("out_indirect", staging.indirect.as_entire_binding()),
-            ];
-            // With the blur: the shaded (blocked share, weighted colour), and its rows
-            // blurred along x.
-            let between = (v.blur > 0).then(|| {
-                let raw = |label: &str| {
-                    ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some(label),
-                        size: raw_bytes,
-                        usage: wgpu::BufferUsages::STORAGE,
-                        mapped_at_creation: false,
-                    })
+        let (prepare, splits, shade, blur, output, staging) =
+            ctx.scoped("binding SSDO-B", || {
+                use wgpu::BindingResource::TextureView as Tex;
+                let params = ("params", params.as_entire_binding());
+                let tables = |n: u32| {
+                    let names = (0..n).map(table_name);
+                    let mut res: Vec<(String, wgpu::BindingResource)> = names
+                        .zip(&buffers)
+                        .map(|(name, b)| (name, b.as_entire_binding()))
+                        .collect();
+                    res.push(("sat".into(), encoding.as_entire_binding()));
+                    res
                 };
-                (raw("ssdo-b blocked"), raw("ssdo-b blocked rows"))
-            });
-            let mut res = vec![
-                params.clone(),
-                ("nd0", Tex(&g.nd[0])),
-                ("nd_mip", Tex(&root_nd_view)),
-            ];
-            match &between {
-                Some((blocked, _)) => res.push(("raw", blocked.as_entire_binding())),
-                None => {
-                    res.extend([("color0", Tex(&g.color[0])), ("albedo0", Tex(&g.albedo))]);
-                    res.extend(outputs.clone());
+                // The G-buffer's colour and the root colour only with colour tables.
+                let mut res = vec![
+                    params.clone(),
+                    ("nd", Tex(&g.nd[m])),
+                    ("root_nd", Tex(&root_nd_view)),
+                    ("nd0", Tex(&g.nd[0])),
+                ];
+                if v.color {
+                    res.extend([
+                        ("color", Tex(&g.color[m])),
+                        ("root_color", Tex(&root_color_view)),
+                    ]);
                 }
-            }
-            let tables = tables(v.tables());
-            res.extend(tables.iter().map(|(n, r)| (n.as_str(), r.clone())));
-            let shade = shade.bind(ctx, &res);
-            let blur: Vec<wgpu::BindGroup> = match (&between, blur) {
-                (Some((blocked, rows)), [h, v]) => vec![
-                    h.bind(
-                        ctx,
-                        &[
+                let prepare = prepare.bind(ctx, &res);
+                let masked_array = masked.as_ref().map(array_view);
+                // Splits exist only with the masked array (at least two layers).
+                let splits: Vec<wgpu::BindGroup> = splits
+                    .iter()
+                    .zip(std::iter::repeat_n(masked_array.as_ref(), splits.len()).flatten())
+                    .enumerate()
+                    .map(|(level, (pipeline, masked_array))| {
+                        let layout = split_layout(v, level as u32);
+                        let mut res = vec![
                             params.clone(),
-                            ("nd", Tex(&g.nd[0])),
-                            ("src", blocked.as_entire_binding()),
-                            ("dst", rows.as_entire_binding()),
-                        ],
-                    ),
-                    v.bind(
-                        ctx,
-                        &[
-                            params.clone(),
-                            ("nd", Tex(&g.nd[0])),
-                            ("src", rows.as_entire_binding()),
-                            ("color", Tex(&g.color[0])),
-                            ("albedo", Tex(&g.albedo)),
-                            outputs[0].clone(),
-                            outputs[1].clone(),
-                        ],
-                    ),
-                ],
-                _ => Vec::new(),
-            };
-            (prepare, splits, shade, blur, output, staging)
-        })?;
+                            ("root_nd", Tex(&root_nd_view)),
+                            ("masked", Tex(masked_array)),
+                        ];
+                        if v.color {
+                            res.push(("root_color", Tex(&root_color_view)));
+                        }
+                        if let (true, Some(ids)) = (layout.ids, &ids) {
+                            res.push(("ids", ids.as_entire_binding()));
+                        }
+                        let tables = tables(layout.tables);
+                        res.extend(tables.iter().map(|(n, r)| (n.as_str(), r.clone())));
+                        pipeline.bind(ctx, &res)
+                    })
+                    .collect();
+                let output = Output::new(ctx, g.width, g.height);
+                let staging = OutputStaging::new(ctx, g.width, g.height);
+                let outputs = [
+                    ("out_color", staging.color.as_entire_binding()),
+                    ("out_indirect", staging.indirect.as_entire_binding()),
+                ];
+                // With the blur: the shaded (blocked share, weighted colour), and its rows
+                // blurred along x.
+                let between = (v.blur > 0).then(|| {
+                    let raw = |label: &str| {
+                        ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                            label: Some(label),
+                            size: raw_bytes,
+                            usage: wgpu::BufferUsages::STORAGE,
+                            mapped_at_creation: false,
+                        })
+                    };
+                    (raw("ssdo-b blocked"), raw("ssdo-b blocked rows"))
+                });
+                let mut res = vec![
+                    params.clone(),
+                    ("nd0", Tex(&g.nd[0])),
+                    ("nd_mip", Tex(&root_nd_view)),
+                ];
+                match &between {
+                    Some((blocked, _)) => res.push(("raw", blocked.as_entire_binding())),
+                    None => {
+                        res.extend([("color0", Tex(&g.color[0])), ("albedo0", Tex(&g.albedo))]);
+                        res.extend(outputs.clone());
+                    }
+                }
+                let tables = tables(v.tables());
+                res.extend(tables.iter().map(|(n, r)| (n.as_str(), r.clone())));
+                let shade = shade.bind(ctx, &res);
+                let blur: Vec<wgpu::BindGroup> = match (&between, blur) {
+                    (Some((blocked, rows)), [h, v]) => vec![
+                        h.bind(
+                            ctx,
+                            &[
+                                params.clone(),
+                                ("nd", Tex(&g.nd[0])),
+                                ("src", blocked.as_entire_binding()),
+                                ("dst", rows.as_entire_binding()),
+                            ],
+                        ),
+                        v.bind(
+                            ctx,
+                            &[
+                                params.clone(),
+                                ("nd", Tex(&g.nd[0])),
+                                ("src", rows.as_entire_binding()),
+                                ("color", Tex(&g.color[0])),
+                                ("albedo", Tex(&g.albedo)),
+                                outputs[0].clone(),
+                                outputs[1].clone(),
+                            ],
+                        ),
+                    ],
+                    _ => Vec::new(),
+                };
+                (prepare, splits, shade, blur, output, staging)
+            })?;
         Ok(Frame {
             mip_width: mw,
             mip_height: mh,
@@ -529,12 +531,20 @@ impl SsdoB {
                 timer,
             ),
             Step::Blur(k) => {
-                let groups = image_groups(f.output.color.size().width, f.output.color.size().height);
+                let groups =
+                    image_groups(f.output.color.size().width, f.output.color.size().height);
                 let (Some(pipeline), Some(bind)) = (self.blur.get(k), f.blur.get(k)) else {
                     return;
                 };
                 if k + 1 < self.blur.len() {
-                    dispatch(encoder, "ssdo-b blur_h", pipeline.raw(), bind, groups, timer);
+                    dispatch(
+                        encoder,
+                        "ssdo-b blur_h",
+                        pipeline.raw(),
+                        bind,
+                        groups,
+                        timer,
+                    );
                     return;
                 }
                 // The last pass writes padded rows; the copy into the output belongs to it.
