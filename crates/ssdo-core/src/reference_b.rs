@@ -30,6 +30,12 @@
 //!    only as far as the full-resolution depth buffer where it projects lies near it
 //!    ([`support`], `thickness`), and the normal there turns a blocker seen from behind to its
 //!    far side (`far_side`).
+//! 5. Blur (`blur > 0`, the default 9 taps): step 4 stops at each pixel's blocked share `o`
+//!    and bounce colour `c_b` ([`Blocked`]); SSDO-A's geometry-aware blur
+//!    ([`crate::reference_a::blur_pass_strided`], B's own sigmas, taps [`blur_stride`] pixels
+//!    apart) averages `(o, o c_b)` along x, then y, and eq. 7-9 run on the averages at every
+//!    geometry pixel, the bounce colour `sum(o c_b) / sum(o)` (the pixel's own colour where at
+//!    most [`MIN_BLOCKED`] is blocked).
 //!
 //! Layers are nodes of a binary tree in heap order: the root is 0, the children of node `i`
 //! are `2i + 1` (first) and `2i + 2` (second). Table 0 is the root's; table `t >= 1` is the

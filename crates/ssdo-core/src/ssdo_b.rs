@@ -21,8 +21,9 @@ pub const SHADE_OUTPUT_BUFFERS: u32 = 2;
 /// Layer counts the space enumerates: 1 (plain StatVO), 2, 4 (the paper) and 8.
 pub const LAYER_COUNTS: &[u32] = &[1, 2, 4, 8];
 
-/// The default's blur taps: 9, the widest of SSDO-A's sizes (`docs/accuracy.md`, "SSDO-B:
-/// a blur before shading": training RMSE fell more with 9 taps than with 5).
+/// The default's blur taps: 9, the widest of SSDO-A's sizes, the one B's settings were fitted
+/// with; with those settings 5, 7 and 9 taps measured training FLIP 0.03306, 0.03295 and
+/// 0.03296 at 320x180 (`docs/accuracy.md`, "A blur before shading").
 pub const DEFAULT_BLUR: u32 = 9;
 
 /// Storage buffers a blur pass binds: its source and destination, or its source and the two
@@ -193,7 +194,8 @@ impl BVariant {
     }
 
     /// Storage buffers of the pass that binds the most: the shade pass's tables and its two
-    /// outputs (a split binds at most half the tables and the layer ids).
+    /// outputs (a split binds at most half the tables and the layer ids, a blur pass
+    /// [`BLUR_BUFFERS`]).
     pub fn storage_buffers(&self) -> u32 {
         (self.tables() + SHADE_OUTPUT_BUFFERS).max(if self.blur > 0 { BLUR_BUFFERS } else { 0 })
     }
