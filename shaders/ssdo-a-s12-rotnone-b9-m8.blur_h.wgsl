@@ -5,7 +5,7 @@
 // taps with Gaussian spatial weights, times exp(-(dz / (z blur_depth_sigma))^2) and
 // max(n . n', 0)^blur_normal_power; sky and off-image taps are excluded and the weights
 // renormalised. Writes the row-blurred values for the vertical pass.
-// Mirrored in f64 by ssdo_core::reference_a::blur_pass.
+// Mirrored in f64 by ssdo_core::reference_a::blur_pass (blur_pass_strided for SSDO-B).
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 struct SsdoParams {
