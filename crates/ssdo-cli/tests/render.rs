@@ -159,7 +159,8 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
         assert!(m["ratio_to_a_paired"].as_f64().unwrap() > 0.0, "{m}");
     }
     let b = &methods[2];
-    assert_eq!(b["dispatches"].as_u64(), Some(12));
+    // Prepare, two per table (4), one split per level (2), shade, and the blur's two passes.
+    assert_eq!(b["dispatches"].as_u64(), Some(14));
     assert!((b["paper_ratio_to_a"].as_f64().unwrap() - 2.648).abs() < 0.01);
 }
 
