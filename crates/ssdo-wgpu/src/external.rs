@@ -694,12 +694,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             ) && e.contains("struct SsdoParams {"),
             "{e}"
         );
-        let wgsl = interface_wgsl().replace("    split_margin: f32,\n", "");
+        // The block's last member: dropping it leaves nothing after it to take its place.
+        let wgsl = interface_wgsl().replace("    _pad4: u32,\n", "");
         let e = error("short", &(wgsl + MAIN));
-        assert!(
-            e.contains("member 25 `split_margin: f32` is missing"),
-            "{e}"
-        );
+        assert!(e.contains("member 29 `_pad4: u32` is missing"), "{e}");
     }
 
     #[test]
