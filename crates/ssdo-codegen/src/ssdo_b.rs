@@ -278,20 +278,21 @@ pub(crate) fn render(v: &BVariant) -> Result<Vec<Module>, CodegenError> {
     BPass::of(v)
         .into_iter()
         .map(|pass| {
-            if matches!(pass, BPass::BlurH | BPass::BlurV) {
-                let ctx = blur_context(v, pass);
-                let bindings = bindings(v, pass);
-                return render_template(
-                    "ssdo_a_blur.wgsl.tera",
-                    &ctx,
-                    &name,
-                    pass.name(),
-                    "main",
-                    false,
-                    bindings,
-                );
-            }
+            let bindings = bindings(v, pass);
             let (template, ctx) = match pass {
+                // SSDO-A's blur template, with its own context type.
+                BPass::BlurH | BPass::BlurV => {
+                    let ctx = blur_context(v, pass);
+                    return render_template(
+                        "ssdo_a_blur.wgsl.tera",
+                        &ctx,
+                        &name,
+                        pass.name(),
+                        "main",
+                        false,
+                        bindings,
+                    );
+                }
                 BPass::Prepare => ("ssdo_b_prepare.wgsl.tera", context(v, 0)),
                 BPass::Split(level) => {
                     let layout = split_layout(v, level);
@@ -306,11 +307,8 @@ pub(crate) fn render(v: &BVariant) -> Result<Vec<Module>, CodegenError> {
                     };
                     ("ssdo_b_split.wgsl.tera", ctx)
                 }
-                BPass::Shade | BPass::BlurH | BPass::BlurV => {
-                    ("ssdo_b_shade.wgsl.tera", context(v, v.tables()))
-                }
+                BPass::Shade => ("ssdo_b_shade.wgsl.tera", context(v, v.tables())),
             };
-            let bindings = bindings(v, pass);
             render_template(template, &ctx, &name, pass.name(), "main", false, bindings)
         })
         .collect()
