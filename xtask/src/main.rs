@@ -1,8 +1,10 @@
 //! `cargo xtask`: the project's own commands (codegen, validate, bench, tune, measure, test,
 //! demo).
 
+mod bench_check;
 mod codegen;
 mod measure;
+mod presets;
 mod provision;
 mod tune;
 mod validate;
@@ -35,6 +37,13 @@ enum Task {
     /// Benchmark none, SSDO-A, B and C on the default scene at 1280x720 (runs `ssdo bench`);
     /// `cargo xtask bench -- sat` sweeps the SAT space instead.
     Bench {
+        /// Instead: every preset at 320x180 as a paired ratio to the yardstick, held to
+        /// docs/measurements/baseline.json (fails naming each preset grown by more than 1.5x).
+        #[arg(long)]
+        check: bool,
+        /// With --check: record this run as the new baseline instead of checking against it.
+        #[arg(long, requires = "check")]
+        update: bool,
         /// Extra arguments for `ssdo bench` (e.g. `--size 1920x1080`, or `sat --sizes 640x360`).
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
@@ -114,7 +123,10 @@ fn main() -> ExitCode {
     let result = match cli.task {
         Task::Codegen { check } => provision::ensure(false, true).and_then(|()| codegen::run(check)),
         Task::Validate { json } => provision::ensure(false, true).and_then(|()| validate::run(json.as_deref())),
-        Task::Bench { args } => provision::ensure(true, false)
+        Task::Bench { check: true, update, args } => {
+            provision::ensure(true, false).and_then(|()| bench_check::run(update, &args))
+        }
+        Task::Bench { args, .. } => provision::ensure(true, false)
             .and_then(|()| run(ssdo(&["bench"], &args), "ssdo bench (methods; `-- sat` sweeps the SAT space)")),
         Task::Test { args } => provision::ensure(true, true).and_then(|()| {
             codegen::run(true)?;
@@ -122,6 +134,8 @@ fn main() -> ExitCode {
             let mut c = cargo();
             c.args(["test", "--workspace"]).args(&args).env("SSDO_REQUIRE_ADAPTER", "1");
             run(c, "cargo test --workspace (SSDO_REQUIRE_ADAPTER=1: GPU tests fail without an adapter)")?;
+            // Speed: every preset's paired ratio to the yardstick against the recorded baseline.
+            bench_check::run(false, &[])?;
             // The pass library on its own: no `generate` feature, so no tera in the build; the
             // defaults run from the modules compiled in from shaders/.
             let mut c = cargo();

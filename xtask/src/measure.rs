@@ -29,17 +29,19 @@ pub struct Run {
 pub const RUNS: &[Run] = &[
     Run {
         name: "bench-cornell-1280x720",
-        what: "none, SSDO-A, B and C on the default scene's G-buffer, interleaved; each method's error against its f64 reference",
+        what: "none and every preset of SSDO-A, B and C (each method's default among them) with the yardstick on the default scene's G-buffer, interleaved; each one's error against its f64 reference",
         args: &[
             "bench",
             "--scene",
             "cornell",
             "--size",
             "1280x720",
+            "--quality",
+            "all",
             "--warmup",
-            "3",
+            "2",
             "--repeats",
-            "21",
+            "11",
         ],
     },
     Run {
@@ -92,6 +94,12 @@ pub fn run(render_only: bool, only: Option<&str>) -> Result<(), String> {
         {
             measure_one(r, &dir, &adapters)?;
         }
+        if only.is_none_or(|o| "presets".contains(o)) {
+            crate::presets::run()?;
+        }
+    }
+    if render_only {
+        crate::presets::render()?;
     }
     let text = render(&dir())?;
     let path = doc();
@@ -221,7 +229,7 @@ fn adapter_name(v: &Value) -> Option<String> {
 }
 
 /// Now, in UTC, as `YYYY-MM-DD HH:MM UTC`.
-fn utc_now() -> String {
+pub(crate) fn utc_now() -> String {
     let secs = SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map_or(0, |d| d.as_secs()) as i64;

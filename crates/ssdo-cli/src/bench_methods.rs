@@ -51,7 +51,7 @@ pub struct MethodBench {
     pub plan: Option<String>,
     /// The plan's quality target (exact or balanced).
     #[arg(long, default_value = "balanced", value_parser = ssdo_core::plan::Quality::parse)]
-    pub quality: ssdo_core::plan::Quality,
+    pub plan_quality: ssdo_core::plan::Quality,
     #[command(flatten)]
     pub truth: crate::compare_cmd::TruthArgs,
     /// Where `--plan auto` caches the ray-traced truths (under `cache/truth`).
@@ -64,6 +64,11 @@ pub struct MethodBench {
 struct Row {
     method: &'static str,
     variant: Option<String>,
+    /// The preset class this row ran (`low` .. `ultra`), `null` where it is no preset.
+    quality: Option<ssdo_core::Quality>,
+    /// Whether this is the yardstick's row, which every `ratio_to_a*` is to.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    yardstick: bool,
     dispatches: u32,
     timing: &'static str,
     gpu_ms_median: f64,
@@ -93,7 +98,7 @@ struct ExternalSource {
     code_hash: String,
 }
 
-/// SSDO-A's times in this run, which every ratio is to.
+/// The yardstick's times in this run ([`ssdo_core::YARDSTICK`]), which every ratio is to.
 struct Baseline {
     median: Option<f64>,
     min: Option<f64>,
@@ -117,7 +122,9 @@ impl Row {
         });
         Row {
             method,
+            yardstick: variant == ssdo_core::YARDSTICK,
             variant: Some(variant),
+            quality: None,
             dispatches,
             timing,
             gpu_ms_median: total_ms.median,
@@ -144,6 +151,8 @@ struct Report {
     height: u32,
     warmup: usize,
     repeats: usize,
+    /// The variant every `ratio_to_a*` is to.
+    yardstick: &'static str,
     methods: Vec<Row>,
 }
 
@@ -158,7 +167,13 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
         return crate::plan_cmd::bench(b);
     }
     let ctx = GpuContext::new(b.adapter.as_deref())?;
-    let lineup = b.methods.lineup(ctx.kind())?;
+    let mut lineup = b.methods.lineup(ctx.kind())?;
+    // Every ratio is to the yardstick: timed beside the rest when the lineup lacks it.
+    let yardstick = ssdo_core::quality::yardstick();
+    if !lineup.iter().any(|(_, v)| v.as_ref() == Some(&yardstick)) {
+        let at = lineup.iter().take_while(|(m, _)| *m == Method::None).count();
+        lineup.insert(at, (Method::A, Some(yardstick)));
+    }
     let externals = b.methods.externals()?;
     let scene = b.scene.load()?;
     let settings = b.methods.settings(&scene)?;
@@ -169,7 +184,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     // The colour-free variants (`-nocolor`) read the frame's mean colour: measured once.
     let mut features = None;
     let mut params_of = |m: Method, v: &Variant| -> Result<ssdo_core::SsdoParams, Failure> {
-        let p = settings.params(&frame.info, m);
+        let p = settings.params_for(&frame.info, m, Some(v));
         if !v.reads_mean_color() {
             return Ok(p);
         }
@@ -222,7 +237,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     let a = passes
         .iter()
         .zip(&timings)
-        .find(|((m, _, _), _)| *m == Method::A)
+        .find(|((_, v, _), _)| *v == yardstick)
         .map(|(_, t)| t);
     let a = Baseline {
         median: a.map(|s| s.total_ms.median),
@@ -234,6 +249,8 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
         rows.push(Row {
             method: Method::None.label(),
             variant: None,
+            quality: None,
+            yardstick: false,
             dispatches: 0,
             timing: "none",
             gpu_ms_median: 0.0,
@@ -269,6 +286,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             }
         };
         let mut row = Row::timed(m.label(), t, &a, paper_ratio(*m));
+        row.quality = settings.quality_of(*m, Some(v));
         if let Some((e, ok)) = error {
             row.error = Some(e);
             row.within_tolerance = Some(ok);
@@ -297,6 +315,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             height: h,
             warmup: b.warmup,
             repeats: b.repeats,
+            yardstick: ssdo_core::YARDSTICK,
             methods: rows,
         };
         let text = serde_json::to_string_pretty(&report).expect("serialises");
@@ -321,11 +340,13 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
 
 fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
     println!(
-        "\n{scene} at {w}x{h} on {adapter} (medians; x A: ratio of medians, min xA: of the fastest runs, pair xA: median of the ratios run by run, against SSDO-A in this run)"
+        "\n{scene} at {w}x{h} on {adapter} (medians; x A: ratio of medians, min xA: of the fastest runs, pair xA: median of the ratios run by run, against the yardstick {} in this run)",
+        ssdo_core::YARDSTICK
     );
     let mut t = crate::table::new(
         [
             "method",
+            "quality",
             "variant",
             "disp",
             "ms",
@@ -336,7 +357,7 @@ fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
             "paper",
             "error rms / outliers",
         ],
-        2..10,
+        3..11,
     );
     for r in rows {
         let ratio = r.ratio_to_a.map_or("-".into(), |x| format!("{x:.3}"));
@@ -348,8 +369,15 @@ fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
         let err = r.error.map_or("-".into(), |e| {
             format!("{:.1e} / {:.2}%", e.rms, 100.0 * e.outlier_fraction)
         });
+        let quality = match (r.quality, r.yardstick) {
+            (Some(q), true) => format!("{q} (yardstick)"),
+            (Some(q), false) => q.to_string(),
+            (None, true) => "yardstick".to_string(),
+            (None, false) => "-".to_string(),
+        };
         t.add_row([
             r.method.to_string(),
+            quality,
             r.variant.as_deref().unwrap_or("-").to_string(),
             r.dispatches.to_string(),
             format!("{:.3}", r.gpu_ms_median),
@@ -363,6 +391,7 @@ fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {
         // Each pass's median under its method, indented.
         for p in &r.passes {
             t.add_row([
+                String::new(),
                 String::new(),
                 format!("  {}", p.name),
                 String::new(),

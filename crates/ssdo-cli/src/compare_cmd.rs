@@ -79,6 +79,9 @@ struct Row {
     /// `none`, `SSDO-A`, `SSDO-B`, `SSDO-C` or `external`, as in `ssdo bench --json`.
     method: &'static str,
     variant: Option<String>,
+    /// The preset class this row ran (`low` .. `ultra`; `null` for none, a `--variant` that is
+    /// no preset, a profile's pick or an external shader).
+    quality: Option<ssdo_core::Quality>,
     final_rmse: f64,
     final_flip: f64,
     final_ssim: f64,
@@ -171,19 +174,23 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         format!("ray-traced indirect x{INDIRECT_GAIN}"),
         Picture::from_linear(w, h, &gt_indirect, INDIRECT_GAIN),
     )];
-    // (label, method label, variant or shader name, figures)
-    let mut judged: Vec<(String, &'static str, Option<String>, Judgement)> = Vec::new();
+    // (label, method label, variant or shader name, preset class, figures)
+    type Judged = (String, &'static str, Option<String>, Option<ssdo_core::Quality>, Judgement);
+    let mut judged: Vec<Judged> = Vec::new();
     for run in runs(&lineup, &externals) {
-        let (out, name, method, variant) = match run {
+        let (out, name, method, variant, quality) = match run {
             Run::Method(method, variant) => {
-                let params = settings.params(&frame.info, *method);
+                let params = settings.params_for(&frame.info, *method, variant.as_ref());
                 let out = run_method(&ctx, &gbuffer, &data, &params, variant.as_ref())?;
-                let name = label(&lineup, *method, variant.as_ref());
+                let quality = settings.quality_of(*method, variant.as_ref());
+                let shown = (!settings.presets.is_empty()).then_some(quality).flatten();
+                let name = label(&lineup, *method, variant.as_ref(), shown);
                 (
                     out,
                     name,
                     method.label(),
                     variant.as_ref().map(|v| v.name()),
+                    quality,
                 )
             }
             Run::External(shader) => {
@@ -194,6 +201,7 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
                     shader.name.clone(),
                     "external",
                     Some(shader.name.clone()),
+                    None,
                 )
             }
         };
@@ -211,19 +219,20 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
             format!("{name} indirect x{INDIRECT_GAIN}"),
             Picture::from_linear(w, h, &out.indirect, INDIRECT_GAIN),
         ));
-        judged.push((name, method, variant, j));
+        judged.push((name, method, variant, quality, j));
     }
     let none = judged
         .iter()
-        .find(|(_, m, _, _)| *m == Method::None.label())
-        .map(|(_, _, _, j)| *j);
+        .find(|(_, m, _, _, _)| *m == Method::None.label())
+        .map(|(_, _, _, _, j)| *j);
     let rows: Vec<(String, Row)> = judged
         .into_iter()
-        .map(|(name, method, variant, j)| {
+        .map(|(name, method, variant, quality, j)| {
             let (f, t) = (j.final_error, j.truth_error);
             let row = Row {
                 method,
                 variant,
+                quality,
                 final_rmse: f.rmse,
                 final_flip: f.flip,
                 final_ssim: f.ssim,

@@ -33,10 +33,10 @@ pub struct PlanArgs {
     /// Frame size.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
-    /// Quality target: `exact` (only skips that leave the picture as it is) or `balanced`
-    /// (also skips within 2% of the full variant's FLIP against the truth).
+    /// The plan's quality target: `exact` (only skips that leave the picture as it is) or
+    /// `balanced` (also skips within 2% of the full variant's FLIP against the truth).
     #[arg(long, default_value = "balanced", value_parser = Quality::parse)]
-    pub quality: Quality,
+    pub plan_quality: Quality,
     /// Adapter name (substring).
     #[arg(long)]
     pub adapter: Option<String>,
@@ -67,7 +67,7 @@ struct PlanReport<'a> {
     scene: &'a str,
     width: u32,
     height: u32,
-    quality: Quality,
+    plan_quality: Quality,
     variant: String,
     skipped: Vec<Skip>,
     region: Option<Region>,
@@ -116,8 +116,8 @@ pub fn run(a: &PlanArgs) -> Result<(), Failure> {
     for (m, full) in &wanted {
         // Each method's own settings (its indirect strength) decide its plan.
         let mut fm = f.clone();
-        fm.indirect_strength = settings.methods.get(*m).indirect_strength as f64;
-        let p = plan(full, &fm, &ctx.limits, a.quality);
+        fm.indirect_strength = settings.settings_for(*m, Some(full)).indirect_strength as f64;
+        let p = plan(full, &fm, &ctx.limits, a.plan_quality);
         print_plan(*m, &p);
         plans.push((*m, p));
     }
@@ -125,8 +125,8 @@ pub fn run(a: &PlanArgs) -> Result<(), Failure> {
         let data = gbuffer.read(&ctx)?;
         let mut row = vec![("tiles and window".to_string(), tiles_picture(&data, &f))];
         for (m, p) in &plans {
-            let params = settings.params(&frame.info, *m);
             let full = Variant::parse(&p.full).map_err(Failure::input)?;
+            let params = settings.params_for(&frame.info, *m, Some(&full));
             let full_out =
                 crate::render_cmd::run_method(&ctx, &gbuffer, &data, &params, Some(&full))?;
             let pass = methods::create(&ctx, &p.planned, gbuffer.views())?;
@@ -148,7 +148,7 @@ pub fn run(a: &PlanArgs) -> Result<(), Failure> {
             scene: &scene.name,
             width: w,
             height: h,
-            quality: a.quality,
+            plan_quality: a.plan_quality,
             variant: first.variant.clone(),
             skipped: first.skipped.clone(),
             region: first.region,
@@ -299,7 +299,7 @@ struct PlanBenchReport<'a> {
     adapter: &'a str,
     width: u32,
     height: u32,
-    quality: Quality,
+    plan_quality: Quality,
     repeats: usize,
     flip_tolerance: f64,
     rows: &'a [PlanRow],
@@ -328,10 +328,10 @@ pub fn bench(b: &MethodBench) -> Result<(), Failure> {
         // Per method: the full pass and the planned pass.
         let mut passes: Vec<PlannedPair> = Vec::new();
         for (m, full) in &wanted {
-            let params = settings.params(&frame.info, *m);
+            let params = settings.params_for(&frame.info, *m, Some(full));
             let mut fm = f.clone();
             fm.indirect_strength = params.indirect_strength as f64;
-            let p = plan(full, &fm, &ctx.limits, b.quality);
+            let p = plan(full, &fm, &ctx.limits, b.plan_quality);
             let full_pass = methods::create(&ctx, full, gbuffer.views())?;
             full_pass.set_frame(&ctx.queue, &params);
             let planned_pass = methods::create(&ctx, &p.planned, gbuffer.views())?;
@@ -349,7 +349,8 @@ pub fn bench(b: &MethodBench) -> Result<(), Failure> {
         eprintln!();
         for (k, (m, p, full_pass, planned_pass)) in passes.iter().enumerate() {
             let (tf, tp) = (&timings[2 * k], &timings[2 * k + 1]);
-            let params = settings.params(&frame.info, *m);
+            let full = Variant::parse(&p.full).map_err(Failure::input)?;
+            let params = settings.params_for(&frame.info, *m, Some(&full));
             let full_out = run_frame(&ctx, full_pass.as_ref(), &params)?;
             let planned_out = run_frame(&ctx, planned_pass.as_ref(), &p.params(&params))?;
             let (jf, _) = judge(&full_out, &truth)?;
@@ -391,7 +392,7 @@ pub fn bench(b: &MethodBench) -> Result<(), Failure> {
             adapter: ctx.name(),
             width: w,
             height: h,
-            quality: b.quality,
+            plan_quality: b.plan_quality,
             repeats: b.repeats,
             flip_tolerance: FLIP_TOLERANCE,
             rows: &rows,

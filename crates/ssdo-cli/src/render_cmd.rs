@@ -5,7 +5,7 @@ use crate::picture::{INDIRECT_GAIN, Picture, contact_sheet};
 use crate::{Failure, parse_size};
 use clap::Args;
 use glam::Vec3;
-use ssdo_core::DeviceKind;
+use ssdo_core::{DeviceKind, Quality};
 use ssdo_core::{
     FrameInfo, Method, MethodOutput, MethodSettings, SsdoParams, SsdoSettings, Variant,
 };
@@ -51,9 +51,16 @@ pub struct MethodArgs {
     /// Methods, comma-separated: none, a, b, c, or all.
     #[arg(long, default_value = "all", value_delimiter = ',')]
     pub method: Vec<String>,
-    /// A variant to use instead of its method's default (repeatable), e.g. ssdo-a-s32-rothash-b9.
+    /// A variant to use instead of its method's default (repeatable), e.g. ssdo-a-s32-rothash-b9;
+    /// with `--quality`, run beside the presets.
     #[arg(long)]
     pub variant: Vec<String>,
+    /// Quality presets, comma-separated (low, medium, high, ultra, or all): each method runs its
+    /// preset of each class, with that preset's settings; a method with no preset at a class
+    /// says so and is left out there. Without it each method runs its default, the Medium
+    /// preset (`docs/presets.md`).
+    #[arg(long, value_delimiter = ',', conflicts_with = "profile")]
+    pub quality: Vec<String>,
     /// Shortcut: SSDO-B's layer count (1, 2, 4, 8).
     #[arg(long)]
     pub layers: Option<u32>,
@@ -187,12 +194,52 @@ pub struct RunSettings {
     pub reach: Reach,
     /// The settings of `--external` shaders, radius included.
     pub external: SsdoSettings,
+    /// The `--quality` presets asked for, each with its settings (radius and settings file
+    /// applied), under both kinds' forms of its variant.
+    pub presets: Vec<(Quality, Variant, SsdoSettings)>,
+    /// Whether each method runs its default settings (no profile, no `--quality`): its default
+    /// variant is then its Medium preset.
+    pub defaults: bool,
 }
 
 impl RunSettings {
     /// The uniforms of `method` for `frame`.
     pub fn params(&self, frame: &FrameInfo, method: Method) -> SsdoParams {
         SsdoParams::new(frame, self.methods.get(method))
+    }
+
+    /// The settings of `method` running `variant`: its `--quality` preset's where it is one,
+    /// else the method's.
+    pub fn settings_for(&self, method: Method, variant: Option<&Variant>) -> &SsdoSettings {
+        variant
+            .and_then(|v| self.presets.iter().find(|(_, p, _)| p == v))
+            .map_or(self.methods.get(method), |(_, _, s)| s)
+    }
+
+    /// The uniforms of `method` running `variant` for `frame` ([`RunSettings::settings_for`]).
+    pub fn params_for(
+        &self,
+        frame: &FrameInfo,
+        method: Method,
+        variant: Option<&Variant>,
+    ) -> SsdoParams {
+        SsdoParams::new(frame, self.settings_for(method, variant))
+    }
+
+    /// The preset class `variant` runs as: its `--quality` preset's, or the default's class
+    /// (Medium where the method has one) where the method runs its default variant with its
+    /// default settings.
+    pub fn quality_of(&self, method: Method, variant: Option<&Variant>) -> Option<Quality> {
+        let v = variant?;
+        if let Some((q, _, _)) = self.presets.iter().find(|(_, p, _)| p == v) {
+            return Some(*q);
+        }
+        let default = DeviceKind::ALL
+            .into_iter()
+            .any(|k| ssdo_core::default_variant(method, k).as_ref() == Some(v));
+        (self.defaults && self.presets.is_empty() && default)
+            .then(|| ssdo_core::quality::default_quality(method))
+            .flatten()
     }
 
     /// The uniforms of an `--external` shader for `frame`.
@@ -205,6 +252,10 @@ impl MethodArgs {
     /// The methods asked for with their variants (a method's default is the one for `kind`
     /// of device).
     pub fn lineup(&self, kind: DeviceKind) -> Result<Vec<(Method, Option<Variant>)>, Failure> {
+        let qualities = self.qualities()?;
+        if !qualities.is_empty() {
+            return self.preset_lineup(&qualities, kind);
+        }
         let mut out = lineup(&self.method, &self.variant, self.layers, kind)?;
         let named: Vec<Method> = self
             .variant
@@ -223,6 +274,57 @@ impl MethodArgs {
                     entry.variant, entry.gpu_ms, entry.final_flip
                 );
                 slot.1 = Some(v);
+            }
+        }
+        Ok(out)
+    }
+
+    /// The `--quality` classes asked for, cheapest first.
+    pub fn qualities(&self) -> Result<Vec<Quality>, Failure> {
+        let mut out = Vec::new();
+        for q in &self.quality {
+            if q.eq_ignore_ascii_case("all") {
+                out.extend(Quality::ALL);
+            } else {
+                out.push(
+                    q.parse::<Quality>()
+                        .map_err(|e| Failure::input(format!("--quality: {e}")))?,
+                );
+            }
+        }
+        out.sort();
+        out.dedup();
+        Ok(out)
+    }
+
+    /// The methods asked for, each as its preset of every class in `qualities` (`none` once),
+    /// then the `--variant`s beside them.
+    fn preset_lineup(
+        &self,
+        qualities: &[Quality],
+        kind: DeviceKind,
+    ) -> Result<Vec<(Method, Option<Variant>)>, Failure> {
+        if self.layers.is_some() {
+            return Err(Failure::input(
+                "--layers with --quality: a preset names its layer count; use --variant instead",
+            ));
+        }
+        let mut out = Vec::new();
+        for (m, _) in lineup(&self.method, &[], None, kind)? {
+            if m == Method::None {
+                out.push((m, None));
+                continue;
+            }
+            for q in qualities {
+                match ssdo_core::preset(m, *q, kind) {
+                    Some(p) => out.push((m, Some(p.variant))),
+                    None => eprintln!("note: {}", ssdo_core::quality::missing(m, *q)),
+                }
+            }
+        }
+        for name in &self.variant {
+            for (m, v) in lineup(&[], std::slice::from_ref(name), None, kind)? {
+                out.push((m, v));
             }
         }
         Ok(out)
@@ -280,7 +382,25 @@ impl MethodArgs {
         for (m, e) in self.picks()? {
             *base.get_mut(m) = e.settings().map_err(Failure::input)?;
         }
-        let s = settings(self.settings.as_deref(), self.radius, scene, base)?;
+        let defaults = self.profile.is_none();
+        let mut s = settings(self.settings.as_deref(), self.radius, scene, base)?;
+        s.defaults &= defaults;
+        // Each preset: its own settings, then the settings file and the radius as above.
+        for q in self.qualities()? {
+            for m in [Method::A, Method::B, Method::C] {
+                let Some(p) = ssdo_core::preset(m, q, DeviceKind::Cpu) else {
+                    continue;
+                };
+                let mut base = MethodSettings::default();
+                *base.get_mut(m) = p.settings;
+                let ps = settings(self.settings.as_deref(), self.radius, scene, base)?;
+                for kind in DeviceKind::ALL {
+                    if let Some(k) = ssdo_core::preset(m, q, kind) {
+                        s.presets.push((q, k.variant, *ps.methods.get(m)));
+                    }
+                }
+            }
+        }
         eprintln!("radius {} ({})", s.reach.radius, s.reach.source);
         Ok(s)
     }
@@ -354,6 +474,8 @@ pub fn settings(
         methods: ms.with_scene_radius(reach.radius),
         external: external.with_scene_radius(reach.radius),
         reach,
+        presets: Vec::new(),
+        defaults: path.is_none(),
     })
 }
 
@@ -529,25 +651,30 @@ pub fn run_external(
     Ok(ssdo_wgpu::run_frame(ctx, &pass, params)?)
 }
 
-/// A method's label in pictures and tables: B with its layer count, A and C with their
-/// variant where the lineup holds the method more than once.
+/// A method's label in pictures and tables: with its `--quality` class where it runs one, B
+/// with its layer count, A and C with their variant where the lineup holds the method more
+/// than once and no class tells them apart.
 pub fn label(
     lineup: &[(Method, Option<Variant>)],
     method: Method,
     variant: Option<&Variant>,
+    quality: Option<Quality>,
 ) -> String {
     let repeated = lineup.iter().filter(|(m, _)| *m == method).count() > 1;
+    let name = match quality {
+        Some(q) => format!("{} {q}", method.label()),
+        None => method.label().to_string(),
+    };
     match variant {
         Some(Variant::B(b)) => format!(
-            "{} ({} layer{})",
-            method.label(),
+            "{name} ({} layer{})",
             b.layers,
             if b.layers == 1 { "" } else { "s" }
         ),
-        Some(v @ (Variant::A(_) | Variant::C(_))) if repeated => {
-            format!("{} ({})", method.label(), &v.name()["ssdo-a-".len()..])
+        Some(v @ (Variant::A(_) | Variant::C(_))) if repeated && quality.is_none() => {
+            format!("{name} ({})", &v.name()["ssdo-a-".len()..])
         }
-        _ => method.label().to_string(),
+        _ => name,
     }
 }
 
@@ -570,14 +697,17 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     for run in runs(&lineup, &externals) {
         let (out, label, tag) = match run {
             Run::Method(method, variant) => {
-                let params = settings.params(&frame.info, *method);
+                let params = settings.params_for(&frame.info, *method, variant.as_ref());
                 let out = run_method(&ctx, &gbuffer, &data, &params, variant.as_ref())?;
                 // Files are named by method, or by variant where a method appears more than once.
                 let tag = match variant {
                     Some(v) if lineup.iter().filter(|(m, _)| m == method).count() > 1 => v.name(),
                     _ => method.token().to_string(),
                 };
-                (out, label(&lineup, *method, variant.as_ref()), tag)
+                let q = (!settings.presets.is_empty())
+                    .then(|| settings.quality_of(*method, variant.as_ref()))
+                    .flatten();
+                (out, label(&lineup, *method, variant.as_ref(), q), tag)
             }
             Run::External(shader) => {
                 let params = settings.external_params(&frame.info);

@@ -294,6 +294,81 @@ fn bench_times_an_external_shader_beside_the_methods() {
 }
 
 #[test]
+fn bench_quality_runs_each_methods_presets_beside_the_yardstick_and_names_them() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("bench.json");
+    ssdo()
+        .args([
+            "bench", "--method", "b,c", "--quality", "low,medium", "--size", "64x36", "--warmup",
+            "0", "--repeats", "2", "--no-error", "--json",
+        ])
+        .arg(&json)
+        .assert()
+        .success()
+        // C has no Medium preset: it says so instead of running a dominated point.
+        .stderr(contains("SSDO-C has no medium preset"))
+        .stderr(no_panic());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["yardstick"], ssdo_core::YARDSTICK);
+    let rows = v["methods"].as_array().unwrap();
+    let yard: Vec<_> = rows.iter().filter(|r| r["yardstick"] == true).collect();
+    assert_eq!(yard.len(), 1, "{rows:?}");
+    assert_eq!(yard[0]["variant"], ssdo_core::YARDSTICK);
+    assert!((yard[0]["ratio_to_a_paired"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    let kind = ssdo_core::DeviceKind::Cpu;
+    for (m, method, q) in [
+        ("SSDO-B", ssdo_core::Method::B, ssdo_core::Quality::Low),
+        ("SSDO-B", ssdo_core::Method::B, ssdo_core::Quality::Medium),
+        ("SSDO-C", ssdo_core::Method::C, ssdo_core::Quality::Low),
+    ] {
+        let row = rows
+            .iter()
+            .find(|r| r["method"] == m && r["quality"] == q.token())
+            .unwrap_or_else(|| panic!("no {m} {q} row in {rows:?}"));
+        let gpu = ssdo_core::preset(method, q, ssdo_core::DeviceKind::Gpu).unwrap();
+        let cpu = ssdo_core::preset(method, q, kind).unwrap();
+        let v = row["variant"].as_str().unwrap();
+        assert!(v == cpu.variant.name() || v == gpu.variant.name(), "{row}");
+        assert!(row["ratio_to_a_paired"].as_f64().is_some_and(|r| r > 0.0), "{row}");
+    }
+    assert!(!rows.iter().any(|r| r["method"] == "SSDO-C" && r["quality"] == "medium"));
+    // A bad word is exit 2 naming it and the valid ones.
+    ssdo()
+        .args(["bench", "--quality", "fast"])
+        .assert()
+        .code(2)
+        .stderr(contains("fast").and(contains("low, medium, high, ultra")))
+        .stderr(no_panic());
+}
+
+#[test]
+fn compare_rows_carry_their_preset_class() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("compare.json");
+    ssdo()
+        .args(["compare", "--method", "a", "--quality", "medium,ultra", "--size", "64x36", "--out"])
+        .arg(dir.path())
+        .arg("--json")
+        .arg(&json)
+        .assert()
+        .success()
+        .stderr(no_panic());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let rows = v["methods"].as_array().unwrap();
+    let q: Vec<&str> = rows.iter().filter_map(|r| r["quality"].as_str()).collect();
+    assert_eq!(q, ["medium", "ultra"], "{rows:?}");
+    assert!(rows.iter().any(|r| r["method"] == "none" && r["quality"].is_null()));
+}
+
+#[test]
 fn compare_judges_an_external_shader_against_the_truth() {
     if !has_adapter() {
         return;

@@ -103,7 +103,7 @@ fn plan_json_has_the_variant_the_skips_and_the_features() {
             "floating",
             "--size",
             "160x90",
-            "--quality",
+            "--plan-quality",
             "exact",
             "--json",
             path.to_str().unwrap(),
@@ -132,7 +132,7 @@ fn plan_refuses_methods_it_has_no_rule_for_and_a_bad_quality() {
         .code(2)
         .stderr(contains("SSDO-B and SSDO-C"));
     ssdo()
-        .args(["plan", "--quality", "fast"])
+        .args(["plan", "--plan-quality", "fast"])
         .assert()
         .code(2)
         .stderr(contains("exact or balanced"));

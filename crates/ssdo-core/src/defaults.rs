@@ -17,9 +17,7 @@
 //! SSDO-A's and SSDO-C's knobs (samples, kernel taps, mips) trade work against error the same
 //! way on both kinds, so their defaults are the fitted ones everywhere.
 
-use crate::ssdo_a::AVariant;
 use crate::ssdo_b::BVariant;
-use crate::ssdo_c::CVariant;
 use crate::{ColumnPass, Method, SatVariant, ScanAlgorithm, Variant};
 use serde::{Deserialize, Serialize};
 
@@ -88,15 +86,11 @@ impl BVariant {
     }
 }
 
-/// A method's default variant on a kind of device (`None` for the baseline, which has no
-/// passes).
+/// A method's default variant on a kind of device: its Medium preset, or the nearest class it
+/// has ([`crate::quality::default_quality`]; `None` for the baseline, which has no passes).
 pub fn default_variant(method: Method, kind: DeviceKind) -> Option<Variant> {
-    match method {
-        Method::None => None,
-        Method::A => Some(Variant::A(AVariant::default())),
-        Method::B => Some(Variant::B(BVariant::default_for(kind))),
-        Method::C => Some(Variant::C(CVariant::default())),
-    }
+    let q = crate::quality::default_quality(method)?;
+    crate::quality::preset(method, q, kind).map(|p| p.variant)
 }
 
 #[cfg(test)]
@@ -140,5 +134,13 @@ mod tests {
                 default_variant(m, DeviceKind::Gpu)
             );
         }
+        let (Some(Variant::B(cpu)), Some(Variant::B(gpu))) = (
+            default_variant(Method::B, DeviceKind::Cpu),
+            default_variant(Method::B, DeviceKind::Gpu),
+        ) else {
+            panic!("B has a default on both kinds");
+        };
+        assert_eq!(BVariant { sat: cpu.sat, ..gpu }, cpu);
+        assert_eq!(gpu.sat, cpu.sat.coalesced());
     }
 }

@@ -39,6 +39,16 @@ impl Variant {
         }
     }
 
+    /// The SSDO method this variant runs (`None` for a SAT variant, which is not a method).
+    pub fn ssdo_method(&self) -> Option<crate::Method> {
+        match self {
+            Variant::Sat(_) => None,
+            Variant::A(_) => Some(crate::Method::A),
+            Variant::B(_) => Some(crate::Method::B),
+            Variant::C(_) => Some(crate::Method::C),
+        }
+    }
+
     /// The stable name (file names, manifest rows, cache keys, `--variant`).
     pub fn name(&self) -> String {
         match self {

@@ -5,7 +5,7 @@ use crate::error::GpuError;
 use crate::gbuffer::GBufferViews;
 use crate::pass::SsdoPass;
 use crate::{ssdo_a::SsdoA, ssdo_b::SsdoB, ssdo_c::SsdoC};
-use ssdo_core::{Method, Profile, Refusal, SsdoSettings, Variant};
+use ssdo_core::{Method, Profile, Quality, Refusal, SsdoSettings, Variant};
 
 /// A method's default variant on this context's kind of device (`None` for the baseline,
 /// which has no passes); `ssdo_core::defaults` says why each kind gets what it gets.
@@ -48,6 +48,22 @@ pub fn create(
 
 /// A pass and the settings to run it with.
 pub type PassWithSettings = (Box<dyn SsdoPass>, SsdoSettings);
+
+/// `method`'s quality preset on this context's kind of device, compiled and bound, with its
+/// settings (`ssdo_core::quality`); `Ok(None)` where the method has no preset of that class
+/// (`ssdo_core::quality::missing` says why). The settings' radius is the default: set the
+/// scene's with [`SsdoSettings::with_scene_radius`].
+pub fn create_preset(
+    ctx: &GpuContext,
+    method: Method,
+    quality: Quality,
+    gbuffer: &GBufferViews,
+) -> Result<Option<PassWithSettings>, GpuError> {
+    let Some(p) = ssdo_core::preset(method, quality, ctx.kind()) else {
+        return Ok(None);
+    };
+    Ok(Some((create(ctx, &p.variant, gbuffer)?, p.settings)))
+}
 
 /// The pass and settings a tuned profile picks for `method` within `budget_ms` (the most
 /// accurate entry when `None`); `Ok(None)` when the profile holds no entry of that method

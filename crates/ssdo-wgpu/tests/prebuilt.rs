@@ -11,12 +11,16 @@ use ssdo_core::space::planned_forms;
 use ssdo_core::{DeviceKind, Method, SatVariant, Variant, default_variant};
 
 /// Every variant the library may run without being asked for it by name: each method's
-/// default on each kind of device, the planner's forms of it, and `ssdo sat`'s builder.
+/// default and quality presets on each kind of device, the planner's forms of them, and
+/// `ssdo sat`'s builder.
 fn picked_by_the_library() -> Vec<Variant> {
     let mut out = Vec::new();
     for kind in DeviceKind::ALL {
         for m in Method::ALL {
-            if let Some(v) = default_variant(m, kind) {
+            let presets = ssdo_core::Quality::ALL
+                .into_iter()
+                .filter_map(|q| ssdo_core::preset(m, q, kind).map(|p| p.variant));
+            for v in default_variant(m, kind).into_iter().chain(presets) {
                 out.extend(planned_forms(&v));
                 out.push(v);
             }
