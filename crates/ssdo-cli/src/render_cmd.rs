@@ -57,8 +57,8 @@ pub struct MethodArgs {
     pub variant: Vec<String>,
     /// Quality presets, comma-separated (low, medium, high, ultra, or all): each method runs its
     /// preset of each class, with that preset's settings; a method with no preset at a class
-    /// says so and is left out there. Without it each method runs its default, the Medium
-    /// preset (`docs/presets.md`).
+    /// says so and is left out there. Without it each method runs its default: its Medium
+    /// preset, or the nearest class it has (`docs/presets.md`).
     #[arg(long, value_delimiter = ',', conflicts_with = "profile")]
     pub quality: Vec<String>,
     /// Shortcut: SSDO-B's layer count (1, 2, 4, 8).
