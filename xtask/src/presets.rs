@@ -13,15 +13,15 @@ use std::path::{Path, PathBuf};
 
 /// Variants measured beside the presets, so that the front shows what each preset beat (each
 /// runs with its method's default settings).
-/// (C's four horizons are not among them: they run with C's settings, fitted for eq. 2; their
-/// own fit's figures are in docs/accuracy.md.)
 pub const FRONT: &[&str] = &[
     "ssdo-a-s4-rot4x4-b0-m8",
     "ssdo-a-s8-rot4x4-b3-m8",
     "ssdo-b-l4-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons",
     "ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf-horizons-blur9",
     "ssdo-b-l4-m0-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf-horizons-blur9",
-    "ssdo-c-k5-m1-edge",
+    "ssdo-c-k5-m2-edge-horizons-coarse",
+    "ssdo-c-k3-m1-edge-horizons-coarse",
+    "ssdo-c-k5-m1-edge-horizons",
 ];
 
 /// The size every view is judged at.

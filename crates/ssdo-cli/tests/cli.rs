@@ -302,14 +302,14 @@ fn bench_quality_runs_each_methods_presets_beside_the_yardstick_and_names_them()
     let json = dir.path().join("bench.json");
     ssdo()
         .args([
-            "bench", "--method", "b,c", "--quality", "low,medium", "--size", "64x36", "--warmup",
+            "bench", "--method", "b,c", "--quality", "low,medium,high", "--size", "64x36", "--warmup",
             "0", "--repeats", "2", "--no-error", "--json",
         ])
         .arg(&json)
         .assert()
         .success()
-        // C has no Medium preset: it says so instead of running a dominated point.
-        .stderr(contains("SSDO-C has no medium preset"))
+        // Neither has a High preset: each says so instead of running a dominated point.
+        .stderr(contains("SSDO-B has no high preset").and(contains("SSDO-C has no high preset")))
         .stderr(no_panic());
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -324,6 +324,7 @@ fn bench_quality_runs_each_methods_presets_beside_the_yardstick_and_names_them()
         ("SSDO-B", ssdo_core::Method::B, ssdo_core::Quality::Low),
         ("SSDO-B", ssdo_core::Method::B, ssdo_core::Quality::Medium),
         ("SSDO-C", ssdo_core::Method::C, ssdo_core::Quality::Low),
+        ("SSDO-C", ssdo_core::Method::C, ssdo_core::Quality::Medium),
     ] {
         let row = rows
             .iter()
@@ -335,7 +336,7 @@ fn bench_quality_runs_each_methods_presets_beside_the_yardstick_and_names_them()
         assert!(v == cpu.variant.name() || v == gpu.variant.name(), "{row}");
         assert!(row["ratio_to_a_paired"].as_f64().is_some_and(|r| r > 0.0), "{row}");
     }
-    assert!(!rows.iter().any(|r| r["method"] == "SSDO-C" && r["quality"] == "medium"));
+    assert!(!rows.iter().any(|r| r["quality"] == "high"), "{rows:?}");
     // A bad word is exit 2 naming it and the valid ones.
     ssdo()
         .args(["bench", "--quality", "fast"])

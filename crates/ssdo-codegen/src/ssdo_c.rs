@@ -26,6 +26,18 @@ pub(crate) const TEMPLATES: &[(&str, &str)] = &[
         "ssdo_c_shade.wgsl.tera",
         include_str!("../../../templates/ssdo_c_shade.wgsl.tera"),
     ),
+    (
+        "ssdo_c_horizons.wgsl.tera",
+        include_str!("../../../templates/ssdo_c_horizons.wgsl.tera"),
+    ),
+    (
+        "ssdo/c_horizons.wgsl",
+        include_str!("../../../templates/ssdo/c_horizons.wgsl"),
+    ),
+    (
+        "ssdo/c_edge_keep.wgsl",
+        include_str!("../../../templates/ssdo/c_edge_keep.wgsl"),
+    ),
 ];
 
 /// Full-resolution pixels each shading invocation shades, in a column: they share rows of
@@ -46,7 +58,7 @@ pub use ssdo_core::image_pass::ROW_WORKGROUP;
 /// [`IMAGE_WORKGROUP`] (a row-long workgroup measured no faster there).
 pub const fn workgroup(pass: CPass) -> [u32; 2] {
     match pass {
-        CPass::BlurH => IMAGE_WORKGROUP,
+        CPass::BlurH | CPass::Horizons => IMAGE_WORKGROUP,
         CPass::BlurV | CPass::Shade => ROW_WORKGROUP,
     }
 }
@@ -134,6 +146,7 @@ struct CContext {
     color: bool,
     white: bool,
     horizons: bool,
+    coarse: bool,
     horizon_steps: u32,
     #[serde(flatten)]
     statvo: StatvoConsts,
@@ -145,7 +158,9 @@ struct CContext {
 
 /// The bindings of one pass: the G-buffer mip and the buffers between the passes; the
 /// shading adds the full-resolution G-buffer and the two padded output rows. With `horizons`
-/// the vertical blur also writes, and the shading reads, each texel's average normal.
+/// the vertical blur also writes, and the shading reads, each texel's average normal; with
+/// `coarse` the horizons pass reads it instead and writes each texel's horizons, which the
+/// shading reads.
 pub fn bindings(v: &CVariant, pass: CPass) -> Bindings {
     let b = Bindings::new().uniform("params", "SsdoParams");
     match pass {
@@ -166,6 +181,14 @@ pub fn bindings(v: &CVariant, pass: CPass) -> Bindings {
                 b
             }
         }
+        CPass::Horizons => b
+            .texture("nd0")
+            .note("The full-resolution normal + depth: each texel's centre pixel, and the edge fix.")
+            .read("blurred_color", "vec4<f32>")
+            .read("blurred_depth", "vec4<f32>")
+            .read("blurred_normal", "vec4<f32>")
+            .read_write("mip_horizons", "vec4<f32>")
+            .note("Per texel: its horizons' bounce colour times the blocked share (rgb) and the blocked share (w)."),
         CPass::Shade => {
             let b = b
                 .texture("nd0")
@@ -177,7 +200,10 @@ pub fn bindings(v: &CVariant, pass: CPass) -> Bindings {
                 .note("The outputs, row by row with rows of `pitch()` texels, copied into the output textures.")
                 .read_write("out_indirect", "vec2<u32>")
                 .texture("albedo0");
-            if v.horizons {
+            if v.coarse {
+                b.read("mip_horizons", "vec4<f32>")
+                    .note("Per texel: the horizons pass's (bounce x blocked, blocked).")
+            } else if v.horizons {
                 b.read("blurred_normal", "vec4<f32>")
                     .note("Per texel: the average normal (xyz, unit or zero), for the far side of a blocker.")
             } else {
@@ -227,6 +253,7 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
         color: v.color,
         white: v.white,
         horizons: v.horizons,
+        coarse: v.coarse,
         horizon_steps: HORIZON_STEPS,
         statvo: StatvoConsts::default(),
         edge_ramp: f32_literal(EDGE_RAMP),
@@ -237,7 +264,7 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
 }
 
 /// Renders every pass of an SSDO-C variant that `crate::render` has checked, in dispatch order:
-/// `blur_h`, `blur_v`, `shade`.
+/// `blur_h`, `blur_v`, (with `coarse`) `horizons`, `shade`.
 pub(crate) fn render(v: &CVariant) -> Result<Vec<Module>, CodegenError> {
     let name = v.name();
     CPass::of(v)
@@ -245,6 +272,7 @@ pub(crate) fn render(v: &CVariant) -> Result<Vec<Module>, CodegenError> {
         .map(|&pass| {
             let template = match pass {
                 CPass::BlurH | CPass::BlurV => "ssdo_c_blur.wgsl.tera",
+                CPass::Horizons => "ssdo_c_horizons.wgsl.tera",
                 CPass::Shade => "ssdo_c_shade.wgsl.tera",
             };
             let ctx = context(v, pass);
@@ -274,7 +302,12 @@ mod tests {
             assert!(report.naga_passed(), "{v}: {:?}", report.modules);
             let modules = render(&v).unwrap();
             let passes: Vec<&str> = modules.iter().map(|m| m.pass).collect();
-            assert_eq!(passes, ["blur_h", "blur_v", "shade"], "{v}");
+            let expected: &[&str] = if v.coarse {
+                &["blur_h", "blur_v", "horizons", "shade"]
+            } else {
+                &["blur_h", "blur_v", "shade"]
+            };
+            assert_eq!(passes, expected, "{v}");
             assert_eq!(modules.len() as u32, v.dispatches());
             assert!(
                 modules

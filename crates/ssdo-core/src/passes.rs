@@ -90,26 +90,33 @@ pub enum CPass {
     BlurH,
     /// The aware blur along y.
     BlurV,
+    /// The four horizons once per texel of the blurred mip (`CVariant::coarse` only).
+    Horizons,
     /// StatVO shading at full resolution.
     Shade,
 }
 
 impl CPass {
-    /// Every pass, in dispatch order (every variant runs all three).
-    pub const ALL: [CPass; 3] = [CPass::BlurH, CPass::BlurV, CPass::Shade];
+    /// Every pass, in dispatch order (`horizons` only with `CVariant::coarse`).
+    pub const ALL: [CPass; 4] = [CPass::BlurH, CPass::BlurV, CPass::Horizons, CPass::Shade];
 
     /// The pass's name (module stems, timing rows).
     pub const fn name(self) -> &'static str {
         match self {
             CPass::BlurH => "blur_h",
             CPass::BlurV => "blur_v",
+            CPass::Horizons => "horizons",
             CPass::Shade => "shade",
         }
     }
 
     /// The passes a variant runs.
-    pub fn of(_: &CVariant) -> &'static [CPass] {
-        &Self::ALL
+    pub fn of(v: &CVariant) -> &'static [CPass] {
+        if v.coarse {
+            &Self::ALL
+        } else {
+            &[CPass::BlurH, CPass::BlurV, CPass::Shade]
+        }
     }
 }
 

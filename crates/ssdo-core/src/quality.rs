@@ -172,17 +172,36 @@ pub const PRESETS: &[PresetRow] = &[
         why: "two layers at mip 2: 0.13 and 0.14, training FLIP 0.83 (held-out 0.96); the most \
               accurate point under 0.2, above none on the three slats views",
     },
-    // SSDO-C has only a Low preset: its four horizons (`ssdo-c-k5-m1-edge-horizons`, training
-    // FLIP 0.67 with docs/fit/fit-c.toml) cost 1.3, where A's Ultra is cheaper and more
-    // accurate; eq. 2 at mip 1 (`ssdo-c-k5-m1-edge`, 0.095) ties B's Low in cost and is less
-    // accurate (0.97).
+    // SSDO-C has no High or Ultra preset: its four horizons once per mip-1 texel
+    // (`ssdo-c-k3-m1-edge-horizons-coarse`, 0.41, training FLIP 0.80) and once per pixel
+    // (`ssdo-c-k5-m1-edge-horizons`, 1.3, 0.67) are beaten on both axes by A's High and Ultra.
     PresetRow {
         method: Method::C,
         quality: Quality::Low,
         variant: "ssdo-c-k5-m2-edge",
+        settings: &[
+            // Eq. 2's own fit (docs/fit/superseded/fit-c-eq2-trellis.md: train FLIP 0.0521
+            // unfitted -> 0.0480); the fitted settings are the four horizons'.
+            ("radius_scale", 0.7169),
+            ("occlusion_strength", 0.8468),
+            ("indirect_strength", 0.775),
+            ("blur_depth_sigma", 0.01581),
+            ("average_normal_power", 0.0),
+            ("edge_threshold", 0.02),
+            ("normal_frame", 1.0),
+        ],
+        why: "the paper's form, eq. 2 over mip 2: 0.056 and 0.063 in two runs, the cheapest \
+              point measured; training FLIP 0.98 of none's, held-out 1.00, above none on six \
+              held-out views",
+    },
+    PresetRow {
+        method: Method::C,
+        quality: Quality::Medium,
+        variant: "ssdo-c-k3-m2-edge-horizons-coarse",
         settings: &[],
-        why: "the paper's form, eq. 2 over mip 2: 0.054 and 0.061, the cheapest point measured; \
-              training FLIP 0.98 of none's, held-out 1.00, above none on six held-out views",
+        why: "four horizons once per mip-2 texel, interpolated (`-coarse`): 0.14, training FLIP \
+              0.77 of none's (held-out 0.84, visibility 0.76); a 3-tap blur measured as \
+              accurate as 5 taps (0.767 both) and cheaper; no banding across a crease",
     },
 ];
 

@@ -286,6 +286,31 @@ fn lookup_depth(
     z: f64,
     r: f64,
 ) -> Option<[f64; 3]> {
+    let (mut sum, mut wsum) = ([0.0; 3], 0.0);
+    for (i, w) in lookup_weights(buffer, mip, width, height, x, y, z, r) {
+        let t = buffer[i];
+        for (k, v) in [t.pos[0], t.pos[1], t.nd[3]].into_iter().enumerate() {
+            sum[k] += w * v;
+        }
+        wsum += w;
+    }
+    (wsum > 0.0).then(|| sum.map(|v| v / wsum))
+}
+
+/// The four texels of [`lookup_depth`]'s bilinear lookup at full-resolution pixel `(x, y)`
+/// (clamped to the edge) with their weights: 0 for a skipped one (sky, more than
+/// [`UPSAMPLE_DEPTH_CUT`] boxes from `z`, or only partly covered).
+#[allow(clippy::too_many_arguments)]
+fn lookup_weights(
+    buffer: &[Avg],
+    mip: u32,
+    width: u32,
+    height: u32,
+    x: u32,
+    y: u32,
+    z: f64,
+    r: f64,
+) -> [(usize, f64); 4] {
     let (mw, mh) = mip_size(width, height, mip);
     let scale = (1u32 << mip) as f64;
     let q = [
@@ -294,26 +319,58 @@ fn lookup_depth(
     ];
     let base = q.map(f64::floor);
     let f = [q[0] - base[0], q[1] - base[1]];
-    let (mut sum, mut wsum) = ([0.0; 3], 0.0);
-    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+    [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(dx, dy)| {
         let tx = (base[0] as i64 + dx).clamp(0, mw as i64 - 1);
         let ty = (base[1] as i64 + dy).clamp(0, mh as i64 - 1);
         let wx = if dx == 0 { 1.0 - f[0] } else { f[0] };
         let wy = if dy == 0 { 1.0 - f[1] } else { f[1] };
-        let t = buffer[(ty * mw as i64 + tx) as usize];
+        let i = (ty * mw as i64 + tx) as usize;
+        let t = buffer[i];
         let mu = t.nd[3];
-        if is_sky(mu as f32)
+        let skip = is_sky(mu as f32)
             || (mu - z).abs() > (UPSAMPLE_DEPTH_CUT as f32 as f64) * r
-            || t.coverage < FULL_COVERAGE
-        {
-            continue;
+            || t.coverage < FULL_COVERAGE;
+        (i, if skip { 0.0 } else { wx * wy })
+    })
+}
+
+/// The four horizons of every texel of the blurred mip (`CVariant::coarse`), each at its
+/// centre pixel ([`centre_pixel`]) with that pixel's view position and normal: `(blocked,
+/// bounce * blocked)` as [`horizon_occlusion`] gives them (the bounce premultiplied, so that the
+/// shading interpolates both linearly), with `c_avg` the texel's own; zeros where the centre
+/// pixel is sky.
+fn coarse_horizons(
+    buffer: &[Avg],
+    l0: &GBufferLevel,
+    v: &CVariant,
+    params: &SsdoParams,
+) -> Vec<(f64, [f64; 3])> {
+    let (width, height) = (l0.width, l0.height);
+    let (mw, mh) = mip_size(width, height, v.mip);
+    let mut out = Vec::with_capacity((mw * mh) as usize);
+    for ty in 0..mh {
+        for tx in 0..mw {
+            let (cx, cy) = centre_pixel(tx, ty, v.mip, width, height);
+            let nd = l0.nd[l0.index(cx, cy)];
+            if is_sky(nd[3]) {
+                out.push((0.0, [0.0; 3]));
+                continue;
+            }
+            let p = crate::reference_a::projection(params).pixel_position(
+                cx,
+                cy,
+                nd[3] as f64,
+                width,
+                height,
+            );
+            let n = unit_normal([nd[0], nd[1], nd[2]]);
+            let (c_avg, _) = nearest_color_d(buffer, v, params, width, height, cx, cy);
+            let (blocked, bounce) =
+                horizon_occlusion(buffer, l0, v, params, (cx, cy), p, n, c_avg);
+            out.push((blocked, bounce.map(|c| c * blocked)));
         }
-        for (k, v) in [t.pos[0], t.pos[1], mu].into_iter().enumerate() {
-            sum[k] += wx * wy * v;
-        }
-        wsum += wx * wy;
     }
-    (wsum > 0.0).then(|| sum.map(|v| v / wsum))
+    out
 }
 
 /// `(c_avg, D)` of the texel nearest to full-resolution pixel `(x, y)` (the frame's mean colour
@@ -402,7 +459,7 @@ fn horizon_point(
     s: [f64; 2],
     p: [f64; 3],
     n: [f64; 3],
-) -> (f64, f64, [f64; 3]) {
+) -> HorizonPoint {
     use crate::reference_b::HORIZON_REACH;
     let r = params.radius as f64;
     let (width, height) = (l0.width, l0.height);
@@ -415,7 +472,7 @@ fn horizon_point(
     ];
     let base = q.map(f64::floor);
     let f = [q[0] - base[0], q[1] - base[1]];
-    let (mut rise, mut weight, mut color) = (0.0, 0.0, [0.0; 3]);
+    let mut pt = HorizonPoint::default();
     for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
         let (tx, ty) = (base[0] as i64 + dx, base[1] as i64 + dy);
         if tx < 0 || ty < 0 || tx >= mw as i64 || ty >= mh as i64 {
@@ -455,13 +512,47 @@ fn horizon_point(
         };
         // A texel facing away from the pixel shows it the blocker's far side.
         let c = seen_color(params, c, [t.nd[0], t.nd[1], t.nd[2]], d, len);
-        rise += w * e;
-        weight += w * e * e;
+        pt.rise += w * e;
+        pt.weight += w * e * e;
+        pt.wsum += w;
         for k in 0..3 {
-            color[k] += w * e * e * c[k];
+            pt.color[k] += w * e * e * c[k];
+            pt.offset[k] += w * d[k];
         }
     }
-    (rise, weight, color)
+    pt
+}
+
+/// What [`horizon_point`] sums over a point's kept texels, each weighted by its bilinear
+/// weight `w` (times the edge fix's share).
+#[derive(Debug, Clone, Copy, Default)]
+struct HorizonPoint {
+    /// `sum w e`: the point's elevation.
+    rise: f64,
+    /// `sum w e^2`.
+    weight: f64,
+    /// `sum w e^2 c`.
+    color: [f64; 3],
+    /// `sum w`.
+    wsum: f64,
+    /// `sum w d`, `d` from the pixel to the texel's centroid: the point's offset times `wsum`.
+    offset: [f64; 3],
+}
+
+/// The elevation `max(n . x, 0) / r` where the segment from `a` to `b` (offsets from the
+/// pixel) leaves the sphere of radius `r` around it, or 0 where it does not (both ends inside,
+/// or `a` outside) or where the two points lie more than `2 r` apart (they are then no one
+/// surface, and the segment would bridge the gap between a near object and what lies behind
+/// it): the coarse horizons' reach of the radius between two points.
+fn crossing(a: [f64; 3], b: [f64; 3], n: [f64; 3], r: f64) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let (qa, qb, qc) = (dot(ab, ab), 2.0 * dot(a, ab), dot(a, a) - r * r);
+    if qc >= 0.0 || dot(b, b) < r * r || qa <= 0.0 || qa > 4.0 * r * r {
+        return 0.0;
+    }
+    let t = (-qb + (qb * qb - 4.0 * qa * qc).max(0.0).sqrt()) / (2.0 * qa);
+    let x = [a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]];
+    dot(n, x).max(0.0) / r
 }
 
 /// The four horizons of full-resolution pixel `(x, y)` at view position `p`, normal `n`
@@ -487,14 +578,21 @@ fn horizon_occlusion(
     let (mut blocked, mut color) = (0.0, [0.0; 3]);
     for dir in [[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]] {
         let (mut best, mut weight, mut c) = (0.0f64, 0.0, [0.0; 3]);
+        // The coarse form's polyline: from the pixel through each point's centroid.
+        let mut prev = [0.0; 3];
         for k in 1..=HORIZON_STEPS {
             let t = k as f64 / HORIZON_STEPS as f64 * r_px;
             let s = [x as f64 + 0.5 + dir[0] * t, y as f64 + 0.5 + dir[1] * t];
-            let (rise, w, wc) = horizon_point(buffer, l0, v, params, s, p, n);
-            best = best.max(rise);
-            weight += w;
+            let pt = horizon_point(buffer, l0, v, params, s, p, n);
+            best = best.max(pt.rise);
+            if v.coarse && pt.wsum > 0.0 {
+                let d = pt.offset.map(|o| o / pt.wsum);
+                best = best.max(crossing(prev, d, n, params.radius as f64));
+                prev = d;
+            }
+            weight += pt.weight;
             for j in 0..3 {
-                c[j] += wc[j];
+                c[j] += pt.color[j];
             }
         }
         if weight > 0.0 {
@@ -521,6 +619,11 @@ pub fn reference(
 ) -> Result<MethodOutput, Refusal> {
     let blurred = blur(data, v, params)?;
     let l0 = &data.levels[0];
+    let coarse = if v.coarse {
+        coarse_horizons(&blurred, l0, v, params)
+    } else {
+        Vec::new()
+    };
     let (width, height) = (l0.width, l0.height);
     let half_px = footprint_half_px(v) as f32 as f64;
     let mut color = Vec::with_capacity(l0.nd.len());
@@ -540,7 +643,7 @@ pub fn reference(
             let mut occ = 0.0;
             let p = crate::reference_a::projection(params).pixel_position(x, y, z, width, height);
             let n = unit_normal([nd[0], nd[1], nd[2]]);
-            if v.horizons {
+            if v.horizons && !v.coarse {
                 let (blocked, bounce) =
                     horizon_occlusion(&blurred, l0, v, params, (x, y), p, n, c_avg);
                 occ = blocked;
@@ -551,6 +654,25 @@ pub fn reference(
             let stride = tap_stride(params, nd[3], v.mip, v.kernel) as f64;
             let r = (params.radius as f64)
                 .min(half_px * stride * 2.0 * z / (params.proj[1] as f64 * height as f64));
+            if v.coarse {
+                // The footprint's horizons, interpolated with the depth lookup's weights; the
+                // bounce where they block anything (the per-pixel form's MIN_BLOCKED on the
+                // sum of four sin^2, a quarter of it on the blocked share).
+                let (mut wsum, mut blocked, mut bounce) = (0.0, 0.0, [0.0; 3]);
+                for (i, w) in lookup_weights(&blurred, v.mip, width, height, x, y, z, r) {
+                    wsum += w;
+                    blocked += w * coarse[i].0;
+                    for k in 0..3 {
+                        bounce[k] += w * coarse[i].1[k];
+                    }
+                }
+                if wsum > 0.0 {
+                    occ = blocked / wsum;
+                    if blocked > 0.25 * crate::reference_b::MIN_BLOCKED * wsum {
+                        c_avg = bounce.map(|c| c / blocked);
+                    }
+                }
+            }
             if let Some([cx, cy, mu]) = lookup_depth(&blurred, v.mip, width, height, x, y, z, r) {
                 if !v.horizons {
                     // Eq. 2 along the view ray, or along the normal: the height of the
@@ -953,4 +1075,111 @@ mod tests {
             "kernel"
         );
     }
+
+    /// A floor (y = -1) meeting a wall (z = -6) across the whole frame, seen from the origin
+    /// with the synthetic frame's camera: view-space normals and linear depths, grey albedo.
+    fn crease(w: u32, h: u32, settings: SsdoSettings) -> (GBufferData, SsdoParams, u32) {
+        let frame = synthetic_frame(w, h);
+        let p = SsdoParams::new(&frame, &settings.with_scene_radius(0.6));
+        let proj = crate::reference_a::projection(&p);
+        let (mut nd, mut color, mut albedo) = (Vec::new(), Vec::new(), Vec::new());
+        let mut crease_row = 0;
+        for y in 0..h {
+            for x in 0..w {
+                let d = proj.pixel_position(x, y, 1.0, w, h);
+                let wall = -6.0 / d[2];
+                let floor = if d[1] < 0.0 { -1.0 / d[1] } else { f64::INFINITY };
+                let (z, n) = if floor < wall {
+                    (floor, [0.0, 1.0, 0.0])
+                } else {
+                    if x == 0 {
+                        crease_row = y;
+                    }
+                    (wall, [0.0, 0.0, 1.0])
+                };
+                nd.push([n[0], n[1], n[2], z as f32]);
+                color.push([0.4, 0.4, 0.4, 1.0]);
+                albedo.push([0.5, 0.5, 0.5, 1.0]);
+            }
+        }
+        let data = GBufferData {
+            albedo,
+            levels: vec![GBufferLevel {
+                width: w,
+                height: h,
+                nd,
+                color,
+            }],
+        }
+        .with_reference_mips(2);
+        (data, p, crease_row)
+    }
+
+    /// Turns of a profile: the times it changes direction by more than `eps` (hysteresis, so
+    /// rounding does not count).
+    fn turns(profile: &[f64], eps: f64) -> usize {
+        let (mut turns, mut dir, mut anchor) = (0, 0i32, profile[0]);
+        for &v in &profile[1..] {
+            let d = v - anchor;
+            if d.abs() <= eps {
+                continue;
+            }
+            let s = d.signum() as i32;
+            if dir != 0 && s != dir {
+                turns += 1;
+            }
+            dir = s;
+            anchor = v;
+        }
+        turns
+    }
+
+    /// The least change of direction [`turns`] counts: 2% of visibility. The coarse form's
+    /// profile keeps a wiggle of about 1.2% where its polyline's corner passes the radius (on
+    /// llvmpipe's f64 mirror, the synthetic crease below); the per-pixel form's bands are
+    /// 5-13%.
+    const TURN: f64 = 0.02;
+
+    /// C's crease profile at 1280x720 has the truth's shape: visibility falls towards the
+    /// crease and rises away from it on both faces, one turn (the minimum at the crease) along
+    /// a column across it. The truth of a right-angled crease is monotonic on each face, so one
+    /// turn is its count; the per-pixel horizons' three points a side drew a band at each
+    /// point's crossing (docs/presets.md), the coarse form's interpolation must not.
+    #[test]
+    fn the_crease_profile_at_1280x720_turns_once_as_the_truth_does() {
+        let (w, h) = (1280, 720);
+        let x = w / 2;
+        let (mut counts, mut profiles) = (Vec::new(), Vec::new());
+        // C's Medium preset (its default), and the per-pixel horizons, with their settings.
+        let medium = crate::preset(
+            crate::Method::C,
+            crate::Quality::Medium,
+            crate::DeviceKind::Cpu,
+        )
+        .unwrap();
+        let crate::Variant::C(coarse) = medium.variant else {
+            panic!("a C preset")
+        };
+        assert!(coarse.coarse);
+        let fitted = SsdoSettings::for_method(crate::Method::C);
+        for (v, settings) in [(coarse, medium.settings), (CVariant::default(), fitted)] {
+            let name = v.name();
+            let (data, params, crease_row) = crease(w, h, settings);
+            let rows = crease_row.saturating_sub(120)..(crease_row + 200).min(h);
+            let out = reference(&data, &params, &v).unwrap();
+            let profile: Vec<f64> = rows
+                .clone()
+                .map(|y| out.color[(y * w + x) as usize][3] as f64)
+                .collect();
+            // The profile darkens the crease at all (a flat 1 would pass the count).
+            let lowest = profile.iter().cloned().fold(1.0, f64::min);
+            assert!(lowest < 0.9, "{name}: the crease is not darkened ({lowest})");
+            counts.push(turns(&profile, TURN));
+            profiles.push(profile);
+        }
+        // The coarse form turns once; the per-pixel form's bands are what the count sees.
+        assert_eq!(counts[0], 1, "the coarse horizons band the crease: {:?}", profiles[0]);
+        assert!(counts[1] > 1, "the per-pixel horizons no longer band: {counts:?}");
+    }
+
 }

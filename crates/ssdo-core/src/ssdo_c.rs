@@ -35,6 +35,12 @@ pub struct CVariant {
     /// the bounce takes the blurred colours where they rise.
     #[serde(default)]
     pub horizons: bool,
+    /// With `horizons`: the four horizons once per texel of the blurred mip (at its centre
+    /// pixel, in a pass of their own) instead of once per pixel, and the shading interpolates
+    /// them with the depth lookup's weights: 4^mip times fewer horizon searches, the cost that
+    /// made the per-pixel form dearer than SSDO-A (`docs/presets.md`).
+    #[serde(default)]
+    pub coarse: bool,
 }
 
 impl Default for CVariant {
@@ -51,22 +57,25 @@ impl Default for CVariant {
             color: true,
             white: false,
             horizons: true,
+            coarse: false,
         }
     }
 }
 
 impl CVariant {
     /// Stable name, e.g. `ssdo-c-k5-m1-edge`, then `-nocolor` without the colour blur,
-    /// `-white` for a white sun and `-horizons` for the four-horizon occlusion.
+    /// `-white` for a white sun, `-horizons` for the four-horizon occlusion and `-coarse` for
+    /// its once-per-texel form.
     pub fn name(&self) -> String {
         format!(
-            "ssdo-c-k{}-m{}-{}{}{}{}",
+            "ssdo-c-k{}-m{}-{}{}{}{}{}",
             self.kernel,
             self.mip,
             if self.edge_fix { "edge" } else { "noedge" },
             if self.color { "" } else { "-nocolor" },
             if self.white { "-white" } else { "" },
-            if self.horizons { "-horizons" } else { "" }
+            if self.horizons { "-horizons" } else { "" },
+            if self.coarse { "-coarse" } else { "" }
         )
     }
 
@@ -74,6 +83,7 @@ impl CVariant {
     pub fn paper(self) -> CVariant {
         CVariant {
             horizons: false,
+            coarse: false,
             ..self
         }
     }
@@ -88,9 +98,10 @@ impl CVariant {
         }
     }
 
-    /// Compute dispatches per frame: horizontal blur, vertical blur, shading.
+    /// Compute dispatches per frame: horizontal blur, vertical blur, (with `coarse`) the
+    /// horizons, shading.
     pub fn dispatches(&self) -> u32 {
-        3
+        3 + self.coarse as u32
     }
 
     /// Checks the knobs against the space's rules.
@@ -104,6 +115,13 @@ impl CVariant {
         }
         if self.mip > MAX_MIP {
             return Err(Refusal::new("mip", self.mip, format!("0..={MAX_MIP}")));
+        }
+        if self.coarse && !self.horizons {
+            return Err(Refusal::new(
+                "coarse",
+                "-coarse",
+                "-horizons before it: it is a form of the four horizons",
+            ));
         }
         Ok(())
     }
@@ -122,14 +140,15 @@ impl CVariant {
 
     /// Parses a name written by [`CVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let (rest, horizons) = strip_flag(name, "horizons");
+        let (rest, coarse) = strip_flag(name, "coarse");
+        let (rest, horizons) = strip_flag(rest, "horizons");
         let (rest, white) = strip_flag(rest, "white");
         let (rest, nocolor) = strip_flag(rest, "nocolor");
         let n = NameFields::split(
             rest,
             "ssdo-c-",
             3,
-            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white][-horizons]",
+            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white][-horizons[-coarse]]",
         )?;
         let edge_fix = match n.fields[2] {
             "edge" => true,
@@ -143,6 +162,7 @@ impl CVariant {
             color: !nocolor,
             white,
             horizons,
+            coarse,
         })
     }
 
@@ -152,12 +172,13 @@ impl CVariant {
         for &kernel in KERNELS {
             for mip in 0..=MAX_MIP {
                 for edge_fix in [false, true] {
-                    for horizons in [false, true] {
+                    for (horizons, coarse) in [(false, false), (true, false), (true, true)] {
                         out.push(CVariant {
                             kernel,
                             mip,
                             edge_fix,
                             horizons,
+                            coarse,
                             ..CVariant::default()
                         });
                     }
@@ -197,5 +218,12 @@ mod tests {
         .check_structure()
         .unwrap_err();
         assert_eq!(r.knob, "mip");
+        let r = CVariant::parse("ssdo-c-k5-m2-edge-coarse")
+            .unwrap()
+            .check_structure()
+            .unwrap_err();
+        assert_eq!(r.knob, "coarse");
+        let v = CVariant::parse("ssdo-c-k5-m2-edge-horizons-coarse").unwrap();
+        assert!(v.horizons && v.coarse && v.dispatches() == 4);
     }
 }

@@ -315,17 +315,24 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     // (docs/fit/superseded/fit-b-blur-reach.md) reached 0.0327 at 320x180 but 0.0351 at
     // 640x360: its box cap (24 texels) and thickness (4 r, the range's top) fit one size.
     (Method::B, "blur_reach", 0.6),
-    // C: eq. 2 over mip 2 (`ssdo-c-k5-m2-edge`, its Low preset and so its default; the four
-    // horizons are no preset, see `ssdo_core::quality`), fitted on the training views with
-    // trellis among them (docs/fit/superseded/fit-c-eq2-trellis.md): train FLIP 0.0521
-    // (unfitted) -> 0.0480. The four horizons' own fit is docs/fit/fit-c.toml (`--settings`).
-    (Method::C, "radius_scale", 0.7169),
-    (Method::C, "occlusion_strength", 0.8468),
-    (Method::C, "indirect_strength", 0.775),
-    (Method::C, "blur_depth_sigma", 0.01581),
-    (Method::C, "average_normal_power", 0.0),
-    (Method::C, "edge_threshold", 0.02),
-    (Method::C, "normal_frame", 1.0),
+    // C (fitted for the four horizons over mip 1, the default until 2026-12-23; since then the
+    // settings of its Medium preset and default, the horizons once per mip-2 texel (`-coarse`):
+    // training FLIP 0.0376 there, the same values refitted 0.0375), fitted with the bounce's light model searched
+    // too (`--only`), refined from the fit before a blocker seen from behind showed its side
+    // faces (docs/fit/fit-c.md: `--from docs/fit/superseded/fit-c-far-side-back-only.toml`):
+    // train FLIP 0.0424 (unfitted) -> 0.0344 (that fit) -> 0.0340 (its values with the side
+    // faces) -> 0.0327 (held-out 0.0396, none 0.0500; eq. 2's fitted form at mip 2: 0.0477 and
+    // 0.0495). A reach of 0.76 r, 1.84 times the blocked share (the mean of four sin^2 misses
+    // what lies between the axes), the bounce as is, a tight depth blur whose normal weight
+    // halves at about 24 degrees (the range's top, 8), and an edge fix at 2.2% of the depth.
+    (Method::C, "radius_scale", 0.7579),
+    (Method::C, "occlusion_strength", 1.841),
+    (Method::C, "indirect_strength", 1.0),
+    (Method::C, "blur_depth_sigma", 0.00574),
+    (Method::C, "average_normal_power", 8.0),
+    (Method::C, "edge_threshold", 0.02163),
+    // A blocker seen from behind shows 55% of its hidden faces (as B's 57%).
+    (Method::C, "far_side", 0.5525),
 ];
 
 /// Settings per method, as front ends hand them to the passes.

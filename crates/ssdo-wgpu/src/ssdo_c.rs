@@ -1,6 +1,7 @@
-//! SSDO-C on the GPU: the pass an engine embeds. Three dispatches a frame: the aware blur of
-//! G-buffer mip `m` along x (`blur_h`, textures to a buffer of normal+depth and colour) and
-//! along y (`blur_v`, to a buffer of (c_avg, D) and one of mu), then StatVO shading at full
+//! SSDO-C on the GPU: the pass an engine embeds. Three dispatches a frame (four with
+//! `-coarse`): the aware blur of G-buffer mip `m` along x (`blur_h`, textures to a buffer of
+//! normal+depth and colour) and along y (`blur_v`, to a buffer of (c_avg, D) and one of mu),
+//! with `-coarse` the four horizons of every mip texel (`horizons`), then StatVO shading at full
 //! resolution (`shade`, a column of pixels per invocation, into two buffers that are copied into
 //! [`Output`]; the copies are recorded and timed with the shading dispatch).
 
@@ -24,12 +25,14 @@ const COLOR_D_BYTES: u64 = 16;
 const DEPTH_BYTES: u64 = 16;
 /// Bytes per texel of the blurred normals (horizons variants).
 const NORMAL_BYTES: u64 = 16;
+/// Bytes per texel of the coarse horizons (`-coarse` variants): one `vec4<f32>`.
+const HORIZONS_BYTES: u64 = 16;
 /// SSDO-C compiled for one variant and bound to one G-buffer.
 pub struct SsdoC {
     variant: CVariant,
     params: wgpu::Buffer,
-    /// One pipeline per pass of [`CPass::ALL`], in that order.
-    pipelines: [Pipeline; 3],
+    /// One pipeline per pass of [`CPass::of`] the variant, in that order.
+    pipelines: Vec<Pipeline>,
     bound: Bound,
     /// The mip texels the blurs cover this frame (`mip_region(1)`, set by `set_frame`).
     window: Cell<Region>,
@@ -43,12 +46,12 @@ struct Bound {
     width: u32,
     height: u32,
     mip: (u32, u32),
-    /// One bind group per pass of [`CPass::ALL`], in that order.
-    binds: [wgpu::BindGroup; 3],
+    /// One bind group per pass of [`CPass::of`] the variant, in that order.
+    binds: Vec<wgpu::BindGroup>,
     output: Output,
     /// The shading pass's colour and indirect rows, copied into `output`.
     shaded: OutputStaging,
-    _buffers: [wgpu::Buffer; 4],
+    _buffers: [wgpu::Buffer; 5],
 }
 
 impl SsdoC {
@@ -66,11 +69,14 @@ impl SsdoC {
         let name = variant.name();
         let (params, pipelines) = ctx.scoped(&format!("creating {name}"), || {
             let params = uniform_buffer(ctx, "ssdo-c params", &SsdoParams::default());
-            let pipelines = CPass::ALL.map(|pass| {
-                let m = &modules[pass as usize];
-                debug_assert_eq!(m.pass, pass.name());
-                Pipeline::new(ctx, &format!("{name} {}", m.pass), m)
-            });
+            let pipelines: Vec<Pipeline> = CPass::of(&variant)
+                .iter()
+                .zip(&modules)
+                .map(|(pass, m)| {
+                    debug_assert_eq!(m.pass, pass.name());
+                    Pipeline::new(ctx, &format!("{name} {}", m.pass), m)
+                })
+                .collect();
             (params, pipelines)
         })?;
         let bound = bind(ctx, &variant, &params, &pipelines, gbuffer)?;
@@ -91,28 +97,23 @@ impl SsdoC {
         self.variant
     }
 
-    /// Records dispatch `index` of [`CPass::ALL`] alone (`shade` with its copies into the
-    /// output; an index past the last records nothing), timed as the given timer pair.
+    /// Records dispatch `index` of [`CPass::of`] the variant alone (`shade` with its copies
+    /// into the output; an index past the last records nothing), timed as the given timer pair.
     pub fn encode_pass(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         index: u32,
         timer: Option<(&Timer, u32)>,
     ) {
-        if let Some(&pass) = CPass::ALL.get(index as usize) {
-            self.record(encoder, pass, timer);
+        if CPass::of(&self.variant).get(index as usize).is_some() {
+            self.record(encoder, index as usize, timer);
         }
     }
 
-    /// Records one pass, timed as the given timer pair.
-    fn record(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        pass: CPass,
-        timer: Option<(&Timer, u32)>,
-    ) {
+    /// Records pass `i` of [`CPass::of`] the variant, timed as the given timer pair.
+    fn record(&self, encoder: &mut wgpu::CommandEncoder, i: usize, timer: Option<(&Timer, u32)>) {
         let b = &self.bound;
-        let i = pass as usize;
+        let pass = CPass::of(&self.variant)[i];
         let label = format!("ssdo-c {}", pass.name());
         let window = self.window.get();
         let (w, h) = (window.width(), window.height());
@@ -122,6 +123,7 @@ impl SsdoC {
         let invocations = match pass {
             CPass::BlurH => [w.div_ceil(BLUR_RUN), h],
             CPass::BlurV => [w, h.div_ceil(BLUR_RUN)],
+            CPass::Horizons => [w, h],
             CPass::Shade => [region.width(), region.height().div_ceil(SHADE_ROWS)],
         };
         let wg = workgroup(pass);
@@ -131,7 +133,9 @@ impl SsdoC {
         ];
         let (pipeline, bind) = (self.pipelines[i].raw(), &b.binds[i]);
         match pass {
-            CPass::BlurH | CPass::BlurV => dispatch(encoder, &label, pipeline, bind, groups, timer),
+            CPass::BlurH | CPass::BlurV | CPass::Horizons => {
+                dispatch(encoder, &label, pipeline, bind, groups, timer)
+            }
             CPass::Shade => timed(encoder, &label, timer, |encoder| {
                 dispatch(encoder, &label, pipeline, bind, groups, None);
                 b.shaded.encode_finish(encoder, &b.output, region, sky);
@@ -201,7 +205,7 @@ fn bind(
     ctx: &GpuContext,
     v: &CVariant,
     params: &wgpu::Buffer,
-    pipelines: &[Pipeline; 3],
+    pipelines: &[Pipeline],
     g: &GBufferViews,
 ) -> Result<Bound, GpuError> {
     let m = v.mip as usize;
@@ -231,10 +235,16 @@ fn bind(
                 "ssdo-c blurred normal",
                 if v.horizons { texels * NORMAL_BYTES } else { 4 },
             );
+            // Each texel's horizons (coarse variants only; a 4-byte stub otherwise).
+            let horizons = buffer(
+                "ssdo-c coarse horizons",
+                if v.coarse { texels * HORIZONS_BYTES } else { 4 },
+            );
             let shaded = OutputStaging::new(ctx, g.width, g.height);
             let output = Output::new(ctx, g.width, g.height);
             use wgpu::BindingResource::TextureView as Tex;
-            let binds = CPass::ALL.map(|pass| {
+            let passes = CPass::of(v);
+            let binds = passes.iter().zip(pipelines).map(|(&pass, pipeline)| {
                 let mut res = vec![("params", params.as_entire_binding())];
                 match pass {
                     CPass::BlurH => res.extend([
@@ -248,6 +258,13 @@ fn bind(
                         ("dst_depth", depth.as_entire_binding()),
                         ("stride_nd", Tex(&g.nd[m])),
                     ]),
+                    CPass::Horizons => res.extend([
+                        ("nd0", Tex(&g.nd[0])),
+                        ("blurred_color", color_d.as_entire_binding()),
+                        ("blurred_depth", depth.as_entire_binding()),
+                        ("blurred_normal", normal.as_entire_binding()),
+                        ("mip_horizons", horizons.as_entire_binding()),
+                    ]),
                     CPass::Shade => res.extend([
                         ("nd0", Tex(&g.nd[0])),
                         ("color0", Tex(&g.color[0])),
@@ -258,16 +275,21 @@ fn bind(
                         ("albedo0", Tex(&g.albedo)),
                     ]),
                 }
-                if v.horizons && pass != CPass::BlurH {
-                    let name = if pass == CPass::BlurV {
-                        "dst_normal"
-                    } else {
-                        "blurred_normal"
-                    };
-                    res.push((name, normal.as_entire_binding()));
+                match pass {
+                    CPass::BlurV if v.horizons => {
+                        res.push(("dst_normal", normal.as_entire_binding()))
+                    }
+                    CPass::Shade if v.coarse => {
+                        res.push(("mip_horizons", horizons.as_entire_binding()))
+                    }
+                    CPass::Shade if v.horizons => {
+                        res.push(("blurred_normal", normal.as_entire_binding()))
+                    }
+                    _ => {}
                 }
-                pipelines[pass as usize].bind(ctx, &res)
+                pipeline.bind(ctx, &res)
             });
+            let binds = binds.collect();
             Bound {
                 width: g.width,
                 height: g.height,
@@ -275,7 +297,7 @@ fn bind(
                 binds,
                 output,
                 shaded,
-                _buffers: [across, color_d, depth, normal],
+                _buffers: [across, color_d, depth, normal, horizons],
             }
         },
     )
@@ -296,7 +318,10 @@ impl SsdoPass for SsdoC {
     }
 
     fn pass_names(&self) -> Vec<String> {
-        CPass::ALL.iter().map(|p| p.name().to_string()).collect()
+        CPass::of(&self.variant)
+            .iter()
+            .map(|p| p.name().to_string())
+            .collect()
     }
 
     fn set_frame(&self, queue: &wgpu::Queue, params: &SsdoParams) {
