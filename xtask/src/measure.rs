@@ -97,6 +97,9 @@ pub fn run(render_only: bool, only: Option<&str>) -> Result<(), String> {
         if only.is_none_or(|o| "presets".contains(o)) {
             crate::presets::run()?;
         }
+        if only.is_none_or(|o| "presets-sizes".contains(o)) {
+            crate::presets::run_sizes()?;
+        }
     }
     if render_only {
         crate::presets::render()?;

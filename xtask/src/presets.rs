@@ -26,6 +26,9 @@ pub const FRONT: &[&str] = &[
 
 /// The size every view is judged at.
 pub const COMPARE_SIZE: &str = "320x180";
+/// The larger sizes the held-out views are judged at, with the classes judged there (1280x720
+/// costs the ray tracer 16 times 320x180's: Medium and High only).
+pub const HELD_OUT_SIZES: &[(&str, &str)] = &[("640x360", "all"), ("1280x720", "medium,high")];
 /// The sizes the costs are measured at.
 pub const BENCH_SIZES: &[&str] = &["640x360", "1280x720"];
 
@@ -52,6 +55,29 @@ fn views() -> Result<Vec<(String, String, bool)>, String> {
         }
     }
     Ok(out)
+}
+
+/// Judges the presets on the held-out views at [`HELD_OUT_SIZES`], then renders.
+pub fn run_sizes() -> Result<(), String> {
+    let d = dir();
+    std::fs::create_dir_all(&d).map_err(|e| format!("{}: {e}", d.display()))?;
+    let views: Vec<_> = views()?.into_iter().filter(|v| v.2).collect();
+    for (size, qualities) in HELD_OUT_SIZES {
+        for (i, (scene, view, _)) in views.iter().enumerate() {
+            let json = d
+                .join(format!("compare-{size}-{scene}-{view}.json"))
+                .display()
+                .to_string();
+            let args = [
+                "compare", "--scene", scene, "--view", view, "--size", size, "--quality",
+                qualities, "--out", "ssdo-out/measure", "--json", &json,
+            ];
+            let mut c = crate::ssdo(&args, &[]);
+            c.stdout(std::process::Stdio::null());
+            crate::run(c, &format!("[{}/{}] ssdo compare {scene} {view} at {size}", i + 1, views.len()))?;
+        }
+    }
+    render()
 }
 
 /// Runs the measurements, then renders.
@@ -172,13 +198,70 @@ pub fn render() -> Result<(), String> {
             }
         }
     }
-    let md = page(&points, &adapter, &dates, views.len());
+    let mut md = page(&points, &adapter, &dates, views.len());
+    md.push_str(&sizes_section(&d, &views)?);
     let path = crate::root().join("docs").join("presets.md");
     std::fs::write(&path, md).map_err(|e| format!("{}: {e}", path.display()))?;
     let svg_path = crate::root().join("docs").join("presets.svg");
     std::fs::write(&svg_path, svg(&points)).map_err(|e| format!("{}: {e}", svg_path.display()))?;
     eprintln!("xtask: wrote {} and {}", path.display(), svg_path.display());
     Ok(())
+}
+
+/// The held-out views at the larger sizes: each preset's FLIP, RMSE and visibility ratios to
+/// none's and the views where it is not below none (empty where nothing was measured yet).
+fn sizes_section(d: &Path, views: &[(String, String, bool)]) -> Result<String, String> {
+    let mut s = String::new();
+    for (size, qualities) in HELD_OUT_SIZES {
+        // (method, quality, variant) -> [sum flip, none's, sum rmse, none's, sum vis, none's], misses
+        let mut rows: BTreeMap<(String, String, String), ([f64; 6], Vec<String>)> = BTreeMap::new();
+        let mut found = 0;
+        for (scene, view, _) in views.iter().filter(|v| v.2) {
+            let path = d.join(format!("compare-{size}-{scene}-{view}.json"));
+            if !path.is_file() {
+                continue;
+            }
+            found += 1;
+            let j = read(&path)?;
+            let all = j["methods"].as_array().cloned().unwrap_or_default();
+            let Some(none) = all.iter().find(|r| r["method"] == "none") else {
+                continue;
+            };
+            for r in &all {
+                let (Some(q), Some(v)) = (r["quality"].as_str(), r["variant"].as_str()) else {
+                    continue;
+                };
+                let key = (r["method"].as_str().unwrap_or("?").to_string(), q.to_string(), v.to_string());
+                let e = rows.entry(key).or_default();
+                for (i, f) in ["final_flip", "final_rmse", "visibility_rms"].iter().enumerate() {
+                    e.0[2 * i] += r[f].as_f64().unwrap_or(f64::NAN);
+                    e.0[2 * i + 1] += none[f].as_f64().unwrap_or(f64::NAN);
+                }
+                let below = |f: &str| r[f].as_f64() < none[f].as_f64();
+                if !(below("final_flip") && below("final_rmse")) {
+                    e.1.push(format!("{scene} {view}"));
+                }
+            }
+        }
+        if found == 0 {
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            "\n## Held-out views at {size}\n\n`ssdo compare --scene S --view V --size {size} --quality {qualities}` on the {found} held-out views (`cargo xtask measure --only sizes`): the mean of each figure over the views, as a ratio to `none`'s.\n\n| method | quality | variant | FLIP / none | RMSE / none | vis RMS / none | views not below none |\n|---|---|---|---|---|---|---|"
+        );
+        for ((m, q, v), (x, misses)) in &rows {
+            let _ = writeln!(
+                s,
+                "| {m} | {q} | `{v}` | {:.3} | {:.3} | {:.3} | {} |",
+                x[0] / x[1],
+                x[2] / x[3],
+                x[4] / x[5],
+                if misses.is_empty() { "none".to_string() } else { misses.join(", ") }
+            );
+        }
+    }
+    Ok(s)
 }
 
 fn fmt(x: Option<f64>, digits: usize) -> String {

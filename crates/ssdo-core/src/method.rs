@@ -14,7 +14,7 @@ pub enum Method {
     A,
     /// SSDO-B: StatVO on summed-area tables with adaptive layers (eq. 2, 7-9).
     B,
-    /// SSDO-C: StatVO on a depth- and normal-aware blur of mip 1 (eq. 2, 7-9, no SATs).
+    /// SSDO-C: StatVO on a depth- and normal-aware blur of a mip (eq. 2, 7-9, no SATs).
     C,
 }
 

@@ -132,7 +132,7 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::Medium,
         variant: "ssdo-a-s4-rot4x4-b0-m4",
         settings: &[],
-        why: "4 directions of 4 steps, no blur: 0.19 and 0.23 in two runs at 1280x720, training \
+        why: "4 directions of 4 steps, no blur: 0.17 to 0.23 over four runs at 1280x720, training \
               FLIP 0.65 of none's (held-out 0.76), below none on every held-out view; the \
               cheapest point under 0.5 that no B or C variant beats",
     },
@@ -141,7 +141,7 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::High,
         variant: "ssdo-a-s4-rot4x4-b3-m8",
         settings: &[],
-        why: "4 directions of 8 steps and a 3-tap blur: 0.38, training FLIP 0.54 (held-out \
+        why: "4 directions of 8 steps and a 3-tap blur: 0.36 to 0.38, training FLIP 0.54 (held-out \
               0.66, visibility 0.58); without the blur (0.28) it misses slats main in RMSE",
     },
     PresetRow {
@@ -160,7 +160,7 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::Low,
         variant: "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons",
         settings: &[],
-        why: "one layer of tables at mip 2, four horizons: 0.08 and 0.10 in two runs, training \
+        why: "one layer of tables at mip 2, four horizons: 0.08 to 0.10 over four runs, training \
               FLIP 0.91 of none's (held-out 0.98); no measured point below 0.1 is more \
               accurate, but it is above none on five held-out views (colonnade, slats)",
     },
@@ -169,7 +169,7 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::Medium,
         variant: "ssdo-b-l2-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons",
         settings: &[],
-        why: "two layers at mip 2: 0.13 and 0.14, training FLIP 0.83 (held-out 0.96); the most \
+        why: "two layers at mip 2: 0.13 to 0.14, training FLIP 0.83 (held-out 0.96); the most \
               accurate point under 0.2, above none on the three slats views",
     },
     // SSDO-C has no High or Ultra preset: its four horizons once per mip-1 texel
@@ -190,7 +190,7 @@ pub const PRESETS: &[PresetRow] = &[
             ("edge_threshold", 0.02),
             ("normal_frame", 1.0),
         ],
-        why: "the paper's form, eq. 2 over mip 2: 0.056 and 0.063 in two runs, the cheapest \
+        why: "the paper's form, eq. 2 over mip 2: 0.055 to 0.063 over four runs, the cheapest \
               point measured; training FLIP 0.98 of none's, held-out 1.00, above none on six \
               held-out views",
     },
@@ -199,7 +199,7 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::Medium,
         variant: "ssdo-c-k3-m2-edge-horizons-coarse",
         settings: &[],
-        why: "four horizons once per mip-2 texel, interpolated (`-coarse`): 0.14, training FLIP \
+        why: "four horizons once per mip-2 texel, interpolated (`-coarse`): 0.13 to 0.14, training FLIP \
               0.77 of none's (held-out 0.84, visibility 0.76); a 3-tap blur measured as \
               accurate as 5 taps (0.767 both) and cheaper; no banding across a crease",
     },

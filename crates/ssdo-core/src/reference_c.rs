@@ -38,6 +38,11 @@
 //!    texel gives `D = 0` and `c_avg = 0`, which leave the pixel's colour as it is (no
 //!    darkening; the bleed is scaled by `c_avg`), as `occ = 0, c_avg = c` would.
 //!
+//! With `-horizons` the occlusion and the bounce come from four horizons instead
+//! (`horizon_occlusion`): per pixel, or with `-coarse` once per mip texel at its centre pixel
+//! (`templates/ssdo_c_horizons.wgsl.tera`, `coarse_horizons`) and interpolated with the depth
+//! lookup's weights, the polyline's crossing of the radius counted too (`crossing`).
+//!
 //! Bad G-buffer values follow `crate::gbuffer`'s rules (docs/bad-values.md): bad depth is sky,
 //! every normal read (the mip texels' and the pixel's) is `unit_normal`, every colour read is
 //! `clean_color`ed, and the outputs are clamped to f16's range (`output::storable`).
