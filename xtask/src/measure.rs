@@ -380,18 +380,20 @@ fn bench(v: &Value) -> String {
         .unwrap_or("-");
     let mut out = format!(
         "{} at {}x{}, {} warm-up and {} timed runs, interleaved (the order rotating each run); clock: {timing}. \
-         `x A`: ratio of medians; `min xA`: of the fastest runs; `pair xA`: median of the run-by-run ratios.\n\n",
+         `x A`: ratio of medians to the yardstick `{}` (SSDO-A's Ultra preset); `min xA`: of the fastest runs; `pair xA`: median of the run-by-run ratios. `quality`: the preset class each row ran.\n\n",
         s(&v["scene"]),
         s(&v["width"]),
         s(&v["height"]),
         s(&v["warmup"]),
-        s(&v["repeats"])
+        s(&v["repeats"]),
+        ssdo_core::YARDSTICK
     );
     let body = rows
         .iter()
         .map(|r| {
             vec![
                 s(&r["method"]),
+                s(&r["quality"]),
                 format!("`{}`", s(&r["variant"])),
                 s(&r["dispatches"]),
                 f(&r["gpu_ms_median"], 2),
@@ -416,6 +418,7 @@ fn bench(v: &Value) -> String {
     out += &table(
         &[
             "method",
+            "quality",
             "variant",
             "dispatches",
             "median ms",
@@ -428,7 +431,7 @@ fn bench(v: &Value) -> String {
             "within bounds",
         ],
         body,
-        2,
+        3,
     );
     out += "\nWhere each method's time goes (each dispatch timed in a submission of its own; medians):\n\n";
     let passes = rows

@@ -25,9 +25,11 @@ pub struct FitArgs {
     /// The variant to fit (default: the method's default variant).
     #[arg(long)]
     pub variant: Option<String>,
-    /// Image size of every view (the truth's cost grows with it).
-    #[arg(long, default_value = "320x180", value_parser = parse_size)]
-    pub size: (u32, u32),
+    /// Image sizes, comma-separated: the objective is the mean over every training view at
+    /// every size, so that no setting fits one resolution only (the truth's cost grows with
+    /// the size).
+    #[arg(long, default_value = "320x180,640x360", value_delimiter = ',', value_parser = parse_size)]
+    pub size: Vec<(u32, u32)>,
     /// Output folder: `fit-{method}.toml`, `fit-{method}.md`, `fit-{method}.json`, and the
     /// truth cache under `cache/truth`.
     #[arg(long, default_value = "ssdo-out")]
@@ -84,6 +86,7 @@ fn start_settings(a: &FitArgs, method: Method) -> Result<SsdoSettings, Failure> 
 struct Case {
     scene: &'static str,
     view: String,
+    size: (u32, u32),
     split: Split,
     radius: f32,
     frame: ssdo_core::FrameInfo,
@@ -93,12 +96,27 @@ struct Case {
     _gbuffer: ssdo_wgpu::GBuffer,
 }
 
-/// The views of every scene in `split`, ready to run `variant`.
+/// The views of every scene in `split` at every `--size`, ready to run `variant`.
 fn cases(
     ctx: &GpuContext,
     a: &FitArgs,
     variant: &Variant,
     split: Split,
+) -> Result<Vec<Case>, Failure> {
+    let mut out = Vec::new();
+    for &size in &a.size {
+        out.extend(cases_at(ctx, a, variant, split, size)?);
+    }
+    Ok(out)
+}
+
+/// The views of every scene in `split` at `size`.
+fn cases_at(
+    ctx: &GpuContext,
+    a: &FitArgs,
+    variant: &Variant,
+    split: Split,
+    size: (u32, u32),
 ) -> Result<Vec<Case>, Failure> {
     let budget = a.truth.budget()?;
     let cache = truth_cache(&a.out);
@@ -109,14 +127,20 @@ fn cases(
             let mut scene = base.clone();
             scene.camera = view.camera;
             let radius = scene.reach().0;
-            let frame = scene.frame(a.size.0, a.size.1);
+            let frame = scene.frame(size.0, size.1);
             let gbuffer = ssdo_wgpu::rasterise(ctx, &scene.mesh_data(), &frame)?;
             let data = gbuffer.read(ctx)?;
-            let truth = truth_frame(&cache, &scene, a.size, radius, budget, &data)?;
+            let truth = truth_frame(&cache, &scene, size, radius, budget, &data)?;
             if !truth.reached {
                 eprintln!(
-                    "note: {} ({}): truth noise {:.4} above the target {} at {} rays",
-                    entry.name, view.name, truth.noise, budget.target_noise, truth.samples
+                    "note: {} ({}) at {}x{}: truth noise {:.4} above the target {} at {} rays",
+                    entry.name,
+                    view.name,
+                    size.0,
+                    size.1,
+                    truth.noise,
+                    budget.target_noise,
+                    truth.samples
                 );
             }
             let none = judge(&crate::render_cmd::none_output(&data), &truth)?.0;
@@ -124,6 +148,7 @@ fn cases(
             out.push(Case {
                 scene: entry.name,
                 view: view.name.clone(),
+                size,
                 split,
                 radius,
                 frame: frame.info,
@@ -143,7 +168,8 @@ fn run_case(ctx: &GpuContext, case: &Case, s: &SsdoSettings) -> Result<MethodOut
     Ok(ssdo_wgpu::run_frame(ctx, case.pass.as_ref(), &params)?)
 }
 
-/// Mean final FLIP of settings `s` over `cases`.
+/// Mean final FLIP of settings `s` over `cases` (every view at every size, each size weighing
+/// the same: every size has the same views).
 fn mean_flip(ctx: &GpuContext, cases: &[Case], s: &SsdoSettings) -> Result<f64, Failure> {
     let mut sum = 0.0;
     for c in cases {
@@ -157,6 +183,8 @@ fn mean_flip(ctx: &GpuContext, cases: &[Case], s: &SsdoSettings) -> Result<f64, 
 struct ViewRow {
     scene: &'static str,
     view: String,
+    width: u32,
+    height: u32,
     split: Split,
     none: Judgement,
     before: Judgement,
@@ -169,8 +197,11 @@ struct FitReport<'a> {
     method: &'static str,
     variant: String,
     adapter: &'a str,
+    /// The first size (for readers of the single-size report).
     width: u32,
     height: u32,
+    /// Every size the objective covered.
+    sizes: Vec<(u32, u32)>,
     config: FitConfig,
     tuned: Vec<&'static str>,
     start: SsdoSettings,
@@ -215,6 +246,9 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         }
         ranges.retain(|r| a.only.iter().any(|n| n == r.name));
     }
+    if let Some((w, h)) = a.size.iter().find(|(w, h)| *w == 0 || *h == 0) {
+        return Err(Failure::input(format!("--size {w}x{h}: both sides must be at least 1")));
+    }
     let config = FitConfig {
         seed: a.seed,
         scatter: a.scatter,
@@ -229,10 +263,7 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
     let variant = named
         .or_else(|| methods::default_variant(&ctx, method))
         .expect("a, b and c have defaults");
-    eprintln!(
-        "fitting {variant} on the training views at {}x{}",
-        a.size.0, a.size.1
-    );
+    eprintln!("fitting {variant} on the training views at {}", sizes(a));
     let train = cases(&ctx, a, &variant, Split::Train)?;
     let shipped = SsdoSettings::for_method(method);
     let total =
@@ -276,6 +307,8 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         views.push(ViewRow {
             scene: c.scene,
             view: c.view.clone(),
+            width: c.size.0,
+            height: c.size.1,
             split: c.split,
             none: c.none,
             before: judge(&run_case(&ctx, c, &shipped)?, &c.truth)?.0,
@@ -295,11 +328,10 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
     };
     let options = command_options(a);
     let mut toml = format!(
-        "# ssdo fit --method {}{options} --seed {} at {}x{} on {}: train FLIP {:.5} -> {:.5}\n[{}]\n",
+        "# ssdo fit --method {}{options} --seed {} at {} on {}: train FLIP {:.5} -> {:.5}\n[{}]\n",
         method.token(),
         a.seed,
-        a.size.0,
-        a.size.1,
+        sizes(a),
         ctx.name(),
         result.start_score,
         result.best_score,
@@ -323,8 +355,9 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         method: method.label(),
         variant: variant.name(),
         adapter: ctx.name(),
-        width: a.size.0,
-        height: a.size.1,
+        width: a.size[0].0,
+        height: a.size[0].1,
+        sizes: a.size.clone(),
         config,
         tuned,
         start,
@@ -340,6 +373,15 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         serde_json::to_string_pretty(&report).map_err(Failure::input)?,
     )?;
     Ok(())
+}
+
+/// The sizes, as `--size` takes them: `320x180,640x360`.
+fn sizes(a: &FitArgs) -> String {
+    a.size
+        .iter()
+        .map(|(w, h)| format!("{w}x{h}"))
+        .collect::<Vec<_>>()
+        .join(",")
 }
 
 /// The options that shaped the search beyond method and seed: ` --rounds N` where it is not
@@ -374,12 +416,12 @@ fn markdown(
     let w = &mut s;
     let _ = writeln!(
         w,
-        "# `ssdo fit --method {} --seed {} --size {}x{}{}`\n\nVariant `{variant}` on {}, {} trials. \
-         Objective: mean final-colour FLIP against the ray-traced truth over the training views.\n",
+        "# `ssdo fit --method {} --seed {} --size {}{}`\n\nVariant `{variant}` on {}, {} trials. \
+         Objective: mean final-colour FLIP against the ray-traced truth over the training views \
+         at every size.\n",
         method.token(),
         a.seed,
-        a.size.0,
-        a.size.1,
+        sizes(a),
         command_options(a),
         ctx.name(),
         result.trials.len()
@@ -410,15 +452,17 @@ fn markdown(
     ] {
         let _ = writeln!(
             w,
-            "\n## {title}\n\n| scene | view | FLIP none | FLIP before | FLIP after | RMSE none | RMSE after | vis RMS after / none |\n|---|---|---|---|---|---|---|---|"
+            "\n## {title}\n\n| scene | view | size | FLIP none | FLIP before | FLIP after | RMSE none | RMSE after | vis RMS after / none |\n|---|---|---|---|---|---|---|---|---|"
         );
         let rows: Vec<&ViewRow> = views.iter().filter(|v| v.split == split).collect();
         for v in &rows {
             let _ = writeln!(
                 w,
-                "| {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} |",
+                "| {} | {} | {}x{} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} |",
                 v.scene,
                 v.view,
+                v.width,
+                v.height,
                 v.none.final_error.flip,
                 v.before.final_error.flip,
                 v.after.final_error.flip,
@@ -431,7 +475,7 @@ fn markdown(
         let mean = |f: &dyn Fn(&ViewRow) -> f64| rows.iter().map(|v| f(v)).sum::<f64>() / n;
         let _ = writeln!(
             w,
-            "| **mean** | | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} |",
+            "| **mean** | | | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} |",
             mean(&|v| v.none.final_error.flip),
             mean(&|v| v.before.final_error.flip),
             mean(&|v| v.after.final_error.flip),

@@ -110,12 +110,19 @@ fn render_writes_every_picture_and_counts_degenerate_triangles() {
     assert_eq!(&sheet[1..4], b"PNG");
 }
 
-/// The `methods` of a successful run's JSON report, checked to be none, A, B and C in order.
+/// The `methods` of a successful run's JSON report but the yardstick's row (`ssdo bench` times
+/// it beside the defaults), checked to be none, A, B and C in order.
 fn every_method(o: &Assert, json: &std::path::Path, what: &str) -> Vec<serde_json::Value> {
     assert!(o.get_output().status.success(), "{what}: {}", stderr(o));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
-    let methods = v["methods"].as_array().unwrap().clone();
+    let methods: Vec<serde_json::Value> = v["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| m["yardstick"] != true)
+        .cloned()
+        .collect();
     let names: Vec<&str> = methods
         .iter()
         .map(|m| m["method"].as_str().unwrap())
@@ -145,7 +152,21 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
         ])
         .assert();
     let methods = every_method(&o, &json, "bench");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let yardstick: Vec<&serde_json::Value> = report["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| m["yardstick"] == true)
+        .collect();
+    assert_eq!(yardstick.len(), 1);
+    assert_eq!(yardstick[0]["variant"], ssdo_core::YARDSTICK);
+    // Each default is its method's Medium preset, and says so.
     for m in &methods[1..] {
+        assert_eq!(m["quality"], "medium", "{m}");
+    }
+    for m in methods[1..].iter().chain(yardstick.iter().copied()) {
         assert!(m["gpu_ms_median"].as_f64().unwrap() > 0.0, "{m}");
         assert!(m["dispatches"].as_u64().unwrap() >= 1, "{m}");
         let e = &m["error"];
@@ -153,14 +174,15 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
         assert!(e["rms"].as_f64().unwrap() < 1e-2, "{m}");
         assert_eq!(m["within_tolerance"], true, "{m}");
     }
-    // Run-by-run ratios: A against itself is exactly 1 in every run; the others are positive.
-    assert_eq!(methods[1]["ratio_to_a_paired"].as_f64(), Some(1.0));
-    for m in &methods[2..] {
+    // Run-by-run ratios: the yardstick against itself is exactly 1 in every run; the others
+    // are positive.
+    assert_eq!(yardstick[0]["ratio_to_a_paired"].as_f64(), Some(1.0));
+    for m in &methods[1..] {
         assert!(m["ratio_to_a_paired"].as_f64().unwrap() > 0.0, "{m}");
     }
     let b = &methods[2];
-    // Prepare, two per table (4), one split per level (2), shade, and the blur's two passes.
-    assert_eq!(b["dispatches"].as_u64(), Some(14));
+    // Prepare, two per table (2 tables), one split, shade: the Medium preset's two layers.
+    assert_eq!(b["dispatches"].as_u64(), Some(7));
     assert!((b["paper_ratio_to_a"].as_f64().unwrap() - 2.648).abs() < 0.01);
 }
 
@@ -411,6 +433,45 @@ fn fit_is_reproducible_and_reads_only_training_scenes_while_searching() {
         text.contains("\nnormal_frame = 0.5\n") && text.contains("--from "),
         "{text}"
     );
+}
+
+#[test]
+fn fit_objective_covers_every_size() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    ssdo()
+        .args([
+            "fit", "--method", "c", "--size", "32x18,48x27", "--samples", "16", "--noise", "1",
+            "--rounds", "1", "--steps", "2", "--scatter", "0", "--only", "occlusion_strength",
+            "--out",
+        ])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("fit-c.json")).unwrap())
+            .unwrap();
+    assert_eq!(report["sizes"], serde_json::json!([[32, 18], [48, 27]]));
+    let train: Vec<&serde_json::Value> = report["views"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|v| v["split"] == "Train")
+        .collect();
+    // Every training view at both sizes, and the objective is the mean over all of them.
+    let at = |w: u64| train.iter().filter(|v| v["width"] == w).count();
+    assert!(at(32) > 0 && at(32) == at(48) && at(32) * 2 == train.len());
+    let mean = train
+        .iter()
+        .map(|v| v["after"]["flip"].as_f64().unwrap())
+        .sum::<f64>()
+        / train.len() as f64;
+    let after = report["train_flip_after"].as_f64().unwrap();
+    assert!((mean - after).abs() < 1e-9, "{mean} vs {after}");
+    let toml = std::fs::read_to_string(dir.path().join("fit-c.toml")).unwrap();
+    assert!(toml.contains(" at 32x18,48x27 on "), "{toml}");
 }
 
 #[test]
