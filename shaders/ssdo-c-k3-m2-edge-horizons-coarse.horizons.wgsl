@@ -297,9 +297,6 @@ struct Point {
     rise: f32,
     weight: f32,
     color: vec3<f32>,
-    // The sum of w, and of w d (d from q to the texel's centroid).
-    wsum: f32,
-    offset: vec3<f32>,
 }
 fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, size: vec2<i32>) -> Point {
     let r = params.radius;
@@ -307,7 +304,7 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
     let m = clamp(s / f32(1u << MIP) - 0.5, vec2(-2.0), vec2<f32>(size) + 1.0);
     let base = floor(m);
     let f = m - base;
-    var pt = Point(0.0, 0.0, vec3(0.0), 0.0, vec3(0.0));
+    var pt = Point(0.0, 0.0, vec3(0.0));
     for (var k = 0; k < 4; k++) {
         let o = vec2(k & 1, k >> 1u);
         let texel = vec2<i32>(base) + o;
@@ -331,8 +328,6 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
                 let w = share * wxy.x * wxy.y;
                 pt.rise += w * e;
                 pt.weight += w * e * e;
-                pt.wsum += w;
-                pt.offset += w * d;
                 let c = blurred_color[i].rgb;
                 // A texel facing away from the pixel shows it the blocker's far side.
                 pt.color += w * e * e * seen_color(c, blurred_normal[i].xyz, d, len);
@@ -340,21 +335,6 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
         }
     }
     return pt;
-}
-
-// The elevation where the segment from offset `a` to offset `b` leaves the sphere of radius
-// `r` around the pixel, 0 where it does not or where the two lie more than `2 r` apart
-// (ssdo_core::reference_c::crossing).
-fn crossing(a: vec3<f32>, b: vec3<f32>, n: vec3<f32>, r: f32) -> f32 {
-    let ab = b - a;
-    let qa = dot(ab, ab);
-    let qb = 2.0 * dot(a, ab);
-    let qc = dot(a, a) - r * r;
-    if (qc >= 0.0 || dot(b, b) < r * r || qa <= 0.0 || qa > 4.0 * r * r) {
-        return 0.0;
-    }
-    let t = (-qb + sqrt(max(qb * qb - 4.0 * qa * qc, 0.0))) / (2.0 * qa);
-    return max(dot(n, a + t * ab), 0.0) / r;
 }
 
 // The four horizons of pixel `p` at view position `q`, normal `n`
@@ -374,18 +354,10 @@ fn horizon_occlusion(p: vec2<u32>, q: vec3<f32>, n: vec3<f32>, c_avg: vec3<f32>)
         var best = 0.0;
         var weight = 0.0;
         var c = vec3(0.0);
-        // The polyline from the pixel through each point's centroid: where it leaves the
-        // radius, the horizon moves smoothly as the points pass it.
-        var prev = vec3(0.0);
         for (var k = 1u; k <= HORIZON_STEPS; k++) {
             let s = vec2<f32>(p) + 0.5 + dir * (f32(k) / f32(HORIZON_STEPS) * r_px);
             let pt = horizon_point(s, q, n, window, size);
             best = max(best, pt.rise);
-            if (pt.wsum > 0.0) {
-                let d = pt.offset / pt.wsum;
-                best = max(best, crossing(prev, d, n, params.radius));
-                prev = d;
-            }
             weight += pt.weight;
             c += pt.color;
         }

@@ -199,9 +199,9 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::Medium,
         variant: "ssdo-c-k3-m2-edge-horizons-coarse",
         settings: &[],
-        why: "four horizons once per mip-2 texel, interpolated (`-coarse`): 0.13 to 0.14, training FLIP \
-              0.77 of none's (held-out 0.84, visibility 0.76); a 3-tap blur measured as \
-              accurate as 5 taps (0.767 both) and cheaper; no banding across a crease",
+        why: "four horizons once per mip-2 texel, interpolated (`-coarse`): 0.13 to 0.14, \
+              training FLIP 0.73 of none's (held-out 0.85, visibility 0.73); a 3-tap blur \
+              measured as accurate as 5 taps and cheaper; above none on ground low",
     },
 ];
 
