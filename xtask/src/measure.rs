@@ -97,7 +97,8 @@ pub fn run(render_only: bool, only: Option<&str>) -> Result<(), String> {
         if only.is_none_or(|o| "presets".contains(o)) {
             crate::presets::run()?;
         }
-        if only.is_none_or(|o| "presets-sizes".contains(o)) {
+        // The larger sizes only on their own or with everything (`--only sizes`).
+        if only.is_none_or(|o| o == "sizes") {
             crate::presets::run_sizes()?;
         }
     }

@@ -197,11 +197,12 @@ pub const PRESETS: &[PresetRow] = &[
     PresetRow {
         method: Method::C,
         quality: Quality::Medium,
-        variant: "ssdo-c-k3-m2-edge-horizons-coarse",
+        variant: "ssdo-c-k5-m2-edge-horizons-coarse",
         settings: &[],
-        why: "four horizons once per mip-2 texel, interpolated (`-coarse`): 0.13 to 0.14, \
+        why: "four horizons once per mip-2 texel, interpolated (`-coarse`): 0.14 in two runs, \
               training FLIP 0.73 of none's (held-out 0.85, visibility 0.73); a 3-tap blur \
-              measured as accurate as 5 taps and cheaper; above none on ground low",
+              measured 0.13-0.14 and 0.731 (as cheap within the runs' noise, less accurate); \
+              above none on ground low",
     },
 ];
 
