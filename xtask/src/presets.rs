@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 pub const FRONT: &[&str] = &[
     "ssdo-a-s4-rot4x4-b0-m8",
     "ssdo-a-s8-rot4x4-b3-m8",
+    "ssdo-b-l2-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons",
     "ssdo-b-l4-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons",
     "ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf-horizons-blur9",
     "ssdo-b-l4-m0-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf-horizons-blur9",

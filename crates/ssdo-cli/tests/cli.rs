@@ -308,8 +308,8 @@ fn bench_quality_runs_each_methods_presets_beside_the_yardstick_and_names_them()
         .arg(&json)
         .assert()
         .success()
-        // Neither has a High preset: each says so instead of running a dominated point.
-        .stderr(contains("SSDO-B has no high preset").and(contains("SSDO-C has no high preset")))
+        // A class a method has no preset of says so instead of running a dominated point.
+        .stderr(contains("SSDO-B has no medium preset").and(contains("SSDO-C has no high preset")))
         .stderr(no_panic());
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -322,7 +322,6 @@ fn bench_quality_runs_each_methods_presets_beside_the_yardstick_and_names_them()
     let kind = ssdo_core::DeviceKind::Cpu;
     for (m, method, q) in [
         ("SSDO-B", ssdo_core::Method::B, ssdo_core::Quality::Low),
-        ("SSDO-B", ssdo_core::Method::B, ssdo_core::Quality::Medium),
         ("SSDO-C", ssdo_core::Method::C, ssdo_core::Quality::Low),
         ("SSDO-C", ssdo_core::Method::C, ssdo_core::Quality::Medium),
     ] {
@@ -337,6 +336,10 @@ fn bench_quality_runs_each_methods_presets_beside_the_yardstick_and_names_them()
         assert!(row["ratio_to_a_paired"].as_f64().is_some_and(|r| r > 0.0), "{row}");
     }
     assert!(!rows.iter().any(|r| r["quality"] == "high"), "{rows:?}");
+    assert!(
+        !rows.iter().any(|r| r["method"] == "SSDO-B" && r["quality"] == "medium"),
+        "{rows:?}"
+    );
     // A bad word is exit 2 naming it and the valid ones.
     ssdo()
         .args(["bench", "--quality", "fast"])

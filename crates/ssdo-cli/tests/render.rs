@@ -4,6 +4,7 @@
 use assert_cmd::Command;
 use assert_cmd::assert::Assert;
 use assert_cmd::cargo::cargo_bin_cmd;
+use ssdo_core::Method;
 
 /// The built `ssdo`, with Mesa's runtime folder set.
 fn ssdo() -> Command {
@@ -162,9 +163,10 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
         .collect();
     assert_eq!(yardstick.len(), 1);
     assert_eq!(yardstick[0]["variant"], ssdo_core::YARDSTICK);
-    // Each default is its method's Medium preset, and says so.
-    for m in &methods[1..] {
-        assert_eq!(m["quality"], "medium", "{m}");
+    // Each default is its method's Medium preset (or the nearest class it has), and says so.
+    for (m, method) in methods[1..].iter().zip([Method::A, Method::B, Method::C]) {
+        let q = ssdo_core::quality::default_quality(method).unwrap();
+        assert_eq!(m["quality"], q.token(), "{m}");
     }
     for m in methods[1..].iter().chain(yardstick.iter().copied()) {
         assert!(m["gpu_ms_median"].as_f64().unwrap() > 0.0, "{m}");
@@ -181,8 +183,13 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
         assert!(m["ratio_to_a_paired"].as_f64().unwrap() > 0.0, "{m}");
     }
     let b = &methods[2];
-    // Prepare, two per table (2 tables), one split, shade: the Medium preset's two layers.
-    assert_eq!(b["dispatches"].as_u64(), Some(7));
+    // Prepare, two per table, one split per level, shade: the default's dispatches.
+    let ssdo_core::Variant::B(v) = ssdo_core::Variant::parse(b["variant"].as_str().unwrap()).unwrap()
+    else {
+        panic!("{b}")
+    };
+    assert_eq!(b["dispatches"].as_u64(), Some(v.dispatches() as u64));
+    assert!(v.dispatches() >= 4, "{v}");
     assert!((b["paper_ratio_to_a"].as_f64().unwrap() - 2.648).abs() < 0.01);
 }
 

@@ -152,9 +152,11 @@ pub const PRESETS: &[PresetRow] = &[
         why: "the yardstick: 8 directions of 16 steps and a 5-tap blur, training FLIP 0.47 \
               (held-out 0.59, visibility 0.43); the most accurate point measured",
     },
-    // SSDO-B has no High or Ultra preset: every B variant measured above 0.2 (four layers at
-    // mip 2, 0.23; mip 1, 0.56; the blurred mip 0 form, 2.1) is beaten on both axes by A's
-    // Medium, High or Ultra.
+    // SSDO-B has only a Low preset (its default): two layers at mip 2
+    // (`ssdo-b-l2-m2-...-f32-colserial-buf-horizons`, 0.13-0.15, training FLIP 0.83) cost what C's
+    // Medium costs (0.13-0.14) and are less accurate (C 0.73), and every B variant measured
+    // above 0.2 (four layers at mip 2, 0.23-0.26; mip 1, 0.56; the blurred mip 0 form, 1.9-2.1)
+    // is beaten on both axes by A's Medium, High or Ultra.
     PresetRow {
         method: Method::B,
         quality: Quality::Low,
@@ -163,14 +165,6 @@ pub const PRESETS: &[PresetRow] = &[
         why: "one layer of tables at mip 2, four horizons: 0.08 to 0.10 over four runs, training \
               FLIP 0.91 of none's (held-out 0.98); no measured point below 0.1 is more \
               accurate, but it is above none on five held-out views (colonnade, slats)",
-    },
-    PresetRow {
-        method: Method::B,
-        quality: Quality::Medium,
-        variant: "ssdo-b-l2-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons",
-        settings: &[],
-        why: "two layers at mip 2: 0.13 to 0.14, training FLIP 0.83 (held-out 0.96); the most \
-              accurate point under 0.2, above none on the three slats views",
     },
     // SSDO-C has no High or Ultra preset: its four horizons once per mip-1 texel
     // (`ssdo-c-k3-m1-edge-horizons-coarse`, 0.41, training FLIP 0.80) and once per pixel
