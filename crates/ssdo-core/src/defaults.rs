@@ -1,4 +1,6 @@
-//! Each method's default variant per kind of device, until a tuned profile overrides it.
+//! Each method's default variant per kind of device, until a tuned profile overrides it: its
+//! Medium quality preset, or the nearest class it has (`crate::quality`, chosen on lavapipe's
+//! measured front), in the kind's form.
 //!
 //! lavapipe (a CPU) and a GPU pay for opposite things: on a CPU a workgroup barrier is dear
 //! and a scattered load cheap; on a GPU, loads that adjacent invocations issue to adjacent
@@ -15,7 +17,7 @@
 //!   different row, none coalesce. Chosen by that reasoning; no GPU has measured it yet.
 //!
 //! SSDO-A's and SSDO-C's knobs (samples, kernel taps, mips) trade work against error the same
-//! way on both kinds, so their defaults are the fitted ones everywhere.
+//! way on both kinds, so their presets are the same everywhere.
 
 use crate::ssdo_b::BVariant;
 use crate::{ColumnPass, Method, SatVariant, ScanAlgorithm, Variant};
@@ -73,7 +75,8 @@ impl SatVariant {
 }
 
 impl BVariant {
-    /// SSDO-B's default on a kind of device: [`BVariant::default`] with the kind's SAT builder.
+    /// [`BVariant::default`] (B's most accurate form, not its default: that is its preset,
+    /// [`default_variant`]) with the kind's SAT builder.
     pub fn default_for(kind: DeviceKind) -> BVariant {
         let b = BVariant::default();
         match kind {

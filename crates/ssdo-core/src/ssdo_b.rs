@@ -67,7 +67,8 @@ pub struct BVariant {
 }
 
 impl Default for BVariant {
-    /// Four horizons (`docs/accuracy.md`, "SSDO-B: four horizons": fitted, below eq. 2's fitted
+    /// The most accurate form, fitted before the presets (the method's default is its Low
+    /// preset, one layer at mip 2: `crate::quality`, `crate::default_variant`). Four horizons (`docs/accuracy.md`, "SSDO-B: four horizons": fitted, below eq. 2's fitted
     /// form in FLIP on 15 of the 18 training views) over the paper's 4 layers from mip 0: a
     /// slat or a lath is one texel wide at mip 1, where the layers mix it with what lies
     /// behind (with mip 1's fitted settings, mip 0 measured training FLIP 0.0390 against mip

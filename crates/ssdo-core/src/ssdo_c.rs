@@ -44,7 +44,9 @@ pub struct CVariant {
 }
 
 impl Default for CVariant {
-    /// Four horizons (`docs/accuracy.md`, "SSDO-C: four horizons": fitted, held-out FLIP
+    /// The per-pixel four horizons, the form C's fitted settings were fitted on (the method's
+    /// default is its Medium preset, the same horizons once per mip-2 texel, `-coarse`:
+    /// `crate::quality`, `crate::default_variant`). Four horizons (`docs/accuracy.md`, "SSDO-C: four horizons": fitted, held-out FLIP
     /// below eq. 2's fitted form) over mip 1 with a 5x5 kernel and the edge fix. Mip 1 was
     /// chosen on the training views (unfitted, radius, darkening and bounce at 1: FLIP 0.774 of
     /// none's at mip 1, 0.798 at mip 2); the kernel barely matters there (k3 0.799, k7 0.801 at
