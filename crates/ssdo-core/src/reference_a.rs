@@ -15,7 +15,7 @@
 //! - compose: `direct = c - albedo * sky * (1 - visibility)`, `indirect = albedo * irradiance`.
 //!
 //! Bad G-buffer values follow `crate::gbuffer`'s rules (docs/bad-values.md): bad depth is sky,
-//! every normal read (the pixel's, a sender's, a blur tap's) is [`unit_normal`], every colour
+//! every normal read (the pixel's, a sender's, a blur tap's) is [`texel_normal`], every colour
 //! read is `clean_color`ed, and the outputs are clamped to f16's range (`output::storable`).
 
 pub use crate::gbuffer::FALLBACK_NORMAL;
@@ -24,6 +24,7 @@ use crate::output::{MethodOutput, storable};
 use crate::projection::Projection;
 use crate::settings::SsdoParams;
 use crate::ssdo_a::{AVariant, Rotation};
+use crate::statvo::dot;
 
 /// Shortest sample offset, as a fraction of the radius: closer samples sit within a texel of
 /// the pixel and would only test the surface against its own depth.
@@ -187,7 +188,7 @@ pub fn basis(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
 
 /// The unit normal of a normal + depth texel (`crate::gbuffer::unit_normal` of its xyz), or
 /// [`FALLBACK_NORMAL`] where it has none.
-pub fn unit_normal(t: [f32; 4]) -> [f64; 3] {
+pub fn texel_normal(t: [f32; 4]) -> [f64; 3] {
     crate::gbuffer::unit_normal([t[0], t[1], t[2]])
 }
 
@@ -217,7 +218,7 @@ fn sender_color(
     let i = l0.index(tx, ty);
     let texel = l0.nd[i];
     let c = clean_color(l0.color[i]).map(|x| x as f64);
-    let ns = unit_normal(texel);
+    let ns = texel_normal(texel);
     let ps = projection(params).pixel_position(tx, ty, texel[3] as f64, w, h);
     let k = params.far_side as f64;
     if k == 0.0 || dot(ns, [p[0] - ps[0], p[1] - ps[1], p[2] - ps[2]]) >= 0.0 {
@@ -274,7 +275,7 @@ pub fn sample_pass(params: &SsdoParams, data: &GBufferData, v: &AVariant) -> Vec
         // meets within GRAZING is no occluder. Points: the centre's depth.
         let z = if marched {
             let s = proj.pixel_position(tx, ty, zs, w, h);
-            let ns = unit_normal(texel);
+            let ns = texel_normal(texel);
             let along = dot(q, ns);
             if along >= -(GRAZING as f32 as f64) * dot(q, q).sqrt() {
                 return Some((tx, ty, false));
@@ -298,7 +299,7 @@ pub fn sample_pass(params: &SsdoParams, data: &GBufferData, v: &AVariant) -> Vec
                 continue;
             }
             let p = proj.pixel_position(x, y, centre[3] as f64, w, h);
-            let n = unit_normal(centre);
+            let n = texel_normal(centre);
             let (t0, b0) = basis(n);
             let [c, s] = rotation(v.rotation, x, y);
             let t = [0, 1, 2].map(|i| c * t0[i] + s * b0[i]);
@@ -335,7 +336,7 @@ pub fn sample_pass(params: &SsdoParams, data: &GBufferData, v: &AVariant) -> Vec
                 let d = [0, 1, 2].map(|i| sp[i] - p[i]);
                 let d2 = dot(d, d);
                 let inv_len = if d2 > 0.0 { 1.0 / d2.sqrt() } else { 0.0 };
-                let ns = unit_normal(sender);
+                let ns = texel_normal(sender);
                 let cos_r = positive(dot(n, d) * inv_len);
                 let cos_s = positive(-dot(ns, d) * inv_len);
                 let f = cos_r * cos_s / d2.max(floor);
@@ -395,7 +396,7 @@ pub fn blur_pass_strided(
                 continue;
             }
             let z = centre[3] as f64;
-            let nc = unit_normal(centre);
+            let nc = texel_normal(centre);
             let s = stride(centre[3]);
             let mut sum = [0.0f64; 4];
             let mut wsum = 0.0;
@@ -411,7 +412,7 @@ pub fn blur_pass_strided(
                     continue;
                 }
                 let dz = (tap[3] as f64 - z) / (z * sigma);
-                let c = dot(nc, unit_normal(tap));
+                let c = dot(nc, texel_normal(tap));
                 let wn = if c > 0.0 { c.powf(power) } else { 0.0 };
                 let wt = ws as f64 * (-dz * dz).exp() * wn;
                 for k in 0..4 {
@@ -492,10 +493,6 @@ pub fn projection(params: &SsdoParams) -> Projection {
 
 fn positive(v: f64) -> f64 {
     if v > 0.0 { v } else { 0.0 }
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[cfg(test)]
