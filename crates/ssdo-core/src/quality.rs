@@ -132,7 +132,8 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::Medium,
         variant: "ssdo-a-s4-rot4x4-b0-m4",
         settings: &[],
-        why: "4 directions of 4 steps, no blur: 0.17 to 0.23 over four runs at 1280x720, training \
+        why: "4 directions of 4 steps, no blur: 0.17 to 0.26 over seven runs at 1280x720 (0.17 at \
+              640x360, so it straddles the 0.20 cap), training \
               FLIP 0.65 of none's (held-out 0.76), below none on every held-out view; the \
               cheapest point under 0.5 that no B or C variant beats",
     },
@@ -141,7 +142,7 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::High,
         variant: "ssdo-a-s4-rot4x4-b3-m8",
         settings: &[],
-        why: "4 directions of 8 steps and a 3-tap blur: 0.36 to 0.38, training FLIP 0.54 (held-out \
+        why: "4 directions of 8 steps and a 3-tap blur: 0.36 to 0.41, training FLIP 0.54 (held-out \
               0.66, visibility 0.58); without the blur (0.28) it misses slats main in RMSE",
     },
     PresetRow {
