@@ -102,10 +102,7 @@ pub fn run(update: bool, extra: &[String]) -> Result<(), String> {
     args.extend(extra.iter().cloned());
     args.extend(["--json".to_string(), json_arg]);
     let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-    crate::run(
-        crate::ssdo(&refs, &[]),
-        &format!("ssdo {}", refs.join(" ")),
-    )?;
+    crate::run(crate::ssdo(&refs, &[]), &format!("ssdo {}", refs.join(" ")))?;
     let report = read_json(&out)?;
     let got = entries(&report)?;
     if got.is_empty() {
@@ -173,15 +170,27 @@ mod tests {
 
     #[test]
     fn a_ratio_past_the_margin_a_changed_preset_and_a_missing_one_fail_by_name() {
-        let base = vec![e("SSDO-C", "medium", "c1", 0.10), e("SSDO-A", "low", "a1", 0.2)];
+        let base = vec![
+            e("SSDO-C", "medium", "c1", 0.10),
+            e("SSDO-A", "low", "a1", 0.2),
+        ];
         assert!(compare(&base, &base).is_empty());
-        let within = vec![e("SSDO-C", "medium", "c1", 0.149), e("SSDO-A", "low", "a1", 0.1)];
+        let within = vec![
+            e("SSDO-C", "medium", "c1", 0.149),
+            e("SSDO-A", "low", "a1", 0.1),
+        ];
         assert!(compare(&within, &base).is_empty());
-        let slow = vec![e("SSDO-C", "medium", "c1", 0.21), e("SSDO-A", "low", "a1", 0.2)];
+        let slow = vec![
+            e("SSDO-C", "medium", "c1", 0.21),
+            e("SSDO-A", "low", "a1", 0.2),
+        ];
         let f = compare(&slow, &base);
         assert_eq!(f.len(), 1, "{f:?}");
         assert!(f[0].contains("c1") && f[0].contains("0.210") && f[0].contains("0.100"));
-        let changed = vec![e("SSDO-C", "medium", "c2", 0.1), e("SSDO-A", "low", "a1", 0.2)];
+        let changed = vec![
+            e("SSDO-C", "medium", "c2", 0.1),
+            e("SSDO-A", "low", "a1", 0.2),
+        ];
         assert!(compare(&changed, &base)[0].contains("now c2"));
         let gone = vec![e("SSDO-C", "medium", "c1", 0.1)];
         assert!(compare(&gone, &base)[0].contains("no longer a preset"));
@@ -194,6 +203,9 @@ mod tests {
             {"method": "SSDO-A", "variant": "y", "quality": null, "ratio_to_a_paired": 1.0},
             {"method": "SSDO-C", "variant": "c", "quality": "low", "ratio_to_a_paired": 0.05},
         ]});
-        assert_eq!(entries(&report).unwrap(), vec![e("SSDO-C", "low", "c", 0.05)]);
+        assert_eq!(
+            entries(&report).unwrap(),
+            vec![e("SSDO-C", "low", "c", 0.05)]
+        );
     }
 }

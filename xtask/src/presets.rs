@@ -70,12 +70,30 @@ pub fn run_sizes() -> Result<(), String> {
                 .display()
                 .to_string();
             let args = [
-                "compare", "--scene", scene, "--view", view, "--size", size, "--quality",
-                qualities, "--out", "ssdo-out/measure", "--json", &json,
+                "compare",
+                "--scene",
+                scene,
+                "--view",
+                view,
+                "--size",
+                size,
+                "--quality",
+                qualities,
+                "--out",
+                "ssdo-out/measure",
+                "--json",
+                &json,
             ];
             let mut c = crate::ssdo(&args, &[]);
             c.stdout(std::process::Stdio::null());
-            crate::run(c, &format!("[{}/{}] ssdo compare {scene} {view} at {size}", i + 1, views.len()))?;
+            crate::run(
+                c,
+                &format!(
+                    "[{}/{}] ssdo compare {scene} {view} at {size}",
+                    i + 1,
+                    views.len()
+                ),
+            )?;
         }
     }
     render()
@@ -88,8 +106,18 @@ pub fn run() -> Result<(), String> {
     for size in BENCH_SIZES {
         let json = d.join(format!("bench-{size}.json")).display().to_string();
         let mut args: Vec<String> = [
-            "bench", "--scene", "cornell", "--size", size, "--quality", "all", "--warmup", "1",
-            "--repeats", "7", "--no-error",
+            "bench",
+            "--scene",
+            "cornell",
+            "--size",
+            size,
+            "--quality",
+            "all",
+            "--warmup",
+            "1",
+            "--repeats",
+            "7",
+            "--no-error",
         ]
         .map(String::from)
         .to_vec();
@@ -100,7 +128,8 @@ pub fn run() -> Result<(), String> {
     }
     let measured = serde_json::json!({ "date": crate::measure::utc_now() });
     let path = d.join("measured.json");
-    std::fs::write(&path, measured.to_string() + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
+    std::fs::write(&path, measured.to_string() + "\n")
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     let views = views()?;
     for (i, (scene, view, _)) in views.iter().enumerate() {
         let json = d
@@ -108,8 +137,17 @@ pub fn run() -> Result<(), String> {
             .display()
             .to_string();
         let mut args: Vec<String> = [
-            "compare", "--scene", scene, "--view", view, "--size", COMPARE_SIZE, "--quality",
-            "all", "--out", "ssdo-out/measure",
+            "compare",
+            "--scene",
+            scene,
+            "--view",
+            view,
+            "--size",
+            COMPARE_SIZE,
+            "--quality",
+            "all",
+            "--out",
+            "ssdo-out/measure",
         ]
         .map(String::from)
         .to_vec();
@@ -118,7 +156,10 @@ pub fn run() -> Result<(), String> {
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
         let mut c = crate::ssdo(&refs, &[]);
         c.stdout(std::process::Stdio::null());
-        crate::run(c, &format!("[{}/{}] ssdo compare {scene} {view}", i + 1, views.len()))?;
+        crate::run(
+            c,
+            &format!("[{}/{}] ssdo compare {scene} {view}", i + 1, views.len()),
+        )?;
     }
     render()
 }
@@ -157,12 +198,31 @@ fn key(r: &Value) -> Option<String> {
     })
 }
 
+/// Adds compare row `r`'s final FLIP, RMSE and visibility RMS, each beside `none`'s, to `sums`
+/// (`[flip, none's, rmse, none's, vis, none's]`); whether `r` is below none in FLIP and RMSE.
+fn add_judged(sums: &mut [f64; 6], r: &Value, none: &Value) -> bool {
+    for (i, f) in ["final_flip", "final_rmse", "visibility_rms"]
+        .iter()
+        .enumerate()
+    {
+        sums[2 * i] += r[f].as_f64().unwrap_or(f64::NAN);
+        sums[2 * i + 1] += none[f].as_f64().unwrap_or(f64::NAN);
+    }
+    let below = |f: &str| r[f].as_f64() < none[f].as_f64();
+    below("final_flip") && below("final_rmse")
+}
+
 /// Renders `docs/presets.md` and `docs/presets.svg` from the JSON in the presets folder.
 pub fn render() -> Result<(), String> {
     let d = dir();
     let mut points: BTreeMap<String, Point> = BTreeMap::new();
     let mut adapter = String::new();
-    let dates = vec![read(&d.join("measured.json"))?["date"].as_str().unwrap_or("?").to_string()];
+    let dates = vec![
+        read(&d.join("measured.json"))?["date"]
+            .as_str()
+            .unwrap_or("?")
+            .to_string(),
+    ];
     for size in BENCH_SIZES {
         let j = read(&d.join(format!("bench-{size}.json")))?;
         adapter = j["adapter"].as_str().unwrap_or("?").to_string();
@@ -187,14 +247,11 @@ pub fn render() -> Result<(), String> {
         let split = if *held { "held-out" } else { "training" };
         for r in &rows {
             let Some(k) = key(r) else { continue };
-            let Some(p) = points.get_mut(&k) else { continue };
-            let s = p.sums.entry(split).or_insert([0.0; 6]);
-            for (i, f) in ["final_flip", "final_rmse", "visibility_rms"].iter().enumerate() {
-                s[2 * i] += r[f].as_f64().unwrap_or(f64::NAN);
-                s[2 * i + 1] += none[f].as_f64().unwrap_or(f64::NAN);
-            }
-            let below = |f: &str| r[f].as_f64() < none[f].as_f64();
-            if *held && !(below("final_flip") && below("final_rmse")) {
+            let Some(p) = points.get_mut(&k) else {
+                continue;
+            };
+            let below = add_judged(p.sums.entry(split).or_insert([0.0; 6]), r, none);
+            if *held && !below {
                 p.misses.push(format!("{scene} {view}"));
             }
         }
@@ -232,14 +289,13 @@ fn sizes_section(d: &Path, views: &[(String, String, bool)]) -> Result<String, S
                 let (Some(q), Some(v)) = (r["quality"].as_str(), r["variant"].as_str()) else {
                     continue;
                 };
-                let key = (r["method"].as_str().unwrap_or("?").to_string(), q.to_string(), v.to_string());
+                let key = (
+                    r["method"].as_str().unwrap_or("?").to_string(),
+                    q.to_string(),
+                    v.to_string(),
+                );
                 let e = rows.entry(key).or_default();
-                for (i, f) in ["final_flip", "final_rmse", "visibility_rms"].iter().enumerate() {
-                    e.0[2 * i] += r[f].as_f64().unwrap_or(f64::NAN);
-                    e.0[2 * i + 1] += none[f].as_f64().unwrap_or(f64::NAN);
-                }
-                let below = |f: &str| r[f].as_f64() < none[f].as_f64();
-                if !(below("final_flip") && below("final_rmse")) {
+                if !add_judged(&mut e.0, r, none) {
                     e.1.push(format!("{scene} {view}"));
                 }
             }
@@ -258,7 +314,11 @@ fn sizes_section(d: &Path, views: &[(String, String, bool)]) -> Result<String, S
                 x[0] / x[1],
                 x[2] / x[3],
                 x[4] / x[5],
-                if misses.is_empty() { "none".to_string() } else { misses.join(", ") }
+                if misses.is_empty() {
+                    "none".to_string()
+                } else {
+                    misses.join(", ")
+                }
             );
         }
     }
@@ -281,7 +341,12 @@ fn on_front(p: &Point, all: &BTreeMap<String, Point>) -> bool {
     })
 }
 
-fn page(points: &BTreeMap<String, Point>, adapter: &str, dates: &[String], n_views: usize) -> String {
+fn page(
+    points: &BTreeMap<String, Point>,
+    adapter: &str,
+    dates: &[String],
+    n_views: usize,
+) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -304,8 +369,14 @@ fn page(points: &BTreeMap<String, Point>, adapter: &str, dates: &[String], n_vie
     );
     let mut rows: Vec<(&String, &Point)> = points.iter().collect();
     rows.sort_by(|a, b| {
-        (a.1.method.as_str(), a.1.cost.get("1280x720").copied().unwrap_or(0.0))
-            .partial_cmp(&(b.1.method.as_str(), b.1.cost.get("1280x720").copied().unwrap_or(0.0)))
+        (
+            a.1.method.as_str(),
+            a.1.cost.get("1280x720").copied().unwrap_or(0.0),
+        )
+            .partial_cmp(&(
+                b.1.method.as_str(),
+                b.1.cost.get("1280x720").copied().unwrap_or(0.0),
+            ))
             .unwrap_or(std::cmp::Ordering::Equal)
     });
     for (k, p) in rows {
@@ -314,7 +385,9 @@ fn page(points: &BTreeMap<String, Point>, adapter: &str, dates: &[String], n_vie
             s,
             "| {} | {} | `{variant}` | {} | {} | {} | {} | {} | {} | {} | {} |",
             p.method,
-            p.quality.as_deref().map_or("-".into(), |q| format!("**{q}**")),
+            p.quality
+                .as_deref()
+                .map_or("-".into(), |q| format!("**{q}**")),
             fmt(p.cost.get("640x360").copied(), 3),
             fmt(p.cost.get("1280x720").copied(), 3),
             fmt(p.ratio("training", 0), 3),
@@ -322,7 +395,11 @@ fn page(points: &BTreeMap<String, Point>, adapter: &str, dates: &[String], n_vie
             fmt(p.ratio("held-out", 1), 3),
             fmt(p.ratio("held-out", 2), 3),
             if on_front(p, points) { "yes" } else { "" },
-            if p.misses.is_empty() { "none".to_string() } else { p.misses.join(", ") },
+            if p.misses.is_empty() {
+                "none".to_string()
+            } else {
+                p.misses.join(", ")
+            },
         );
     }
     let _ = writeln!(s, "\n## The presets' settings\n");
@@ -330,7 +407,11 @@ fn page(points: &BTreeMap<String, Point>, adapter: &str, dates: &[String], n_vie
         let settings = if row.settings.is_empty() {
             "the fitted settings (`ssdo_core::tuning::FITTED`)".to_string()
         } else {
-            let kv: Vec<String> = row.settings.iter().map(|(k, v)| format!("`{k} = {v}`")).collect();
+            let kv: Vec<String> = row
+                .settings
+                .iter()
+                .map(|(k, v)| format!("`{k} = {v}`"))
+                .collect();
             format!("the fitted settings with {}", kv.join(", "))
         };
         let _ = writeln!(
@@ -342,7 +423,10 @@ fn page(points: &BTreeMap<String, Point>, adapter: &str, dates: &[String], n_vie
             row.why
         );
     }
-    let _ = writeln!(s, "\n## The front\n\n![every measured point: cost at 1280x720 against training FLIP / none; presets ringed, the classes' caps as vertical lines](presets.svg)");
+    let _ = writeln!(
+        s,
+        "\n## The front\n\n![every measured point: cost at 1280x720 against training FLIP / none; presets ringed, the classes' caps as vertical lines](presets.svg)"
+    );
     s
 }
 
@@ -358,17 +442,51 @@ fn svg(points: &BTreeMap<String, Point>) -> String {
     );
     for q in ssdo_core::Quality::ALL {
         let cx = x(q.cost_cap());
-        let _ = writeln!(s, "<line x1=\"{cx:.1}\" y1=\"{t}\" x2=\"{cx:.1}\" y2=\"{}\" stroke=\"#bbb\" stroke-dasharray=\"4 3\"/><text x=\"{:.1}\" y=\"{}\" fill=\"#777\">{q} {}</text>", h - b, cx + 3.0, t + 10.0, q.cost_cap());
+        let _ = writeln!(
+            s,
+            "<line x1=\"{cx:.1}\" y1=\"{t}\" x2=\"{cx:.1}\" y2=\"{}\" stroke=\"#bbb\" stroke-dasharray=\"4 3\"/><text x=\"{:.1}\" y=\"{}\" fill=\"#777\">{q} {}</text>",
+            h - b,
+            cx + 3.0,
+            t + 10.0,
+            q.cost_cap()
+        );
     }
-    let _ = writeln!(s, "<line x1=\"{l}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/><line x1=\"{l}\" y1=\"{t}\" x2=\"{l}\" y2=\"{}\" stroke=\"black\"/>", h - b, w - r, h - b, h - b);
+    let _ = writeln!(
+        s,
+        "<line x1=\"{l}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/><line x1=\"{l}\" y1=\"{t}\" x2=\"{l}\" y2=\"{}\" stroke=\"black\"/>",
+        h - b,
+        w - r,
+        h - b,
+        h - b
+    );
     for c in [0.05, 0.1, 0.2, 0.5, 1.0, 2.0] {
-        let _ = writeln!(s, "<text x=\"{:.1}\" y=\"{}\" text-anchor=\"middle\">{c}</text>", x(c), h - b + 15.0);
+        let _ = writeln!(
+            s,
+            "<text x=\"{:.1}\" y=\"{}\" text-anchor=\"middle\">{c}</text>",
+            x(c),
+            h - b + 15.0
+        );
     }
     for f in [0.4, 0.6, 0.8, 1.0] {
-        let _ = writeln!(s, "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{f}</text>", l - 5.0, y(f) + 4.0);
+        let _ = writeln!(
+            s,
+            "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{f}</text>",
+            l - 5.0,
+            y(f) + 4.0
+        );
     }
-    let _ = writeln!(s, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">cost: paired ratio to {} at 1280x720 (log)</text>", (l + w - r) / 2.0, h - 12.0, ssdo_core::YARDSTICK);
-    let _ = writeln!(s, "<text transform=\"translate(14 {}) rotate(-90)\" text-anchor=\"middle\">training FLIP / none</text>", (t + h - b) / 2.0);
+    let _ = writeln!(
+        s,
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">cost: paired ratio to {} at 1280x720 (log)</text>",
+        (l + w - r) / 2.0,
+        h - 12.0,
+        ssdo_core::YARDSTICK
+    );
+    let _ = writeln!(
+        s,
+        "<text transform=\"translate(14 {}) rotate(-90)\" text-anchor=\"middle\">training FLIP / none</text>",
+        (t + h - b) / 2.0
+    );
     let colour = |m: &str| match m {
         "SSDO-A" => "#1f77b4",
         "SSDO-B" => "#d62728",
@@ -380,13 +498,33 @@ fn svg(points: &BTreeMap<String, Point>) -> String {
             continue;
         };
         let (cx, cy) = (x(c.max(0.02)), y(f.clamp(y0, y1)));
-        let _ = writeln!(s, "<circle cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"4\" fill=\"{}\"/>", colour(&p.method));
+        let _ = writeln!(
+            s,
+            "<circle cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"4\" fill=\"{}\"/>",
+            colour(&p.method)
+        );
         if let Some(q) = &p.quality {
-            let _ = writeln!(s, "<circle cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"8\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"{}\">{} {q}</text>", colour(&p.method), cx + 9.0, cy - 6.0, colour(&p.method), &p.method[5..]);
+            let _ = writeln!(
+                s,
+                "<circle cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"8\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"{}\">{} {q}</text>",
+                colour(&p.method),
+                cx + 9.0,
+                cy - 6.0,
+                colour(&p.method),
+                &p.method[5..]
+            );
         }
     }
     for (i, m) in ["SSDO-A", "SSDO-B", "SSDO-C"].iter().enumerate() {
-        let _ = writeln!(s, "<circle cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"{}\"/><text x=\"{}\" y=\"{}\">{m}</text>", w - 110.0, t + 30.0 + 15.0 * i as f64, colour(m), w - 100.0, t + 34.0 + 15.0 * i as f64);
+        let _ = writeln!(
+            s,
+            "<circle cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"{}\"/><text x=\"{}\" y=\"{}\">{m}</text>",
+            w - 110.0,
+            t + 30.0 + 15.0 * i as f64,
+            colour(m),
+            w - 100.0,
+            t + 34.0 + 15.0 * i as f64
+        );
     }
     s.push_str("</svg>\n");
     s
@@ -407,7 +545,9 @@ mod tests {
         };
         let mut stale = Vec::new();
         for r in j["methods"].as_array().into_iter().flatten() {
-            let Some(v) = r["variant"].as_str() else { continue };
+            let Some(v) = r["variant"].as_str() else {
+                continue;
+            };
             let method = Variant::parse(v)
                 .ok()
                 .and_then(|v| v.ssdo_method())
@@ -417,11 +557,17 @@ mod tests {
                     let q: Quality = q.parse().expect("a quality word");
                     let now = ssdo_core::preset(method, q, kind).map(|p| p.variant.name());
                     if now.as_deref() != Some(v) {
-                        stale.push(format!("{}: {v} as {q}, the preset is {now:?}", path.display()));
+                        stale.push(format!(
+                            "{}: {v} as {q}, the preset is {now:?}",
+                            path.display()
+                        ));
                     }
                 }
                 None if r["yardstick"] == true || FRONT.contains(&v) => {}
-                None => stale.push(format!("{}: {v} is neither a preset nor the yardstick", path.display())),
+                None => stale.push(format!(
+                    "{}: {v} is neither a preset nor the yardstick",
+                    path.display()
+                )),
             }
         }
         stale
@@ -436,7 +582,11 @@ mod tests {
             stale.extend(check_report(&dir().join(format!("bench-{size}.json"))));
         }
         stale.extend(check_report(&crate::bench_check::baseline_path()));
-        assert!(stale.is_empty(), "regenerate (cargo xtask measure):\n{}", stale.join("\n"));
+        assert!(
+            stale.is_empty(),
+            "regenerate (cargo xtask measure):\n{}",
+            stale.join("\n")
+        );
     }
 
     #[test]
@@ -444,7 +594,11 @@ mod tests {
         for v in FRONT {
             let parsed = Variant::parse(v).expect("parses");
             let m = parsed.ssdo_method().expect("a method");
-            assert_eq!(ssdo_core::quality::quality_of(m, &parsed, DeviceKind::Cpu), None, "{v}");
+            assert_eq!(
+                ssdo_core::quality::quality_of(m, &parsed, DeviceKind::Cpu),
+                None,
+                "{v}"
+            );
         }
     }
 }

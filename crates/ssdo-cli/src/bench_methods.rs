@@ -171,7 +171,10 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     // Every ratio is to the yardstick: timed beside the rest when the lineup lacks it.
     let yardstick = ssdo_core::quality::yardstick();
     if !lineup.iter().any(|(_, v)| v.as_ref() == Some(&yardstick)) {
-        let at = lineup.iter().take_while(|(m, _)| *m == Method::None).count();
+        let at = lineup
+            .iter()
+            .take_while(|(m, _)| *m == Method::None)
+            .count();
         lineup.insert(at, (Method::A, Some(yardstick)));
     }
     let externals = b.methods.externals()?;

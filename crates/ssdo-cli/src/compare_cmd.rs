@@ -175,7 +175,13 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         Picture::from_linear(w, h, &gt_indirect, INDIRECT_GAIN),
     )];
     // (label, method label, variant or shader name, preset class, figures)
-    type Judged = (String, &'static str, Option<String>, Option<ssdo_core::Quality>, Judgement);
+    type Judged = (
+        String,
+        &'static str,
+        Option<String>,
+        Option<ssdo_core::Quality>,
+        Judgement,
+    );
     let mut judged: Vec<Judged> = Vec::new();
     for run in runs(&lineup, &externals) {
         let (out, name, method, variant, quality) = match run {

@@ -247,7 +247,9 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         ranges.retain(|r| a.only.iter().any(|n| n == r.name));
     }
     if let Some((w, h)) = a.size.iter().find(|(w, h)| *w == 0 || *h == 0) {
-        return Err(Failure::input(format!("--size {w}x{h}: both sides must be at least 1")));
+        return Err(Failure::input(format!(
+            "--size {w}x{h}: both sides must be at least 1"
+        )));
     }
     let config = FitConfig {
         seed: a.seed,

@@ -302,8 +302,19 @@ fn bench_quality_runs_each_methods_presets_beside_the_yardstick_and_names_them()
     let json = dir.path().join("bench.json");
     ssdo()
         .args([
-            "bench", "--method", "b,c", "--quality", "low,medium,high", "--size", "64x36", "--warmup",
-            "0", "--repeats", "2", "--no-error", "--json",
+            "bench",
+            "--method",
+            "b,c",
+            "--quality",
+            "low,medium,high",
+            "--size",
+            "64x36",
+            "--warmup",
+            "0",
+            "--repeats",
+            "2",
+            "--no-error",
+            "--json",
         ])
         .arg(&json)
         .assert()
@@ -333,11 +344,16 @@ fn bench_quality_runs_each_methods_presets_beside_the_yardstick_and_names_them()
         let cpu = ssdo_core::preset(method, q, kind).unwrap();
         let v = row["variant"].as_str().unwrap();
         assert!(v == cpu.variant.name() || v == gpu.variant.name(), "{row}");
-        assert!(row["ratio_to_a_paired"].as_f64().is_some_and(|r| r > 0.0), "{row}");
+        assert!(
+            row["ratio_to_a_paired"].as_f64().is_some_and(|r| r > 0.0),
+            "{row}"
+        );
     }
     assert!(!rows.iter().any(|r| r["quality"] == "high"), "{rows:?}");
     assert!(
-        !rows.iter().any(|r| r["method"] == "SSDO-B" && r["quality"] == "medium"),
+        !rows
+            .iter()
+            .any(|r| r["method"] == "SSDO-B" && r["quality"] == "medium"),
         "{rows:?}"
     );
     // A bad word is exit 2 naming it and the valid ones.
@@ -357,7 +373,16 @@ fn compare_rows_carry_their_preset_class() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("compare.json");
     ssdo()
-        .args(["compare", "--method", "a", "--quality", "medium,ultra", "--size", "64x36", "--out"])
+        .args([
+            "compare",
+            "--method",
+            "a",
+            "--quality",
+            "medium,ultra",
+            "--size",
+            "64x36",
+            "--out",
+        ])
         .arg(dir.path())
         .arg("--json")
         .arg(&json)
@@ -369,7 +394,10 @@ fn compare_rows_carry_their_preset_class() {
     let rows = v["methods"].as_array().unwrap();
     let q: Vec<&str> = rows.iter().filter_map(|r| r["quality"].as_str()).collect();
     assert_eq!(q, ["medium", "ultra"], "{rows:?}");
-    assert!(rows.iter().any(|r| r["method"] == "none" && r["quality"].is_null()));
+    assert!(
+        rows.iter()
+            .any(|r| r["method"] == "none" && r["quality"].is_null())
+    );
 }
 
 #[test]

@@ -184,7 +184,8 @@ fn bench_json_has_every_method_with_time_dispatches_and_error() {
     }
     let b = &methods[2];
     // Prepare, two per table, one split per level, shade: the default's dispatches.
-    let ssdo_core::Variant::B(v) = ssdo_core::Variant::parse(b["variant"].as_str().unwrap()).unwrap()
+    let ssdo_core::Variant::B(v) =
+        ssdo_core::Variant::parse(b["variant"].as_str().unwrap()).unwrap()
     else {
         panic!("{b}")
     };
@@ -450,8 +451,23 @@ fn fit_objective_covers_every_size() {
     let dir = tempfile::tempdir().unwrap();
     ssdo()
         .args([
-            "fit", "--method", "c", "--size", "32x18,48x27", "--samples", "16", "--noise", "1",
-            "--rounds", "1", "--steps", "2", "--scatter", "0", "--only", "occlusion_strength",
+            "fit",
+            "--method",
+            "c",
+            "--size",
+            "32x18,48x27",
+            "--samples",
+            "16",
+            "--noise",
+            "1",
+            "--rounds",
+            "1",
+            "--steps",
+            "2",
+            "--scatter",
+            "0",
+            "--only",
+            "occlusion_strength",
             "--out",
         ])
         .arg(dir.path())

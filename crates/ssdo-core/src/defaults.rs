@@ -143,7 +143,13 @@ mod tests {
         ) else {
             panic!("B has a default on both kinds");
         };
-        assert_eq!(BVariant { sat: cpu.sat, ..gpu }, cpu);
+        assert_eq!(
+            BVariant {
+                sat: cpu.sat,
+                ..gpu
+            },
+            cpu
+        );
         assert_eq!(gpu.sat, cpu.sat.coalesced());
     }
 }

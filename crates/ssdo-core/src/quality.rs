@@ -288,7 +288,10 @@ mod tests {
         for m in [Method::A, Method::B, Method::C] {
             let q = default_quality(m).expect("every method has a preset");
             let row = preset_row(m, q).unwrap();
-            assert!(row.settings.is_empty(), "{m}: FITTED is its default preset's");
+            assert!(
+                row.settings.is_empty(),
+                "{m}: FITTED is its default preset's"
+            );
             if preset_row(m, Quality::Medium).is_some() {
                 assert_eq!(q, Quality::Medium);
             }
@@ -324,6 +327,10 @@ mod tests {
         assert_eq!("HIGH".parse::<Quality>(), Ok(Quality::High));
         let e = "fast".parse::<Quality>().unwrap_err().to_string();
         assert!(e.contains("fast") && e.contains("ultra"), "{e}");
-        assert!(Quality::ALL.windows(2).all(|w| w[0].cost_cap() < w[1].cost_cap()));
+        assert!(
+            Quality::ALL
+                .windows(2)
+                .all(|w| w[0].cost_cap() < w[1].cost_cap())
+        );
     }
 }

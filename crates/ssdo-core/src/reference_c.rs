@@ -370,8 +370,7 @@ fn coarse_horizons(
             );
             let n = unit_normal([nd[0], nd[1], nd[2]]);
             let (c_avg, _) = nearest_color_d(buffer, v, params, width, height, cx, cy);
-            let (blocked, bounce) =
-                horizon_occlusion(buffer, l0, v, params, (cx, cy), p, n, c_avg);
+            let (blocked, bounce) = horizon_occlusion(buffer, l0, v, params, (cx, cy), p, n, c_avg);
             out.push((blocked, bounce.map(|c| c * blocked)));
         }
     }
@@ -1064,7 +1063,11 @@ mod tests {
             for x in 0..w {
                 let d = proj.pixel_position(x, y, 1.0, w, h);
                 let wall = -6.0 / d[2];
-                let floor = if d[1] < 0.0 { -1.0 / d[1] } else { f64::INFINITY };
+                let floor = if d[1] < 0.0 {
+                    -1.0 / d[1]
+                } else {
+                    f64::INFINITY
+                };
                 let (z, n) = if floor < wall {
                     (floor, [0.0, 1.0, 0.0])
                 } else {
@@ -1133,13 +1136,24 @@ mod tests {
                 .collect();
             // The profile darkens the crease at all (a flat 1 has no bands either).
             let lowest = profile.iter().cloned().fold(1.0, f64::min);
-            assert!(lowest < 0.9, "{name}: the crease is not darkened ({lowest})");
+            assert!(
+                lowest < 0.9,
+                "{name}: the crease is not darkened ({lowest})"
+            );
             excess.push(band_excess(&profile));
         }
         // The measure sees the per-pixel form's bands; the coarse form's are no deeper.
-        assert!(excess[1] > 0.1, "the per-pixel horizons no longer band: {excess:?}");
-        assert!(excess[0] <= excess[1], "the coarse horizons band deeper: {excess:?}");
-        eprintln!("band excess: coarse {:.3}, per pixel {:.3}", excess[0], excess[1]);
+        assert!(
+            excess[1] > 0.1,
+            "the per-pixel horizons no longer band: {excess:?}"
+        );
+        assert!(
+            excess[0] <= excess[1],
+            "the coarse horizons band deeper: {excess:?}"
+        );
+        eprintln!(
+            "band excess: coarse {:.3}, per pixel {:.3}",
+            excess[0], excess[1]
+        );
     }
-
 }

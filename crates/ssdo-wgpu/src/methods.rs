@@ -15,12 +15,7 @@ pub fn default_variant(ctx: &GpuContext, method: Method) -> Option<Variant> {
 
 /// The method a variant belongs to, or `None` for a variant that is not a method (`sat-`).
 pub fn method_of(variant: &Variant) -> Option<Method> {
-    match variant {
-        Variant::A(_) => Some(Method::A),
-        Variant::B(_) => Some(Method::B),
-        Variant::C(_) => Some(Method::C),
-        Variant::Sat(_) => None,
-    }
+    variant.ssdo_method()
 }
 
 /// Compiles and binds a method variant over a G-buffer.
