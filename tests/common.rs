@@ -142,7 +142,7 @@ pub fn check_method_with(
         .unwrap_or_else(|e| panic!("{what}: {e}"));
     let got =
         ssdo_wgpu::run_frame(ctx, pass.as_ref(), params).unwrap_or_else(|e| panic!("{what}: {e}"));
-    let want = ssdo_core::references::run(variant, data, params)
+    let want = ssdo_core::reference::run(variant, data, params)
         .expect("a method variant")
         .unwrap_or_else(|e| panic!("{what}: reference refused: {e}"));
     let e = ssdo_core::OutputError::between(&got, &want, bounds.channel);

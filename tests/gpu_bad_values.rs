@@ -34,9 +34,9 @@ use ssdo_core::gbuffer::{
     synthetic_frame,
 };
 use ssdo_core::image_pass::mip_size;
-use ssdo_core::reference_a::reference as reference_a;
-use ssdo_core::reference_b::{self, reference as ssdo_b};
-use ssdo_core::reference_c::{self, reference as ssdo_c};
+use ssdo_core::reference::a::reference as reference_a;
+use ssdo_core::reference::b::{self as reference_b, reference as ssdo_b};
+use ssdo_core::reference::c::{self as reference_c, reference as ssdo_c};
 use ssdo_core::{
     AVariant, BVariant, Bounds, CVariant, FrameInfo, MethodOutput, OutputError, Rotation,
     SsdoParams, SsdoSettings,

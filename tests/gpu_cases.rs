@@ -6,7 +6,7 @@
 //! method's module docs in gpu_ssdo_{a,b,c}.rs say why its bounds are what they are), and the
 //! comparison must not be vacuous: the reference shows occlusion somewhere. SAT variants: the
 //! largest absolute error of box averages over 2,048 random boxes, every channel, within
-//! `ssdo_core::reference::box_tolerance` for the precision (half a step for u32 fixed point,
+//! `ssdo_core::reference::sat::box_tolerance` for the precision (half a step for u32 fixed point,
 //! the a priori f32 rounding bound otherwise). Under `SSDO_REQUIRE_ADAPTER=1` a row the adapter
 //! refuses fails; otherwise it is named as refused and skipped.
 
@@ -102,7 +102,7 @@ fn every_default_with_its_fitted_settings_matches_the_f64_reference() {
                         ..settings
                     },
                 );
-                let own = ssdo_core::references::run(&v, &data, &near)
+                let own = ssdo_core::reference::run(&v, &data, &near)
                     .expect("a method variant")
                     .expect("the reference runs");
                 assert_ne!(own.indirect, want.indirect, "{v}: far_side changed nothing");

@@ -11,7 +11,7 @@ use ssdo_wgpu::{GBuffer, GpuContext, SatPass};
 /// Runs every variant under one preset; returns (built, refused).
 fn run_preset(ctx: &GpuContext) -> (usize, usize) {
     let (w, h) = (32, 24);
-    let t = ssdo_core::reference::random_texels(w, h, 1);
+    let t = ssdo_core::reference::sat::random_texels(w, h, 1);
     let tex = ssdo_wgpu::texture::upload_rgba32f(ctx, "input", w, h, &t).expect("upload");
     let view = tex.create_view(&Default::default());
     let g = GBuffer::new(ctx, w, h).expect("G-buffer");

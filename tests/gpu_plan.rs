@@ -138,7 +138,7 @@ fn check_reference(
     v: Variant,
 ) {
     let got = run(ctx, g, &v, p);
-    let want = ssdo_core::references::run(&v, data, p)
+    let want = ssdo_core::reference::run(&v, data, p)
         .expect("a reference")
         .expect("runs");
     let bounds = Bounds::for_variant(&v).expect("bounds");

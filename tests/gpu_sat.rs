@@ -4,7 +4,7 @@
 //!
 //! Norm: u32 fixed-point box sums bit-exact against the f64 sums of the quantised input.
 
-use ssdo_core::reference::{GpuTable, quantise, random_rects, random_texels};
+use ssdo_core::reference::sat::{GpuTable, quantise, random_rects, random_texels};
 use ssdo_core::sat::MAX_EXACT_BOX_TEXELS;
 use ssdo_core::{Precision, SatVariant, ScanAlgorithm, Storage};
 use ssdo_tests::gpu;
@@ -35,7 +35,7 @@ fn u32_box_sums_are_exact_at_4096_squared() {
     let gpu = GpuTable::U32(&table);
     let mut rects = random_rects(w, h, 300, 7, MAX_EXACT_BOX_TEXELS);
     // The corner farthest from the origin, where f32 tables are worst.
-    rects.push(ssdo_core::reference::Rect {
+    rects.push(ssdo_core::reference::sat::Rect {
         x0: w - 256,
         y0: h - 256,
         x1: w - 1,

@@ -13,7 +13,7 @@
 //!   small, which is where the offset mode keeps them.
 
 use proptest::prelude::*;
-use ssdo_core::reference::{GpuTable, Rect, offset_for, quantise, random_texels};
+use ssdo_core::reference::sat::{GpuTable, Rect, offset_for, quantise, random_texels};
 use ssdo_core::sat::DEFAULT_OFFSET;
 use ssdo_core::stress::f32_box_average_bound;
 use ssdo_core::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
@@ -195,7 +195,7 @@ proptest! {
                 Precision::FixedU32 => {
                     let sum = table.box_sum_u32(w, r).expect("u32 table");
                     prop_assert_eq!(sum.map(u64::from), want_q, "{} {}x{} {:?}", v, w, h, r);
-                    ssdo_core::reference::box_tolerance(v.precision, offset, w, h, r)
+                    ssdo_core::reference::sat::box_tolerance(v.precision, offset, w, h, r)
                 }
                 _ => f32_box_average_bound(w, h, r.area(), m),
             };

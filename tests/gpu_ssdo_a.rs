@@ -1,4 +1,4 @@
-//! SSDO-A on the GPU against its f64 reference (`ssdo_core::reference_a`), on fresh synthetic
+//! SSDO-A on the GPU against its f64 reference (`ssdo_core::reference::a`), on fresh synthetic
 //! G-buffers and the built-in scenes, and what it does with NaN and infinite depth. The
 //! variants of `tests/cases/ssdo_a.toml` run in `gpu_cases.rs` under the same bounds.
 //!
@@ -11,7 +11,7 @@
 //! bounce by a whole sender; the blur then spreads such a flip over its taps.
 
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic, synthetic_frame};
-use ssdo_core::reference_a::reference;
+use ssdo_core::reference::a::reference;
 use ssdo_core::{
     AVariant, FrameInfo, MethodOutput, OutputError, Rotation, SsdoParams, SsdoSettings, Variant,
 };

@@ -1,4 +1,4 @@
-//! SSDO-B on the GPU against its f64 reference (`ssdo_core::reference_b`), which builds its
+//! SSDO-B on the GPU against its f64 reference (`ssdo_core::reference::b`), which builds its
 //! own f64 tables from the read-back G-buffer and makes its own layer decisions. The variants
 //! of `tests/cases/ssdo_b.toml` (every layer count, mip and table precision) run in
 //! `gpu_cases.rs` under the same bounds; here: bad depth, resizing, the built-in scenes and
@@ -14,7 +14,7 @@
 //! and so its shading, by up to about 0.1.
 
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic_frame};
-use ssdo_core::reference_b::reference;
+use ssdo_core::reference::b::reference;
 use ssdo_core::{BVariant, FrameInfo, OutputError, Precision, SsdoParams, SsdoSettings, Variant};
 use ssdo_tests::{check_method, gpu, synthetic_gbuffer, test_seed};
 use ssdo_wgpu::ssdo_b::SsdoB;
@@ -183,7 +183,7 @@ fn u32_tables_hold_the_largest_boxes_near_the_far_plane() {
     assert_eq!(v.sat.precision, Precision::FixedU32);
     // The boxes are as large as the u32 mode allows, and hold more than 2^31 / 65535 texels.
     let p = v.frame_params(&params);
-    let half = ssdo_core::reference_b::box_half(&p, zmax as f64 * 0.5, 0, w, h);
+    let half = ssdo_core::reference::b::box_half(&p, zmax as f64 * 0.5, 0, w, h);
     assert_eq!(half, ssdo_core::ssdo_b::U32_MAX_BOX_HALF);
     let (g_out, _, e) =
         ssdo_tests::check_method_with(&ctx, &g, &data, &params, &Variant::B(v), "far-plane boxes");
@@ -222,7 +222,7 @@ fn a_blur_with_spread_taps_matches_the_reference() {
                 .nd
                 .iter()
                 .filter(|nd| !is_sky(nd[3]))
-                .filter(|nd| ssdo_core::reference_b::blur_stride(&params, nd[3], v.blur) > 1.5)
+                .filter(|nd| ssdo_core::reference::b::blur_stride(&params, nd[3], v.blur) > 1.5)
                 .count();
             assert!(
                 spread > 0,

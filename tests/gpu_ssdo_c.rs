@@ -1,4 +1,4 @@
-//! SSDO-C on the GPU against its f64 reference (`ssdo_core::reference_c`), on synthetic
+//! SSDO-C on the GPU against its f64 reference (`ssdo_core::reference::c`), on synthetic
 //! G-buffers drawn from the test's seed, for every kernel, mip level and edge-fix setting, at an even
 //! and an odd size; with the averaging blur's normal weight on; with NaN and +inf depth
 //! injected into level 0; after a resize.
@@ -13,7 +13,7 @@
 //! is continuous. A texel-addressing slip of 0.05 texel already puts 7% of pixels out.
 
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic};
-use ssdo_core::reference_c::reference;
+use ssdo_core::reference::c::reference;
 use ssdo_core::{
     CVariant, FrameInfo, MethodOutput, OutputError, SsdoParams, SsdoSettings, Variant,
 };

@@ -66,7 +66,7 @@ struct Row {
     #[serde(flatten)]
     m: SatMeasurement,
     sat_over_copy: f64,
-    /// Every box average within its tolerance (`ssdo_core::reference::box_tolerance`).
+    /// Every box average within its tolerance (`ssdo_core::reference::sat::box_tolerance`).
     within_tolerance: bool,
 }
 

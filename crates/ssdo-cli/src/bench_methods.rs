@@ -276,7 +276,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             Some(data) => {
                 eprint!("f64 reference of {v}... ");
                 let _ = std::io::stderr().flush();
-                let reference = ssdo_core::references::run(v, data, params)
+                let reference = ssdo_core::reference::run(v, data, params)
                     .ok_or_else(|| Failure::input(format!("{v} has no f64 reference")))?
                     .map_err(|r| Failure::input(format!("{v}: {r}")))?;
                 let gpu = p.output().read(&ctx)?;

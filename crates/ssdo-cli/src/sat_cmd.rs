@@ -147,7 +147,7 @@ pub fn run(args: &SatArgs) -> Result<(), Failure> {
 }
 
 /// A failure when a measurement's box averages are outside their tolerance
-/// (`ssdo_core::reference::box_tolerance`: exact u32 sums, the a priori f32 bound).
+/// (`ssdo_core::reference::sat::box_tolerance`: exact u32 sums, the a priori f32 bound).
 pub(crate) fn outside_tolerance(m: &SatMeasurement) -> Result<(), Failure> {
     if m.error.within_tolerance() {
         return Ok(());

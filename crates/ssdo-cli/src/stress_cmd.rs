@@ -6,7 +6,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
-use ssdo_core::reference::{Corners, offset_for, quantise};
+use ssdo_core::reference::sat::{Corners, offset_for, quantise};
 use ssdo_core::sat::{DEFAULT_OFFSET, ELEMENT_BYTES, MAX_EXACT_BOX_TEXELS};
 use ssdo_core::stress::{
     BoxPlace, BoxSums, DEPTH_RANGES, DepthEncoding, Pattern, Probe, box_sums,

@@ -151,7 +151,7 @@ pub fn run(ctx: &GpuContext, sizes: &[(u32, u32)], seed: u64) -> Result<Vec<Meth
                 pass.encode(&mut enc, None);
                 ctx.queue.submit([enc.finish()]);
                 let got = pass.output().read(ctx)?;
-                let want = ssdo_core::references::run(&exact(&v), &held, &params)
+                let want = ssdo_core::reference::run(&exact(&v), &held, &params)
                     .expect("a method variant")
                     .map_err(|r| Failure::input(format!("{v}: {r}")))?;
                 let tol = Bounds::for_variant(&v)

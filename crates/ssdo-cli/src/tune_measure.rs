@@ -357,7 +357,7 @@ pub(crate) fn measure(
         if let Some(g) = b.gates.get(&gate_key) {
             reference = Some(*g);
         } else if let (Some(Ok(r)), Some(tol)) = (
-            ssdo_core::references::run(v, &case.data, &params),
+            ssdo_core::reference::run(v, &case.data, &params),
             Bounds::for_variant(v),
         ) {
             let e = OutputError::between(&gpu, &r, tol.channel);

@@ -6,11 +6,12 @@ use crate::error::CodegenError;
 use crate::render::{Module, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
-use ssdo_core::reference_a::{
-    DIST2_FLOOR_FRACTION, GRAZING, blur_weights, interleaved_rotations, inverse_weight_sum, kernel,
-    ray_kernel, ray_starts, ray_step,
+use ssdo_core::reference::a::{
+    DIST2_FLOOR_FRACTION, GRAZING, interleaved_rotations, inverse_weight_sum, kernel, ray_kernel,
+    ray_starts, ray_step,
 };
 use ssdo_core::settings::SsdoParams;
+use ssdo_core::shading::blur_weights;
 use ssdo_core::uniforms::UniformBlock;
 use ssdo_core::{APass, AVariant, Rotation};
 

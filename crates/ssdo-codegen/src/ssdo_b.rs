@@ -6,12 +6,11 @@ use crate::error::CodegenError;
 use crate::render::{Module, StatvoConsts, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
-use ssdo_core::reference_a::blur_weights;
-use ssdo_core::reference_b::{
-    HORIZON_MEMBERS, HORIZON_NEAR, HORIZON_REACH, MAX_BLUR_STRIDE, MIN_BLOCKED, MIN_COUNT,
-    MIN_THICKNESS, THICKNESS_RAMP,
+use ssdo_core::reference::b::{
+    HORIZON_MEMBERS, HORIZON_NEAR, MAX_BLUR_STRIDE, MIN_COUNT, MIN_THICKNESS, THICKNESS_RAMP,
 };
 use ssdo_core::settings::SsdoParams;
+use ssdo_core::shading::{HORIZON_REACH, MIN_BLOCKED, blur_weights};
 use ssdo_core::uniforms::{SatParams, UniformBlock};
 use ssdo_core::{BPass, BVariant, Precision};
 

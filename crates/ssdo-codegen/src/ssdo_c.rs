@@ -7,11 +7,11 @@ use crate::render::{Module, StatvoConsts, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::SsdoParams;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
-use ssdo_core::reference_b::{HORIZON_REACH, MIN_BLOCKED};
-use ssdo_core::reference_c::{
+use ssdo_core::reference::c::{
     EDGE_RAMP, FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_EDGE_RAMP,
     MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT, footprint_half_px, spatial_weights,
 };
+use ssdo_core::shading::{HORIZON_REACH, MIN_BLOCKED};
 use ssdo_core::uniforms::UniformBlock;
 use ssdo_core::{CPass, CVariant};
 

@@ -35,7 +35,7 @@ pub struct SsdoSettings {
     /// Exponent of the normal weight of SSDO-C's averaging blur (0 = depth-aware only).
     pub average_normal_power: f32,
     /// Relative depth difference between the mip and full resolution beyond which C's edge
-    /// fix drops occlusion (ramped in from 0.75 times it, `reference_c::edge_keep`).
+    /// fix drops occlusion (ramped in from 0.75 times it, `reference::c::edge_keep`).
     pub edge_threshold: f32,
     /// B's and C's shading: 0 = the light model (the sky term scaled by StatVO's visibility,
     /// the bounce radiating the neighbourhood's colour, as A does); 1 = the paper's eq. 8-9
@@ -50,7 +50,7 @@ pub struct SsdoSettings {
     /// as occluded: screen space cannot see how thick a surface is, and a thin slat seen from
     /// the front must not block the rays that pass behind it. SSDO-B's four horizons: how far
     /// from the depth buffer where it projects (in front or behind) a layer centroid still
-    /// blocks (`ssdo_core::reference_b::support`): a centroid floating far in front of what the
+    /// blocks (`ssdo_core::reference::b::support`): a centroid floating far in front of what the
     /// camera sees averages surfaces that lie apart.
     pub thickness: f32,
     /// How much of a blocker's far side SSDO-A's marched bounce and the four horizons of
@@ -61,14 +61,14 @@ pub struct SsdoSettings {
     pub far_side: f32,
     /// SSDO-B's layer split, as a fraction of the radius: a texel joins its layer's first
     /// (nearer) child only when its depth lies this far in front of the layer's mean over its
-    /// box (`ssdo_core::reference_b`'s split). Small: a plane seen at an angle (whose texels lie
+    /// box (`ssdo_core::reference::b`'s split). Small: a plane seen at an angle (whose texels lie
     /// on both sides of their box means) scatters over both children, and a thin rod's layer
     /// takes in the near half of the wall behind it. Below 0.01, rounding noise alone splits a
     /// plane (and f32 and f64 split it differently).
     pub split_margin: f32,
     /// SSDO-B's blur: its half width as a fraction of the method radius on screen at the
     /// pixel's depth, so that it covers the same share of a box at every resolution. Its taps
-    /// lie `clamp(r_px * blur_reach / half, 1, reference_b::MAX_BLUR_STRIDE)` pixels apart
+    /// lie `clamp(r_px * blur_reach / half, 1, reference::b::MAX_BLUR_STRIDE)` pixels apart
     /// (`half` = taps / 2); 0 keeps them one pixel apart, as SSDO-A's.
     pub blur_reach: f32,
 }

@@ -29,7 +29,7 @@ pub struct CVariant {
     pub white: bool,
     /// Occlusion from four horizons instead of eq. 2's one centroid (a departure from the
     /// paper, as B's `horizons`): the shade pass reads the blurred positions at
-    /// [`crate::reference_c::HORIZON_STEPS`] points along each of the four screen axes out to
+    /// [`crate::reference::c::HORIZON_STEPS`] points along each of the four screen axes out to
     /// the radius; per axis the highest elevation of a blurred centroid above the tangent
     /// plane is that direction's horizon, and the blocked share is the mean of their `sin^2`;
     /// the bounce takes the blurred colours where they rise.

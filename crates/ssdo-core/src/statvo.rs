@@ -2,6 +2,7 @@
 //! `templates/ssdo/statvo.wgsl`, line for line.
 
 use crate::settings::SsdoParams;
+use crate::shading::dot;
 
 /// Eq. 2 with the depth box `[z - r, z + r]`: `v = (z_B - mu) / (z_B - z_T)`; [`psi`] keeps
 /// `v` in [0, 1], clamps negative `v` to 0 and fades to 0 over one more box depth beyond 1; a
@@ -163,11 +164,6 @@ pub fn shade(
         visibility: v,
         indirect,
     }
-}
-
-/// Dot product.
-pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[cfg(test)]

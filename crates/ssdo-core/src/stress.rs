@@ -7,7 +7,7 @@
 //! same function, never from a table that could share the GPU's mistakes.
 
 use crate::output::F16_MAX;
-use crate::reference::{Rect, quantise, random_rects};
+use crate::reference::sat::{Rect, quantise, random_rects};
 use crate::sat::MAX_EXACT_BOX_TEXELS;
 use serde::Serialize;
 

@@ -7,7 +7,7 @@ use crate::error::GpuError;
 use crate::sat::SatPass;
 use crate::timer::Timer;
 use serde::Serialize;
-use ssdo_core::reference::{
+use ssdo_core::reference::sat::{
     BoxError, GpuTable, SatF64, box_error, box_tolerance, max_box_texels, offset_for, random_rects,
     random_texels,
 };

@@ -8,7 +8,7 @@
 //! lavapipe), whose tables [`SatPass`]es build (a second child's sums are derived, never
 //! built); `shade` derives every final layer's box sums from the tables and blends their
 //! StatVO shading at full resolution. The algorithm and its constants are documented in
-//! `ssdo_core::reference_b`, its f64 mirror.
+//! `ssdo_core::reference::b`, its f64 mirror.
 
 use crate::context::GpuContext;
 use crate::error::GpuError;

@@ -4,7 +4,7 @@
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::sat::{SatPass, Table};
-use ssdo_core::reference::{Corners, Rect, corner_coords};
+use ssdo_core::reference::sat::{Corners, Rect, corner_coords};
 use ssdo_core::{SatVariant, Storage};
 use std::collections::HashMap;
 

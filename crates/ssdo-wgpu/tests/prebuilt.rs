@@ -152,7 +152,7 @@ fn the_defaults_run_from_the_prebuilt_modules() {
             let pass = ssdo_wgpu::methods::create(&ctx, &v, g.views())
                 .unwrap_or_else(|e| panic!("{}: {e}", v.name()));
             let got = ssdo_wgpu::run_frame(&ctx, pass.as_ref(), &params).expect("runs");
-            let want = ssdo_core::references::run(&v, &held, &params)
+            let want = ssdo_core::reference::run(&v, &held, &params)
                 .expect("a method")
                 .expect("the reference runs");
             let bounds = ssdo_core::Bounds::for_variant(&v).expect("a method");

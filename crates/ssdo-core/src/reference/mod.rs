@@ -1,4 +1,11 @@
-//! Any method variant's f64 reference, by variant.
+//! The f64 references: the summed-area table's ([`sat`]) and each method's ([`a`], [`b`],
+//! [`c`]), and [`run`], any method variant's reference by variant. What the methods share lives
+//! in `crate::shading`; no method's reference imports another's.
+
+pub mod a;
+pub mod b;
+pub mod c;
+pub mod sat;
 
 use crate::gbuffer::GBufferData;
 use crate::{MethodOutput, Refusal, SsdoParams, Variant};
@@ -12,9 +19,9 @@ pub fn run(
     params: &SsdoParams,
 ) -> Option<Result<MethodOutput, Refusal>> {
     match variant {
-        Variant::A(v) => Some(crate::reference_a::reference(data, params, v)),
-        Variant::B(v) => Some(crate::reference_b::reference(data, params, v)),
-        Variant::C(v) => Some(crate::reference_c::reference(data, params, v)),
+        Variant::A(v) => Some(a::reference(data, params, v)),
+        Variant::B(v) => Some(b::reference(data, params, v)),
+        Variant::C(v) => Some(c::reference(data, params, v)),
         Variant::Sat(_) => None,
     }
 }

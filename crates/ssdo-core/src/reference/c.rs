@@ -50,10 +50,11 @@
 use crate::error::Refusal;
 use crate::gbuffer::{GBufferData, GBufferLevel, clean_color, is_sky, unit_normal};
 use crate::image_pass::mip_size;
-use crate::output::{MethodOutput, storable};
+use crate::output::MethodOutput;
 use crate::settings::SsdoParams;
+use crate::shading::{HORIZON_REACH, MIN_BLOCKED, OutputWriter, dot, projection};
 use crate::ssdo_c::CVariant;
-use crate::statvo::{directional, dot, seen_color, shade, statvo};
+use crate::statvo::{directional, seen_color, shade, statvo};
 
 /// Spatial sigma of the blur in texels per tap of the kernel: `sigma = kernel / 4`, so the
 /// footprint's half width `kernel / 2` (the `r` of StatVO) is two sigmas and the Gaussian's
@@ -139,7 +140,7 @@ fn sanitise(
     height: u32,
     params: &SsdoParams,
 ) -> Vec<Avg> {
-    let proj = crate::reference_a::projection(params);
+    let proj = projection(params);
     level
         .nd
         .iter()
@@ -361,13 +362,7 @@ fn coarse_horizons(
                 out.push((0.0, [0.0; 3]));
                 continue;
             }
-            let p = crate::reference_a::projection(params).pixel_position(
-                cx,
-                cy,
-                nd[3] as f64,
-                width,
-                height,
-            );
+            let p = projection(params).pixel_position(cx, cy, nd[3] as f64, width, height);
             let n = unit_normal([nd[0], nd[1], nd[2]]);
             let (c_avg, _) = nearest_color_d(buffer, v, params, width, height, cx, cy);
             let (blocked, bounce) = horizon_occlusion(buffer, l0, v, params, (cx, cy), p, n, c_avg);
@@ -444,7 +439,7 @@ pub fn centre_pixel(tx: u32, ty: u32, mip: u32, width: u32, height: u32) -> (u32
 /// mip `mip` (outside the mip, of sky or only partly covered: skipped) rises
 /// `e = max(n . d / |d|, 0) * fade` above the tangent plane, `d` from `p` to the texel's blurred
 /// centroid `(x, y, -mu)` and `fade` 1 within one radius, 0 at
-/// `crate::reference_b::HORIZON_REACH` radii. With the edge fix, a texel is skipped as well
+/// [`HORIZON_REACH`] radii. With the edge fix, a texel is skipped as well
 /// where its blurred depth `mu` and the full-resolution depth `z_c` at its centre pixel
 /// ([`centre_pixel`]) disagree, `|z_c - mu| / z_c > edge_threshold` (or `z_c` is sky): it
 /// straddles a silhouette, and its centroid floats between the surfaces. The cut ramps in
@@ -464,7 +459,6 @@ fn horizon_point(
     p: [f64; 3],
     n: [f64; 3],
 ) -> HorizonPoint {
-    use crate::reference_b::HORIZON_REACH;
     let r = params.radius as f64;
     let (width, height) = (l0.width, l0.height);
     let (mw, mh) = mip_size(width, height, v.mip);
@@ -543,7 +537,7 @@ struct HorizonPoint {
 /// elevation is the horizon's sine and the axis's colour the texels' colours weighted by
 /// `e^2`. Returns the blocked share (the mean `sin^2`) and the bounce colour (the axes'
 /// colours weighted by their `sin^2`; `c_avg` where the sum is at most
-/// `crate::reference_b::MIN_BLOCKED`).
+/// `MIN_BLOCKED`).
 #[allow(clippy::too_many_arguments)]
 fn horizon_occlusion(
     buffer: &[Avg],
@@ -555,7 +549,6 @@ fn horizon_occlusion(
     n: [f64; 3],
     c_avg: [f64; 3],
 ) -> (f64, [f64; 3]) {
-    use crate::reference_b::MIN_BLOCKED;
     let r_px = params.radius as f64 * params.proj[1] as f64 * l0.height as f64 / (2.0 * -p[2]);
     let (mut blocked, mut color) = (0.0, [0.0; 3]);
     for dir in [[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]] {
@@ -601,22 +594,20 @@ pub fn reference(
     };
     let (width, height) = (l0.width, l0.height);
     let half_px = footprint_half_px(v) as f32 as f64;
-    let mut color = Vec::with_capacity(l0.nd.len());
-    let mut indirect = Vec::with_capacity(l0.nd.len());
+    let mut out = OutputWriter::new(width, height);
     for y in 0..height {
         for x in 0..width {
             let i = l0.index(x, y);
             let (nd, c) = (l0.nd[i], clean_color(l0.color[i]));
             if is_sky(nd[3]) {
-                color.push([c[0], c[1], c[2], 1.0]);
-                indirect.push([0.0; 4]);
+                out.sky(c);
                 continue;
             }
             let z = nd[3] as f64;
             let c = [c[0] as f64, c[1] as f64, c[2] as f64];
             let (mut c_avg, d) = nearest_color_d(&blurred, v, params, width, height, x, y);
             let mut occ = 0.0;
-            let p = crate::reference_a::projection(params).pixel_position(x, y, z, width, height);
+            let p = projection(params).pixel_position(x, y, z, width, height);
             let n = unit_normal([nd[0], nd[1], nd[2]]);
             if v.horizons && !v.coarse {
                 let (blocked, bounce) =
@@ -643,7 +634,7 @@ pub fn reference(
                 }
                 if wsum > 0.0 {
                     occ = blocked / wsum;
-                    if blocked > 0.25 * crate::reference_b::MIN_BLOCKED * wsum {
+                    if blocked > 0.25 * MIN_BLOCKED * wsum {
                         c_avg = bounce.map(|c| c / blocked);
                     }
                 }
@@ -665,26 +656,10 @@ pub fn reference(
             let al = data.albedo[i];
             let a = [al[0] as f64, al[1] as f64, al[2] as f64];
             let s = shade(params, c, a, occ, d, c_avg);
-            color.push([
-                storable(s.color[0]),
-                storable(s.color[1]),
-                storable(s.color[2]),
-                s.visibility as f32,
-            ]);
-            indirect.push([
-                storable(s.indirect[0]),
-                storable(s.indirect[1]),
-                storable(s.indirect[2]),
-                0.0,
-            ]);
+            out.shaded(s.color, s.visibility, s.indirect);
         }
     }
-    Ok(MethodOutput {
-        width,
-        height,
-        color,
-        indirect,
-    })
+    Ok(out.finish())
 }
 
 /// The normal weight of a tap: `max(n . n', 0)^k` for `k > 0`; 1 (no normal test at all)
@@ -1056,7 +1031,7 @@ mod tests {
     fn crease(w: u32, h: u32, settings: SsdoSettings) -> (GBufferData, SsdoParams, u32) {
         let frame = synthetic_frame(w, h);
         let p = SsdoParams::new(&frame, &settings.with_scene_radius(0.6));
-        let proj = crate::reference_a::projection(&p);
+        let proj = projection(&p);
         let (mut nd, mut color, mut albedo) = (Vec::new(), Vec::new(), Vec::new());
         let mut crease_row = 0;
         for y in 0..h {

@@ -19,12 +19,11 @@
 //! read is `clean_color`ed, and the outputs are clamped to f16's range (`output::storable`).
 
 pub use crate::gbuffer::FALLBACK_NORMAL;
-use crate::gbuffer::{GBufferData, GBufferLevel, clean_color, is_sky};
-use crate::output::{MethodOutput, storable};
-use crate::projection::Projection;
+use crate::gbuffer::{GBufferData, clean_color, is_sky};
+use crate::output::MethodOutput;
 use crate::settings::SsdoParams;
+use crate::shading::{OutputWriter, Raw, blur_pass, dot, projection, texel_normal};
 use crate::ssdo_a::{AVariant, Rotation};
-use crate::statvo::dot;
 
 /// Shortest sample offset, as a fraction of the radius: closer samples sit within a texel of
 /// the pixel and would only test the surface against its own depth.
@@ -34,10 +33,6 @@ pub const MIN_SAMPLE_LENGTH: f64 = 0.1;
 /// nearer than `r / sqrt(2)` would subtend more than its share `2 pi / N` of the hemisphere
 /// and the bounce would create energy; at the floor eq. 6 equals the solid-angle estimate.
 pub const DIST2_FLOOR_FRACTION: f64 = 0.5;
-
-/// Gaussian sigma of the blur's spatial weights, as a fraction of its half width: the outer
-/// taps keep e^-2 = 13.5% of the centre's weight, so every tap counts and none dominates.
-pub const BLUR_SIGMA_FRACTION: f64 = 0.5;
 
 /// The 4x4 Bayer (ordered dither) matrix, `[y][x]`: neighbouring pixels get angles far apart.
 pub const BAYER4: [[u32; 4]; 4] = [[0, 8, 2, 10], [12, 4, 14, 6], [3, 11, 1, 9], [15, 7, 13, 5]];
@@ -164,16 +159,6 @@ pub fn rotation(r: Rotation, x: u32, y: u32) -> [f64; 2] {
     }
 }
 
-/// Spatial weights of a blur of `taps` taps (odd), offsets `-taps/2 ..= taps/2`: Gaussian with
-/// sigma `BLUR_SIGMA_FRACTION * taps/2`, centre weight exactly 1.
-pub fn blur_weights(taps: u32) -> Vec<f32> {
-    let half = (taps / 2) as i32;
-    let sigma = BLUR_SIGMA_FRACTION * half.max(1) as f64;
-    (-half..=half)
-        .map(|o| (-(o * o) as f64 / (2.0 * sigma * sigma)).exp() as f32)
-        .collect()
-}
-
 /// Duff et al. 2017's branchless orthonormal basis `(t, b)` around unit `n` (the sign is
 /// taken as `n.z >= 0`, as the shader's `select` does).
 pub fn basis(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
@@ -185,19 +170,6 @@ pub fn basis(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
         [b, sign + n[1] * n[1] * a, -n[1]],
     )
 }
-
-/// The unit normal of a normal + depth texel (`crate::gbuffer::unit_normal` of its xyz), or
-/// [`FALLBACK_NORMAL`] where it has none.
-pub fn texel_normal(t: [f32; 4]) -> [f64; 3] {
-    crate::gbuffer::unit_normal([t[0], t[1], t[2]])
-}
-
-/// What the sample pass writes per pixel: visibility and the bounce's irradiance factor,
-/// `indirect_strength * A_s / pi * sum(L cos_s cos_r / max(d^2, floor))` for point samples
-/// and `indirect_strength * sum(L w) / sum(w)` over the blocked directions of marched ones
-/// (the albedo is applied when composing, so the blur does not smear texture detail).
-/// Sky: `(1, 0, 0, 0)`.
-pub type Raw = [f64; 4];
 
 /// What the blocking texel `(tx, ty)` of a marched direction radiates towards the pixel at
 /// view position `p`: its direct colour `c` where its plane faces the pixel
@@ -352,115 +324,24 @@ pub fn sample_pass(params: &SsdoParams, data: &GBufferData, v: &AVariant) -> Vec
     out
 }
 
-/// One direction of the geometry-aware blur over `src` (sky taps, off-image taps excluded;
-/// weights renormalised; sky pixels keep their value).
-pub fn blur_pass(
-    params: &SsdoParams,
-    l0: &GBufferLevel,
-    src: &[Raw],
-    taps: u32,
-    horizontal: bool,
-) -> Vec<Raw> {
-    blur_pass_strided(params, l0, src, taps, horizontal, |_| 1.0)
-}
-
-/// The pixel offset of blur tap `o` (taps from the centre) when taps lie `stride` (>= 1)
-/// pixels apart: `sign(o) floor(|o| stride + 1/2)`, in f32 as the shader computes it; `o`
-/// itself at stride 1.
-pub fn tap_offset(o: i64, stride: f32) -> i64 {
-    let k = ((o.unsigned_abs() as f32) * stride + 0.5).floor() as i64;
-    if o < 0 { -k } else { k }
-}
-
-/// [`blur_pass`] with taps `stride(z)` pixels apart around a pixel of depth `z` ([`tap_offset`]).
-pub fn blur_pass_strided(
-    params: &SsdoParams,
-    l0: &GBufferLevel,
-    src: &[Raw],
-    taps: u32,
-    horizontal: bool,
-    stride: impl Fn(f32) -> f32,
-) -> Vec<Raw> {
-    let (w, h) = (l0.width as i64, l0.height as i64);
-    let weights = blur_weights(taps);
-    let half = (taps / 2) as i64;
-    let sigma = params.blur_depth_sigma as f64;
-    let power = params.blur_normal_power as f64;
-    let mut out = Vec::with_capacity(src.len());
-    for y in 0..h {
-        for x in 0..w {
-            let i = (y * w + x) as usize;
-            let centre = l0.nd[i];
-            if is_sky(centre[3]) {
-                out.push(src[i]);
-                continue;
-            }
-            let z = centre[3] as f64;
-            let nc = texel_normal(centre);
-            let s = stride(centre[3]);
-            let mut sum = [0.0f64; 4];
-            let mut wsum = 0.0;
-            for (j, &ws) in weights.iter().enumerate() {
-                let o = tap_offset(j as i64 - half, s);
-                let (qx, qy) = if horizontal { (x + o, y) } else { (x, y + o) };
-                if qx < 0 || qy < 0 || qx >= w || qy >= h {
-                    continue;
-                }
-                let qi = (qy * w + qx) as usize;
-                let tap = l0.nd[qi];
-                if is_sky(tap[3]) {
-                    continue;
-                }
-                let dz = (tap[3] as f64 - z) / (z * sigma);
-                let c = dot(nc, texel_normal(tap));
-                let wn = if c > 0.0 { c.powf(power) } else { 0.0 };
-                let wt = ws as f64 * (-dz * dz).exp() * wn;
-                for k in 0..4 {
-                    sum[k] += wt * src[qi][k];
-                }
-                wsum += wt;
-            }
-            out.push(if wsum > 0.0 {
-                sum.map(|s| s / wsum)
-            } else {
-                src[i]
-            });
-        }
-    }
-    out
-}
-
 /// Steps 5-7: the final colour, visibility and indirect bounce from (blurred) raw values.
 pub fn compose(params: &SsdoParams, data: &GBufferData, raw: &[Raw]) -> MethodOutput {
     let l0 = &data.levels[0];
     let sky = [0, 1, 2].map(|k| params.sky_color[k] as f64);
-    let mut color = Vec::with_capacity(raw.len());
-    let mut indirect = Vec::with_capacity(raw.len());
+    let mut out = OutputWriter::new(l0.width, l0.height);
     for (i, r) in raw.iter().enumerate() {
         let c = clean_color(l0.color[i]);
         if is_sky(l0.nd[i][3]) {
-            color.push([c[0], c[1], c[2], 1.0]);
-            indirect.push([0.0; 4]);
+            out.sky(c);
             continue;
         }
         let a = data.albedo[i];
         let vis = r[0].clamp(0.0, 1.0);
         let ind = [0, 1, 2].map(|k| a[k] as f64 * r[k + 1]);
         let col = [0, 1, 2].map(|k| c[k] as f64 - a[k] as f64 * sky[k] * (1.0 - vis) + ind[k]);
-        color.push([
-            storable(col[0]),
-            storable(col[1]),
-            storable(col[2]),
-            vis as f32,
-        ]);
-        indirect.push([storable(ind[0]), storable(ind[1]), storable(ind[2]), 0.0]);
+        out.shaded(col, vis, ind);
     }
-    MethodOutput {
-        width: l0.width,
-        height: l0.height,
-        color,
-        indirect,
-    }
+    out.finish()
 }
 
 /// SSDO-A of one variant over a G-buffer (level 0 and the albedo; mips are not read) with
@@ -481,16 +362,6 @@ pub fn reference(
     Ok(compose(params, data, &raw))
 }
 
-/// The projection the uniforms describe.
-pub fn projection(params: &SsdoParams) -> Projection {
-    Projection {
-        p00: params.proj[0],
-        p11: params.proj[1],
-        near: params.proj[2],
-        far: params.proj[3],
-    }
-}
-
 fn positive(v: f64) -> f64 {
     if v > 0.0 { v } else { 0.0 }
 }
@@ -498,7 +369,7 @@ fn positive(v: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gbuffer::{synthetic, synthetic_frame};
+    use crate::gbuffer::{GBufferLevel, synthetic, synthetic_frame};
     use crate::settings::SsdoSettings;
 
     fn params(w: u32, h: u32) -> SsdoParams {
@@ -617,19 +488,6 @@ mod tests {
         assert!(bins.iter().all(|&b| b > 32), "{bins:?}");
         assert_eq!(pcg(0), pcg(0));
         assert_ne!(pixel_hash(1, 0), pixel_hash(0, 1));
-    }
-
-    #[test]
-    fn blur_weights_are_symmetric_gaussians_with_unit_centre() {
-        for &t in &crate::ssdo_a::BLUR_SIZES[1..] {
-            let w = blur_weights(t);
-            assert_eq!(w.len(), t as usize);
-            assert_eq!(w[t as usize / 2], 1.0);
-            assert!((w[0] as f64 - (-2.0f64).exp()).abs() < 1e-6, "{w:?}");
-            for j in 0..t as usize {
-                assert_eq!(w[j], w[t as usize - 1 - j]);
-            }
-        }
     }
 
     #[test]

@@ -32,7 +32,7 @@
 //!    far side (`far_side`).
 //! 5. Blur (`blur > 0`, the default 9 taps): step 4 stops at each pixel's blocked share `o`
 //!    and bounce colour `c_b` ([`Blocked`]); SSDO-A's geometry-aware blur
-//!    ([`crate::reference_a::blur_pass_strided`], B's own sigmas, taps [`blur_stride`] pixels
+//!    ([`crate::shading::blur_pass_strided`], B's own sigmas, taps [`blur_stride`] pixels
 //!    apart) averages `(o, o c_b)` along x, then y, and eq. 7-9 run on the averages at every
 //!    geometry pixel, the bounce colour `sum(o c_b) / sum(o)` (the pixel's own colour where at
 //!    most [`MIN_BLOCKED`] is blocked).
@@ -50,22 +50,19 @@
 use crate::error::Refusal;
 use crate::gbuffer::{GBufferData, GBufferLevel, clean_color, is_sky, unit_normal};
 use crate::image_pass::mip_size;
-use crate::output::{MethodOutput, storable};
-use crate::reference::{Rect, SatF64};
-use crate::reference_a::{Raw, blur_pass_strided};
+use crate::output::MethodOutput;
+use crate::reference::sat::{Rect, SatF64};
 use crate::sat::{Encoding, Precision};
 use crate::settings::SsdoParams;
+use crate::shading::{
+    HORIZON_REACH, MIN_BLOCKED, OutputWriter, Raw, blur_pass_strided, dot, projection,
+};
 use crate::ssdo_b::BVariant;
 use crate::statvo::{directional, occlusion_from_share, psi, seen_color, shade, volume_share};
 
 /// Member counts are whole numbers; a layer whose box count is below one half is empty (the
 /// half absorbs any rounding of f32 corner sums).
 pub const MIN_COUNT: f64 = 0.5;
-
-/// A layer's centroid sets a horizon at full height within one radius of the pixel, fading
-/// linearly to none at this many radii (the four-horizon variants), as eq. 2's `psi` fades a
-/// layer past its box: every term stays continuous in the tables' sums.
-pub const HORIZON_REACH: f64 = 2.0;
 
 /// A layer of fewer members than this (texels of the tables' mip) in a half box sets a
 /// proportionally lower horizon: the centroid of a texel or two is noise (f32 sums, a stray
@@ -87,10 +84,6 @@ pub const THICKNESS_RAMP: f64 = 0.5;
 
 /// A `thickness` of at most this (in world units) lets no layer centroid block.
 pub const MIN_THICKNESS: f64 = 1e-9;
-
-/// Below this blocked share (of the four horizons' `sin^2`, summed) the bounce keeps the
-/// box's average colour instead of the horizon layers' (nothing blocks, so its weight is ~0).
-pub const MIN_BLOCKED: f64 = 1e-6;
 
 /// The box sums of one layer: normal + depth (`nd`) and colour + member count (`color`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -183,7 +176,7 @@ impl RootInput {
     pub fn prepare(level: &GBufferLevel, params: &SsdoParams, mip: u32, l0: &GBufferLevel) -> Self {
         let sky = |i: usize| is_sky(level.nd[i][3]);
         let n = level.nd.len();
-        let proj = crate::reference_a::projection(params);
+        let proj = projection(params);
         let side = 1u32 << mip;
         RootInput {
             nd: (0..n)
@@ -453,7 +446,7 @@ pub fn layered_blocked(
             continue;
         }
         let centroid = [s.nd[0] / m, s.nd[1] / m, -s.nd[3] / m];
-        let height = crate::statvo::dot(n, [0, 1, 2].map(|j| centroid[j] - p[j]));
+        let height = dot(n, [0, 1, 2].map(|j| centroid[j] - p[j]));
         let v = volume_share(z, s.nd[3] / m, r) * (1.0 - k) + volume_share(0.0, -height, r) * k;
         share += m * psi(v);
         total += m;
@@ -546,17 +539,17 @@ pub fn horizon_occlusion(
             }
             let q = [s.nd[0] / m, s.nd[1] / m, -s.nd[3] / m];
             let d = [0, 1, 2].map(|j| q[j] - p[j]);
-            let len = crate::statvo::dot(d, d).sqrt();
+            let len = dot(d, d).sqrt();
             // Only a centroid within reach and above the tangent plane can rise (the shader
             // skips the others' G-buffer load).
-            if len <= 0.0 || len >= HORIZON_REACH * r || crate::statvo::dot(n, d) <= 0.0 {
+            if len <= 0.0 || len >= HORIZON_REACH * r || dot(n, d) <= 0.0 {
                 continue;
             }
             let Some((zb, nt)) = surface.at(q) else {
                 continue;
             };
             let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
-            let e = (crate::statvo::dot(n, d) / len.max(HORIZON_NEAR * r)).max(0.0)
+            let e = (dot(n, d) / len.max(HORIZON_NEAR * r)).max(0.0)
                 * fade
                 * support(-q[2], zb, t)
                 * (m / HORIZON_MEMBERS).min(1.0);
@@ -661,7 +654,7 @@ pub fn reference(
     let layers = Layers::build(level, params, v.layers, v.mip, l0, encoding);
     let surface = Surface {
         level: l0,
-        proj: crate::reference_a::projection(params),
+        proj: projection(params),
     };
     // Each geometry pixel's blocked share and bounce colour (None: sky, or a box without
     // members).
@@ -696,7 +689,7 @@ pub fn reference(
                 mh,
             );
             let nd = l0.nd[i];
-            let p = crate::reference_a::projection(params).pixel_position(x, y, z, w, h);
+            let p = projection(params).pixel_position(x, y, z, w, h);
             let n = unit_normal([nd[0], nd[1], nd[2]]);
             let root = without_colour(v, params, layers.node_sums(0, r));
             blocked.push(if v.horizons {
@@ -733,12 +726,7 @@ pub fn reference(
             }
         }
     }
-    let mut out = MethodOutput {
-        width: w,
-        height: h,
-        color: Vec::with_capacity(l0.nd.len()),
-        indirect: Vec::with_capacity(l0.nd.len()),
-    };
+    let mut out = OutputWriter::new(w, h);
     for (i, b) in blocked.iter().enumerate() {
         let c = clean_color(l0.color[i]);
         let shaded = b.map(|b| {
@@ -748,34 +736,18 @@ pub fn reference(
             b.shade(params, n, own(i), a)
         });
         match shaded {
-            Some(s) => {
-                out.color.push([
-                    storable(s.color[0]),
-                    storable(s.color[1]),
-                    storable(s.color[2]),
-                    s.visibility as f32,
-                ]);
-                out.indirect.push([
-                    storable(s.indirect[0]),
-                    storable(s.indirect[1]),
-                    storable(s.indirect[2]),
-                    0.0,
-                ]);
-            }
-            None => {
-                out.color.push([c[0], c[1], c[2], 1.0]);
-                out.indirect.push([0.0; 4]);
-            }
+            Some(s) => out.shaded(s.color, s.visibility, s.indirect),
+            None => out.sky(c),
         }
     }
-    Ok(out)
+    Ok(out.finish())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::gbuffer::{synthetic, synthetic_frame};
-    use crate::reference::random_rects;
+    use crate::reference::sat::random_rects;
     use crate::settings::SsdoSettings;
     use crate::statvo::far_side;
 
@@ -1067,7 +1039,7 @@ mod tests {
         };
         let surface = Surface {
             level: &level,
-            proj: crate::reference_a::projection(&p),
+            proj: projection(&p),
         };
         let r = p.radius as f64;
         let (m, q) = (10.0, [0.5 * r, 0.0, -2.0]);
