@@ -96,6 +96,8 @@ struct Row {
 struct ExternalSource {
     path: String,
     code_hash: String,
+    /// Its declared settings as run (a manifest's; empty for a single `.wgsl`).
+    settings: std::collections::BTreeMap<String, f32>,
 }
 
 /// The yardstick's times in this run ([`ssdo_core::YARDSTICK`]), which every ratio is to.
@@ -298,9 +300,16 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     }
     for (s, t) in externals.iter().zip(external_timings) {
         let mut row = Row::timed("external", t, &a, None);
+        row.quality = s.quality;
         row.external = Some(ExternalSource {
             path: s.path.display().to_string(),
             code_hash: s.code_hash.clone(),
+            settings: s
+                .settings
+                .iter()
+                .zip(&s.values)
+                .map(|(d, v)| (d.name.clone(), *v))
+                .collect(),
         });
         rows.push(row);
     }

@@ -207,7 +207,7 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
                     shader.name.clone(),
                     "external",
                     Some(shader.name.clone()),
-                    None,
+                    shader.quality,
                 )
             }
         };

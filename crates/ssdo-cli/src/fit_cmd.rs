@@ -72,7 +72,7 @@ fn start_settings(a: &FitArgs, method: Method) -> Result<SsdoSettings, Failure> 
         b: SsdoSettings::default(),
         c: SsdoSettings::default(),
     };
-    let (ms, _, reach) = crate::render_cmd::read_settings(p, unfitted)?;
+    let (ms, _, reach, _) = crate::render_cmd::read_settings(p, unfitted)?;
     if reach.is_some() {
         return Err(Failure::input(format!(
             "--from {}: names `radius`, which belongs to each scene (a fit tunes `radius_scale`)",

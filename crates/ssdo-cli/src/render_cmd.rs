@@ -357,17 +357,72 @@ impl MethodArgs {
         Ok(out)
     }
 
-    /// The `--external` shaders, loaded and checked (a bad file is exit code 2, named).
+    /// The `--external` methods, loaded and checked (a bad file is exit code 2, named): each
+    /// at its preset of every `--quality` class it has (at its defaults where it has none),
+    /// then with the settings file's `[external]` keys that its manifest declares.
     pub fn externals(&self) -> Result<Vec<ExternalShader>, Failure> {
-        let shaders = self
+        let loaded = self
             .external
             .iter()
             .map(|p| ExternalShader::load(p))
             .collect::<Result<Vec<_>, _>>()?;
+        let qualities = self.qualities()?;
+        let mut shaders = Vec::new();
+        for s in loaded {
+            if qualities.is_empty() || s.presets.is_empty() {
+                shaders.push(s);
+                continue;
+            }
+            for q in &qualities {
+                match s.at_quality(*q) {
+                    Some(p) => shaders.push(p),
+                    None => eprintln!("note: {} has no {q} preset", s.name),
+                }
+            }
+        }
+        if let Some(path) = &self.settings {
+            let (_, _, _, knobs) = read_settings(path, MethodSettings::default())?;
+            for (k, v) in knobs {
+                let mut used = false;
+                for s in shaders.iter_mut().filter(|s| s.declares(&k)) {
+                    s.set(&k, v).map_err(|e| {
+                        Failure::input(format!("{}: [external] {e}", path.display()))
+                    })?;
+                    used = true;
+                }
+                if !used {
+                    let declared: Vec<String> = shaders
+                        .iter()
+                        .filter(|s| !s.settings.is_empty())
+                        .map(|s| {
+                            format!(
+                                "{} has {}",
+                                s.name,
+                                ssdo_wgpu::external::manifest::names(&s.settings)
+                            )
+                        })
+                        .collect();
+                    return Err(Failure::input(format!(
+                        "{}: [external] `{k}` is neither a setting of the methods ({}) nor one that an --external manifest declares ({})",
+                        path.display(),
+                        ssdo_core::tuning::RANGES
+                            .iter()
+                            .map(|r| r.name)
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                        if declared.is_empty() {
+                            "none is loaded".to_string()
+                        } else {
+                            declared.join("; ")
+                        }
+                    )));
+                }
+            }
+        }
         for (i, s) in shaders.iter().enumerate() {
             if shaders[..i].iter().any(|t| t.name == s.name) {
                 return Err(Failure::input(format!(
-                    "--external {}: another shader is named {} too (file stems must differ)",
+                    "--external {}: another method is named {} too (file stems, or manifest names, must differ)",
                     s.path.display(),
                     s.name
                 )));
@@ -444,7 +499,10 @@ pub fn settings(
     base: MethodSettings,
 ) -> Result<RunSettings, Failure> {
     let (ms, external, mut reach) = match path {
-        Some(p) => read_settings(p, base)?,
+        Some(p) => {
+            let (ms, external, reach, _) = read_settings(p, base)?;
+            (ms, external, reach)
+        }
         None => (base, SsdoSettings::default(), None),
     };
     if let Some(r) = radius {
@@ -480,14 +538,25 @@ pub fn settings(
 }
 
 /// A settings file (top-level keys for every method, `[a]`/`[b]`/`[c]` tables for one,
-/// `[external]` for an external shader) applied to `base`: each method's settings, the
-/// external shader's, and the radius where the file names one.
+/// `[external]` for external methods) applied to `base`: each method's settings, the
+/// external methods' [`SsdoSettings`], the radius where the file names one, and the
+/// `[external]` keys that are not [`SsdoSettings`] names (a manifest's own settings, applied
+/// by [`MethodArgs::externals`]).
 pub fn read_settings(
     p: &Path,
     base: MethodSettings,
-) -> Result<(MethodSettings, SsdoSettings, Option<Reach>), Failure> {
+) -> Result<
+    (
+        MethodSettings,
+        SsdoSettings,
+        Option<Reach>,
+        Vec<(String, f64)>,
+    ),
+    Failure,
+> {
     let mut ms = base;
     let mut external = SsdoSettings::default();
+    let mut knobs = Vec::new();
     let mut reach = None;
     let bad = |e: String| Failure::input(format!("{}: {e}", p.display()));
     let text = std::fs::read_to_string(p).map_err(|e| bad(e.to_string()))?;
@@ -511,6 +580,15 @@ pub fn read_settings(
             ("external", toml::Value::Table(t)) => {
                 for (k, v) in t {
                     let x = number(k, v)?;
+                    if ssdo_core::tuning::range(k).is_err() && external.get(k).is_err() {
+                        let exact = match v {
+                            toml::Value::Integer(i) => *i as f64,
+                            toml::Value::Float(f) => *f,
+                            _ => x as f64,
+                        };
+                        knobs.push((k.clone(), exact));
+                        continue;
+                    }
                     external
                         .set(k, x)
                         .map_err(|e| bad(format!("[external] {e}")))?;
@@ -531,7 +609,7 @@ pub fn read_settings(
             }
         }
     }
-    Ok((ms, external, reach))
+    Ok((ms, external, reach, knobs))
 }
 
 /// The methods asked for, in table order, each with its variant.
