@@ -15,7 +15,8 @@
 //! name = "prefilter"                   # optional: the file stem
 //! file = "prefilter.wgsl"              # relative to the manifest
 //! entry = "main"                       # optional: the one @compute entry point
-//! dispatch = "depth"                   # per pixel of a target's level 0, "frame", or [x, y, z] workgroups
+//! dispatch = "depth"                   # per texel of a target's level 0; "frame"; [x, y, z] workgroups;
+//!                                      # or { target = "depth", level = 1 }: per 2x2 block of level 0
 //! reads = ["nd"]                       # G-buffer inputs and earlier passes' targets
 //! writes = ["depth"]                   # targets, out_color, out_indirect
 //! sampler = "point"                    # optional: "linear" or "point" (clamp to edge)
@@ -197,8 +198,9 @@ impl Setting {
 pub enum Dispatch {
     /// One invocation per pixel of the frame.
     Frame,
-    /// One invocation per texel of a target's level 0.
-    Target(usize),
+    /// One invocation per `2^level x 2^level` block of a target's level 0 (rounded up): per
+    /// texel at level 0.
+    Target(usize, u32),
     /// A fixed grid of workgroups.
     Grid([u32; 3]),
 }
@@ -324,6 +326,7 @@ struct RawPass {
 enum RawDispatch {
     Named(String),
     Grid([u32; 3]),
+    Level { target: String, level: u32 },
 }
 
 /// Whether `s` is a WGSL identifier of the plain kind (`[A-Za-z_][A-Za-z0-9_]*`, not `_` or `__x`).
@@ -491,12 +494,25 @@ impl Manifest {
                     return Err(format!("{key}: dispatch = {g:?} must be positive"));
                 }
                 RawDispatch::Named(n) if n == "frame" => Dispatch::Frame,
-                RawDispatch::Named(n) => Dispatch::Target(target(n).ok_or_else(|| {
-                    format!(
-                        "{key}: dispatch = \"{n}\" is neither \"frame\" nor a target ({})",
-                        list(targets.iter().map(|t| t.name.as_str()))
-                    )
-                })?),
+                RawDispatch::Named(n) | RawDispatch::Level { target: n, .. } => {
+                    let t = target(n).ok_or_else(|| {
+                        format!(
+                            "{key}: dispatch = \"{n}\" is neither \"frame\" nor a target ({})",
+                            list(targets.iter().map(|t| t.name.as_str()))
+                        )
+                    })?;
+                    let level = match &p.dispatch {
+                        RawDispatch::Level { level, .. } => *level,
+                        _ => 0,
+                    };
+                    if level >= MAX_MIPS {
+                        return Err(format!(
+                            "{key}: dispatch level {level} of `{n}`: at most {}",
+                            MAX_MIPS - 1
+                        ));
+                    }
+                    Dispatch::Target(t, level)
+                }
             };
             let mut reads = Vec::new();
             for r in &p.reads {
@@ -650,7 +666,7 @@ sampler = "point"
         assert_eq!(m.targets[0].scale.of(45, 31), (23, 16));
         assert_eq!(m.passes[0].name, "down");
         assert_eq!(m.passes[0].file, Path::new("dir/down.wgsl"));
-        assert_eq!(m.passes[0].dispatch, Dispatch::Target(0));
+        assert_eq!(m.passes[0].dispatch, Dispatch::Target(0, 0));
         assert_eq!(m.passes[1].reads, [Read::Target(0), Read::Input(1)]);
         assert_eq!(m.passes[1].writes, [Write::Output(0), Write::Output(1)]);
         assert_eq!(m.passes[1].sampler, Some(Sampler::Point));

@@ -1,7 +1,6 @@
 //! An [`ExternalShader`] compiled for a device and bound to a G-buffer: its passes in order,
 //! its targets, its uniforms.
 
-use super::manifest::Scale;
 use super::{Bind, Dispatch, ExternalShader, Sampler, Target};
 use crate::context::GpuContext;
 use crate::error::GpuError;
@@ -203,11 +202,13 @@ impl ExternalPass {
     fn groups(&self, i: usize, width: u32, height: u32) -> [u32; 3] {
         let p = &self.shader.passes[i];
         let [wx, wy, _] = p.workgroup;
-        let size = |scale: Scale| scale.of(width, height);
         let (w, h) = match &p.dispatch {
             Dispatch::Grid(g) => return *g,
             Dispatch::Frame => (width, height),
-            Dispatch::Target(t) => size(self.shader.targets[*t].scale),
+            Dispatch::Target(t, level) => {
+                let (w, h) = self.shader.targets[*t].scale.of(width, height);
+                (w.div_ceil(1 << level), h.div_ceil(1 << level))
+            }
         };
         [w.div_ceil(wx), h.div_ceil(wy), 1]
     }
