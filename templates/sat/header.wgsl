@@ -1,7 +1,7 @@
 {{ params }}
 alias Elem = {{ elem }};
 
-const INPUTS: u32 = {{ inputs }}u; // textures scanned at once; output layer (plane) k is input k
+{{ consts.INPUTS }} // textures scanned at once; output layer (plane) k is input k
 
 {{ bindings }}{% if not texture %}
 fn index(k: u32, p: vec2<u32>) -> u32 {

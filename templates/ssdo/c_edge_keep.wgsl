@@ -1,7 +1,7 @@
 // The edge fix's ramp, as a share of edge_threshold, and its smallest width
 // (ssdo_core::reference_c::EDGE_RAMP, MIN_EDGE_RAMP).
-const EDGE_RAMP: f32 = {{ edge_ramp }};
-const MIN_EDGE_RAMP: f32 = {{ min_edge_ramp }};
+{{ consts.EDGE_RAMP }}
+{{ consts.MIN_EDGE_RAMP }}
 
 // How much the edge fix keeps at relative depth disagreement `rel`: all up to
 // (1 - EDGE_RAMP) times edge_threshold, nothing from the threshold on, linearly between

@@ -1,9 +1,9 @@
 // ssdo_core::reference_c::HORIZON_STEPS.
-const HORIZON_STEPS: u32 = {{ horizon_steps }}u;
+{{ consts.HORIZON_STEPS }}
 // ssdo_core::reference_b::HORIZON_REACH.
-const HORIZON_REACH: f32 = {{ horizon_reach }};
+{{ consts.HORIZON_REACH }}
 // ssdo_core::reference_b::MIN_BLOCKED.
-const MIN_BLOCKED: f32 = {{ min_blocked }};
+{{ consts.MIN_BLOCKED }}
 
 // One point of a horizon at continuous full-resolution position `s`, seen from view position
 // `q` with normal `n`: `rise` = the bilinear sum of its texels' elevations (texels outside the

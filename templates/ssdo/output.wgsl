@@ -2,7 +2,7 @@
 // one `vec2<u32>` of four packed f16 per texel) with rows padded to OUTPUT_ROW_TEXELS texels, copied
 // into the rgba16float output textures after the pass (on lavapipe a buffer store plus the
 // copy costs about half a textureStore).
-const OUTPUT_ROW_TEXELS: u32 = {{ output_row_texels }}u;
+{{ consts.OUTPUT_ROW_TEXELS }}
 // Largest finite f16: values beyond it are clamped, since pack2x16float leaves them undefined.
 const F16_MAX: f32 = 65504.0;
 

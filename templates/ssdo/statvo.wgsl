@@ -39,9 +39,9 @@ fn hue_flip(c: vec3<f32>) -> vec3<f32> {
 
 // How far past edge-on a blocker's normal turns before its far side counts fully
 // (ssdo_core::statvo::FAR_SIDE_RAMP).
-const FAR_SIDE_RAMP: f32 = {{ far_side_ramp }};
+{{ consts.FAR_SIDE_RAMP }}
 // Smallest irradiance factor a colour is divided by (ssdo_core::statvo::MIN_IRRADIANCE).
-const MIN_IRRADIANCE: f32 = {{ min_irradiance }};
+{{ consts.MIN_IRRADIANCE }}
 
 // The colour of a face of normal `n_to` on the surface whose face of normal `n_c` has direct
 // colour `c`: c's albedo, c / (sky + E max(n_c . L, 0) / pi), under the sky and the sun at
@@ -52,7 +52,7 @@ fn relit(c: vec3<f32>, n_c: vec3<f32>, n_to: vec3<f32>) -> vec3<f32> {
 
 // Below this length the side direction of hidden_side is undefined
 // (ssdo_core::statvo::MIN_SIDE).
-const MIN_SIDE: f32 = {{ min_side }};
+{{ consts.MIN_SIDE }}
 
 // What a pixel sees of a blocker of colour `c` and normal `nt` facing away from it (f = nt . dh
 // > 0, dh the unit offset to it): its back face (-nt) and the side face turned to the pixel,

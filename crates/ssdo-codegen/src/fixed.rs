@@ -3,9 +3,10 @@
 
 use crate::bindings::{Bindings, StorageFormat};
 use crate::error::CodegenError;
-use crate::render::{Module, f32_literal, render_template};
+use crate::render::{Consts, Module, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
+use ssdo_core::uniforms::{FEATURES_CONSTS, WgslConst};
 use ssdo_core::uniforms::{RasterParams, UniformBlock};
 
 #[derive(Serialize)]
@@ -63,34 +64,19 @@ pub const FEATURES_WORKGROUP: u32 = 8;
 
 #[derive(Serialize)]
 struct FeaturesContext {
-    tile: u32,
-    span: u32,
     wg: u32,
-    words: usize,
-    edge_step: String,
-    albedo_steps: String,
-    color_steps: String,
-    color_clamp: String,
-    w_depth_min: usize,
-    sky_color_tolerance: String,
     params: String,
+    consts: Consts,
 }
 
 /// The scene-features reduction (one workgroup per `ssdo_core::features::TILE` tile).
 pub fn render_features() -> Result<Module, CodegenError> {
     use ssdo_core::features as f;
     let ctx = FeaturesContext {
-        tile: f::TILE,
-        span: f::TILE / FEATURES_WORKGROUP,
         wg: FEATURES_WORKGROUP,
-        words: f::TILE_WORDS,
-        edge_step: f32_literal(f::EDGE_STEP),
-        albedo_steps: f32_literal(f::ALBEDO_STEPS),
-        color_steps: f32_literal(f::COLOR_STEPS),
-        color_clamp: f32_literal(f::COLOR_CLAMP),
-        w_depth_min: f::W_DEPTH_MIN,
-        sky_color_tolerance: f32_literal(f::SKY_COLOR_TOLERANCE),
         params: ssdo_core::settings::SsdoParams::wgsl(),
+        consts: Consts::of(&[FEATURES_CONSTS])
+            .with(WgslConst::u32("SPAN", f::TILE / FEATURES_WORKGROUP)),
     };
     render_template(
         "features.wgsl.tera",

@@ -3,11 +3,11 @@
 use crate::bindings::{Bindings, Sample, StorageFormat};
 use crate::error::CodegenError;
 use serde::Serialize;
-use ssdo_core::sat::SERIAL_COLUMN_GROUP;
-use ssdo_core::uniforms::{SatParams, UniformBlock};
+use ssdo_core::uniforms::{SHADER_CONSTS, SatParams, UniformBlock, WgslConst};
 use ssdo_core::{
     ColumnPass, InputSet, Precision, SatLines, SatVariant, ScanAlgorithm, Storage, Variant,
 };
+use std::collections::BTreeMap;
 
 /// One generated shader module: one pass of one variant.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -44,15 +44,9 @@ struct SatContext {
     inputs: u32,
     rows: bool,
     texture: bool,
-    workgroup_size: u32,
-    tile: u32,
-    per_invocation: u32,
-    tree_len: u32,
-    log_banks: u32,
-    shared_len: u32,
     scan: &'static str,
-    serial_column_group: u32,
     single_tile: bool,
+    consts: Consts,
 }
 
 fn context(v: &SatVariant, pass: &'static str, rows: bool) -> SatContext {
@@ -68,15 +62,17 @@ fn context(v: &SatVariant, pass: &'static str, rows: bool) -> SatContext {
         inputs: v.inputs.count(),
         rows,
         texture: v.storage == Storage::Texture,
-        workgroup_size: v.workgroup_size(),
-        tile: v.tile,
-        per_invocation: v.per_invocation,
-        tree_len: v.tree_len(),
-        log_banks: v.padding.log_banks(),
-        shared_len: v.shared_len(),
         scan: v.scan.token(),
-        serial_column_group: SERIAL_COLUMN_GROUP,
         single_tile: v.single_tile,
+        consts: Consts::shader()
+            .with(WgslConst::u32("INPUTS", v.inputs.count()))
+            .with(WgslConst::u32("WORKGROUP_SIZE", v.workgroup_size()))
+            .with(WgslConst::u32("TILE", v.tile))
+            .with(WgslConst::u32("PER_INVOCATION", v.per_invocation))
+            .with(WgslConst::u32("TREE_LEN", v.tree_len()))
+            .with(WgslConst::u32("LOG_BANKS", v.padding.log_banks()))
+            .with(WgslConst::u32("SHARED_LEN", v.shared_len()))
+            .with(WgslConst::bool("ROWS", rows)),
     }
 }
 
@@ -119,32 +115,41 @@ fn render_one(
     render_template(template, ctx, &ctx.name, pass, "main", subgroups, bindings)
 }
 
-/// The constants `templates/ssdo/statvo.wgsl` declares, from `ssdo_core::statvo`: every
-/// context whose template includes it flattens this in.
-#[derive(Serialize)]
-pub struct StatvoConsts {
-    min_irradiance: String,
-    far_side_ramp: String,
-    min_side: String,
-}
+/// The WGSL constants a template places by name, `{{ consts.NAME }}`: each one's whole
+/// declaration, written from its Rust value by `ssdo_core::uniforms` (the shared tables, e.g.
+/// [`SHADER_CONSTS`], and the variant's own values), so no template declares a constant from a
+/// context field.
+#[derive(Debug, Clone, Default, Serialize)]
+#[serde(transparent)]
+pub struct Consts(BTreeMap<&'static str, String>);
 
-impl Default for StatvoConsts {
-    /// `ssdo_core::statvo`'s values as WGSL literals.
-    fn default() -> Self {
-        StatvoConsts {
-            min_irradiance: f32_literal(ssdo_core::statvo::MIN_IRRADIANCE),
-            far_side_ramp: f32_literal(ssdo_core::statvo::FAR_SIDE_RAMP),
-            min_side: f32_literal(ssdo_core::statvo::MIN_SIDE),
-        }
+impl Consts {
+    /// The constants of `tables`, later ones replacing earlier ones of the same name.
+    pub fn of(tables: &[&[WgslConst]]) -> Self {
+        tables
+            .iter()
+            .flat_map(|t| t.iter())
+            .fold(Consts::default(), |c, &k| c.with(k))
+    }
+
+    /// The SAT and method passes' fixed constants ([`SHADER_CONSTS`]).
+    pub fn shader() -> Self {
+        Consts::of(&[SHADER_CONSTS])
+    }
+
+    /// These constants and `c` (replacing one of its name).
+    pub fn with(mut self, c: WgslConst) -> Self {
+        self.0.insert(c.name, c.wgsl());
+        self
     }
 }
 
-/// A WGSL `f32` literal of `v` rounded to f32, that parses back to exactly that f32 (Rust's
-/// shortest round-trip digits; naga parses `f`-suffixed literals with `str::parse::<f32>`).
-/// The one float-literal helper of every template context.
+/// A WGSL `f32` literal of `v` rounded to f32, that parses back to exactly that f32
+/// (`ssdo_core::uniforms::f32_literal`: Rust's shortest round-trip digits; naga parses
+/// `f`-suffixed literals with `str::parse::<f32>`). The one float-literal helper of every
+/// template context.
 pub fn f32_literal(v: impl Into<f64>) -> String {
-    let v = v.into() as f32;
-    format!("{v:?}f")
+    ssdo_core::uniforms::f32_literal(v.into() as f32)
 }
 
 /// Renders one template with a serialisable context into a module of `variant`; the template

@@ -3,16 +3,15 @@
 
 use crate::bindings::Bindings;
 use crate::error::CodegenError;
-use crate::render::{Module, render_template};
+use crate::render::{Consts, Module, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::reference::a::{
-    DIST2_FLOOR_FRACTION, GRAZING, interleaved_rotations, inverse_weight_sum, kernel, ray_kernel,
-    ray_starts, ray_step,
+    interleaved_rotations, inverse_weight_sum, kernel, ray_kernel, ray_starts, ray_step,
 };
 use ssdo_core::settings::SsdoParams;
 use ssdo_core::shading::blur_weights;
-use ssdo_core::uniforms::UniformBlock;
+use ssdo_core::uniforms::{UniformBlock, WgslConst};
 use ssdo_core::{APass, AVariant, Rotation};
 
 /// The templates of this method: `(name, text)`.
@@ -45,17 +44,13 @@ struct AContext {
     samples: u32,
     march: u32,
     ray_starts: String,
-    ray_step: String,
-    grazing: String,
     kernel: Vec<String>,
-    inv_weight_sum: String,
-    dist2_floor_fraction: String,
     rotation: &'static str,
     rotations: Vec<String>,
     blur: u32,
     horizontal: bool,
     weights: Vec<String>,
-    output_row_texels: u32,
+    consts: Consts,
 }
 
 use crate::render::f32_literal;
@@ -85,11 +80,7 @@ fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
         samples: v.samples,
         march: v.march,
         ray_starts: starts.join(", "),
-        ray_step: f32_literal(ray_step(v.march)),
-        grazing: f32_literal(GRAZING as f32),
         kernel: k.iter().map(|s| vec_literal(s)).collect(),
-        inv_weight_sum: f32_literal(inverse_weight_sum(&k) as f32),
-        dist2_floor_fraction: f32_literal(DIST2_FLOOR_FRACTION as f32),
         rotation: match v.rotation {
             Rotation::None => "none",
             Rotation::Interleaved4 => "interleaved",
@@ -102,7 +93,12 @@ fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
         blur: v.blur,
         horizontal,
         weights: blur_weights(v.blur).into_iter().map(f32_literal).collect(),
-        output_row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
+        consts: Consts::shader()
+            .with(WgslConst::u32("SAMPLES", v.samples).inferred())
+            .with(WgslConst::u32("MARCH", v.march).inferred())
+            .with(WgslConst::f32("RAY_STEP", ray_step(v.march)).inferred())
+            .with(WgslConst::f32("INV_WEIGHT_SUM", inverse_weight_sum(&k) as f32).inferred())
+            .with(WgslConst::int("BLUR", v.blur.into())),
     }
 }
 
@@ -289,7 +285,10 @@ mod tests {
                 bits(&constant(&sample, "RAY_STEP")),
                 bits(&[ray_step(march)])
             );
-            assert_eq!(bits(&constant(&sample, "GRAZING")), bits(&[GRAZING as f32]));
+            assert_eq!(
+                bits(&constant(&sample, "GRAZING")),
+                bits(&[ssdo_core::reference::a::GRAZING as f32])
+            );
         }
     }
 

@@ -3,15 +3,12 @@
 
 use crate::bindings::{Bindings, StorageFormat};
 use crate::error::CodegenError;
-use crate::render::{Module, StatvoConsts, f32_literal, render_template};
+use crate::render::{Consts, Module, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
-use ssdo_core::reference::b::{
-    HORIZON_MEMBERS, HORIZON_NEAR, MAX_BLUR_STRIDE, MIN_COUNT, MIN_THICKNESS, THICKNESS_RAMP,
-};
 use ssdo_core::settings::SsdoParams;
-use ssdo_core::shading::{HORIZON_REACH, MIN_BLOCKED, blur_weights};
-use ssdo_core::uniforms::{SatParams, UniformBlock};
+use ssdo_core::shading::blur_weights;
+use ssdo_core::uniforms::{SatParams, UniformBlock, WgslConst};
 use ssdo_core::{BPass, BVariant, Precision};
 
 /// The templates of this method: `(name, text)`.
@@ -151,12 +148,8 @@ struct BlurContext {
     blur: u32,
     horizontal: bool,
     weights: Vec<String>,
-    output_row_texels: u32,
     white: bool,
-    min_blocked: String,
-    max_blur_stride: String,
-    #[serde(flatten)]
-    statvo: StatvoConsts,
+    consts: Consts,
 }
 
 fn blur_context(v: &BVariant, pass: BPass) -> BlurContext {
@@ -170,11 +163,8 @@ fn blur_context(v: &BVariant, pass: BPass) -> BlurContext {
         blur: v.blur,
         horizontal: pass == BPass::BlurH,
         weights: blur_weights(v.blur).into_iter().map(f32_literal).collect(),
-        output_row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
         white: v.white,
-        min_blocked: f32_literal(MIN_BLOCKED),
-        max_blur_stride: f32_literal(MAX_BLUR_STRIDE),
-        statvo: StatvoConsts::default(),
+        consts: Consts::shader().with(WgslConst::int("BLUR", v.blur.into())),
     }
 }
 
@@ -198,29 +188,18 @@ struct BContext {
     table_elem: &'static str,
     sat_params: String,
     tables: Vec<u32>,
-    nodes: u32,
     children: Vec<Child>,
     leaves: Vec<u32>,
     other_nodes: Vec<u32>,
     level: u32,
-    first_node: u32,
     ids: bool,
     reads_ids: bool,
     writes_ids: bool,
-    min_count: String,
-    output_row_texels: u32,
     color: bool,
     white: bool,
     horizons: bool,
-    horizon_reach: String,
-    min_blocked: String,
-    horizon_members: String,
-    horizon_near: String,
-    thickness_ramp: String,
-    min_thickness: String,
     blur: bool,
-    #[serde(flatten)]
-    statvo: StatvoConsts,
+    consts: Consts,
 }
 
 fn context(v: &BVariant, tables: u32) -> BContext {
@@ -238,8 +217,6 @@ fn context(v: &BVariant, tables: u32) -> BContext {
         },
         sat_params: SatParams::wgsl(),
         tables: (0..tables).collect(),
-        // Tables 0..tables define the heap down to the level below the last table's.
-        nodes: (2 * tables).max(1) - 1,
         children: (1..tables)
             .map(|t| Child {
                 table: t,
@@ -251,23 +228,18 @@ fn context(v: &BVariant, tables: u32) -> BContext {
         leaves: (tables.max(1) - 1..(2 * tables).max(1) - 1).collect(),
         other_nodes: Vec::new(),
         level: 0,
-        first_node: 0,
         ids: false,
         reads_ids: false,
         writes_ids: false,
-        min_count: f32_literal(MIN_COUNT),
-        output_row_texels: ssdo_core::image_pass::OUTPUT_ROW_TEXELS,
         color: v.color,
         white: v.white,
         horizons: v.horizons,
-        horizon_reach: f32_literal(HORIZON_REACH),
-        min_blocked: f32_literal(MIN_BLOCKED),
-        horizon_members: f32_literal(HORIZON_MEMBERS),
-        horizon_near: f32_literal(HORIZON_NEAR),
-        thickness_ramp: f32_literal(THICKNESS_RAMP),
-        min_thickness: f32_literal(MIN_THICKNESS),
         blur: v.blur > 0,
-        statvo: StatvoConsts::default(),
+        // Tables 0..tables define the heap down to the level below the last table's.
+        consts: Consts::shader()
+            .with(WgslConst::u32("MIP", v.mip))
+            .with(WgslConst::u32("NODES", (2 * tables).max(1) - 1))
+            .with(WgslConst::u32("FIRST_NODE", 0)),
     }
 }
 
@@ -295,14 +267,18 @@ pub(crate) fn render(v: &BVariant) -> Result<Vec<Module>, CodegenError> {
                 BPass::Prepare => ("ssdo_b_prepare.wgsl.tera", context(v, 0)),
                 BPass::Split(level) => {
                     let layout = split_layout(v, level);
+                    let base = context(v, layout.tables);
                     let ctx = BContext {
                         level,
-                        first_node: (1 << level) - 1,
                         other_nodes: (1 << level..(2 << level) - 1).collect(),
                         ids: layout.ids,
                         reads_ids: layout.reads_ids,
                         writes_ids: layout.writes_ids,
-                        ..context(v, layout.tables)
+                        consts: base
+                            .consts
+                            .clone()
+                            .with(WgslConst::u32("FIRST_NODE", (1 << level) - 1)),
+                        ..base
                     };
                     ("ssdo_b_split.wgsl.tera", ctx)
                 }

@@ -3,16 +3,12 @@
 
 use crate::bindings::Bindings;
 use crate::error::CodegenError;
-use crate::render::{Module, StatvoConsts, f32_literal, render_template};
+use crate::render::{Consts, Module, f32_literal, render_template};
 use serde::Serialize;
 use ssdo_core::SsdoParams;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
-use ssdo_core::reference::c::{
-    EDGE_RAMP, FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_EDGE_RAMP,
-    MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT, footprint_half_px, spatial_weights,
-};
-use ssdo_core::shading::{HORIZON_REACH, MIN_BLOCKED};
-use ssdo_core::uniforms::UniformBlock;
+use ssdo_core::reference::c::{footprint_half_px, spatial_weights};
+use ssdo_core::uniforms::{SHADER_CONSTS, UniformBlock, WgslConst};
 use ssdo_core::{CPass, CVariant};
 
 /// The templates of this method: `(name, text)`.
@@ -70,6 +66,11 @@ pub const BLUR_RUN: u32 = 16;
 
 pub use ssdo_core::image_pass::OUTPUT_ROW_TEXELS;
 
+ssdo_core::wgsl_consts! {
+    /// This crate's layout constants that the SSDO-C templates declare.
+    const C_LAYOUT_CONSTS = [SHADE_ROWS: u32, BLUR_RUN: i32];
+}
+
 /// The first row of the bilinear depth footprint of full-resolution row `y` at mip `mip` (the
 /// reference's `floor((y + 0.5) / 2^mip - 0.5)`).
 fn footprint_base(y: u32, mip: u32) -> i64 {
@@ -125,35 +126,18 @@ struct CContext {
     wg_x: u32,
     wg_y: u32,
     mip: u32,
-    kernel: u32,
-    half_kernel: u32,
     horizontal: bool,
     axis: &'static str,
-    blur_run: u32,
     taps: Vec<Tap>,
-    footprint_half_px: String,
-    upsample_depth_cut: String,
-    max_stride: String,
-    full_coverage: String,
     edge_fix: bool,
-    shade_rows: u32,
     rows: Vec<i64>,
     nearest: Vec<u32>,
     pixels: Vec<ColumnPixel>,
-    output_row_texels: u32,
-    min_depth_scale: String,
-    min_normal_length: String,
     color: bool,
     white: bool,
     horizons: bool,
     coarse: bool,
-    horizon_steps: u32,
-    #[serde(flatten)]
-    statvo: StatvoConsts,
-    edge_ramp: String,
-    min_edge_ramp: String,
-    horizon_reach: String,
-    min_blocked: String,
+    consts: Consts,
 }
 
 /// The bindings of one pass: the G-buffer mip and the buffers between the passes; the
@@ -224,11 +208,8 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
         wg_x,
         wg_y,
         mip: v.mip,
-        kernel: v.kernel,
-        half_kernel: half,
         horizontal,
         axis: if horizontal { "1, 0" } else { "0, 1" },
-        blur_run: BLUR_RUN,
         taps: spatial_weights(v.kernel)
             .into_iter()
             .enumerate()
@@ -238,28 +219,22 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
                 weight: f32_literal(g),
             })
             .collect(),
-        footprint_half_px: f32_literal(footprint_half_px(v)),
-        upsample_depth_cut: f32_literal(UPSAMPLE_DEPTH_CUT),
-        max_stride: f32_literal(MAX_STRIDE as f64),
-        full_coverage: f32_literal(FULL_COVERAGE as f64),
         edge_fix: v.edge_fix,
-        shade_rows: SHADE_ROWS,
         rows: (0..column_pixels(v.mip).last().map_or(0, |p| p.start) + 2).collect(),
         nearest: column_nearest(v.mip),
         pixels: column_pixels(v.mip),
-        output_row_texels: OUTPUT_ROW_TEXELS,
-        min_depth_scale: f32_literal(MIN_DEPTH_SCALE),
-        min_normal_length: f32_literal(MIN_NORMAL_LENGTH),
         color: v.color,
         white: v.white,
         horizons: v.horizons,
         coarse: v.coarse,
-        horizon_steps: HORIZON_STEPS,
-        statvo: StatvoConsts::default(),
-        edge_ramp: f32_literal(EDGE_RAMP),
-        min_edge_ramp: f32_literal(MIN_EDGE_RAMP),
-        horizon_reach: f32_literal(HORIZON_REACH),
-        min_blocked: f32_literal(MIN_BLOCKED),
+        consts: Consts::of(&[SHADER_CONSTS, C_LAYOUT_CONSTS])
+            .with(WgslConst::u32("MIP", v.mip))
+            .with(WgslConst::i32("KERNEL", v.kernel as i32))
+            .with(WgslConst::i32("HALF_KERNEL", half as i32))
+            .with(WgslConst::f32(
+                "FOOTPRINT_HALF_PX",
+                footprint_half_px(v) as f32,
+            )),
     }
 }
 

@@ -104,6 +104,27 @@ mod tests {
         }
     }
 
+    /// Constants are declared once, in Rust (`ssdo_core::wgsl_consts!`, placed as
+    /// `{{ consts.NAME }}`): no template declares one from a context field.
+    #[test]
+    fn no_template_declares_a_constant_from_a_context_field() {
+        for (name, text) in super::all() {
+            for line in text.lines() {
+                let declares = line.split("const ").skip(1).any(|rest| {
+                    let end = rest.find(" = ").unwrap_or(rest.len());
+                    let (head, value) = rest.split_at(end);
+                    let ident = head.split(':').next().unwrap_or("");
+                    !ident.is_empty()
+                        && ident
+                            .chars()
+                            .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
+                        && value.starts_with(" = {{")
+                });
+                assert!(!declares, "{name} declares `{line}` from a context field");
+            }
+        }
+    }
+
     /// The bad-value rules' constants in `templates/ssdo/sanitise.wgsl` are
     /// `ssdo_core::gbuffer`'s, which the references use.
     #[test]

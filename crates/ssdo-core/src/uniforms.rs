@@ -1,5 +1,5 @@
-//! Uniform blocks defined once in Rust; their WGSL structs are generated from the definition,
-//! so host and shader layouts cannot drift.
+//! Uniform blocks and shader constants defined once in Rust; their WGSL structs and `const`
+//! declarations are generated from the definition, so host and shader cannot drift.
 
 /// A WGSL-representable field type with 4-byte scalars or 16-byte vectors only, so the Rust
 /// `repr(C)` layout and the WGSL uniform layout coincide when fields are ordered by the macro's rule.
@@ -122,6 +122,225 @@ uniform_block! {
     }
 }
 
+/// The value of a WGSL constant, spelled as the shaders spell it: `f32` with Rust's shortest
+/// round-trip digits and an `f` suffix (naga parses it back to exactly that f32), `u32` with a
+/// `u` suffix, `i32` and abstract integers bare.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WgslValue {
+    /// An `f32`.
+    F32(f32),
+    /// A `u32`.
+    U32(u32),
+    /// An `i32`.
+    I32(i32),
+    /// An abstract integer (an untyped constant that takes its type where it is used).
+    Int(i64),
+    /// A `bool`.
+    Bool(bool),
+}
+
+impl WgslValue {
+    /// The WGSL type the value's literal has (`f32`, `u32`, `i32`, `bool`; abstract
+    /// integers have none).
+    pub fn wgsl_type(&self) -> Option<&'static str> {
+        match self {
+            WgslValue::F32(_) => Some("f32"),
+            WgslValue::U32(_) => Some("u32"),
+            WgslValue::I32(_) => Some("i32"),
+            WgslValue::Int(_) => None,
+            WgslValue::Bool(_) => Some("bool"),
+        }
+    }
+
+    /// The WGSL literal.
+    pub fn literal(&self) -> String {
+        match *self {
+            WgslValue::F32(v) => f32_literal(v),
+            WgslValue::U32(v) => format!("{v}u"),
+            WgslValue::I32(v) => format!("{v}"),
+            WgslValue::Int(v) => format!("{v}"),
+            WgslValue::Bool(v) => format!("{v}"),
+        }
+    }
+}
+
+/// A WGSL `f32` literal of `v` that parses back to exactly `v` (Rust's shortest round-trip
+/// digits; naga parses `f`-suffixed literals with `str::parse::<f32>`).
+pub fn f32_literal(v: f32) -> String {
+    format!("{v:?}f")
+}
+
+/// One WGSL constant: its name, value and whether the declaration spells its type
+/// (`const NAME: f32 = 0.5f;`) or leaves it to the literal (`const NAME = 0.5f;`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WgslConst {
+    /// The WGSL name (the Rust constant's, where it has one).
+    pub name: &'static str,
+    /// Its value.
+    pub value: WgslValue,
+    /// Whether the declaration spells the type.
+    pub typed: bool,
+}
+
+impl WgslConst {
+    /// A typed `f32` constant.
+    pub const fn f32(name: &'static str, v: f32) -> Self {
+        WgslConst::new(name, WgslValue::F32(v))
+    }
+
+    /// A typed `u32` constant.
+    pub const fn u32(name: &'static str, v: u32) -> Self {
+        WgslConst::new(name, WgslValue::U32(v))
+    }
+
+    /// A typed `i32` constant.
+    pub const fn i32(name: &'static str, v: i32) -> Self {
+        WgslConst::new(name, WgslValue::I32(v))
+    }
+
+    /// A typed `bool` constant.
+    pub const fn bool(name: &'static str, v: bool) -> Self {
+        WgslConst::new(name, WgslValue::Bool(v))
+    }
+
+    /// An untyped abstract-integer constant.
+    pub const fn int(name: &'static str, v: i64) -> Self {
+        WgslConst::new(name, WgslValue::Int(v)).inferred()
+    }
+
+    /// A typed constant of `value` (abstract integers stay untyped).
+    pub const fn new(name: &'static str, value: WgslValue) -> Self {
+        WgslConst {
+            name,
+            value,
+            typed: !matches!(value, WgslValue::Int(_)),
+        }
+    }
+
+    /// The same constant with its type left to its literal.
+    pub const fn inferred(self) -> Self {
+        WgslConst {
+            typed: false,
+            ..self
+        }
+    }
+
+    /// The WGSL declaration, without a line break: `const NAME: f32 = 0.5f;`.
+    pub fn wgsl(&self) -> String {
+        match (self.typed, self.value.wgsl_type()) {
+            (true, Some(ty)) => format!("const {}: {ty} = {};", self.name, self.value.literal()),
+            _ => format!("const {} = {};", self.name, self.value.literal()),
+        }
+    }
+}
+
+/// The WGSL `const` block of `consts`, one declaration per line.
+pub fn const_block(consts: &[WgslConst]) -> String {
+    consts.iter().map(|c| c.wgsl() + "\n").collect()
+}
+
+/// Declares a table of WGSL constants from Rust values: `NAME: ty` takes the Rust constant
+/// `NAME` in scope (its WGSL name is its own), `NAME: ty = expr` another value; a leading
+/// `inferred` leaves the WGSL type to the literal. `ty` is `f32`, `u32`, `i32` or `bool`
+/// (Rust values are converted with `as`). Codegen places each declaration by name
+/// (`{{ consts.NAME }}` in a template), so no template writes a constant from a context field.
+#[macro_export]
+macro_rules! wgsl_consts {
+    ($(#[$m:meta])* $vis:vis const $table:ident = [$($body:tt)*];) => {
+        $(#[$m])*
+        $vis const $table: &[$crate::uniforms::WgslConst] = $crate::wgsl_consts!(@munch [] $($body)*);
+    };
+    (@munch [$($out:expr,)*]) => { &[$($out,)*] };
+    (@munch [$($out:expr,)*] inferred $name:ident : $ty:ident = $e:expr $(, $($rest:tt)*)?) => {
+        $crate::wgsl_consts!(@munch [$($out,)* $crate::wgsl_consts!(@const $name $ty $e).inferred(),] $($($rest)*)?)
+    };
+    (@munch [$($out:expr,)*] inferred $name:ident : $ty:ident $(, $($rest:tt)*)?) => {
+        $crate::wgsl_consts!(@munch [$($out,)* $crate::wgsl_consts!(@const $name $ty $name).inferred(),] $($($rest)*)?)
+    };
+    (@munch [$($out:expr,)*] $name:ident : $ty:ident = $e:expr $(, $($rest:tt)*)?) => {
+        $crate::wgsl_consts!(@munch [$($out,)* $crate::wgsl_consts!(@const $name $ty $e),] $($($rest)*)?)
+    };
+    (@munch [$($out:expr,)*] $name:ident : $ty:ident $(, $($rest:tt)*)?) => {
+        $crate::wgsl_consts!(@munch [$($out,)* $crate::wgsl_consts!(@const $name $ty $name),] $($($rest)*)?)
+    };
+    (@const $name:ident f32 $e:expr) => { $crate::uniforms::WgslConst::f32(stringify!($name), $e as f32) };
+    (@const $name:ident u32 $e:expr) => { $crate::uniforms::WgslConst::u32(stringify!($name), $e as u32) };
+    (@const $name:ident i32 $e:expr) => { $crate::uniforms::WgslConst::i32(stringify!($name), $e as i32) };
+    (@const $name:ident bool $e:expr) => { $crate::uniforms::WgslConst::bool(stringify!($name), $e) };
+}
+
+mod tables {
+    use crate::features::{
+        ALBEDO_STEPS, COLOR_CLAMP, COLOR_STEPS, EDGE_STEP, SKY_COLOR_TOLERANCE, TILE, TILE_WORDS,
+        W_DEPTH_MIN,
+    };
+    use crate::image_pass::OUTPUT_ROW_TEXELS;
+    use crate::reference::a::{DIST2_FLOOR_FRACTION, GRAZING};
+    use crate::reference::b::{
+        HORIZON_MEMBERS, HORIZON_NEAR, MAX_BLUR_STRIDE, MIN_COUNT, MIN_THICKNESS, THICKNESS_RAMP,
+    };
+    use crate::reference::c::{
+        EDGE_RAMP, FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_EDGE_RAMP,
+        MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT,
+    };
+    use crate::sat::SERIAL_COLUMN_GROUP;
+    use crate::shading::{HORIZON_REACH, MIN_BLOCKED};
+    use crate::statvo::{FAR_SIDE_RAMP, MIN_IRRADIANCE, MIN_SIDE};
+
+    wgsl_consts! {
+        /// The fixed constants of the SAT and method passes, from the Rust values the
+        /// references use (f64 values rounded to f32). Each template places the ones it uses.
+        pub const SHADER_CONSTS = [
+            // The SAT's serial column pass.
+            SERIAL_COLUMN_GROUP: u32,
+            // Every method's output rows.
+            OUTPUT_ROW_TEXELS: u32,
+            // StatVO's shading (B and C).
+            FAR_SIDE_RAMP: f32,
+            MIN_IRRADIANCE: f32,
+            MIN_SIDE: f32,
+            // Horizons (B and C).
+            HORIZON_REACH: f32,
+            MIN_BLOCKED: f32,
+            // SSDO-A.
+            inferred GRAZING: f32,
+            inferred DIST2_FLOOR_FRACTION: f32,
+            // SSDO-B.
+            MIN_COUNT: f32,
+            HORIZON_MEMBERS: f32,
+            HORIZON_NEAR: f32,
+            THICKNESS_RAMP: f32,
+            MIN_THICKNESS: f32,
+            MAX_BLUR_STRIDE: f32,
+            // SSDO-C.
+            MAX_STRIDE: f32,
+            FULL_COVERAGE: f32,
+            UPSAMPLE_DEPTH_CUT: f32,
+            MIN_DEPTH_SCALE: f32,
+            MIN_NORMAL_LENGTH: f32,
+            HORIZON_STEPS: u32,
+            EDGE_RAMP: f32,
+            MIN_EDGE_RAMP: f32,
+        ];
+    }
+
+    wgsl_consts! {
+        /// The scene-features pass's constants (`crate::features`).
+        pub const FEATURES_CONSTS = [
+            TILE: u32,
+            WORDS: u32 = TILE_WORDS,
+            EDGE_STEP: f32,
+            ALBEDO_STEPS: f32,
+            COLOR_STEPS: f32,
+            COLOR_CLAMP: f32,
+            W_DEPTH_MIN: u32,
+            SKY_COLOR_TOLERANCE: f32,
+        ];
+    }
+}
+
+pub use tables::{FEATURES_CONSTS, SHADER_CONSTS};
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,5 +356,50 @@ mod tests {
         assert!(order.windows(2).all(|p| p[0] < p[1]));
         assert!(w.contains("offset0: vec4<f32>,") && w.contains("scale1: vec4<f32>,"));
         assert_eq!(SatParams::FIELDS[4].2, 16);
+    }
+
+    #[test]
+    fn constants_are_declared_from_their_rust_values() {
+        let find = |name: &str| {
+            SHADER_CONSTS
+                .iter()
+                .find(|c| c.name == name)
+                .unwrap_or_else(|| panic!("{name}"))
+                .wgsl()
+        };
+        assert_eq!(find("MIN_COUNT"), "const MIN_COUNT: f32 = 0.5f;");
+        assert_eq!(find("MIN_BLOCKED"), "const MIN_BLOCKED: f32 = 1e-6f;");
+        assert_eq!(find("GRAZING"), "const GRAZING = 0.002f;");
+        assert_eq!(find("HORIZON_STEPS"), "const HORIZON_STEPS: u32 = 3u;");
+        assert_eq!(
+            FEATURES_CONSTS[1].wgsl(),
+            format!("const WORDS: u32 = {}u;", crate::features::TILE_WORDS)
+        );
+        assert_eq!(WgslConst::int("BLUR", 9).wgsl(), "const BLUR = 9;");
+        assert_eq!(
+            WgslConst::u32("SAMPLES", 16).inferred().wgsl(),
+            "const SAMPLES = 16u;"
+        );
+        assert_eq!(
+            WgslConst::bool("ROWS", true).wgsl(),
+            "const ROWS: bool = true;"
+        );
+        assert_eq!(
+            WgslConst::i32("KERNEL", -3).wgsl(),
+            "const KERNEL: i32 = -3;"
+        );
+        let mut names: Vec<_> = SHADER_CONSTS.iter().map(|c| c.name).collect();
+        names.sort();
+        assert!(
+            names.windows(2).all(|w| w[0] != w[1]),
+            "a name declared twice"
+        );
+        assert_eq!(
+            const_block(&FEATURES_CONSTS[..2]),
+            format!(
+                "const TILE: u32 = 16u;\nconst WORDS: u32 = {}u;\n",
+                crate::features::TILE_WORDS
+            )
+        );
     }
 }
