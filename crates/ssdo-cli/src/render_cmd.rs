@@ -72,10 +72,12 @@ pub struct MethodArgs {
     /// the scene's own radius).
     #[arg(long)]
     pub radius: Option<f32>,
-    /// Your own AO compute shader (repeatable), run beside the methods with the binding
-    /// interface of `examples/external/plain-ao.wgsl`; its settings are the defaults with the
-    /// settings file's top-level keys and `[external]` table.
-    #[arg(long, value_name = "FILE.wgsl")]
+    /// Your own AO method (repeatable), run beside ours: one compute shader with the binding
+    /// interface of `examples/external/plain-ao.wgsl`, or a manifest of passes with its own
+    /// targets and settings (`examples/external/gtao/gtao.toml`). Its settings are the
+    /// defaults with the settings file's top-level keys and `[external]` table (a manifest's
+    /// own settings there too); with `--quality`, a manifest runs its presets.
+    #[arg(long, value_name = "FILE.wgsl|FILE.toml")]
     pub external: Vec<PathBuf>,
     /// A tuned profile (`ssdo tune` writes one): each method runs the most accurate variant
     /// and settings the profile holds for it within `--budget-ms` (a `--variant` or the

@@ -11,7 +11,10 @@
 // plane's at the radius. The two horizons are clamped to the hemisphere about the projected
 // normal, and the arc integral of the cosine between them, scaled by the projected normal's
 // length, is the slice's visibility; the pixel's is their mean, raised to `power`, at least
-// 0.03.
+// 0.03. One slice's integral is 1 on an open plane only where the plane faces the eye: on a
+// slanted one it swings with the slice's angle, and only the mean over many slices (or
+// frames) is 1. With few slices and no temporal filter the result is noisy there, and the
+// clamp at 1 leaves a haze (GTAO's own behaviour at its Low and Medium presets).
 //
 // Departures from XeGTAO, each on purpose:
 // - Normals come from the G-buffer (as Bevy's SSAO uses its normal prepass), not from depth.
