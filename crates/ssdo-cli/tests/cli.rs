@@ -474,3 +474,164 @@ fn a_bad_external_shader_is_exit_code_2_naming_the_file() {
                 .and(no_panic()),
         );
 }
+
+/// The GTAO example's folder, by absolute path.
+const GTAO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/external/gtao");
+
+/// A copy of the GTAO example in a fresh folder, with `edit` applied to the file `name`.
+fn gtao_copy(name: &str, edit: impl Fn(String) -> String) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    for f in ["gtao.toml", "prefilter.wgsl", "main.wgsl", "denoise.wgsl"] {
+        let text = std::fs::read_to_string(format!("{GTAO}/{f}")).unwrap();
+        let text = if f == name { edit(text) } else { text };
+        std::fs::write(dir.path().join(f), text).unwrap();
+    }
+    dir
+}
+
+#[test]
+fn a_bad_manifest_is_exit_code_2_naming_the_file_the_key_and_the_fault() {
+    // Each is refused before any adapter is opened, so this holds without a GPU too.
+    let cases: [(&str, fn(String) -> String, &[&str]); 5] = [
+        (
+            "gtao.toml",
+            |t| t.replace("file = \"denoise.wgsl\"", "file = \"denoiser.wgsl\""),
+            &["pass `denoise`", "denoiser.wgsl", "cannot read"],
+        ),
+        (
+            "gtao.toml",
+            |t| t.replace("format = \"rgba8unorm\"", "format = \"r16snorm\""),
+            &["[targets] edges", "format `r16snorm` is not one of"],
+        ),
+        (
+            // The denoiser uses `edges`, which its pass no longer reads.
+            "gtao.toml",
+            |t| t.replace("reads = [\"ao\", \"edges\",", "reads = [\"ao\","),
+            &[
+                "pass `denoise`",
+                "`edges`, a binding the manifest does not declare for this pass",
+                "reads",
+            ],
+        ),
+        (
+            "main.wgsl",
+            |t| t + "\n@group(0) @binding(20) var extra: texture_2d<f32>;\n",
+            &[
+                "pass `main`",
+                "`var extra: texture_2d<f32>` at @group(0) @binding(20) is not declared by the manifest",
+            ],
+        ),
+        (
+            "gtao.toml",
+            |t| t.replace("ultra = { slices = 9,", "ultra = { slices = 12,"),
+            &[
+                "[presets] ultra",
+                "`slices` = 12 is outside its range [1, 9]",
+            ],
+        ),
+    ];
+    for (file, edit, says) in cases {
+        let dir = gtao_copy(file, edit);
+        let manifest = dir.path().join("gtao.toml");
+        let mut expect = contains(manifest.to_str().unwrap()).and(no_panic()).boxed();
+        for s in says {
+            expect = expect.and(contains(*s)).boxed();
+        }
+        ssdo()
+            .args(["compare", "--method", "none", "--external"])
+            .arg(&manifest)
+            .assert()
+            .code(2)
+            .stderr(expect);
+    }
+    // A setting outside its range from a settings file, and a key nobody declares.
+    let dir = tempfile::tempdir().unwrap();
+    for (text, says) in [
+        (
+            "[external]\nslices = 12\n",
+            "`slices` = 12 is outside its range [1, 9]",
+        ),
+        (
+            "[external]\nslicez = 3\n",
+            "`slicez` is neither a setting of the methods",
+        ),
+    ] {
+        let settings = dir.path().join("s.toml");
+        std::fs::write(&settings, text).unwrap();
+        ssdo()
+            .args(["bench", "--method", "none", "--external"])
+            .arg(format!("{GTAO}/gtao.toml"))
+            .arg("--settings")
+            .arg(&settings)
+            .assert()
+            .code(2)
+            .stderr(contains(says).and(no_panic()));
+    }
+}
+
+#[test]
+fn compare_runs_gtaos_passes_at_its_presets_and_bench_takes_its_settings() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("compare.json");
+    ssdo()
+        .args(["compare", "--method", "none", "--quality", "low,high"])
+        .arg("--external")
+        .arg(format!("{GTAO}/gtao.toml"))
+        .args(["--size", "64x36", "--out"])
+        .arg(dir.path())
+        .arg("--json")
+        .arg(&json)
+        .assert()
+        .success()
+        .stderr(no_panic());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let rows = v["methods"].as_array().unwrap();
+    let ext: Vec<_> = rows.iter().filter(|r| r["method"] == "external").collect();
+    let names: Vec<_> = ext.iter().map(|r| r["variant"].as_str().unwrap()).collect();
+    assert_eq!(names, ["external:gtao-low", "external:gtao-high"]);
+    assert_eq!(ext[0]["quality"], "low");
+    for r in &ext {
+        assert!(r["final_flip"].as_f64().is_some_and(|f| f > 0.0), "{r}");
+    }
+    // At this size one slice is mostly noise, three slices of three steps are not: High's
+    // visibility is closer to the truth than none's and than Low's.
+    let vis = |r: &serde_json::Value| r["visibility_rms_ratio_to_none"].as_f64().unwrap();
+    assert!(vis(ext[1]) < 1.0, "{}", ext[1]);
+    assert!(vis(ext[1]) < vis(ext[0]), "high {} low {}", ext[1], ext[0]);
+    // `[external] slices = 9` reaches the manifest's uniform block and the bench's JSON.
+    let settings = dir.path().join("s.toml");
+    std::fs::write(&settings, "[external]\nslices = 9\n").unwrap();
+    let bench = dir.path().join("bench.json");
+    ssdo()
+        .args(["bench", "--method", "none", "--no-error", "--size", "64x36"])
+        .args(["--warmup", "1", "--repeats", "3", "--external"])
+        .arg(format!("{GTAO}/gtao.toml"))
+        .arg("--settings")
+        .arg(&settings)
+        .arg("--json")
+        .arg(&bench)
+        .assert()
+        .success()
+        .stderr(no_panic());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&bench).unwrap()).unwrap();
+    let row = v["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["method"] == "external")
+        .expect("an external row")
+        .clone();
+    assert_eq!(row["external"]["settings"]["slices"], 9.0);
+    let passes: Vec<_> = row["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(passes, ["prefilter", "main", "denoise"]);
+}
