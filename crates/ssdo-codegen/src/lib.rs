@@ -5,6 +5,7 @@
 //! shipped modules compiled into the library ([`prebuilt`]) and refuses any other variant.
 
 pub mod bindings;
+mod blur;
 pub mod check;
 pub mod error;
 pub mod fixed;

@@ -191,6 +191,31 @@ fn text(
         .map_err(|e| template_error(variant, template, &e))
 }
 
+/// A shared snippet rendered on its own with `ctx`, for a template that takes it as a value
+/// (the blur's compose).
+#[cfg(feature = "generate")]
+pub(crate) fn snippet(
+    template: &'static str,
+    ctx: &impl Serialize,
+    variant: &str,
+) -> Result<String, CodegenError> {
+    let c =
+        tera::Context::from_serialize(ctx).map_err(|e| template_error(variant, template, &e))?;
+    crate::templates::tera()
+        .render(template, &c)
+        .map_err(|e| template_error(variant, template, &e))
+}
+
+/// Without tera the modules are prebuilt and no snippet is rendered.
+#[cfg(not(feature = "generate"))]
+pub(crate) fn snippet(
+    _template: &'static str,
+    _ctx: &impl Serialize,
+    _variant: &str,
+) -> Result<String, CodegenError> {
+    Ok(String::new())
+}
+
 /// The module's WGSL: the prebuilt one (no tera in this build).
 #[cfg(not(feature = "generate"))]
 fn text(

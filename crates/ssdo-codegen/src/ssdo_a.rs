@@ -10,7 +10,6 @@ use ssdo_core::reference::a::{
     interleaved_rotations, inverse_weight_sum, kernel, ray_kernel, ray_starts, ray_step,
 };
 use ssdo_core::settings::SsdoParams;
-use ssdo_core::shading::blur_weights;
 use ssdo_core::uniforms::{UniformBlock, WgslConst};
 use ssdo_core::{APass, AVariant, Rotation};
 
@@ -31,13 +30,12 @@ pub(crate) const TEMPLATES: &[(&str, &str)] = &[
     ),
 ];
 
-/// Everything the SSDO-A templates read; the tables are WGSL literals already.
+/// What the sample pass's template reads (the blur's is `crate::blur`'s); the tables are WGSL
+/// literals already.
 #[derive(Serialize)]
 struct AContext {
     name: String,
     pass: &'static str,
-    /// The blur template's method: "a".
-    method: &'static str,
     params: String,
     wg_x: u32,
     wg_y: u32,
@@ -48,8 +46,6 @@ struct AContext {
     rotation: &'static str,
     rotations: Vec<String>,
     blur: u32,
-    horizontal: bool,
-    weights: Vec<String>,
     consts: Consts,
 }
 
@@ -60,7 +56,7 @@ fn vec_literal(v: &[f32]) -> String {
     format!("vec{}({})", v.len(), parts.join(", "))
 }
 
-fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
+fn context(v: &AVariant, pass: &'static str) -> AContext {
     let k = if v.march > 0 {
         ray_kernel(v.samples)
     } else {
@@ -73,7 +69,6 @@ fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
     AContext {
         name: v.name(),
         pass,
-        method: "a",
         params: SsdoParams::wgsl(),
         wg_x: IMAGE_WORKGROUP[0],
         wg_y: IMAGE_WORKGROUP[1],
@@ -91,14 +86,11 @@ fn context(v: &AVariant, pass: &'static str, horizontal: bool) -> AContext {
             .map(|r| vec_literal(r))
             .collect(),
         blur: v.blur,
-        horizontal,
-        weights: blur_weights(v.blur).into_iter().map(f32_literal).collect(),
         consts: Consts::shader()
             .with(WgslConst::u32("SAMPLES", v.samples).inferred())
             .with(WgslConst::u32("MARCH", v.march).inferred())
             .with(WgslConst::f32("RAY_STEP", ray_step(v.march)).inferred())
-            .with(WgslConst::f32("INV_WEIGHT_SUM", inverse_weight_sum(&k) as f32).inferred())
-            .with(WgslConst::int("BLUR", v.blur.into())),
+            .with(WgslConst::f32("INV_WEIGHT_SUM", inverse_weight_sum(&k) as f32).inferred()),
     }
 }
 
@@ -125,26 +117,41 @@ pub fn bindings(v: &AVariant, pass: APass) -> Bindings {
     }
 }
 
+/// A's blur: adjacent taps over (visibility, irradiance), composed by `ssdo_a_compose`.
+fn blur(v: &AVariant) -> crate::blur::Blur {
+    crate::blur::Blur {
+        taps: v.blur,
+        strided: false,
+        compose: crate::blur::Compose {
+            template: "ssdo_a_compose.wgsl.tera",
+            call: "compose(id.xy, clamp(v.x, 0.0, 1.0), v.yzw)",
+        },
+        white: false,
+    }
+}
+
 /// Renders every pass of an SSDO-A variant that `crate::render` has checked.
 pub(crate) fn render(v: &AVariant) -> Result<Vec<Module>, CodegenError> {
     let name = v.name();
     APass::of(v)
         .iter()
         .map(|&pass| {
-            let (template, horizontal) = match pass {
-                APass::Sample => ("ssdo_a_sample.wgsl.tera", false),
-                APass::BlurH => ("ssdo_a_blur.wgsl.tera", true),
-                APass::BlurV => ("ssdo_a_blur.wgsl.tera", false),
+            let horizontal = match pass {
+                APass::Sample => {
+                    return render_template(
+                        "ssdo_a_sample.wgsl.tera",
+                        &context(v, pass.name()),
+                        &name,
+                        pass.name(),
+                        "main",
+                        false,
+                        bindings(v, pass),
+                    );
+                }
+                APass::BlurH => true,
+                APass::BlurV => false,
             };
-            render_template(
-                template,
-                &context(v, pass.name(), horizontal),
-                &name,
-                pass.name(),
-                "main",
-                false,
-                bindings(v, pass),
-            )
+            crate::blur::render(blur(v), &name, pass.name(), horizontal, bindings(v, pass))
         })
         .collect()
 }
@@ -155,6 +162,7 @@ mod tests {
     use crate::check::check_variant;
     use crate::spirv::validate;
     use ssdo_core::Variant;
+    use ssdo_core::shading::blur_weights;
 
     #[test]
     fn every_variant_renders_and_passes_naga() {

@@ -3,11 +3,10 @@
 
 use crate::bindings::{Bindings, StorageFormat};
 use crate::error::CodegenError;
-use crate::render::{Consts, Module, f32_literal, render_template};
+use crate::render::{Consts, Module, render_template};
 use serde::Serialize;
 use ssdo_core::image_pass::IMAGE_WORKGROUP;
 use ssdo_core::settings::SsdoParams;
-use ssdo_core::shading::blur_weights;
 use ssdo_core::uniforms::{SatParams, UniformBlock, WgslConst};
 use ssdo_core::{BPass, BVariant, Precision};
 
@@ -135,36 +134,17 @@ pub fn bindings(v: &BVariant, pass: BPass) -> Bindings {
     }
 }
 
-/// What the blur template reads for SSDO-B (SSDO-A's blur, shading with B's compose).
-#[derive(Serialize)]
-struct BlurContext {
-    name: String,
-    pass: &'static str,
-    /// The blur template's method: "b".
-    method: &'static str,
-    params: String,
-    wg_x: u32,
-    wg_y: u32,
-    blur: u32,
-    horizontal: bool,
-    weights: Vec<String>,
-    white: bool,
-    consts: Consts,
-}
-
-fn blur_context(v: &BVariant, pass: BPass) -> BlurContext {
-    BlurContext {
-        name: v.name(),
-        pass: pass.name(),
-        method: "b",
-        params: SsdoParams::wgsl(),
-        wg_x: IMAGE_WORKGROUP[0],
-        wg_y: IMAGE_WORKGROUP[1],
-        blur: v.blur,
-        horizontal: pass == BPass::BlurH,
-        weights: blur_weights(v.blur).into_iter().map(f32_literal).collect(),
+/// B's blur: taps `blur_stride(z)` pixels apart over (blocked share, blocked share x bounce
+/// colour), shaded by `ssdo_b_compose`.
+fn blur(v: &BVariant) -> crate::blur::Blur {
+    crate::blur::Blur {
+        taps: v.blur,
+        strided: true,
+        compose: crate::blur::Compose {
+            template: "ssdo_b_compose.wgsl.tera",
+            call: "compose_blocked(id.xy, v)",
+        },
         white: v.white,
-        consts: Consts::shader().with(WgslConst::int("BLUR", v.blur.into())),
     }
 }
 
@@ -251,16 +231,13 @@ pub(crate) fn render(v: &BVariant) -> Result<Vec<Module>, CodegenError> {
         .map(|pass| {
             let bindings = bindings(v, pass);
             let (template, ctx) = match pass {
-                // SSDO-A's blur template, with its own context type.
+                // The blur A and B share.
                 BPass::BlurH | BPass::BlurV => {
-                    let ctx = blur_context(v, pass);
-                    return render_template(
-                        "ssdo_a_blur.wgsl.tera",
-                        &ctx,
+                    return crate::blur::render(
+                        blur(v),
                         &name,
                         pass.name(),
-                        "main",
-                        false,
+                        pass == BPass::BlurH,
                         bindings,
                     );
                 }
