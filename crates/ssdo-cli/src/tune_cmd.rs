@@ -93,10 +93,15 @@ pub struct TuneArgs {
     /// Only variants whose name contains one of these (comma-separated).
     #[arg(long, value_delimiter = ',')]
     pub filter: Vec<String>,
-    /// Your own AO compute shaders (see the README's "Your own AO beside ours"), measured
-    /// beside the methods.
+    /// Your own AO methods, a `.wgsl` or a manifest (see the README's "Your own AO beside
+    /// ours"), measured beside the methods: each at its defaults first (whatever the strategy
+    /// and budget, as `none` is), then its presets and the grid of `--external-settings`.
     #[arg(long)]
     pub external: Vec<PathBuf>,
+    /// Settings of the `--external` manifests to vary (comma-separated, as their `[settings]`
+    /// name them), each over `--levels` values across its range besides its default.
+    #[arg(long, value_delimiter = ',')]
+    pub external_settings: Vec<String>,
     /// The measurement cache (JSON lines); a rerun resumes from it.
     #[arg(long, default_value = "ssdo-out/tune/cache.jsonl")]
     pub cache: PathBuf,
@@ -328,13 +333,11 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
         filter: a.filter.clone(),
     };
     let mut space: Space = ssdo_tune::space::build(&spec, &gpu.limits).map_err(Failure::input)?;
-    for x in &externals {
-        space.candidates.push(Candidate {
-            method: "external".into(),
-            variant: x.name.clone(),
-            settings: BTreeMap::new(),
-        });
-    }
+    space.candidates.extend(external_candidates(
+        &externals,
+        &a.external_settings,
+        a.levels,
+    )?);
     if let Some((s, from)) = shard {
         let before = space.candidates.len();
         space.candidates.retain(|c| s.holds(&c.id()));
@@ -354,7 +357,7 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
         let r = Runnable::of(c, &externals)?;
         let code = match &r {
             Runnable::None => "none".to_string(),
-            Runnable::External(i) => externals[*i].code_hash.clone(),
+            Runnable::External(x) => x.code_hash.clone(),
             Runnable::Ours(v) => match code_of.get(&c.variant) {
                 Some(h) => h.clone(),
                 None => {
@@ -424,15 +427,16 @@ fn sweep(a: &TuneArgs) -> Result<(), Failure> {
     let mut interrupted = false;
     let mut idle_rounds = 0;
     // No occlusion costs no GPU time: every strategy gets it first, so every front starts at
-    // zero time.
+    // zero time. Each external method named is measured at its defaults first too, so it is
+    // on every front and in every report whatever the strategy and budget.
     let mut first: Vec<Ask> = candidates
         .iter()
-        .position(|c| c.method == "none")
-        .map(|index| Ask {
+        .enumerate()
+        .filter(|(_, c)| c.method == "none" || (c.method == "external" && c.settings.is_empty()))
+        .map(|(index, _)| Ask {
             index,
             fidelity: Fidelity::Full,
         })
-        .into_iter()
         .collect();
     'search: loop {
         let mut asks: Vec<Ask> = if first.is_empty() {
@@ -763,4 +767,83 @@ fn report(
         )?;
     }
     Ok(())
+}
+
+/// The candidates of the external methods: each at its defaults, at each of its presets, and
+/// over the grid of `names` (each setting at `levels` values across its range and its
+/// default; whole numbers for integer settings). A name no manifest declares is refused.
+fn external_candidates(
+    externals: &[ssdo_wgpu::external::ExternalShader],
+    names: &[String],
+    levels: u32,
+) -> Result<Vec<Candidate>, Failure> {
+    for n in names {
+        if !externals.iter().any(|x| x.declares(n)) {
+            return Err(Failure::input(format!(
+                "--external-settings {n}: no --external manifest declares it ({})",
+                externals
+                    .iter()
+                    .map(|x| format!(
+                        "{}: {}",
+                        x.name,
+                        ssdo_wgpu::external::manifest::names(&x.settings)
+                    ))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            )));
+        }
+    }
+    let mut out: Vec<Candidate> = Vec::new();
+    for x in externals {
+        let mut points: Vec<BTreeMap<String, f32>> = vec![BTreeMap::new()];
+        for q in ssdo_core::Quality::ALL {
+            if let Some(p) = x.at_quality(q) {
+                points.push(p.changed());
+            }
+        }
+        let mut grid: Vec<BTreeMap<String, f32>> = vec![BTreeMap::new()];
+        for s in x.settings.iter().filter(|s| names.contains(&s.name)) {
+            let mut values = vec![s.default];
+            for i in 0..levels {
+                let t = if levels == 1 {
+                    0.5
+                } else {
+                    i as f32 / (levels - 1) as f32
+                };
+                let v = s.range[0] + (s.range[1] - s.range[0]) * t;
+                values.push(if s.integer {
+                    v.round()
+                } else {
+                    ssdo_tune::space::round4(v)
+                });
+            }
+            values.sort_by(f32::total_cmp);
+            values.dedup();
+            grid = grid
+                .into_iter()
+                .flat_map(|g| {
+                    values.iter().map(move |v| {
+                        let mut g = g.clone();
+                        if *v != s.default {
+                            g.insert(s.name.clone(), *v);
+                        }
+                        g
+                    })
+                })
+                .collect();
+        }
+        points.extend(grid);
+        let mut seen = std::collections::HashSet::new();
+        for settings in points {
+            let c = Candidate {
+                method: "external".into(),
+                variant: x.name.clone(),
+                settings,
+            };
+            if seen.insert(c.id()) {
+                out.push(c);
+            }
+        }
+    }
+    Ok(out)
 }

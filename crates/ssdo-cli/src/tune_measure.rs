@@ -24,7 +24,8 @@ use std::time::Instant;
 pub(crate) enum Runnable {
     None,
     Ours(Variant),
-    External(usize),
+    /// An external method with the candidate's settings applied.
+    External(Box<ssdo_wgpu::external::ExternalShader>),
 }
 
 impl Runnable {
@@ -35,12 +36,19 @@ impl Runnable {
     ) -> Result<Runnable, Failure> {
         Ok(match c.method.as_str() {
             "none" => Runnable::None,
-            "external" => Runnable::External(
-                externals
+            "external" => {
+                let mut x = externals
                     .iter()
-                    .position(|x| x.name == c.variant)
-                    .ok_or_else(|| Failure::input(format!("no external shader {}", c.variant)))?,
-            ),
+                    .find(|x| x.name == c.variant)
+                    .ok_or_else(|| Failure::input(format!("no external shader {}", c.variant)))?
+                    .clone();
+                for (k, v) in &c.settings {
+                    if x.declares(k) {
+                        x.set(k, *v as f64)?;
+                    }
+                }
+                Runnable::External(Box::new(x))
+            }
             _ => Runnable::Ours(Variant::parse(&c.variant).map_err(Failure::input)?),
         })
     }
@@ -54,8 +62,8 @@ impl Runnable {
         match self {
             Runnable::None => None,
             Runnable::Ours(v) => Some(methods::create(&cx.gpu, v, views)),
-            Runnable::External(i) => Some(
-                ssdo_wgpu::external::ExternalPass::new(&cx.gpu, &cx.externals[*i], views)
+            Runnable::External(x) => Some(
+                ssdo_wgpu::external::ExternalPass::new(&cx.gpu, x, views)
                     .map(|p| Box::new(p) as Box<dyn SsdoPass>),
             ),
         }

@@ -386,3 +386,59 @@ fn bad_tune_arguments_name_the_value() {
         }
     }
 }
+
+#[test]
+fn an_external_manifest_is_measured_at_its_defaults_first_and_its_settings_are_searched() {
+    if !has_adapter() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let gtao = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/external/gtao/gtao.toml"
+    );
+    let json_path = d.join("t.json");
+    // A surrogate with two measurements over many candidates: the external's defaults are
+    // measured anyway, as `none` is.
+    let mut c = sweep(
+        d,
+        &d.join("cache.jsonl"),
+        &[
+            "--method",
+            "none,c",
+            "--strategy",
+            "surrogate",
+            "--budget",
+            "2",
+            "--external",
+            gtao,
+            "--external-settings",
+            "slices",
+            "--levels",
+            "2",
+        ],
+    );
+    c.arg("--json").arg(&json_path);
+    ok(c);
+    let r = json(&json_path);
+    let results = r["results"].as_array().unwrap();
+    let gtao_rows: Vec<&Value> = results
+        .iter()
+        .filter(|e| e["variant"] == "external:gtao")
+        .collect();
+    assert!(
+        gtao_rows
+            .iter()
+            .any(|e| e["settings"].as_object().is_some_and(|s| s.is_empty())
+                && e["final_flip"].as_f64().is_some_and(f64::is_finite)),
+        "GTAO at its defaults is scored: {results:?}"
+    );
+    // The space holds its presets and the slices grid: an unknown name is refused.
+    let mut c = ssdo();
+    c.args(["tune", "--method", "none", "--external", gtao])
+        .args(["--external-settings", "slicez"]);
+    run(c).code(2).stderr(contains(
+        "--external-settings slicez: no --external manifest declares it",
+    ));
+}

@@ -44,8 +44,12 @@ impl Candidate {
     /// The settings this candidate runs with: `method`'s shipped defaults with `settings`
     /// applied (names come from [`ssdo_core::tuning::RANGES`], so they are known).
     pub fn run_settings(&self) -> SsdoSettings {
-        let method: Method = self.method.parse().unwrap_or(Method::A);
-        let mut s = SsdoSettings::for_method(method);
+        // An external method runs the plain defaults, as `ssdo compare` runs it; its own
+        // settings among these are the manifest's, set by the caller.
+        let mut s = match self.method.parse::<Method>() {
+            Ok(m) => SsdoSettings::for_method(m),
+            Err(_) => SsdoSettings::default(),
+        };
         for (k, v) in &self.settings {
             // The names were checked when the space was built; a cache or profile entry with
             // an unknown one keeps the default.
