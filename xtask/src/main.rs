@@ -4,6 +4,7 @@
 mod bench_check;
 mod codegen;
 mod measure;
+mod peers;
 mod presets;
 mod provision;
 mod tune;
@@ -155,7 +156,10 @@ fn main() -> ExitCode {
             }
             .and_then(|()| measure::run(render_only, only.as_deref()))
         }
-        Task::Demo { args } => provision::ensure(true, false).and_then(|()| run(ssdo(&["demo"], &args), "ssdo demo")),
+        Task::Demo { args } => provision::ensure(true, false).and_then(|()| {
+            provision::try_spirv_val();
+            run(ssdo(&["demo"], &args), "ssdo demo")
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

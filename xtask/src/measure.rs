@@ -101,9 +101,13 @@ pub fn run(render_only: bool, only: Option<&str>) -> Result<(), String> {
         if only.is_none_or(|o| o == "sizes") {
             crate::presets::run_sizes()?;
         }
+        if only.is_none_or(|o| "peers".contains(o)) {
+            crate::peers::run()?;
+        }
     }
     if render_only {
         crate::presets::render()?;
+        crate::peers::render()?;
     }
     let text = render(&dir())?;
     let path = doc();

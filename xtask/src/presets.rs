@@ -48,7 +48,7 @@ fn variant_args() -> Vec<String> {
 }
 
 /// Every built-in view: (scene, view, held out).
-fn views() -> Result<Vec<(String, String, bool)>, String> {
+pub(crate) fn views() -> Result<Vec<(String, String, bool)>, String> {
     let mut out = Vec::new();
     for e in CATALOG {
         for v in ssdo_scenes::views(e.name).map_err(|e| e.to_string())? {
@@ -164,25 +164,39 @@ pub fn run() -> Result<(), String> {
     render()
 }
 
-fn read(path: &Path) -> Result<Value, String> {
+pub(crate) fn read(path: &Path) -> Result<Value, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// One measured point: a method's variant (with its preset class, if one).
 #[derive(Default, Clone)]
-struct Point {
-    method: String,
-    quality: Option<String>,
-    cost: BTreeMap<String, f64>,
+pub(crate) struct Point {
+    pub(crate) method: String,
+    /// The variant's name (an external method's without its `-<quality>` suffix).
+    pub(crate) variant: String,
+    pub(crate) quality: Option<String>,
+    pub(crate) cost: BTreeMap<String, f64>,
     /// (sum of FLIP, sum of none's FLIP, sum RMSE, none's, sum vis RMS, none's) per split.
-    sums: BTreeMap<&'static str, [f64; 6]>,
+    pub(crate) sums: BTreeMap<&'static str, [f64; 6]>,
     /// Held-out views where it is not below none in FLIP or RMSE.
-    misses: Vec<String>,
+    pub(crate) misses: Vec<String>,
 }
 
 impl Point {
-    fn ratio(&self, split: &str, k: usize) -> Option<f64> {
+    /// Its label beside a ringed point: A, B, C, or an external method's name.
+    fn label(&self) -> String {
+        match self.method.strip_prefix("SSDO-") {
+            Some(m) => m.to_string(),
+            None => self
+                .variant
+                .strip_prefix("external:")
+                .unwrap_or(&self.variant)
+                .to_string(),
+        }
+    }
+
+    pub(crate) fn ratio(&self, split: &str, k: usize) -> Option<f64> {
         self.sums
             .get(split)
             .map(|s| s[2 * k] / s[2 * k + 1])
@@ -190,7 +204,7 @@ impl Point {
     }
 }
 
-fn key(r: &Value) -> Option<String> {
+pub(crate) fn key(r: &Value) -> Option<String> {
     let v = r["variant"].as_str()?;
     Some(match r["quality"].as_str() {
         Some(q) => format!("{v} [{q}]"),
@@ -200,7 +214,7 @@ fn key(r: &Value) -> Option<String> {
 
 /// Adds compare row `r`'s final FLIP, RMSE and visibility RMS, each beside `none`'s, to `sums`
 /// (`[flip, none's, rmse, none's, vis, none's]`); whether `r` is below none in FLIP and RMSE.
-fn add_judged(sums: &mut [f64; 6], r: &Value, none: &Value) -> bool {
+pub(crate) fn add_judged(sums: &mut [f64; 6], r: &Value, none: &Value) -> bool {
     for (i, f) in ["final_flip", "final_rmse", "visibility_rms"]
         .iter()
         .enumerate()
@@ -230,6 +244,7 @@ pub fn render() -> Result<(), String> {
             let Some(k) = key(r) else { continue };
             let p = points.entry(k).or_default();
             p.method = r["method"].as_str().unwrap_or("?").into();
+            p.variant = r["variant"].as_str().unwrap_or("?").into();
             p.quality = r["quality"].as_str().map(String::from);
             if let Some(x) = r["ratio_to_a_paired"].as_f64() {
                 p.cost.insert(size.to_string(), x);
@@ -325,13 +340,13 @@ fn sizes_section(d: &Path, views: &[(String, String, bool)]) -> Result<String, S
     Ok(s)
 }
 
-fn fmt(x: Option<f64>, digits: usize) -> String {
+pub(crate) fn fmt(x: Option<f64>, digits: usize) -> String {
     x.map_or("-".into(), |x| format!("{x:.digits$}"))
 }
 
 /// Whether `p` is on the front of `all` (no point both cheaper at 1280x720 and lower in
 /// training FLIP).
-fn on_front(p: &Point, all: &BTreeMap<String, Point>) -> bool {
+pub(crate) fn on_front(p: &Point, all: &BTreeMap<String, Point>) -> bool {
     let (Some(c), Some(f)) = (p.cost.get("1280x720"), p.ratio("training", 0)) else {
         return false;
     };
@@ -431,7 +446,7 @@ fn page(
 }
 
 /// The front as an SVG: cost at 1280x720 (log scale) against training FLIP / none.
-fn svg(points: &BTreeMap<String, Point>) -> String {
+pub(crate) fn svg(points: &BTreeMap<String, Point>) -> String {
     let (w, h, l, r, t, b) = (720.0, 420.0, 60.0, 20.0, 20.0, 50.0);
     let (x0, x1) = (0.02f64.ln(), 3.0f64.ln());
     let (y0, y1) = (0.3, 1.1);
@@ -491,6 +506,7 @@ fn svg(points: &BTreeMap<String, Point>) -> String {
         "SSDO-A" => "#1f77b4",
         "SSDO-B" => "#d62728",
         "SSDO-C" => "#2ca02c",
+        "external" => "#b0309a",
         _ => "#555",
     };
     for p in points.values() {
@@ -511,11 +527,15 @@ fn svg(points: &BTreeMap<String, Point>) -> String {
                 cx + 9.0,
                 cy - 6.0,
                 colour(&p.method),
-                &p.method[5..]
+                p.label()
             );
         }
     }
-    for (i, m) in ["SSDO-A", "SSDO-B", "SSDO-C"].iter().enumerate() {
+    let mut legend = vec!["SSDO-A", "SSDO-B", "SSDO-C"];
+    if points.values().any(|p| p.method == "external") {
+        legend.push("external");
+    }
+    for (i, m) in legend.iter().enumerate() {
         let _ = writeln!(
             s,
             "<circle cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"{}\"/><text x=\"{}\" y=\"{}\">{m}</text>",

@@ -119,3 +119,14 @@ pub fn ensure(vulkan: bool, spirv_val: bool) -> Result<(), String> {
     }
     Ok(())
 }
+
+/// spirv-val for the `--external` methods a user runs after the demo: installed where the
+/// machine allows it; elsewhere a warning, since the external loader then validates with naga
+/// alone (and says so once).
+pub fn try_spirv_val() {
+    if let Err(e) = ensure(false, true) {
+        eprintln!(
+            "xtask: warning: {e}; `--external` shaders will be validated by naga only, not spirv-val"
+        );
+    }
+}

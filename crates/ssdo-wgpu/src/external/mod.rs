@@ -486,3 +486,85 @@ fn spirv_check(v: &Validated, entry: &str, subgroups: bool) -> Result<(), String
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gtao() -> ExternalShader {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/external/gtao/gtao.toml");
+        ExternalShader::load(&path).expect("the GTAO example loads")
+    }
+
+    #[test]
+    fn the_gtao_example_loads_with_its_passes_bindings_and_presets() {
+        let g = gtao();
+        assert_eq!(g.name, "external:gtao");
+        let names: Vec<&str> = g.passes.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["prefilter", "main", "denoise"]);
+        // The prefilter writes five levels of `depth` (targets are in name order: ao, depth,
+        // edges), each its own binding after params, settings and nd.
+        let pre = &g.passes[0];
+        assert_eq!(
+            pre.binds[..3],
+            [Bind::Params, Bind::Settings, Bind::Input(0)]
+        );
+        assert_eq!(
+            pre.binds[3..],
+            (0..5).map(|m| Bind::WriteTarget(1, m)).collect::<Vec<_>>()
+        );
+        assert!(pre.wgsl.contains(
+            "@group(0) @binding(7) var depth_mip4: texture_storage_2d<r32float, write>;"
+        ));
+        let high = g.at_quality(Quality::High).unwrap();
+        assert_eq!(high.name, "external:gtao-high");
+        assert_eq!(
+            high.changed(),
+            BTreeMap::from([("slices".to_string(), 3.0), ("steps".to_string(), 3.0)])
+        );
+    }
+
+    #[test]
+    fn the_settings_block_matches_its_wgsl_layout() {
+        let mut g = gtao();
+        g.set("slices", 7.0).unwrap();
+        let bytes = g.settings_bytes(5);
+        // frame_index, then the settings in name order, padded to 16 bytes.
+        assert_eq!(bytes.len() % 16, 0);
+        assert_eq!(bytes.len(), 4 * (1 + g.settings.len()).next_multiple_of(4));
+        assert_eq!(u32::from_le_bytes(bytes[0..4].try_into().unwrap()), 5);
+        let wgsl = settings_wgsl(&g.settings);
+        let members: Vec<&str> = wgsl
+            .lines()
+            .filter_map(|l| l.trim().split(':').next())
+            .filter(|n| !n.starts_with("struct") && !n.starts_with('}'))
+            .collect();
+        let i = members.iter().position(|m| *m == "slices").unwrap();
+        assert_eq!(
+            i32::from_le_bytes(bytes[4 * i..4 * i + 4].try_into().unwrap()),
+            7,
+            "{wgsl}"
+        );
+        let p = members.iter().position(|m| *m == "power").unwrap();
+        assert_eq!(
+            f32::from_le_bytes(bytes[4 * p..4 * p + 4].try_into().unwrap()),
+            2.2
+        );
+        // Out of range and not whole: refused, naming the file.
+        let e = g.set("slices", 10.0).unwrap_err().to_string();
+        assert!(e.contains("gtao.toml") && e.contains("[1, 9]"), "{e}");
+        assert!(
+            g.set("slices", 2.5)
+                .unwrap_err()
+                .to_string()
+                .contains("whole number")
+        );
+        assert!(
+            g.set("slicez", 2.0)
+                .unwrap_err()
+                .to_string()
+                .contains("not one of its settings")
+        );
+    }
+}
