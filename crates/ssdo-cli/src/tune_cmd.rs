@@ -99,7 +99,8 @@ pub struct TuneArgs {
     #[arg(long)]
     pub external: Vec<PathBuf>,
     /// Settings of the `--external` manifests to vary (comma-separated, as their `[settings]`
-    /// name them), each over `--levels` values across its range besides its default.
+    /// name them), each over `--levels` values across its range besides its default; default:
+    /// each manifest's integer settings (GTAO's slices, steps and bounce).
     #[arg(long, value_delimiter = ',')]
     pub external_settings: Vec<String>,
     /// The measurement cache (JSON lines); a rerun resumes from it.
@@ -771,7 +772,8 @@ fn report(
 
 /// The candidates of the external methods: each at its defaults, at each of its presets, and
 /// over the grid of `names` (each setting at `levels` values across its range and its
-/// default; whole numbers for integer settings). A name no manifest declares is refused.
+/// default; whole numbers for integer settings; no names: each manifest's integer settings).
+/// A name no manifest declares is refused.
 fn external_candidates(
     externals: &[ssdo_wgpu::external::ExternalShader],
     names: &[String],
@@ -802,7 +804,14 @@ fn external_candidates(
             }
         }
         let mut grid: Vec<BTreeMap<String, f32>> = vec![BTreeMap::new()];
-        for s in x.settings.iter().filter(|s| names.contains(&s.name)) {
+        let varied = |s: &&ssdo_wgpu::external::Setting| {
+            if names.is_empty() {
+                s.integer
+            } else {
+                names.contains(&s.name)
+            }
+        };
+        for s in x.settings.iter().filter(varied) {
             let mut values = vec![s.default];
             for i in 0..levels {
                 let t = if levels == 1 {
