@@ -310,7 +310,7 @@ pub fn render(dir: &Path) -> Result<String, String> {
          between methods differ from the paper's. A shared machine speeds up and slows down\n\
          between runs: `pair xA` (run-by-run ratios) moves least. A cached truth makes a\n\
          `compare` run's wall time short. Earlier single runs, kept for the record:\n\
-         [`history.md`](history.md). Accuracy over every scene and view: [`accuracy.md`](accuracy.md);\n\
+         [`history/runs.md`](history/runs.md). Accuracy over every scene and view: [`accuracy.md`](accuracy.md);\n\
          numerical stability: [`stability.md`](stability.md).\n\n"
     );
     if files.is_empty() {

@@ -8,7 +8,7 @@
 //! knobs whose cost turns over between the two, so only SSDO-B (and `ssdo sat`) differ:
 //!
 //! - **CPU**: rows and columns scanned serially, one invocation walking each line, no
-//!   barrier at all: the fastest scheme on lavapipe in `cargo xtask bench` (`docs/history.md`).
+//!   barrier at all: the fastest scheme on lavapipe in `cargo xtask bench` (`docs/history/runs.md`).
 //! - **GPU** (integrated or discrete): [`SatVariant::coalesced`]: a workgroup per row with its
 //!   invocations across x (the Blelloch tile loads element `lid + j * WORKGROUP_SIZE`, so
 //!   adjacent invocations read adjacent texels), then columns with one invocation per column

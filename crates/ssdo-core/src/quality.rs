@@ -175,7 +175,7 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::Low,
         variant: "ssdo-c-k5-m2-edge",
         settings: &[
-            // Eq. 2's own fit (docs/fit/superseded/fit-c-eq2-trellis.md: train FLIP 0.0521
+            // Eq. 2's own fit (docs/fit/fit-c-eq2-trellis.md: train FLIP 0.0521
             // unfitted -> 0.0480); the fitted settings are the four horizons'.
             ("radius_scale", 0.7169),
             ("occlusion_strength", 0.8468),

@@ -285,7 +285,7 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     (Method::A, "blur_normal_power", 6.0),
     // B (four horizons at mip 0 with the 9-tap blur, the default), fitted with the light model
     // held (`--only`), trellis among the training scenes, refined from the fit before the
-    // blur (docs/fit/fit-b.md: `--rounds 4 --from docs/fit/superseded/fit-b-unblurred.toml`):
+    // blur (docs/fit/fit-b.md: `--rounds 4 --from docs/history/fit/fit-b-unblurred.toml`):
     // train FLIP 0.0404 (unfitted) -> 0.0338 (that fit, unblurred) -> 0.0335 (its values,
     // blurred) -> 0.0334 (held-out 0.0378, none 0.0500). A reach of 0.71 r capped at 39
     // pixels, 1.06 of the blocked share, 1.1 of the bounce.
@@ -312,14 +312,14 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     // fit's other values, 0, 0.3, 0.6, 0.9 and 1.2 gave training FLIP 0.0334, 0.0332, 0.0330,
     // 0.0334 and 0.0338 at 320x180 and 0.0336, 0.0329, 0.0328, 0.0330 and 0.0331 at
     // 640x360 (the fit's size and `ssdo compare`'s). A fit that searched it with the rest
-    // (docs/fit/superseded/fit-b-blur-reach.md) reached 0.0327 at 320x180 but 0.0351 at
+    // (docs/history/fit/fit-b-blur-reach.md) reached 0.0327 at 320x180 but 0.0351 at
     // 640x360: its box cap (24 texels) and thickness (4 r, the range's top) fit one size.
     (Method::B, "blur_reach", 0.6),
     // C (fitted for the four horizons over mip 1, the default until 2026-12-23; since then the
     // settings of its Medium preset and default, the horizons once per mip-2 texel (`-coarse`):
     // training FLIP 0.73 of none's there, docs/presets.md), fitted with the bounce's light model searched
     // too (`--only`), refined from the fit before a blocker seen from behind showed its side
-    // faces (docs/fit/fit-c.md: `--from docs/fit/superseded/fit-c-far-side-back-only.toml`):
+    // faces (docs/fit/fit-c.md: `--from docs/history/fit/fit-c-far-side-back-only.toml`):
     // train FLIP 0.0424 (unfitted) -> 0.0344 (that fit) -> 0.0340 (its values with the side
     // faces) -> 0.0327 (held-out 0.0396, none 0.0500; eq. 2's fitted form at mip 2: 0.0477 and
     // 0.0495). A reach of 0.76 r, 1.84 times the blocked share (the mean of four sin^2 misses
