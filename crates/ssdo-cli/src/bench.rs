@@ -6,7 +6,8 @@
 //! Stage 2 re-measures the fastest shapes of each storage kind in every precision mode and
 //! input count at every size, with full repeats, and prints one table per size.
 
-use crate::{Failure, parse_size};
+use crate::failure::Failure;
+use crate::parse::parse_size;
 use clap::{Args, Subcommand};
 use serde::Serialize;
 use ssdo_core::{InputSet, Precision, SatVariant, Storage, Variant};
@@ -235,7 +236,7 @@ fn run_sat(b: &SatBench) -> Result<(), Failure> {
     let report = SatBenchReport { rows, failed };
     if let Some(path) = &b.json {
         let text = serde_json::to_string_pretty(&report).expect("serialises");
-        crate::write_file(path, text.as_bytes())?;
+        crate::files::write_file(path, text.as_bytes())?;
     }
     if report.failed.is_empty() {
         Ok(())

@@ -3,8 +3,11 @@
 //! method's error against its f64 reference; `--external` shaders are timed beside them
 //! (no reference: no error column).
 
-use crate::render_cmd::{MethodArgs, SceneArgs};
-use crate::{Failure, parse_size};
+use crate::failure::Failure;
+use crate::lineup::MethodArgs;
+use crate::parse::parse_size;
+use crate::scene_args::SceneArgs;
+use crate::stage::Stage;
 use clap::Args;
 use serde::Serialize;
 use ssdo_core::{Method, OutputError, Variant};
@@ -183,26 +186,24 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     let scene = b.scene.load()?;
     let settings = b.methods.settings(&scene)?;
     let (w, h) = b.size;
-    let frame = scene.frame(w, h);
-    let gbuffer = ssdo_wgpu::rasterise(&ctx, &scene.mesh_data(), &frame)?;
+    let mut stage = Stage::new(&ctx, scene, b.size)?;
     let mut passes: Vec<(Method, Variant, Box<dyn SsdoPass>)> = Vec::new();
     // The colour-free variants (`-nocolor`) read the frame's mean colour: measured once.
     let mut features = None;
     let mut params_of = |m: Method, v: &Variant| -> Result<ssdo_core::SsdoParams, Failure> {
-        let p = settings.params_for(&frame.info, m, Some(v));
+        let p = settings.params_for(&stage.frame, m, Some(v));
         if !v.reads_mean_color() {
             return Ok(p);
         }
         if features.is_none() {
-            features =
-                Some(ssdo_wgpu::FeaturesPass::new(&ctx, gbuffer.views())?.measure(&ctx, &p)?);
+            features = Some(stage.features(&p)?);
         }
         Ok(features.as_ref().expect("measured").with_mean_color(&p))
     };
     let mut frame_params = Vec::new();
     for (m, v) in &lineup {
         if let Some(v) = v {
-            let p = methods::create(&ctx, v, gbuffer.views())?;
+            let p = methods::create(&ctx, v, stage.gbuffer.views())?;
             let params = params_of(*m, v)?;
             p.set_frame(&ctx.queue, &params);
             frame_params.push(params);
@@ -211,8 +212,8 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     }
     let mut external_passes = Vec::new();
     for s in &externals {
-        let p = ExternalPass::new(&ctx, s, gbuffer.views())?;
-        p.set_frame(&ctx.queue, &settings.external_params(&frame.info));
+        let p = ExternalPass::new(&ctx, s, stage.gbuffer.views())?;
+        p.set_frame(&ctx.queue, &settings.external_params(&stage.frame));
         external_passes.push(p);
     }
     let refs: Vec<&dyn SsdoPass> = passes
@@ -222,7 +223,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
         .collect();
     eprintln!(
         "benchmarking {} at {w}x{h} on {}: {} warm-up + {} timed runs, interleaved",
-        scene.name,
+        stage.scene.name,
         ctx.name(),
         b.warmup,
         b.repeats
@@ -233,11 +234,10 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     })?;
     let external_timings = timings.split_off(passes.len());
     eprintln!();
-    let data = if b.no_error {
-        None
-    } else {
-        Some(gbuffer.read(&ctx)?)
-    };
+    if !b.no_error {
+        stage.read()?;
+    }
+    let data = stage.data.as_ref();
     let mut rows = Vec::new();
     let a = passes
         .iter()
@@ -273,7 +273,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
         });
     }
     for (((m, v, p), t), params) in passes.iter().zip(timings).zip(&frame_params) {
-        let error = match &data {
+        let error = match data {
             None => None,
             Some(data) => {
                 eprint!("f64 reference of {v}... ");
@@ -313,7 +313,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
         });
         rows.push(row);
     }
-    print_table(ctx.name(), &scene.name, w, h, &rows);
+    print_table(ctx.name(), &stage.scene.name, w, h, &rows);
     let outside: Vec<String> = rows
         .iter()
         .filter(|r| r.within_tolerance == Some(false))
@@ -322,7 +322,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     if let Some(path) = &b.json {
         let report = Report {
             adapter: ctx.name().into(),
-            scene: scene.name.clone(),
+            scene: stage.scene.name.clone(),
             width: w,
             height: h,
             warmup: b.warmup,

@@ -2,10 +2,13 @@
 //! and light model: final colour (RMSE, FLIP, SSIM), visibility and the indirect bounce, each
 //! beside "none", as a table, JSON and a picture; `--external` shaders are judged the same way.
 
-use crate::judge::{Judgement, TruthBudget, judge, truth_cache, truth_frame};
+use crate::failure::Failure;
+use crate::judge::{Judgement, TruthBudget, judge, truth_cache};
+use crate::lineup::{MethodArgs, Run, label, runs};
+use crate::parse::parse_size;
 use crate::picture::{INDIRECT_GAIN, Picture, contact_sheet};
-use crate::render_cmd::{MethodArgs, Run, SceneArgs, label, run_external, run_method, runs};
-use crate::{Failure, parse_size};
+use crate::scene_args::SceneArgs;
+use crate::stage::Stage;
 use clap::Args;
 use serde::Serialize;
 use ssdo_core::Method;
@@ -130,18 +133,10 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
     let scene = a.scene.load()?;
     let settings = a.methods.settings(&scene)?;
     let (w, h) = a.size;
-    let frame = scene.frame(w, h);
-    let gbuffer = ssdo_wgpu::rasterise(&ctx, &scene.mesh_data(), &frame)?;
-    let data = gbuffer.read(&ctx)?;
+    let mut stage = Stage::read_back(&ctx, scene, a.size)?;
     let start = Instant::now();
-    let truth = truth_frame(
-        &truth_cache(&a.out),
-        &scene,
-        (w, h),
-        settings.reach.radius,
-        budget,
-        &data,
-    )?;
+    stage.trace(&truth_cache(&a.out), settings.reach.radius, budget)?;
+    let truth = stage.truth();
     eprintln!(
         "ground truth: {} rays per pixel, visibility noise {:.4} ({} the target {}), {:.1} s",
         truth.samples,
@@ -186,8 +181,8 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
     for run in runs(&lineup, &externals) {
         let (out, name, method, variant, quality) = match run {
             Run::Method(method, variant) => {
-                let params = settings.params_for(&frame.info, *method, variant.as_ref());
-                let out = run_method(&ctx, &gbuffer, &data, &params, variant.as_ref())?;
+                let params = settings.params_for(&stage.frame, *method, variant.as_ref());
+                let out = stage.run_method(&params, variant.as_ref())?;
                 let quality = settings.quality_of(*method, variant.as_ref());
                 let shown = (!settings.presets.is_empty()).then_some(quality).flatten();
                 let name = label(&lineup, *method, variant.as_ref(), shown);
@@ -200,8 +195,8 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
                 )
             }
             Run::External(shader) => {
-                let params = settings.external_params(&frame.info);
-                let out = run_external(&ctx, &gbuffer, &params, shader)?;
+                let params = settings.external_params(&stage.frame);
+                let out = stage.run_external(&params, shader)?;
                 (
                     out,
                     shader.name.clone(),
@@ -211,7 +206,7 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
                 )
             }
         };
-        let (j, flip_map) = judge(&out, &truth)?;
+        let (j, flip_map) = judge(&out, truth)?;
         final_pics.push((name.clone(), Picture::from_linear(w, h, &out.color, 1.0)));
         flip_pics.push((
             format!("{name} FLIP"),
@@ -263,7 +258,7 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         .collect();
     println!(
         "\n{}{} at {w}x{h} on {} against the ray tracer ({} rays per pixel, radius {}; {} of {} pixels compared)",
-        scene.name,
+        stage.scene.name,
         a.scene
             .view
             .as_ref()
@@ -301,13 +296,13 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         "the truth's own sampling noise in visibility: rms {:.4}",
         truth.noise
     );
-    let dir = a.out.join(&scene.name);
+    let dir = a.out.join(&stage.scene.name);
     let path = dir.join("truth-sheet.png");
     contact_sheet(&[final_pics, flip_pics, vis_pics, ind_pics]).save(&path)?;
     println!("wrote {}", path.display());
     if let Some(json) = &a.json {
         let report = Report {
-            scene: &scene.name,
+            scene: &stage.scene.name,
             view: a.scene.view.as_deref(),
             adapter: ctx.name(),
             width: w,

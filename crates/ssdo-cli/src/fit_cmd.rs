@@ -3,8 +3,10 @@
 //! and after. Held-out views are built only after the search has finished.
 
 use crate::compare_cmd::TruthArgs;
-use crate::judge::{Judgement, TruthFrame, judge, truth_cache, truth_frame};
-use crate::{Failure, parse_size};
+use crate::failure::Failure;
+use crate::judge::{Judgement, judge, truth_cache};
+use crate::parse::parse_size;
+use crate::stage::Stage;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -72,7 +74,7 @@ fn start_settings(a: &FitArgs, method: Method) -> Result<SsdoSettings, Failure> 
         b: SsdoSettings::default(),
         c: SsdoSettings::default(),
     };
-    let (ms, _, reach, _) = crate::render_cmd::read_settings(p, unfitted)?;
+    let (ms, _, reach, _) = crate::settings::read_settings(p, unfitted)?;
     if reach.is_some() {
         return Err(Failure::input(format!(
             "--from {}: names `radius`, which belongs to each scene (a fit tunes `radius_scale`)",
@@ -82,27 +84,25 @@ fn start_settings(a: &FitArgs, method: Method) -> Result<SsdoSettings, Failure> 
     Ok(*ms.get(method))
 }
 
-/// One view of a built-in scene, ready to run: its G-buffer, truth and the method's pass.
-struct Case {
+/// One view of a built-in scene, ready to run: its stage (G-buffer and truth) and the
+/// method's pass.
+struct Case<'a> {
     scene: &'static str,
     view: String,
-    size: (u32, u32),
     split: Split,
     radius: f32,
-    frame: ssdo_core::FrameInfo,
-    truth: TruthFrame,
+    stage: Stage<'a>,
     pass: Box<dyn SsdoPass>,
     none: Judgement,
-    _gbuffer: ssdo_wgpu::GBuffer,
 }
 
 /// The views of every scene in `split` at every `--size`, ready to run `variant`.
-fn cases(
-    ctx: &GpuContext,
+fn cases<'a>(
+    ctx: &'a GpuContext,
     a: &FitArgs,
     variant: &Variant,
     split: Split,
-) -> Result<Vec<Case>, Failure> {
+) -> Result<Vec<Case<'a>>, Failure> {
     let mut out = Vec::new();
     for &size in &a.size {
         out.extend(cases_at(ctx, a, variant, split, size)?);
@@ -111,13 +111,13 @@ fn cases(
 }
 
 /// The views of every scene in `split` at `size`.
-fn cases_at(
-    ctx: &GpuContext,
+fn cases_at<'a>(
+    ctx: &'a GpuContext,
     a: &FitArgs,
     variant: &Variant,
     split: Split,
     size: (u32, u32),
-) -> Result<Vec<Case>, Failure> {
+) -> Result<Vec<Case<'a>>, Failure> {
     let budget = a.truth.budget()?;
     let cache = truth_cache(&a.out);
     let mut out = Vec::new();
@@ -127,10 +127,8 @@ fn cases_at(
             let mut scene = base.clone();
             scene.camera = view.camera;
             let radius = scene.reach().0;
-            let frame = scene.frame(size.0, size.1);
-            let gbuffer = ssdo_wgpu::rasterise(ctx, &scene.mesh_data(), &frame)?;
-            let data = gbuffer.read(ctx)?;
-            let truth = truth_frame(&cache, &scene, size, radius, budget, &data)?;
+            let mut stage = Stage::read_back(ctx, scene, size)?;
+            let truth = stage.trace(&cache, radius, budget)?;
             if !truth.reached {
                 eprintln!(
                     "note: {} ({}) at {}x{}: truth noise {:.4} above the target {} at {} rays",
@@ -143,19 +141,16 @@ fn cases_at(
                     truth.samples
                 );
             }
-            let none = judge(&crate::render_cmd::none_output(&data), &truth)?.0;
-            let pass = methods::create(ctx, variant, gbuffer.views())?;
+            let none = stage.judge_none()?;
+            let pass = methods::create(ctx, variant, stage.gbuffer.views())?;
             out.push(Case {
                 scene: entry.name,
                 view: view.name.clone(),
-                size,
                 split,
                 radius,
-                frame: frame.info,
-                truth,
+                stage,
                 pass,
                 none,
-                _gbuffer: gbuffer,
             });
         }
     }
@@ -164,7 +159,7 @@ fn cases_at(
 
 /// One frame of `case`'s pass with settings `s` at the case's radius, read back.
 fn run_case(ctx: &GpuContext, case: &Case, s: &SsdoSettings) -> Result<MethodOutput, Failure> {
-    let params = SsdoParams::new(&case.frame, &s.with_scene_radius(case.radius));
+    let params = SsdoParams::new(&case.stage.frame, &s.with_scene_radius(case.radius));
     Ok(ssdo_wgpu::run_frame(ctx, case.pass.as_ref(), &params)?)
 }
 
@@ -173,7 +168,10 @@ fn run_case(ctx: &GpuContext, case: &Case, s: &SsdoSettings) -> Result<MethodOut
 fn mean_flip(ctx: &GpuContext, cases: &[Case], s: &SsdoSettings) -> Result<f64, Failure> {
     let mut sum = 0.0;
     for c in cases {
-        sum += judge(&run_case(ctx, c, s)?, &c.truth)?.0.final_error.flip;
+        sum += judge(&run_case(ctx, c, s)?, c.stage.truth())?
+            .0
+            .final_error
+            .flip;
     }
     Ok(sum / cases.len().max(1) as f64)
 }
@@ -309,12 +307,12 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         views.push(ViewRow {
             scene: c.scene,
             view: c.view.clone(),
-            width: c.size.0,
-            height: c.size.1,
+            width: c.stage.size.0,
+            height: c.stage.size.1,
             split: c.split,
             none: c.none,
-            before: judge(&run_case(&ctx, c, &shipped)?, &c.truth)?.0,
-            after: judge(&run_case(&ctx, c, &result.best)?, &c.truth)?.0,
+            before: judge(&run_case(&ctx, c, &shipped)?, c.stage.truth())?.0,
+            after: judge(&run_case(&ctx, c, &result.best)?, c.stage.truth())?.0,
         });
     }
     let tuned: Vec<&'static str> = ranges.iter().map(|r| r.name).collect();

@@ -2,7 +2,7 @@
 //! disk cache, noise-controlled, with a progress bar) and every figure `compare` and `fit`
 //! report.
 
-use crate::Failure;
+use crate::failure::Failure;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use ssdo_core::MethodOutput;

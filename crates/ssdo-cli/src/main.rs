@@ -3,12 +3,19 @@
 mod bench;
 mod bench_methods;
 mod compare_cmd;
+mod failure;
+mod files;
 mod fit_cmd;
 mod judge;
+mod lineup;
+mod parse;
 mod picture;
 mod plan_cmd;
-mod render_cmd;
+mod render;
 mod sat_cmd;
+mod scene_args;
+mod settings;
+mod stage;
 mod stress_cmd;
 mod stress_methods;
 mod stress_plot;
@@ -17,8 +24,11 @@ mod tune_cmd;
 mod tune_measure;
 mod tune_report;
 
+use crate::failure::Failure;
+use crate::files::write_file;
+use crate::parse::parse_size;
 use clap::{Parser, Subcommand};
-use ssdo_core::{DeviceLimits, Variant};
+use ssdo_core::DeviceLimits;
 use ssdo_wgpu::GpuError;
 use std::process::ExitCode;
 
@@ -41,7 +51,7 @@ enum Command {
     /// reference and time it against the copy kernel.
     Sat(sat_cmd::SatArgs),
     /// Rasterise a scene, run the methods on its G-buffer and write PNGs and a contact sheet.
-    Render(render_cmd::RenderArgs),
+    Render(render::RenderArgs),
     /// Compare the methods with a ray-traced ground truth of the same view (visibility and
     /// indirect bounce): table, JSON and a picture.
     Compare(compare_cmd::CompareArgs),
@@ -94,40 +104,6 @@ enum Command {
         #[arg(long, default_value = "ssdo-out")]
         out: std::path::PathBuf,
     },
-}
-
-/// An error and the exit code it maps to.
-pub struct Failure {
-    pub code: u8,
-    pub message: String,
-}
-
-impl Failure {
-    /// Bad input from the user: exit code 2.
-    pub fn input(message: impl ToString) -> Self {
-        Failure {
-            code: 2,
-            message: message.to_string(),
-        }
-    }
-}
-
-impl From<GpuError> for Failure {
-    fn from(e: GpuError) -> Self {
-        let code = match e {
-            GpuError::NoAdapter { .. } => 3,
-            GpuError::UnknownAdapter { .. }
-            | GpuError::Refused { .. }
-            | GpuError::Size { .. }
-            | GpuError::External { .. }
-            | GpuError::Profile(_) => 2,
-            _ => 1,
-        };
-        Failure {
-            code,
-            message: e.to_string(),
-        }
-    }
 }
 
 /// The JSON document of `ssdo variants --json`.
@@ -326,7 +302,7 @@ fn demo(adapter: Option<String>, size: (u32, u32), out: std::path::PathBuf) -> R
                 }
             })?;
         match cli.command {
-            Command::Render(a) => render_cmd::run(&a)?,
+            Command::Render(a) => render::run(&a)?,
             Command::Plan(a) => plan_cmd::run(&a)?,
             Command::Bench(b) => bench::run(&b)?,
             Command::Tune(t) => tune_cmd::run(&t)?,
@@ -340,7 +316,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sat(args) => sat_cmd::run(&args),
-        Command::Render(args) => render_cmd::run(&args),
+        Command::Render(args) => render::run(&args),
         Command::Compare(args) => compare_cmd::run(&args),
         Command::Fit(args) => fit_cmd::run(&args),
         Command::Scenes => scenes(),
@@ -387,53 +363,4 @@ fn main() -> ExitCode {
             ExitCode::from(f.code)
         }
     }
-}
-
-/// Writes `value` as pretty JSON (a trailing newline), via [`write_file`].
-pub fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> Result<(), Failure> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| Failure {
-        code: 1,
-        message: format!("{}: {e}", path.display()),
-    })?;
-    write_file(path, (text + "\n").as_bytes())
-}
-
-/// Writes a file whole or not at all (a temporary beside it, then a rename), creating its
-/// folder.
-pub fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), Failure> {
-    let fail = |e: std::io::Error| Failure {
-        code: 1,
-        message: format!("cannot write {}: {e}", path.display()),
-    };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(fail)?;
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".partial");
-    std::fs::write(&tmp, bytes).map_err(fail)?;
-    std::fs::rename(&tmp, path).map_err(fail)
-}
-
-/// Parses a SAT variant name for `ssdo sat --variant`.
-pub fn parse_variant(name: &str) -> Result<ssdo_core::SatVariant, Failure> {
-    match Variant::parse(name).map_err(Failure::input)? {
-        Variant::Sat(v) => Ok(v),
-        other => Err(Failure::input(format!(
-            "`{name}` is an {} variant; `ssdo sat` takes a `sat-` variant (see `ssdo variants`)",
-            other.method()
-        ))),
-    }
-}
-
-/// Parses `WIDTHxHEIGHT`.
-pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("size `{s}` must be WIDTHxHEIGHT, e.g. 1920x1080"))?;
-    let n = |t: &str| match t.trim().parse::<u32>() {
-        Ok(0) => Err(format!("size `{s}`: width and height must be at least 1")),
-        Ok(v) => Ok(v),
-        Err(_) => Err(format!("size `{s}`: `{t}` is not a whole number")),
-    };
-    Ok((n(w)?, n(h)?))
 }

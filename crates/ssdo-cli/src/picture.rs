@@ -5,7 +5,7 @@
 //! linear grey value (it is a fraction, not radiance). The indirect bounce is multiplied by
 //! [`INDIRECT_GAIN`] before tone mapping so a bounce a tenth of the direct light is visible.
 
-use crate::Failure;
+use crate::failure::Failure;
 use font8x8::UnicodeFonts;
 use std::path::Path;
 

@@ -3,10 +3,13 @@
 //! side, timed interleaved, both judged against the ray-traced truth.
 
 use crate::bench_methods::MethodBench;
-use crate::judge::{TruthBudget, judge, truth_cache, truth_frame};
+use crate::failure::Failure;
+use crate::judge::{TruthBudget, judge, truth_cache};
+use crate::lineup::MethodArgs;
+use crate::parse::parse_size;
 use crate::picture::Picture;
-use crate::render_cmd::{MethodArgs, SceneArgs};
-use crate::{Failure, parse_size};
+use crate::scene_args::SceneArgs;
+use crate::stage::Stage;
 use clap::Args;
 use serde::Serialize;
 use ssdo_core::DeviceKind;
@@ -15,7 +18,7 @@ use ssdo_core::plan::{Plan, Quality, Skip, plan};
 use ssdo_core::{Method, Region, Variant};
 use ssdo_scenes::{BUILTIN_NAMES, Scene};
 use ssdo_wgpu::method_measure::measure_methods;
-use ssdo_wgpu::{FeaturesPass, GpuContext, SsdoPass, methods, run_frame};
+use ssdo_wgpu::{GpuContext, SsdoPass, methods, run_frame};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -92,15 +95,6 @@ fn planned_methods(m: &MethodArgs, kind: DeviceKind) -> Result<Vec<(Method, Vari
     Ok(out)
 }
 
-/// The frame's features, measured on the GPU.
-fn features(
-    ctx: &GpuContext,
-    gbuffer: &ssdo_wgpu::GBuffer,
-    params: &ssdo_core::SsdoParams,
-) -> Result<SceneFeatures, Failure> {
-    Ok(FeaturesPass::new(ctx, gbuffer.views())?.measure(ctx, params)?)
-}
-
 /// Runs `ssdo plan`.
 pub fn run(a: &PlanArgs) -> Result<(), Failure> {
     let ctx = GpuContext::new(a.adapter.as_deref())?;
@@ -108,10 +102,9 @@ pub fn run(a: &PlanArgs) -> Result<(), Failure> {
     let scene = a.scene.load()?;
     let settings = a.methods.settings(&scene)?;
     let (w, h) = a.size;
-    let frame = scene.frame(w, h);
-    let gbuffer = ssdo_wgpu::rasterise(&ctx, &scene.mesh_data(), &frame)?;
-    let f = features(&ctx, &gbuffer, &settings.params(&frame.info, Method::B))?;
-    print_features(&scene.name, w, h, &f);
+    let mut stage = Stage::new(&ctx, scene, a.size)?;
+    let f = stage.features(&settings.params(&stage.frame, Method::B))?;
+    print_features(&stage.scene.name, w, h, &f);
     let mut plans = Vec::new();
     for (m, full) in &wanted {
         // Each method's own settings (its indirect strength) decide its plan.
@@ -122,14 +115,13 @@ pub fn run(a: &PlanArgs) -> Result<(), Failure> {
         plans.push((*m, p));
     }
     if let Some(path) = &a.picture {
-        let data = gbuffer.read(&ctx)?;
-        let mut row = vec![("tiles and window".to_string(), tiles_picture(&data, &f))];
+        let data = stage.read()?;
+        let mut row = vec![("tiles and window".to_string(), tiles_picture(data, &f))];
         for (m, p) in &plans {
             let full = Variant::parse(&p.full).map_err(Failure::input)?;
-            let params = settings.params_for(&frame.info, *m, Some(&full));
-            let full_out =
-                crate::render_cmd::run_method(&ctx, &gbuffer, &data, &params, Some(&full))?;
-            let pass = methods::create(&ctx, &p.planned, gbuffer.views())?;
+            let params = settings.params_for(&stage.frame, *m, Some(&full));
+            let full_out = stage.run_method(&params, Some(&full))?;
+            let pass = methods::create(&ctx, &p.planned, stage.gbuffer.views())?;
             let planned_out = run_frame(&ctx, pass.as_ref(), &p.params(&params))?;
             for (label, out) in [("full", full_out), ("planned", planned_out)] {
                 row.push((
@@ -145,7 +137,7 @@ pub fn run(a: &PlanArgs) -> Result<(), Failure> {
         let (_, first) = &plans[0];
         let report = PlanReport {
             adapter: ctx.name(),
-            scene: &scene.name,
+            scene: &stage.scene.name,
             width: w,
             height: h,
             plan_quality: a.plan_quality,
@@ -164,7 +156,7 @@ pub fn run(a: &PlanArgs) -> Result<(), Failure> {
                 })
                 .collect(),
         };
-        crate::write_json(path, &report)?;
+        crate::files::write_json(path, &report)?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
@@ -320,21 +312,20 @@ pub fn bench(b: &MethodBench) -> Result<(), Failure> {
     let mut rows: Vec<PlanRow> = Vec::new();
     for (label, scene) in views_of(&b.scene)? {
         let settings = b.methods.settings(&scene)?;
-        let frame = scene.frame(w, h);
-        let gbuffer = ssdo_wgpu::rasterise(&ctx, &scene.mesh_data(), &frame)?;
-        let data = gbuffer.read(&ctx)?;
-        let truth = truth_frame(&cache, &scene, (w, h), settings.reach.radius, budget, &data)?;
-        let f = features(&ctx, &gbuffer, &settings.params(&frame.info, Method::B))?;
+        let mut stage = Stage::read_back(&ctx, scene, b.size)?;
+        stage.trace(&cache, settings.reach.radius, budget)?;
+        let truth = stage.truth();
+        let f = stage.features(&settings.params(&stage.frame, Method::B))?;
         // Per method: the full pass and the planned pass.
         let mut passes: Vec<PlannedPair> = Vec::new();
         for (m, full) in &wanted {
-            let params = settings.params_for(&frame.info, *m, Some(full));
+            let params = settings.params_for(&stage.frame, *m, Some(full));
             let mut fm = f.clone();
             fm.indirect_strength = params.indirect_strength as f64;
             let p = plan(full, &fm, &ctx.limits, b.plan_quality);
-            let full_pass = methods::create(&ctx, full, gbuffer.views())?;
+            let full_pass = methods::create(&ctx, full, stage.gbuffer.views())?;
             full_pass.set_frame(&ctx.queue, &params);
-            let planned_pass = methods::create(&ctx, &p.planned, gbuffer.views())?;
+            let planned_pass = methods::create(&ctx, &p.planned, stage.gbuffer.views())?;
             planned_pass.set_frame(&ctx.queue, &p.params(&params));
             passes.push((*m, p, full_pass, planned_pass));
         }
@@ -350,11 +341,11 @@ pub fn bench(b: &MethodBench) -> Result<(), Failure> {
         for (k, (m, p, full_pass, planned_pass)) in passes.iter().enumerate() {
             let (tf, tp) = (&timings[2 * k], &timings[2 * k + 1]);
             let full = Variant::parse(&p.full).map_err(Failure::input)?;
-            let params = settings.params_for(&frame.info, *m, Some(&full));
+            let params = settings.params_for(&stage.frame, *m, Some(&full));
             let full_out = run_frame(&ctx, full_pass.as_ref(), &params)?;
             let planned_out = run_frame(&ctx, planned_pass.as_ref(), &p.params(&params))?;
-            let (jf, _) = judge(&full_out, &truth)?;
-            let (jp, _) = judge(&planned_out, &truth)?;
+            let (jf, _) = judge(&full_out, truth)?;
+            let (jp, _) = judge(&planned_out, truth)?;
             let (ff, fp) = (jf.final_error.flip, jp.final_error.flip);
             let ratios: Vec<f64> = tp
                 .runs_ms
@@ -399,7 +390,7 @@ pub fn bench(b: &MethodBench) -> Result<(), Failure> {
             all_within_tolerance: all_within,
             all_faster_where_fired: all_faster,
         };
-        crate::write_json(path, &report)?;
+        crate::files::write_json(path, &report)?;
         eprintln!("wrote {}", path.display());
     }
     if !all_within {

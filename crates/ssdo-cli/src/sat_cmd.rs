@@ -1,6 +1,7 @@
 //! `ssdo sat` and `ssdo demo`.
 
-use crate::{Failure, parse_size, parse_variant};
+use crate::failure::Failure;
+use crate::parse::{parse_size, parse_variant};
 use clap::Args;
 use ssdo_core::SatVariant;
 use ssdo_wgpu::GpuContext;

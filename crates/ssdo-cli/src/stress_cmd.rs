@@ -1,7 +1,8 @@
 //! `ssdo stress`: where each SAT precision mode stops being right, and what the methods make
 //! of hostile G-buffers. SAT half here; the methods' half in `stress_methods`.
 
-use crate::{Failure, stress_methods, stress_plot};
+use crate::failure::Failure;
+use crate::{stress_methods, stress_plot};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -36,7 +37,7 @@ pub struct StressArgs {
     #[arg(long)]
     max_size: Option<u32>,
     /// Run these sizes instead of the grid (repeatable), WIDTHxHEIGHT.
-    #[arg(long = "size", value_parser = crate::parse_size)]
+    #[arg(long = "size", value_parser = crate::parse::parse_size)]
     sizes: Vec<(u32, u32)>,
     /// Adapter name (substring, case-insensitive); default: the first adapter.
     #[arg(long)]
@@ -51,7 +52,7 @@ pub struct StressArgs {
     #[arg(long, conflicts_with = "no_methods")]
     no_sat: bool,
     /// Run the methods' half at these sizes instead of its defaults (repeatable), WIDTHxHEIGHT.
-    #[arg(long = "method-size", value_parser = crate::parse_size)]
+    #[arg(long = "method-size", value_parser = crate::parse::parse_size)]
     method_sizes: Vec<(u32, u32)>,
     /// Run only the SAT inputs whose name contains this (e.g. `depth-ndc`, `hdr`); a string
     /// that matches none is refused with the list of names.
@@ -723,7 +724,7 @@ pub fn run(args: &StressArgs) -> Result<(), Failure> {
     print_report(&report);
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&report).expect("serialises");
-        crate::write_file(path, text.as_bytes())?;
+        crate::files::write_file(path, text.as_bytes())?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {

@@ -1,7 +1,7 @@
 //! `ssdo stress`, methods' half: every method over G-buffers laced with bad values, at far
 //! depths and with HDR colour, against its f64 reference, counting non-finite outputs.
 
-use crate::Failure;
+use crate::failure::Failure;
 use serde::Serialize;
 use ssdo_core::gbuffer::{GBufferData, hostile, synthetic, synthetic_frame};
 use ssdo_core::{

@@ -5,8 +5,9 @@
 //! picks per budget, the JSON, the report, the T4 export and the tuned profile.
 
 use crate::compare_cmd::TruthArgs;
+use crate::failure::Failure;
+use crate::parse::parse_size;
 use crate::tune_measure::{Bench, Ctx, Runnable, measure, pictures_of, scene_names, variant_code};
-use crate::{Failure, parse_size};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -730,7 +731,7 @@ fn report(
             results: all.clone(),
         };
         let text = serde_json::to_string_pretty(&doc).expect("serialises");
-        crate::write_file(path, (text + "\n").as_bytes())?;
+        crate::files::write_file(path, (text + "\n").as_bytes())?;
         println!("wrote {}", path.display());
     }
     if let Some(path) = &a.t4 {
@@ -744,7 +745,7 @@ fn report(
         };
         let doc = ssdo_tune::t4::export(&all, &r.refused, &meta);
         let text = serde_json::to_string_pretty(&doc).expect("serialises");
-        crate::write_file(path, (text + "\n").as_bytes())?;
+        crate::files::write_file(path, (text + "\n").as_bytes())?;
         println!("wrote {}", path.display());
     }
     let profile_path = a
@@ -752,7 +753,7 @@ fn report(
         .clone()
         .unwrap_or_else(|| a.cache.with_file_name("profile.toml"));
     let profile = crate::tune_report::profile(r, &front, &cx.gpu);
-    crate::write_file(&profile_path, profile.to_toml().as_bytes())?;
+    crate::files::write_file(&profile_path, profile.to_toml().as_bytes())?;
     println!("wrote {}", profile_path.display());
     if let Some(dir) = &a.report {
         crate::tune_report::write(

@@ -3,9 +3,10 @@
 //! (final-colour FLIP, time paired with the baseline, the f64 reference gate); and the front's
 //! pictures for the report.
 
-use crate::Failure;
-use crate::judge::{Judgement, TruthFrame, judge, truth_cache, truth_frame};
-use crate::render_cmd::{load_scene, none_output};
+use crate::failure::Failure;
+use crate::judge::{Judgement, TruthFrame, judge, truth_cache};
+use crate::scene_args::load_scene;
+use crate::stage::{Stage, none_output};
 use crate::tune_cmd::TuneArgs;
 use ssdo_core::gbuffer::GBufferData;
 use ssdo_core::{Bounds, FrameInfo, Method, OutputError, SsdoParams, SsdoSettings, Variant};
@@ -164,19 +165,21 @@ impl Ctx<'_> {
                 let mut scene = base.clone();
                 scene.camera = camera;
                 let radius = scene.reach().0;
-                let frame = scene.frame(size.0, size.1);
-                let gbuffer = ssdo_wgpu::rasterise(&self.gpu, &scene.mesh_data(), &frame)?;
-                let data = gbuffer.read(&self.gpu)?;
-                let truth = truth_frame(&cache, &scene, size, radius, budget, &data)?;
-                let none = judge(&none_output(&data), &truth)?.0;
+                let mut stage = Stage::read_back(&self.gpu, scene, size)?;
+                stage.trace(&cache, radius, budget)?;
+                let none = stage.judge_none()?;
+                // The G-buffer goes: every case is uploaded to the fidelity's one G-buffer.
+                let Stage {
+                    frame, data, truth, ..
+                } = stage;
                 out.push(Case {
                     scene: name.clone(),
                     scene_hash: hash.clone(),
                     view,
                     radius,
-                    frame: frame.info,
-                    data,
-                    truth,
+                    frame,
+                    data: data.expect("read back"),
+                    truth: truth.expect("traced"),
                     none,
                     timed: i == 0,
                 });

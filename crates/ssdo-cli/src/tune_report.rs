@@ -3,7 +3,7 @@
 //! highlighted, every point labelled), the front's pictures beside the truth, and the tuned
 //! profile that `ssdo render`, `ssdo bench` and the pass API read.
 
-use crate::Failure;
+use crate::failure::Failure;
 use crate::picture::{Picture, contact_sheet};
 use crate::tune_cmd::SweepResult;
 use plotters::prelude::*;
@@ -288,7 +288,7 @@ pub fn write(
         }
     }
     let path = dir.join("report.md");
-    crate::write_file(&path, md.as_bytes())?;
+    crate::files::write_file(&path, md.as_bytes())?;
     println!("wrote {}", path.display());
     Ok(())
 }
