@@ -3,6 +3,7 @@
 //! report.
 
 use crate::failure::Failure;
+use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use ssdo_core::MethodOutput;
@@ -155,4 +156,41 @@ pub fn judge(out: &MethodOutput, truth: &TruthFrame) -> Result<(Judgement, Vec<f
         },
         cmp.flip_map,
     ))
+}
+
+/// How the ground truth is traced: shared by `ssdo compare`, `ssdo fit`, `ssdo tune` and `ssdo bench --plan auto`.
+#[derive(Args, Clone)]
+pub struct TruthArgs {
+    /// Hemisphere rays per pixel of the truth's first batch.
+    #[arg(long, default_value_t = 256)]
+    pub samples: u32,
+    /// Rays are added (doubling) until the truth's visibility noise, an RMS of per-pixel
+    /// standard errors, is at most this.
+    #[arg(long, default_value_t = ssdo_scenes::DEFAULT_TARGET_NOISE)]
+    pub noise: f32,
+    /// Never more rays per pixel than this (the report says when the noise target was missed).
+    #[arg(long, default_value_t = 2048)]
+    pub max_samples: u32,
+}
+
+impl TruthArgs {
+    /// The budget, checked.
+    pub fn budget(&self) -> Result<TruthBudget, Failure> {
+        if self.samples == 0 {
+            return Err(Failure::input(
+                "--samples 0: the ground truth needs at least 1 ray per pixel",
+            ));
+        }
+        if !(self.noise.is_finite() && self.noise >= 0.0) {
+            return Err(Failure::input(format!(
+                "--noise {}: must be a finite number >= 0",
+                self.noise
+            )));
+        }
+        Ok(TruthBudget {
+            samples: self.samples,
+            target_noise: self.noise,
+            max_samples: self.max_samples.max(self.samples),
+        })
+    }
 }

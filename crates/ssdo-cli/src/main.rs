@@ -1,28 +1,23 @@
 //! `ssdo`: run, check and benchmark SSDO shader variants on a real adapter.
 
 mod bench;
-mod bench_methods;
-mod compare_cmd;
+mod compare;
 mod failure;
 mod files;
-mod fit_cmd;
+mod fit;
 mod judge;
 mod lineup;
 mod parse;
 mod picture;
-mod plan_cmd;
+mod plan;
 mod render;
-mod sat_cmd;
+mod sat;
 mod scene_args;
 mod settings;
 mod stage;
-mod stress_cmd;
-mod stress_methods;
-mod stress_plot;
+mod stress;
 mod table;
-mod tune_cmd;
-mod tune_measure;
-mod tune_report;
+mod tune;
 
 use crate::failure::Failure;
 use crate::files::write_file;
@@ -49,30 +44,30 @@ struct Cli {
 enum Command {
     /// Build one SAT variant's table over seeded random input, check it against the f64
     /// reference and time it against the copy kernel.
-    Sat(sat_cmd::SatArgs),
+    Sat(sat::SatArgs),
     /// Rasterise a scene, run the methods on its G-buffer and write PNGs and a contact sheet.
     Render(render::RenderArgs),
     /// Compare the methods with a ray-traced ground truth of the same view (visibility and
     /// indirect bounce): table, JSON and a picture.
-    Compare(compare_cmd::CompareArgs),
+    Compare(compare::CompareArgs),
     /// Fit one method's numeric settings to the ray-traced truth on the training views
     /// (final-colour FLIP), and report every view before and after.
-    Fit(fit_cmd::FitArgs),
+    Fit(fit::FitArgs),
     /// List the built-in scenes: split, views, radius and what each exercises.
     Scenes,
     /// Find where each SAT precision mode stops being right (hard inputs, sizes up to the
     /// device's largest texture), and run every method on hostile G-buffers.
-    Stress(stress_cmd::StressArgs),
+    Stress(stress::StressArgs),
     /// Benchmark the methods on one G-buffer (`ssdo bench`), the planned against the full
     /// variants (`ssdo bench --plan auto`), or sweep SAT variants (`ssdo bench sat`).
     Bench(bench::BenchArgs),
     /// Measure a frame's features on the GPU and print the plan each method gets from them:
     /// the variant, the region, and every skip with its rule and reason.
-    Plan(plan_cmd::PlanArgs),
+    Plan(plan::PlanArgs),
     /// Trade run time against error: search variants and settings for the Pareto front
     /// (cached, resumable, shardable), with a report, a T4 export and a tuned profile;
     /// `ssdo tune merge` joins caches.
-    Tune(tune_cmd::TuneCommand),
+    Tune(tune::TuneCommand),
     /// List the adapters this machine offers.
     Adapters,
     /// List the variant space, with why each variant is refused on a device or preset.
@@ -303,27 +298,44 @@ fn demo(adapter: Option<String>, size: (u32, u32), out: std::path::PathBuf) -> R
             })?;
         match cli.command {
             Command::Render(a) => render::run(&a)?,
-            Command::Plan(a) => plan_cmd::run(&a)?,
-            Command::Bench(b) => bench::run(&b)?,
-            Command::Tune(t) => tune_cmd::run(&t)?,
+            Command::Plan(a) => plan::run(&a)?,
+            Command::Bench(b) => run_bench(&b)?,
+            Command::Tune(t) => run_tune(&t)?,
             _ => unreachable!("built above"),
         }
     }
     Ok(())
 }
 
+/// `ssdo bench`: the methods (the default), or a family's sweep.
+fn run_bench(args: &bench::BenchArgs) -> Result<(), Failure> {
+    match &args.family {
+        None => bench::methods::run(&args.methods),
+        Some(bench::Family::Methods(m)) => bench::methods::run(m),
+        Some(bench::Family::Sat(b)) => bench::sat::run(b),
+    }
+}
+
+/// `ssdo tune`: a sweep, or `ssdo tune merge`.
+fn run_tune(c: &tune::TuneCommand) -> Result<(), Failure> {
+    match &c.sub {
+        Some(tune::TuneSub::Merge { inputs, out }) => tune::merge::run(inputs, out),
+        None => tune::sweep::run(&c.run),
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Sat(args) => sat_cmd::run(&args),
+        Command::Sat(args) => sat::run(&args),
         Command::Render(args) => render::run(&args),
-        Command::Compare(args) => compare_cmd::run(&args),
-        Command::Fit(args) => fit_cmd::run(&args),
+        Command::Compare(args) => compare::run(&args),
+        Command::Fit(args) => fit::run(&args),
         Command::Scenes => scenes(),
-        Command::Stress(args) => stress_cmd::run(&args),
-        Command::Bench(args) => bench::run(&args),
-        Command::Plan(args) => plan_cmd::run(&args),
-        Command::Tune(args) => tune_cmd::run(&args),
+        Command::Stress(args) => stress::suite::run(&args),
+        Command::Bench(args) => run_bench(&args),
+        Command::Plan(args) => plan::run(&args),
+        Command::Tune(args) => run_tune(&args),
         Command::Adapters => (|| {
             let names = ssdo_wgpu::context::adapter_names();
             if names.is_empty() {

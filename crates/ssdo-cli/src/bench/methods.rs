@@ -3,64 +3,18 @@
 //! method's error against its f64 reference; `--external` shaders are timed beside them
 //! (no reference: no error column).
 
+use super::MethodBench;
 use crate::failure::Failure;
-use crate::lineup::MethodArgs;
-use crate::parse::parse_size;
-use crate::scene_args::SceneArgs;
 use crate::stage::Stage;
-use clap::Args;
 use serde::Serialize;
 use ssdo_core::{Method, OutputError, Variant};
 use ssdo_wgpu::measure::Stats;
 use ssdo_wgpu::method_measure::{MethodTiming, measure_methods};
 use ssdo_wgpu::{ExternalPass, GpuContext, SsdoPass, methods};
 use std::io::Write;
-use std::path::PathBuf;
 
 /// The paper's technique times (Table 1, ms_R): A 0.91, B 2.41, C 0.12 ms.
 const PAPER_MS: [(Method, f64); 3] = [(Method::A, 0.91), (Method::B, 2.41), (Method::C, 0.12)];
-
-/// Arguments of `ssdo bench` for the methods.
-#[derive(Args, Clone)]
-pub struct MethodBench {
-    #[command(flatten)]
-    pub scene: SceneArgs,
-    #[command(flatten)]
-    pub methods: MethodArgs,
-    /// Frame size.
-    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-    pub size: (u32, u32),
-    /// Untimed runs first.
-    #[arg(long, default_value_t = 3)]
-    pub warmup: usize,
-    /// Timed runs. 21: on a shared 2-core machine that switches between a fast and a slow
-    /// mode, C/A then stayed within 0.112-0.116 over four runs; with 11 it ranged 0.10-0.16.
-    #[arg(long, default_value_t = 21)]
-    pub repeats: usize,
-    /// Skip the f64 references (no error column).
-    #[arg(long)]
-    pub no_error: bool,
-    /// Adapter name (substring).
-    #[arg(long)]
-    pub adapter: Option<String>,
-    /// Also write the results as JSON here.
-    #[arg(long)]
-    pub json: Option<PathBuf>,
-    /// `auto`: run each method's planned variant beside its full one (`ssdo plan` says
-    /// what is skipped and why), timed interleaved, both judged against the ray-traced truth;
-    /// `--scene all` runs every built-in scene's every view, a built-in scene without
-    /// `--view` all its views. Exits 1 when a plan raises the FLIP by more than 2%.
-    #[arg(long, value_parser = ["auto"])]
-    pub plan: Option<String>,
-    /// The plan's quality target (exact or balanced).
-    #[arg(long, default_value = "balanced", value_parser = ssdo_core::plan::Quality::parse)]
-    pub plan_quality: ssdo_core::plan::Quality,
-    #[command(flatten)]
-    pub truth: crate::compare_cmd::TruthArgs,
-    /// Where `--plan auto` caches the ray-traced truths (under `cache/truth`).
-    #[arg(long, default_value = "ssdo-out")]
-    pub out: PathBuf,
-}
 
 /// One method's row of the JSON report.
 #[derive(Serialize)]
@@ -169,7 +123,7 @@ fn paper_ratio(m: Method) -> Option<f64> {
 /// Runs the method benchmark.
 pub fn run(b: &MethodBench) -> Result<(), Failure> {
     if b.plan.is_some() {
-        return crate::plan_cmd::bench(b);
+        return super::plan::run(b);
     }
     let ctx = GpuContext::new(b.adapter.as_deref())?;
     let mut lineup = b.methods.lineup(ctx.kind())?;

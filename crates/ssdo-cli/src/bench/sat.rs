@@ -1,64 +1,17 @@
-//! `ssdo bench sat`: sweeps the SAT space on one adapter, best first. (`ssdo bench` alone
-//! benchmarks the methods: see `bench_methods`.)
+//! `ssdo bench sat`: sweeps the SAT space on one adapter, best first.
 //!
 //! Stage 1 runs every shape (tile, elements per invocation, scan, padding, columns, storage)
 //! that fits the device at a small probe size, one input in the f32-offset mode, once each.
 //! Stage 2 re-measures the fastest shapes of each storage kind in every precision mode and
 //! input count at every size, with full repeats, and prints one table per size.
 
+use super::SatBench;
 use crate::failure::Failure;
-use crate::parse::parse_size;
-use clap::{Args, Subcommand};
 use serde::Serialize;
 use ssdo_core::{InputSet, Precision, SatVariant, Storage, Variant};
 use ssdo_wgpu::GpuContext;
 use ssdo_wgpu::measure::{MeasureOptions, SatMeasurement, measure};
 use std::io::Write;
-
-/// Arguments of `ssdo bench`: the methods by default, or a family's sweep.
-#[derive(Args)]
-#[command(args_conflicts_with_subcommands = true)]
-pub struct BenchArgs {
-    #[command(subcommand)]
-    family: Option<Family>,
-    #[command(flatten)]
-    methods: crate::bench_methods::MethodBench,
-}
-
-// Parsed once per process, so the size of the largest arguments does not matter.
-#[allow(clippy::large_enum_variant)]
-#[derive(Subcommand)]
-enum Family {
-    /// none, SSDO-A, B and C on one G-buffer (the default).
-    Methods(crate::bench_methods::MethodBench),
-    /// Sweep summed-area-table variants.
-    Sat(SatBench),
-}
-
-#[derive(Args)]
-struct SatBench {
-    /// Sizes, comma-separated WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720,1920x1080,4096x2160", value_delimiter = ',', value_parser = parse_size)]
-    sizes: Vec<(u32, u32)>,
-    /// Size of the stage-1 probe over every shape.
-    #[arg(long, default_value = "640x360", value_parser = parse_size)]
-    probe: (u32, u32),
-    /// Shapes of each storage kind carried into stage 2.
-    #[arg(long, default_value_t = 4)]
-    keep: usize,
-    /// Timed runs in stage 2 (stage 1 runs each shape once).
-    #[arg(long, default_value_t = 7)]
-    repeats: usize,
-    /// Only shapes whose name contains this (e.g. `serial`, `-tex`).
-    #[arg(long)]
-    filter: Option<String>,
-    /// Adapter name (substring).
-    #[arg(long)]
-    adapter: Option<String>,
-    /// Also write every measurement as JSON here.
-    #[arg(long)]
-    json: Option<std::path::PathBuf>,
-}
 
 #[derive(Serialize)]
 struct Row {
@@ -89,16 +42,8 @@ struct SatBenchReport {
     failed: Vec<Failed>,
 }
 
-/// Runs a benchmark.
-pub fn run(args: &BenchArgs) -> Result<(), Failure> {
-    match &args.family {
-        None => crate::bench_methods::run(&args.methods),
-        Some(Family::Methods(m)) => crate::bench_methods::run(m),
-        Some(Family::Sat(b)) => run_sat(b),
-    }
-}
-
-fn run_sat(b: &SatBench) -> Result<(), Failure> {
+/// Runs `ssdo bench sat`.
+pub fn run(b: &SatBench) -> Result<(), Failure> {
     if b.sizes.is_empty() {
         return Err(Failure::input("--sizes is empty"));
     }
@@ -151,7 +96,7 @@ fn run_sat(b: &SatBench) -> Result<(), Failure> {
         match measure(&ctx, *v, w0, h0, &quick) {
             // Outside its tolerance: reported as failed, and not a candidate for stage 2.
             Ok(m) if !m.error.within_tolerance() => {
-                let why = crate::sat_cmd::outside_tolerance(&m).expect_err("outside");
+                let why = crate::sat::outside_tolerance(&m).expect_err("outside");
                 fail(v, (w0, h0), 1, why.message)
             }
             Ok(m) => stage1.push((*v, m)),
@@ -212,7 +157,7 @@ fn run_sat(b: &SatBench) -> Result<(), Failure> {
             let _ = std::io::stderr().flush();
             match measure(&ctx, *v, w, h, &full) {
                 Ok(m) if !m.error.within_tolerance() => {
-                    let why = crate::sat_cmd::outside_tolerance(&m).expect_err("outside");
+                    let why = crate::sat::outside_tolerance(&m).expect_err("outside");
                     fail(v, (w, h), 2, why.message)
                 }
                 Ok(m) => table.push(m),
@@ -222,7 +167,7 @@ fn run_sat(b: &SatBench) -> Result<(), Failure> {
         eprintln!();
         table.sort_by(|a, b| a.gpu_ms.median.total_cmp(&b.gpu_ms.median));
         println!("\n{w}x{h}, best first:");
-        crate::sat_cmd::print_table(ctx.name(), &table);
+        crate::sat::print_table(ctx.name(), &table);
         for m in table {
             rows.push(Row {
                 adapter: ctx.name().into(),

@@ -1,8 +1,8 @@
 //! The stress suite's picture: depth box-average error against resolution, one line per
 //! precision mode, with the tolerance drawn across (SVG, plotters).
 
+use super::StressReport;
 use crate::failure::Failure;
-use crate::stress_cmd::StressReport;
 use plotters::prelude::*;
 use std::path::Path;
 

@@ -2,8 +2,8 @@
 //! views (final-colour FLIP), then reports every view, training and held-out apart, before
 //! and after. Held-out views are built only after the search has finished.
 
-use crate::compare_cmd::TruthArgs;
 use crate::failure::Failure;
+use crate::judge::TruthArgs;
 use crate::judge::{Judgement, judge, truth_cache};
 use crate::parse::parse_size;
 use crate::stage::Stage;

@@ -3,9 +3,9 @@
 //! highlighted, every point labelled), the front's pictures beside the truth, and the tuned
 //! profile that `ssdo render`, `ssdo bench` and the pass API read.
 
+use super::{Shots, SweepResult};
 use crate::failure::Failure;
 use crate::picture::{Picture, contact_sheet};
-use crate::tune_cmd::SweepResult;
 use plotters::prelude::*;
 use ssdo_core::{Profile, ProfileEntry};
 use ssdo_tune::evaluation::{Evaluation, pareto};
@@ -14,9 +14,6 @@ use ssdo_tune::space::Candidate;
 use ssdo_wgpu::GpuContext;
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// Pictures per scene: `(title, [(label, width, height, linear rgba)])`.
-pub type Shots = Vec<(String, Vec<(String, u32, u32, Vec<[f32; 4]>)>)>;
 
 fn id(e: &Evaluation) -> String {
     Candidate {

@@ -3,7 +3,7 @@
 //! beside "none", as a table, JSON and a picture; `--external` shaders are judged the same way.
 
 use crate::failure::Failure;
-use crate::judge::{Judgement, TruthBudget, judge, truth_cache};
+use crate::judge::{Judgement, TruthArgs, judge, truth_cache};
 use crate::lineup::{MethodArgs, Run, label, runs};
 use crate::parse::parse_size;
 use crate::picture::{INDIRECT_GAIN, Picture, contact_sheet};
@@ -15,43 +15,6 @@ use ssdo_core::Method;
 use ssdo_wgpu::GpuContext;
 use std::path::PathBuf;
 use std::time::Instant;
-
-/// How the ground truth is traced: shared by `ssdo compare` and `ssdo fit`.
-#[derive(Args, Clone)]
-pub struct TruthArgs {
-    /// Hemisphere rays per pixel of the truth's first batch.
-    #[arg(long, default_value_t = 256)]
-    pub samples: u32,
-    /// Rays are added (doubling) until the truth's visibility noise, an RMS of per-pixel
-    /// standard errors, is at most this.
-    #[arg(long, default_value_t = ssdo_scenes::DEFAULT_TARGET_NOISE)]
-    pub noise: f32,
-    /// Never more rays per pixel than this (the report says when the noise target was missed).
-    #[arg(long, default_value_t = 2048)]
-    pub max_samples: u32,
-}
-
-impl TruthArgs {
-    /// The budget, checked.
-    pub fn budget(&self) -> Result<TruthBudget, Failure> {
-        if self.samples == 0 {
-            return Err(Failure::input(
-                "--samples 0: the ground truth needs at least 1 ray per pixel",
-            ));
-        }
-        if !(self.noise.is_finite() && self.noise >= 0.0) {
-            return Err(Failure::input(format!(
-                "--noise {}: must be a finite number >= 0",
-                self.noise
-            )));
-        }
-        Ok(TruthBudget {
-            samples: self.samples,
-            target_noise: self.noise,
-            max_samples: self.max_samples.max(self.samples),
-        })
-    }
-}
 
 /// Arguments of `ssdo compare`.
 #[derive(Args, Clone)]

@@ -3,14 +3,13 @@
 //! (final-colour FLIP, time paired with the baseline, the f64 reference gate); and the front's
 //! pictures for the report.
 
+use super::{Shots, TuneArgs, scene_names};
 use crate::failure::Failure;
 use crate::judge::{Judgement, TruthFrame, judge, truth_cache};
 use crate::scene_args::load_scene;
 use crate::stage::{Stage, none_output};
-use crate::tune_cmd::TuneArgs;
 use ssdo_core::gbuffer::GBufferData;
 use ssdo_core::{Bounds, FrameInfo, Method, OutputError, SsdoParams, SsdoSettings, Variant};
-use ssdo_scenes::{CATALOG, Split};
 use ssdo_tune::cache::{FailureKind, Key, Outcome, ReferenceGate};
 use ssdo_tune::evaluation::Evaluation;
 use ssdo_tune::space::Candidate;
@@ -96,29 +95,6 @@ pub(crate) struct Bench {
     pub(crate) passes: HashMap<String, (Box<dyn SsdoPass>, f64)>,
     pub(crate) built_fail: HashMap<String, (FailureKind, String)>,
     pub(crate) gates: HashMap<String, ReferenceGate>,
-}
-
-/// The scenes a `--scene` list names.
-pub(crate) fn scene_names(specs: &[String]) -> Vec<String> {
-    let mut out = Vec::new();
-    for s in specs {
-        let split = match s.as_str() {
-            "train" => Some(Split::Train),
-            "held-out" | "heldout" => Some(Split::HeldOut),
-            _ => None,
-        };
-        match split {
-            Some(sp) => out.extend(
-                CATALOG
-                    .iter()
-                    .filter(|e| e.split == sp)
-                    .map(|e| e.name.to_string()),
-            ),
-            None => out.push(s.clone()),
-        }
-    }
-    out.dedup();
-    out
 }
 
 pub(crate) struct Ctx<'a> {
@@ -401,8 +377,6 @@ pub(crate) fn measure(
         reference,
     })
 }
-
-use crate::tune_report::Shots;
 
 /// The final colour of each evaluation on the first view of each scene, beside the truth.
 pub(crate) fn pictures_of(cx: &Ctx, evals: &[&Evaluation]) -> Result<Shots, Failure> {

@@ -1,39 +1,14 @@
 //! `ssdo stress`, methods' half: every method over G-buffers laced with bad values, at far
 //! depths and with HDR colour, against its f64 reference, counting non-finite outputs.
 
+use super::{BU32Row, MethodRow};
 use crate::failure::Failure;
-use serde::Serialize;
 use ssdo_core::gbuffer::{GBufferData, hostile, synthetic, synthetic_frame};
 use ssdo_core::{
     BVariant, Bounds, FrameInfo, Method, OutputError, Precision, SatVariant, SsdoParams,
     SsdoSettings, Variant,
 };
 use ssdo_wgpu::{GBuffer, GpuContext};
-
-/// One method variant on one hostile input.
-#[derive(Debug, Clone, Serialize)]
-pub struct MethodRow {
-    /// Variant name.
-    pub variant: String,
-    /// The input (`hostile`, `far-depth`, `hdr-colour`).
-    pub input: String,
-    /// `WIDTHxHEIGHT`.
-    pub resolution: String,
-    /// RMS over every channel of both outputs.
-    pub rms: f64,
-    /// Largest difference.
-    pub max_abs: f64,
-    /// Share of outlier pixels.
-    pub outlier_fraction: f64,
-    /// Pixels with a NaN or infinite channel on the GPU or in the reference.
-    pub non_finite: usize,
-    /// The bounds it was held to.
-    pub tolerance: Bounds,
-    /// No non-finite pixel, and, where judged, within every bound.
-    pub within_tolerance: bool,
-    /// Why the bounds were not applied, where they were not.
-    pub not_judged: Option<&'static str>,
-}
 
 /// Depth scale of the far input: the synthetic scene's 0.1..50 becomes 20..10,000.
 const FAR_SCALE: f32 = 200.0;
@@ -205,22 +180,6 @@ pub fn print_rows(rows: &[MethodRow]) {
         ]);
     }
     println!("\n{t}");
-}
-
-/// What one step of SSDO-B's u32 tables is for its table values (view-space positions) on
-/// each built-in view, in radii.
-#[derive(Debug, Clone, Serialize)]
-pub struct BU32Row {
-    /// `scene/view`.
-    pub view: String,
-    /// Far plane.
-    pub far: f32,
-    /// The scene's radius.
-    pub radius: f32,
-    /// One step of x (range: the far plane's width at 16:9) over the radius.
-    pub x_step_over_radius: f64,
-    /// One step of depth (range: 0 to the far plane) over the radius.
-    pub z_step_over_radius: f64,
 }
 
 /// One u32 step of B's table values on every built-in view.
