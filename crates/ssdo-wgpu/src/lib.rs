@@ -7,6 +7,7 @@
 //! `generate`, any variant of the space is rendered from the templates at run time. The crate
 //! does not depend on `ssdo-scenes`: the raster pass takes `ssdo_core::{MeshData, SceneFrame}`.
 
+pub mod blur;
 pub mod context;
 pub mod copy;
 pub mod error;

@@ -2,6 +2,7 @@
 //! with the blur on, a horizontal and a vertical geometry-aware blur; the last dispatch writes
 //! the [`Output`].
 
+use crate::blur::{BlurBuffers, TEXEL_BYTES as BLUR_TEXEL_BYTES};
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::gbuffer::GBufferViews;
@@ -14,9 +15,6 @@ use ssdo_codegen::render;
 use ssdo_core::gbuffer::synthetic_frame;
 use ssdo_core::image_pass::image_groups;
 use ssdo_core::{APass, AVariant, SsdoParams, SsdoSettings};
-
-/// Bytes of one texel of the (visibility, irradiance) intermediates: a `vec4<f32>`.
-const RAW_TEXEL_BYTES: u64 = 16;
 
 /// SSDO-A compiled for one variant and bound to a G-buffer.
 pub struct SsdoA {
@@ -91,7 +89,7 @@ fn check_views(ctx: &GpuContext, g: &GBufferViews) -> Result<(), GpuError> {
             limit: "at least level 0 of each".into(),
         });
     }
-    let bytes = (g.width as u64 * g.height as u64 * RAW_TEXEL_BYTES)
+    let bytes = (g.width as u64 * g.height as u64 * BLUR_TEXEL_BYTES)
         .max(OutputStaging::bytes(g.width, g.height));
     if bytes > ctx.limits.max_storage_buffer_binding_size {
         return Err(GpuError::Size {
@@ -122,59 +120,27 @@ impl Sized {
             || {
                 let output = Output::new(ctx, g.width, g.height);
                 let staging = OutputStaging::new(ctx, g.width, g.height);
-                let raw = |label: &str| {
-                    ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some(label),
-                        size: g.width as u64 * g.height as u64 * RAW_TEXEL_BYTES,
-                        usage: wgpu::BufferUsages::STORAGE,
-                        mapped_at_creation: false,
-                    })
-                };
-                // The buffers between the passes, with the blur on: the sampled values and
-                // their rows blurred along x.
-                let blurred = pipelines.len() > 1;
-                let between = blurred.then(|| {
-                    (
-                        raw(&format!("{name} sampled")),
-                        raw(&format!("{name} rows")),
-                    )
-                });
+                // With the blur on, the sampled values go through its buffers.
+                let between =
+                    (pipelines.len() > 1).then(|| BlurBuffers::new(ctx, name, g.width, g.height));
                 use wgpu::BindingResource::TextureView as T;
-                let binds = pipelines
-                    .iter()
-                    .map(|(pass, p)| {
-                        let mut res =
-                            vec![("params", params.as_entire_binding()), ("nd", T(&g.nd[0]))];
-                        let outputs = [
-                            ("albedo", T(&g.albedo)),
-                            ("out_color", staging.color.as_entire_binding()),
-                            ("out_indirect", staging.indirect.as_entire_binding()),
-                        ];
-                        match (pass, &between) {
-                            (APass::Sample, Some((sampled, _))) => {
-                                res.push(("color", T(&g.color[0])));
-                                res.push(("albedo", T(&g.albedo)));
-                                res.push(("raw", sampled.as_entire_binding()));
-                            }
-                            (APass::Sample, None) => {
-                                res.push(("color", T(&g.color[0])));
-                                res.extend(outputs);
-                            }
-                            (APass::BlurH, Some((sampled, rows))) => {
-                                res.push(("src", sampled.as_entire_binding()));
-                                res.push(("dst", rows.as_entire_binding()));
-                            }
-                            (APass::BlurV, Some((_, rows))) => {
-                                res.push(("src", rows.as_entire_binding()));
-                                res.push(("color", T(&g.color[0])));
-                                res.extend(outputs);
-                            }
-                            // A blur pass exists only with the buffers between the passes.
-                            (APass::BlurH | APass::BlurV, None) => {}
-                        }
-                        p.bind(ctx, &res)
-                    })
-                    .collect();
+                let mut res = vec![
+                    ("params", params.as_entire_binding()),
+                    ("nd", T(&g.nd[0])),
+                    ("color", T(&g.color[0])),
+                    ("albedo", T(&g.albedo)),
+                ];
+                match &between {
+                    Some(b) => res.push(("raw", b.input.as_entire_binding())),
+                    None => res.extend([
+                        ("out_color", staging.color.as_entire_binding()),
+                        ("out_indirect", staging.indirect.as_entire_binding()),
+                    ]),
+                }
+                let mut binds = vec![pipelines[0].1.bind(ctx, &res)];
+                if let (Some(b), [_, (_, h), (_, v)]) = (&between, pipelines) {
+                    binds.extend(b.bind(ctx, [h, v], params, g, &staging));
+                }
                 Sized {
                     width: g.width,
                     height: g.height,

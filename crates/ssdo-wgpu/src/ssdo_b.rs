@@ -10,6 +10,7 @@
 //! StatVO shading at full resolution. The algorithm and its constants are documented in
 //! `ssdo_core::reference::b`, its f64 mirror.
 
+use crate::blur::{BlurBuffers, TEXEL_BYTES as BLUR_TEXEL_BYTES};
 use crate::context::GpuContext;
 use crate::error::GpuError;
 use crate::gbuffer::GBufferViews;
@@ -68,9 +69,6 @@ struct Frame {
     /// The final pass's padded rows, copied into `output`.
     staging: OutputStaging,
 }
-
-/// Bytes of one texel of the blur's intermediates: a `vec4<f32>`.
-const RAW_TEXEL_BYTES: u64 = 16;
 
 /// A view of one layer of an array texture, as the 2D texture a SAT pass reads.
 fn layer_view(t: &wgpu::Texture, layer: u32) -> wgpu::TextureView {
@@ -214,7 +212,7 @@ impl Frame {
             });
         }
         check_dimensions(&ctx.limits, g.width, g.height)?;
-        let raw_bytes = g.width as u64 * g.height as u64 * RAW_TEXEL_BYTES;
+        let raw_bytes = g.width as u64 * g.height as u64 * BLUR_TEXEL_BYTES;
         if v.blur > 0 && raw_bytes > ctx.limits.max_storage_buffer_binding_size {
             return Err(GpuError::Size {
                 what: "blur intermediate",
@@ -283,6 +281,7 @@ impl Frame {
         let (prepare, splits, shade, blur, output, staging) =
             ctx.scoped("binding SSDO-B", || {
                 use wgpu::BindingResource::TextureView as Tex;
+                let params_buffer = params;
                 let params = ("params", params.as_entire_binding());
                 let tables = |n: u32| {
                     let names = (0..n).map(table_name);
@@ -337,26 +336,17 @@ impl Frame {
                     ("out_color", staging.color.as_entire_binding()),
                     ("out_indirect", staging.indirect.as_entire_binding()),
                 ];
-                // With the blur: the shaded (blocked share, weighted colour), and its rows
-                // blurred along x.
-                let between = (v.blur > 0).then(|| {
-                    let raw = |label: &str| {
-                        ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                            label: Some(label),
-                            size: raw_bytes,
-                            usage: wgpu::BufferUsages::STORAGE,
-                            mapped_at_creation: false,
-                        })
-                    };
-                    (raw("ssdo-b blocked"), raw("ssdo-b blocked rows"))
-                });
+                // With the blur: the shaded (blocked share, weighted colour) goes through its
+                // buffers.
+                let between = (v.blur > 0)
+                    .then(|| BlurBuffers::new(ctx, "ssdo-b blocked", g.width, g.height));
                 let mut res = vec![
                     params.clone(),
                     ("nd0", Tex(&g.nd[0])),
                     ("nd_mip", Tex(&root_nd_view)),
                 ];
                 match &between {
-                    Some((blocked, _)) => res.push(("raw", blocked.as_entire_binding())),
+                    Some(b) => res.push(("raw", b.input.as_entire_binding())),
                     None => {
                         res.extend([("color0", Tex(&g.color[0])), ("albedo0", Tex(&g.albedo))]);
                         res.extend(outputs.clone());
@@ -366,29 +356,7 @@ impl Frame {
                 res.extend(tables.iter().map(|(n, r)| (n.as_str(), r.clone())));
                 let shade = shade.bind(ctx, &res);
                 let blur: Vec<wgpu::BindGroup> = match (&between, blur) {
-                    (Some((blocked, rows)), [h, v]) => vec![
-                        h.bind(
-                            ctx,
-                            &[
-                                params.clone(),
-                                ("nd", Tex(&g.nd[0])),
-                                ("src", blocked.as_entire_binding()),
-                                ("dst", rows.as_entire_binding()),
-                            ],
-                        ),
-                        v.bind(
-                            ctx,
-                            &[
-                                params.clone(),
-                                ("nd", Tex(&g.nd[0])),
-                                ("src", rows.as_entire_binding()),
-                                ("color", Tex(&g.color[0])),
-                                ("albedo", Tex(&g.albedo)),
-                                outputs[0].clone(),
-                                outputs[1].clone(),
-                            ],
-                        ),
-                    ],
+                    (Some(b), [h, v]) => b.bind(ctx, [h, v], params_buffer, g, &staging).into(),
                     _ => Vec::new(),
                 };
                 (prepare, splits, shade, blur, output, staging)
