@@ -46,15 +46,10 @@ struct Bound {
 
 /// The layout entry of binding `i`, holding `b`.
 fn layout_entry(i: usize, b: Bind, targets: &[Target]) -> wgpu::BindGroupLayoutEntry {
-    let texture = |format: wgpu::TextureFormat| wgpu::BindingType::Texture {
+    let texture = |format: wgpu::TextureFormat, filterable: bool| wgpu::BindingType::Texture {
         sample_type: match format {
             wgpu::TextureFormat::R32Uint => wgpu::TextureSampleType::Uint,
-            f => wgpu::TextureSampleType::Float {
-                filterable: matches!(
-                    f,
-                    wgpu::TextureFormat::Rgba16Float | wgpu::TextureFormat::Rgba8Unorm
-                ),
-            },
+            _ => wgpu::TextureSampleType::Float { filterable },
         },
         view_dimension: wgpu::TextureViewDimension::D2,
         multisampled: false,
@@ -74,8 +69,10 @@ fn layout_entry(i: usize, b: Bind, targets: &[Target]) -> wgpu::BindGroupLayoutE
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: match b {
             Bind::Params | Bind::Settings => uniform,
-            Bind::Input(k) => texture(INPUT_FORMATS[k]),
-            Bind::ReadTarget(t) => texture(targets[t].format.wgpu()),
+            Bind::Input(k) => texture(INPUT_FORMATS[k], INPUT_FORMATS[k] != ND_FORMAT),
+            Bind::ReadTarget(t) => {
+                texture(targets[t].format.wgpu(), targets[t].format.filterable())
+            }
             Bind::WriteTarget(t, _) => storage(targets[t].format.wgpu()),
             Bind::Output(_) => storage(OUTPUT_FORMAT),
             Bind::Sampler(Sampler::Linear) => {
