@@ -481,7 +481,13 @@ const GTAO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/external
 /// A copy of the GTAO example in a fresh folder, with `edit` applied to the file `name`.
 fn gtao_copy(name: &str, edit: impl Fn(String) -> String) -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    for f in ["gtao.toml", "prefilter.wgsl", "main.wgsl", "denoise.wgsl"] {
+    for f in [
+        "gtao.toml",
+        "common.wgsl",
+        "prefilter.wgsl",
+        "main.wgsl",
+        "denoise.wgsl",
+    ] {
         let text = std::fs::read_to_string(format!("{GTAO}/{f}")).unwrap();
         let text = if f == name { edit(text) } else { text };
         std::fs::write(dir.path().join(f), text).unwrap();

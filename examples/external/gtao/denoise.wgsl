@@ -8,18 +8,8 @@
 // The final colour is composed as the toolkit's methods compose it: the direct-lit colour,
 // minus the sky light the occlusion takes away, plus the bounce (albedo times the occluded
 // share times the senders' radiance, times params.indirect_strength).
-// Bindings (declared by the loader): params, settings, ao, edges, nd, color, albedo,
-// out_color, out_indirect.
-
-fn is_geometry(depth: f32) -> bool {
-    let b = bitcast<u32>(depth);
-    return b >= 0x00800000u && b <= 0x501502f9u;
-}
-
-fn clean(c: vec3<f32>) -> vec3<f32> {
-    let nan = (bitcast<vec3<u32>>(c) & vec3(0x7fffffffu)) > vec3(0x7f800000u);
-    return select(clamp(c, vec3(0.0), vec3(65504.0)), vec3(0.0), nan);
-}
+// Bindings (declared by the loader, after common.wgsl): params, settings, ao, edges, nd, color,
+// albedo, out_color, out_indirect.
 
 fn edges_at(p: vec2<i32>) -> vec4<f32> {
     let size = vec2<i32>(textureDimensions(edges));

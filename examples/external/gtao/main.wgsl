@@ -31,21 +31,10 @@
 // `ao` gets rgb = the mean sender radiance, a = visibility; `edges` the depth-edge weights the
 // denoiser reads.
 
-const SKY_DEPTH = 1.0e7;
 const PI = 3.14159265;
 const HALF_PI = 1.5707963;
 // The nearest step lies at least this many pixels out (closer, it samples the pixel itself).
 const MIN_STEP_PX = 1.3;
-
-fn is_geometry(depth: f32) -> bool {
-    let b = bitcast<u32>(depth);
-    return b >= 0x00800000u && b <= 0x501502f9u;
-}
-
-fn clean(c: vec3<f32>) -> vec3<f32> {
-    let nan = (bitcast<vec3<u32>>(c) & vec3(0x7fffffffu)) > vec3(0x7f800000u);
-    return select(clamp(c, vec3(0.0), vec3(65504.0)), vec3(0.0), nan);
-}
 
 fn unit_or_facing(n: vec3<f32>) -> vec3<f32> {
     let finite = all((bitcast<vec3<u32>>(n) & vec3(0x7fffffffu)) < vec3(0x7f800000u));

@@ -8,16 +8,10 @@
 //
 // One invocation per 2x2 block of level 0 (dispatch { target = "depth", level = 1 }), an 8x8
 // workgroup per 16x16 block: levels 2 to 4 are reduced through workgroup memory.
-// Bindings (declared by the loader): params, settings, nd, depth_mip0 .. depth_mip4.
-
-const SKY_DEPTH = 1.0e7;
+// Bindings (declared by the loader, after common.wgsl): params, settings, nd, depth_mip0 ..
+// depth_mip4.
 
 var<workgroup> tile: array<f32, 64>;
-
-fn is_geometry(depth: f32) -> bool {
-    let b = bitcast<u32>(depth);
-    return b >= 0x00800000u && b <= 0x501502f9u;
-}
 
 fn linear_depth(p: vec2<i32>) -> f32 {
     let size = vec2<i32>(textureDimensions(nd));

@@ -4,6 +4,7 @@
 //!
 //! ```toml
 //! name = "gtao"                        # optional: the file stem
+//! common = ["common.wgsl"]             # optional: WGSL appended to every pass (shared helpers)
 //! [settings]                           # a uniform block `settings` (members in name order)
 //! slices = { default = 3, range = [1, 9], integer = true }   # i32 in WGSL
 //! radius_multiplier = { default = 1.457, range = [0.5, 3.0] } # f32
@@ -256,6 +257,8 @@ pub struct PassDecl {
 pub struct Manifest {
     /// The method's name (`external:<name>`).
     pub name: String,
+    /// WGSL files appended to every pass, resolved against the manifest's folder.
+    pub common: Vec<PathBuf>,
     /// Settings in name order.
     pub settings: Vec<Setting>,
     /// Presets: each a value per setting, in [`Manifest::settings`] order.
@@ -270,6 +273,8 @@ pub struct Manifest {
 #[serde(deny_unknown_fields)]
 struct RawManifest {
     name: Option<String>,
+    #[serde(default)]
+    common: Vec<PathBuf>,
     #[serde(default)]
     settings: BTreeMap<String, RawSetting>,
     #[serde(default)]
@@ -462,6 +467,7 @@ impl Manifest {
         let passes = Self::passes(&raw.passes, &targets, dir)?;
         Ok(Manifest {
             name,
+            common: raw.common.iter().map(|c| dir.join(c)).collect(),
             settings,
             presets,
             targets,
@@ -626,6 +632,7 @@ mod tests {
 
     const GOOD: &str = r#"
 name = "two"
+common = ["shared.wgsl"]
 [settings]
 gain = { default = 0.5, range = [0.0, 2.0] }
 taps = { default = 2, range = [1, 4], integer = true }
@@ -654,6 +661,7 @@ sampler = "point"
     fn a_good_manifest_parses_in_order() {
         let m = parse(GOOD).unwrap();
         assert_eq!(m.name, "two");
+        assert_eq!(m.common, [Path::new("dir/shared.wgsl")]);
         assert_eq!(
             m.settings
                 .iter()

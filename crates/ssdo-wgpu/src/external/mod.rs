@@ -278,6 +278,12 @@ fn load_manifest(path: &Path) -> Result<ExternalShader, GpuError> {
         .map_or_else(|| "external".into(), |s| s.to_string_lossy().into_owned());
     let m = Manifest::parse(&text, dir, &stem).map_err(&fail)?;
     let known = manifest_names(&m);
+    let mut common = String::new();
+    for c in &m.common {
+        let t = std::fs::read_to_string(c)
+            .map_err(|e| fail(format!("common = {}: cannot read: {e}", c.display())))?;
+        common.push_str(&format!("\n// ---- {} ----\n{t}", c.display()));
+    }
     let mut passes = Vec::new();
     let mut hashed = code_hash(&text);
     for p in &m.passes {
@@ -286,6 +292,7 @@ fn load_manifest(path: &Path) -> Result<ExternalShader, GpuError> {
         let mut wgsl =
             std::fs::read_to_string(&p.file).map_err(|e| pfail(format!("cannot read: {e}")))?;
         let binds = pass_binds(p, &m.targets);
+        wgsl.push_str(&common);
         wgsl.push_str("\n// ---- declared by the manifest loader (ssdo_wgpu::external) ----\n");
         if !single::declares_params(&wgsl) {
             wgsl.push_str(&params_wgsl());
