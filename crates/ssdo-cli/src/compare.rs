@@ -3,7 +3,7 @@
 //! beside "none", as a table, JSON and a picture; `--external` shaders are judged the same way.
 
 use crate::failure::Failure;
-use crate::judge::{Judgement, TruthArgs, judge, truth_cache};
+use crate::judge::{Judgement, TruthArgs, TruthFrame, judge, truth_cache};
 use crate::lineup::{MethodArgs, Run, label, runs};
 use crate::parse::parse_size;
 use crate::picture::{INDIRECT_GAIN, Picture, contact_sheet};
@@ -108,38 +108,7 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         budget.target_noise,
         start.elapsed().as_secs_f64()
     );
-    let final_row = |label: String, rgb: &[[f32; 3]]| {
-        let texels: Vec<[f32; 4]> = rgb.iter().map(|c| [c[0], c[1], c[2], 1.0]).collect();
-        (label, Picture::from_linear(w, h, &texels, 1.0))
-    };
-    let as_texels =
-        |vis: &[f32]| -> Vec<[f32; 4]> { vis.iter().map(|&v| [0.0, 0.0, 0.0, v]).collect() };
-    let gt_indirect: Vec<[f32; 4]> = truth
-        .indirect
-        .iter()
-        .map(|c| [c[0], c[1], c[2], 0.0])
-        .collect();
-    let mut final_pics = vec![final_row("ray-traced final".into(), &truth.color)];
-    let mut flip_pics = vec![(
-        "FLIP error (white = 1)".to_string(),
-        Picture::grey(w, h, &as_texels(&vec![0.0; (w * h) as usize]), 3),
-    )];
-    let mut vis_pics = vec![(
-        "ray-traced visibility".to_string(),
-        Picture::grey(w, h, &as_texels(&truth.visibility), 3),
-    )];
-    let mut ind_pics = vec![(
-        format!("ray-traced indirect x{INDIRECT_GAIN}"),
-        Picture::from_linear(w, h, &gt_indirect, INDIRECT_GAIN),
-    )];
-    // (label, method label, variant or shader name, preset class, figures)
-    type Judged = (
-        String,
-        &'static str,
-        Option<String>,
-        Option<ssdo_core::Quality>,
-        Judgement,
-    );
+    let mut sheet = Sheet::new(truth, w, h);
     let mut judged: Vec<Judged> = Vec::new();
     for run in runs(&lineup, &externals) {
         let (out, name, method, variant, quality) = match run {
@@ -170,26 +139,148 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
             }
         };
         let (j, flip_map) = judge(&out, truth)?;
-        final_pics.push((name.clone(), Picture::from_linear(w, h, &out.color, 1.0)));
-        flip_pics.push((
-            format!("{name} FLIP"),
-            Picture::grey(w, h, &as_texels(&flip_map), 3),
+        sheet.push(&name, &out, &flip_map);
+        judged.push((name, method, variant, quality, j));
+    }
+    let rows = rows_of(judged);
+    println!(
+        "\n{}{} at {w}x{h} on {} against the ray tracer ({} rays per pixel, radius {}; {} of {} pixels compared)",
+        stage.scene.name,
+        a.scene
+            .view
+            .as_ref()
+            .map_or(String::new(), |v| format!(" ({v})")),
+        ctx.name(),
+        truth.samples,
+        settings.reach.radius,
+        truth.compared.iter().filter(|c| **c).count(),
+        truth.compared.len()
+    );
+    print_table(&rows);
+    println!(
+        "the truth's own sampling noise in visibility: rms {:.4}",
+        truth.noise
+    );
+    let dir = a.out.join(&stage.scene.name);
+    let path = dir.join("truth-sheet.png");
+    contact_sheet(&sheet.rows()).save(&path)?;
+    println!("wrote {}", path.display());
+    if let Some(json) = &a.json {
+        let report = Report {
+            scene: &stage.scene.name,
+            view: a.scene.view.as_deref(),
+            adapter: ctx.name(),
+            width: w,
+            height: h,
+            radius: settings.reach.radius,
+            radius_source: &settings.reach.source,
+            truth_samples: truth.samples,
+            truth_noise_rms: truth.noise,
+            truth_noise_target: budget.target_noise,
+            truth_noise_reached: truth.reached,
+            methods: rows.into_iter().map(|(_, row)| row).collect(),
+        };
+        let text = serde_json::to_string_pretty(&report).map_err(Failure::input)?;
+        std::fs::write(json, text)
+            .map_err(|e| Failure::input(format!("{}: {e}", json.display())))?;
+        println!("wrote {}", json.display());
+    }
+    Ok(())
+}
+
+/// (label, method label, variant or shader name, preset class, figures)
+type Judged = (
+    String,
+    &'static str,
+    Option<String>,
+    Option<ssdo_core::Quality>,
+    Judgement,
+);
+
+/// The picture's four rows: final colour, FLIP error, visibility and the bounce, the truth
+/// first in each.
+struct Sheet {
+    width: u32,
+    height: u32,
+    finals: Vec<(String, Picture)>,
+    flips: Vec<(String, Picture)>,
+    visibility: Vec<(String, Picture)>,
+    indirect: Vec<(String, Picture)>,
+}
+
+/// Visibility as the alpha of texels, as `Picture::grey` reads it.
+fn as_texels(vis: &[f32]) -> Vec<[f32; 4]> {
+    vis.iter().map(|&v| [0.0, 0.0, 0.0, v]).collect()
+}
+
+impl Sheet {
+    /// The truth's column.
+    fn new(truth: &TruthFrame, w: u32, h: u32) -> Sheet {
+        let texels: Vec<[f32; 4]> = truth
+            .color
+            .iter()
+            .map(|c| [c[0], c[1], c[2], 1.0])
+            .collect();
+        let gt_indirect: Vec<[f32; 4]> = truth
+            .indirect
+            .iter()
+            .map(|c| [c[0], c[1], c[2], 0.0])
+            .collect();
+        Sheet {
+            width: w,
+            height: h,
+            finals: vec![(
+                "ray-traced final".into(),
+                Picture::from_linear(w, h, &texels, 1.0),
+            )],
+            flips: vec![(
+                "FLIP error (white = 1)".to_string(),
+                Picture::grey(w, h, &as_texels(&vec![0.0; (w * h) as usize]), 3),
+            )],
+            visibility: vec![(
+                "ray-traced visibility".to_string(),
+                Picture::grey(w, h, &as_texels(&truth.visibility), 3),
+            )],
+            indirect: vec![(
+                format!("ray-traced indirect x{INDIRECT_GAIN}"),
+                Picture::from_linear(w, h, &gt_indirect, INDIRECT_GAIN),
+            )],
+        }
+    }
+
+    /// One method's column.
+    fn push(&mut self, name: &str, out: &ssdo_core::MethodOutput, flip_map: &[f32]) {
+        let (w, h) = (self.width, self.height);
+        self.finals.push((
+            name.to_string(),
+            Picture::from_linear(w, h, &out.color, 1.0),
         ));
-        vis_pics.push((
+        self.flips.push((
+            format!("{name} FLIP"),
+            Picture::grey(w, h, &as_texels(flip_map), 3),
+        ));
+        self.visibility.push((
             format!("{name} visibility"),
             Picture::grey(w, h, &out.color, 3),
         ));
-        ind_pics.push((
+        self.indirect.push((
             format!("{name} indirect x{INDIRECT_GAIN}"),
             Picture::from_linear(w, h, &out.indirect, INDIRECT_GAIN),
         ));
-        judged.push((name, method, variant, quality, j));
     }
+
+    fn rows(self) -> [Vec<(String, Picture)>; 4] {
+        [self.finals, self.flips, self.visibility, self.indirect]
+    }
+}
+
+/// The report's rows, each with its label, every ratio to `none`'s.
+fn rows_of(judged: Vec<Judged>) -> Vec<(String, Row)> {
     let none = judged
         .iter()
         .find(|(_, m, _, _, _)| *m == Method::None.label())
         .map(|(_, _, _, _, j)| *j);
-    let rows: Vec<(String, Row)> = judged
+    judged
         .into_iter()
         .map(|(name, method, variant, quality, j)| {
             let (f, t) = (j.final_error, j.truth_error);
@@ -218,20 +309,10 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
             };
             (name, row)
         })
-        .collect();
-    println!(
-        "\n{}{} at {w}x{h} on {} against the ray tracer ({} rays per pixel, radius {}; {} of {} pixels compared)",
-        stage.scene.name,
-        a.scene
-            .view
-            .as_ref()
-            .map_or(String::new(), |v| format!(" ({v})")),
-        ctx.name(),
-        truth.samples,
-        settings.reach.radius,
-        truth.compared.iter().filter(|c| **c).count(),
-        truth.compared.len()
-    );
+        .collect()
+}
+
+fn print_table(rows: &[(String, Row)]) {
     let mut t = crate::table::new(
         [
             "method", "rmse", "xnone", "FLIP", "xnone", "SSIM", "vis rms", "xnone", "vis cor",
@@ -240,7 +321,7 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         1..10,
     );
     let x = |r: Option<f64>| r.map_or("-".to_string(), |r| format!("{r:.3}"));
-    for (name, r) in &rows {
+    for (name, r) in rows {
         t.add_row([
             name.to_string(),
             format!("{:.4}", r.final_rmse),
@@ -255,33 +336,4 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         ]);
     }
     println!("{t}");
-    println!(
-        "the truth's own sampling noise in visibility: rms {:.4}",
-        truth.noise
-    );
-    let dir = a.out.join(&stage.scene.name);
-    let path = dir.join("truth-sheet.png");
-    contact_sheet(&[final_pics, flip_pics, vis_pics, ind_pics]).save(&path)?;
-    println!("wrote {}", path.display());
-    if let Some(json) = &a.json {
-        let report = Report {
-            scene: &stage.scene.name,
-            view: a.scene.view.as_deref(),
-            adapter: ctx.name(),
-            width: w,
-            height: h,
-            radius: settings.reach.radius,
-            radius_source: &settings.reach.source,
-            truth_samples: truth.samples,
-            truth_noise_rms: truth.noise,
-            truth_noise_target: budget.target_noise,
-            truth_noise_reached: truth.reached,
-            methods: rows.into_iter().map(|(_, row)| row).collect(),
-        };
-        let text = serde_json::to_string_pretty(&report).map_err(Failure::input)?;
-        std::fs::write(json, text)
-            .map_err(|e| Failure::input(format!("{}: {e}", json.display())))?;
-        println!("wrote {}", json.display());
-    }
-    Ok(())
 }

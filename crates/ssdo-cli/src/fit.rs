@@ -211,8 +211,8 @@ struct FitReport<'a> {
     views: Vec<ViewRow>,
 }
 
-/// Runs `ssdo fit`.
-pub fn run(a: &FitArgs) -> Result<(), Failure> {
+/// The method to fit and the variant `--variant` names for it (checked).
+fn method_and_variant(a: &FitArgs) -> Result<(Method, Option<Variant>), Failure> {
     let method: Method = a.method.parse().map_err(Failure::input)?;
     if method == Method::None {
         return Err(Failure::input(
@@ -232,6 +232,14 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         }
         None => None,
     };
+    Ok((method, named))
+}
+
+/// The settings to fit: every one that acts on `method`, or `--only`'s (checked).
+fn ranges_of(
+    a: &FitArgs,
+    method: Method,
+) -> Result<Vec<&'static ssdo_core::tuning::SettingRange>, Failure> {
     let mut ranges = ranges_for(method);
     if !a.only.is_empty() {
         for name in &a.only {
@@ -244,6 +252,13 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         }
         ranges.retain(|r| a.only.iter().any(|n| n == r.name));
     }
+    Ok(ranges)
+}
+
+/// Runs `ssdo fit`.
+pub fn run(a: &FitArgs) -> Result<(), Failure> {
+    let (method, named) = method_and_variant(a)?;
+    let ranges = ranges_of(a, method)?;
     if let Some((w, h)) = a.size.iter().find(|(w, h)| *w == 0 || *h == 0) {
         return Err(Failure::input(format!(
             "--size {w}x{h}: both sides must be at least 1"
@@ -326,27 +341,7 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         println!("wrote {}", path.display());
         Ok(path)
     };
-    let options = command_options(a);
-    let mut toml = format!(
-        "# ssdo fit --method {}{options} --seed {} at {} on {}: train FLIP {:.5} -> {:.5}\n[{}]\n",
-        method.token(),
-        a.seed,
-        sizes(a),
-        ctx.name(),
-        result.start_score,
-        result.best_score,
-        method.token()
-    );
-    // The tuned settings, and those `--from` fixed (they differ from the unfitted defaults),
-    // so that the file alone reproduces the fitted settings.
-    let unfitted = SsdoSettings::default();
-    for r in ranges_for(method) {
-        let v = result.best.get(r.name).expect("declared");
-        if tuned.contains(&r.name) || v != unfitted.get(r.name).expect("declared") {
-            writeln!(toml, "{} = {v}", r.name).expect("to a string");
-        }
-    }
-    write("toml", toml)?;
+    write("toml", settings_toml(a, method, &ctx, &result, &tuned))?;
     write(
         "md",
         markdown(a, method, &variant, &ctx, &tuned, &shipped, &result, &views),
@@ -373,6 +368,37 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         serde_json::to_string_pretty(&report).map_err(Failure::input)?,
     )?;
     Ok(())
+}
+
+/// The fitted settings as a settings file: the tuned ones, and those `--from` fixed.
+fn settings_toml(
+    a: &FitArgs,
+    method: Method,
+    ctx: &GpuContext,
+    result: &FitResult,
+    tuned: &[&str],
+) -> String {
+    let options = command_options(a);
+    let mut toml = format!(
+        "# ssdo fit --method {}{options} --seed {} at {} on {}: train FLIP {:.5} -> {:.5}\n[{}]\n",
+        method.token(),
+        a.seed,
+        sizes(a),
+        ctx.name(),
+        result.start_score,
+        result.best_score,
+        method.token()
+    );
+    // The tuned settings, and those `--from` fixed (they differ from the unfitted defaults),
+    // so that the file alone reproduces the fitted settings.
+    let unfitted = SsdoSettings::default();
+    for r in ranges_for(method) {
+        let v = result.best.get(r.name).expect("declared");
+        if tuned.contains(&r.name) || v != unfitted.get(r.name).expect("declared") {
+            writeln!(toml, "{} = {v}", r.name).expect("to a string");
+        }
+    }
+    toml
 }
 
 /// The sizes, as `--size` takes them: `320x180,640x360`.

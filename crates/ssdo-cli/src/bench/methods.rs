@@ -5,12 +5,13 @@
 
 use super::MethodBench;
 use crate::failure::Failure;
+use crate::settings::RunSettings;
 use crate::stage::Stage;
 use serde::Serialize;
 use ssdo_core::{Method, OutputError, Variant};
 use ssdo_wgpu::measure::Stats;
 use ssdo_wgpu::method_measure::{MethodTiming, measure_methods};
-use ssdo_wgpu::{ExternalPass, GpuContext, SsdoPass, methods};
+use ssdo_wgpu::{ExternalPass, ExternalShader, GpuContext, SsdoPass, methods};
 use std::io::Write;
 
 /// The paper's technique times (Table 1, ms_R): A 0.91, B 2.41, C 0.12 ms.
@@ -65,6 +66,47 @@ struct Baseline {
 }
 
 impl Row {
+    /// An `--external` shader's timed row, with its file, code hash and settings.
+    fn external(s: &ExternalShader, t: MethodTiming, a: &Baseline) -> Row {
+        let mut row = Row::timed("external", t, a, None);
+        row.quality = s.quality;
+        row.external = Some(ExternalSource {
+            path: s.path.display().to_string(),
+            code_hash: s.code_hash.clone(),
+            settings: s
+                .settings
+                .iter()
+                .zip(&s.values)
+                .map(|(d, v)| (d.name.clone(), *v))
+                .collect(),
+        });
+        row
+    }
+
+    /// `none`'s row: no time, every ratio 0 where there is a yardstick.
+    fn none(a_ms: Option<f64>) -> Row {
+        Row {
+            method: Method::None.label(),
+            variant: None,
+            quality: None,
+            yardstick: false,
+            dispatches: 0,
+            timing: "none",
+            gpu_ms_median: 0.0,
+            gpu_ms_min: 0.0,
+            gpu_ms_max: 0.0,
+            runs: 0,
+            ratio_to_a: a_ms.map(|_| 0.0),
+            ratio_to_a_min: a_ms.map(|_| 0.0),
+            ratio_to_a_paired: a_ms.map(|_| 0.0),
+            paper_ratio_to_a: Some(0.0),
+            passes: vec![],
+            error: None,
+            within_tolerance: None,
+            external: None,
+        }
+    }
+
     /// A timed row: `t`'s times and their ratios to A's.
     fn timed(method: &'static str, t: MethodTiming, a: &Baseline, paper: Option<f64>) -> Row {
         let MethodTiming {
@@ -141,35 +183,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     let settings = b.methods.settings(&scene)?;
     let (w, h) = b.size;
     let mut stage = Stage::new(&ctx, scene, b.size)?;
-    let mut passes: Vec<(Method, Variant, Box<dyn SsdoPass>)> = Vec::new();
-    // The colour-free variants (`-nocolor`) read the frame's mean colour: measured once.
-    let mut features = None;
-    let mut params_of = |m: Method, v: &Variant| -> Result<ssdo_core::SsdoParams, Failure> {
-        let p = settings.params_for(&stage.frame, m, Some(v));
-        if !v.reads_mean_color() {
-            return Ok(p);
-        }
-        if features.is_none() {
-            features = Some(stage.features(&p)?);
-        }
-        Ok(features.as_ref().expect("measured").with_mean_color(&p))
-    };
-    let mut frame_params = Vec::new();
-    for (m, v) in &lineup {
-        if let Some(v) = v {
-            let p = methods::create(&ctx, v, stage.gbuffer.views())?;
-            let params = params_of(*m, v)?;
-            p.set_frame(&ctx.queue, &params);
-            frame_params.push(params);
-            passes.push((*m, *v, p));
-        }
-    }
-    let mut external_passes = Vec::new();
-    for s in &externals {
-        let p = ExternalPass::new(&ctx, s, stage.gbuffer.views())?;
-        p.set_frame(&ctx.queue, &settings.external_params(&stage.frame));
-        external_passes.push(p);
-    }
+    let (passes, frame_params, external_passes) = passes(&stage, &lineup, &externals, &settings)?;
     let refs: Vec<&dyn SsdoPass> = passes
         .iter()
         .map(|(_, _, p)| p.as_ref())
@@ -205,44 +219,12 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
     };
     let a_ms = a.median;
     if lineup.iter().any(|(m, _)| *m == Method::None) {
-        rows.push(Row {
-            method: Method::None.label(),
-            variant: None,
-            quality: None,
-            yardstick: false,
-            dispatches: 0,
-            timing: "none",
-            gpu_ms_median: 0.0,
-            gpu_ms_min: 0.0,
-            gpu_ms_max: 0.0,
-            runs: 0,
-            ratio_to_a: a_ms.map(|_| 0.0),
-            ratio_to_a_min: a_ms.map(|_| 0.0),
-            ratio_to_a_paired: a_ms.map(|_| 0.0),
-            paper_ratio_to_a: Some(0.0),
-            passes: vec![],
-            error: None,
-            within_tolerance: None,
-            external: None,
-        });
+        rows.push(Row::none(a_ms));
     }
     for (((m, v, p), t), params) in passes.iter().zip(timings).zip(&frame_params) {
         let error = match data {
             None => None,
-            Some(data) => {
-                eprint!("f64 reference of {v}... ");
-                let _ = std::io::stderr().flush();
-                let reference = ssdo_core::reference::run(v, data, params)
-                    .ok_or_else(|| Failure::input(format!("{v} has no f64 reference")))?
-                    .map_err(|r| Failure::input(format!("{v}: {r}")))?;
-                let gpu = p.output().read(&ctx)?;
-                eprintln!("done");
-                // The bounds of the method's own GPU test.
-                let tol = ssdo_core::Bounds::for_variant(v).expect("a method variant");
-                let e = OutputError::between(&gpu, &reference, tol.channel);
-                let ok = tol.hold(&e);
-                Some((e, ok))
-            }
+            Some(data) => Some(error_of(&ctx, v, p.as_ref(), data, params)?),
         };
         let mut row = Row::timed(m.label(), t, &a, paper_ratio(*m));
         row.quality = settings.quality_of(*m, Some(v));
@@ -253,19 +235,7 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
         rows.push(row);
     }
     for (s, t) in externals.iter().zip(external_timings) {
-        let mut row = Row::timed("external", t, &a, None);
-        row.quality = s.quality;
-        row.external = Some(ExternalSource {
-            path: s.path.display().to_string(),
-            code_hash: s.code_hash.clone(),
-            settings: s
-                .settings
-                .iter()
-                .zip(&s.values)
-                .map(|(d, v)| (d.name.clone(), *v))
-                .collect(),
-        });
-        rows.push(row);
+        rows.push(Row::external(s, t, &a));
     }
     print_table(ctx.name(), &stage.scene.name, w, h, &rows);
     let outside: Vec<String> = rows
@@ -302,6 +272,78 @@ pub fn run(b: &MethodBench) -> Result<(), Failure> {
             ),
         })
     }
+}
+
+/// Each method's pass (with the uniforms it was given) and each external shader's, bound to
+/// the stage's G-buffer.
+fn passes(
+    stage: &Stage,
+    lineup: &[(Method, Option<Variant>)],
+    externals: &[ExternalShader],
+    settings: &RunSettings,
+) -> Result<Passes, Failure> {
+    let ctx = stage.ctx;
+    let mut passes: Vec<(Method, Variant, Box<dyn SsdoPass>)> = Vec::new();
+    // The colour-free variants (`-nocolor`) read the frame's mean colour: measured once.
+    let mut features = None;
+    let mut params_of = |m: Method, v: &Variant| -> Result<ssdo_core::SsdoParams, Failure> {
+        let p = settings.params_for(&stage.frame, m, Some(v));
+        if !v.reads_mean_color() {
+            return Ok(p);
+        }
+        if features.is_none() {
+            features = Some(stage.features(&p)?);
+        }
+        Ok(features.as_ref().expect("measured").with_mean_color(&p))
+    };
+    let mut frame_params = Vec::new();
+    for (m, v) in lineup {
+        if let Some(v) = v {
+            let p = methods::create(&ctx, v, stage.gbuffer.views())?;
+            let params = params_of(*m, v)?;
+            p.set_frame(&ctx.queue, &params);
+            frame_params.push(params);
+            passes.push((*m, *v, p));
+        }
+    }
+    let mut external_passes = Vec::new();
+    for s in externals {
+        let p = ExternalPass::new(&ctx, s, stage.gbuffer.views())?;
+        p.set_frame(&ctx.queue, &settings.external_params(&stage.frame));
+        external_passes.push(p);
+    }
+    Ok((passes, frame_params, external_passes))
+}
+
+/// Each method's pass with its method and variant, the uniforms each was given, and each
+/// external shader's pass.
+type Passes = (
+    Vec<(Method, Variant, Box<dyn SsdoPass>)>,
+    Vec<ssdo_core::SsdoParams>,
+    Vec<ExternalPass>,
+);
+
+/// A method's output against its f64 reference, and whether it is within the bounds of the
+/// method's own GPU test.
+fn error_of(
+    ctx: &GpuContext,
+    v: &Variant,
+    p: &dyn SsdoPass,
+    data: &ssdo_core::gbuffer::GBufferData,
+    params: &ssdo_core::SsdoParams,
+) -> Result<(OutputError, bool), Failure> {
+    eprint!("f64 reference of {v}... ");
+    let _ = std::io::stderr().flush();
+    let reference = ssdo_core::reference::run(v, data, params)
+        .ok_or_else(|| Failure::input(format!("{v} has no f64 reference")))?
+        .map_err(|r| Failure::input(format!("{v}: {r}")))?;
+    let gpu = p.output().read(ctx)?;
+    eprintln!("done");
+    // The bounds of the method's own GPU test.
+    let tol = ssdo_core::Bounds::for_variant(v).expect("a method variant");
+    let e = OutputError::between(&gpu, &reference, tol.channel);
+    let ok = tol.hold(&e);
+    Ok((e, ok))
 }
 
 fn print_table(adapter: &str, scene: &str, w: u32, h: u32, rows: &[Row]) {

@@ -56,17 +56,7 @@ pub fn run(b: &SatBench) -> Result<(), Failure> {
         return Err(Failure::input("sizes must be at least 1x1"));
     }
     let (w0, h0) = b.probe;
-    let shapes: Vec<SatVariant> = ssdo_core::space::sat_space()
-        .into_iter()
-        .filter(|v| v.inputs == InputSet::One && v.precision == Precision::F32Offset)
-        .filter(|v| {
-            b.filter
-                .as_ref()
-                .is_none_or(|f| v.name().contains(f.as_str()))
-        })
-        .filter(|v| Variant::Sat(*v).check(&ctx.limits).is_ok())
-        .filter(|v| ssdo_wgpu::sat::check_size(v, &ctx.limits, w0, h0).is_ok())
-        .collect();
+    let shapes = shapes(b, &ctx);
     let quick = MeasureOptions {
         warmup: 0,
         repeats: 1,
@@ -75,16 +65,6 @@ pub fn run(b: &SatBench) -> Result<(), Failure> {
     };
     let mut rows = Vec::new();
     let mut failed: Vec<Failed> = Vec::new();
-    let mut fail = |v: &SatVariant, (width, height): (u32, u32), stage, error: String| {
-        eprintln!("\n{v} at {width}x{height}: FAILED: {error}");
-        failed.push(Failed {
-            variant: v.name(),
-            width,
-            height,
-            stage,
-            error,
-        });
-    };
     let mut stage1 = Vec::new();
     for (i, v) in shapes.iter().enumerate() {
         eprint!(
@@ -97,10 +77,10 @@ pub fn run(b: &SatBench) -> Result<(), Failure> {
             // Outside its tolerance: reported as failed, and not a candidate for stage 2.
             Ok(m) if !m.error.within_tolerance() => {
                 let why = crate::sat::outside_tolerance(&m).expect_err("outside");
-                fail(v, (w0, h0), 1, why.message)
+                fail(&mut failed, v, (w0, h0), 1, why.message)
             }
             Ok(m) => stage1.push((*v, m)),
-            Err(e) => fail(v, (w0, h0), 1, e.to_string()),
+            Err(e) => fail(&mut failed, v, (w0, h0), 1, e.to_string()),
         }
     }
     eprintln!();
@@ -131,39 +111,7 @@ pub fn run(b: &SatBench) -> Result<(), Failure> {
         ..Default::default()
     };
     for &(w, h) in &b.sizes {
-        let mut table = Vec::new();
-        let candidates: Vec<SatVariant> = keep
-            .iter()
-            .flat_map(|&s| {
-                Precision::ALL.into_iter().flat_map(move |precision| {
-                    [InputSet::One, InputSet::Two].map(|inputs| SatVariant {
-                        precision,
-                        inputs,
-                        ..s
-                    })
-                })
-            })
-            .collect();
-        for (i, v) in candidates.iter().enumerate() {
-            if let Err(e) = ssdo_wgpu::sat::check_size(v, &ctx.limits, w, h) {
-                eprintln!("\r{v} skipped at {w}x{h}: {e}");
-                continue;
-            }
-            eprint!(
-                "\rstage 2 at {w}x{h}: [{}/{}] {v}        ",
-                i + 1,
-                candidates.len()
-            );
-            let _ = std::io::stderr().flush();
-            match measure(&ctx, *v, w, h, &full) {
-                Ok(m) if !m.error.within_tolerance() => {
-                    let why = crate::sat::outside_tolerance(&m).expect_err("outside");
-                    fail(v, (w, h), 2, why.message)
-                }
-                Ok(m) => table.push(m),
-                Err(e) => fail(v, (w, h), 2, e.to_string()),
-            }
-        }
+        let mut table = stage_two(&ctx, &keep, (w, h), &full, &mut failed);
         eprintln!();
         table.sort_by(|a, b| a.gpu_ms.median.total_cmp(&b.gpu_ms.median));
         println!("\n{w}x{h}, best first:");
@@ -200,4 +148,84 @@ pub fn run(b: &SatBench) -> Result<(), Failure> {
             ),
         })
     }
+}
+
+/// Every shape of one input in the f32-offset mode that fits the device at the probe size
+/// (and `--filter`).
+fn shapes(b: &SatBench, ctx: &GpuContext) -> Vec<SatVariant> {
+    let (w0, h0) = b.probe;
+    ssdo_core::space::sat_space()
+        .into_iter()
+        .filter(|v| v.inputs == InputSet::One && v.precision == Precision::F32Offset)
+        .filter(|v| {
+            b.filter
+                .as_ref()
+                .is_none_or(|f| v.name().contains(f.as_str()))
+        })
+        .filter(|v| Variant::Sat(*v).check(&ctx.limits).is_ok())
+        .filter(|v| ssdo_wgpu::sat::check_size(v, &ctx.limits, w0, h0).is_ok())
+        .collect()
+}
+
+/// Stage 2 at one size: every precision mode and input count of the kept shapes, with full
+/// repeats.
+fn stage_two(
+    ctx: &GpuContext,
+    keep: &[SatVariant],
+    (w, h): (u32, u32),
+    full: &MeasureOptions,
+    failed: &mut Vec<Failed>,
+) -> Vec<SatMeasurement> {
+    let mut table = Vec::new();
+    let candidates: Vec<SatVariant> = keep
+        .iter()
+        .flat_map(|&s| {
+            Precision::ALL.into_iter().flat_map(move |precision| {
+                [InputSet::One, InputSet::Two].map(|inputs| SatVariant {
+                    precision,
+                    inputs,
+                    ..s
+                })
+            })
+        })
+        .collect();
+    for (i, v) in candidates.iter().enumerate() {
+        if let Err(e) = ssdo_wgpu::sat::check_size(v, &ctx.limits, w, h) {
+            eprintln!("\r{v} skipped at {w}x{h}: {e}");
+            continue;
+        }
+        eprint!(
+            "\rstage 2 at {w}x{h}: [{}/{}] {v}        ",
+            i + 1,
+            candidates.len()
+        );
+        let _ = std::io::stderr().flush();
+        match measure(ctx, *v, w, h, full) {
+            Ok(m) if !m.error.within_tolerance() => {
+                let why = crate::sat::outside_tolerance(&m).expect_err("outside");
+                fail(failed, v, (w, h), 2, why.message)
+            }
+            Ok(m) => table.push(m),
+            Err(e) => fail(failed, v, (w, h), 2, e.to_string()),
+        }
+    }
+    table
+}
+
+/// Reports a variant that could not be measured, or whose error is outside its tolerance.
+fn fail(
+    failed: &mut Vec<Failed>,
+    v: &SatVariant,
+    (width, height): (u32, u32),
+    stage: u32,
+    error: String,
+) {
+    eprintln!("\n{v} at {width}x{height}: FAILED: {error}");
+    failed.push(Failed {
+        variant: v.name(),
+        width,
+        height,
+        stage,
+        error,
+    });
 }

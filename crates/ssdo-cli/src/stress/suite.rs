@@ -10,53 +10,7 @@ use ssdo_wgpu::GpuContext;
 /// Runs `ssdo stress`.
 pub fn run(args: &StressArgs) -> Result<(), Failure> {
     let ctx = GpuContext::new(args.adapter.as_deref())?;
-    let device_max = ctx.limits.max_texture_dimension_2d;
-    let max = match args.max_size {
-        Some(0) => return Err(Failure::input("--max-size 0: the smallest side is 1")),
-        Some(m) if m > device_max => {
-            return Err(Failure::input(format!(
-                "--max-size {m} exceeds the device's largest texture side, {device_max} \
-                 (max_texture_dimension_2d of {})",
-                ctx.name()
-            )));
-        }
-        Some(m) => m,
-        None => device_max,
-    };
-    let sizes = if args.sizes.is_empty() {
-        sat::sizes(args.quick, max, ctx.limits.max_buffer_size)
-    } else {
-        let mut s = args.sizes.clone();
-        if let Some(&(w, h)) = s.iter().find(|&&(w, h)| w > device_max || h > device_max) {
-            return Err(Failure::input(format!(
-                "--size {w}x{h} exceeds the device's largest texture side, {device_max} \
-                 (max_texture_dimension_2d of {})",
-                ctx.name()
-            )));
-        }
-        let alloc = ctx.limits.max_buffer_size;
-        if let Some(&(w, h)) = s
-            .iter()
-            .find(|&&(w, h)| w as u64 * h as u64 * ELEMENT_BYTES as u64 > alloc)
-        {
-            return Err(Failure::input(format!(
-                "--size {w}x{h}: its table needs {} bytes (16 per texel), more than the {alloc} \
-                 bytes of one allocation (max_buffer_size of {}; lavapipe refuses larger \
-                 textures too)",
-                w as u64 * h as u64 * ELEMENT_BYTES as u64,
-                ctx.name()
-            )));
-        }
-        s.sort_by_key(|&(w, h)| (w as u64 * h as u64, w));
-        s.dedup();
-        s
-    };
-    if sizes.is_empty() && !args.no_sat {
-        return Err(Failure::input(format!(
-            "--max-size {max} leaves no size of the grid (the smallest is 64x64); name sizes \
-             with --size WIDTHxHEIGHT"
-        )));
-    }
+    let sizes = sizes_of(args, &ctx)?;
     let groups = sat::selected(args.only.as_deref())?.len().div_ceil(4) as u64;
     let bar = ProgressBar::new(sizes.len() as u64 * groups).with_style(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} uploads ({elapsed})")
@@ -110,6 +64,64 @@ pub fn run(args: &StressArgs) -> Result<(), Failure> {
         plot::write(path, &report)?;
         eprintln!("wrote {}", path.display());
     }
+    verdict(&report)
+}
+
+/// The SAT half's sizes: the grid up to `--max-size` (default: the device's largest side),
+/// or `--size`'s, checked against the device, by texel count.
+fn sizes_of(args: &StressArgs, ctx: &GpuContext) -> Result<Vec<(u32, u32)>, Failure> {
+    let device_max = ctx.limits.max_texture_dimension_2d;
+    let max = match args.max_size {
+        Some(0) => return Err(Failure::input("--max-size 0: the smallest side is 1")),
+        Some(m) if m > device_max => {
+            return Err(Failure::input(format!(
+                "--max-size {m} exceeds the device's largest texture side, {device_max} \
+                 (max_texture_dimension_2d of {})",
+                ctx.name()
+            )));
+        }
+        Some(m) => m,
+        None => device_max,
+    };
+    let sizes = if args.sizes.is_empty() {
+        sat::sizes(args.quick, max, ctx.limits.max_buffer_size)
+    } else {
+        let mut s = args.sizes.clone();
+        if let Some(&(w, h)) = s.iter().find(|&&(w, h)| w > device_max || h > device_max) {
+            return Err(Failure::input(format!(
+                "--size {w}x{h} exceeds the device's largest texture side, {device_max} \
+                 (max_texture_dimension_2d of {})",
+                ctx.name()
+            )));
+        }
+        let alloc = ctx.limits.max_buffer_size;
+        if let Some(&(w, h)) = s
+            .iter()
+            .find(|&&(w, h)| w as u64 * h as u64 * ELEMENT_BYTES as u64 > alloc)
+        {
+            return Err(Failure::input(format!(
+                "--size {w}x{h}: its table needs {} bytes (16 per texel), more than the {alloc} \
+                 bytes of one allocation (max_buffer_size of {}; lavapipe refuses larger \
+                 textures too)",
+                w as u64 * h as u64 * ELEMENT_BYTES as u64,
+                ctx.name()
+            )));
+        }
+        s.sort_by_key(|&(w, h)| (w as u64 * h as u64, w));
+        s.dedup();
+        s
+    };
+    if sizes.is_empty() && !args.no_sat {
+        return Err(Failure::input(format!(
+            "--max-size {max} leaves no size of the grid (the smallest is 64x64); name sizes \
+             with --size WIDTHxHEIGHT"
+        )));
+    }
+    Ok(sizes)
+}
+
+/// Exit code 1 where the report found a broken promise.
+fn verdict(report: &StressReport) -> Result<(), Failure> {
     let bound_broken = report
         .modes
         .values()

@@ -253,54 +253,26 @@ pub(crate) fn measure(
             reference: None,
         });
     }
-    if let Some((kind, message)) = b.built_fail.get(&c.variant) {
-        return Ok(Outcome::Failed {
-            kind: *kind,
-            message: message.clone(),
-        });
-    }
-    let mut build_s = 0.0;
-    if !b.passes.contains_key(&c.variant) {
-        // B's tables are large: keep a few passes, not the whole sweep's.
-        if b.passes.len() >= 3 {
-            b.passes.clear();
-        }
-        let t = Instant::now();
-        let made = run
-            .create(cx, b.gbuffer.views())
-            .expect("none is handled above");
-        match made {
-            Ok(p) => {
-                build_s = t.elapsed().as_secs_f64();
-                b.passes.insert(c.variant.clone(), (p, build_s));
-            }
-            Err(e) => {
-                let f = (failure_kind(&e), e.to_string());
-                b.built_fail.insert(c.variant.clone(), f.clone());
-                return Ok(Outcome::Failed {
-                    kind: f.0,
-                    message: f.1,
-                });
-            }
-        }
-    }
+    let build_s = match build(cx, b, c, run) {
+        Ok(s) => s,
+        Err(failed) => return Ok(failed),
+    };
     let failed = |e: GpuError| Outcome::Failed {
         kind: FailureKind::Run,
         message: e.to_string(),
     };
     if b.loaded != Some(case_idx) {
-        if let Err(e) = b.gbuffer.upload(&cx.gpu, &case.data) {
+        if let Err(e) = b.gbuffer.upload(&cx.gpu, &b.cases[case_idx].data) {
             return Ok(failed(e));
         }
         b.loaded = Some(case_idx);
     }
-    let pass = &b.passes[&c.variant].0;
-    let gpu = match ssdo_wgpu::run_frame(&cx.gpu, pass.as_ref(), &params) {
+    let gpu = match ssdo_wgpu::run_frame(&cx.gpu, b.passes[&c.variant].0.as_ref(), &params) {
         Ok(o) => o,
         Err(e) => return Ok(failed(e)),
     };
     // A judgement that cannot be made is this candidate's failure, not the sweep's.
-    let j = match judge(&gpu, &case.truth) {
+    let j = match judge(&gpu, &b.cases[case_idx].truth) {
         Ok((j, _)) => j,
         Err(e) => {
             return Ok(Outcome::Failed {
@@ -309,53 +281,19 @@ pub(crate) fn measure(
             });
         }
     };
-    let (mut gpu_ms, mut baseline_ms, mut paired, mut runs_ms) = (None, None, None, vec![]);
-    if case.timed {
-        let base_params = SsdoParams::new(
-            &case.frame,
-            &SsdoSettings::for_method(Method::A).with_scene_radius(case.radius),
-        );
-        b.baseline.set_frame(&cx.gpu.queue, &base_params);
-        let t = match measure_methods(
-            &cx.gpu,
-            &[b.baseline.as_ref(), pass.as_ref()],
-            1,
-            b.repeats,
-            |_, _| {},
-        ) {
+    let timing = if b.cases[case_idx].timed {
+        match time_paired(cx, b, &c.variant, case_idx) {
             Ok(t) => t,
             Err(e) => return Ok(failed(e)),
-        };
-        let ratios: Vec<f64> = t[1]
-            .runs_ms
-            .iter()
-            .zip(&t[0].runs_ms)
-            .map(|(m, base)| m / base.max(1e-9))
-            .collect();
-        gpu_ms = Some(t[1].total_ms.median);
-        baseline_ms = Some(t[0].total_ms.median);
-        paired = Some(Stats::of(&ratios).median);
-        runs_ms = t[1].runs_ms.clone();
-    }
-    // The f64 reference gate: once per variant and size, at the first settings it runs with.
-    let mut reference = None;
-    if let Runnable::Ours(v) = run {
-        let gate_key = format!("{}@{}x{}", c.variant, b.size.0, b.size.1);
-        if let Some(g) = b.gates.get(&gate_key) {
-            reference = Some(*g);
-        } else if let (Some(Ok(r)), Some(tol)) = (
-            ssdo_core::reference::run(v, &case.data, &params),
-            Bounds::for_variant(v),
-        ) {
-            let e = OutputError::between(&gpu, &r, tol.channel);
-            let g = ReferenceGate {
-                rms: e.rms,
-                ok: tol.hold(&e),
-            };
-            b.gates.insert(gate_key, g);
-            reference = Some(g);
         }
-    }
+    } else {
+        Timing::default()
+    };
+    // The f64 reference gate: once per variant and size, at the first settings it runs with.
+    let reference = match run {
+        Runnable::Ours(v) => gate(b, c, v, case_idx, &params, &gpu),
+        _ => None,
+    };
     if start.elapsed().as_secs_f64() > cx.a.timeout {
         return Ok(Outcome::Failed {
             kind: FailureKind::Timeout,
@@ -369,13 +307,119 @@ pub(crate) fn measure(
     Ok(Outcome::Ok {
         flip: j.final_error.flip,
         rmse: j.final_error.rmse,
-        gpu_ms,
-        baseline_ms,
-        paired_ratio: paired,
-        runs_ms,
+        gpu_ms: timing.gpu_ms,
+        baseline_ms: timing.baseline_ms,
+        paired_ratio: timing.paired,
+        runs_ms: timing.runs_ms,
         build_s,
         reference,
     })
+}
+
+/// Builds `c`'s pass where the bench does not hold it: the seconds it took (0 where it was
+/// built before), or the failure (remembered: a variant that fails to build is not tried
+/// again).
+fn build(cx: &Ctx, b: &mut Bench, c: &Candidate, run: &Runnable) -> Result<f64, Outcome> {
+    if let Some((kind, message)) = b.built_fail.get(&c.variant) {
+        return Err(Outcome::Failed {
+            kind: *kind,
+            message: message.clone(),
+        });
+    }
+    if b.passes.contains_key(&c.variant) {
+        return Ok(0.0);
+    }
+    // B's tables are large: keep a few passes, not the whole sweep's.
+    if b.passes.len() >= 3 {
+        b.passes.clear();
+    }
+    let t = Instant::now();
+    let made = run
+        .create(cx, b.gbuffer.views())
+        .expect("none is handled above");
+    match made {
+        Ok(p) => {
+            let build_s = t.elapsed().as_secs_f64();
+            b.passes.insert(c.variant.clone(), (p, build_s));
+            Ok(build_s)
+        }
+        Err(e) => {
+            let f = (failure_kind(&e), e.to_string());
+            b.built_fail.insert(c.variant.clone(), f.clone());
+            Err(Outcome::Failed {
+                kind: f.0,
+                message: f.1,
+            })
+        }
+    }
+}
+
+/// A timed case's figures: the candidate's median, the baseline's, their paired ratio and
+/// the candidate's runs.
+#[derive(Default)]
+struct Timing {
+    gpu_ms: Option<f64>,
+    baseline_ms: Option<f64>,
+    paired: Option<f64>,
+    runs_ms: Vec<f64>,
+}
+
+/// `variant`'s pass timed run by run against the baseline on case `case_idx`.
+fn time_paired(cx: &Ctx, b: &Bench, variant: &str, case_idx: usize) -> Result<Timing, GpuError> {
+    let case = &b.cases[case_idx];
+    let pass = &b.passes[variant].0;
+    let base_params = SsdoParams::new(
+        &case.frame,
+        &SsdoSettings::for_method(Method::A).with_scene_radius(case.radius),
+    );
+    b.baseline.set_frame(&cx.gpu.queue, &base_params);
+    let t = measure_methods(
+        &cx.gpu,
+        &[b.baseline.as_ref(), pass.as_ref()],
+        1,
+        b.repeats,
+        |_, _| {},
+    )?;
+    let ratios: Vec<f64> = t[1]
+        .runs_ms
+        .iter()
+        .zip(&t[0].runs_ms)
+        .map(|(m, base)| m / base.max(1e-9))
+        .collect();
+    Ok(Timing {
+        gpu_ms: Some(t[1].total_ms.median),
+        baseline_ms: Some(t[0].total_ms.median),
+        paired: Some(Stats::of(&ratios).median),
+        runs_ms: t[1].runs_ms.clone(),
+    })
+}
+
+/// The f64 reference gate of `v` at this size: measured on its first case, then remembered.
+fn gate(
+    b: &mut Bench,
+    c: &Candidate,
+    v: &Variant,
+    case_idx: usize,
+    params: &SsdoParams,
+    gpu: &ssdo_core::MethodOutput,
+) -> Option<ReferenceGate> {
+    let gate_key = format!("{}@{}x{}", c.variant, b.size.0, b.size.1);
+    if let Some(g) = b.gates.get(&gate_key) {
+        return Some(*g);
+    }
+    let (Some(Ok(r)), Some(tol)) = (
+        ssdo_core::reference::run(v, &b.cases[case_idx].data, params),
+        Bounds::for_variant(v),
+    ) else {
+        return None;
+    };
+    let e = OutputError::between(gpu, &r, tol.channel);
+    let g = ReferenceGate {
+        rms: e.rms,
+        ok: tol.hold(&e),
+    };
+    b.gates.insert(gate_key, g);
+    Some(g)
 }
 
 /// The final colour of each evaluation on the first view of each scene, beside the truth.

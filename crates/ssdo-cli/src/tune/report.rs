@@ -116,10 +116,32 @@ pub fn write(
         message: format!("{}: {e}", dir.display()),
     };
     std::fs::create_dir_all(dir).map_err(fail)?;
-    let a = r.args;
     let all: Vec<&Evaluation> = r.evals.iter().collect();
     let mut md = String::new();
     let w = &mut md;
+    summary(w, r, front, &all, (by_error, by_time), hv, reference, gpu);
+    scene_plots(w, dir, r, &all)?;
+    front_pictures(w, dir, front, pictures)?;
+    failures(w, r, &all);
+    let path = dir.join("report.md");
+    crate::files::write_file(&path, md.as_bytes())?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// The report's head: what ran, the front, the hypervolume and the picks per budget.
+#[allow(clippy::too_many_arguments)]
+fn summary(
+    w: &mut String,
+    r: &SweepResult,
+    front: &[&Evaluation],
+    all: &[&Evaluation],
+    (by_error, by_time): (Option<&Evaluation>, Option<&Evaluation>),
+    hv: f64,
+    reference: Point,
+    gpu: &GpuContext,
+) {
+    let a = r.args;
     let _ = writeln!(
         w,
         "# Tuning report\n\n`{}` on {}, {}x{}, scenes {}; strategy {}; {} candidates measured at full \
@@ -163,7 +185,7 @@ pub fn write(
     let mut budgets: Vec<f64> = front.iter().map(|e| e.gpu_ms_median).collect();
     budgets.dedup();
     for b in budgets {
-        if let Some(e) = ssdo_tune::evaluation::most_accurate_within(&all, b) {
+        if let Some(e) = ssdo_tune::evaluation::most_accurate_within(all, b) {
             let _ = writeln!(
                 w,
                 "| {b:.3} ms | `{}` | {:.3} | {:.5} |",
@@ -189,6 +211,15 @@ pub fn write(
             e.final_flip
         );
     }
+}
+
+/// A plot per scene and one over every scene.
+fn scene_plots(
+    w: &mut String,
+    dir: &Path,
+    r: &SweepResult,
+    all: &[&Evaluation],
+) -> Result<(), Failure> {
     let mut scenes: Vec<String> = r
         .evals
         .iter()
@@ -202,7 +233,7 @@ pub fn write(
         plot(
             &dir.join(&file),
             &format!("{s} ({})", r.adapter),
-            &all,
+            all,
             Some(s),
         )?;
         let _ = writeln!(w, "![{s}]({file})\n");
@@ -210,9 +241,20 @@ pub fn write(
     plot(
         &dir.join("plot.svg"),
         &format!("all scenes ({})", r.adapter),
-        &all,
+        all,
         None,
     )?;
+    Ok(())
+}
+
+/// At most eight front members' final colour beside the truth, on the first view of each
+/// scene.
+fn front_pictures(
+    w: &mut String,
+    dir: &Path,
+    front: &[&Evaluation],
+    pictures: impl FnOnce(&[&Evaluation]) -> Result<Shots, Failure>,
+) -> Result<(), Failure> {
     // At most eight front members in the pictures, spread along the front.
     let shown: Vec<&Evaluation> = if front.len() <= 8 {
         front.to_vec()
@@ -249,6 +291,11 @@ pub fn write(
         contact_sheet(&rows).save(&dir.join(&file))?;
         let _ = writeln!(w, "{title}: ![{title}]({file})\n");
     }
+    Ok(())
+}
+
+/// The failed candidates and the device's refusals.
+fn failures(w: &mut String, r: &SweepResult, all: &[&Evaluation]) {
     let failed: Vec<&&Evaluation> = all.iter().filter(|e| !e.valid()).collect();
     if !failed.is_empty() {
         let _ = writeln!(
@@ -284,10 +331,6 @@ pub fn write(
             );
         }
     }
-    let path = dir.join("report.md");
-    crate::files::write_file(&path, md.as_bytes())?;
-    println!("wrote {}", path.display());
-    Ok(())
 }
 
 /// Time against error, every valid point labelled by its index, the front joined and ringed.

@@ -80,6 +80,8 @@ struct TuneJson<'a> {
     results: Vec<&'a Evaluation>,
 }
 
+/// Prints the front and writes the JSON, the T4 export, the profile and (with `--report`)
+/// the report.
 #[allow(clippy::too_many_arguments)]
 pub fn write(
     cx: &Ctx,
@@ -127,11 +129,81 @@ pub fn write(
         r.baseline_ms,
         r.evals.first().map_or(0, |e| e.views)
     );
+    print_front(a, &front, &all, by_error, by_time, hv, reference);
+    if let Some(path) = &a.json {
+        let doc = TuneJson {
+            strategy: r.strategy.clone(),
+            seed: a.seed,
+            adapter: &r.adapter,
+            driver: &cx.driver,
+            backend: &cx.backend,
+            scenes: r.scenes.clone(),
+            size: [a.size.0, a.size.1],
+            candidates: r.candidates,
+            refused: &r.refused,
+            shard,
+            evaluations: n_evals,
+            full_evaluations: r.evals.len(),
+            measured,
+            cached,
+            failed,
+            // A's default is the same on every kind of device (`ssdo_core::defaults`).
+            baseline: ssdo_core::default_variant(Method::A, ssdo_core::DeviceKind::Cpu)
+                .expect("A has a default")
+                .name(),
+            baseline_ms: r.baseline_ms,
+            front: front.iter().map(|e| FrontRow::from(*e)).collect(),
+            fastest_within_error_budget: by_error.map(FrontRow::from),
+            most_accurate_within_time_budget: by_time.map(FrontRow::from),
+            hypervolume: hv,
+            hv_reference: [reference.time, reference.error],
+            results: all.clone(),
+        };
+        let text = serde_json::to_string_pretty(&doc).expect("serialises");
+        crate::files::write_file(path, (text + "\n").as_bytes())?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(path) = &a.t4 {
+        write_t4(path, cx, r, &all)?;
+    }
+    let profile_path = a
+        .profile_out
+        .clone()
+        .unwrap_or_else(|| a.cache.with_file_name("profile.toml"));
+    let profile = super::report::profile(r, &front, &cx.gpu);
+    crate::files::write_file(&profile_path, profile.to_toml().as_bytes())?;
+    println!("wrote {}", profile_path.display());
+    if let Some(dir) = &a.report {
+        super::report::write(
+            dir,
+            r,
+            &front,
+            by_error,
+            by_time,
+            hv,
+            reference,
+            &cx.gpu,
+            |e| pictures_of(cx, e),
+        )?;
+    }
+    Ok(())
+}
+
+/// The front's table, the picks per budget, the hypervolume and the first failures.
+fn print_front(
+    a: &super::TuneArgs,
+    front: &[&Evaluation],
+    all: &[&Evaluation],
+    by_error: Option<&Evaluation>,
+    by_time: Option<&Evaluation>,
+    hv: f64,
+    reference: Point,
+) {
     let mut t = crate::table::new(
         ["ms", "x base", "FLIP", "method", "variant / settings"],
         0..3,
     );
-    for e in &front {
+    for e in front {
         t.add_row([
             format!("{:.3}", e.gpu_ms_median),
             format!("{:.3}", e.paired_ratio),
@@ -171,72 +243,27 @@ pub fn write(
             println!("failed ({}): {}: {}", k.token(), e.variant, m);
         }
     }
-    if let Some(path) = &a.json {
-        let doc = TuneJson {
-            strategy: r.strategy.clone(),
-            seed: a.seed,
-            adapter: &r.adapter,
-            driver: &cx.driver,
-            backend: &cx.backend,
-            scenes: r.scenes.clone(),
-            size: [a.size.0, a.size.1],
-            candidates: r.candidates,
-            refused: &r.refused,
-            shard,
-            evaluations: n_evals,
-            full_evaluations: r.evals.len(),
-            measured,
-            cached,
-            failed,
-            // A's default is the same on every kind of device (`ssdo_core::defaults`).
-            baseline: ssdo_core::default_variant(Method::A, ssdo_core::DeviceKind::Cpu)
-                .expect("A has a default")
-                .name(),
-            baseline_ms: r.baseline_ms,
-            front: front.iter().map(|e| FrontRow::from(*e)).collect(),
-            fastest_within_error_budget: by_error.map(FrontRow::from),
-            most_accurate_within_time_budget: by_time.map(FrontRow::from),
-            hypervolume: hv,
-            hv_reference: [reference.time, reference.error],
-            results: all.clone(),
-        };
-        let text = serde_json::to_string_pretty(&doc).expect("serialises");
-        crate::files::write_file(path, (text + "\n").as_bytes())?;
-        println!("wrote {}", path.display());
-    }
-    if let Some(path) = &a.t4 {
-        let meta = ssdo_tune::t4::Meta {
-            adapter: &r.adapter,
-            driver: &cx.driver,
-            backend: &cx.backend,
-            strategy: &r.strategy,
-            scenes: &r.scenes,
-            size: a.size,
-        };
-        let doc = ssdo_tune::t4::export(&all, &r.refused, &meta);
-        let text = serde_json::to_string_pretty(&doc).expect("serialises");
-        crate::files::write_file(path, (text + "\n").as_bytes())?;
-        println!("wrote {}", path.display());
-    }
-    let profile_path = a
-        .profile_out
-        .clone()
-        .unwrap_or_else(|| a.cache.with_file_name("profile.toml"));
-    let profile = super::report::profile(r, &front, &cx.gpu);
-    crate::files::write_file(&profile_path, profile.to_toml().as_bytes())?;
-    println!("wrote {}", profile_path.display());
-    if let Some(dir) = &a.report {
-        super::report::write(
-            dir,
-            r,
-            &front,
-            by_error,
-            by_time,
-            hv,
-            reference,
-            &cx.gpu,
-            |e| pictures_of(cx, e),
-        )?;
-    }
+}
+
+/// The results in the T4 format.
+fn write_t4(
+    path: &std::path::Path,
+    cx: &Ctx,
+    r: &SweepResult,
+    all: &[&Evaluation],
+) -> Result<(), Failure> {
+    let a = r.args;
+    let meta = ssdo_tune::t4::Meta {
+        adapter: &r.adapter,
+        driver: &cx.driver,
+        backend: &cx.backend,
+        strategy: &r.strategy,
+        scenes: &r.scenes,
+        size: a.size,
+    };
+    let doc = ssdo_tune::t4::export(all, &r.refused, &meta);
+    let text = serde_json::to_string_pretty(&doc).expect("serialises");
+    crate::files::write_file(path, (text + "\n").as_bytes())?;
+    println!("wrote {}", path.display());
     Ok(())
 }

@@ -11,7 +11,7 @@ use ssdo_tune::evaluation::Evaluation;
 use ssdo_tune::pareto::Point;
 use ssdo_tune::shard::Shard;
 use ssdo_tune::space::{Candidate, Space, SpaceSpec};
-use ssdo_tune::strategy::{Ask, Fidelity, Observations};
+use ssdo_tune::strategy::{Ask, Fidelity, Observations, Strategy};
 use ssdo_wgpu::GpuContext;
 use ssdo_wgpu::measure::Stats;
 use std::collections::{BTreeMap, HashMap};
@@ -29,19 +29,126 @@ pub fn run(a: &TuneArgs) -> Result<(), Failure> {
         }
         eprintln!("\ninterrupted: finishing the measurement in flight, then stopping");
     });
-    let methods: Vec<Method> = {
-        let mut m = Vec::new();
-        for s in &a.method {
-            if s.eq_ignore_ascii_case("all") {
-                m.extend(Method::ALL);
-            } else {
-                m.push(s.parse().map_err(Failure::input)?);
-            }
-        }
-        m.sort_by_key(|x| *x as u8);
-        m.dedup();
-        m
+    let methods = methods_of(a)?;
+    check_numbers(a)?;
+    let mut strategy =
+        ssdo_tune::strategy::by_name(&a.strategy, a.budget, a.seed).map_err(Failure::input)?;
+    let shard =
+        Shard::resolve(a.shard.as_deref(), |k| std::env::var(k).ok()).map_err(Failure::input)?;
+    let hv_ref = hv_reference(a)?;
+    let gpu = GpuContext::new(a.adapter.as_deref())?;
+    let externals = a
+        .external
+        .iter()
+        .map(|p| ssdo_wgpu::external::ExternalShader::load(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let space = space_of(a, methods, &gpu, &externals, shard)?;
+    let candidates = space.candidates.clone();
+    let (runnables, codes, code_of) = runnables_of(&candidates, &externals)?;
+    let info = &gpu.info;
+    let cx = Ctx {
+        a,
+        driver: format!("{} {}", info.driver, info.driver_info)
+            .trim()
+            .to_string(),
+        backend: format!("{:?}", info.backend).to_ascii_lowercase(),
+        gpu,
+        externals,
     };
+    let cache = open_cache(a, &cx, &code_of)?;
+    eprintln!(
+        "tuning {} candidates ({} refused by {}) with {} on {}, cache {} ({} measurements)",
+        candidates.len(),
+        space.refused.len(),
+        cx.gpu.name(),
+        strategy.name(),
+        a.size.0.to_string() + "x" + &a.size.1.to_string(),
+        a.cache.display(),
+        cache.report.records
+    );
+    let mut search = Search {
+        cx: &cx,
+        candidates: &candidates,
+        runnables: &runnables,
+        codes: &codes,
+        cache,
+        benches: HashMap::new(),
+        seen: Observations::new(),
+        evals: HashMap::new(),
+        measured: 0,
+        cached: 0,
+        bar: ProgressBar::new(0).with_style(
+            ProgressStyle::with_template(
+                "{msg} [{bar:30}] {pos}/{len} measurements ({elapsed}, ETA {eta})",
+            )
+            .expect("a valid template")
+            .progress_chars("=> "),
+        ),
+        tty: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+    };
+    let interrupted = search.run(strategy.as_mut())?;
+    search.bar.finish_and_clear();
+    if interrupted {
+        return Err(Failure {
+            code: INTERRUPTED_CODE,
+            message: format!(
+                "interrupted after {} new measurements; every one is in {} — run the same command again to resume",
+                search.measured,
+                a.cache.display()
+            ),
+        });
+    }
+    // Drift cancelled: every time is its paired ratio times the baseline's median over the
+    // whole sweep.
+    let baseline_ms = search.baseline_ms();
+    let (n_evals, measured, cached) = (search.seen.len(), search.measured, search.cached);
+    let mut full: Vec<Evaluation> = search
+        .evals
+        .into_values()
+        .filter(|e| e.fidelity == Fidelity::Full)
+        .collect();
+    full.sort_by_key(|e| e.index);
+    for e in &mut full {
+        e.set_baseline(baseline_ms);
+    }
+    let result = SweepResult {
+        args: a,
+        adapter: cx.gpu.name().to_string(),
+        strategy: strategy.name(),
+        evals: full,
+        refused: space.refused.clone(),
+        scenes: scene_names(&a.scene),
+        baseline_ms,
+        candidates: candidates.len(),
+    };
+    super::summary::write(
+        &cx,
+        &result,
+        hv_ref,
+        n_evals,
+        measured,
+        cached,
+        shard.map(|s| s.0),
+    )
+}
+
+/// The methods `--method` names, in table order.
+fn methods_of(a: &TuneArgs) -> Result<Vec<Method>, Failure> {
+    let mut m = Vec::new();
+    for s in &a.method {
+        if s.eq_ignore_ascii_case("all") {
+            m.extend(Method::ALL);
+        } else {
+            m.push(s.parse().map_err(Failure::input)?);
+        }
+    }
+    m.sort_by_key(|x| *x as u8);
+    m.dedup();
+    Ok(m)
+}
+
+/// `--timeout`, the budgets and `--repeats`, checked.
+fn check_numbers(a: &TuneArgs) -> Result<(), Failure> {
     for (name, v) in [
         ("--timeout", Some(a.timeout)),
         ("--error-budget", a.error_budget),
@@ -58,43 +165,45 @@ pub fn run(a: &TuneArgs) -> Result<(), Failure> {
             "--repeats 0: at least 1 timed run is needed",
         ));
     }
-    let mut strategy =
-        ssdo_tune::strategy::by_name(&a.strategy, a.budget, a.seed).map_err(Failure::input)?;
-    let shard =
-        Shard::resolve(a.shard.as_deref(), |k| std::env::var(k).ok()).map_err(Failure::input)?;
-    let hv_ref = match &a.hv_reference {
-        None => None,
-        Some(s) => {
-            let v: Vec<f64> = s
-                .split(',')
-                .map(|t| t.trim().parse::<f64>())
-                .collect::<Result<_, _>>()
-                .map_err(|_| Failure::input(format!("--hv-reference `{s}`: must be RATIO,FLIP")))?;
-            match v[..] {
-                [t, e] if t > 0.0 && e > 0.0 => Some(Point { time: t, error: e }),
-                _ => {
-                    return Err(Failure::input(format!(
-                        "--hv-reference `{s}`: must be two positive numbers RATIO,FLIP"
-                    )));
-                }
-            }
-        }
+    Ok(())
+}
+
+/// `--hv-reference RATIO,FLIP`, checked.
+fn hv_reference(a: &TuneArgs) -> Result<Option<Point>, Failure> {
+    let Some(s) = &a.hv_reference else {
+        return Ok(None);
     };
-    let gpu = GpuContext::new(a.adapter.as_deref())?;
-    let externals = a
-        .external
-        .iter()
-        .map(|p| ssdo_wgpu::external::ExternalShader::load(p))
-        .collect::<Result<Vec<_>, _>>()?;
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| Failure::input(format!("--hv-reference `{s}`: must be RATIO,FLIP")))?;
+    match v[..] {
+        [t, e] if t > 0.0 && e > 0.0 => Ok(Some(Point { time: t, error: e })),
+        _ => Err(Failure::input(format!(
+            "--hv-reference `{s}`: must be two positive numbers RATIO,FLIP"
+        ))),
+    }
+}
+
+/// The space: our methods' variants and settings on this device, the external methods'
+/// candidates, then this shard's share of them.
+fn space_of(
+    a: &TuneArgs,
+    methods: Vec<Method>,
+    gpu: &GpuContext,
+    externals: &[ssdo_wgpu::external::ExternalShader],
+    shard: Option<(Shard, &str)>,
+) -> Result<Space, Failure> {
     let spec = SpaceSpec {
-        methods: methods.clone(),
+        methods,
         settings: a.settings.clone(),
         levels: a.levels,
         filter: a.filter.clone(),
     };
     let mut space: Space = ssdo_tune::space::build(&spec, &gpu.limits).map_err(Failure::input)?;
     space.candidates.extend(external_candidates(
-        &externals,
+        externals,
         &a.external_settings,
         a.levels,
     )?);
@@ -108,13 +217,22 @@ pub fn run(a: &TuneArgs) -> Result<(), Failure> {
             space.candidates.len()
         );
     }
-    let candidates = space.candidates.clone();
-    // What each candidate runs and the hash of its code.
+    Ok(space)
+}
+
+/// What each candidate runs and the hash of its code; and the hash of each of our variants.
+type Runnables = (Vec<Runnable>, Vec<String>, HashMap<String, String>);
+
+/// What each candidate runs and the hash of its code.
+fn runnables_of(
+    candidates: &[Candidate],
+    externals: &[ssdo_wgpu::external::ExternalShader],
+) -> Result<Runnables, Failure> {
     let mut runnables = Vec::with_capacity(candidates.len());
     let mut codes: Vec<String> = Vec::with_capacity(candidates.len());
     let mut code_of: HashMap<String, String> = HashMap::new();
-    for c in &candidates {
-        let r = Runnable::of(c, &externals)?;
+    for c in candidates {
+        let r = Runnable::of(c, externals)?;
         let code = match &r {
             Runnable::None => "none".to_string(),
             Runnable::External(x) => x.code_hash.clone(),
@@ -130,17 +248,12 @@ pub fn run(a: &TuneArgs) -> Result<(), Failure> {
         runnables.push(r);
         codes.push(code);
     }
-    let info = &gpu.info;
-    let cx = Ctx {
-        a,
-        driver: format!("{} {}", info.driver, info.driver_info)
-            .trim()
-            .to_string(),
-        backend: format!("{:?}", info.backend).to_ascii_lowercase(),
-        gpu,
-        externals,
-    };
-    let mut cache = Cache::open(&a.cache).map_err(|e| Failure {
+    Ok((runnables, codes, code_of))
+}
+
+/// The cache, its warnings printed, and a note of the entries whose code has changed.
+fn open_cache(a: &TuneArgs, cx: &Ctx, code_of: &HashMap<String, String>) -> Result<Cache, Failure> {
+    let cache = Cache::open(&a.cache).map_err(|e| Failure {
         code: 1,
         message: e.to_string(),
     })?;
@@ -162,59 +275,72 @@ pub fn run(a: &TuneArgs) -> Result<(), Failure> {
             "note: {stale} cached measurements are of shader code that has changed since; they are ignored"
         );
     }
-    eprintln!(
-        "tuning {} candidates ({} refused by {}) with {} on {}, cache {} ({} measurements)",
-        candidates.len(),
-        space.refused.len(),
-        cx.gpu.name(),
-        strategy.name(),
-        a.size.0.to_string() + "x" + &a.size.1.to_string(),
-        a.cache.display(),
-        cache.report.records
-    );
-    let mut benches: HashMap<Fidelity, Bench> = HashMap::new();
-    let mut seen = Observations::new();
-    let mut evals: HashMap<(usize, Fidelity), Evaluation> = HashMap::new();
-    let (mut measured, mut cached) = (0usize, 0usize);
-    let bar = ProgressBar::new(0).with_style(
-        ProgressStyle::with_template(
-            "{msg} [{bar:30}] {pos}/{len} measurements ({elapsed}, ETA {eta})",
-        )
-        .expect("a valid template")
-        .progress_chars("=> "),
-    );
-    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let mut interrupted = false;
-    let mut idle_rounds = 0;
-    // No occlusion costs no GPU time: every strategy gets it first, so every front starts at
-    // zero time. Each external method named is measured at its defaults first too, so it is
-    // on every front and in every report whatever the strategy and budget.
-    let mut first: Vec<Ask> = candidates
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| c.method == "none" || (c.method == "external" && c.settings.is_empty()))
-        .map(|(index, _)| Ask {
-            index,
-            fidelity: Fidelity::Full,
-        })
-        .collect();
-    'search: loop {
-        let mut asks: Vec<Ask> = if first.is_empty() {
-            strategy.ask(&candidates, &seen)
-        } else {
-            std::mem::take(&mut first)
-        };
-        if asks.is_empty() {
-            break;
-        }
-        asks.retain(|x| !seen.contains_key(&(x.index, x.fidelity)));
-        if asks.is_empty() {
-            idle_rounds += 1;
-            if idle_rounds > 3 {
-                break;
+    Ok(cache)
+}
+
+/// A search under way: the candidates, the views of each fidelity, what has been seen, and
+/// the counts.
+struct Search<'a> {
+    cx: &'a Ctx<'a>,
+    candidates: &'a [Candidate],
+    runnables: &'a [Runnable],
+    codes: &'a [String],
+    cache: Cache,
+    benches: HashMap<Fidelity, Bench>,
+    seen: Observations,
+    evals: HashMap<(usize, Fidelity), Evaluation>,
+    measured: usize,
+    cached: usize,
+    bar: ProgressBar,
+    tty: bool,
+}
+
+impl Search<'_> {
+    /// Asks `strategy` for batches until it has no more (or only repeats); true where a
+    /// Ctrl-C stopped it.
+    fn run(&mut self, strategy: &mut dyn Strategy) -> Result<bool, Failure> {
+        let mut idle_rounds = 0;
+        // No occlusion costs no GPU time: every strategy gets it first, so every front starts
+        // at zero time. Each external method named is measured at its defaults first too, so
+        // it is on every front and in every report whatever the strategy and budget.
+        let mut first: Vec<Ask> = self
+            .candidates
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| {
+                c.method == "none" || (c.method == "external" && c.settings.is_empty())
+            })
+            .map(|(index, _)| Ask {
+                index,
+                fidelity: Fidelity::Full,
+            })
+            .collect();
+        loop {
+            let mut asks: Vec<Ask> = if first.is_empty() {
+                strategy.ask(self.candidates, &self.seen)
+            } else {
+                std::mem::take(&mut first)
+            };
+            if asks.is_empty() {
+                return Ok(false);
             }
-            continue;
+            asks.retain(|x| !self.seen.contains_key(&(x.index, x.fidelity)));
+            if asks.is_empty() {
+                idle_rounds += 1;
+                if idle_rounds > 3 {
+                    return Ok(false);
+                }
+                continue;
+            }
+            if self.batch(asks)? {
+                return Ok(true);
+            }
         }
+    }
+
+    /// One batch of asks, grouped by variant; true where a Ctrl-C stopped it.
+    fn batch(&mut self, mut asks: Vec<Ask>) -> Result<bool, Failure> {
+        let candidates = self.candidates;
         // Grouped by variant, so each variant's passes are built once per batch.
         asks.sort_by(|x, y| {
             (
@@ -230,93 +356,101 @@ pub fn run(a: &TuneArgs) -> Result<(), Failure> {
         });
         // The whole batch goes on the bar at once, so its ETA covers the batch.
         for ask in &asks {
-            if let std::collections::hash_map::Entry::Vacant(slot) = benches.entry(ask.fidelity) {
-                bar.suspend(|| eprintln!("preparing the {:?} views", ask.fidelity));
-                slot.insert(cx.bench(ask.fidelity)?);
+            if let std::collections::hash_map::Entry::Vacant(slot) =
+                self.benches.entry(ask.fidelity)
+            {
+                self.bar
+                    .suspend(|| eprintln!("preparing the {:?} views", ask.fidelity));
+                slot.insert(self.cx.bench(ask.fidelity)?);
             }
         }
-        bar.inc_length(
+        self.bar.inc_length(
             asks.iter()
-                .map(|a| benches[&a.fidelity].cases.len() as u64)
+                .map(|a| self.benches[&a.fidelity].cases.len() as u64)
                 .sum(),
         );
         for ask in asks {
-            let b = benches.get_mut(&ask.fidelity).expect("inserted");
-            let c = &candidates[ask.index];
-            let mut records: Vec<Record> = Vec::new();
-            for ci in 0..b.cases.len() {
-                let key = cx.key(&codes[ask.index], c, &b.cases[ci], b);
-                if let Some(r) = cache.get(&key) {
-                    cached += 1;
-                    records.push(r.clone());
-                    bar.inc(1);
-                    continue;
-                }
-                if INTERRUPTED.load(Ordering::SeqCst) {
-                    interrupted = true;
-                    break 'search;
-                }
-                bar.set_message(short(&c.id()));
-                let outcome = measure(&cx, b, c, &runnables[ask.index], ci)?;
-                let r = cache.put(key, outcome).map_err(|e| Failure {
-                    code: 1,
-                    message: e.to_string(),
-                })?;
-                measured += 1;
-                // Without a terminal the bar is hidden: a line every 100 measurements instead.
-                if !tty && measured.is_multiple_of(100) {
-                    eprintln!(
-                        "{measured} measured now and {cached} from the cache, of {} planned so far; {:.0?} elapsed, about {:.0?} left",
-                        bar.length().unwrap_or(0),
-                        bar.elapsed(),
-                        bar.eta()
-                    );
-                }
-                records.push(r.clone());
-                bar.inc(1);
+            if self.evaluate(ask)? {
+                return Ok(true);
             }
-            let refs: Vec<&Record> = records.iter().collect();
-            let e = Evaluation::join(ask.index, c, ask.fidelity, &refs);
-            seen.insert(
-                (ask.index, ask.fidelity),
-                e.valid().then_some(Point {
-                    time: e.paired_ratio,
-                    error: e.final_flip,
-                }),
-            );
-            evals.insert((ask.index, ask.fidelity), e);
         }
+        Ok(false)
     }
-    bar.finish_and_clear();
-    if interrupted {
-        return Err(Failure {
-            code: INTERRUPTED_CODE,
-            message: format!(
-                "interrupted after {measured} new measurements; every one is in {} — run the same command again to resume",
-                a.cache.display()
-            ),
-        });
+
+    /// One candidate on every view of its fidelity, from the cache where it is there; true
+    /// where a Ctrl-C stopped it (its views so far are in the cache, it is not joined).
+    fn evaluate(&mut self, ask: Ask) -> Result<bool, Failure> {
+        let cx = self.cx;
+        let b = self.benches.get_mut(&ask.fidelity).expect("inserted");
+        let c = &self.candidates[ask.index];
+        let mut records: Vec<Record> = Vec::new();
+        for ci in 0..b.cases.len() {
+            let key = cx.key(&self.codes[ask.index], c, &b.cases[ci], b);
+            if let Some(r) = self.cache.get(&key) {
+                self.cached += 1;
+                records.push(r.clone());
+                self.bar.inc(1);
+                continue;
+            }
+            if INTERRUPTED.load(Ordering::SeqCst) {
+                return Ok(true);
+            }
+            self.bar.set_message(short(&c.id()));
+            let outcome = measure(cx, b, c, &self.runnables[ask.index], ci)?;
+            let r = self.cache.put(key, outcome).map_err(|e| Failure {
+                code: 1,
+                message: e.to_string(),
+            })?;
+            self.measured += 1;
+            // Without a terminal the bar is hidden: a line every 100 measurements instead.
+            if !self.tty && self.measured.is_multiple_of(100) {
+                eprintln!(
+                    "{} measured now and {} from the cache, of {} planned so far; {:.0?} elapsed, about {:.0?} left",
+                    self.measured,
+                    self.cached,
+                    self.bar.length().unwrap_or(0),
+                    self.bar.elapsed(),
+                    self.bar.eta()
+                );
+            }
+            records.push(r.clone());
+            self.bar.inc(1);
+        }
+        let refs: Vec<&Record> = records.iter().collect();
+        let e = Evaluation::join(ask.index, c, ask.fidelity, &refs);
+        self.seen.insert(
+            (ask.index, ask.fidelity),
+            e.valid().then_some(Point {
+                time: e.paired_ratio,
+                error: e.final_flip,
+            }),
+        );
+        self.evals.insert((ask.index, ask.fidelity), e);
+        Ok(false)
     }
-    // Drift cancelled: every time is its paired ratio times the baseline's median over the
-    // whole sweep.
-    let baseline_ms = {
-        let v: Vec<f64> = evals
+
+    /// The median baseline time over every timed view of every full-fidelity evaluation.
+    fn baseline_ms(&self) -> f64 {
+        let Some(b) = self.benches.get(&Fidelity::Full) else {
+            return 0.0;
+        };
+        let v: Vec<f64> = self
+            .evals
             .values()
             .filter(|e| e.fidelity == Fidelity::Full)
             .flat_map(|e| {
-                let idx = e.index;
-                let b = benches.get(&Fidelity::Full);
-                b.into_iter().flat_map(move |b| {
-                    b.cases
-                        .iter()
-                        .filter(|c| c.timed)
-                        .map(move |case| (idx, case))
-                })
+                b.cases
+                    .iter()
+                    .filter(|c| c.timed)
+                    .map(move |case| (e.index, case))
             })
             .filter_map(|(idx, case)| {
-                let b = &benches[&Fidelity::Full];
-                cache
-                    .get(&cx.key(&codes[idx], &candidates[idx], case, b))
+                self.cache
+                    .get(
+                        &self
+                            .cx
+                            .key(&self.codes[idx], &self.candidates[idx], case, b),
+                    )
                     .and_then(|r| match &r.outcome {
                         Outcome::Ok { baseline_ms, .. } => *baseline_ms,
                         _ => None,
@@ -328,35 +462,7 @@ pub fn run(a: &TuneArgs) -> Result<(), Failure> {
         } else {
             Stats::of(&v).median
         }
-    };
-    let mut full: Vec<Evaluation> = evals
-        .into_values()
-        .filter(|e| e.fidelity == Fidelity::Full)
-        .collect();
-    full.sort_by_key(|e| e.index);
-    for e in &mut full {
-        e.set_baseline(baseline_ms);
     }
-    let n_evals = seen.len();
-    let result = SweepResult {
-        args: a,
-        adapter: cx.gpu.name().to_string(),
-        strategy: strategy.name(),
-        evals: full,
-        refused: space.refused.clone(),
-        scenes: scene_names(&a.scene),
-        baseline_ms,
-        candidates: candidates.len(),
-    };
-    super::summary::write(
-        &cx,
-        &result,
-        hv_ref,
-        n_evals,
-        measured,
-        cached,
-        shard.map(|s| s.0),
-    )
 }
 
 /// The first 70 characters of an id, for the progress line.
