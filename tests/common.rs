@@ -3,20 +3,17 @@
 use ssdo_wgpu::GpuContext;
 
 /// Environment variable that makes GPU tests fail instead of skipping without an adapter
-/// (`cargo xtask test` and CI set it).
+/// (`cargo xtask test` and CI set it; the GPU harness, `tests/gpu/harness.rs`, reads it).
 pub const REQUIRE: &str = "SSDO_REQUIRE_ADAPTER";
 
-/// The first adapter; `None` (test skipped, with a note) when there is none and
-/// `SSDO_REQUIRE_ADAPTER` is unset; a panic when it is set.
-pub fn gpu() -> Option<GpuContext> {
-    match GpuContext::new(None) {
-        Ok(ctx) => Some(ctx),
-        Err(e) if std::env::var_os(REQUIRE).is_some() => panic!("{REQUIRE} is set but: {e}"),
-        Err(e) => {
-            eprintln!("skipping GPU test (set {REQUIRE}=1 to fail instead): {e}");
-            None
-        }
-    }
+thread_local! {
+    static TEST_NAME: std::cell::RefCell<Option<String>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Names the test running on this thread, for [`test_seed`] (the GPU harness calls it with
+/// the test's function name, the name libtest gave its thread).
+pub fn set_test_name(name: &str) {
+    TEST_NAME.with(|n| *n.borrow_mut() = Some(name.to_string()));
 }
 
 /// A synthetic G-buffer drawn fresh from `seed`, uploaded, with its mips built on the GPU,
@@ -34,8 +31,8 @@ pub fn synthetic_gbuffer(
     (g, back)
 }
 
-/// The test's seed: fixed per test (a hash of the test's name, which the harness gives its
-/// thread), so a run is repeatable; printed, so a failure names it. `SSDO_TEST_SEED=N`
+/// The test's seed: fixed per test (a hash of the test's name: the one [`set_test_name`]
+/// gave, else its thread's, which libtest names after the test), so a run is repeatable; printed, so a failure names it. `SSDO_TEST_SEED=N`
 /// replays seed N in every test; `SSDO_TEST_SEED=random` draws one from the clock (a soak run).
 pub fn test_seed() -> u64 {
     let s = match std::env::var("SSDO_TEST_SEED").ok().as_deref() {
@@ -48,7 +45,9 @@ pub fn test_seed() -> u64 {
             .unwrap_or_else(|_| panic!("SSDO_TEST_SEED={n}: a u64 or `random`")),
         None => {
             // FNV-1a of the test's name: stable across runs and platforms.
-            let name = std::thread::current().name().unwrap_or("main").to_string();
+            let name = TEST_NAME
+                .with(|n| n.borrow().clone())
+                .unwrap_or_else(|| std::thread::current().name().unwrap_or("main").to_string());
             name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
                 (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
             })

@@ -32,7 +32,7 @@ pub fn storable(x: f64) -> f32 {
 }
 
 /// How close a method's GPU output must stay to its f64 reference, by [`OutputError`]: one
-/// set per method, the bounds its GPU tests (`tests/gpu_cases.rs`, `tests/gpu_ssdo_{a,b,c}.rs`)
+/// set per method, the bounds its GPU tests (`tests/gpu/cases.rs`, `tests/gpu/ssdo_{a,b,c}.rs`)
 /// hold it to, and that `ssdo bench` and `ssdo stress` apply too.
 ///
 /// Each bound is the level measured on lavapipe times a stated margin (`docs/tolerances.md`:

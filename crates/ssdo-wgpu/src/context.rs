@@ -209,6 +209,28 @@ impl GpuContext {
         Self::open(name, Some(preset))
     }
 
+    /// Opens the adapter at `index` in [`adapter_names`]' order, with the device's limits
+    /// lowered to `preset`'s where one is given (as [`GpuContext::with_limits`]): the test
+    /// harness's way to run one test on every adapter, two of the same name included.
+    pub fn nth(index: usize, preset: Option<&DeviceLimits>) -> Result<Self, GpuError> {
+        let instance = instance();
+        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        if adapters.is_empty() {
+            return Err(GpuError::NoAdapter {
+                hint: DRIVER_HINT.into(),
+            });
+        }
+        let available: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+        let adapter = adapters
+            .into_iter()
+            .nth(index)
+            .ok_or_else(|| GpuError::UnknownAdapter {
+                name: format!("adapter #{index}"),
+                available: available.join(", "),
+            })?;
+        Self::open_adapter(adapter, preset)
+    }
+
     fn open(name: Option<&str>, preset: Option<&DeviceLimits>) -> Result<Self, GpuError> {
         let instance = instance();
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
@@ -231,6 +253,13 @@ impl GpuContext {
                     })?
             }
         };
+        Self::open_adapter(adapter, preset)
+    }
+
+    fn open_adapter(
+        adapter: wgpu::Adapter,
+        preset: Option<&DeviceLimits>,
+    ) -> Result<Self, GpuError> {
         let info = adapter.get_info();
         let mut wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SUBGROUP;
         // The validated SPIR-V runs as it is only on Vulkan.

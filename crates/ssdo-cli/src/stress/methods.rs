@@ -90,7 +90,7 @@ fn exact(v: &Variant) -> Variant {
 fn not_judged(v: &Variant, input: &str) -> Option<&'static str> {
     let u32_b = matches!(v, Variant::B(b) if b.sat.precision == Precision::FixedU32);
     if input == "hostile" {
-        Some("held to its reference by tests/gpu_bad_values.rs, under a norm made for HDR outliers")
+        Some("held to its reference by tests/gpu/bad_values.rs, under a norm made for HDR outliers")
     } else if u32_b && input == "hdr-colour" {
         Some(
             "the u32 tables hold colour up to sun / pi + sky, the brightest direct light an albedo <= 1 reflects; HDR beyond it clamps",

@@ -2,10 +2,19 @@
 //! variant with its settings, picks by budget, answers `None` where the profile has nothing,
 //! and refuses an entry naming another method's variant.
 
+use crate::harness::GpuTest;
 use ssdo_core::{CVariant, Method, Profile, ProfileEntry, SsdoSettings, Variant};
-use ssdo_tests::{gpu, test_seed};
+use ssdo_tests::test_seed;
+use ssdo_wgpu::GpuContext;
 use ssdo_wgpu::{GBuffer, GpuError, methods};
 use std::collections::BTreeMap;
+
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![crate::gpu_test!(
+        create_from_profile_builds_the_pick_within_the_budget
+    )]
+}
 
 fn entry(method: &str, ms: f64, flip: f64, variant: &str, radius_scale: f32) -> ProfileEntry {
     ProfileEntry {
@@ -17,12 +26,10 @@ fn entry(method: &str, ms: f64, flip: f64, variant: &str, radius_scale: f32) -> 
     }
 }
 
-#[test]
-fn create_from_profile_builds_the_pick_within_the_budget() {
-    let Some(ctx) = gpu() else { return };
+fn create_from_profile_builds_the_pick_within_the_budget(ctx: &GpuContext) {
     let data = ssdo_core::gbuffer::hostile(40, 24, test_seed());
-    let g = GBuffer::new(&ctx, 40, 24).unwrap();
-    g.upload(&ctx, &data).unwrap();
+    let g = GBuffer::new(ctx, 40, 24).unwrap();
+    g.upload(ctx, &data).unwrap();
     let fast = CVariant::space()[0];
     let slow = CVariant::default();
     assert_ne!(fast, slow);
@@ -38,7 +45,7 @@ fn create_from_profile_builds_the_pick_within_the_budget() {
             entry("b", 1.0, 0.05, &slow.name(), 1.0),
         ],
     };
-    let (pass, s) = methods::create_from_profile(&ctx, &p, Method::C, None, g.views())
+    let (pass, s) = methods::create_from_profile(ctx, &p, Method::C, None, g.views())
         .unwrap()
         .expect("a C entry");
     assert_eq!(
@@ -51,22 +58,22 @@ fn create_from_profile_builds_the_pick_within_the_budget() {
         s.edge_threshold,
         SsdoSettings::for_method(Method::C).edge_threshold
     );
-    let (pass, s) = methods::create_from_profile(&ctx, &p, Method::C, Some(2.0), g.views())
+    let (pass, s) = methods::create_from_profile(ctx, &p, Method::C, Some(2.0), g.views())
         .unwrap()
         .expect("within 2 ms");
     assert_eq!(pass.variant_name(), Variant::C(fast).name());
     assert_eq!(s.radius_scale, 0.7);
     assert!(
-        methods::create_from_profile(&ctx, &p, Method::C, Some(0.5), g.views())
+        methods::create_from_profile(ctx, &p, Method::C, Some(0.5), g.views())
             .unwrap()
             .is_none()
     );
     assert!(
-        methods::create_from_profile(&ctx, &p, Method::A, None, g.views())
+        methods::create_from_profile(ctx, &p, Method::A, None, g.views())
             .unwrap()
             .is_none()
     );
-    match methods::create_from_profile(&ctx, &p, Method::B, None, g.views()) {
+    match methods::create_from_profile(ctx, &p, Method::B, None, g.views()) {
         Err(GpuError::Profile(m)) => assert!(m.contains(&slow.name()), "{m}"),
         Err(e) => panic!("{e}"),
         Ok(_) => panic!("a C variant under b was accepted"),

@@ -1,7 +1,18 @@
 //! The G-buffer's mip pass against its f64 reference, and what it does with NaN depth.
 
+use crate::harness::GpuTest;
 use ssdo_core::gbuffer::{GBufferData, downsample, is_sky};
-use ssdo_tests::{gpu, synthetic_gbuffer, test_seed};
+use ssdo_tests::{synthetic_gbuffer, test_seed};
+use ssdo_wgpu::GpuContext;
+
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![
+        crate::gpu_test!(mip_levels_match_the_f64_downsampling_of_the_level_above),
+        crate::gpu_test!(nan_and_infinite_depth_become_sky_in_the_mips),
+        crate::gpu_test!(upload_refuses_data_of_another_size_or_without_levels),
+    ]
+}
 
 /// Largest difference between two levels' normal+depth and colour texels.
 fn max_diff(a: &ssdo_core::gbuffer::GBufferLevel, b: &ssdo_core::gbuffer::GBufferLevel) -> f64 {
@@ -14,12 +25,10 @@ fn max_diff(a: &ssdo_core::gbuffer::GBufferLevel, b: &ssdo_core::gbuffer::GBuffe
     m
 }
 
-#[test]
-fn mip_levels_match_the_f64_downsampling_of_the_level_above() {
-    let Some(ctx) = gpu() else { return };
+fn mip_levels_match_the_f64_downsampling_of_the_level_above(ctx: &GpuContext) {
     let seed = test_seed();
     for (w, h) in [(64, 48), (37, 23), (5, 3)] {
-        let (g, back) = synthetic_gbuffer(&ctx, w, h, seed);
+        let (g, back) = synthetic_gbuffer(ctx, w, h, seed);
         assert_eq!(back.levels.len() as u32, g.levels());
         for k in 1..back.levels.len() {
             let want = downsample(&back.levels[k - 1]);
@@ -35,9 +44,7 @@ fn mip_levels_match_the_f64_downsampling_of_the_level_above() {
     }
 }
 
-#[test]
-fn nan_and_infinite_depth_become_sky_in_the_mips() {
-    let Some(ctx) = gpu() else { return };
+fn nan_and_infinite_depth_become_sky_in_the_mips(ctx: &GpuContext) {
     let mut data: GBufferData = ssdo_core::gbuffer::synthetic(32, 32, test_seed());
     let l0 = &mut data.levels[0];
     for y in 10..14 {
@@ -51,9 +58,9 @@ fn nan_and_infinite_depth_become_sky_in_the_mips() {
             ];
         }
     }
-    let g = ssdo_wgpu::GBuffer::new(&ctx, 32, 32).unwrap();
-    g.upload(&ctx, &data).unwrap();
-    let back = g.read(&ctx).unwrap();
+    let g = ssdo_wgpu::GBuffer::new(ctx, 32, 32).unwrap();
+    g.upload(ctx, &data).unwrap();
+    let back = g.read(ctx).unwrap();
     let l1 = &back.levels[1];
     for y in 5..7 {
         for x in 5..7 {
@@ -64,16 +71,14 @@ fn nan_and_infinite_depth_become_sky_in_the_mips() {
     assert!(l1.nd.iter().all(|t| t.iter().all(|v| v.is_finite())));
 }
 
-#[test]
-fn upload_refuses_data_of_another_size_or_without_levels() {
-    let Some(ctx) = gpu() else { return };
-    let g = ssdo_wgpu::GBuffer::new(&ctx, 16, 8).unwrap();
+fn upload_refuses_data_of_another_size_or_without_levels(ctx: &GpuContext) {
+    let g = ssdo_wgpu::GBuffer::new(ctx, 16, 8).unwrap();
     let other = ssdo_core::gbuffer::synthetic(15, 8, test_seed());
-    let e = g.upload(&ctx, &other).unwrap_err().to_string();
+    let e = g.upload(ctx, &other).unwrap_err().to_string();
     assert!(e.contains("15x8") && e.contains("16x8"), "{e}");
     let mut short = ssdo_core::gbuffer::synthetic(16, 8, 1);
     short.albedo.pop();
-    let e = g.upload(&ctx, &short).unwrap_err().to_string();
+    let e = g.upload(ctx, &short).unwrap_err().to_string();
     assert!(
         e.contains("127 albedo texels") && e.contains("exactly 128"),
         "{e}"
@@ -83,7 +88,7 @@ fn upload_refuses_data_of_another_size_or_without_levels() {
         levels: vec![],
     };
     assert!(
-        g.upload(&ctx, &empty)
+        g.upload(ctx, &empty)
             .unwrap_err()
             .to_string()
             .contains("at least level 0")

@@ -4,16 +4,23 @@
 //! baseline target), and spirv-val accepts those words. Elsewhere the pass API compiles the
 //! WGSL through wgpu and says so (`ssdo adapters`).
 
+use crate::harness::GpuTest;
 use ssdo_codegen::check::spirv_for;
 use ssdo_codegen::{SpirvTarget, SpirvVal};
 use ssdo_core::cases::{self, Family};
-use ssdo_tests::{REQUIRE, gpu};
+use ssdo_tests::REQUIRE;
+use ssdo_wgpu::GpuContext;
 use ssdo_wgpu::ShaderPath;
 use ssdo_wgpu::util::Pipeline;
 
-#[test]
-fn the_pass_api_hands_the_device_the_validated_spirv() {
-    let Some(ctx) = gpu() else { return };
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![crate::gpu_test!(
+        the_pass_api_hands_the_device_the_validated_spirv
+    )]
+}
+
+fn the_pass_api_hands_the_device_the_validated_spirv(ctx: &GpuContext) {
     let required = std::env::var_os(REQUIRE).is_some();
     eprintln!("{}: shaders: {}", ctx.name(), ctx.shaders.describe());
     if ctx.info.backend == wgpu::Backend::Vulkan && required {
@@ -43,7 +50,7 @@ fn the_pass_api_hands_the_device_the_validated_spirv() {
         }
     }
     for m in &modules {
-        let p = Pipeline::new(&ctx, &m.stem(), m);
+        let p = Pipeline::new(ctx, &m.stem(), m);
         match ctx.shaders {
             ShaderPath::ValidatedSpirv => {
                 let handed = p

@@ -1,19 +1,32 @@
 //! SAT builds on the GPU beyond the case rows (`tests/cases/sat.toml`, run in
-//! `gpu_cases.rs`: every precision mode, every scan, both storages, at sizes that are not
+//! `cases.rs`: every precision mode, every scan, both storages, at sizes that are not
 //! powers of two and span several tiles): exact u32 sums at 4096x4096, and refusals.
 //!
 //! Norm: u32 fixed-point box sums bit-exact against the f64 sums of the quantised input.
 
+use crate::harness::GpuTest;
 use ssdo_core::reference::sat::{GpuTable, quantise, random_rects, random_texels};
 use ssdo_core::sat::MAX_EXACT_BOX_TEXELS;
 use ssdo_core::{Precision, SatVariant, ScanAlgorithm, Storage};
-use ssdo_tests::gpu;
+use ssdo_wgpu::GpuContext;
 use ssdo_wgpu::sat::Table;
 use ssdo_wgpu::{GpuError, SatPass};
 
-#[test]
-fn u32_box_sums_are_exact_at_4096_squared() {
-    let Some(ctx) = gpu() else { return };
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![
+        crate::gpu_test!(u32_box_sums_are_exact_at_4096_squared).limits(wgpu::Limits {
+            max_texture_dimension_2d: 4096,
+            // The 4096x4096 rgba32uint table read back whole.
+            max_buffer_size: 1 << 28,
+            ..wgpu::Limits::downlevel_webgl2_defaults()
+        }),
+        crate::gpu_test!(device_limits_refuse_before_any_shader_is_built),
+        crate::gpu_test!(measured_error_does_not_depend_on_the_timing_runs),
+    ]
+}
+
+fn u32_box_sums_are_exact_at_4096_squared(ctx: &GpuContext) {
     let (w, h) = (4096u32, 4096u32);
     let v = SatVariant {
         precision: Precision::FixedU32,
@@ -21,16 +34,16 @@ fn u32_box_sums_are_exact_at_4096_squared() {
         ..SatVariant::default()
     };
     let texels = random_texels(w, h, 99);
-    let tex = ssdo_wgpu::texture::upload_rgba32f(&ctx, "input", w, h, &texels).unwrap();
+    let tex = ssdo_wgpu::texture::upload_rgba32f(ctx, "input", w, h, &texels).unwrap();
     let view = tex.create_view(&Default::default());
-    let pass = SatPass::new(&ctx, v, &[&view], w, h).unwrap();
+    let pass = SatPass::new(ctx, v, &[&view], w, h).unwrap();
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     pass.encode(&mut enc, None);
     ctx.queue.submit([enc.finish()]);
     let Table::Texture { table, .. } = pass.table() else {
         panic!("texture variant")
     };
-    let bytes = ssdo_wgpu::readback::read_texture_16b(&ctx, table, "table").unwrap();
+    let bytes = ssdo_wgpu::readback::read_texture_16b(ctx, table, "table").unwrap();
     let table: Vec<[u32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
     let gpu = GpuTable::U32(&table);
     let mut rects = random_rects(w, h, 300, 7, MAX_EXACT_BOX_TEXELS);
@@ -56,11 +69,9 @@ fn u32_box_sums_are_exact_at_4096_squared() {
     }
 }
 
-#[test]
-fn device_limits_refuse_before_any_shader_is_built() {
-    let Some(ctx) = gpu() else { return };
+fn device_limits_refuse_before_any_shader_is_built(ctx: &GpuContext) {
     let tex =
-        ssdo_wgpu::texture::upload_rgba32f(&ctx, "input", 8, 8, &random_texels(8, 8, 1)).unwrap();
+        ssdo_wgpu::texture::upload_rgba32f(ctx, "input", 8, 8, &random_texels(8, 8, 1)).unwrap();
     let view = tex.create_view(&Default::default());
     let too_big = SatVariant {
         tile: 8192,
@@ -68,13 +79,13 @@ fn device_limits_refuse_before_any_shader_is_built() {
         scan: ScanAlgorithm::Blelloch,
         ..SatVariant::default()
     };
-    match SatPass::new(&ctx, too_big, &[&view], 8, 8) {
+    match SatPass::new(ctx, too_big, &[&view], 8, 8) {
         Err(GpuError::Refused { refusal, .. }) => {
             assert!(refusal.to_string().contains("invocations"), "{refusal}")
         }
         other => panic!("expected a refusal, got {:?}", other.err()),
     }
-    match SatPass::new(&ctx, SatVariant::default(), &[&view], 0, 8) {
+    match SatPass::new(ctx, SatVariant::default(), &[&view], 0, 8) {
         Err(GpuError::Size { what: "width", .. }) => {}
         other => panic!("expected a size error, got {:?}", other.err()),
     }
@@ -83,7 +94,7 @@ fn device_limits_refuse_before_any_shader_is_built() {
         storage: Storage::Buffer,
         ..SatVariant::default()
     };
-    match SatPass::new(&ctx, buf, &[&view], huge, huge) {
+    match SatPass::new(ctx, buf, &[&view], huge, huge) {
         Err(GpuError::Size { limit, .. }) => {
             assert!(limit.contains("max_storage_buffer_binding_size"), "{limit}")
         }
@@ -94,9 +105,7 @@ fn device_limits_refuse_before_any_shader_is_built() {
 /// `measure` rotates the order of the copy, row and column passes between runs; a buffer
 /// table's column pass scans in place, so the error must come from a build of its own
 /// (before, two runs left the columns scanned twice: errors of 6.5e4).
-#[test]
-fn measured_error_does_not_depend_on_the_timing_runs() {
-    let Some(ctx) = gpu() else { return };
+fn measured_error_does_not_depend_on_the_timing_runs(ctx: &GpuContext) {
     let v = SatVariant {
         precision: Precision::F32Offset,
         ..SatVariant::default()
@@ -109,7 +118,7 @@ fn measured_error_does_not_depend_on_the_timing_runs() {
             repeats,
             boxes: 512,
         };
-        let m = ssdo_wgpu::measure::measure(&ctx, v, 97, 61, &opts).unwrap();
+        let m = ssdo_wgpu::measure::measure(ctx, v, 97, 61, &opts).unwrap();
         assert!(m.error.within_tolerance(), "{repeats} runs: {:?}", m.error);
     }
 }

@@ -5,11 +5,23 @@
 //! an f64 CPU computation of the same; GTAO's three passes; and a shader the device refuses
 //! is an error, not a panic.
 
+use crate::harness::GpuTest;
 use ssdo_core::gbuffer::{GBufferData, hostile, is_sky, synthetic_frame};
 use ssdo_core::{MethodOutput, SsdoParams, SsdoSettings};
-use ssdo_tests::{gpu, scene_gbuffer, test_seed};
+use ssdo_tests::{scene_gbuffer, test_seed};
 use ssdo_wgpu::{ExternalPass, ExternalShader, GBuffer, GpuContext, GpuError, SsdoPass};
 use std::path::Path;
+
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![
+        crate::gpu_test!(plain_ao_is_finite_and_in_range_on_a_hostile_gbuffer_at_two_sizes),
+        crate::gpu_test!(plain_ao_darkens_creases_and_leaves_open_surfaces_lit),
+        crate::gpu_test!(a_workgroup_beyond_the_device_is_an_error_not_a_panic),
+        crate::gpu_test!(a_two_pass_manifest_matches_its_cpu_computation_on_a_hostile_gbuffer),
+        crate::gpu_test!(gtao_runs_its_three_passes_with_visibility_in_range_and_darker_creases),
+    ]
+}
 
 fn plain_ao() -> ExternalShader {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/external/plain-ao.wgsl");
@@ -33,21 +45,19 @@ fn upload(ctx: &GpuContext, data: &GBufferData) -> (GBuffer, GBufferData) {
     (g, back)
 }
 
-#[test]
-fn plain_ao_is_finite_and_in_range_on_a_hostile_gbuffer_at_two_sizes() {
-    let Some(ctx) = gpu() else { return };
+fn plain_ao_is_finite_and_in_range_on_a_hostile_gbuffer_at_two_sizes(ctx: &GpuContext) {
     let shader = plain_ao();
     let seed = test_seed();
-    let (g, _) = upload(&ctx, &hostile(64, 48, seed));
-    let mut pass = ExternalPass::new(&ctx, &shader, g.views()).unwrap();
+    let (g, _) = upload(ctx, &hostile(64, 48, seed));
+    let mut pass = ExternalPass::new(ctx, &shader, g.views()).unwrap();
     assert_eq!(pass.variant_name(), "external:plain-ao");
     assert_eq!(pass.pass_names(), ["external"]);
     // The second size is odd and not a multiple of the 8x8 workgroup: every pixel is written.
     for (w, h) in [(64, 48), (45, 31)] {
-        let (g, data) = upload(&ctx, &hostile(w, h, seed));
-        pass.resize(&ctx, g.views()).unwrap();
+        let (g, data) = upload(ctx, &hostile(w, h, seed));
+        pass.resize(ctx, g.views()).unwrap();
         let params = SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default());
-        let out = run(&ctx, &pass, &params);
+        let out = run(ctx, &pass, &params);
         assert_eq!((out.width, out.height), (w, h));
         let l0 = &data.levels[0];
         for (i, (c, ind)) in out.color.iter().zip(&out.indirect).enumerate() {
@@ -68,14 +78,12 @@ fn plain_ao_is_finite_and_in_range_on_a_hostile_gbuffer_at_two_sizes() {
     }
 }
 
-#[test]
-fn plain_ao_darkens_creases_and_leaves_open_surfaces_lit() {
-    let Some(ctx) = gpu() else { return };
+fn plain_ao_darkens_creases_and_leaves_open_surfaces_lit(ctx: &GpuContext) {
     let (w, h) = (96, 64);
-    let (g, data, frame) = scene_gbuffer(&ctx, "cornell", w, h);
-    let pass = ExternalPass::new(&ctx, &plain_ao(), g.views()).unwrap();
+    let (g, data, frame) = scene_gbuffer(ctx, "cornell", w, h);
+    let pass = ExternalPass::new(ctx, &plain_ao(), g.views()).unwrap();
     let settings = SsdoSettings::default().with_scene_radius(0.6);
-    let out = run(&ctx, &pass, &SsdoParams::new(&frame, &settings));
+    let out = run(ctx, &pass, &SsdoParams::new(&frame, &settings));
     let nd = &data.levels[0].nd;
     let mut vis: Vec<f32> = (0..nd.len())
         .filter(|&i| !is_sky(nd[i][3]))
@@ -90,9 +98,7 @@ fn plain_ao_darkens_creases_and_leaves_open_surfaces_lit() {
     assert!(at(0.01) < 0.7, "1st percentile {}", at(0.01));
 }
 
-#[test]
-fn a_workgroup_beyond_the_device_is_an_error_not_a_panic() {
-    let Some(ctx) = gpu() else { return };
+fn a_workgroup_beyond_the_device_is_an_error_not_a_panic(ctx: &GpuContext) {
     let text = std::fs::read_to_string(plain_ao().path)
         .unwrap()
         .replace("@workgroup_size(8, 8, 1)", "@workgroup_size(1024, 1024, 1)");
@@ -102,8 +108,8 @@ fn a_workgroup_beyond_the_device_is_an_error_not_a_panic() {
     let _ = std::fs::remove_file(&path);
     let shader = loaded.expect("naga and spirv-val know no device limits");
     assert_eq!(shader.passes[0].workgroup, [1024, 1024, 1]);
-    let (g, _) = upload(&ctx, &hostile(16, 16, 1));
-    match ExternalPass::new(&ctx, &shader, g.views()) {
+    let (g, _) = upload(ctx, &hostile(16, 16, 1));
+    match ExternalPass::new(ctx, &shader, g.views()) {
         Err(GpuError::Wgpu { doing, message }) => {
             assert!(
                 doing.contains("external:ssdo-huge-wg"),
@@ -180,9 +186,7 @@ fn f16_step(v: f64) -> f64 {
     2f64.powf(e - 10.0)
 }
 
-#[test]
-fn a_two_pass_manifest_matches_its_cpu_computation_on_a_hostile_gbuffer() {
-    let Some(ctx) = gpu() else { return };
+fn a_two_pass_manifest_matches_its_cpu_computation_on_a_hostile_gbuffer(ctx: &GpuContext) {
     let mut shader = two_pass();
     assert_eq!(shader.name, "external:two");
     assert_eq!(shader.passes.len(), 2);
@@ -192,13 +196,13 @@ fn a_two_pass_manifest_matches_its_cpu_computation_on_a_hostile_gbuffer() {
     let seed = test_seed();
     // Odd sizes: the half target is 23x16 and 14x7, and the last block is clamped.
     for (w, h) in [(45, 31), (27, 13)] {
-        let (g, data) = upload(&ctx, &hostile(w, h, seed));
-        let pass = ExternalPass::new(&ctx, &shader, g.views()).unwrap();
+        let (g, data) = upload(ctx, &hostile(w, h, seed));
+        let pass = ExternalPass::new(ctx, &shader, g.views()).unwrap();
         assert_eq!(pass.pass_names(), ["down", "up"]);
         let params = SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default());
         // The second frame: the frame index counts set_frame calls from 0.
         pass.set_frame(&ctx.queue, &params);
-        let out = run(&ctx, &pass, &params);
+        let out = run(ctx, &pass, &params);
         let l0 = &data.levels[0];
         let depth = |x: i64, y: i64| {
             let i = l0.index(
@@ -234,21 +238,19 @@ fn a_two_pass_manifest_matches_its_cpu_computation_on_a_hostile_gbuffer() {
     }
 }
 
-#[test]
-fn gtao_runs_its_three_passes_with_visibility_in_range_and_darker_creases() {
-    let Some(ctx) = gpu() else { return };
+fn gtao_runs_its_three_passes_with_visibility_in_range_and_darker_creases(ctx: &GpuContext) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/external/gtao/gtao.toml");
     let shader = ExternalShader::load(&path).expect("the GTAO example loads");
     assert_eq!(shader.name, "external:gtao");
     let (w, h) = (96, 64);
-    let (g, data, frame) = scene_gbuffer(&ctx, "cornell", w, h);
+    let (g, data, frame) = scene_gbuffer(ctx, "cornell", w, h);
     let mut medians = Vec::new();
     for q in ssdo_core::Quality::ALL {
         let s = shader.at_quality(q).expect("GTAO has every preset");
-        let pass = ExternalPass::new(&ctx, &s, g.views()).unwrap();
+        let pass = ExternalPass::new(ctx, &s, g.views()).unwrap();
         assert_eq!(pass.pass_names(), ["prefilter", "main", "denoise"]);
         let settings = SsdoSettings::default().with_scene_radius(0.6);
-        let out = run(&ctx, &pass, &SsdoParams::new(&frame, &settings));
+        let out = run(ctx, &pass, &SsdoParams::new(&frame, &settings));
         let nd = &data.levels[0].nd;
         let mut vis: Vec<f32> = (0..nd.len())
             .filter(|&i| !is_sky(nd[i][3]))

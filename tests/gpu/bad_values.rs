@@ -29,6 +29,7 @@
 //!
 //! Seeds are fixed per test and printed; replay one with `SSDO_TEST_SEED` (`ssdo_tests::test_seed`).
 
+use crate::harness::GpuTest;
 use ssdo_core::gbuffer::{
     GBufferData, HOSTILE_KINDS, clean_color, downsample, hostile, hostile_texels, is_sky,
     synthetic_frame,
@@ -41,26 +42,36 @@ use ssdo_core::{
     AVariant, BVariant, Bounds, CVariant, FrameInfo, MethodOutput, OutputError, Rotation,
     SsdoParams, SsdoSettings,
 };
-use ssdo_tests::{gpu, test_seed};
+use ssdo_tests::test_seed;
 use ssdo_wgpu::ssdo_a::SsdoA;
 use ssdo_wgpu::ssdo_b::SsdoB;
 use ssdo_wgpu::ssdo_c::SsdoC;
 use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass};
 
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![
+        crate::gpu_test!(hostile_gbuffer_holds_every_kind_and_its_mips_stay_finite),
+        crate::gpu_test!(ssdo_a_is_finite_and_matches_its_reference_on_hostile_input),
+        crate::gpu_test!(ssdo_b_is_finite_and_matches_its_reference_on_hostile_input),
+        crate::gpu_test!(ssdo_c_is_finite_and_matches_its_reference_on_hostile_input),
+    ]
+}
+
 /// The sizes every variant runs at: even, and odd (mips that drop a column and a row).
 const SIZES: [(u32, u32); 2] = [(64, 48), (45, 31)];
 
-/// `gpu_ssdo_a.rs`'s bounds, per variant (marched directions have their own).
+/// `ssdo_a.rs`'s bounds, per variant (marched directions have their own).
 fn a_bounds(v: AVariant) -> Bounds {
     Bounds::for_variant(&ssdo_core::Variant::A(v)).expect("a method variant")
 }
-/// `gpu_ssdo_b.rs`'s bounds for plain-f32 tables, whose box means carry f32 cancellation
+/// `ssdo_b.rs`'s bounds for plain-f32 tables, whose box means carry f32 cancellation
 /// error, which is what HDR colours do to every table: a 65504 texel adds 65504 to every
 /// corner sum below and right of it, whose f32 rounding (about 65504 2^-24 per such texel) no
 /// longer cancels between corners. The variants here build u32 tables (B's default), and
 /// measured at most 2.5e-4 (relative), within either bound.
 const B_BOUNDS: Bounds = Bounds::B_F32;
-/// `gpu_ssdo_c.rs`'s bounds.
+/// `ssdo_c.rs`'s bounds.
 const C_BOUNDS: Bounds = Bounds::C;
 
 /// The hostile G-buffer of `seed`, uploaded with its mips built on the GPU, and what the GPU
@@ -260,9 +271,7 @@ fn params(frame: &FrameInfo, settings: &SsdoSettings) -> SsdoParams {
     SsdoParams::new(frame, settings)
 }
 
-#[test]
-fn hostile_gbuffer_holds_every_kind_and_its_mips_stay_finite() {
-    let Some(ctx) = gpu() else { return };
+fn hostile_gbuffer_holds_every_kind_and_its_mips_stay_finite(ctx: &GpuContext) {
     let seed = test_seed();
     for (w, h) in SIZES {
         let texels = hostile_texels(w, h, seed);
@@ -270,7 +279,7 @@ fn hostile_gbuffer_holds_every_kind_and_its_mips_stay_finite() {
             let n = texels.iter().filter(|t| t.2 == *kind).count();
             assert!(n >= 4, "{w}x{h}: {kind} at only {n} texels");
         }
-        let (_, back) = hostile_gbuffer(&ctx, w, h, seed);
+        let (_, back) = hostile_gbuffer(ctx, w, h, seed);
         for k in 1..back.levels.len() {
             let want = downsample(&back.levels[k - 1]);
             let got = &back.levels[k];
@@ -293,9 +302,7 @@ fn hostile_gbuffer_holds_every_kind_and_its_mips_stay_finite() {
     }
 }
 
-#[test]
-fn ssdo_a_is_finite_and_matches_its_reference_on_hostile_input() {
-    let Some(ctx) = gpu() else { return };
+fn ssdo_a_is_finite_and_matches_its_reference_on_hostile_input(ctx: &GpuContext) {
     let seed = test_seed();
     let variants = [
         AVariant::default(),
@@ -313,12 +320,12 @@ fn ssdo_a_is_finite_and_matches_its_reference_on_hostile_input() {
         },
     ];
     for (w, h) in SIZES {
-        let (g, back) = hostile_gbuffer(&ctx, w, h, seed);
+        let (g, back) = hostile_gbuffer(ctx, w, h, seed);
         let kinds = kinds_at(w, h, seed);
         let p = params(&synthetic_frame(w, h), &SsdoSettings::default());
         for v in variants {
-            let pass = SsdoA::new(&ctx, v, g.views()).expect("SsdoA");
-            let got = run(&ctx, &pass, &p);
+            let pass = SsdoA::new(ctx, v, g.views()).expect("SsdoA");
+            let got = run(ctx, &pass, &p);
             let want = reference_a(&back, &p, &v).expect("reference");
             let scale = colour_scale(&back, None);
             let what = format!("{w}x{h} {v}");
@@ -327,9 +334,7 @@ fn ssdo_a_is_finite_and_matches_its_reference_on_hostile_input() {
     }
 }
 
-#[test]
-fn ssdo_b_is_finite_and_matches_its_reference_on_hostile_input() {
-    let Some(ctx) = gpu() else { return };
+fn ssdo_b_is_finite_and_matches_its_reference_on_hostile_input(ctx: &GpuContext) {
     let seed = test_seed();
     let variants = [
         BVariant::default(),
@@ -348,14 +353,14 @@ fn ssdo_b_is_finite_and_matches_its_reference_on_hostile_input() {
         ..SsdoSettings::default()
     };
     for (w, h) in SIZES {
-        let (g, back) = hostile_gbuffer(&ctx, w, h, seed);
+        let (g, back) = hostile_gbuffer(ctx, w, h, seed);
         let kinds = kinds_at(w, h, seed);
         let frame = synthetic_frame(w, h);
         for v in variants {
-            let pass = SsdoB::new(&ctx, v, g.views()).expect("SsdoB");
+            let pass = SsdoB::new(ctx, v, g.views()).expect("SsdoB");
             for (label, settings) in [("", SsdoSettings::default()), (" paper", paper)] {
                 let p = params(&frame, &settings);
-                let got = run(&ctx, &pass, &p);
+                let got = run(ctx, &pass, &p);
                 let want = ssdo_b(&back, &p, &v).expect("reference");
                 let scale = colour_scale(&back, Some(&b_averages(&back, &v, &p)));
                 let what = format!("{w}x{h} {}{label}", v.name());
@@ -365,9 +370,7 @@ fn ssdo_b_is_finite_and_matches_its_reference_on_hostile_input() {
     }
 }
 
-#[test]
-fn ssdo_c_is_finite_and_matches_its_reference_on_hostile_input() {
-    let Some(ctx) = gpu() else { return };
+fn ssdo_c_is_finite_and_matches_its_reference_on_hostile_input(ctx: &GpuContext) {
     let seed = test_seed();
     let variants = [
         CVariant::default(),
@@ -402,14 +405,14 @@ fn ssdo_c_is_finite_and_matches_its_reference_on_hostile_input() {
         ),
     ];
     for (w, h) in SIZES {
-        let (g, back) = hostile_gbuffer(&ctx, w, h, seed);
+        let (g, back) = hostile_gbuffer(ctx, w, h, seed);
         let kinds = kinds_at(w, h, seed);
         let frame = synthetic_frame(w, h);
         for v in variants {
-            let pass = SsdoC::new(&ctx, v, g.views()).expect("SsdoC");
+            let pass = SsdoC::new(ctx, v, g.views()).expect("SsdoC");
             for (label, s) in &settings {
                 let p = params(&frame, s);
-                let got = run(&ctx, &pass, &p);
+                let got = run(ctx, &pass, &p);
                 let want = ssdo_c(&back, &p, &v).expect("reference");
                 let scale = colour_scale(&back, Some(&c_averages(&back, &v, &p)));
                 let what = format!("{w}x{h} {v}{label}");

@@ -8,14 +8,23 @@
 //! one step per 100 geometry pixels of the tile plus one, the room f32 rounding at a step's
 //! boundary needs. Measured: every word equal on lavapipe.
 
+use crate::harness::GpuTest;
 use ssdo_core::features::{
     SceneFeatures, TILE_WORDS, W_ALBEDO, W_ALBEDO_SQ, W_DEPTH_MAX, W_DEPTH_MIN, W_GEOMETRY,
     W_SKY_OFF, tile_records,
 };
 use ssdo_core::gbuffer::GBufferData;
 use ssdo_core::{SsdoParams, SsdoSettings};
-use ssdo_tests::{gpu, scene_gbuffer, test_seed};
+use ssdo_tests::{scene_gbuffer, test_seed};
 use ssdo_wgpu::{FeaturesPass, GBuffer, GpuContext};
+
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![
+        crate::gpu_test!(records_match_the_cpu_mirror_on_a_fresh_gbuffer_with_bad_depths),
+        crate::gpu_test!(records_match_the_cpu_mirror_on_builtin_scenes),
+    ]
+}
 
 fn check(ctx: &GpuContext, g: &GBuffer, data: &GBufferData, p: &SsdoParams, label: &str) {
     let pass = FeaturesPass::new(ctx, g.views()).expect("features pass");
@@ -54,9 +63,7 @@ fn check(ctx: &GpuContext, g: &GBuffer, data: &GBufferData, p: &SsdoParams, labe
     );
 }
 
-#[test]
-fn records_match_the_cpu_mirror_on_a_fresh_gbuffer_with_bad_depths() {
-    let Some(ctx) = gpu() else { return };
+fn records_match_the_cpu_mirror_on_a_fresh_gbuffer_with_bad_depths(ctx: &GpuContext) {
     let seed = test_seed();
     let (w, h) = (77, 45);
     let mut data = ssdo_core::gbuffer::synthetic(w, h, seed);
@@ -65,21 +72,19 @@ fn records_match_the_cpu_mirror_on_a_fresh_gbuffer_with_bad_depths() {
         let at = (i * 613 + 101) % l.nd.len();
         l.nd[at][3] = bad;
     }
-    let g = GBuffer::new(&ctx, w, h).expect("G-buffer");
-    g.upload(&ctx, &data).expect("upload");
-    let back = g.read(&ctx).expect("readback");
+    let g = GBuffer::new(ctx, w, h).expect("G-buffer");
+    g.upload(ctx, &data).expect("upload");
+    let back = g.read(ctx).expect("readback");
     let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
     let p = SsdoParams::new(&frame, &SsdoSettings::default());
-    check(&ctx, &g, &back, &p, "synthetic");
+    check(ctx, &g, &back, &p, "synthetic");
 }
 
-#[test]
-fn records_match_the_cpu_mirror_on_builtin_scenes() {
-    let Some(ctx) = gpu() else { return };
+fn records_match_the_cpu_mirror_on_builtin_scenes(ctx: &GpuContext) {
     for name in ["cornell", "colonnade", "floating"] {
-        let (g, data, frame) = scene_gbuffer(&ctx, name, 96, 64);
+        let (g, data, frame) = scene_gbuffer(ctx, name, 96, 64);
         let p = SsdoParams::new(&frame, &SsdoSettings::default());
-        check(&ctx, &g, &data, &p, name);
+        check(ctx, &g, &data, &p, name);
         let f = SceneFeatures::of_gbuffer(&data, &p);
         assert!(
             f.sky_uniform,

@@ -12,14 +12,29 @@
 //! to 0 where mu crosses z - r) and the edge fix's threshold. Everything else (the aware weights, the bilinear depth lookup, eq. 7-9)
 //! is continuous. A texel-addressing slip of 0.05 texel already puts 7% of pixels out.
 
+use crate::harness::GpuTest;
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic};
 use ssdo_core::reference::c::reference;
 use ssdo_core::{
     CVariant, FrameInfo, MethodOutput, OutputError, SsdoParams, SsdoSettings, Variant,
 };
-use ssdo_tests::{check_method, gpu, synthetic_gbuffer, test_seed};
+use ssdo_tests::{check_method, synthetic_gbuffer, test_seed};
 use ssdo_wgpu::ssdo_c::SsdoC;
 use ssdo_wgpu::{GBuffer, GpuContext, GpuError, SsdoPass, run_frame};
+
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![
+        crate::gpu_test!(default_variant_matches_the_f64_reference),
+        crate::gpu_test!(every_kernel_mip_and_edge_fix_matches_the_f64_reference),
+        crate::gpu_test!(normal_weighted_average_matches_the_f64_reference),
+        crate::gpu_test!(paper_shading_and_blended_frames_match_the_f64_reference),
+        crate::gpu_test!(nan_and_infinite_depth_are_sky_and_never_reach_the_output),
+        crate::gpu_test!(resize_rebinds_to_another_gbuffer),
+        crate::gpu_test!(bad_variants_and_missing_mips_are_refused),
+        crate::gpu_test!(every_builtin_scene_matches_the_reference),
+    ]
+}
 
 /// SSDO-C's bounds (`ssdo_core::Bounds::C`): the measured levels times a stated margin.
 const BOUNDS: ssdo_core::Bounds = ssdo_core::Bounds::C;
@@ -78,16 +93,14 @@ pub fn check(
     check_method(ctx, gbuffer, data, frame, &Variant::C(variant), label).2
 }
 
-#[test]
-fn default_variant_matches_the_f64_reference() {
-    let Some(ctx) = gpu() else { return };
+fn default_variant_matches_the_f64_reference(ctx: &GpuContext) {
     let seed = test_seed();
     let (mut occluded, mut lit) = (0, 0);
     for (w, h) in SIZES {
-        let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
+        let (g, data) = synthetic_gbuffer(ctx, w, h, seed);
         let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
         check(
-            &ctx,
+            ctx,
             &g,
             &data,
             &frame,
@@ -111,34 +124,30 @@ fn default_variant_matches_the_f64_reference() {
 
 /// Every variant of the space (the case file holds the default and the extremes), at both
 /// sizes: C's space is small enough to run whole.
-#[test]
-fn every_kernel_mip_and_edge_fix_matches_the_f64_reference() {
-    let Some(ctx) = gpu() else { return };
+fn every_kernel_mip_and_edge_fix_matches_the_f64_reference(ctx: &GpuContext) {
     let seed = test_seed();
     let scenes: Vec<_> = SIZES
         .iter()
         .map(|&(w, h)| {
             (
-                synthetic_gbuffer(&ctx, w, h, seed),
+                synthetic_gbuffer(ctx, w, h, seed),
                 ssdo_core::gbuffer::synthetic_frame(w, h),
             )
         })
         .collect();
     for v in CVariant::space() {
         for ((g, data), frame) in &scenes {
-            check(&ctx, g, data, frame, v, "synthetic");
+            check(ctx, g, data, frame, v, "synthetic");
         }
     }
 }
 
 /// The averaging blur with a normal weight (`average_normal_power` 8; the default 0 takes the
 /// shader's other branch, which the tests above cover).
-#[test]
-fn normal_weighted_average_matches_the_f64_reference() {
-    let Some(ctx) = gpu() else { return };
+fn normal_weighted_average_matches_the_f64_reference(ctx: &GpuContext) {
     let seed = test_seed();
     for (w, h) in SIZES {
-        let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
+        let (g, data) = synthetic_gbuffer(ctx, w, h, seed);
         let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
         let settings = SsdoSettings {
             average_normal_power: 8.0,
@@ -154,9 +163,9 @@ fn normal_weighted_average_matches_the_f64_reference() {
                 ..CVariant::default()
             },
         ] {
-            let pass = SsdoC::new(&ctx, v, g.views()).unwrap();
+            let pass = SsdoC::new(ctx, v, g.views()).unwrap();
             let label = format!("normal power 8 {w}x{h}");
-            compare(&run(&ctx, &pass, &p), &data, &p, v, &label);
+            compare(&run(ctx, &pass, &p), &data, &p, v, &label);
             // The weight reaches the output: power 0 differs somewhere.
             let zero = reference(&data, &params(&frame), &v).unwrap();
             let eight = reference(&data, &p, &v).unwrap();
@@ -168,15 +177,13 @@ fn normal_weighted_average_matches_the_f64_reference() {
 /// The other branches of the shading: the paper's eq. 8-9 blended in (`paper_shading`), eq. 2
 /// along both frames (`normal_frame` between 0 and 1), with the fitted settings' kind of
 /// values elsewhere; each reaches the output.
-#[test]
-fn paper_shading_and_blended_frames_match_the_f64_reference() {
-    let Some(ctx) = gpu() else { return };
+fn paper_shading_and_blended_frames_match_the_f64_reference(ctx: &GpuContext) {
     let seed = test_seed();
     let (w, h) = SIZES[0];
-    let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
+    let (g, data) = synthetic_gbuffer(ctx, w, h, seed);
     let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
     let v = CVariant::default();
-    let pass = SsdoC::new(&ctx, v, g.views()).unwrap();
+    let pass = SsdoC::new(ctx, v, g.views()).unwrap();
     let base = SsdoSettings::default();
     for (paper, frame_k) in [(1.0, 1.0), (0.5, 0.5), (0.0, 0.0)] {
         let settings = SsdoSettings {
@@ -188,7 +195,7 @@ fn paper_shading_and_blended_frames_match_the_f64_reference() {
         };
         let p = SsdoParams::new(&frame, &settings);
         let label = format!("paper {paper} frame {frame_k} {w}x{h}");
-        compare(&run(&ctx, &pass, &p), &data, &p, v, &label);
+        compare(&run(ctx, &pass, &p), &data, &p, v, &label);
         let default = reference(&data, &params(&frame), &v).unwrap();
         let this = reference(&data, &p, &v).unwrap();
         assert!(
@@ -198,9 +205,7 @@ fn paper_shading_and_blended_frames_match_the_f64_reference() {
     }
 }
 
-#[test]
-fn nan_and_infinite_depth_are_sky_and_never_reach_the_output() {
-    let Some(ctx) = gpu() else { return };
+fn nan_and_infinite_depth_are_sky_and_never_reach_the_output(ctx: &GpuContext) {
     let (w, h) = (45, 31);
     let mut data = synthetic(w, h, test_seed());
     let l0 = &mut data.levels[0];
@@ -217,15 +222,15 @@ fn nan_and_infinite_depth_are_sky_and_never_reach_the_output() {
             bad.push(i);
         }
     }
-    let g = GBuffer::new(&ctx, w, h).unwrap();
-    g.upload(&ctx, &data).unwrap();
-    let back = g.read(&ctx).unwrap();
+    let g = GBuffer::new(ctx, w, h).unwrap();
+    g.upload(ctx, &data).unwrap();
+    let back = g.read(ctx).unwrap();
     assert!(bad.iter().all(|&i| is_sky(back.levels[0].nd[i][3])));
     let frame = ssdo_core::gbuffer::synthetic_frame(w, h);
     let p = params(&frame);
     for v in default_and_extremes() {
-        let pass = SsdoC::new(&ctx, v, g.views()).unwrap();
-        let out = run(&ctx, &pass, &p);
+        let pass = SsdoC::new(ctx, v, g.views()).unwrap();
+        let out = run(ctx, &pass, &p);
         compare(&out, &back, &p, v, "injected NaN/inf");
         for &i in &bad {
             let c = back.levels[0].color[i];
@@ -242,67 +247,61 @@ fn nan_and_infinite_depth_are_sky_and_never_reach_the_output() {
     }
 }
 
-#[test]
-fn resize_rebinds_to_another_gbuffer() {
-    let Some(ctx) = gpu() else { return };
+fn resize_rebinds_to_another_gbuffer(ctx: &GpuContext) {
     let seed = test_seed();
     let v = CVariant {
         kernel: 7,
         ..CVariant::default()
     };
-    let (g0, _) = synthetic_gbuffer(&ctx, SIZES[0].0, SIZES[0].1, seed);
-    let mut pass = SsdoC::new(&ctx, v, g0.views()).unwrap();
+    let (g0, _) = synthetic_gbuffer(ctx, SIZES[0].0, SIZES[0].1, seed);
+    let mut pass = SsdoC::new(ctx, v, g0.views()).unwrap();
     let (w, h) = SIZES[1];
-    let (g1, data) = synthetic_gbuffer(&ctx, w, h, seed ^ 1);
-    pass.resize(&ctx, g1.views()).unwrap();
+    let (g1, data) = synthetic_gbuffer(ctx, w, h, seed ^ 1);
+    pass.resize(ctx, g1.views()).unwrap();
     let p = params(&ssdo_core::gbuffer::synthetic_frame(w, h));
-    let out = run(&ctx, &pass, &p);
+    let out = run(ctx, &pass, &p);
     assert_eq!((out.width, out.height), (w, h));
     compare(&out, &data, &p, v, "after resize");
 }
 
-#[test]
-fn bad_variants_and_missing_mips_are_refused() {
-    let Some(ctx) = gpu() else { return };
-    let (g, _) = synthetic_gbuffer(&ctx, 16, 16, 1);
+fn bad_variants_and_missing_mips_are_refused(ctx: &GpuContext) {
+    let (g, _) = synthetic_gbuffer(ctx, 16, 16, 1);
     let bad = CVariant {
         kernel: 4,
         ..CVariant::default()
     };
-    match SsdoC::new(&ctx, bad, g.views()) {
+    match SsdoC::new(ctx, bad, g.views()) {
         Err(GpuError::Refused { refusal, .. }) => assert_eq!(refusal.knob, "kernel"),
         Err(e) => panic!("wrong error: {e}"),
         Ok(_) => panic!("kernel 4 was accepted"),
     }
     // A 3x3 G-buffer has levels 0 and 1 only.
-    let (tiny, _) = synthetic_gbuffer(&ctx, 3, 3, 1);
+    let (tiny, _) = synthetic_gbuffer(ctx, 3, 3, 1);
     let deep = CVariant {
         mip: 2,
         ..CVariant::default()
     };
-    match SsdoC::new(&ctx, deep, tiny.views()) {
+    match SsdoC::new(ctx, deep, tiny.views()) {
         Err(GpuError::Refused { refusal, .. }) => assert_eq!(refusal.knob, "mip"),
         Err(e) => panic!("wrong error: {e}"),
         Ok(_) => panic!("mip 2 of a 3x3 G-buffer was accepted"),
     }
-    let mut pass = SsdoC::new(&ctx, CVariant { mip: 1, ..deep }, tiny.views()).unwrap();
-    let mut pass2 = SsdoC::new(&ctx, deep, g.views()).unwrap();
-    assert!(pass2.resize(&ctx, tiny.views()).is_err());
-    assert!(pass.resize(&ctx, g.views()).is_ok());
+    let mut pass = SsdoC::new(ctx, CVariant { mip: 1, ..deep }, tiny.views()).unwrap();
+    let mut pass2 = SsdoC::new(ctx, deep, g.views()).unwrap();
+    assert!(pass2.resize(ctx, tiny.views()).is_err());
+    assert!(pass.resize(ctx, g.views()).is_ok());
 }
 
 /// Every built-in scene, rasterised at 96x64, for the variants of `default_and_extremes`,
 /// under the same bounds as the synthetic inputs; the scenes must also show some occlusion.
-#[test]
-fn every_builtin_scene_matches_the_reference() {
-    let Some(ctx) = gpu() else { return };
+fn every_builtin_scene_matches_the_reference(ctx: &GpuContext) {
     for name in ssdo_scenes::BUILTIN_NAMES {
-        let (g, data, frame) = ssdo_tests::scene_gbuffer(&ctx, name, 96, 64);
+        let (g, data, frame) = ssdo_tests::scene_gbuffer(ctx, name, 96, 64);
         for v in default_and_extremes() {
-            check(&ctx, &g, &data, &frame, v, name);
+            check(ctx, &g, &data, &frame, v, name);
             if v == CVariant::default() {
-                let pass = SsdoC::new(&ctx, v, g.views()).expect("SSDO-C pass");
-                let out = run(&ctx, &pass, &params(&frame));
+                let pass = SsdoC::new(ctx, v, g.views()).expect("SSDO-C pass");
+                let out = run(ctx, &pass, &params(&frame));
                 assert!(
                     out.color.iter().any(|c| c[3] < 0.99),
                     "{name}: nothing occluded"

@@ -9,12 +9,20 @@
 //! pixel (silhouette pixels included), with the shipped and with the unfitted settings. Tolerance: 0.01 in colour (under 3 of 255 sRGB codes
 //! at mid grey; the f16 outputs round by 5e-4) and 0.02 in visibility, at all pixels.
 
+use crate::harness::GpuTest;
 use glam::Vec3;
 use ssdo_core::gbuffer::is_sky;
 use ssdo_core::{Method, SsdoParams, SsdoSettings};
 use ssdo_scenes::{Camera, DirectionalLight, Object, Scene};
-use ssdo_tests::gpu;
+use ssdo_wgpu::GpuContext;
 use ssdo_wgpu::methods;
+
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![crate::gpu_test!(
+        a_quad_and_a_sphere_against_the_sky_stay_unoccluded
+    )]
+}
 
 fn lone(name: &str, mesh: ssdo_scenes::Mesh, eye: Vec3) -> Scene {
     Scene {
@@ -38,9 +46,7 @@ fn lone(name: &str, mesh: ssdo_scenes::Mesh, eye: Vec3) -> Scene {
     }
 }
 
-#[test]
-fn a_quad_and_a_sphere_against_the_sky_stay_unoccluded() {
-    let Some(ctx) = gpu() else { return };
+fn a_quad_and_a_sphere_against_the_sky_stay_unoccluded(ctx: &GpuContext) {
     let scenes = [
         // A tilted quad seen at an angle: its depth changes across it, and its edge meets sky.
         lone(
@@ -61,8 +67,8 @@ fn a_quad_and_a_sphere_against_the_sky_stay_unoccluded() {
     let (w, h) = (128, 80);
     for scene in &scenes {
         let frame = scene.frame(w, h);
-        let gbuffer = ssdo_wgpu::rasterise(&ctx, &scene.mesh_data(), &frame).expect("raster");
-        let data = gbuffer.read(&ctx).expect("readback");
+        let gbuffer = ssdo_wgpu::rasterise(ctx, &scene.mesh_data(), &frame).expect("raster");
+        let data = gbuffer.read(ctx).expect("readback");
         let l0 = &data.levels[0];
         let geometry: Vec<usize> = (0..l0.nd.len()).filter(|&i| !is_sky(l0.nd[i][3])).collect();
         assert!(
@@ -81,14 +87,14 @@ fn a_quad_and_a_sphere_against_the_sky_stay_unoccluded() {
             ]
         });
         for (m, settings) in runs {
-            let v = methods::default_variant(&ctx, m).unwrap();
+            let v = methods::default_variant(ctx, m).unwrap();
             let settings = settings.with_scene_radius(scene.reach().0);
-            let pass = methods::create(&ctx, &v, gbuffer.views()).expect("pass");
+            let pass = methods::create(ctx, &v, gbuffer.views()).expect("pass");
             pass.set_frame(&ctx.queue, &SsdoParams::new(&frame.info, &settings));
             let mut enc = ctx.device.create_command_encoder(&Default::default());
             pass.encode(&mut enc, None);
             ctx.queue.submit([enc.finish()]);
-            let out = pass.output().read(&ctx).expect("readback");
+            let out = pass.output().read(ctx).expect("readback");
             let (mut worst_color, mut worst_vis) = (0.0f32, 0.0f32);
             for &i in &geometry {
                 let (got, want) = (out.color[i], l0.color[i]);

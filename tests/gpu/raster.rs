@@ -1,20 +1,27 @@
 //! The G-buffer raster pass against the CPU ray tracer of the same scenes: depth, normal and
 //! albedo at pixel centres.
 
+use crate::harness::GpuTest;
 use ssdo_core::gbuffer::is_sky;
 use ssdo_scenes::{BUILTIN_NAMES, GroundTruthParams, builtin, ground_truth};
-use ssdo_tests::{gpu, scene_gbuffer};
+use ssdo_tests::scene_gbuffer;
+use ssdo_wgpu::GpuContext;
+
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![crate::gpu_test!(
+        raster_gbuffer_matches_the_ray_tracer_on_every_builtin_scene
+    )]
+}
 
 /// Per built-in scene at 96x64: the rasteriser and the ray tracer must agree on coverage and,
 /// where both see geometry, on depth (1e-3 relative), normal (dot > 0.999) and albedo (1/255
 /// quantisation plus rounding: 0.004) at all but 3% of pixels, which is the share of pixels
 /// on silhouettes and triangle edges, where the two legitimately pick different surfaces.
-#[test]
-fn raster_gbuffer_matches_the_ray_tracer_on_every_builtin_scene() {
-    let Some(ctx) = gpu() else { return };
+fn raster_gbuffer_matches_the_ray_tracer_on_every_builtin_scene(ctx: &GpuContext) {
     let (w, h) = (96, 64);
     for name in BUILTIN_NAMES {
-        let (_, data, _) = scene_gbuffer(&ctx, name, w, h);
+        let (_, data, _) = scene_gbuffer(ctx, name, w, h);
         let scene = builtin(name).unwrap();
         let gt = ground_truth(
             &scene,

@@ -15,6 +15,7 @@
 //!   sun's) and at most 5 times, never on two frames in a row; every frame's region holds all
 //!   its geometry.
 
+use crate::harness::GpuTest;
 use ssdo_core::features::SceneFeatures;
 use ssdo_core::gbuffer::{is_sky, synthetic_frame};
 use ssdo_core::plan::{Quality, plan};
@@ -22,8 +23,17 @@ use ssdo_core::{
     BVariant, Bounds, CVariant, ColumnPass, MethodOutput, OutputError, Precision, SatVariant,
     ScanAlgorithm, SsdoParams, SsdoSettings, Variant,
 };
-use ssdo_tests::{gpu, synthetic_gbuffer, test_seed};
+use ssdo_tests::{synthetic_gbuffer, test_seed};
 use ssdo_wgpu::{FeaturesPass, GpuContext, PlannedPass, SceneRaster, methods, run_frame};
+
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![
+        crate::gpu_test!(a_region_leaves_the_picture_as_it_is),
+        crate::gpu_test!(planned_variants_match_their_f64_references),
+        crate::gpu_test!(a_camera_path_switches_variants_a_handful_of_times),
+    ]
+}
 
 fn run(ctx: &GpuContext, g: &ssdo_wgpu::GBuffer, v: &Variant, p: &SsdoParams) -> MethodOutput {
     let pass = methods::create(ctx, v, g.views()).expect("pass");
@@ -43,13 +53,11 @@ fn worst(a: &MethodOutput, b: &MethodOutput, steps: f64) -> f64 {
         .fold(0.0, f64::max)
 }
 
-#[test]
-fn a_region_leaves_the_picture_as_it_is() {
-    let Some(ctx) = gpu() else { return };
+fn a_region_leaves_the_picture_as_it_is(ctx: &GpuContext) {
     let (w, h) = (128, 72);
     let scene = ssdo_scenes::builtin("floating").unwrap();
-    let raster = SceneRaster::new(&ctx, &scene.mesh_data(), scene.sky.to_array()).unwrap();
-    let g = ssdo_wgpu::GBuffer::new(&ctx, w, h).unwrap();
+    let raster = SceneRaster::new(ctx, &scene.mesh_data(), scene.sky.to_array()).unwrap();
+    let g = ssdo_wgpu::GBuffer::new(ctx, w, h).unwrap();
     let draw = |scene: &ssdo_scenes::Scene| {
         let sf = scene.frame(w, h);
         raster.set_frame(&ctx.queue, &sf);
@@ -64,9 +72,9 @@ fn a_region_leaves_the_picture_as_it_is() {
     let close = draw(&scene_with(&scene, close_eye(&main_camera)));
     let frame = draw(&scene);
     let full = SsdoParams::new(&frame, &SsdoSettings::default());
-    let f = FeaturesPass::new(&ctx, g.views())
+    let f = FeaturesPass::new(ctx, g.views())
         .unwrap()
-        .measure(&ctx, &full)
+        .measure(ctx, &full)
         .unwrap();
     let region = f.geometry_region.expect("geometry");
     assert!(f.region_share < 0.6, "{f:?}");
@@ -94,21 +102,21 @@ fn a_region_leaves_the_picture_as_it_is() {
             0.0,
         ),
     ] {
-        let a = run(&ctx, &g, &v, &full);
-        let b = run(&ctx, &g, &v, &cut);
+        let a = run(ctx, &g, &v, &full);
+        let b = run(ctx, &g, &v, &cut);
         // A pass that shaded the close-up over the whole frame, then the cut frame twice
         // (the second skips the clear: the region is unchanged).
-        let pass = methods::create(&ctx, &v, g.views()).unwrap();
+        let pass = methods::create(ctx, &v, g.views()).unwrap();
         draw(&scene_with(&scene, close_eye(&main_camera)));
         run_frame(
-            &ctx,
+            ctx,
             pass.as_ref(),
             &SsdoParams::new(&close, &SsdoSettings::default()),
         )
         .unwrap();
         draw(&scene);
-        run_frame(&ctx, pass.as_ref(), &cut).unwrap();
-        let again = run_frame(&ctx, pass.as_ref(), &cut).unwrap();
+        run_frame(ctx, pass.as_ref(), &cut).unwrap();
+        let again = run_frame(ctx, pass.as_ref(), &cut).unwrap();
         let d = worst(&a, &b, steps).max(worst(&a, &again, steps));
         eprintln!("{v}: region {region:?}, worst difference {d:e}");
         assert!(d <= 0.0, "{v}: the region changed the output by {d}");
@@ -148,12 +156,10 @@ fn check_reference(
     assert!(bounds.hold(&e), "{v}: {e:?} outside {bounds:?}");
 }
 
-#[test]
-fn planned_variants_match_their_f64_references() {
-    let Some(ctx) = gpu() else { return };
+fn planned_variants_match_their_f64_references(ctx: &GpuContext) {
     let seed = test_seed();
     let (w, h) = (64, 48);
-    let (g, data) = synthetic_gbuffer(&ctx, w, h, seed);
+    let (g, data) = synthetic_gbuffer(ctx, w, h, seed);
     let mut p = SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default());
     // A white sun, the paper's shading (where the tint is used) and a mean colour drawn
     // from the frame.
@@ -196,7 +202,7 @@ fn planned_variants_match_their_f64_references() {
             ..CVariant::default()
         }),
     ] {
-        check_reference(&ctx, &g, &data, &p, v);
+        check_reference(ctx, &g, &data, &p, v);
     }
     // A single-tile variant is refused for lines longer than its tile.
     let long = BVariant {
@@ -204,29 +210,27 @@ fn planned_variants_match_their_f64_references() {
         sat: tree,
         ..b
     };
-    let (wide, _) = synthetic_gbuffer(&ctx, 80, 48, seed);
-    let e = methods::create(&ctx, &Variant::B(long), wide.views())
+    let (wide, _) = synthetic_gbuffer(ctx, 80, 48, seed);
+    let e = methods::create(ctx, &Variant::B(long), wide.views())
         .err()
         .expect("80-texel rows do not fit a 64-element tile")
         .to_string();
     assert!(e.contains("line length"), "{e}");
 }
 
-#[test]
-fn a_camera_path_switches_variants_a_handful_of_times() {
-    let Some(ctx) = gpu() else { return };
+fn a_camera_path_switches_variants_a_handful_of_times(ctx: &GpuContext) {
     let (w, h) = (96, 54);
     let mut scene = ssdo_scenes::builtin("floating").unwrap();
     let target = scene.camera.target;
-    let raster = SceneRaster::new(&ctx, &scene.mesh_data(), scene.sky.to_array()).unwrap();
-    let gbuffer = ssdo_wgpu::GBuffer::new(&ctx, w, h).unwrap();
+    let raster = SceneRaster::new(ctx, &scene.mesh_data(), scene.sky.to_array()).unwrap();
+    let gbuffer = ssdo_wgpu::GBuffer::new(ctx, w, h).unwrap();
     let limits = ctx.limits.clone();
     let mut passes: Vec<PlannedPass> = [
         Variant::B(BVariant::default()),
         Variant::C(CVariant::default()),
     ]
     .into_iter()
-    .map(|v| PlannedPass::new(&ctx, v, Quality::Balanced, gbuffer.views()).unwrap())
+    .map(|v| PlannedPass::new(ctx, v, Quality::Balanced, gbuffer.views()).unwrap())
     .collect();
     let mut switch_frames: Vec<Vec<usize>> = vec![Vec::new(); passes.len()];
     let mut naive_changes = vec![0; passes.len()];
@@ -248,9 +252,9 @@ fn a_camera_path_switches_variants_a_handful_of_times() {
         raster.encode(&mut enc, &gbuffer);
         ctx.queue.submit([enc.finish()]);
         let params = SsdoParams::new(&sf.info, &SsdoSettings::default());
-        let data = gbuffer.read(&ctx).unwrap();
+        let data = gbuffer.read(ctx).unwrap();
         for (k, pass) in passes.iter_mut().enumerate() {
-            let planned = pass.prepare(&ctx, gbuffer.views(), &params).unwrap();
+            let planned = pass.prepare(ctx, gbuffer.views(), &params).unwrap();
             if planned.switched {
                 switch_frames[k].push(frame);
             }
@@ -279,7 +283,7 @@ fn a_camera_path_switches_variants_a_handful_of_times() {
             }
             last_naive[k] = Some(naive.variant);
             // The planned pass runs and writes finite output.
-            let out = run_frame(&ctx, pass.pass(), &planned.plan.params(&params)).unwrap();
+            let out = run_frame(ctx, pass.pass(), &planned.plan.params(&params)).unwrap();
             assert!(out.color.iter().all(|c| c.iter().all(|v| v.is_finite())));
         }
     }

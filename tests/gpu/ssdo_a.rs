@@ -1,6 +1,6 @@
 //! SSDO-A on the GPU against its f64 reference (`ssdo_core::reference::a`), on fresh synthetic
 //! G-buffers and the built-in scenes, and what it does with NaN and infinite depth. The
-//! variants of `tests/cases/ssdo_a.toml` run in `gpu_cases.rs` under the same bounds.
+//! variants of `tests/cases/ssdo_a.toml` run in `cases.rs` under the same bounds.
 //!
 //! Norm and tolerance (`bounds`): over every channel of both output textures, `rms <=
 //! bounds.rms`, and at most `bounds.outliers` of the pixels may differ by more than
@@ -10,14 +10,25 @@
 //! boundary, which moves that pixel's visibility by a whole sample weight (up to 2/N) and its
 //! bounce by a whole sender; the blur then spreads such a flip over its taps.
 
+use crate::harness::GpuTest;
 use ssdo_core::gbuffer::{GBufferData, is_sky, synthetic, synthetic_frame};
 use ssdo_core::reference::a::reference;
 use ssdo_core::{
     AVariant, FrameInfo, MethodOutput, OutputError, Rotation, SsdoParams, SsdoSettings, Variant,
 };
-use ssdo_tests::{check_method, gpu, synthetic_gbuffer, test_seed};
+use ssdo_tests::{check_method, synthetic_gbuffer, test_seed};
 use ssdo_wgpu::ssdo_a::SsdoA;
 use ssdo_wgpu::{GBuffer, GpuContext, SsdoPass, run_frame};
+
+/// This module's GPU tests (`harness.rs`).
+pub fn tests() -> Vec<GpuTest> {
+    vec![
+        crate::gpu_test!(default_variant_matches_the_reference_and_occludes),
+        crate::gpu_test!(nan_and_infinite_depth_are_sky_and_never_nan),
+        crate::gpu_test!(resize_rebinds_to_a_g_buffer_of_another_size),
+        crate::gpu_test!(every_builtin_scene_matches_the_reference),
+    ]
+}
 
 /// SSDO-A's bounds (`ssdo_core::Bounds::for_variant`: `A`, or `A_MARCHED` for marched
 /// directions): the per-channel outlier threshold beyond one f16 step of the value (f32
@@ -76,13 +87,11 @@ fn synthetic_case(
     (g, data, synthetic_frame(w, h))
 }
 
-#[test]
-fn default_variant_matches_the_reference_and_occludes() {
-    let Some(ctx) = gpu() else { return };
+fn default_variant_matches_the_reference_and_occludes(ctx: &GpuContext) {
     let seed = test_seed();
     for (w, h) in [(64, 48), (45, 31)] {
-        let (g, data, frame) = synthetic_case(&ctx, w, h, seed);
-        check(&ctx, &g, &data, &frame, AVariant::default(), "synthetic");
+        let (g, data, frame) = synthetic_case(ctx, w, h, seed);
+        check(ctx, &g, &data, &frame, AVariant::default(), "synthetic");
         // The comparison is not vacuous: the scene is occluded and bounces somewhere.
         let params = SsdoParams::new(&frame, &SsdoSettings::default());
         let want = reference(&data, &params, &AVariant::default()).unwrap();
@@ -99,9 +108,7 @@ fn default_variant_matches_the_reference_and_occludes() {
     }
 }
 
-#[test]
-fn nan_and_infinite_depth_are_sky_and_never_nan() {
-    let Some(ctx) = gpu() else { return };
+fn nan_and_infinite_depth_are_sky_and_never_nan(ctx: &GpuContext) {
     let (w, h) = (45, 31);
     let mut data = synthetic(w, h, test_seed());
     let l0 = &mut data.levels[0];
@@ -118,9 +125,9 @@ fn nan_and_infinite_depth_are_sky_and_never_nan() {
             bad.push(i);
         }
     }
-    let g = GBuffer::new(&ctx, w, h).unwrap();
-    g.upload(&ctx, &data).unwrap();
-    let back = g.read(&ctx).unwrap();
+    let g = GBuffer::new(ctx, w, h).unwrap();
+    g.upload(ctx, &data).unwrap();
+    let back = g.read(ctx).unwrap();
     let frame = synthetic_frame(w, h);
     for variant in [
         AVariant::default(),
@@ -135,7 +142,7 @@ fn nan_and_infinite_depth_are_sky_and_never_nan() {
             march: 0,
         },
     ] {
-        let out = check(&ctx, &g, &back, &frame, variant, "nan+inf");
+        let out = check(ctx, &g, &back, &frame, variant, "nan+inf");
         for i in 0..out.color.len() {
             assert!(
                 out.color[i]
@@ -154,18 +161,16 @@ fn nan_and_infinite_depth_are_sky_and_never_nan() {
     }
 }
 
-#[test]
-fn resize_rebinds_to_a_g_buffer_of_another_size() {
-    let Some(ctx) = gpu() else { return };
+fn resize_rebinds_to_a_g_buffer_of_another_size(ctx: &GpuContext) {
     let seed = test_seed();
-    let (small, _, _) = synthetic_case(&ctx, 45, 31, seed);
-    let (g, data, frame) = synthetic_case(&ctx, 64, 48, seed);
+    let (small, _, _) = synthetic_case(ctx, 45, 31, seed);
+    let (g, data, frame) = synthetic_case(ctx, 64, 48, seed);
     let variant = AVariant::default();
-    let mut pass = SsdoA::new(&ctx, variant, small.views()).unwrap();
+    let mut pass = SsdoA::new(ctx, variant, small.views()).unwrap();
     assert_eq!(pass.pass_names().len() as u32, variant.dispatches());
-    pass.resize(&ctx, g.views()).unwrap();
+    pass.resize(ctx, g.views()).unwrap();
     let params = SsdoParams::new(&frame, &SsdoSettings::default());
-    let got = run_frame(&ctx, &pass, &params).unwrap();
+    let got = run_frame(ctx, &pass, &params).unwrap();
     assert_eq!((got.width, got.height), (64, 48));
     let want = reference(&data, &params, &variant).unwrap();
     let e = OutputError::between(&got, &want, bounds(variant).channel);
@@ -175,12 +180,10 @@ fn resize_rebinds_to_a_g_buffer_of_another_size() {
 
 /// Every built-in scene, rasterised at 96x64, under the same bounds as the synthetic inputs;
 /// the scenes must also show occlusion and a bounce somewhere (the cornell walls bleed).
-#[test]
-fn every_builtin_scene_matches_the_reference() {
-    let Some(ctx) = gpu() else { return };
+fn every_builtin_scene_matches_the_reference(ctx: &GpuContext) {
     for name in ssdo_scenes::BUILTIN_NAMES {
-        let (g, data, frame) = ssdo_tests::scene_gbuffer(&ctx, name, 96, 64);
-        let out = check(&ctx, &g, &data, &frame, AVariant::default(), name);
+        let (g, data, frame) = ssdo_tests::scene_gbuffer(ctx, name, 96, 64);
+        let out = check(ctx, &g, &data, &frame, AVariant::default(), name);
         assert!(
             out.color.iter().any(|c| c[3] < 0.9),
             "{name}: nothing occluded"

@@ -12,6 +12,7 @@
 //!   average by a whole texel's value, far outside the bound wherever the table's sums are
 //!   small, which is where the offset mode keeps them.
 
+use crate::harness::GpuTest;
 use proptest::prelude::*;
 use ssdo_core::reference::sat::{GpuTable, Rect, offset_for, quantise, random_texels};
 use ssdo_core::sat::DEFAULT_OFFSET;
@@ -19,14 +20,14 @@ use ssdo_core::stress::f32_box_average_bound;
 use ssdo_core::{BankPadding, ColumnPass, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
 use ssdo_wgpu::sat::Table;
 use ssdo_wgpu::{GpuContext, SatPass};
-use std::sync::OnceLock;
 
 /// Cases per property when `PROPTEST_CASES` is unset: about 20 s on lavapipe.
 const CASES: u32 = 24;
 
-fn ctx() -> Option<&'static GpuContext> {
-    static CTX: OnceLock<Option<GpuContext>> = OnceLock::new();
-    CTX.get_or_init(ssdo_tests::gpu).as_ref()
+/// This module's GPU test (`harness.rs`): needs subgroups, as the variants drawn include
+/// subgroup scans.
+pub fn tests() -> Vec<GpuTest> {
+    vec![crate::gpu_test!(box_queries_match_brute_force_f64).features(wgpu::Features::SUBGROUP)]
 }
 
 /// The variants drawn from: every scan, both storages, every precision.
@@ -141,22 +142,22 @@ fn build(ctx: &GpuContext, v: SatVariant, w: u32, h: u32, t: &[[f32; 4]]) -> Vec
     .expect("readback")
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(CASES),
+fn box_queries_match_brute_force_f64(ctx: &GpuContext) {
+    let config = ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(CASES),
         max_shrink_iters: 256,
         ..ProptestConfig::default()
-    })]
-
-    #[test]
-    fn box_queries_match_brute_force_f64(
+    };
+    proptest!(config, |(
         v in variant(),
         w in 1u32..=300,
         h in 1u32..=200,
         c in content(),
         bs in boxes(),
-    ) {
-        let Some(ctx) = ctx() else { return Ok(()) };
+    )| {
         // Every variant drawn here fits lavapipe and any WebGPU device with subgroups; a
         // refusal is reported, not skipped silently.
         if let Err(r) = v.check(&ctx.limits) {
@@ -205,5 +206,5 @@ proptest! {
                     v, w, h, r, k, got[k], want[k] / area, e, tol);
             }
         }
-    }
+    });
 }
