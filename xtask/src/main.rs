@@ -7,6 +7,7 @@ mod measure;
 mod peers;
 mod presets;
 mod provision;
+mod test;
 mod tune;
 mod validate;
 
@@ -50,7 +51,8 @@ enum Task {
         args: Vec<String>,
     },
     /// The test command: provision lavapipe and spirv-val, check shaders/, validate the space,
-    /// run every test with an adapter required.
+    /// run every test with an adapter required; at the end, each step's time, the ten slowest
+    /// tests and the peak memory.
     Test {
         /// Extra arguments for `cargo test`.
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
@@ -122,40 +124,31 @@ fn ssdo(args: &[&str], extra: &[String]) -> Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
-        Task::Codegen { check } => provision::ensure(false, true).and_then(|()| codegen::run(check)),
-        Task::Validate { json } => provision::ensure(false, true).and_then(|()| validate::run(json.as_deref())),
-        Task::Bench { check: true, update, args } => {
-            provision::ensure(true, false).and_then(|()| bench_check::run(update, &args))
+        Task::Codegen { check } => {
+            provision::ensure(false, true).and_then(|()| codegen::run(check))
         }
-        Task::Bench { args, .. } => provision::ensure(true, false)
-            .and_then(|()| run(ssdo(&["bench"], &args), "ssdo bench (methods; `-- sat` sweeps the SAT space)")),
-        Task::Test { args } => provision::ensure(true, true).and_then(|()| {
-            codegen::run(true)?;
-            validate::run(None)?;
-            let mut c = cargo();
-            c.args(["test", "--workspace"]).args(&args).env("SSDO_REQUIRE_ADAPTER", "1");
-            run(c, "cargo test --workspace (SSDO_REQUIRE_ADAPTER=1: GPU tests fail without an adapter)")?;
-            // Speed: every preset's paired ratio to the yardstick against the recorded baseline.
-            bench_check::run(false, &[])?;
-            // The pass library on its own: no `generate` feature, so no tera in the build; the
-            // defaults run from the modules compiled in from shaders/.
-            let mut c = cargo();
-            c.args(["test", "-p", "ssdo-wgpu", "--test", "prebuilt"]).env("SSDO_REQUIRE_ADAPTER", "1");
-            run(c, "cargo test -p ssdo-wgpu --test prebuilt (the library without tera)")?;
-            // Every intra-doc link resolves (the public items' docs are part of the interface).
-            let mut c = cargo();
-            c.args(["doc", "--no-deps", "--workspace"]).env("RUSTDOCFLAGS", "-D warnings");
-            run(c, "cargo doc --no-deps --workspace (RUSTDOCFLAGS=-D warnings)")
+        Task::Validate { json } => {
+            provision::ensure(false, true).and_then(|()| validate::run(json.as_deref()))
+        }
+        Task::Bench {
+            check: true,
+            update,
+            args,
+        } => provision::ensure(true, false).and_then(|()| bench_check::run(update, &args)),
+        Task::Bench { args, .. } => provision::ensure(true, false).and_then(|()| {
+            run(
+                ssdo(&["bench"], &args),
+                "ssdo bench (methods; `-- sat` sweeps the SAT space)",
+            )
         }),
+        Task::Test { args } => provision::ensure(true, true).and_then(|()| test::run(&args)),
         Task::Tune { args } => provision::ensure(true, true).and_then(|()| tune::run(&args)),
-        Task::Measure { render_only, only } => {
-            if render_only {
-                Ok(())
-            } else {
-                provision::ensure(true, false)
-            }
-            .and_then(|()| measure::run(render_only, only.as_deref()))
+        Task::Measure { render_only, only } => if render_only {
+            Ok(())
+        } else {
+            provision::ensure(true, false)
         }
+        .and_then(|()| measure::run(render_only, only.as_deref())),
         Task::Demo { args } => provision::ensure(true, false).and_then(|()| {
             provision::try_spirv_val();
             run(ssdo(&["demo"], &args), "ssdo demo")
