@@ -410,12 +410,23 @@ fn sizes(a: &FitArgs) -> String {
         .join(",")
 }
 
-/// The options that shaped the search beyond method and seed: ` --rounds N` where it is not
-/// the default, ` --only ...`, ` --from FILE`.
+/// The options that shaped the search beyond method and seed, so the report's title reruns
+/// it: ` --variant V`, ` --scatter N`, ` --rounds N` and ` --steps N` where they are not the
+/// defaults, ` --only ...`, ` --from FILE`.
 fn command_options(a: &FitArgs) -> String {
     let mut s = String::new();
-    if a.rounds != FitConfig::default().rounds {
+    if let Some(v) = &a.variant {
+        let _ = write!(s, " --variant {v}");
+    }
+    let d = FitConfig::default();
+    if a.scatter != d.scatter {
+        let _ = write!(s, " --scatter {}", a.scatter);
+    }
+    if a.rounds != d.rounds {
         let _ = write!(s, " --rounds {}", a.rounds);
+    }
+    if a.steps != d.steps {
+        let _ = write!(s, " --steps {}", a.steps);
     }
     if !a.only.is_empty() {
         let _ = write!(s, " --only {}", a.only.join(","));
