@@ -125,22 +125,15 @@ fn cargo_test(mut c: Command) -> Result<Vec<(f64, String)>, String> {
             println!("{line}");
         }
         let t = line.trim_start();
-        if let Some(rest) = t
-            .strip_prefix("Running ")
-            .or_else(|| t.strip_prefix("Doc-tests "))
-        {
-            running = if t.starts_with("Doc-tests") {
-                format!("doc tests of {rest}")
-            } else {
-                rest.split(" (").next().unwrap_or(rest).to_string()
-            };
+        if let Some(label) = binary_label(t) {
+            running = label;
         } else if let Some(secs) = t
             .strip_prefix("test result:")
             .and_then(|r| r.rsplit_once("finished in "))
             .and_then(|(_, s)| s.trim_end_matches('s').parse::<f64>().ok())
         {
             // The GPU harness's tests are listed one by one, from SSDO_TEST_TIMES.
-            if !running.ends_with("gpu/main.rs") {
+            if !running.starts_with("gpu/main.rs") {
                 let count = t
                     .split(" passed")
                     .next()
@@ -158,6 +151,43 @@ fn cargo_test(mut c: Command) -> Result<Vec<(f64, String)>, String> {
         Ok(binaries)
     } else {
         Err(format!("failed ({status})"))
+    }
+}
+
+/// The test binary a line of cargo's starts: `Running tests/cli.rs (target/debug/deps/cli-HASH)`
+/// is `tests/cli.rs (cli)`, `Running unittests src/lib.rs (.../ssdo_core-HASH)` is
+/// `unittests src/lib.rs (ssdo_core)`, `Doc-tests ssdo_core` is `doc tests of ssdo_core`.
+fn binary_label(line: &str) -> Option<String> {
+    if let Some(krate) = line.strip_prefix("Doc-tests ") {
+        return Some(format!("doc tests of {krate}"));
+    }
+    let rest = line.strip_prefix("Running ")?;
+    let (what, path) = rest.split_once(" (").unwrap_or((rest, ""));
+    let file = path.trim_end_matches(')').rsplit('/').next().unwrap_or("");
+    Some(match file.rsplit_once('-') {
+        Some((bin, _hash)) => format!("{what} ({bin})"),
+        None => what.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn cargo_lines_name_their_binary() {
+        let l = |s| super::binary_label(s);
+        assert_eq!(
+            l("Running unittests src/lib.rs (target/debug/deps/ssdo_core-20cecae9daa70d31)"),
+            Some("unittests src/lib.rs (ssdo_core)".into())
+        );
+        assert_eq!(
+            l("Running gpu/main.rs (target/debug/deps/gpu-9b7277801115bd9a)"),
+            Some("gpu/main.rs (gpu)".into())
+        );
+        assert_eq!(
+            l("Doc-tests ssdo_core"),
+            Some("doc tests of ssdo_core".into())
+        );
+        assert_eq!(l("test result: ok. 3 passed"), None);
     }
 }
 
