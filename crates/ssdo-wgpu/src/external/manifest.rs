@@ -351,7 +351,11 @@ fn check_name(key: &str, name: &str) -> Result<(), String> {
             "{key} `{name}`: must be a WGSL identifier (letters, digits, _; not starting with a digit)"
         ));
     }
-    if RESERVED.contains(&name) || INPUTS.contains(&name) || OUTPUTS.contains(&name) {
+    if RESERVED.contains(&name)
+        || INPUTS.contains(&name)
+        || OUTPUTS.contains(&name)
+        || name.starts_with("_pad")
+    {
         return Err(format!(
             "{key} `{name}`: the loader declares that name itself; choose another"
         ));
@@ -463,6 +467,18 @@ impl Manifest {
                 scale,
                 mips: t.mips,
             });
+        }
+        // A level's binding `<target>_mip<k>` must not be another target's name.
+        for t in targets.iter().filter(|t| t.mips > 1) {
+            if let Some(o) = targets
+                .iter()
+                .find(|o| (0..t.mips).any(|k| o.name == t.write_name(k)))
+            {
+                return Err(format!(
+                    "[targets] {}: the name of a level of `{}` (mips = {}); choose another",
+                    o.name, t.name, t.mips
+                ));
+            }
         }
         let passes = Self::passes(&raw.passes, &targets, dir)?;
         Ok(Manifest {
@@ -724,6 +740,12 @@ sampler = "point"
             ("default = 2,", "default = 2.5,", "must be a whole number"),
             ("gain =", "params =", "the loader declares that name itself"),
             ("file = \"down.wgsl\"", "fille = \"down.wgsl\"", "fille"),
+            ("gain =", "_pad0 =", "the loader declares that name itself"),
+            (
+                "half = { format = \"r32float\", size = \"half\" }",
+                "half = { format = \"r32float\", size = \"half\", mips = 2 }\nhalf_mip1 = { format = \"r32float\" }",
+                "[targets] half_mip1: the name of a level of `half`",
+            ),
         ] {
             let text = GOOD.replacen(from, to, 1);
             assert_ne!(text, GOOD, "{from}");
