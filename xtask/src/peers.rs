@@ -5,7 +5,10 @@
 //! on every built-in view at 320x180; the JSON lands in `docs/measurements/peers/` and
 //! `docs/peers.md` with `docs/peers.svg` (the front with GTAO's points) are rendered from it.
 
-use crate::presets::{COMPARE_SIZE, Point, add_judged, fmt, key, on_front, read, svg, views};
+use crate::presets::{
+    COMPARE_SIZE, Point, add_judged, fmt, key, on_front, read, read_costs, run_benches,
+    run_compares, svg, views, write_measured,
+};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -41,74 +44,10 @@ fn external_args() -> Vec<String> {
 /// Runs the measurements, then renders.
 pub fn run() -> Result<(), String> {
     let d = dir();
-    std::fs::create_dir_all(&d).map_err(|e| format!("{}: {e}", d.display()))?;
-    for size in BENCH_SIZES {
-        let json = d.join(format!("bench-{size}.json")).display().to_string();
-        let mut args: Vec<String> = [
-            "bench",
-            "--scene",
-            "cornell",
-            "--size",
-            size,
-            "--quality",
-            "all",
-            "--warmup",
-            "1",
-            "--repeats",
-            "7",
-            "--no-error",
-        ]
-        .map(String::from)
-        .to_vec();
-        args.extend(external_args());
-        args.extend(["--json".into(), json]);
-        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-        crate::run(crate::ssdo(&refs, &[]), &format!("ssdo bench at {size}"))?;
-    }
-    let measured = serde_json::json!({ "date": crate::measure::utc_now() });
-    let path = d.join("measured.json");
-    std::fs::write(&path, measured.to_string() + "\n")
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    let views = views()?;
-    for (i, (scene, view, _)) in views.iter().enumerate() {
-        let json = d
-            .join(format!("compare-{scene}-{view}.json"))
-            .display()
-            .to_string();
-        let mut args: Vec<String> = [
-            "compare",
-            "--scene",
-            scene,
-            "--view",
-            view,
-            "--size",
-            COMPARE_SIZE,
-            "--quality",
-            "all",
-            "--out",
-            "ssdo-out/measure",
-        ]
-        .map(String::from)
-        .to_vec();
-        args.extend(external_args());
-        args.extend(["--json".into(), json]);
-        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-        let mut c = crate::ssdo(&refs, &[]);
-        c.stdout(std::process::Stdio::null());
-        crate::run(
-            c,
-            &format!("[{}/{}] ssdo compare {scene} {view}", i + 1, views.len()),
-        )?;
-    }
+    run_benches(&d, BENCH_SIZES, &external_args())?;
+    write_measured(&d)?;
+    run_compares(&d, &external_args())?;
     render()
-}
-
-/// An external row's variant without its `-<quality>` suffix.
-fn base_variant(v: &str, q: Option<&str>) -> String {
-    match q {
-        Some(q) => v.strip_suffix(&format!("-{q}")).unwrap_or(v).to_string(),
-        None => v.to_string(),
-    }
 }
 
 /// Renders `docs/peers.md` and `docs/peers.svg` from the JSON in the peers folder.
@@ -119,21 +58,7 @@ pub fn render() -> Result<(), String> {
         .unwrap_or("?")
         .to_string();
     let mut points: BTreeMap<String, Point> = BTreeMap::new();
-    let mut adapter = String::new();
-    for size in BENCH_SIZES {
-        let j = read(&d.join(format!("bench-{size}.json")))?;
-        adapter = j["adapter"].as_str().unwrap_or("?").to_string();
-        for r in j["methods"].as_array().into_iter().flatten() {
-            let Some(k) = key(r) else { continue };
-            let p = points.entry(k).or_default();
-            p.method = r["method"].as_str().unwrap_or("?").into();
-            p.quality = r["quality"].as_str().map(String::from);
-            p.variant = base_variant(r["variant"].as_str().unwrap_or("?"), p.quality.as_deref());
-            if let Some(x) = r["ratio_to_a_paired"].as_f64() {
-                p.cost.insert(size.to_string(), x);
-            }
-        }
-    }
+    let adapter = read_costs(&d, BENCH_SIZES, &mut points)?;
     let views = views()?;
     // Per view: (scene view, held out) -> key -> FLIP / none.
     let mut per_view: Vec<(String, bool, BTreeMap<String, f64>)> = Vec::new();

@@ -102,8 +102,17 @@ pub fn run_sizes() -> Result<(), String> {
 /// Runs the measurements, then renders.
 pub fn run() -> Result<(), String> {
     let d = dir();
-    std::fs::create_dir_all(&d).map_err(|e| format!("{}: {e}", d.display()))?;
-    for size in BENCH_SIZES {
+    run_benches(&d, BENCH_SIZES, &variant_args())?;
+    write_measured(&d)?;
+    run_compares(&d, &variant_args())?;
+    render()
+}
+
+/// `ssdo bench --quality all` on cornell at each of `sizes` with `extra` arguments, each
+/// writing `bench-{size}.json` into `d`.
+pub(crate) fn run_benches(d: &Path, sizes: &[&str], extra: &[String]) -> Result<(), String> {
+    std::fs::create_dir_all(d).map_err(|e| format!("{}: {e}", d.display()))?;
+    for size in sizes {
         let json = d.join(format!("bench-{size}.json")).display().to_string();
         let mut args: Vec<String> = [
             "bench",
@@ -121,15 +130,25 @@ pub fn run() -> Result<(), String> {
         ]
         .map(String::from)
         .to_vec();
-        args.extend(variant_args());
+        args.extend_from_slice(extra);
         args.extend(["--json".into(), json]);
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
         crate::run(crate::ssdo(&refs, &[]), &format!("ssdo bench at {size}"))?;
     }
+    Ok(())
+}
+
+/// Dates the run: `measured.json` in `d`.
+pub(crate) fn write_measured(d: &Path) -> Result<(), String> {
     let measured = serde_json::json!({ "date": crate::measure::utc_now() });
     let path = d.join("measured.json");
     std::fs::write(&path, measured.to_string() + "\n")
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// `ssdo compare --quality all` with `extra` arguments on every built-in view at
+/// [`COMPARE_SIZE`], each writing `compare-{scene}-{view}.json` into `d`.
+pub(crate) fn run_compares(d: &Path, extra: &[String]) -> Result<(), String> {
     let views = views()?;
     for (i, (scene, view, _)) in views.iter().enumerate() {
         let json = d
@@ -151,7 +170,7 @@ pub fn run() -> Result<(), String> {
         ]
         .map(String::from)
         .to_vec();
-        args.extend(variant_args());
+        args.extend_from_slice(extra);
         args.extend(["--json".into(), json]);
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
         let mut c = crate::ssdo(&refs, &[]);
@@ -161,7 +180,36 @@ pub fn run() -> Result<(), String> {
             &format!("[{}/{}] ssdo compare {scene} {view}", i + 1, views.len()),
         )?;
     }
-    render()
+    Ok(())
+}
+
+/// Each bench row of `bench-{size}.json` in `d` for `sizes`, as a point with its costs (an
+/// external preset's variant without its `-<quality>` suffix); returns the adapter.
+pub(crate) fn read_costs(
+    d: &Path,
+    sizes: &[&str],
+    points: &mut BTreeMap<String, Point>,
+) -> Result<String, String> {
+    let mut adapter = String::new();
+    for size in sizes {
+        let j = read(&d.join(format!("bench-{size}.json")))?;
+        adapter = j["adapter"].as_str().unwrap_or("?").to_string();
+        for r in j["methods"].as_array().into_iter().flatten() {
+            let Some(k) = key(r) else { continue };
+            let p = points.entry(k).or_default();
+            p.method = r["method"].as_str().unwrap_or("?").into();
+            p.quality = r["quality"].as_str().map(String::from);
+            let v = r["variant"].as_str().unwrap_or("?");
+            p.variant = match &p.quality {
+                Some(q) => v.strip_suffix(&format!("-{q}")).unwrap_or(v).to_string(),
+                None => v.to_string(),
+            };
+            if let Some(x) = r["ratio_to_a_paired"].as_f64() {
+                p.cost.insert(size.to_string(), x);
+            }
+        }
+    }
+    Ok(adapter)
 }
 
 pub(crate) fn read(path: &Path) -> Result<Value, String> {
@@ -230,27 +278,13 @@ pub(crate) fn add_judged(sums: &mut [f64; 6], r: &Value, none: &Value) -> bool {
 pub fn render() -> Result<(), String> {
     let d = dir();
     let mut points: BTreeMap<String, Point> = BTreeMap::new();
-    let mut adapter = String::new();
     let dates = vec![
         read(&d.join("measured.json"))?["date"]
             .as_str()
             .unwrap_or("?")
             .to_string(),
     ];
-    for size in BENCH_SIZES {
-        let j = read(&d.join(format!("bench-{size}.json")))?;
-        adapter = j["adapter"].as_str().unwrap_or("?").to_string();
-        for r in j["methods"].as_array().into_iter().flatten() {
-            let Some(k) = key(r) else { continue };
-            let p = points.entry(k).or_default();
-            p.method = r["method"].as_str().unwrap_or("?").into();
-            p.variant = r["variant"].as_str().unwrap_or("?").into();
-            p.quality = r["quality"].as_str().map(String::from);
-            if let Some(x) = r["ratio_to_a_paired"].as_f64() {
-                p.cost.insert(size.to_string(), x);
-            }
-        }
-    }
+    let adapter = read_costs(&d, BENCH_SIZES, &mut points)?;
     let views = views()?;
     for (scene, view, held) in &views {
         let j = read(&d.join(format!("compare-{scene}-{view}.json")))?;

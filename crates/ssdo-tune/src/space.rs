@@ -120,6 +120,12 @@ pub struct Space {
 
 /// `levels` values spread over `r` (both ends included when `levels >= 2`; the middle when 1).
 pub fn grid(r: &SettingRange, levels: u32) -> Vec<f32> {
+    spread(r.lo, r.hi, r.log, levels)
+}
+
+/// `levels` values spread over `[lo, hi]`, log-spaced where `log` (both ends included when
+/// `levels >= 2`; the middle when 1), each to four significant digits.
+pub fn spread(lo: f32, hi: f32, log: bool, levels: u32) -> Vec<f32> {
     let t = |i: u32| {
         if levels == 1 {
             0.5
@@ -129,10 +135,10 @@ pub fn grid(r: &SettingRange, levels: u32) -> Vec<f32> {
     };
     (0..levels)
         .map(|i| {
-            let v = if r.log {
-                (r.lo.ln() + (r.hi.ln() - r.lo.ln()) * t(i)).exp()
+            let v = if log {
+                (lo.ln() + (hi.ln() - lo.ln()) * t(i)).exp()
             } else {
-                r.lo + (r.hi - r.lo) * t(i)
+                lo + (hi - lo) * t(i)
             };
             // Four significant digits: readable ids, and the same value on every machine.
             round4(v)

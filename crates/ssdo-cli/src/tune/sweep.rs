@@ -517,19 +517,11 @@ fn external_candidates(
         };
         for s in x.settings.iter().filter(varied) {
             let mut values = vec![s.default];
-            for i in 0..levels {
-                let t = if levels == 1 {
-                    0.5
-                } else {
-                    i as f32 / (levels - 1) as f32
-                };
-                let v = s.range[0] + (s.range[1] - s.range[0]) * t;
-                values.push(if s.integer {
-                    v.round()
-                } else {
-                    ssdo_tune::space::round4(v)
-                });
-            }
+            values.extend(
+                ssdo_tune::space::spread(s.range[0], s.range[1], false, levels)
+                    .into_iter()
+                    .map(|v| if s.integer { v.round() } else { v }),
+            );
             values.sort_by(f32::total_cmp);
             values.dedup();
             grid = grid

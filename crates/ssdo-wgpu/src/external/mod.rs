@@ -250,7 +250,8 @@ fn pass_binds(p: &manifest::PassDecl, targets: &[Target]) -> Vec<Bind> {
     binds
 }
 
-/// Every name a manifest declares somewhere, and whether `pass` has it.
+/// Every binding name a manifest can give a pass (inputs, outputs, samplers, targets and
+/// their level bindings): for saying which one a pass uses without declaring it.
 fn manifest_names(m: &Manifest) -> Vec<String> {
     let mut names: Vec<String> = manifest::INPUTS
         .iter()
