@@ -5,6 +5,9 @@
 //! `cargo xtask test` runs this file twice: in the workspace (with the `generate` feature the
 //! CLI turns on) and as `cargo test -p ssdo-wgpu --test prebuilt` (no `generate`: no tera
 //! in the build at all), where a variant outside the shipped set must be refused by name.
+//! That second build shares every third-party crate's build with the workspace's (the
+//! `workspace-hack` dev-dependency holds each at the workspace's features): only
+//! ssdo-codegen, ssdo-wgpu and this test are compiled again, without `generate`.
 
 use ssdo_codegen::{CodegenError, prebuilt, render_with_tables};
 use ssdo_core::space::planned_forms;
@@ -94,35 +97,38 @@ fn a_variant_outside_the_shipped_set_needs_the_generate_feature() {
 }
 
 /// `cargo tree` of the library's normal dependencies holds neither tera (without `generate`)
-/// nor the scenes crate (BVH, OBJ, glTF).
+/// nor the scenes crate (BVH, OBJ, glTF), nor the workspace's feature-holding crate; and the
+/// build of this very test (with its dev-dependencies, the feature-holding crate among them)
+/// holds neither tera nor the scenes crate either.
 #[test]
 fn the_pass_library_depends_on_neither_tera_nor_the_scenes() {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = std::process::Command::new(cargo)
-        .args([
-            "tree",
-            "-p",
-            "ssdo-wgpu",
-            "-e",
-            "normal",
-            "--prefix",
-            "none",
-        ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cargo tree runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let tree = String::from_utf8_lossy(&out.stdout);
-    let crates: Vec<&str> = tree.lines().filter_map(|l| l.split(' ').next()).collect();
-    for banned in ["ssdo-scenes", "tera", "obvhs", "tobj", "gltf", "rayon"] {
+    let tree = |edges: &str| {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let out = std::process::Command::new(cargo)
+            .args(["tree", "-p", "ssdo-wgpu", "-e", edges, "--prefix", "none"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("cargo tree runs");
         assert!(
-            !crates.contains(&banned),
-            "ssdo-wgpu depends on {banned}:\n{tree}"
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
         );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let banned = ["ssdo-scenes", "tera", "obvhs", "tobj", "gltf", "rayon"];
+    for (edges, banned) in [
+        ("normal", &[&banned[..], &["workspace-hack"]].concat()),
+        ("normal,build,dev", &banned.to_vec()),
+    ] {
+        let tree = tree(edges);
+        let crates: Vec<&str> = tree.lines().filter_map(|l| l.split(' ').next()).collect();
+        for b in banned {
+            assert!(
+                !crates.contains(b),
+                "ssdo-wgpu ({edges}) depends on {b}:\n{tree}"
+            );
+        }
     }
 }
 

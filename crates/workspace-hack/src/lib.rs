@@ -1,0 +1,1 @@
+//! No code: this crate only holds its dependencies' features (see its `Cargo.toml`).
