@@ -5,12 +5,22 @@
 //! the limit. A preset beyond the adapter (desktop, on lavapipe) is refused by name, and the
 //! variants only it accepts are not run here (counted and printed).
 //!
-//! One test per preset. Coverage: the whole space, every variant under every preset the
-//! adapter hosts, none sampled; the space is cut into runs of [`CHUNK`] variants in its
-//! order (`space::all`), each built in a child process of the test binary
-//! (`harness::in_child`) on a device of its own, so the memory lavapipe keeps for every
-//! pipeline it has compiled (it does not fall when the pipelines or the device are dropped)
-//! goes back at each child's exit (16.1 GB in one process before; see [`CHUNK`]).
+//! One test per preset. Coverage rule: every variant's refusal (or acceptance) is checked
+//! under every preset, none sampled; every variant a preset the adapter hosts accepts is
+//! built exactly once, under the narrowest preset that accepts it (the first in
+//! `PRESET_NAMES`, which runs narrowest first: webgpu, lavapipe, desktop). The test checks
+//! what this rests on, for every variant: a preset that accepts it is followed in that order
+//! only by presets that accept it too, each of which offers at least every limit and feature
+//! the narrower one does, so a build on the narrowest device stands for the wider ones (wgpu
+//! validates a pipeline against the device's limits, which only grow). Each hosted preset
+//! builds at least one variant and refuses at least one. On lavapipe: webgpu builds what
+//! WebGPU's limits allow, lavapipe what only its own allow (was: everything again).
+//!
+//! The variants a preset builds are cut into runs of [`CHUNK`] in the space's order
+//! (`space::all`), each built in a child process of the test binary (`harness::in_child`) on
+//! a device of its own, so the memory lavapipe keeps for every pipeline it has compiled (it
+//! does not fall when the pipelines or the device are dropped) goes back at each child's exit
+//! (16.1 GB in one process before; see [`CHUNK`]).
 
 use crate::harness::{GpuTest, in_child, peak_rss_mib};
 use ssdo_core::{DeviceLimits, Variant, space};
@@ -21,6 +31,89 @@ use ssdo_wgpu::{GBuffer, GpuContext, SatPass};
 /// GB), so 150 keeps each child near 2 GB, under the 4 GB this test is held to. Each child
 /// prints its peak (`VmHWM`); the test prints it per run.
 const CHUNK: usize = 150;
+
+/// Every preset, in `PRESET_NAMES` order (narrowest first).
+fn presets() -> Vec<DeviceLimits> {
+    ssdo_core::limits::PRESET_NAMES
+        .iter()
+        .map(|n| DeviceLimits::preset(n).expect("listed preset"))
+        .collect()
+}
+
+/// The variants built under preset `name`, in the space's order: those it is the narrowest
+/// preset to accept (the first in `PRESET_NAMES` whose `check` passes).
+fn built_under(name: &str) -> Vec<Variant> {
+    let presets = presets();
+    space::all()
+        .into_iter()
+        .filter(|v| {
+            presets
+                .iter()
+                .position(|p| v.check(p).is_ok())
+                .is_some_and(|i| ssdo_core::limits::PRESET_NAMES[i] == name)
+        })
+        .collect()
+}
+
+/// Under `preset`: every refusal names its knob, value and limit, and every variant it
+/// accepts each wider preset (later in `PRESET_NAMES`) accepts too, which is what building a
+/// variant under its narrowest preset only rests on. Returns (accepted, refused); no GPU.
+fn check_everywhere(name: &str, preset: &DeviceLimits) -> (usize, usize) {
+    let i = ssdo_core::limits::PRESET_NAMES
+        .iter()
+        .position(|n| *n == name)
+        .expect("listed preset");
+    let wider = presets().split_off(i + 1);
+    for w in &wider {
+        let p = preset;
+        let covers = w.max_invocations_per_workgroup >= p.max_invocations_per_workgroup
+            && w.max_workgroup_size_x >= p.max_workgroup_size_x
+            && w.max_workgroup_storage_bytes >= p.max_workgroup_storage_bytes
+            && w.max_workgroups_per_dimension >= p.max_workgroups_per_dimension
+            && w.max_texture_dimension_2d >= p.max_texture_dimension_2d
+            && w.max_storage_buffer_binding_size >= p.max_storage_buffer_binding_size
+            && w.max_buffer_size >= p.max_buffer_size
+            && w.max_storage_buffers_per_shader_stage >= p.max_storage_buffers_per_shader_stage
+            && (w.subgroups || !p.subgroups)
+            && (w.timestamps || !p.timestamps);
+        assert!(
+            covers,
+            "{} is listed after {name} but offers less: {w:?}",
+            w.source
+        );
+    }
+    let (mut accepted, mut refused) = (0, 0);
+    let mut failures = Vec::new();
+    for v in space::all() {
+        match v.check(preset) {
+            Err(r) => {
+                refused += 1;
+                let text = r.to_string();
+                if r.knob.is_empty() || r.limit.is_empty() || !text.contains(&r.value) {
+                    failures.push(format!("{v}: refusal without knob, value or limit: {text}"));
+                }
+            }
+            Ok(()) => {
+                accepted += 1;
+                for w in &wider {
+                    if let Err(r) = v.check(w) {
+                        failures.push(format!(
+                            "{v}: accepted under {name} but refused under the wider {}: {r}",
+                            w.source
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} under {name}:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+    (accepted, refused)
+}
 
 /// One test per preset (`limits::every_variant_..._preset::webgpu [llvmpipe]`).
 pub fn tests() -> Vec<GpuTest> {
@@ -37,8 +130,9 @@ pub fn tests() -> Vec<GpuTest> {
         .collect()
 }
 
-/// The child's part: `PRESET START END` builds variants START..END of the space on a device
-/// lowered to PRESET and prints `built B refused R`; any failure panics, naming each variant.
+/// The child's part: `PRESET START END` builds variants START..END of those PRESET builds
+/// ([`built_under`]) on a device lowered to PRESET and prints `built B refused R`; any
+/// failure panics, naming each variant.
 pub fn child(adapter: usize, arg: &str) {
     let parts: Vec<&str> = arg.split(' ').collect();
     let [name, start, end] = parts[..] else {
@@ -51,7 +145,7 @@ pub fn child(adapter: usize, arg: &str) {
     // its declared bindings (a passed-through module is not looked at; shader_path.rs
     // checks that path).
     ctx.shaders = ssdo_wgpu::ShaderPath::Wgsl;
-    let (built, refused) = run_preset(&ctx, &space::all()[start..end]);
+    let (built, refused) = run_preset(&ctx, &built_under(name)[start..end]);
     let peak = peak_rss_mib().unwrap_or(0.0);
     println!("built {built} refused {refused} peak_mib {peak:.0}");
 }
@@ -100,19 +194,23 @@ fn run_preset(ctx: &GpuContext, variants: &[Variant]) -> (usize, usize) {
     (built, refused)
 }
 
-/// Every variant under `name`'s preset, a child per [`CHUNK`]; or, for a preset beyond this
-/// adapter, its refusal by name.
+/// Every variant under `name`'s preset: each refusal checked here, each variant it is the
+/// narrowest to accept built in a child per [`CHUNK`]; or, for a preset beyond this adapter,
+/// its refusal by name.
 fn preset(native: &GpuContext, name: &str) {
     let preset = DeviceLimits::preset(name).expect("listed preset");
     let all = space::all().len();
+    let (accepted, refused) = check_everywhere(name, &preset);
+    assert_eq!(accepted + refused, all);
     let adapter = crate::harness::current_adapter();
     match GpuContext::nth(adapter, Some(&preset)) {
         Ok(ctx) => {
             let source = ctx.limits.source.clone();
             drop(ctx);
-            let (mut built, mut refused, mut peak) = (0, 0, 0);
-            for start in (0..all).step_by(CHUNK) {
-                let end = (start + CHUNK).min(all);
+            let here = built_under(name).len();
+            let (mut built, mut peak) = (0, 0);
+            for start in (0..here).step_by(CHUNK) {
+                let end = (start + CHUNK).min(here);
                 let out = in_child("limits", &format!("{name} {start} {end}"));
                 let counts: Vec<usize> = out
                     .split_whitespace()
@@ -122,17 +220,16 @@ fn preset(native: &GpuContext, name: &str) {
                     panic!("{name} {start}..{end}: the child printed {out:?}")
                 };
                 eprintln!(
-                    "{source}, variants {start}..{end}: {b} built, {r} refused, child's peak RSS {mib} MiB"
+                    "{source}, its variants {start}..{end}: {b} built, {r} refused, child's peak RSS {mib} MiB"
                 );
-                assert_eq!(b + r, end - start, "{name} {start}..{end}");
+                assert_eq!((b, r), (end - start, 0), "{name} {start}..{end}");
                 built += b;
-                refused += r;
                 peak = peak.max(mib);
             }
             eprintln!(
-                "{source}: {built} built, {refused} refused; the children's peak RSS {peak} MiB"
+                "{source}: {built} built here, {} accepted and built under a narrower preset, {refused} refused; the children's peak RSS {peak} MiB",
+                accepted - built
             );
-            assert_eq!(built + refused, all);
             assert!(
                 built > 0 && refused > 0,
                 "{name}: {built} built, {refused} refused"
