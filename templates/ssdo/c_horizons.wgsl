@@ -20,10 +20,13 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
     let r = params.radius;
     // Far outside the mip every texel is skipped anyway; the clamp keeps the indices small.
     let m = clamp(s / f32(1u << MIP) - 0.5, vec2(-2.0), vec2<f32>(size) + 1.0);
-    let base = floor(m);
+{% if point %}    // `-point`: the one texel the point falls in, at full weight.
+    let base = floor(m + 0.5);
+    let f = vec2(0.0);
+{% else %}    let base = floor(m);
     let f = m - base;
-    var pt = Point(0.0, 0.0, vec3(0.0));
-    for (var k = 0; k < 4; k++) {
+{% endif %}    var pt = Point(0.0, 0.0, vec3(0.0));
+    for (var k = 0; k < {% if point %}1{% else %}4{% endif %}; k++) {
         let o = vec2(k & 1, k >> 1u);
         let texel = vec2<i32>(base) + o;
         if (all(texel >= window.xy) && all(texel < window.zw)) {

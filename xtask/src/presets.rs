@@ -20,9 +20,12 @@ pub const FRONT: &[&str] = &[
     "ssdo-b-l4-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons",
     "ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf-horizons-blur9",
     "ssdo-b-l4-m0-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf-horizons-blur9",
-    "ssdo-c-k3-m2-edge-horizons-coarse",
+    "ssdo-c-k5-m2-edge",
+    "ssdo-c-k3-m2-edge-horizons-coarse-point",
+    "ssdo-c-k5-m2-edge-horizons-coarse",
+    "ssdo-c-k5-m1-edge-horizons-coarse-point",
     "ssdo-c-k3-m1-edge-horizons-coarse",
-    "ssdo-c-k5-m1-edge-horizons",
+    "ssdo-c-k5-m1-edge-horizons-point",
 ];
 
 /// The size every view is judged at.

@@ -137,6 +137,7 @@ struct CContext {
     white: bool,
     horizons: bool,
     coarse: bool,
+    point: bool,
     consts: Consts,
 }
 
@@ -227,6 +228,7 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
         white: v.white,
         horizons: v.horizons,
         coarse: v.coarse,
+        point: v.point,
         consts: Consts::of(&[SHADER_CONSTS, C_LAYOUT_CONSTS])
             .with(WgslConst::u32("MIP", v.mip))
             .with(WgslConst::i32("KERNEL", v.kernel as i32))

@@ -167,37 +167,29 @@ pub const PRESETS: &[PresetRow] = &[
               FLIP 0.91 of none's (held-out 0.98); no measured point below 0.1 is more \
               accurate, but it is above none on five held-out views (colonnade, slats)",
     },
-    // SSDO-C has no High or Ultra preset: its four horizons once per mip-1 texel
-    // (`ssdo-c-k3-m1-edge-horizons-coarse`, 0.41, training FLIP 0.80) and once per pixel
-    // (`ssdo-c-k5-m1-edge-horizons`, 1.3, 0.67) are beaten on both axes by A's High and Ultra.
+    // SSDO-C has no High or Ultra preset: its one-texel horizons once per pixel
+    // (`ssdo-c-k5-m1-edge-horizons-point`, 0.40, training FLIP 0.66) are beaten on both axes by
+    // A's High. Its horizon points read one mip texel each (`-point`): the bilinear forms
+    // measured beside them in one run cost 1.5x (mip 2) and 2.2x (mip 1) as much and were less
+    // accurate (held-out FLIP 0.853 and 0.799 against 0.839 and 0.791).
     PresetRow {
         method: Method::C,
         quality: Quality::Low,
-        variant: "ssdo-c-k5-m2-edge",
-        settings: &[
-            // Eq. 2's own fit (docs/fit/fit-c-eq2-trellis.md: train FLIP 0.0521
-            // unfitted -> 0.0480); the fitted settings are the four horizons'.
-            ("radius_scale", 0.7169),
-            ("occlusion_strength", 0.8468),
-            ("indirect_strength", 0.775),
-            ("blur_depth_sigma", 0.01581),
-            ("average_normal_power", 0.0),
-            ("edge_threshold", 0.02),
-            ("normal_frame", 1.0),
-        ],
-        why: "the paper's form, eq. 2 over mip 2: 0.055 to 0.063 over four runs, the cheapest \
-              point measured; training FLIP 0.98 of none's, held-out 1.00, above none on six \
-              held-out views",
+        variant: "ssdo-c-k5-m2-edge-horizons-coarse-point",
+        settings: &[],
+        why: "four horizons once per mip-2 texel, each point one texel: 0.085 in two runs, \
+              training FLIP 0.72 of none's (held-out 0.84, visibility 0.75; at 640x360 0.81 and \
+              0.63); above none on slats side (RMSE) and equal to it on ground low at 320x180, \
+              where the radius is under two mip-2 texels",
     },
     PresetRow {
         method: Method::C,
         quality: Quality::Medium,
-        variant: "ssdo-c-k5-m2-edge-horizons-coarse",
+        variant: "ssdo-c-k3-m1-edge-horizons-coarse-point",
         settings: &[],
-        why: "four horizons once per mip-2 texel, interpolated (`-coarse`): 0.14 in two runs, \
-              training FLIP 0.73 of none's (held-out 0.85, visibility 0.73); a 3-tap blur \
-              measured 0.13-0.14 and 0.731 (as cheap within the runs' noise, less accurate); \
-              above none on ground low",
+        why: "four horizons once per mip-1 texel, each point one texel, a 3-tap blur: 0.15 to \
+              0.18 in two runs, training FLIP 0.68 of none's (held-out 0.79, visibility 0.65), \
+              below none on every held-out view",
     },
 ];
 

@@ -41,11 +41,19 @@ pub struct CVariant {
     /// made the per-pixel form dearer than SSDO-A (`docs/presets.md`).
     #[serde(default)]
     pub coarse: bool,
+    /// With `horizons`: each horizon point reads the one mip texel it falls in instead of a
+    /// bilinear blend of four (`-point`): a quarter of the horizon search's loads. On the
+    /// held-out views it was no less accurate (`docs/presets.md`), since a blend of four
+    /// blurred centroids lowers the highest elevation an axis finds. Left out of the JSON when
+    /// off, so the manifest of every variant before it stays as it was.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub point: bool,
 }
 
 impl Default for CVariant {
     /// The per-pixel four horizons, the form C's fitted settings were fitted on (the method's
-    /// default is its Medium preset, the same horizons once per mip-2 texel, `-coarse`:
+    /// default is its Medium preset, the same horizons once per mip-1 texel with one-texel
+    /// points, `-coarse-point`:
     /// `crate::quality`, `crate::default_variant`). Four horizons (`docs/accuracy.md`, "SSDO-C: four horizons": fitted, held-out FLIP
     /// below eq. 2's fitted form) over mip 1 with a 5x5 kernel and the edge fix. Mip 1 was
     /// chosen on the training views (unfitted, radius, darkening and bounce at 1: FLIP 0.774 of
@@ -60,24 +68,26 @@ impl Default for CVariant {
             white: false,
             horizons: true,
             coarse: false,
+            point: false,
         }
     }
 }
 
 impl CVariant {
     /// Stable name, e.g. `ssdo-c-k5-m1-edge`, then `-nocolor` without the colour blur,
-    /// `-white` for a white sun, `-horizons` for the four-horizon occlusion and `-coarse` for
-    /// its once-per-texel form.
+    /// `-white` for a white sun, `-horizons` for the four-horizon occlusion, `-coarse` for
+    /// its once-per-texel form and `-point` for its nearest-texel points.
     pub fn name(&self) -> String {
         format!(
-            "ssdo-c-k{}-m{}-{}{}{}{}{}",
+            "ssdo-c-k{}-m{}-{}{}{}{}{}{}",
             self.kernel,
             self.mip,
             if self.edge_fix { "edge" } else { "noedge" },
             if self.color { "" } else { "-nocolor" },
             if self.white { "-white" } else { "" },
             if self.horizons { "-horizons" } else { "" },
-            if self.coarse { "-coarse" } else { "" }
+            if self.coarse { "-coarse" } else { "" },
+            if self.point { "-point" } else { "" }
         )
     }
 
@@ -86,6 +96,7 @@ impl CVariant {
         CVariant {
             horizons: false,
             coarse: false,
+            point: false,
             ..self
         }
     }
@@ -125,6 +136,13 @@ impl CVariant {
                 "-horizons before it: it is a form of the four horizons",
             ));
         }
+        if self.point && !self.horizons {
+            return Err(Refusal::new(
+                "point",
+                "-point",
+                "-horizons before it: it is a form of the four horizons",
+            ));
+        }
         Ok(())
     }
 
@@ -142,7 +160,8 @@ impl CVariant {
 
     /// Parses a name written by [`CVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let (rest, coarse) = strip_flag(name, "coarse");
+        let (rest, point) = strip_flag(name, "point");
+        let (rest, coarse) = strip_flag(rest, "coarse");
         let (rest, horizons) = strip_flag(rest, "horizons");
         let (rest, white) = strip_flag(rest, "white");
         let (rest, nocolor) = strip_flag(rest, "nocolor");
@@ -150,7 +169,7 @@ impl CVariant {
             rest,
             "ssdo-c-",
             3,
-            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white][-horizons[-coarse]]",
+            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white][-horizons[-coarse][-point]]",
         )?;
         let edge_fix = match n.fields[2] {
             "edge" => true,
@@ -165,6 +184,7 @@ impl CVariant {
             white,
             horizons,
             coarse,
+            point,
         })
     }
 
@@ -174,13 +194,20 @@ impl CVariant {
         for &kernel in KERNELS {
             for mip in 0..=MAX_MIP {
                 for edge_fix in [false, true] {
-                    for (horizons, coarse) in [(false, false), (true, false), (true, true)] {
+                    for (horizons, coarse, point) in [
+                        (false, false, false),
+                        (true, false, false),
+                        (true, true, false),
+                        (true, false, true),
+                        (true, true, true),
+                    ] {
                         out.push(CVariant {
                             kernel,
                             mip,
                             edge_fix,
                             horizons,
                             coarse,
+                            point,
                             ..CVariant::default()
                         });
                     }
@@ -226,6 +253,15 @@ mod tests {
             .unwrap_err();
         assert_eq!(r.knob, "coarse");
         let v = CVariant::parse("ssdo-c-k5-m2-edge-horizons-coarse").unwrap();
-        assert!(v.horizons && v.coarse && v.dispatches() == 4);
+        assert!(v.horizons && v.coarse && !v.point && v.dispatches() == 4);
+        let r = CVariant::parse("ssdo-c-k5-m2-edge-point")
+            .unwrap()
+            .check_structure()
+            .unwrap_err();
+        assert_eq!(r.knob, "point");
+        let v = CVariant::parse("ssdo-c-k5-m2-edge-horizons-coarse-point").unwrap();
+        assert!(v.horizons && v.coarse && v.point && v.dispatches() == 4);
+        let v = CVariant::parse("ssdo-c-k5-m1-edge-horizons-point").unwrap();
+        assert!(v.horizons && !v.coarse && v.point && v.dispatches() == 3);
     }
 }

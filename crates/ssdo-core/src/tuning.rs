@@ -316,8 +316,8 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     // 640x360: its box cap (24 texels) and thickness (4 r, the range's top) fit one size.
     (Method::B, "blur_reach", 0.6),
     // C (fitted for the four horizons over mip 1, the default until 2026-12-23; since then the
-    // settings of its Medium preset and default, the horizons once per mip-2 texel (`-coarse`):
-    // training FLIP 0.73 of none's there, docs/presets.md), fitted with the bounce's light model searched
+    // settings of its Low and Medium presets, the horizons once per mip texel with one-texel
+    // points (`-coarse-point`): training FLIP 0.72 and 0.68 of none's there, docs/presets.md), fitted with the bounce's light model searched
     // too (`--only`), refined from the fit before a blocker seen from behind showed its side
     // faces (docs/fit/fit-c.md: `--from docs/history/fit/fit-c-far-side-back-only.toml`):
     // train FLIP 0.0424 (unfitted) -> 0.0344 (that fit) -> 0.0340 (its values with the side

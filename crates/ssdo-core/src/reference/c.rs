@@ -448,7 +448,8 @@ pub fn centre_pixel(tx: u32, ty: u32, mip: u32, width: u32, height: u32) -> (u32
 /// elevations are interpolated, not positions, so a column in front of a wall is no occluder
 /// halfway between them) and the sums `sum w e^2` and `sum w e^2 c` that weigh the texels'
 /// colours: `c` the texel's blurred colour as its average normal `n_t` shows it to the pixel
-/// ([`seen_color`]: towards its far side where `n_t` faces away).
+/// ([`seen_color`]: towards its far side where `n_t` faces away). With `-point`
+/// ([`CVariant::point`]) only the texel the point falls in counts, at weight 1.
 #[allow(clippy::too_many_arguments)]
 fn horizon_point(
     buffer: &[Avg],
@@ -468,10 +469,19 @@ fn horizon_point(
         (s[0] / scale - 0.5).clamp(-2.0, mw as f64 + 1.0),
         (s[1] / scale - 0.5).clamp(-2.0, mh as f64 + 1.0),
     ];
-    let base = q.map(f64::floor);
-    let f = [q[0] - base[0], q[1] - base[1]];
+    // `-point`: the one texel the point falls in, at full weight (its nearest texel centre).
+    let (base, f, taps): (_, _, &[(i64, i64)]) = if v.point {
+        (q.map(|x| (x + 0.5).floor()), [0.0; 2], &[(0, 0)])
+    } else {
+        let base = q.map(f64::floor);
+        (
+            base,
+            [q[0] - base[0], q[1] - base[1]],
+            &[(0, 0), (1, 0), (0, 1), (1, 1)],
+        )
+    };
     let mut pt = HorizonPoint::default();
-    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+    for &(dx, dy) in taps {
         let (tx, ty) = (base[0] as i64 + dx, base[1] as i64 + dy);
         if tx < 0 || ty < 0 || tx >= mw as i64 || ty >= mh as i64 {
             continue;
