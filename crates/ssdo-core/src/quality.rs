@@ -153,19 +153,21 @@ pub const PRESETS: &[PresetRow] = &[
         why: "the yardstick: 8 directions of 16 steps and a 5-tap blur, training FLIP 0.47 \
               (held-out 0.59, visibility 0.43); the most accurate point measured",
     },
-    // SSDO-B has only a Low preset (its default): two layers at mip 2
-    // (`ssdo-b-l2-m2-...-f32-colserial-buf-horizons`, 0.13-0.15, training FLIP 0.83) cost what C's
-    // Medium costs (0.13-0.14) and are less accurate (C 0.73), and every B variant measured
-    // above 0.2 (four layers at mip 2, 0.23-0.26; mip 1, 0.56; the blurred mip 0 form, 1.9-2.1)
-    // is beaten on both axes by A's Medium, High or Ultra.
+    // SSDO-B has only a Low preset (its default), and since C's horizon points read one texel
+    // (`-point`) no B point is on the front: C's Low costs the same (0.085-0.094, its 3-tap form
+    // 0.067-0.073) and is more accurate (training FLIP 0.72 against 0.91). Two layers at mip 2
+    // (`ssdo-b-l2-m2-...-f32-colserial-buf-horizons`, 0.11-0.15, training FLIP 0.83) are beaten
+    // by C's Low as well, and every B variant measured above 0.2 (four layers at mip 2,
+    // 0.22-0.26; mip 1, 0.56-0.71; the blurred mip 0 form, 1.7-2.1) by A's Medium, High or Ultra.
+    // The Low preset stays so that `--method b` runs a measured point.
     PresetRow {
         method: Method::B,
         quality: Quality::Low,
         variant: "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons",
         settings: &[],
-        why: "one layer of tables at mip 2, four horizons: 0.08 to 0.10 over four runs, training \
-              FLIP 0.91 of none's (held-out 0.98); no measured point below 0.1 is more \
-              accurate, but it is above none on five held-out views (colonnade, slats)",
+        why: "one layer of tables at mip 2, four horizons: 0.07 to 0.10 over five runs, training \
+              FLIP 0.91 of none's (held-out 0.98); C's Low, as cheap, is more accurate (0.72), \
+              and it is above none on five held-out views (colonnade, slats)",
     },
     // SSDO-C has no High or Ultra preset: its one-texel horizons once per pixel
     // (`ssdo-c-k5-m1-edge-horizons-point`, 0.40, training FLIP 0.66) are beaten on both axes by
@@ -177,10 +179,11 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::Low,
         variant: "ssdo-c-k5-m2-edge-horizons-coarse-point",
         settings: &[],
-        why: "four horizons once per mip-2 texel, each point one texel: 0.085 in two runs, \
-              training FLIP 0.72 of none's (held-out 0.84, visibility 0.75; at 640x360 0.81 and \
-              0.63); above none on slats side (RMSE) and equal to it on ground low at 320x180, \
-              where the radius is under two mip-2 texels",
+        why: "four horizons once per mip-2 texel, each point one texel: 0.085 to 0.094 over four \
+              runs at 1280x720 (0.099 at 640x360), training FLIP 0.72 of none's (held-out 0.84, \
+              visibility 0.75; at 640x360 0.81 and 0.63, below none on every held-out view); its \
+              3-tap blur costs 0.067-0.073 at 0.725. At 320x180 above none on slats side (RMSE) \
+              and equal to it on ground low, where the radius spans under two mip-2 texels",
     },
     PresetRow {
         method: Method::C,
@@ -188,8 +191,9 @@ pub const PRESETS: &[PresetRow] = &[
         variant: "ssdo-c-k3-m1-edge-horizons-coarse-point",
         settings: &[],
         why: "four horizons once per mip-1 texel, each point one texel, a 3-tap blur: 0.15 to \
-              0.18 in two runs, training FLIP 0.68 of none's (held-out 0.79, visibility 0.65), \
-              below none on every held-out view",
+              0.18 over four runs, training FLIP 0.68 of none's (held-out 0.79, visibility 0.65), \
+              below none on every held-out view; A's Medium costs as much within the runs' noise \
+              and is more accurate in training FLIP (0.65), less in held-out visibility (0.74)",
     },
 ];
 

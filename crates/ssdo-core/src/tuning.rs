@@ -317,9 +317,10 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     (Method::B, "blur_reach", 0.6),
     // C (fitted for the four horizons over mip 1, the default until 2026-12-23; since then the
     // settings of its Low and Medium presets, the horizons once per mip texel with one-texel
-    // points (`-coarse-point`): training FLIP 0.72 and 0.68 of none's there, docs/presets.md), fitted with the bounce's light model searched
-    // too (`--only`), refined from the fit before a blocker seen from behind showed its side
-    // faces (docs/fit/fit-c.md: `--from docs/history/fit/fit-c-far-side-back-only.toml`):
+    // points (`-coarse-point`): training FLIP 0.72 and 0.68 of none's there, docs/presets.md),
+    // fitted with the bounce's light model searched too (`--only`), refined from the fit before
+    // a blocker seen from behind showed its side faces (docs/fit/fit-c.md: `--from
+    // docs/history/fit/fit-c-far-side-back-only.toml`):
     // train FLIP 0.0424 (unfitted) -> 0.0344 (that fit) -> 0.0340 (its values with the side
     // faces) -> 0.0327 (held-out 0.0396, none 0.0500; eq. 2's fitted form at mip 2: 0.0477 and
     // 0.0495). A reach of 0.76 r, 1.84 times the blocked share (the mean of four sin^2 misses
