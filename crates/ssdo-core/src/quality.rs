@@ -5,7 +5,9 @@
 //! interleaved run at 1280x720 ([`Quality::cost_cap`]). Every entry of [`PRESETS`] names the
 //! run that measured it (`docs/presets.md`, `cargo xtask measure`); a method that cannot
 //! reach a class has no entry there, and [`preset`] says so with `None` rather than ship a
-//! point another method beats on both axes. Each method's default is its Medium preset, or
+//! point another method beats on both axes (one exception: SSDO-B's Low, beaten on both axes by
+//! C's one-texel coarse horizons at mip 2, stays so that `--method b` runs a measured point;
+//! the front in `docs/presets.md` shows it off). Each method's default is its Medium preset, or
 //! where it has none the nearest class it has ([`default_quality`], [`crate::default_variant`]);
 //! a tuned profile, `--variant` or a settings file still win.
 
