@@ -65,19 +65,8 @@ fn check_everywhere(name: &str, preset: &DeviceLimits) -> (usize, usize) {
         .expect("listed preset");
     let wider = presets().split_off(i + 1);
     for w in &wider {
-        let p = preset;
-        let covers = w.max_invocations_per_workgroup >= p.max_invocations_per_workgroup
-            && w.max_workgroup_size_x >= p.max_workgroup_size_x
-            && w.max_workgroup_storage_bytes >= p.max_workgroup_storage_bytes
-            && w.max_workgroups_per_dimension >= p.max_workgroups_per_dimension
-            && w.max_texture_dimension_2d >= p.max_texture_dimension_2d
-            && w.max_storage_buffer_binding_size >= p.max_storage_buffer_binding_size
-            && w.max_buffer_size >= p.max_buffer_size
-            && w.max_storage_buffers_per_shader_stage >= p.max_storage_buffers_per_shader_stage
-            && (w.subgroups || !p.subgroups)
-            && (w.timestamps || !p.timestamps);
         assert!(
-            covers,
+            w.covers(preset),
             "{} is listed after {name} but offers less: {w:?}",
             w.source
         );

@@ -102,4 +102,58 @@ impl DeviceLimits {
             )),
         }
     }
+
+    /// Whether this device offers at least every limit and feature `narrower` does (its
+    /// `source` aside). Every field is named, so a new limit cannot be left out.
+    pub fn covers(&self, narrower: &DeviceLimits) -> bool {
+        let DeviceLimits {
+            source: _,
+            max_invocations_per_workgroup,
+            max_workgroup_size_x,
+            max_workgroup_storage_bytes,
+            max_workgroups_per_dimension,
+            max_texture_dimension_2d,
+            max_storage_buffer_binding_size,
+            max_buffer_size,
+            max_storage_buffers_per_shader_stage,
+            subgroups,
+            timestamps,
+        } = narrower;
+        self.max_invocations_per_workgroup >= *max_invocations_per_workgroup
+            && self.max_workgroup_size_x >= *max_workgroup_size_x
+            && self.max_workgroup_storage_bytes >= *max_workgroup_storage_bytes
+            && self.max_workgroups_per_dimension >= *max_workgroups_per_dimension
+            && self.max_texture_dimension_2d >= *max_texture_dimension_2d
+            && self.max_storage_buffer_binding_size >= *max_storage_buffer_binding_size
+            && self.max_buffer_size >= *max_buffer_size
+            && self.max_storage_buffers_per_shader_stage >= *max_storage_buffers_per_shader_stage
+            && (self.subgroups || !subgroups)
+            && (self.timestamps || !timestamps)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_preset_covers_those_before_it_and_not_those_after() {
+        let presets: Vec<DeviceLimits> = PRESET_NAMES
+            .iter()
+            .map(|n| DeviceLimits::preset(n).unwrap())
+            .collect();
+        for (i, p) in presets.iter().enumerate() {
+            for (j, q) in presets.iter().enumerate() {
+                assert_eq!(p.covers(q), i >= j, "{} covers {}", p.source, q.source);
+            }
+        }
+        // One feature or one limit more is enough not to be covered.
+        let webgpu = DeviceLimits::webgpu();
+        let mut more = webgpu.clone();
+        more.timestamps = true;
+        assert!(more.covers(&webgpu) && !webgpu.covers(&more));
+        let mut more = webgpu.clone();
+        more.max_buffer_size += 1;
+        assert!(more.covers(&webgpu) && !webgpu.covers(&more));
+    }
 }
