@@ -407,6 +407,10 @@ struct Texel {
     means: array<f32, 4>,
     centroids: array<vec3<f32>, 4>,
     colors: array<vec3<f32>, 4>,
+    // How much each centroid can block (support(); 0 over sky or behind the camera) and the
+    // unit normal of the depth buffer's pixel under it.
+    supports: array<f32, 4>,
+    unders: array<vec3<f32>, 4>,
     c_avg: vec3<f32>,
     members: bool,
 }
@@ -471,19 +475,6 @@ fn layered_occlusion(t: Texel, z: f32, p: vec3<f32>, n: vec3<f32>) -> f32 {
     return select(0.0, occlusion_from_share(share / total), total > 0.0);
 }
 
-// The four halves of the box around window texel p (left, right, upper, lower), each sharing
-// the centre column or row (ssdo_core::reference_b::half_rects).
-fn half_boxes(p: vec2<i32>, h: i32) -> array<Box, 4> {
-    let b = box_at(p, h);
-    let q = clamp(p - vec2(i32(sat.origin_x), i32(sat.origin_y)), b.lo, b.hi);
-    return array<Box, 4>(
-        Box(b.lo, vec2(q.x, b.hi.y)),
-        Box(vec2(q.x, b.lo.y), b.hi),
-        Box(b.lo, vec2(b.hi.x, q.y)),
-        Box(vec2(b.lo.x, q.y), b.hi),
-    );
-}
-
 // The full-resolution G-buffer (normal, depth) of the pixel a layer centroid q projects to,
 // clamped into the image (ssdo_core::reference_b::Surface::at; the caller tests for sky and
 // for q in front of the camera).
@@ -499,6 +490,61 @@ fn support(zc: f32, zb: f32, t: f32) -> f32 {
     return select(0.0, clamp((t - abs(zb - zc)) / (THICKNESS_RAMP * t), 0.0, 1.0), t > MIN_THICKNESS);
 }
 
+// The boxes whose centroids compete for the four horizons around window texel p (the depth
+// buffer under each centroid is read once per mip texel, in direction_stats), 1
+// per direction (left, right, upper, lower; ssdo_core::reference_b::band_rects).
+// The halves, each sharing the centre column or row.
+fn direction_boxes(p: vec2<i32>, h: i32) -> array<Box, 4> {
+    let b = box_at(p, h);
+    let q = clamp(p - vec2(i32(sat.origin_x), i32(sat.origin_y)), b.lo, b.hi);
+    return array<Box, 4>(
+        Box(b.lo, vec2(q.x, b.hi.y)),
+        Box(vec2(q.x, b.lo.y), b.hi),
+        Box(b.lo, vec2(b.hi.x, q.y)),
+        Box(vec2(b.lo.x, q.y), b.hi),
+    );
+}
+
+// One direction box's layer statistics, and the depth buffer under each centroid; an empty
+// box has no members.
+fn direction_stats(b: Box) -> Texel {
+    var t: Texel;
+    if any(b.lo > b.hi) {
+        return t;
+    }
+    t = texel_stats(heap_sums(b));
+    let th = params.thickness * params.radius;
+    if t.counts[0] >= MIN_COUNT && -t.centroids[0].z > 0.0 {
+        let under = surface_at(t.centroids[0]);
+        if !is_sky(under.w) {
+            t.supports[0] = support(-t.centroids[0].z, under.w, th);
+            t.unders[0] = unit_normal(under.xyz);
+        }
+    }
+    if t.counts[1] >= MIN_COUNT && -t.centroids[1].z > 0.0 {
+        let under = surface_at(t.centroids[1]);
+        if !is_sky(under.w) {
+            t.supports[1] = support(-t.centroids[1].z, under.w, th);
+            t.unders[1] = unit_normal(under.xyz);
+        }
+    }
+    if t.counts[2] >= MIN_COUNT && -t.centroids[2].z > 0.0 {
+        let under = surface_at(t.centroids[2]);
+        if !is_sky(under.w) {
+            t.supports[2] = support(-t.centroids[2].z, under.w, th);
+            t.unders[2] = unit_normal(under.xyz);
+        }
+    }
+    if t.counts[3] >= MIN_COUNT && -t.centroids[3].z > 0.0 {
+        let under = surface_at(t.centroids[3]);
+        if !is_sky(under.w) {
+            t.supports[3] = support(-t.centroids[3].z, under.w, th);
+            t.unders[3] = unit_normal(under.xyz);
+        }
+    }
+    return t;
+}
+
 // The four horizons of the pixel at view position p, normal n: each layer centroid rises
 // e = max(n . d / max(|d|, HORIZON_NEAR r), 0) * fade * support above the tangent plane (fade 1
 // within one radius, 0 at HORIZON_REACH; support: the depth buffer has a surface near the
@@ -507,85 +553,68 @@ fn support(zc: f32, zb: f32, t: f32) -> f32 {
 // the pixel. rgb = the bounce colour (the halves' colours weighted by the horizons' sin^2, or
 // c_avg where nothing blocks), w = the blocked share, the mean sin^2
 // (ssdo_core::reference_b::horizon_occlusion).
-fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg: vec3<f32>) -> vec4<f32> {
+fn horizon_occlusion(boxes: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg: vec3<f32>) -> vec4<f32> {
     let r = params.radius;
-    let t = params.thickness * r;
     var blocked = 0.0;
     var color = vec3(0.0);
     {
         var best = 0.0;
         var weight = 0.0;
         var c = vec3(0.0);
-        if halves[0].counts[0] >= MIN_COUNT {
-            let q = halves[0].centroids[0];
+        if boxes[0].counts[0] >= MIN_COUNT {
+            let q = boxes[0].centroids[0];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[0].supports[0] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[0].supports[0] * min(boxes[0].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[0].colors[0], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[0].colors[0], boxes[0].unders[0], d, len);
             }
         }
-        if halves[0].counts[1] >= MIN_COUNT {
-            let q = halves[0].centroids[1];
+        if boxes[0].counts[1] >= MIN_COUNT {
+            let q = boxes[0].centroids[1];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[0].supports[1] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[0].supports[1] * min(boxes[0].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[0].colors[1], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[0].colors[1], boxes[0].unders[1], d, len);
             }
         }
-        if halves[0].counts[2] >= MIN_COUNT {
-            let q = halves[0].centroids[2];
+        if boxes[0].counts[2] >= MIN_COUNT {
+            let q = boxes[0].centroids[2];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[0].supports[2] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[0].supports[2] * min(boxes[0].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[0].colors[2], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[0].colors[2], boxes[0].unders[2], d, len);
             }
         }
-        if halves[0].counts[3] >= MIN_COUNT {
-            let q = halves[0].centroids[3];
+        if boxes[0].counts[3] >= MIN_COUNT {
+            let q = boxes[0].centroids[3];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[0].supports[3] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[0].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[0].supports[3] * min(boxes[0].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[0].colors[3], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[0].colors[3], boxes[0].unders[3], d, len);
             }
         }
         if weight > 0.0 {
@@ -597,76 +626,60 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
         var best = 0.0;
         var weight = 0.0;
         var c = vec3(0.0);
-        if halves[1].counts[0] >= MIN_COUNT {
-            let q = halves[1].centroids[0];
+        if boxes[1].counts[0] >= MIN_COUNT {
+            let q = boxes[1].centroids[0];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[1].supports[0] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[1].supports[0] * min(boxes[1].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[1].colors[0], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[1].colors[0], boxes[1].unders[0], d, len);
             }
         }
-        if halves[1].counts[1] >= MIN_COUNT {
-            let q = halves[1].centroids[1];
+        if boxes[1].counts[1] >= MIN_COUNT {
+            let q = boxes[1].centroids[1];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[1].supports[1] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[1].supports[1] * min(boxes[1].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[1].colors[1], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[1].colors[1], boxes[1].unders[1], d, len);
             }
         }
-        if halves[1].counts[2] >= MIN_COUNT {
-            let q = halves[1].centroids[2];
+        if boxes[1].counts[2] >= MIN_COUNT {
+            let q = boxes[1].centroids[2];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[1].supports[2] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[1].supports[2] * min(boxes[1].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[1].colors[2], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[1].colors[2], boxes[1].unders[2], d, len);
             }
         }
-        if halves[1].counts[3] >= MIN_COUNT {
-            let q = halves[1].centroids[3];
+        if boxes[1].counts[3] >= MIN_COUNT {
+            let q = boxes[1].centroids[3];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[1].supports[3] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[1].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[1].supports[3] * min(boxes[1].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[1].colors[3], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[1].colors[3], boxes[1].unders[3], d, len);
             }
         }
         if weight > 0.0 {
@@ -678,76 +691,60 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
         var best = 0.0;
         var weight = 0.0;
         var c = vec3(0.0);
-        if halves[2].counts[0] >= MIN_COUNT {
-            let q = halves[2].centroids[0];
+        if boxes[2].counts[0] >= MIN_COUNT {
+            let q = boxes[2].centroids[0];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[2].supports[0] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[2].supports[0] * min(boxes[2].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[2].colors[0], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[2].colors[0], boxes[2].unders[0], d, len);
             }
         }
-        if halves[2].counts[1] >= MIN_COUNT {
-            let q = halves[2].centroids[1];
+        if boxes[2].counts[1] >= MIN_COUNT {
+            let q = boxes[2].centroids[1];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[2].supports[1] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[2].supports[1] * min(boxes[2].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[2].colors[1], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[2].colors[1], boxes[2].unders[1], d, len);
             }
         }
-        if halves[2].counts[2] >= MIN_COUNT {
-            let q = halves[2].centroids[2];
+        if boxes[2].counts[2] >= MIN_COUNT {
+            let q = boxes[2].centroids[2];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[2].supports[2] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[2].supports[2] * min(boxes[2].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[2].colors[2], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[2].colors[2], boxes[2].unders[2], d, len);
             }
         }
-        if halves[2].counts[3] >= MIN_COUNT {
-            let q = halves[2].centroids[3];
+        if boxes[2].counts[3] >= MIN_COUNT {
+            let q = boxes[2].centroids[3];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[2].supports[3] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[2].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[2].supports[3] * min(boxes[2].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[2].colors[3], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[2].colors[3], boxes[2].unders[3], d, len);
             }
         }
         if weight > 0.0 {
@@ -759,76 +756,60 @@ fn horizon_occlusion(halves: array<Texel, 4>, p: vec3<f32>, n: vec3<f32>, c_avg:
         var best = 0.0;
         var weight = 0.0;
         var c = vec3(0.0);
-        if halves[3].counts[0] >= MIN_COUNT {
-            let q = halves[3].centroids[0];
+        if boxes[3].counts[0] >= MIN_COUNT {
+            let q = boxes[3].centroids[0];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[3].supports[0] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[0] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[3].supports[0] * min(boxes[3].counts[0] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[3].colors[0], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[3].colors[0], boxes[3].unders[0], d, len);
             }
         }
-        if halves[3].counts[1] >= MIN_COUNT {
-            let q = halves[3].centroids[1];
+        if boxes[3].counts[1] >= MIN_COUNT {
+            let q = boxes[3].centroids[1];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[3].supports[1] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[1] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[3].supports[1] * min(boxes[3].counts[1] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[3].colors[1], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[3].colors[1], boxes[3].unders[1], d, len);
             }
         }
-        if halves[3].counts[2] >= MIN_COUNT {
-            let q = halves[3].centroids[2];
+        if boxes[3].counts[2] >= MIN_COUNT {
+            let q = boxes[3].centroids[2];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[3].supports[2] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[2] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[3].supports[2] * min(boxes[3].counts[2] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[3].colors[2], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[3].colors[2], boxes[3].unders[2], d, len);
             }
         }
-        if halves[3].counts[3] >= MIN_COUNT {
-            let q = halves[3].centroids[3];
+        if boxes[3].counts[3] >= MIN_COUNT {
+            let q = boxes[3].centroids[3];
             let d = q - p;
             let len = length(d);
-            // Only a centroid within reach and above the tangent plane can rise (e > 0): the
-            // others skip the G-buffer load.
-            var under = vec4(0.0);
-            if len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 && -q.z > 0.0 {
-                under = surface_at(q);
-            }
-            if !is_sky(under.w) {
+            // Only a centroid over a surface, within reach and above the tangent plane can
+            // rise (e > 0).
+            if boxes[3].supports[3] > 0.0 && len > 0.0 && len < HORIZON_REACH * r && dot(n, d) > 0.0 {
                 let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * support(-q.z, under.w, t) * min(halves[3].counts[3] / HORIZON_MEMBERS, 1.0);
+                let e = dot(n, d) / max(len, HORIZON_NEAR * r) * fade * boxes[3].supports[3] * min(boxes[3].counts[3] / HORIZON_MEMBERS, 1.0);
                 best = max(best, e);
                 weight += e * e;
-                c += e * e * seen_color(halves[3].colors[3], unit_normal(under.xyz), d, len);
+                c += e * e * seen_color(boxes[3].colors[3], boxes[3].unders[3], d, len);
             }
         }
         if weight > 0.0 {
@@ -857,15 +838,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let z_box = select(zq, textureLoad(nd0, lo, 0).w, is_sky(zq));
     var t: Texel;
     t.members = false;
-    var halves: array<Texel, 4>;
+    var boxes: array<Texel, 4>;
     if !is_sky(z_box) {
         let half = box_half(z_box);
         t = texel_stats(heap_sums(box_at(vec2<i32>(m), half)));
-        let hb = half_boxes(vec2<i32>(m), half);
-        halves[0] = texel_stats(heap_sums(hb[0]));
-        halves[1] = texel_stats(heap_sums(hb[1]));
-        halves[2] = texel_stats(heap_sums(hb[2]));
-        halves[3] = texel_stats(heap_sums(hb[3]));
+        let db = direction_boxes(vec2<i32>(m), half);
+        boxes[0] = direction_stats(db[0]);
+        boxes[1] = direction_stats(db[1]);
+        boxes[2] = direction_stats(db[2]);
+        boxes[3] = direction_stats(db[3]);
     }
     for (var y = lo.y; y < hi.y; y++) {
         for (var x = lo.x; x < hi.x; x++) {
@@ -877,7 +858,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             if !is_sky(z) && t.members {
                 let q = view_position(vec2<f32>(p) + 0.5, z, vec2<f32>(size));
                 let n = unit_normal(nd.xyz);
-                let h = horizon_occlusion(halves, q, n, t.c_avg);
+                let h = horizon_occlusion(boxes, q, n, t.c_avg);
                 let occ = h.w;
                 let bounce = h.rgb;
                 blocked = vec4(occ, occ * bounce);

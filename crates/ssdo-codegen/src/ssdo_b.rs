@@ -178,6 +178,9 @@ struct BContext {
     color: bool,
     white: bool,
     horizons: bool,
+    /// Bands per horizon direction, and the boxes of all four directions.
+    bands: u32,
+    boxes: u32,
     blur: bool,
     consts: Consts,
 }
@@ -214,6 +217,8 @@ fn context(v: &BVariant, tables: u32) -> BContext {
         color: v.color,
         white: v.white,
         horizons: v.horizons,
+        bands: v.bands,
+        boxes: 4 * v.bands,
         blur: v.blur > 0,
         // Tables 0..tables define the heap down to the level below the last table's.
         consts: Consts::shader()

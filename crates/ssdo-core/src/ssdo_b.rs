@@ -21,6 +21,9 @@ pub const SHADE_OUTPUT_BUFFERS: u32 = 2;
 /// Layer counts the space enumerates: 1 (plain StatVO), 2, 4 (the paper) and 8.
 pub const LAYER_COUNTS: &[u32] = &[1, 2, 4, 8];
 
+/// Bands per horizon direction (`BVariant::bands`): 1 is the box's half, as before.
+pub const BAND_COUNTS: &[u32] = &[1, 2, 3];
+
 /// The default's blur taps: 9, the widest of SSDO-A's sizes, the one B's settings were fitted
 /// with; with those settings 5, 7 and 9 taps measured training FLIP 0.03306, 0.03295 and
 /// 0.03296 at 320x180 (`docs/accuracy.md`, "A blur before shading").
@@ -57,6 +60,14 @@ pub struct BVariant {
     /// instead of one.
     #[serde(default)]
     pub horizons: bool,
+    /// With `horizons`: each half of the box is cut along its direction into this many bands
+    /// beyond the centre row or column (`-bands{n}`; 1 is the half itself), and every band's
+    /// layer centroids compete for that direction's horizon. A half's one centroid averages
+    /// the floor next to the pixel with the wall beyond it and sits low; a band's lies on what
+    /// it holds (`docs/presets.md`). Left out of the JSON at 1, so the manifest of every
+    /// variant before it stays as it was.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub bands: u32,
     /// Taps per direction of a separable geometry-aware blur (SSDO-A's, with B's own
     /// `blur_depth_sigma` and `blur_normal_power`) over each pixel's blocked share and bounce
     /// colour before they are shaded; 0 turns it off. A box of a few texels split across
@@ -64,6 +75,14 @@ pub struct BVariant {
     /// `-blur{n}` at the end, only when not 0.
     #[serde(default)]
     pub blur: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+fn is_one(n: &u32) -> bool {
+    *n == 1
 }
 
 impl Default for BVariant {
@@ -97,6 +116,7 @@ impl Default for BVariant {
             color: true,
             white: false,
             horizons: true,
+            bands: 1,
             blur: DEFAULT_BLUR,
         }
     }
@@ -118,16 +138,21 @@ impl BVariant {
 
     /// Stable name, e.g. `ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf`,
     /// then `-nocolor` without the colour tables, `-white` for a white sun, `-horizons`
-    /// for the four-horizon occlusion and `-blur{n}` for an n-tap blur.
+    /// for the four-horizon occlusion, `-bands{n}` for its banded halves and `-blur{n}` for
+    /// an n-tap blur.
     pub fn name(&self) -> String {
         format!(
-            "ssdo-b-l{}-m{}-{}{}{}{}{}",
+            "ssdo-b-l{}-m{}-{}{}{}{}{}{}",
             self.layers,
             self.mip,
             self.sat.name(),
             if self.color { "" } else { "-nocolor" },
             if self.white { "-white" } else { "" },
             if self.horizons { "-horizons" } else { "" },
+            match self.bands {
+                1 => String::new(),
+                n => format!("-bands{n}"),
+            },
             match self.blur {
                 0 => String::new(),
                 n => format!("-blur{n}"),
@@ -144,6 +169,7 @@ impl BVariant {
     pub fn paper(self) -> BVariant {
         BVariant {
             horizons: false,
+            bands: 1,
             ..self
         }
     }
@@ -230,6 +256,20 @@ impl BVariant {
         if self.mip > MAX_MIP {
             return Err(Refusal::new("mip", self.mip, format!("0..={MAX_MIP}")));
         }
+        if !BAND_COUNTS.contains(&self.bands) {
+            return Err(Refusal::new(
+                "bands",
+                self.bands,
+                format!("one of {BAND_COUNTS:?}"),
+            ));
+        }
+        if self.bands > 1 && !self.horizons {
+            return Err(Refusal::new(
+                "bands",
+                format!("-bands{}", self.bands),
+                "-horizons too (the bands cut the horizons' halves)",
+            ));
+        }
         if !BLUR_SIZES.contains(&self.blur) {
             return Err(Refusal::new(
                 "blur",
@@ -291,6 +331,16 @@ impl BVariant {
             }
             _ => (name, 0),
         };
+        let (rest, bands) = match rest.rsplit_once("-bands") {
+            Some((head, n)) if !n.is_empty() && n.bytes().all(|c| c.is_ascii_digit()) => {
+                let bands = n.parse::<u32>().map_err(|_| ParseError {
+                    name: name.into(),
+                    reason: format!("bad bands field `bands{n}`"),
+                })?;
+                (head, bands)
+            }
+            _ => (rest, 1),
+        };
         let (rest, horizons) = strip_flag(rest, "horizons");
         let (rest, white) = strip_flag(rest, "white");
         let (rest, nocolor) = strip_flag(rest, "nocolor");
@@ -298,7 +348,7 @@ impl BVariant {
             rest,
             "ssdo-b-",
             3,
-            "ssdo-b-l{layers}-m{mip}-{sat variant name}[-nocolor][-white][-horizons][-blur{taps}]",
+            "ssdo-b-l{layers}-m{mip}-{sat variant name}[-nocolor][-white][-horizons[-bands{n}]][-blur{taps}]",
         )?;
         let sat = SatVariant::parse(n.fields[2]).map_err(|e| n.bad(&e.reason))?;
         Ok(BVariant {
@@ -308,6 +358,7 @@ impl BVariant {
             color: !nocolor,
             white,
             horizons,
+            bands,
             blur,
         })
     }
@@ -348,6 +399,17 @@ impl BVariant {
                                 ..base
                             });
                         }
+                    }
+                    // The banded horizons unblurred, with the default and the f32 tables.
+                    if sat == base.sat || sat == sats[1] {
+                        out.push(BVariant {
+                            layers,
+                            mip,
+                            sat,
+                            bands: 2,
+                            blur: 0,
+                            ..base
+                        });
                     }
                 }
             }

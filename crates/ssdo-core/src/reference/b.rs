@@ -472,6 +472,56 @@ pub fn half_rects(r: Rect, x: u32, y: u32) -> [Rect; 4] {
     ]
 }
 
+/// The rectangles whose layer centroids compete for each of the four horizons (left, right,
+/// upper, lower) of the box `r` of half size `h` around texel `(x, y)`: the halves
+/// ([`half_rects`]) at one band; with `bands` > 1, each half beyond the centre column or row
+/// cut along its direction into bands, band `i` from `1 + i h / bands` to `(i + 1) h / bands`
+/// texels out (integer division; a band of no texels, or one the box's clipping empties, is
+/// left out), each as wide as the box across.
+pub fn band_rects(r: Rect, x: u32, y: u32, h: u32, bands: u32) -> [Vec<Rect>; 4] {
+    if bands <= 1 {
+        return half_rects(r, x, y).map(|h| vec![h]);
+    }
+    let (x, y) = (x.clamp(r.x0, r.x1), y.clamp(r.y0, r.y1));
+    let mut out: [Vec<Rect>; 4] = Default::default();
+    for i in 0..bands {
+        let (a, e) = (1 + i * h / bands, (i + 1) * h / bands);
+        if e < a {
+            continue;
+        }
+        // Left and upper: `a..=e` texels before the centre, clipped to the box.
+        if x >= r.x0 + a {
+            out[0].push(Rect {
+                x0: x.saturating_sub(e).max(r.x0),
+                x1: x - a,
+                ..r
+            });
+        }
+        if x + a <= r.x1 {
+            out[1].push(Rect {
+                x0: x + a,
+                x1: (x + e).min(r.x1),
+                ..r
+            });
+        }
+        if y >= r.y0 + a {
+            out[2].push(Rect {
+                y0: y.saturating_sub(e).max(r.y0),
+                y1: y - a,
+                ..r
+            });
+        }
+        if y + a <= r.y1 {
+            out[3].push(Rect {
+                y0: y + a,
+                y1: (y + e).min(r.y1),
+                ..r
+            });
+        }
+    }
+    out
+}
+
 /// The full-resolution G-buffer where the four-horizon shade pass reads it: the depth and
 /// normal of the pixel a layer centroid projects to.
 pub struct Surface<'a> {
@@ -681,22 +731,18 @@ pub fn reference(
                 blocked.push(None);
                 continue;
             }
-            let r = box_rect(
-                tx,
-                ty,
-                box_half(params, z_box as f64, v.mip, mw, mh),
-                mw,
-                mh,
-            );
+            let half = box_half(params, z_box as f64, v.mip, mw, mh);
+            let r = box_rect(tx, ty, half, mw, mh);
             let nd = l0.nd[i];
             let p = projection(params).pixel_position(x, y, z, w, h);
             let n = unit_normal([nd[0], nd[1], nd[2]]);
             let root = without_colour(v, params, layers.node_sums(0, r));
             blocked.push(if v.horizons {
-                let halves = half_rects(r, tx, ty).map(|h| {
-                    layers
-                        .leaf_sums(h)
+                // Each direction's candidates: every band's final layers, band by band.
+                let halves = band_rects(r, tx, ty, half, v.bands).map(|bands| {
+                    bands
                         .into_iter()
+                        .flat_map(|b| layers.leaf_sums(b))
                         .map(|s| without_colour(v, params, s))
                         .collect::<Vec<_>>()
                 });
