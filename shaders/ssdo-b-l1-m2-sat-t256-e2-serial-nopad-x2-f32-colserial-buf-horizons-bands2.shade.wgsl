@@ -472,19 +472,21 @@ fn support(zc: f32, zb: f32, t: f32) -> f32 {
 // The boxes whose centroids compete for the four horizons around window texel p (the depth
 // buffer under each centroid is read once per mip texel, in direction_stats), 2
 // per direction (left, right, upper, lower; ssdo_core::reference_b::band_rects).
-// Band i of a half lies 1 + i h / 2 to (i + 1) h / 2 texels out, as wide as
-// the box across; an empty band has lo > hi.
+// Band i of a half lies 1 + i h / 2 to (i + 1) h / 2 texels out and
+// max(h / 2, 1) texels to either side of the centre row or column; an empty band has lo > hi.
 fn direction_boxes(p: vec2<i32>, h: i32) -> array<Box, 8> {
     let b = box_at(p, h);
     let q = clamp(p - vec2(i32(sat.origin_x), i32(sat.origin_y)), b.lo, b.hi);
+    let w = max(h / 2, 1);
+    let across = Box(max(q - w, b.lo), min(q + w, b.hi));
     var out: array<Box, 8>;
     for (var i = 0; i < 2; i++) {
         let a = 1 + (i * h) / 2;
         let e = ((i + 1) * h) / 2;
-        out[i] = Box(vec2(max(q.x - e, b.lo.x), b.lo.y), vec2(q.x - a, b.hi.y));
-        out[2 + i] = Box(vec2(q.x + a, b.lo.y), vec2(min(q.x + e, b.hi.x), b.hi.y));
-        out[4 + i] = Box(vec2(b.lo.x, max(q.y - e, b.lo.y)), vec2(b.hi.x, q.y - a));
-        out[6 + i] = Box(vec2(b.lo.x, q.y + a), vec2(b.hi.x, min(q.y + e, b.hi.y)));
+        out[i] = Box(vec2(max(q.x - e, b.lo.x), across.lo.y), vec2(q.x - a, across.hi.y));
+        out[2 + i] = Box(vec2(q.x + a, across.lo.y), vec2(min(q.x + e, b.hi.x), across.hi.y));
+        out[4 + i] = Box(vec2(across.lo.x, max(q.y - e, b.lo.y)), vec2(across.hi.x, q.y - a));
+        out[6 + i] = Box(vec2(across.lo.x, q.y + a), vec2(across.hi.x, min(q.y + e, b.hi.y)));
     }
     return out;
 }

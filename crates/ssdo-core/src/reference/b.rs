@@ -477,12 +477,33 @@ pub fn half_rects(r: Rect, x: u32, y: u32) -> [Rect; 4] {
 /// ([`half_rects`]) at one band; with `bands` > 1, each half beyond the centre column or row
 /// cut along its direction into bands, band `i` from `1 + i h / bands` to `(i + 1) h / bands`
 /// texels out (integer division; a band of no texels, or one the box's clipping empties, is
-/// left out), each as wide as the box across.
+/// left out) and [`band_reach`] texels to either side of the centre row or column: a band as
+/// wide as the box held the floor beside the pixel, whose centroid pulled the horizon down
+/// (training FLIP 0.820 of none's against 0.786 at `l1-m2-...-bands2`, `docs/presets.md`).
 pub fn band_rects(r: Rect, x: u32, y: u32, h: u32, bands: u32) -> [Vec<Rect>; 4] {
     if bands <= 1 {
         return half_rects(r, x, y).map(|h| vec![h]);
     }
     let (x, y) = (x.clamp(r.x0, r.x1), y.clamp(r.y0, r.y1));
+    let w = band_reach(h);
+    let across = Rect {
+        x0: x.saturating_sub(w).max(r.x0),
+        y0: y.saturating_sub(w).max(r.y0),
+        x1: (x + w).min(r.x1),
+        y1: (y + w).min(r.y1),
+    };
+    let (along_x, along_y) = (
+        Rect {
+            y0: across.y0,
+            y1: across.y1,
+            ..r
+        },
+        Rect {
+            x0: across.x0,
+            x1: across.x1,
+            ..r
+        },
+    );
     let mut out: [Vec<Rect>; 4] = Default::default();
     for i in 0..bands {
         let (a, e) = (1 + i * h / bands, (i + 1) * h / bands);
@@ -494,32 +515,38 @@ pub fn band_rects(r: Rect, x: u32, y: u32, h: u32, bands: u32) -> [Vec<Rect>; 4]
             out[0].push(Rect {
                 x0: x.saturating_sub(e).max(r.x0),
                 x1: x - a,
-                ..r
+                ..along_x
             });
         }
         if x + a <= r.x1 {
             out[1].push(Rect {
                 x0: x + a,
                 x1: (x + e).min(r.x1),
-                ..r
+                ..along_x
             });
         }
         if y >= r.y0 + a {
             out[2].push(Rect {
                 y0: y.saturating_sub(e).max(r.y0),
                 y1: y - a,
-                ..r
+                ..along_y
             });
         }
         if y + a <= r.y1 {
             out[3].push(Rect {
                 y0: y + a,
                 y1: (y + e).min(r.y1),
-                ..r
+                ..along_y
             });
         }
     }
     out
+}
+
+/// Half the width of a band across its direction, in texels, for a box of half size `h`:
+/// `max(h / 2, 1)`.
+pub fn band_reach(h: u32) -> u32 {
+    (h / 2).max(1)
 }
 
 /// The full-resolution G-buffer where the four-horizon shade pass reads it: the depth and
@@ -1045,6 +1072,53 @@ mod tests {
             along_view < 0.99,
             "view frame: visibility down to {along_view}"
         );
+    }
+
+    proptest::proptest! {
+        /// Every band lies in its box, beside the centre row or column and within
+        /// `band_reach` of it across; a direction's bands are disjoint and together cover every
+        /// texel of the box from 1 to `h` out along it within that reach; one band is the half.
+        #[test]
+        fn bands_tile_each_half_beyond_the_centre(
+            (mw, mh) in (1u32..40, 1u32..40),
+            (fx, fy) in (0.0f64..1.0, 0.0f64..1.0),
+            h in 1u32..20,
+            bands in 1u32..4,
+        ) {
+            let (x, y) = ((fx * mw as f64) as u32, (fy * mh as f64) as u32);
+            let r = box_rect(x, y, h, mw, mh);
+            let dirs = band_rects(r, x, y, h, bands);
+            if bands == 1 {
+                proptest::prop_assert_eq!(dirs.clone(), half_rects(r, x, y).map(|h| vec![h]));
+                return Ok(());
+            }
+            let w = band_reach(h);
+            for (k, list) in dirs.iter().enumerate() {
+                let mut seen = std::collections::HashSet::new();
+                for b in list {
+                    proptest::prop_assert!(b.x0 <= b.x1 && b.y0 <= b.y1);
+                    proptest::prop_assert!(b.x0 >= r.x0 && b.x1 <= r.x1 && b.y0 >= r.y0 && b.y1 <= r.y1);
+                    for ty in b.y0..=b.y1 {
+                        for tx in b.x0..=b.x1 {
+                            let (along, across) = if k < 2 { (tx as i64 - x as i64, ty as i64 - y as i64) } else { (ty as i64 - y as i64, tx as i64 - x as i64) };
+                            let out = if k % 2 == 0 { -along } else { along };
+                            proptest::prop_assert!(out >= 1 && out <= h as i64 && across.abs() <= w as i64);
+                            proptest::prop_assert!(seen.insert((tx, ty)), "bands overlap at {tx},{ty}");
+                        }
+                    }
+                }
+                // Every texel of the box 1..=h out within the reach is in one band.
+                for ty in r.y0..=r.y1 {
+                    for tx in r.x0..=r.x1 {
+                        let (along, across) = if k < 2 { (tx as i64 - x as i64, ty as i64 - y as i64) } else { (ty as i64 - y as i64, tx as i64 - x as i64) };
+                        let out = if k % 2 == 0 { -along } else { along };
+                        if out >= 1 && across.abs() <= w as i64 {
+                            proptest::prop_assert!(seen.contains(&(tx, ty)), "{tx},{ty} in no band");
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
