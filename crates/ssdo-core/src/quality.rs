@@ -155,21 +155,23 @@ pub const PRESETS: &[PresetRow] = &[
         why: "the yardstick: 8 directions of 16 steps and a 5-tap blur, training FLIP 0.47 \
               (held-out 0.59, visibility 0.43); the most accurate point measured",
     },
-    // SSDO-B has only a Low preset (its default), and since C's horizon points read one texel
-    // (`-point`) no B point is on the front: C's Low costs the same (0.085-0.094, its 3-tap form
-    // 0.067-0.073) and is more accurate (training FLIP 0.72 against 0.91). Two layers at mip 2
-    // (`ssdo-b-l2-m2-...-f32-colserial-buf-horizons`, 0.11-0.15, training FLIP 0.83) are beaten
-    // by C's Low as well, and every B variant measured above 0.2 (four layers at mip 2,
-    // 0.22-0.26; mip 1, 0.56-0.71; the blurred mip 0 form, 1.7-2.1) by A's Medium, High or Ultra.
-    // The Low preset stays so that `--method b` runs a measured point.
+    // SSDO-B has only a Low preset (its default). Since its horizons read bands (`-bands2`) its
+    // Low is the most accurate point under 0.10 on the held-out views, but not in training
+    // FLIP: C's Low costs the same and C's three-tap form (`ssdo-c-k3-m2-edge-horizons-coarse-
+    // point`) less, both lower in training FLIP, so no B point is on the front. Every B form
+    // measured above 0.10 (two and four layers at mip 2, four at mip 1 with three bands) is
+    // beaten by C's Low, C's Medium or A's Medium and High. The halves (B's Low until
+    // 2026-12-23) cost 0.07-0.10 at training FLIP 0.91 and were above none on five held-out
+    // views.
     PresetRow {
         method: Method::B,
         quality: Quality::Low,
-        variant: "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons",
+        variant: "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands2",
         settings: &[],
-        why: "one layer of tables at mip 2, four horizons: 0.07 to 0.10 over five runs, training \
-              FLIP 0.91 of none's (held-out 0.98); C's Low, as cheap, is more accurate (0.72), \
-              and it is above none on five held-out views (colonnade, slats)",
+        why: "one layer of tables at mip 2, four horizons of two bands each: about 0.09, training \
+              FLIP 0.76 of none's, held-out 0.83 (visibility 0.73), below none on every held-out \
+              view; C's Low, as cheap, is lower in training FLIP (0.72), higher on the held-out \
+              views (0.84)",
     },
     // SSDO-C has no High or Ultra preset: its one-texel horizons once per pixel
     // (`ssdo-c-k5-m1-edge-horizons-point`, 0.40, training FLIP 0.66) are beaten on both axes by

@@ -283,28 +283,31 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     // The denoiser crosses depth steps up to 40% and keeps to about 30 degree normals.
     (Method::A, "blur_depth_sigma", 0.3972),
     (Method::A, "blur_normal_power", 6.0),
-    // B (four horizons at mip 0 with the 9-tap blur, the default), fitted with the light model
-    // held (`--only`), trellis among the training scenes, refined from the fit before the
-    // blur (docs/fit/fit-b.md: `--rounds 4 --from docs/history/fit/fit-b-unblurred.toml`):
-    // train FLIP 0.0404 (unfitted) -> 0.0338 (that fit, unblurred) -> 0.0335 (its values,
-    // blurred) -> 0.0334 (held-out 0.0378, none 0.0500). A reach of 0.71 r capped at 39
-    // pixels, 1.06 of the blocked share, 1.1 of the bounce.
+    // B: its reach, bounce, box cap, split margin and blur as fitted for four horizons at mip
+    // 0 with the 9-tap blur (the default until 2026-12-23; docs/history/fit/fit-b-blur9.md:
+    // train FLIP 0.0404 unfitted -> 0.0334, a reach of 0.71 r capped at 39 pixels, 1.1 of the
+    // bounce); its blocked share, support and far side fitted since for its Low preset, two
+    // bands a half at mip 2, at 320x180 and 640x360 (docs/fit/fit-b.md: 0.03725 -> 0.03667).
     (Method::B, "radius_scale", 0.7091),
-    (Method::B, "occlusion_strength", 1.064),
+    // A band's centroid rises only where something stands in the band, so its elevation
+    // counts double.
+    (Method::B, "occlusion_strength", 2.177),
     (Method::B, "indirect_strength", 1.096),
     (Method::B, "box_max_texels", 38.66),
-    // A layer centroid blocks in full within r of the depth buffer under it, not past 2 r:
-    // a rod's and a wall's texels averaged float further than that.
-    (Method::B, "thickness", 2.012),
-    // A blocker seen from behind shows 61% of its hidden faces (back and side; A 43% of a
+    // A layer centroid blocks in full within 0.23 r of the depth buffer under it, not past
+    // 0.46 r: a band's centroid lies on the surface it holds, so one further off floats in a gap
+    // between surfaces (2.0 r for the halves' centroids, which average a crease's faces).
+    (Method::B, "thickness", 0.4619),
+    // A blocker seen from behind shows all of its hidden faces (back and side; A 43% of a
     // back alone, C 55%).
-    (Method::B, "far_side", 0.6135),
+    (Method::B, "far_side", 1.0),
     // A texel joins the nearer layer only 0.12 r in front of its box's mean (0.01 r before
     // the margin was fitted: train 0.0354 against 0.0349): a wall seen at an angle stays in
     // one layer instead of lending its near half to the rod before it.
     (Method::B, "split_margin", 0.1202),
-    // The blur crosses depth steps up to 3% and hardly tests normals (a weight of cos^1.3):
-    // a crease's two faces share one horizon's noise, a step between objects does not.
+    // The blur (in no preset) crosses depth steps up to 3% and hardly tests normals (a weight
+    // of cos^1.3): a crease's two faces share one horizon's noise, a step between objects does
+    // not.
     (Method::B, "blur_depth_sigma", 0.03013),
     (Method::B, "blur_normal_power", 1.308),
     // The blur reaches 0.6 of the method radius on screen, wherever that exceeds its 4 taps a
