@@ -168,10 +168,10 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::Low,
         variant: "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands2",
         settings: &[],
-        why: "one layer of tables at mip 2, four horizons of two bands each: about 0.09, training \
-              FLIP 0.76 of none's, held-out 0.83 (visibility 0.73), below none on every held-out \
-              view; C's Low, as cheap, is lower in training FLIP (0.72), higher on the held-out \
-              views (0.84)",
+        why: "one layer of tables at mip 2, four horizons of two bands each: 0.092 to 0.096 over \
+              two runs at 1280x720 (0.093 at 640x360), training FLIP 0.76 of none's, held-out \
+              0.83 (RMSE 0.81, visibility 0.73), below none on every held-out view; C's Low, as \
+              cheap, is lower in training FLIP (0.72) and higher on the held-out views (0.84)",
     },
     // SSDO-C has no High or Ultra preset: its one-texel horizons once per pixel
     // (`ssdo-c-k5-m1-edge-horizons-point`, 0.40, training FLIP 0.66) are beaten on both axes by
