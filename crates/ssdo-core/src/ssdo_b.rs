@@ -64,7 +64,8 @@ pub struct BVariant {
     /// beyond the centre row or column (`-bands{n}`; 1 is the half itself), and every band's
     /// layer centroids compete for that direction's horizon. A half's one centroid averages
     /// the floor next to the pixel with the wall beyond it and sits low; a band's lies on what
-    /// it holds (`docs/presets.md`). Left out of the JSON at 1, so the manifest of every
+    /// it holds (`docs/methods.md`; measured in `docs/presets.md`). Left out of the JSON at 1,
+    /// so the manifest of every
     /// variant before it stays as it was.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub bands: u32,
@@ -509,6 +510,23 @@ mod tests {
         }
         assert_eq!(BVariant::default().dispatches(), 14);
         assert_eq!(BVariant::default().unblurred().dispatches(), 12);
+        let banded = BVariant::parse(
+            "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands2",
+        )
+        .unwrap();
+        assert!(banded.horizons && banded.bands == 2 && banded.blur == 0);
+        assert_eq!(banded.paper().bands, 1);
+        // Bands without horizons, or a count outside BAND_COUNTS, name the knob.
+        for (bands, horizons) in [(2, false), (4, true), (0, true)] {
+            let r = BVariant {
+                bands,
+                horizons,
+                ..banded
+            }
+            .check_structure()
+            .unwrap_err();
+            assert_eq!(r.knob, "bands", "{bands} {horizons}");
+        }
         let r = BVariant {
             blur: 4,
             ..Default::default()

@@ -618,7 +618,8 @@ pub fn horizon_occlusion(
             let d = [0, 1, 2].map(|j| q[j] - p[j]);
             let len = dot(d, d).sqrt();
             // Only a centroid within reach and above the tangent plane can rise (the shader
-            // skips the others' G-buffer load).
+            // reads the depth buffer under each centroid once per mip texel, and skips the
+            // others here).
             if len <= 0.0 || len >= HORIZON_REACH * r || dot(n, d) <= 0.0 {
                 continue;
             }
