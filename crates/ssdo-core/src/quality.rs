@@ -168,8 +168,8 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::Low,
         variant: "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands2",
         settings: &[],
-        why: "one layer of tables at mip 2, four horizons of two bands each: 0.092 to 0.096 over \
-              two runs at 1280x720 (0.093 at 640x360), training FLIP 0.76 of none's, held-out \
+        why: "one layer of tables at mip 2, four horizons of two bands each: 0.074 to 0.096 over \
+              three runs at 1280x720 (0.093 at 640x360), training FLIP 0.76 of none's, held-out \
               0.83 (RMSE 0.81, visibility 0.73), below none on every held-out view; C's Low, as \
               cheap, is lower in training FLIP (0.72) and higher on the held-out views (0.84)",
     },
