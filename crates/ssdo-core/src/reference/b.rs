@@ -1093,17 +1093,26 @@ mod tests {
                 proptest::prop_assert_eq!(dirs.clone(), half_rects(r, x, y).map(|h| vec![h]));
                 return Ok(());
             }
-            let w = band_reach(h);
+            let w = band_reach(h) as i64;
+            proptest::prop_assert_eq!(w, (h as i64 / 2).max(1));
+            // Texel (tx, ty)'s distance out along direction k (left, right, upper, lower)
+            // and across it.
+            let offset = |k: usize, tx: u32, ty: u32| {
+                let (dx, dy) = (tx as i64 - x as i64, ty as i64 - y as i64);
+                let (along, across) = if k < 2 { (dx, dy) } else { (dy, dx) };
+                (if k % 2 == 0 { -along } else { along }, across.abs())
+            };
             for (k, list) in dirs.iter().enumerate() {
                 let mut seen = std::collections::HashSet::new();
                 for b in list {
                     proptest::prop_assert!(b.x0 <= b.x1 && b.y0 <= b.y1);
-                    proptest::prop_assert!(b.x0 >= r.x0 && b.x1 <= r.x1 && b.y0 >= r.y0 && b.y1 <= r.y1);
+                    proptest::prop_assert!(
+                        b.x0 >= r.x0 && b.x1 <= r.x1 && b.y0 >= r.y0 && b.y1 <= r.y1
+                    );
                     for ty in b.y0..=b.y1 {
                         for tx in b.x0..=b.x1 {
-                            let (along, across) = if k < 2 { (tx as i64 - x as i64, ty as i64 - y as i64) } else { (ty as i64 - y as i64, tx as i64 - x as i64) };
-                            let out = if k % 2 == 0 { -along } else { along };
-                            proptest::prop_assert!(out >= 1 && out <= h as i64 && across.abs() <= w as i64);
+                            let (out, across) = offset(k, tx, ty);
+                            proptest::prop_assert!(out >= 1 && out <= h as i64 && across <= w);
                             proptest::prop_assert!(seen.insert((tx, ty)), "bands overlap at {tx},{ty}");
                         }
                     }
@@ -1111,9 +1120,8 @@ mod tests {
                 // Every texel of the box 1..=h out within the reach is in one band.
                 for ty in r.y0..=r.y1 {
                     for tx in r.x0..=r.x1 {
-                        let (along, across) = if k < 2 { (tx as i64 - x as i64, ty as i64 - y as i64) } else { (ty as i64 - y as i64, tx as i64 - x as i64) };
-                        let out = if k % 2 == 0 { -along } else { along };
-                        if out >= 1 && across.abs() <= w as i64 {
+                        let (out, across) = offset(k, tx, ty);
+                        if out >= 1 && across <= w {
                             proptest::prop_assert!(seen.contains(&(tx, ty)), "{tx},{ty} in no band");
                         }
                     }
