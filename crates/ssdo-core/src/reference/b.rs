@@ -1100,7 +1100,7 @@ mod tests {
             let offset = |k: usize, tx: u32, ty: u32| {
                 let (dx, dy) = (tx as i64 - x as i64, ty as i64 - y as i64);
                 let (along, across) = if k < 2 { (dx, dy) } else { (dy, dx) };
-                (if k % 2 == 0 { -along } else { along }, across.abs())
+                (if k.is_multiple_of(2) { -along } else { along }, across.abs())
             };
             for (k, list) in dirs.iter().enumerate() {
                 let mut seen = std::collections::HashSet::new();
