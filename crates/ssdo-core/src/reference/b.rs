@@ -479,7 +479,7 @@ pub fn half_rects(r: Rect, x: u32, y: u32) -> [Rect; 4] {
 /// texels out (integer division; a band of no texels, or one the box's clipping empties, is
 /// left out) and [`band_reach`] texels to either side of the centre row or column: a band as
 /// wide as the box held the floor beside the pixel, whose centroid pulled the horizon down
-/// (training FLIP 0.820 of none's against 0.786 at `l1-m2-...-bands2`, `docs/presets.md`).
+/// (training FLIP 0.820 of none's against 0.786 at `l1-m2-...-bands2`, `docs/history/runs.md`).
 pub fn band_rects(r: Rect, x: u32, y: u32, h: u32, bands: u32) -> [Vec<Rect>; 4] {
     if bands <= 1 {
         return half_rects(r, x, y).map(|h| vec![h]);
