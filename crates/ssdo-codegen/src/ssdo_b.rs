@@ -178,9 +178,8 @@ struct BContext {
     color: bool,
     white: bool,
     horizons: bool,
-    /// Bands per horizon direction, and the boxes of all four directions.
+    /// Bands per horizon direction.
     bands: u32,
-    boxes: u32,
     blur: bool,
     consts: Consts,
 }
@@ -218,7 +217,6 @@ fn context(v: &BVariant, tables: u32) -> BContext {
         white: v.white,
         horizons: v.horizons,
         bands: v.bands,
-        boxes: 4 * v.bands,
         blur: v.blur > 0,
         // Tables 0..tables define the heap down to the level below the last table's.
         consts: Consts::shader()

@@ -58,6 +58,30 @@ pub(crate) fn strip_flag<'a>(name: &'a str, flag: &str) -> (&'a str, bool) {
     }
 }
 
+/// `rest` without a trailing `-{tag}{digits}`, and the number (the optional numbered knobs,
+/// e.g. `-blur9`); digits that overflow a u32 are a bad `field` of `name`, followed by
+/// `expected`.
+pub(crate) fn strip_number<'a>(
+    name: &str,
+    rest: &'a str,
+    tag: &str,
+    field: &str,
+    expected: &str,
+) -> Result<(&'a str, Option<u32>), ParseError> {
+    match rest.rsplit_once(&format!("-{tag}")) {
+        Some((head, digits))
+            if !digits.is_empty() && digits.bytes().all(|c| c.is_ascii_digit()) =>
+        {
+            let n = digits.parse::<u32>().map_err(|_| ParseError {
+                name: name.into(),
+                reason: format!("bad {field} field `{tag}{digits}`{expected}"),
+            })?;
+            Ok((head, Some(n)))
+        }
+        _ => Ok((rest, None)),
+    }
+}
+
 pub(crate) struct NameFields<'a> {
     name: &'a str,
     form: &'static str,

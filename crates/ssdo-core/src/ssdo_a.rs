@@ -1,6 +1,6 @@
 //! SSDO-A's knobs: sample count, per-pixel rotation pattern, the geometry-aware blur.
 
-use crate::error::{NameFields, ParseError, Refusal};
+use crate::error::{NameFields, ParseError, Refusal, strip_number};
 use crate::limits::DeviceLimits;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -129,18 +129,8 @@ impl AVariant {
     /// Parses a name written by [`AVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
         let form = "ssdo-a-s{samples}-{rotnone|rot4x4|rothash}-b{blur}[-m{march}]";
-        let (base, march) = match name.rsplit_once("-m") {
-            Some((base, steps))
-                if !steps.is_empty() && steps.bytes().all(|c| c.is_ascii_digit()) =>
-            {
-                let march = steps.parse::<u32>().map_err(|_| ParseError {
-                    name: name.into(),
-                    reason: format!("bad march field `m{steps}`; expected {form}"),
-                })?;
-                (base, march)
-            }
-            _ => (name, 0),
-        };
+        let (base, march) = strip_number(name, name, "m", "march", &format!("; expected {form}"))?;
+        let march = march.unwrap_or(0);
         let n = NameFields::split(base, "ssdo-a-", 3, form)?;
         let r = n.fields[1];
         let rotation = Rotation::ALL

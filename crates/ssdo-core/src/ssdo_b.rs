@@ -1,7 +1,7 @@
 //! SSDO-B's knobs: adaptive layer count, input mip level, and the SAT variant that builds
 //! every table.
 
-use crate::error::{NameFields, ParseError, Refusal, strip_flag};
+use crate::error::{NameFields, ParseError, Refusal, strip_flag, strip_number};
 use crate::image_pass::MAX_MIP;
 use crate::limits::DeviceLimits;
 use crate::sat::{ColumnPass, Encoding, InputSet, Precision, SatVariant, ScanAlgorithm, Storage};
@@ -322,26 +322,8 @@ impl BVariant {
 
     /// Parses a name written by [`BVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let (rest, blur) = match name.rsplit_once("-blur") {
-            Some((rest, taps)) if !taps.is_empty() && taps.bytes().all(|c| c.is_ascii_digit()) => {
-                let blur = taps.parse::<u32>().map_err(|_| ParseError {
-                    name: name.into(),
-                    reason: format!("bad blur field `blur{taps}`"),
-                })?;
-                (rest, blur)
-            }
-            _ => (name, 0),
-        };
-        let (rest, bands) = match rest.rsplit_once("-bands") {
-            Some((head, n)) if !n.is_empty() && n.bytes().all(|c| c.is_ascii_digit()) => {
-                let bands = n.parse::<u32>().map_err(|_| ParseError {
-                    name: name.into(),
-                    reason: format!("bad bands field `bands{n}`"),
-                })?;
-                (head, bands)
-            }
-            _ => (rest, 1),
-        };
+        let (rest, blur) = strip_number(name, name, "blur", "blur", "")?;
+        let (rest, bands) = strip_number(name, rest, "bands", "bands", "")?;
         let (rest, horizons) = strip_flag(rest, "horizons");
         let (rest, white) = strip_flag(rest, "white");
         let (rest, nocolor) = strip_flag(rest, "nocolor");
@@ -359,8 +341,8 @@ impl BVariant {
             color: !nocolor,
             white,
             horizons,
-            bands,
-            blur,
+            bands: bands.unwrap_or(1),
+            blur: blur.unwrap_or(0),
         })
     }
 

@@ -484,60 +484,30 @@ pub fn band_rects(r: Rect, x: u32, y: u32, h: u32, bands: u32) -> [Vec<Rect>; 4]
     if bands <= 1 {
         return half_rects(r, x, y).map(|h| vec![h]);
     }
-    let (x, y) = (x.clamp(r.x0, r.x1), y.clamp(r.y0, r.y1));
-    let w = band_reach(h);
-    let across = Rect {
-        x0: x.saturating_sub(w).max(r.x0),
-        y0: y.saturating_sub(w).max(r.y0),
-        x1: (x + w).min(r.x1),
-        y1: (y + w).min(r.y1),
+    let (x, y) = (x.clamp(r.x0, r.x1) as i64, y.clamp(r.y0, r.y1) as i64);
+    let w = band_reach(h) as i64;
+    // The rectangle [x0, x1] x [y0, y1] clipped to the box; None where that leaves nothing.
+    let clip = |x0: i64, x1: i64, y0: i64, y1: i64| {
+        let (x0, x1) = (x0.max(r.x0 as i64), x1.min(r.x1 as i64));
+        let (y0, y1) = (y0.max(r.y0 as i64), y1.min(r.y1 as i64));
+        (x0 <= x1 && y0 <= y1).then_some(Rect {
+            x0: x0 as u32,
+            y0: y0 as u32,
+            x1: x1 as u32,
+            y1: y1 as u32,
+        })
     };
-    let (along_x, along_y) = (
-        Rect {
-            y0: across.y0,
-            y1: across.y1,
-            ..r
-        },
-        Rect {
-            x0: across.x0,
-            x1: across.x1,
-            ..r
-        },
-    );
     let mut out: [Vec<Rect>; 4] = Default::default();
     for i in 0..bands {
-        let (a, e) = (1 + i * h / bands, (i + 1) * h / bands);
-        if e < a {
-            continue;
-        }
-        // Left and upper: `a..=e` texels before the centre, clipped to the box.
-        if x >= r.x0 + a {
-            out[0].push(Rect {
-                x0: x.saturating_sub(e).max(r.x0),
-                x1: x - a,
-                ..along_x
-            });
-        }
-        if x + a <= r.x1 {
-            out[1].push(Rect {
-                x0: x + a,
-                x1: (x + e).min(r.x1),
-                ..along_x
-            });
-        }
-        if y >= r.y0 + a {
-            out[2].push(Rect {
-                y0: y.saturating_sub(e).max(r.y0),
-                y1: y - a,
-                ..along_y
-            });
-        }
-        if y + a <= r.y1 {
-            out[3].push(Rect {
-                y0: y + a,
-                y1: (y + e).min(r.y1),
-                ..along_y
-            });
+        let (a, e) = ((1 + i * h / bands) as i64, ((i + 1) * h / bands) as i64);
+        let sides = [
+            clip(x - e, x - a, y - w, y + w),
+            clip(x + a, x + e, y - w, y + w),
+            clip(x - w, x + w, y - e, y - a),
+            clip(x - w, x + w, y + a, y + e),
+        ];
+        for (list, band) in out.iter_mut().zip(sides) {
+            list.extend(band);
         }
     }
     out
