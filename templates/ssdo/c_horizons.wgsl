@@ -4,7 +4,11 @@
 {{ consts.HORIZON_REACH }}
 // ssdo_core::reference_b::MIN_BLOCKED.
 {{ consts.MIN_BLOCKED }}
-
+{% if chords %}// ssdo_core::reference_c::CHORD_RAMP.
+{{ consts.CHORD_RAMP }}
+// ssdo_core::reference_c::MIN_NORMAL_LENGTH.
+{{ consts.MIN_NORMAL_LENGTH }}
+{% endif %}
 // One point of a horizon at continuous full-resolution position `s`, seen from view position
 // `q` with normal `n`: `rise` = the bilinear sum of its texels' elevations (texels outside the
 // blurred window, of sky, only partly covered or, with the edge fix, straddling a silhouette
@@ -15,7 +19,11 @@ struct Point {
     rise: f32,
     weight: f32,
     color: vec3<f32>,
-}
+{% if chords %}    // The sum of w (the kept share), of w d (the centroids from the pixel) and of w n_t.
+    share: f32,
+    at: vec3<f32>,
+    normal: vec3<f32>,
+{% endif %}}
 fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, size: vec2<i32>) -> Point {
     let r = params.radius;
     // Far outside the mip every texel is skipped anyway; the clamp keeps the indices small.
@@ -25,7 +33,7 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
     let f = vec2(0.0);
 {% else %}    let base = floor(m);
     let f = m - base;
-{% endif %}    var pt = Point(0.0, 0.0, vec3(0.0));
+{% endif %}    var pt = Point(0.0, 0.0, vec3(0.0){% if chords %}, 0.0, vec3(0.0), vec3(0.0){% endif %});
     for (var k = 0; k < {% if point %}1{% else %}4{% endif %}; k++) {
         let o = vec2(k & 1, k >> 1u);
         let texel = vec2<i32>(base) + o;
@@ -54,15 +62,69 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
 {% else %}                let c = params.mean_color.rgb;
 {% endif %}                // A texel facing away from the pixel shows it the blocker's far side.
                 pt.color += w * e * e * seen_color(c, blurred_normal[i].xyz, d, len);
-            }
+{% if chords %}                pt.share += w;
+                pt.at += w * d;
+                pt.normal += w * blurred_normal[i].xyz;
+{% endif %}            }
         }
     }
     return pt;
 }
 
-// The four horizons of pixel `p` at view position `q`, normal `n`
+{% if chords %}// One vertex of a horizon's polyline: a point's kept centroid from the pixel, its normal (unit
+// or zero) and its kept share (ssdo_core::reference_c::Vertex).
+struct Vertex {
+    at: vec3<f32>,
+    normal: vec3<f32>,
+    share: f32,
+}
+fn vertex(pt: Point) -> Vertex {
+    if (pt.share <= 0.0) {
+        return Vertex(vec3(0.0), vec3(0.0), 0.0);
+    }
+    let len = length(pt.normal);
+    let normal = select(vec3(0.0), pt.normal / len, len > MIN_NORMAL_LENGTH);
+    return Vertex(pt.at / pt.share, normal, pt.share);
+}
+
+// The highest rise (n . x / |x|) of vertex b's tangent plane inside the radius r
+// (ssdo_core::reference_c::plane_rise).
+fn plane_rise(b: Vertex, n: vec3<f32>, r: f32) -> f32 {
+    let h = -dot(b.normal, b.at);
+    let c = dot(n, b.normal);
+    if (abs(h) >= r) {
+        return 0.0;
+    }
+    if (c < 0.0 && h > 0.0 && h <= -c * r) {
+        return 1.0;
+    }
+    let circle = sqrt(r * r - h * h);
+    return clamp((circle * sqrt(max(1.0 - c * c, 0.0)) - h * c) / r, 0.0, 1.0);
+}
+
+// The rise of the chord from vertex a (inside the radius's sphere) to b (outside) where it
+// leaves the sphere, capped by b's plane, times how far a lies in front of b's plane and both
+// ends' shares; 0 where it does not cross (ssdo_core::reference_c::chord_rise).
+fn chord_rise(a: Vertex, b: Vertex, n: vec3<f32>) -> f32 {
+    let r = params.radius;
+    let la = dot(a.at, a.at);
+    let lb = dot(b.at, b.at);
+    if (b.share <= 0.0 || la >= r * r || lb <= r * r) {
+        return 0.0;
+    }
+    let d = b.at - a.at;
+    let dl = dot(d, d);
+    let ad = dot(a.at, d);
+    let s = (-ad + sqrt(max(ad * ad - dl * (la - r * r), 0.0))) / dl;
+    let rise = max(dot(n, a.at + s * d) / r, 0.0);
+    let join = clamp(1.0 - dot(b.normal, d) / (sqrt(dl) * CHORD_RAMP), 0.0, 1.0);
+    return min(rise, plane_rise(b, n, r)) * join * a.share * b.share;
+}
+
+{% endif %}// The four horizons of pixel `p` at view position `q`, normal `n`
 // (ssdo_core::reference_c::horizon_occlusion): along each screen axis, HORIZON_STEPS points
-// out to the radius; per axis the highest point's elevation is the horizon. rgb = the bounce
+// out to the radius; per axis the highest point's elevation is the horizon{% if chords %} (or the rise
+// of the polyline from the pixel through the points where it leaves the radius, if higher){% endif %}. rgb = the bounce
 // colour (c_avg where nothing blocks), w = the blocked share, the mean sin^2.
 fn horizon_occlusion(p: vec2<u32>, q: vec3<f32>, n: vec3<f32>, c_avg: vec3<f32>) -> vec4<f32> {
     let r_px = params.radius * params.proj.y * f32(params.height) / (2.0 * -q.z);
@@ -77,11 +139,16 @@ fn horizon_occlusion(p: vec2<u32>, q: vec3<f32>, n: vec3<f32>, c_avg: vec3<f32>)
         var best = 0.0;
         var weight = 0.0;
         var c = vec3(0.0);
-        for (var k = 1u; k <= HORIZON_STEPS; k++) {
+{% if chords %}        // The polyline starts at the pixel.
+        var a = Vertex(vec3(0.0), n, 1.0);
+{% endif %}        for (var k = 1u; k <= HORIZON_STEPS; k++) {
             let s = vec2<f32>(p) + 0.5 + dir * (f32(k) / f32(HORIZON_STEPS) * r_px);
             let pt = horizon_point(s, q, n, window, size);
             best = max(best, pt.rise);
-            weight += pt.weight;
+{% if chords %}            let b = vertex(pt);
+            best = max(best, chord_rise(a, b, n));
+            a = b;
+{% endif %}            weight += pt.weight;
             c += pt.color;
         }
         if (weight > 0.0) {

@@ -138,6 +138,7 @@ struct CContext {
     horizons: bool,
     coarse: bool,
     point: bool,
+    chords: bool,
     consts: Consts,
 }
 
@@ -229,6 +230,7 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
         horizons: v.horizons,
         coarse: v.coarse,
         point: v.point,
+        chords: v.chords,
         consts: Consts::of(&[SHADER_CONSTS, C_LAYOUT_CONSTS])
             .with(WgslConst::u32("MIP", v.mip))
             .with(WgslConst::i32("KERNEL", v.kernel as i32))

@@ -48,6 +48,14 @@ pub struct CVariant {
     /// off, so the manifest of every variant before it stays as it was.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub point: bool,
+    /// With `horizons`: each axis's points, from the pixel on, are joined into a polyline,
+    /// and where it leaves the radius's sphere between two of them its rise counts as a
+    /// point's (`-chords`, `crate::reference::c::HORIZON_STEPS` points a side do not see a
+    /// surface at a grazing angle inside the radius, which draws one band per point along a
+    /// crease; the chords are arithmetic on what the points read, no extra loads). Left out
+    /// of the JSON when off.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub chords: bool,
 }
 
 impl Default for CVariant {
@@ -69,6 +77,7 @@ impl Default for CVariant {
             horizons: true,
             coarse: false,
             point: false,
+            chords: false,
         }
     }
 }
@@ -76,10 +85,11 @@ impl Default for CVariant {
 impl CVariant {
     /// Stable name, e.g. `ssdo-c-k5-m1-edge`, then `-nocolor` without the colour blur,
     /// `-white` for a white sun, `-horizons` for the four-horizon occlusion, `-coarse` for
-    /// its once-per-texel form and `-point` for its nearest-texel points.
+    /// its once-per-texel form, `-point` for its nearest-texel points and `-chords` for its
+    /// polylines.
     pub fn name(&self) -> String {
         format!(
-            "ssdo-c-k{}-m{}-{}{}{}{}{}{}",
+            "ssdo-c-k{}-m{}-{}{}{}{}{}{}{}",
             self.kernel,
             self.mip,
             if self.edge_fix { "edge" } else { "noedge" },
@@ -87,7 +97,8 @@ impl CVariant {
             if self.white { "-white" } else { "" },
             if self.horizons { "-horizons" } else { "" },
             if self.coarse { "-coarse" } else { "" },
-            if self.point { "-point" } else { "" }
+            if self.point { "-point" } else { "" },
+            if self.chords { "-chords" } else { "" }
         )
     }
 
@@ -97,6 +108,7 @@ impl CVariant {
             horizons: false,
             coarse: false,
             point: false,
+            chords: false,
             ..self
         }
     }
@@ -143,6 +155,13 @@ impl CVariant {
                 "-horizons before it: it is a form of the four horizons",
             ));
         }
+        if self.chords && !self.horizons {
+            return Err(Refusal::new(
+                "chords",
+                "-chords",
+                "-horizons before it: it is a form of the four horizons",
+            ));
+        }
         Ok(())
     }
 
@@ -160,7 +179,8 @@ impl CVariant {
 
     /// Parses a name written by [`CVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let (rest, point) = strip_flag(name, "point");
+        let (rest, chords) = strip_flag(name, "chords");
+        let (rest, point) = strip_flag(rest, "point");
         let (rest, coarse) = strip_flag(rest, "coarse");
         let (rest, horizons) = strip_flag(rest, "horizons");
         let (rest, white) = strip_flag(rest, "white");
@@ -169,7 +189,7 @@ impl CVariant {
             rest,
             "ssdo-c-",
             3,
-            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white][-horizons[-coarse][-point]]",
+            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white][-horizons[-coarse][-point][-chords]]",
         )?;
         let edge_fix = match n.fields[2] {
             "edge" => true,
@@ -185,6 +205,7 @@ impl CVariant {
             horizons,
             coarse,
             point,
+            chords,
         })
     }
 
@@ -194,12 +215,16 @@ impl CVariant {
         for &kernel in KERNELS {
             for mip in 0..=MAX_MIP {
                 for edge_fix in [false, true] {
-                    for (horizons, coarse, point) in [
-                        (false, false, false),
-                        (true, false, false),
-                        (true, true, false),
-                        (true, false, true),
-                        (true, true, true),
+                    // The chords in the coarse forms only, the presets' (each one more
+                    // variant for every test that builds the space).
+                    for (horizons, coarse, point, chords) in [
+                        (false, false, false, false),
+                        (true, false, false, false),
+                        (true, true, false, false),
+                        (true, false, true, false),
+                        (true, true, true, false),
+                        (true, true, false, true),
+                        (true, true, true, true),
                     ] {
                         out.push(CVariant {
                             kernel,
@@ -208,6 +233,7 @@ impl CVariant {
                             horizons,
                             coarse,
                             point,
+                            chords,
                             ..CVariant::default()
                         });
                     }
@@ -263,5 +289,12 @@ mod tests {
         assert!(v.horizons && v.coarse && v.point && v.dispatches() == 4);
         let v = CVariant::parse("ssdo-c-k5-m1-edge-horizons-point").unwrap();
         assert!(v.horizons && !v.coarse && v.point && v.dispatches() == 3);
+        let v = CVariant::parse("ssdo-c-k3-m1-edge-horizons-coarse-point-chords").unwrap();
+        assert!(v.horizons && v.coarse && v.point && v.chords && v.dispatches() == 4);
+        let r = CVariant::parse("ssdo-c-k5-m2-edge-chords")
+            .unwrap()
+            .check_structure()
+            .unwrap_err();
+        assert_eq!(r.knob, "chords");
     }
 }
