@@ -293,12 +293,26 @@ fn bad_variants_and_missing_mips_are_refused(ctx: &GpuContext) {
 }
 
 /// Every built-in scene, rasterised at 96x64, for the variants of `default_and_extremes`,
-/// under the same bounds as the synthetic inputs; the scenes must also show some occlusion.
+/// under the same bounds as the synthetic inputs; the scenes must also show some occlusion,
+/// and the rows with `-chords` must differ from their form without (so the chords were
+/// compared where they act: on the scenes' floors below walls).
 fn every_builtin_scene_matches_the_reference(ctx: &GpuContext) {
+    let mut chorded = 0;
     for name in ssdo_scenes::BUILTIN_NAMES {
         let (g, data, frame) = ssdo_tests::scene_gbuffer(ctx, name, 96, 64);
         for v in default_and_extremes() {
             check(ctx, &g, &data, &frame, v, name);
+            if v.chords {
+                let with = reference(&data, &params(&frame), &v).unwrap();
+                let without = CVariant { chords: false, ..v };
+                let without = reference(&data, &params(&frame), &without).unwrap();
+                chorded += with
+                    .color
+                    .iter()
+                    .zip(&without.color)
+                    .filter(|(a, b)| (a[3] - b[3]).abs() > 0.01)
+                    .count();
+            }
             if v == CVariant::default() {
                 let pass = SsdoC::new(ctx, v, g.views()).expect("SSDO-C pass");
                 let out = run(ctx, &pass, &params(&frame));
@@ -309,4 +323,6 @@ fn every_builtin_scene_matches_the_reference(ctx: &GpuContext) {
             }
         }
     }
+    eprintln!("pixels whose visibility the chords move by more than 0.01: {chorded}");
+    assert!(chorded > 100, "the chords changed {chorded} pixels");
 }

@@ -181,7 +181,7 @@ pub const PRESETS: &[PresetRow] = &[
     PresetRow {
         method: Method::C,
         quality: Quality::Low,
-        variant: "ssdo-c-k5-m2-edge-horizons-coarse-point",
+        variant: "ssdo-c-k5-m2-edge-horizons-coarse-point-chords",
         settings: &[],
         why: "four horizons once per mip-2 texel, each point one texel: 0.085 to 0.094 over four \
               runs at 1280x720 (0.099 at 640x360), training FLIP 0.72 of none's (held-out 0.84, \
@@ -192,7 +192,7 @@ pub const PRESETS: &[PresetRow] = &[
     PresetRow {
         method: Method::C,
         quality: Quality::Medium,
-        variant: "ssdo-c-k3-m1-edge-horizons-coarse-point",
+        variant: "ssdo-c-k3-m1-edge-horizons-coarse-point-chords",
         settings: &[],
         why: "four horizons once per mip-1 texel, each point one texel, a 3-tap blur: 0.15 to \
               0.18 over four runs, training FLIP 0.68 of none's (held-out 0.79, visibility 0.65), \

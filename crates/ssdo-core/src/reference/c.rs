@@ -1199,29 +1199,49 @@ mod tests {
         tv - ends
     }
 
-    /// C's crease profile at 1280x720 against the truth's shape (visibility falling towards a
-    /// right-angled crease and rising away from it on both faces, no band): the per-pixel
-    /// horizons' three points a side band it (a dip where each point crosses the crease, 5-13%
-    /// of visibility), and the coarse form's interpolation is no worse. Neither is band-free
-    /// (docs/presets.md says so).
+    /// Local extrema of a profile: the turns of its slope, steps under `flat` counting as
+    /// level (a level run is no turn). The truth's crease profile has one, its minimum.
+    fn extrema(profile: &[f64], flat: f64) -> usize {
+        let mut turns = 0;
+        let mut slope = 0.0f64;
+        for w in profile.windows(2) {
+            let d = w[1] - w[0];
+            if d.abs() < flat {
+                continue;
+            }
+            if slope != 0.0 && d.signum() != slope {
+                turns += 1;
+            }
+            slope = d.signum();
+        }
+        turns
+    }
+
+    /// C's crease profile at 1280x720, down a column across a right-angled crease, against the
+    /// truth's shape: visibility falling towards the crease and rising away from it on both
+    /// faces, one local extremum (its minimum) and no band. Without `-chords` each of the
+    /// three points a side crossing onto the floor seen from the wall adds a band (the
+    /// per-pixel form: four extrema more, 5-13% of visibility deep); with them C's Low and
+    /// Medium presets have the truth's one extremum (steps under 1e-4 counted as level).
     #[test]
-    fn the_crease_profile_at_1280x720_bands_no_deeper_than_the_per_pixel_form() {
+    fn the_crease_profile_at_1280x720_has_the_truths_one_extremum() {
         let (w, h) = (1280, 720);
         let x = w / 2;
-        let mut excess = Vec::new();
-        // C's Medium preset (its default), and the per-pixel horizons, with their settings.
-        let medium = crate::preset(
-            crate::Method::C,
-            crate::Quality::Medium,
-            crate::DeviceKind::Cpu,
-        )
-        .unwrap();
-        let crate::Variant::C(coarse) = medium.variant else {
-            panic!("a C preset")
-        };
-        assert!(coarse.coarse);
         let fitted = SsdoSettings::for_method(crate::Method::C);
-        for (v, settings) in [(coarse, medium.settings), (CVariant::default(), fitted)] {
+        let mut forms = vec![(CVariant::default(), fitted, false)];
+        for q in [crate::Quality::Low, crate::Quality::Medium] {
+            let p = crate::preset(crate::Method::C, q, crate::DeviceKind::Cpu).unwrap();
+            let crate::Variant::C(v) = p.variant else {
+                panic!("a C preset")
+            };
+            assert!(
+                v.chords,
+                "{}: C's presets join their horizons' points",
+                v.name()
+            );
+            forms.push((v, p.settings, true));
+        }
+        for (v, settings, smooth) in forms {
             let name = v.name();
             let (data, params, crease_row) = crease(w, h, settings);
             let rows = crease_row.saturating_sub(120)..(crease_row + 200).min(h);
@@ -1235,20 +1255,17 @@ mod tests {
                 lowest < 0.9,
                 "{name}: the crease is not darkened ({lowest})"
             );
-            excess.push(band_excess(&profile));
+            let (turns, excess) = (extrema(&profile, 1e-4), band_excess(&profile));
+            eprintln!("{name}: {turns} extrema, band excess {excess:.4}");
+            if smooth {
+                assert_eq!(turns, 1, "{name}: the crease bands (excess {excess:.4})");
+            } else {
+                // The measure sees the bands of the form without chords.
+                assert!(
+                    turns > 1 && excess > 0.1,
+                    "{name}: no longer bands ({turns} extrema, excess {excess:.4})"
+                );
+            }
         }
-        // The measure sees the per-pixel form's bands; the coarse form's are no deeper.
-        assert!(
-            excess[1] > 0.1,
-            "the per-pixel horizons no longer band: {excess:?}"
-        );
-        assert!(
-            excess[0] <= excess[1],
-            "the coarse horizons band deeper: {excess:?}"
-        );
-        eprintln!(
-            "band excess: coarse {:.3}, per pixel {:.3}",
-            excess[0], excess[1]
-        );
     }
 }
