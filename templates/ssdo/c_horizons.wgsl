@@ -19,10 +19,12 @@ struct Point {
     rise: f32,
     weight: f32,
     color: vec3<f32>,
-{% if chords %}    // The sum of w (the kept share), of w d (the centroids from the pixel) and of w n_t.
+{% if chords %}    // The sum of w (the kept share), of w d (the centroids from the pixel), of w n_t and of
+    // w c (the colours as they show to the pixel).
     share: f32,
     at: vec3<f32>,
     normal: vec3<f32>,
+    tint: vec3<f32>,
 {% endif %}}
 fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, size: vec2<i32>) -> Point {
     let r = params.radius;
@@ -33,7 +35,7 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
     let f = vec2(0.0);
 {% else %}    let base = floor(m);
     let f = m - base;
-{% endif %}    var pt = Point(0.0, 0.0, vec3(0.0){% if chords %}, 0.0, vec3(0.0), vec3(0.0){% endif %});
+{% endif %}    var pt = Point(0.0, 0.0, vec3(0.0){% if chords %}, 0.0, vec3(0.0), vec3(0.0), vec3(0.0){% endif %});
     for (var k = 0; k < {% if point %}1{% else %}4{% endif %}; k++) {
         let o = vec2(k & 1, k >> 1u);
         let texel = vec2<i32>(base) + o;
@@ -60,11 +62,15 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
                 pt.weight += w * e * e;
 {% if color %}                let c = blurred_color[i].rgb;
 {% else %}                let c = params.mean_color.rgb;
-{% endif %}                // A texel facing away from the pixel shows it the blocker's far side.
-                pt.color += w * e * e * seen_color(c, blurred_normal[i].xyz, d, len);
-{% if chords %}                pt.share += w;
+{% endif %}{% if chords %}                // A texel facing away from the pixel shows it the blocker's far side.
+                let seen = seen_color(c, blurred_normal[i].xyz, d, len);
+                pt.color += w * e * e * seen;
+                pt.share += w;
                 pt.at += w * d;
                 pt.normal += w * blurred_normal[i].xyz;
+                pt.tint += w * seen;
+{% else %}                // A texel facing away from the pixel shows it the blocker's far side.
+                pt.color += w * e * e * seen_color(c, blurred_normal[i].xyz, d, len);
 {% endif %}            }
         }
     }
@@ -72,19 +78,21 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
 }
 
 {% if chords %}// One vertex of a horizon's polyline: a point's kept centroid from the pixel, its normal (unit
-// or zero) and its kept share (ssdo_core::reference_c::Vertex).
+// or zero), its kept share and its colour as it shows to the pixel
+// (ssdo_core::reference_c::Vertex).
 struct Vertex {
     at: vec3<f32>,
     normal: vec3<f32>,
     share: f32,
+    color: vec3<f32>,
 }
 fn vertex(pt: Point) -> Vertex {
     if (pt.share <= 0.0) {
-        return Vertex(vec3(0.0), vec3(0.0), 0.0);
+        return Vertex(vec3(0.0), vec3(0.0), 0.0, vec3(0.0));
     }
     let len = length(pt.normal);
     let normal = select(vec3(0.0), pt.normal / len, len > MIN_NORMAL_LENGTH);
-    return Vertex(pt.at / pt.share, normal, pt.share);
+    return Vertex(pt.at / pt.share, normal, pt.share, pt.tint / pt.share);
 }
 
 // The highest rise (n . x / |x|) of vertex b's tangent plane inside the radius r
@@ -140,13 +148,17 @@ fn horizon_occlusion(p: vec2<u32>, q: vec3<f32>, n: vec3<f32>, c_avg: vec3<f32>)
         var weight = 0.0;
         var c = vec3(0.0);
 {% if chords %}        // The polyline starts at the pixel.
-        var a = Vertex(vec3(0.0), n, 1.0);
+        var a = Vertex(vec3(0.0), n, 1.0, vec3(0.0));
 {% endif %}        for (var k = 1u; k <= HORIZON_STEPS; k++) {
             let s = vec2<f32>(p) + 0.5 + dir * (f32(k) / f32(HORIZON_STEPS) * r_px);
             let pt = horizon_point(s, q, n, window, size);
             best = max(best, pt.rise);
-{% if chords %}            let b = vertex(pt);
-            best = max(best, chord_rise(a, b, n));
+{% if chords %}            // A chord that rises weighs in as a point does, with its far end's colour.
+            let b = vertex(pt);
+            let rise = chord_rise(a, b, n);
+            best = max(best, rise);
+            weight += rise * rise;
+            c += rise * rise * b.color;
             a = b;
 {% endif %}            weight += pt.weight;
             c += pt.color;

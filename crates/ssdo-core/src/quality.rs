@@ -6,7 +6,7 @@
 //! run that measured it (`docs/presets.md`, `cargo xtask measure`); a method that cannot
 //! reach a class has no entry there, and [`preset`] says so with `None` rather than ship a
 //! point another method beats on both axes (one exception: SSDO-B's Low, beaten on both axes by
-//! C's one-texel coarse horizons at mip 2, stays so that `--method b` runs a measured point;
+//! C's one-texel coarse horizons with chords at mip 2, stays so that `--method b` runs a measured point;
 //! the front in `docs/presets.md` shows it off). Each method's default is its Medium preset, or
 //! where it has none the nearest class it has ([`default_quality`], [`crate::default_variant`]);
 //! a tuned profile, `--variant` or a settings file still win.
@@ -158,7 +158,7 @@ pub const PRESETS: &[PresetRow] = &[
     // SSDO-B has only a Low preset (its default). Since its horizons read bands (`-bands2`) its
     // Low is the most accurate point under 0.10 on the held-out views, but not in training
     // FLIP: C's Low costs the same and C's three-tap form (`ssdo-c-k3-m2-edge-horizons-coarse-
-    // point`) less, both lower in training FLIP, so no B point is on the front. Every B form
+    // point-chords`) less, both lower in training FLIP, so no B point is on the front. Every B form
     // measured above 0.10 (two and four layers at mip 2, four at mip 1 with three bands) is
     // beaten by C's Low, C's Medium or A's Medium and High. The halves (B's Low until
     // 2026-12-23) cost 0.07-0.10 at training FLIP 0.91 and were above none on five held-out
@@ -169,9 +169,10 @@ pub const PRESETS: &[PresetRow] = &[
         variant: "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands2",
         settings: &[],
         why: "one layer of tables at mip 2, four horizons of two bands each: 0.074 to 0.096 over \
-              three runs at 1280x720 (0.093 at 640x360), training FLIP 0.76 of none's, held-out \
-              0.83 (RMSE 0.81, visibility 0.73), below none on every held-out view; C's Low, as \
-              cheap, is lower in training FLIP (0.72) and higher on the held-out views (0.84)",
+              four runs at 1280x720 (0.093-0.102 at 640x360), training FLIP 0.76 of none's, \
+              held-out 0.83 (RMSE 0.81, visibility 0.73), below none on every held-out view; C's \
+              Low, as cheap, is lower in training FLIP (0.70) and as low in held-out FLIP (0.83; \
+              RMSE 0.85, visibility 0.74)",
     },
     // SSDO-C has no High or Ultra preset: its one-texel horizons once per pixel
     // (`ssdo-c-k5-m1-edge-horizons-point`, 0.40, training FLIP 0.66) are beaten on both axes by
@@ -183,21 +184,24 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::Low,
         variant: "ssdo-c-k5-m2-edge-horizons-coarse-point-chords",
         settings: &[],
-        why: "four horizons once per mip-2 texel, each point one texel: 0.085 to 0.094 over four \
-              runs at 1280x720 (0.099 at 640x360), training FLIP 0.72 of none's (held-out 0.84, \
-              visibility 0.75; at 640x360 0.81 and 0.63, below none on every held-out view); its \
-              3-tap blur costs 0.067-0.073 at 0.725. At 320x180 above none on slats side (RMSE) \
-              and equal to it on ground low, where the radius spans under two mip-2 texels",
+        why: "four horizons once per mip-2 texel, each point one texel, joined by chords where \
+              they leave the radius: 0.087 to 0.090 over three runs at 1280x720 (0.101 at \
+              640x360), training FLIP 0.70 of none's (held-out 0.83, visibility 0.74), the \
+              crease without bands; without chords 0.091 at 0.72 in the same run; its 3-tap blur \
+              costs 0.076-0.083 at 0.708. At 320x180 above none on slats side (RMSE) and equal to \
+              it on ground low, where the radius spans under two mip-2 texels",
     },
     PresetRow {
         method: Method::C,
         quality: Quality::Medium,
         variant: "ssdo-c-k3-m1-edge-horizons-coarse-point-chords",
         settings: &[],
-        why: "four horizons once per mip-1 texel, each point one texel, a 3-tap blur: 0.15 to \
-              0.18 over four runs, training FLIP 0.68 of none's (held-out 0.79, visibility 0.65), \
-              below none on every held-out view; A's Medium costs as much within the runs' noise \
-              and is more accurate in training FLIP (0.65), less in held-out visibility (0.74)",
+        why: "four horizons once per mip-1 texel, each point one texel, joined by chords, a 3-tap \
+              blur: 0.183 to 0.189 over three runs at 1280x720, training FLIP 0.657 of none's \
+              (held-out 0.78, visibility 0.64), below none on every held-out view, the crease \
+              without bands; without chords 0.179 at 0.675 in the same run. A's Medium costs as \
+              much within the runs' noise and is as accurate in training FLIP (0.654), less in \
+              held-out FLIP and visibility (0.755, 0.74)",
     },
 ];
 

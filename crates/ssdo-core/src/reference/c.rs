@@ -520,6 +520,9 @@ fn horizon_point(
         };
         // A texel facing away from the pixel shows it the blocker's far side.
         let c = seen_color(params, c, [t.nd[0], t.nd[1], t.nd[2]], d, len);
+        for k in 0..3 {
+            pt.tint[k] += w * c[k];
+        }
         pt.rise += w * e;
         pt.weight += w * e * e;
         pt.share += w;
@@ -551,6 +554,8 @@ struct HorizonPoint {
     at: [f64; 3],
     /// `sum w n_t`: their average normals.
     normal: [f64; 3],
+    /// `sum w c`: their colours as they show to the pixel.
+    tint: [f64; 3],
 }
 
 /// How far the near end of a chord may lie behind its far end's tangent plane, as the cosine
@@ -561,12 +566,13 @@ struct HorizonPoint {
 pub const CHORD_RAMP: f64 = 0.1;
 
 /// One vertex of a horizon's polyline (`CVariant::chords`): a point's centroid from the pixel,
-/// its normal (unit, or zero) and its kept share.
+/// its normal (unit, or zero), its kept share and its colour as it shows to the pixel.
 #[derive(Debug, Clone, Copy)]
 struct Vertex {
     at: [f64; 3],
     normal: [f64; 3],
     share: f64,
+    color: [f64; 3],
 }
 
 impl Vertex {
@@ -576,6 +582,7 @@ impl Vertex {
             at: [0.0; 3],
             normal: n,
             share: 1.0,
+            color: [0.0; 3],
         }
     }
 
@@ -587,6 +594,7 @@ impl Vertex {
                 at: [0.0; 3],
                 normal: [0.0; 3],
                 share: 0.0,
+                color: [0.0; 3],
             };
         }
         let len = dot(pt.normal, pt.normal).sqrt();
@@ -599,6 +607,7 @@ impl Vertex {
             at: pt.at.map(|x| x / pt.share),
             normal,
             share: pt.share,
+            color: pt.tint.map(|x| x / pt.share),
         }
     }
 }
@@ -649,7 +658,8 @@ fn plane_rise(b: &Vertex, n: [f64; 3], r: f64) -> f64 {
 /// points out to the radius's size in pixels ([`horizon_point`]); per axis the highest point's
 /// elevation is the horizon's sine (with `-chords`, or the rise of the polyline from the pixel
 /// through the points where it leaves the radius, [`chord_rise`], if higher) and the axis's
-/// colour the texels' colours weighted by `e^2`. Returns the blocked share (the mean `sin^2`) and the bounce colour (the axes'
+/// colour the texels' colours weighted by `e^2` (and each chord's far end's by its rise
+/// squared). Returns the blocked share (the mean `sin^2`) and the bounce colour (the axes'
 /// colours weighted by their `sin^2`; `c_avg` where the sum is at most
 /// `MIN_BLOCKED`).
 #[allow(clippy::too_many_arguments)]
@@ -674,8 +684,14 @@ fn horizon_occlusion(
             let pt = horizon_point(buffer, l0, v, params, s, p, n);
             best = best.max(pt.rise);
             if v.chords {
+                // A chord that rises weighs in as a point does, with its far end's colour.
                 let b = Vertex::of(&pt);
-                best = best.max(chord_rise(&a, &b, n, params.radius as f64));
+                let rise = chord_rise(&a, &b, n, params.radius as f64);
+                best = best.max(rise);
+                weight += rise * rise;
+                for j in 0..3 {
+                    c[j] += rise * rise * b.color[j];
+                }
                 a = b;
             }
             weight += pt.weight;
