@@ -286,8 +286,6 @@ const HORIZON_STEPS: u32 = 3u;
 const HORIZON_REACH: f32 = 2.0f;
 // ssdo_core::reference_b::MIN_BLOCKED.
 const MIN_BLOCKED: f32 = 1e-6f;
-// ssdo_core::reference_c::CHORD_RAMP.
-const CHORD_RAMP: f32 = 0.1f;
 // ssdo_core::reference_c::MIN_NORMAL_LENGTH.
 const MIN_NORMAL_LENGTH: f32 = 1e-12f;
 
@@ -353,26 +351,21 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
     return pt;
 }
 
-// One vertex of a horizon's polyline: a point's kept centroid from the pixel, its normal (unit
-// or zero), its kept share and its colour as it shows to the pixel
-// (ssdo_core::reference_c::Vertex).
+// ssdo_core::chords::CHORD_RAMP.
+const CHORD_RAMP: f32 = 0.1f;
+
+// One vertex of a horizon's polyline (ssdo_core::chords::Vertex): its position from the pixel,
+// the surface's normal there (unit or zero), its share (0: nothing there) and its colour as it
+// shows to the pixel.
 struct Vertex {
     at: vec3<f32>,
     normal: vec3<f32>,
     share: f32,
     color: vec3<f32>,
 }
-fn vertex(pt: Point) -> Vertex {
-    if (pt.share <= 0.0) {
-        return Vertex(vec3(0.0), vec3(0.0), 0.0, vec3(0.0));
-    }
-    let len = length(pt.normal);
-    let normal = select(vec3(0.0), pt.normal / len, len > MIN_NORMAL_LENGTH);
-    return Vertex(pt.at / pt.share, normal, pt.share, pt.tint / pt.share);
-}
 
 // The highest rise (n . x / |x|) of vertex b's tangent plane inside the radius r
-// (ssdo_core::reference_c::plane_rise).
+// (ssdo_core::chords::plane_rise).
 fn plane_rise(b: Vertex, n: vec3<f32>, r: f32) -> f32 {
     let h = -dot(b.normal, b.at);
     let c = dot(n, b.normal);
@@ -388,7 +381,7 @@ fn plane_rise(b: Vertex, n: vec3<f32>, r: f32) -> f32 {
 
 // The rise of the chord from vertex a (inside the radius's sphere) to b (outside) where it
 // leaves the sphere, capped by b's plane, times how far a lies in front of b's plane and both
-// ends' shares; 0 where it does not cross (ssdo_core::reference_c::chord_rise).
+// ends' shares; 0 where it does not cross (ssdo_core::chords::chord_rise).
 fn chord_rise(a: Vertex, b: Vertex, n: vec3<f32>) -> f32 {
     let r = params.radius;
     let la = dot(a.at, a.at);
@@ -403,6 +396,18 @@ fn chord_rise(a: Vertex, b: Vertex, n: vec3<f32>) -> f32 {
     let rise = max(dot(n, a.at + s * d) / r, 0.0);
     let join = clamp(1.0 - dot(b.normal, d) / (sqrt(dl) * CHORD_RAMP), 0.0, 1.0);
     return min(rise, plane_rise(b, n, r)) * join * a.share * b.share;
+}
+
+
+// A point's polyline vertex: its kept centroid from the pixel, its normal (unit or zero), its
+// kept share and its colour as it shows to the pixel (ssdo_core::reference_c::vertex).
+fn vertex(pt: Point) -> Vertex {
+    if (pt.share <= 0.0) {
+        return Vertex(vec3(0.0), vec3(0.0), 0.0, vec3(0.0));
+    }
+    let len = length(pt.normal);
+    let normal = select(vec3(0.0), pt.normal / len, len > MIN_NORMAL_LENGTH);
+    return Vertex(pt.at / pt.share, normal, pt.share, pt.tint / pt.share);
 }
 
 // The four horizons of pixel `p` at view position `q`, normal `n`

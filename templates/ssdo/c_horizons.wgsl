@@ -4,9 +4,7 @@
 {{ consts.HORIZON_REACH }}
 // ssdo_core::reference_b::MIN_BLOCKED.
 {{ consts.MIN_BLOCKED }}
-{% if chords %}// ssdo_core::reference_c::CHORD_RAMP.
-{{ consts.CHORD_RAMP }}
-// ssdo_core::reference_c::MIN_NORMAL_LENGTH.
+{% if chords %}// ssdo_core::reference_c::MIN_NORMAL_LENGTH.
 {{ consts.MIN_NORMAL_LENGTH }}
 {% endif %}
 // One point of a horizon at continuous full-resolution position `s`, seen from view position
@@ -77,15 +75,9 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
     return pt;
 }
 
-{% if chords %}// One vertex of a horizon's polyline: a point's kept centroid from the pixel, its normal (unit
-// or zero), its kept share and its colour as it shows to the pixel
-// (ssdo_core::reference_c::Vertex).
-struct Vertex {
-    at: vec3<f32>,
-    normal: vec3<f32>,
-    share: f32,
-    color: vec3<f32>,
-}
+{% if chords %}{% include "ssdo/chords.wgsl" %}
+// A point's polyline vertex: its kept centroid from the pixel, its normal (unit or zero), its
+// kept share and its colour as it shows to the pixel (ssdo_core::reference_c::vertex).
 fn vertex(pt: Point) -> Vertex {
     if (pt.share <= 0.0) {
         return Vertex(vec3(0.0), vec3(0.0), 0.0, vec3(0.0));
@@ -93,40 +85,6 @@ fn vertex(pt: Point) -> Vertex {
     let len = length(pt.normal);
     let normal = select(vec3(0.0), pt.normal / len, len > MIN_NORMAL_LENGTH);
     return Vertex(pt.at / pt.share, normal, pt.share, pt.tint / pt.share);
-}
-
-// The highest rise (n . x / |x|) of vertex b's tangent plane inside the radius r
-// (ssdo_core::reference_c::plane_rise).
-fn plane_rise(b: Vertex, n: vec3<f32>, r: f32) -> f32 {
-    let h = -dot(b.normal, b.at);
-    let c = dot(n, b.normal);
-    if (abs(h) >= r) {
-        return 0.0;
-    }
-    if (c < 0.0 && h > 0.0 && h <= -c * r) {
-        return 1.0;
-    }
-    let circle = sqrt(r * r - h * h);
-    return clamp((circle * sqrt(max(1.0 - c * c, 0.0)) - h * c) / r, 0.0, 1.0);
-}
-
-// The rise of the chord from vertex a (inside the radius's sphere) to b (outside) where it
-// leaves the sphere, capped by b's plane, times how far a lies in front of b's plane and both
-// ends' shares; 0 where it does not cross (ssdo_core::reference_c::chord_rise).
-fn chord_rise(a: Vertex, b: Vertex, n: vec3<f32>) -> f32 {
-    let r = params.radius;
-    let la = dot(a.at, a.at);
-    let lb = dot(b.at, b.at);
-    if (b.share <= 0.0 || la >= r * r || lb <= r * r) {
-        return 0.0;
-    }
-    let d = b.at - a.at;
-    let dl = dot(d, d);
-    let ad = dot(a.at, d);
-    let s = (-ad + sqrt(max(ad * ad - dl * (la - r * r), 0.0))) / dl;
-    let rise = max(dot(n, a.at + s * d) / r, 0.0);
-    let join = clamp(1.0 - dot(b.normal, d) / (sqrt(dl) * CHORD_RAMP), 0.0, 1.0);
-    return min(rise, plane_rise(b, n, r)) * join * a.share * b.share;
 }
 
 {% endif %}// The four horizons of pixel `p` at view position `q`, normal `n`

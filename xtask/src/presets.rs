@@ -17,6 +17,7 @@ pub const FRONT: &[&str] = &[
     "ssdo-a-s4-rot4x4-b0-m8",
     "ssdo-a-s8-rot4x4-b3-m8",
     "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons",
+    "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands2-chords",
     "ssdo-b-l2-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands2",
     "ssdo-b-l4-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands2",
     "ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands3",

@@ -180,6 +180,7 @@ struct BContext {
     horizons: bool,
     /// Bands per horizon direction.
     bands: u32,
+    chords: bool,
     blur: bool,
     consts: Consts,
 }
@@ -217,6 +218,7 @@ fn context(v: &BVariant, tables: u32) -> BContext {
         white: v.white,
         horizons: v.horizons,
         bands: v.bands,
+        chords: v.chords,
         blur: v.blur > 0,
         // Tables 0..tables define the heap down to the level below the last table's.
         consts: Consts::shader()

@@ -49,6 +49,10 @@ const SHARED: &[(&str, &str)] = &[
         include_str!("../../../templates/ssdo/statvo.wgsl"),
     ),
     (
+        "ssdo/chords.wgsl",
+        include_str!("../../../templates/ssdo/chords.wgsl"),
+    ),
+    (
         "ssdo/tap_stride.wgsl",
         include_str!("../../../templates/ssdo/tap_stride.wgsl"),
     ),

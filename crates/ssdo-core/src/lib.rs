@@ -2,6 +2,7 @@
 //! CPU f64 references. No GPU dependency: everything here runs and tests on any machine.
 
 pub mod cases;
+pub mod chords;
 pub mod defaults;
 pub mod error;
 pub mod features;

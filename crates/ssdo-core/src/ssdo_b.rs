@@ -69,6 +69,13 @@ pub struct BVariant {
     /// variant before it stays as it was.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub bands: u32,
+    /// With `horizons`: each layer's centroids, band by band from the pixel out, are the
+    /// vertices of a polyline, and where it leaves the radius's sphere its rise counts as a
+    /// centroid's (`-chords`, `crate::chords`: a floor seen from the wall above it lies
+    /// between the bands' centroids, inside the radius; arithmetic on what the bands read, no
+    /// extra load). Left out of the JSON when off.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub chords: bool,
     /// Taps per direction of a separable geometry-aware blur (SSDO-A's, with B's own
     /// `blur_depth_sigma` and `blur_normal_power`) over each pixel's blocked share and bounce
     /// colour before they are shaded; 0 turns it off. A box of a few texels split across
@@ -118,6 +125,7 @@ impl Default for BVariant {
             white: false,
             horizons: true,
             bands: 1,
+            chords: false,
             blur: DEFAULT_BLUR,
         }
     }
@@ -139,11 +147,11 @@ impl BVariant {
 
     /// Stable name, e.g. `ssdo-b-l4-m1-sat-t256-e2-serial-nopad-x2-u32fix-colserial-buf`,
     /// then `-nocolor` without the colour tables, `-white` for a white sun, `-horizons`
-    /// for the four-horizon occlusion, `-bands{n}` for its banded halves and `-blur{n}` for
-    /// an n-tap blur.
+    /// for the four-horizon occlusion, `-bands{n}` for its banded halves, `-chords` for their
+    /// polylines and `-blur{n}` for an n-tap blur.
     pub fn name(&self) -> String {
         format!(
-            "ssdo-b-l{}-m{}-{}{}{}{}{}{}",
+            "ssdo-b-l{}-m{}-{}{}{}{}{}{}{}",
             self.layers,
             self.mip,
             self.sat.name(),
@@ -154,6 +162,7 @@ impl BVariant {
                 1 => String::new(),
                 n => format!("-bands{n}"),
             },
+            if self.chords { "-chords" } else { "" },
             match self.blur {
                 0 => String::new(),
                 n => format!("-blur{n}"),
@@ -171,6 +180,7 @@ impl BVariant {
         BVariant {
             horizons: false,
             bands: 1,
+            chords: false,
             ..self
         }
     }
@@ -271,6 +281,13 @@ impl BVariant {
                 "-horizons too (the bands cut the horizons' halves)",
             ));
         }
+        if self.chords && !self.horizons {
+            return Err(Refusal::new(
+                "chords",
+                "-chords",
+                "-horizons too (the chords join the horizons' centroids)",
+            ));
+        }
         if !BLUR_SIZES.contains(&self.blur) {
             return Err(Refusal::new(
                 "blur",
@@ -323,6 +340,7 @@ impl BVariant {
     /// Parses a name written by [`BVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
         let (rest, blur) = strip_number(name, name, "blur", "blur", "")?;
+        let (rest, chords) = strip_flag(rest, "chords");
         let (rest, bands) = strip_number(name, rest, "bands", "bands", "")?;
         let (rest, horizons) = strip_flag(rest, "horizons");
         let (rest, white) = strip_flag(rest, "white");
@@ -331,7 +349,7 @@ impl BVariant {
             rest,
             "ssdo-b-",
             3,
-            "ssdo-b-l{layers}-m{mip}-{sat variant name}[-nocolor][-white][-horizons[-bands{n}]][-blur{taps}]",
+            "ssdo-b-l{layers}-m{mip}-{sat variant name}[-nocolor][-white][-horizons[-bands{n}][-chords]][-blur{taps}]",
         )?;
         let sat = SatVariant::parse(n.fields[2]).map_err(|e| n.bad(&e.reason))?;
         Ok(BVariant {
@@ -342,6 +360,7 @@ impl BVariant {
             white,
             horizons,
             bands: bands.unwrap_or(1),
+            chords,
             blur: blur.unwrap_or(0),
         })
     }
@@ -383,16 +402,20 @@ impl BVariant {
                             });
                         }
                     }
-                    // The banded horizons unblurred, with the default and the f32 tables.
+                    // The banded horizons unblurred, with the default and the f32 tables,
+                    // without and with their chords.
                     if sat == base.sat || sat == sats[1] {
-                        out.push(BVariant {
-                            layers,
-                            mip,
-                            sat,
-                            bands: 2,
-                            blur: 0,
-                            ..base
-                        });
+                        for chords in [false, true] {
+                            out.push(BVariant {
+                                layers,
+                                mip,
+                                sat,
+                                bands: 2,
+                                chords,
+                                blur: 0,
+                                ..base
+                            });
+                        }
                     }
                 }
             }
@@ -509,6 +532,21 @@ mod tests {
             .unwrap_err();
             assert_eq!(r.knob, "bands", "{bands} {horizons}");
         }
+        // Chords join the horizons' centroids: named after the bands, refused without horizons.
+        let chorded = BVariant::parse(
+            "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands2-chords",
+        )
+        .unwrap();
+        assert!(chorded.chords && chorded.bands == 2 && !banded.chords);
+        assert!(!chorded.paper().chords);
+        let r = BVariant {
+            bands: 1,
+            horizons: false,
+            ..chorded
+        }
+        .check_structure()
+        .unwrap_err();
+        assert_eq!(r.knob, "chords");
         let r = BVariant {
             blur: 4,
             ..Default::default()

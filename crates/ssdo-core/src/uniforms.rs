@@ -270,6 +270,7 @@ macro_rules! wgsl_consts {
 }
 
 mod tables {
+    use crate::chords::CHORD_RAMP;
     use crate::features::{
         ALBEDO_STEPS, COLOR_CLAMP, COLOR_STEPS, EDGE_STEP, SKY_COLOR_TOLERANCE, TILE, TILE_WORDS,
         W_DEPTH_MIN,
@@ -280,8 +281,8 @@ mod tables {
         HORIZON_MEMBERS, HORIZON_NEAR, MAX_BLUR_STRIDE, MIN_COUNT, MIN_THICKNESS, THICKNESS_RAMP,
     };
     use crate::reference::c::{
-        CHORD_RAMP, EDGE_RAMP, FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE,
-        MIN_EDGE_RAMP, MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT,
+        EDGE_RAMP, FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_EDGE_RAMP,
+        MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT,
     };
     use crate::sat::SERIAL_COLUMN_GROUP;
     use crate::shading::{HORIZON_REACH, MIN_BLOCKED};
@@ -321,6 +322,7 @@ mod tables {
             HORIZON_STEPS: u32,
             EDGE_RAMP: f32,
             MIN_EDGE_RAMP: f32,
+            // Horizons' chords (B and C).
             CHORD_RAMP: f32,
         ];
     }

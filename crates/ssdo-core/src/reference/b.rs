@@ -47,6 +47,7 @@
 //! and the pixel's) is `clean_color`ed, and the outputs are clamped to f16's range
 //! (`output::storable`).
 
+use crate::chords::{Vertex, chord_rise};
 use crate::error::Refusal;
 use crate::gbuffer::{GBufferData, GBufferLevel, clean_color, is_sky, unit_normal};
 use crate::image_pass::mip_size;
@@ -565,7 +566,10 @@ pub fn support(zc: f64, zb: f64, t: f64) -> f64 {
 /// is the mean of the four horizons' `sin^2` (the cosine-weighted share of directions below a
 /// horizon), the bounce colour the halves' colours weighted by it (`c_avg` where nothing
 /// blocks). Maxima and weights, not a choice of one layer, so the result is continuous in the
-/// sums (but for the depth buffer's pixel steps under a moving centroid).
+/// sums (but for the depth buffer's pixel steps under a moving centroid). With `chords` (the
+/// band count, `BVariant::chords`) each layer's centroids, band by band from the pixel out, are
+/// a polyline whose rise where it leaves the radius ([`crate::chords::chord_rise`]) competes
+/// for the horizon too, weighted as a centroid with its far end's colour ([`vertex`]).
 pub fn horizon_occlusion(
     params: &SsdoParams,
     surface: &Surface,
@@ -573,6 +577,7 @@ pub fn horizon_occlusion(
     n: [f64; 3],
     c_avg: [f64; 3],
     halves: &[Vec<Sums>; 4],
+    chords: Option<u32>,
 ) -> (f64, [f64; 3]) {
     let r = params.radius as f64;
     let t = params.thickness as f64 * r;
@@ -608,6 +613,26 @@ pub fn horizon_occlusion(
                 *c += e * e * x;
             }
         }
+        // `-chords`: each layer's centroids, band by band, are a polyline from the pixel; a
+        // chord that rises weighs in as a centroid does, with its far end's colour.
+        if let Some(bands) = chords {
+            let per = leaves.len() / bands as usize;
+            for l in 0..per {
+                let mut a = Vertex::pixel(n);
+                for j in 0..bands as usize {
+                    let b = vertex(params, surface, p, t, &leaves[j * per + l]);
+                    let rise = chord_rise(&a, &b, n, r);
+                    if rise > 0.0 {
+                        best = best.max(rise);
+                        weight += rise * rise;
+                        for (c, &x) in c.iter_mut().zip(&b.color) {
+                            *c += rise * rise * x;
+                        }
+                    }
+                    a = b;
+                }
+            }
+        }
         if weight > 0.0 {
             blocked += best * best;
             for (sum, &x) in color.iter_mut().zip(&c) {
@@ -623,6 +648,32 @@ pub fn horizon_occlusion(
     (blocked / 4.0, c)
 }
 
+/// A layer centroid's polyline vertex (`BVariant::chords`), from the pixel at `p`: its position,
+/// the normal of the depth buffer under it, its share (the support there, [`support`] with
+/// thickness `t`, times its member count over [`HORIZON_MEMBERS`], at most 1) and its colour
+/// as it shows to the pixel; nothing (share 0) without members, behind the camera or over sky.
+fn vertex(params: &SsdoParams, surface: &Surface, p: [f64; 3], t: f64, s: &Sums) -> Vertex {
+    let m = s.color[3];
+    if m < MIN_COUNT {
+        return Vertex::default();
+    }
+    let q = [s.nd[0] / m, s.nd[1] / m, -s.nd[3] / m];
+    if -q[2] <= 0.0 {
+        return Vertex::default();
+    }
+    let Some((zb, nt)) = surface.at(q) else {
+        return Vertex::default();
+    };
+    let d = [0, 1, 2].map(|j| q[j] - p[j]);
+    let len = dot(d, d).sqrt();
+    Vertex {
+        at: d,
+        normal: nt,
+        share: support(-q[2], zb, t) * (m / HORIZON_MEMBERS).min(1.0),
+        color: seen_color(params, [0, 1, 2].map(|j| s.color[j] / m), nt, d, len),
+    }
+}
+
 /// One pixel's shading with the four-horizon occlusion ([`horizon_occlusion`]) in place of
 /// eq. 2's; `None` when the box has no members.
 #[allow(clippy::too_many_arguments)]
@@ -635,8 +686,9 @@ pub fn shade_horizons(
     a: [f64; 3],
     root: &Sums,
     halves: &[Vec<Sums>; 4],
+    chords: Option<u32>,
 ) -> Option<crate::statvo::Shaded> {
-    horizons_blocked(params, surface, p, n, root, halves).map(|b| b.shade(params, n, c, a))
+    horizons_blocked(params, surface, p, n, root, halves, chords).map(|b| b.shade(params, n, c, a))
 }
 
 /// The four-horizon occlusion of [`shade_horizons`] and its bounce colour; `None` when the
@@ -648,13 +700,14 @@ pub fn horizons_blocked(
     n: [f64; 3],
     root: &Sums,
     halves: &[Vec<Sums>; 4],
+    chords: Option<u32>,
 ) -> Option<Blocked> {
     let count = root.color[3];
     if count < MIN_COUNT {
         return None;
     }
     let c_avg = [0, 1, 2].map(|j| root.color[j] / count);
-    let (occ, color) = horizon_occlusion(params, surface, p, n, c_avg, halves);
+    let (occ, color) = horizon_occlusion(params, surface, p, n, c_avg, halves, chords);
     Some(Blocked { occ, color })
 }
 
@@ -744,7 +797,8 @@ pub fn reference(
                         .map(|s| without_colour(v, params, s))
                         .collect::<Vec<_>>()
                 });
-                horizons_blocked(params, &surface, p, n, &root, &halves)
+                let chords = v.chords.then_some(v.bands);
+                horizons_blocked(params, &surface, p, n, &root, &halves, chords)
             } else {
                 layered_blocked(params, z, p, n, &root, &layers.leaf_sums(r))
             });
@@ -1154,6 +1208,7 @@ mod tests {
             [1.0, 0.0, 0.0],
             [0.0; 3],
             &halves,
+            None,
         )
     }
 

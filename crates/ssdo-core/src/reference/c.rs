@@ -56,6 +56,8 @@ use crate::shading::{HORIZON_REACH, MIN_BLOCKED, OutputWriter, dot, projection};
 use crate::ssdo_c::CVariant;
 use crate::statvo::{directional, seen_color, shade, statvo};
 
+use crate::chords::{Vertex, chord_rise};
+
 /// Spatial sigma of the blur in texels per tap of the kernel: `sigma = kernel / 4`, so the
 /// footprint's half width `kernel / 2` (the `r` of StatVO) is two sigmas and the Gaussian's
 /// mass beyond the footprint is under 5%.
@@ -520,18 +522,14 @@ fn horizon_point(
         };
         // A texel facing away from the pixel shows it the blocker's far side.
         let c = seen_color(params, c, [t.nd[0], t.nd[1], t.nd[2]], d, len);
-        for k in 0..3 {
-            pt.tint[k] += w * c[k];
-        }
         pt.rise += w * e;
         pt.weight += w * e * e;
         pt.share += w;
         for k in 0..3 {
+            pt.color[k] += w * e * e * c[k];
+            pt.tint[k] += w * c[k];
             pt.at[k] += w * d[k];
             pt.normal[k] += w * t.nd[k];
-        }
-        for k in 0..3 {
-            pt.color[k] += w * e * e * c[k];
         }
     }
     pt
@@ -558,106 +556,31 @@ struct HorizonPoint {
     tint: [f64; 3],
 }
 
-/// How far the near end of a chord may lie behind its far end's tangent plane, as the cosine
-/// of the chord with that normal, before the chord is dropped (linearly from 0 down to
-/// `-CHORD_RAMP`, [`chord_rise`]): a surface that joins the two ends can only be in front of
-/// it; behind it, the far end is a surface before the near one with a gap between (a column
-/// before a wall), which blocks nothing at the radius.
-pub const CHORD_RAMP: f64 = 0.1;
-
-/// One vertex of a horizon's polyline (`CVariant::chords`): a point's centroid from the pixel,
-/// its normal (unit, or zero), its kept share and its colour as it shows to the pixel.
-#[derive(Debug, Clone, Copy)]
-struct Vertex {
-    at: [f64; 3],
-    normal: [f64; 3],
-    share: f64,
-    color: [f64; 3],
-}
-
-impl Vertex {
-    /// The pixel itself: the polyline's first vertex.
-    fn pixel(n: [f64; 3]) -> Vertex {
-        Vertex {
-            at: [0.0; 3],
-            normal: n,
-            share: 1.0,
-            color: [0.0; 3],
-        }
+/// A point's polyline vertex (`CVariant::chords`): its kept centroid, its renormalised normal,
+/// its share and its colour as it shows to the pixel (all zero where nothing was kept).
+fn vertex(pt: &HorizonPoint) -> Vertex {
+    if pt.share <= 0.0 {
+        return Vertex::default();
     }
-
-    /// A point's kept centroid, its renormalised normal and its share (all zero where nothing
-    /// was kept).
-    fn of(pt: &HorizonPoint) -> Vertex {
-        if pt.share <= 0.0 {
-            return Vertex {
-                at: [0.0; 3],
-                normal: [0.0; 3],
-                share: 0.0,
-                color: [0.0; 3],
-            };
-        }
-        let len = dot(pt.normal, pt.normal).sqrt();
-        let normal = if len > MIN_NORMAL_LENGTH {
-            pt.normal.map(|x| x / len)
-        } else {
-            [0.0; 3]
-        };
-        Vertex {
-            at: pt.at.map(|x| x / pt.share),
-            normal,
-            share: pt.share,
-            color: pt.tint.map(|x| x / pt.share),
-        }
+    let len = dot(pt.normal, pt.normal).sqrt();
+    let normal = if len > MIN_NORMAL_LENGTH {
+        pt.normal.map(|x| x / len)
+    } else {
+        [0.0; 3]
+    };
+    Vertex {
+        at: pt.at.map(|x| x / pt.share),
+        normal,
+        share: pt.share,
+        color: pt.tint.map(|x| x / pt.share),
     }
-}
-
-/// The rise of a horizon's polyline where it leaves the radius's sphere
-/// (`CVariant::chords`), between vertex `a` inside it and vertex `b` outside; 0 when the
-/// chord does not cross. The points sample a surface at fixed screen steps, so a surface
-/// seen at a grazing angle (the floor below a wall) falls between them, beyond the radius
-/// and faded; its part inside the radius, which blocks most, goes unseen, and each point
-/// that crosses onto it adds a band. The chord's point `x` at the radius, `|x| = r`, rises
-/// `max(n . x / r, 0)`, at most as high as `b`'s tangent plane rises anywhere inside the
-/// radius ([`plane_rise`]), times how far `a` lies in front of that plane ([`CHORD_RAMP`])
-/// and both ends' kept shares.
-fn chord_rise(a: &Vertex, b: &Vertex, n: [f64; 3], r: f64) -> f64 {
-    let (la, lb) = (dot(a.at, a.at), dot(b.at, b.at));
-    if b.share <= 0.0 || la >= r * r || lb <= r * r {
-        return 0.0;
-    }
-    let d = [b.at[0] - a.at[0], b.at[1] - a.at[1], b.at[2] - a.at[2]];
-    let (dl, ad) = (dot(d, d), dot(a.at, d));
-    let s = (-ad + (ad * ad - dl * (la - r * r)).max(0.0).sqrt()) / dl;
-    let x = [a.at[0] + s * d[0], a.at[1] + s * d[1], a.at[2] + s * d[2]];
-    let rise = (dot(n, x) / r).max(0.0);
-    let join = (1.0 - dot(b.normal, d) / (dl.sqrt() * CHORD_RAMP)).clamp(0.0, 1.0);
-    rise.min(plane_rise(b, n, r)) * join * a.share * b.share
-}
-
-/// The highest `n . x / |x|` of the points `x` of vertex `b`'s tangent plane within radius
-/// `r` of the pixel: 1 where the normal's ray meets the plane inside the sphere, else the
-/// highest point of the circle the plane cuts from the sphere (a plane at height `h` above the
-/// pixel cuts one of radius `sqrt(r^2 - h^2)`), 0 where it cuts none.
-fn plane_rise(b: &Vertex, n: [f64; 3], r: f64) -> f64 {
-    // The pixel's height above the plane, and the cosine between the two normals.
-    let h = -dot(b.normal, b.at);
-    let c = dot(n, b.normal);
-    if h.abs() >= r {
-        return 0.0;
-    }
-    if c < 0.0 && h > 0.0 && h <= -c * r {
-        return 1.0;
-    }
-    let circle = (r * r - h * h).sqrt();
-    ((circle * (1.0 - c * c).max(0.0).sqrt() - h * c) / r).clamp(0.0, 1.0)
 }
 
 /// The four horizons of full-resolution pixel `(x, y)` at view position `p`, normal `n`
 /// (`CVariant::horizons`): along each screen axis (left, right, up, down), [`HORIZON_STEPS`]
 /// points out to the radius's size in pixels ([`horizon_point`]); per axis the highest point's
 /// elevation is the horizon's sine (with `-chords`, or the rise of the polyline from the pixel
-/// through the points where it leaves the radius, [`chord_rise`], if higher) and the axis's
+/// through the points where it leaves the radius, [`crate::chords::chord_rise`], if higher) and the axis's
 /// colour the texels' colours weighted by `e^2` (and each chord's far end's by its rise
 /// squared). Returns the blocked share (the mean `sin^2`) and the bounce colour (the axes'
 /// colours weighted by their `sin^2`; `c_avg` where the sum is at most
@@ -685,12 +608,12 @@ fn horizon_occlusion(
             best = best.max(pt.rise);
             if v.chords {
                 // A chord that rises weighs in as a point does, with its far end's colour.
-                let b = Vertex::of(&pt);
+                let b = vertex(&pt);
                 let rise = chord_rise(&a, &b, n, params.radius as f64);
                 best = best.max(rise);
                 weight += rise * rise;
-                for j in 0..3 {
-                    c[j] += rise * rise * b.color[j];
+                for (c, &x) in c.iter_mut().zip(&b.color) {
+                    *c += rise * rise * x;
                 }
                 a = b;
             }

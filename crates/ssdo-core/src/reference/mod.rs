@@ -1,6 +1,6 @@
 //! The f64 references: the summed-area table's ([`sat`]) and each method's ([`a`], [`b`],
 //! [`c`]), and [`run`], any method variant's reference by variant. What the methods share lives
-//! in `crate::shading`; no method's reference imports another's.
+//! in `crate::shading` (and the horizons' chords in `crate::chords`); no method's reference imports another's.
 
 pub mod a;
 pub mod b;
