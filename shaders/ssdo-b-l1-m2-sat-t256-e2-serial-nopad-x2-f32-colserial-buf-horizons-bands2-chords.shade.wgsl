@@ -608,32 +608,32 @@ fn horizon_occlusion(boxes: array<Texel, 8>, p: vec3<f32>, n: vec3<f32>, c_avg: 
         // Layer 0's centroids, band by band: a chord that rises weighs in as a centroid
         // does, with its far end's colour (ssdo_core::reference_b::vertex).
         {
-            var a = Vertex(vec3(0.0), n, 1.0, vec3(0.0));
+            var prev = Vertex(vec3(0.0), n, 1.0, vec3(0.0));
             {
                 let at = boxes[0].centroids[0] - p;
                 let under = boxes[0].unders[0];
                 let share = select(0.0, boxes[0].supports[0] * min(boxes[0].counts[0] / HORIZON_MEMBERS, 1.0), boxes[0].counts[0] >= MIN_COUNT);
                 let v = Vertex(at, under, share, boxes[0].colors[0]);
-                let rise = chord_rise(a, v, n);
+                let rise = chord_rise(prev, v, n);
                 if rise > 0.0 {
                     best = max(best, rise);
                     weight += rise * rise;
                     c += rise * rise * seen_color(v.color, under, at, length(at));
                 }
-                a = v;
+                prev = v;
             }
             {
                 let at = boxes[1].centroids[0] - p;
                 let under = boxes[1].unders[0];
                 let share = select(0.0, boxes[1].supports[0] * min(boxes[1].counts[0] / HORIZON_MEMBERS, 1.0), boxes[1].counts[0] >= MIN_COUNT);
                 let v = Vertex(at, under, share, boxes[1].colors[0]);
-                let rise = chord_rise(a, v, n);
+                let rise = chord_rise(prev, v, n);
                 if rise > 0.0 {
                     best = max(best, rise);
                     weight += rise * rise;
                     c += rise * rise * seen_color(v.color, under, at, length(at));
                 }
-                a = v;
+                prev = v;
             }
         }
         if weight > 0.0 {
@@ -676,32 +676,32 @@ fn horizon_occlusion(boxes: array<Texel, 8>, p: vec3<f32>, n: vec3<f32>, c_avg: 
         // Layer 0's centroids, band by band: a chord that rises weighs in as a centroid
         // does, with its far end's colour (ssdo_core::reference_b::vertex).
         {
-            var a = Vertex(vec3(0.0), n, 1.0, vec3(0.0));
+            var prev = Vertex(vec3(0.0), n, 1.0, vec3(0.0));
             {
                 let at = boxes[2].centroids[0] - p;
                 let under = boxes[2].unders[0];
                 let share = select(0.0, boxes[2].supports[0] * min(boxes[2].counts[0] / HORIZON_MEMBERS, 1.0), boxes[2].counts[0] >= MIN_COUNT);
                 let v = Vertex(at, under, share, boxes[2].colors[0]);
-                let rise = chord_rise(a, v, n);
+                let rise = chord_rise(prev, v, n);
                 if rise > 0.0 {
                     best = max(best, rise);
                     weight += rise * rise;
                     c += rise * rise * seen_color(v.color, under, at, length(at));
                 }
-                a = v;
+                prev = v;
             }
             {
                 let at = boxes[3].centroids[0] - p;
                 let under = boxes[3].unders[0];
                 let share = select(0.0, boxes[3].supports[0] * min(boxes[3].counts[0] / HORIZON_MEMBERS, 1.0), boxes[3].counts[0] >= MIN_COUNT);
                 let v = Vertex(at, under, share, boxes[3].colors[0]);
-                let rise = chord_rise(a, v, n);
+                let rise = chord_rise(prev, v, n);
                 if rise > 0.0 {
                     best = max(best, rise);
                     weight += rise * rise;
                     c += rise * rise * seen_color(v.color, under, at, length(at));
                 }
-                a = v;
+                prev = v;
             }
         }
         if weight > 0.0 {
@@ -744,32 +744,32 @@ fn horizon_occlusion(boxes: array<Texel, 8>, p: vec3<f32>, n: vec3<f32>, c_avg: 
         // Layer 0's centroids, band by band: a chord that rises weighs in as a centroid
         // does, with its far end's colour (ssdo_core::reference_b::vertex).
         {
-            var a = Vertex(vec3(0.0), n, 1.0, vec3(0.0));
+            var prev = Vertex(vec3(0.0), n, 1.0, vec3(0.0));
             {
                 let at = boxes[4].centroids[0] - p;
                 let under = boxes[4].unders[0];
                 let share = select(0.0, boxes[4].supports[0] * min(boxes[4].counts[0] / HORIZON_MEMBERS, 1.0), boxes[4].counts[0] >= MIN_COUNT);
                 let v = Vertex(at, under, share, boxes[4].colors[0]);
-                let rise = chord_rise(a, v, n);
+                let rise = chord_rise(prev, v, n);
                 if rise > 0.0 {
                     best = max(best, rise);
                     weight += rise * rise;
                     c += rise * rise * seen_color(v.color, under, at, length(at));
                 }
-                a = v;
+                prev = v;
             }
             {
                 let at = boxes[5].centroids[0] - p;
                 let under = boxes[5].unders[0];
                 let share = select(0.0, boxes[5].supports[0] * min(boxes[5].counts[0] / HORIZON_MEMBERS, 1.0), boxes[5].counts[0] >= MIN_COUNT);
                 let v = Vertex(at, under, share, boxes[5].colors[0]);
-                let rise = chord_rise(a, v, n);
+                let rise = chord_rise(prev, v, n);
                 if rise > 0.0 {
                     best = max(best, rise);
                     weight += rise * rise;
                     c += rise * rise * seen_color(v.color, under, at, length(at));
                 }
-                a = v;
+                prev = v;
             }
         }
         if weight > 0.0 {
@@ -812,32 +812,32 @@ fn horizon_occlusion(boxes: array<Texel, 8>, p: vec3<f32>, n: vec3<f32>, c_avg: 
         // Layer 0's centroids, band by band: a chord that rises weighs in as a centroid
         // does, with its far end's colour (ssdo_core::reference_b::vertex).
         {
-            var a = Vertex(vec3(0.0), n, 1.0, vec3(0.0));
+            var prev = Vertex(vec3(0.0), n, 1.0, vec3(0.0));
             {
                 let at = boxes[6].centroids[0] - p;
                 let under = boxes[6].unders[0];
                 let share = select(0.0, boxes[6].supports[0] * min(boxes[6].counts[0] / HORIZON_MEMBERS, 1.0), boxes[6].counts[0] >= MIN_COUNT);
                 let v = Vertex(at, under, share, boxes[6].colors[0]);
-                let rise = chord_rise(a, v, n);
+                let rise = chord_rise(prev, v, n);
                 if rise > 0.0 {
                     best = max(best, rise);
                     weight += rise * rise;
                     c += rise * rise * seen_color(v.color, under, at, length(at));
                 }
-                a = v;
+                prev = v;
             }
             {
                 let at = boxes[7].centroids[0] - p;
                 let under = boxes[7].unders[0];
                 let share = select(0.0, boxes[7].supports[0] * min(boxes[7].counts[0] / HORIZON_MEMBERS, 1.0), boxes[7].counts[0] >= MIN_COUNT);
                 let v = Vertex(at, under, share, boxes[7].colors[0]);
-                let rise = chord_rise(a, v, n);
+                let rise = chord_rise(prev, v, n);
                 if rise > 0.0 {
                     best = max(best, rise);
                     weight += rise * rise;
                     c += rise * rise * seen_color(v.color, under, at, length(at));
                 }
-                a = v;
+                prev = v;
             }
         }
         if weight > 0.0 {

@@ -429,18 +429,18 @@ fn horizon_occlusion(p: vec2<u32>, q: vec3<f32>, n: vec3<f32>, c_avg: vec3<f32>)
         var weight = 0.0;
         var c = vec3(0.0);
         // The polyline starts at the pixel.
-        var a = Vertex(vec3(0.0), n, 1.0, vec3(0.0));
+        var prev = Vertex(vec3(0.0), n, 1.0, vec3(0.0));
         for (var k = 1u; k <= HORIZON_STEPS; k++) {
             let s = vec2<f32>(p) + 0.5 + dir * (f32(k) / f32(HORIZON_STEPS) * r_px);
             let pt = horizon_point(s, q, n, window, size);
             best = max(best, pt.rise);
             // A chord that rises weighs in as a point does, with its far end's colour.
             let b = vertex(pt);
-            let rise = chord_rise(a, b, n);
+            let rise = chord_rise(prev, b, n);
             best = max(best, rise);
             weight += rise * rise;
             c += rise * rise * b.color;
-            a = b;
+            prev = b;
             weight += pt.weight;
             c += pt.color;
         }

@@ -169,10 +169,10 @@ pub const PRESETS: &[PresetRow] = &[
         variant: "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands2",
         settings: &[],
         why: "one layer of tables at mip 2, four horizons of two bands each: 0.074 to 0.096 over \
-              four runs at 1280x720 (0.093-0.102 at 640x360), training FLIP 0.76 of none's, \
+              five runs at 1280x720 (0.093-0.102 at 640x360), training FLIP 0.76 of none's, \
               held-out 0.83 (RMSE 0.81, visibility 0.73), below none on every held-out view; C's \
               Low, as cheap, is lower in training FLIP (0.70) and as low in held-out FLIP (0.83; \
-              RMSE 0.85, visibility 0.74)",
+              RMSE 0.84, visibility 0.74); its chords (-chords) reach 0.745 at 0.100",
     },
     // SSDO-C has no High or Ultra preset: its one-texel horizons once per pixel
     // (`ssdo-c-k5-m1-edge-horizons-point`, 0.40, training FLIP 0.66) are beaten on both axes by
@@ -185,11 +185,11 @@ pub const PRESETS: &[PresetRow] = &[
         variant: "ssdo-c-k5-m2-edge-horizons-coarse-point-chords",
         settings: &[],
         why: "four horizons once per mip-2 texel, each point one texel, joined by chords where \
-              they leave the radius: 0.087 to 0.090 over three runs at 1280x720 (0.101 at \
-              640x360), training FLIP 0.70 of none's (held-out 0.83, visibility 0.74), the \
-              crease without bands; without chords 0.091 at 0.72 in the same run; its 3-tap blur \
-              costs 0.076-0.083 at 0.708. At 320x180 above none on slats side (RMSE) and equal to \
-              it on ground low, where the radius spans under two mip-2 texels",
+              they leave the radius: 0.086 to 0.090 over four runs at 1280x720 (0.097-0.101 at \
+              640x360), training FLIP 0.70 of none's (held-out 0.83, visibility 0.74), the crease \
+              without bands; without chords 0.086 at 0.72 in the same run; its 3-tap blur costs \
+              0.076-0.083 at 0.70. At 320x180 above none on slats side (RMSE) and equal to it on \
+              ground low, where the radius spans under two mip-2 texels",
     },
     PresetRow {
         method: Method::C,
@@ -197,11 +197,11 @@ pub const PRESETS: &[PresetRow] = &[
         variant: "ssdo-c-k3-m1-edge-horizons-coarse-point-chords",
         settings: &[],
         why: "four horizons once per mip-1 texel, each point one texel, joined by chords, a 3-tap \
-              blur: 0.183 to 0.189 over three runs at 1280x720, training FLIP 0.657 of none's \
+              blur: 0.182 to 0.190 over five runs at 1280x720, training FLIP 0.656 of none's \
               (held-out 0.78, visibility 0.64), below none on every held-out view, the crease \
-              without bands; without chords 0.179 at 0.675 in the same run. A's Medium costs as \
-              much within the runs' noise and is as accurate in training FLIP (0.654), less in \
-              held-out FLIP and visibility (0.755, 0.74)",
+              without bands; without chords 0.176 at 0.675 in the same run. Not on the front: A's \
+              Medium costs 2-6% less (0.172-0.181 in the same runs) at 0.654 (held-out 0.755, \
+              visibility 0.74); the 5-tap blur reaches 0.650 but costs 0.187-0.209, at the cap",
     },
 ];
 
