@@ -569,7 +569,7 @@ pub fn support(zc: f64, zb: f64, t: f64) -> f64 {
 /// sums (but for the depth buffer's pixel steps under a moving centroid). With `chords` (the
 /// band count, `BVariant::chords`) each layer's centroids, band by band from the pixel out, are
 /// a polyline whose rise where it leaves the radius ([`crate::chords::chord_rise`]) competes
-/// for the horizon too, weighted as a centroid with its far end's colour ([`vertex`]).
+/// for the horizon too, weighted as a centroid with its far end's colour (`vertex`).
 pub fn horizon_occlusion(
     params: &SsdoParams,
     surface: &Surface,
