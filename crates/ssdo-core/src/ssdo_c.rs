@@ -50,9 +50,9 @@ pub struct CVariant {
     pub point: bool,
     /// With `horizons`: each axis's points, from the pixel on, are joined into a polyline,
     /// and where it leaves the radius's sphere between two of them its rise counts as a
-    /// point's (`-chords`, `crate::reference::c::HORIZON_STEPS` points a side do not see a
-    /// surface at a grazing angle inside the radius, which draws one band per point along a
-    /// crease; the chords are arithmetic on what the points read, no extra loads). Left out
+    /// point's (`-chords`, `crate::chords`). Without them the few points a side miss a surface
+    /// seen at a grazing angle inside the radius, which draws one band per point along a
+    /// crease; the chords are arithmetic on what the points read, no extra loads. Left out
     /// of the JSON when off.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub chords: bool,
@@ -61,7 +61,7 @@ pub struct CVariant {
 impl Default for CVariant {
     /// The per-pixel four horizons, the form C's fitted settings were fitted on (the method's
     /// default is its Medium preset, the same horizons once per mip-1 texel with one-texel
-    /// points, `-coarse-point`:
+    /// points joined by chords, `-coarse-point-chords`:
     /// `crate::quality`, `crate::default_variant`). Four horizons (`docs/accuracy.md`, "SSDO-C: four horizons": fitted, held-out FLIP
     /// below eq. 2's fitted form) over mip 1 with a 5x5 kernel and the edge fix. Mip 1 was
     /// chosen on the training views (unfitted, radius, darkening and bounce at 1: FLIP 0.774 of

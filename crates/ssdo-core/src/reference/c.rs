@@ -47,6 +47,7 @@
 //! every normal read (the mip texels' and the pixel's) is `unit_normal`, every colour read is
 //! `clean_color`ed, and the outputs are clamped to f16's range (`output::storable`).
 
+use crate::chords::{Vertex, chord_rise};
 use crate::error::Refusal;
 use crate::gbuffer::{GBufferData, GBufferLevel, clean_color, is_sky, unit_normal};
 use crate::image_pass::mip_size;
@@ -55,8 +56,6 @@ use crate::settings::SsdoParams;
 use crate::shading::{HORIZON_REACH, MIN_BLOCKED, OutputWriter, dot, projection};
 use crate::ssdo_c::CVariant;
 use crate::statvo::{directional, seen_color, shade, statvo};
-
-use crate::chords::{Vertex, chord_rise};
 
 /// Spatial sigma of the blur in texels per tap of the kernel: `sigma = kernel / 4`, so the
 /// footprint's half width `kernel / 2` (the `r` of StatVO) is two sigmas and the Gaussian's
@@ -580,9 +579,9 @@ fn vertex(pt: &HorizonPoint) -> Vertex {
 /// (`CVariant::horizons`): along each screen axis (left, right, up, down), [`HORIZON_STEPS`]
 /// points out to the radius's size in pixels ([`horizon_point`]); per axis the highest point's
 /// elevation is the horizon's sine (with `-chords`, or the rise of the polyline from the pixel
-/// through the points where it leaves the radius, [`crate::chords::chord_rise`], if higher) and the axis's
-/// colour the texels' colours weighted by `e^2` (and each chord's far end's by its rise
-/// squared). Returns the blocked share (the mean `sin^2`) and the bounce colour (the axes'
+/// through the points where it leaves the radius, [`crate::chords::chord_rise`], if higher)
+/// and the axis's colour the texels' colours weighted by `e^2` (and each chord's far end's by
+/// its rise squared). Returns the blocked share (the mean `sin^2`) and the bounce colour (the axes'
 /// colours weighted by their `sin^2`; `c_avg` where the sum is at most
 /// `MIN_BLOCKED`).
 #[allow(clippy::too_many_arguments)]
@@ -1160,7 +1159,7 @@ mod tests {
     /// truth's shape: visibility falling towards the crease and rising away from it on both
     /// faces, one local extremum (its minimum) and no band. Without `-chords` each of the
     /// three points a side crossing onto the floor seen from the wall adds a band (the
-    /// per-pixel form: four extrema more, 5-13% of visibility deep); with them C's Low and
+    /// per-pixel form: seven extrema, 5-13% of visibility deep); with them C's Low and
     /// Medium presets have the truth's one extremum (steps under 1e-4 counted as level).
     #[test]
     fn the_crease_profile_at_1280x720_has_the_truths_one_extremum() {
