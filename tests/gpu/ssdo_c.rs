@@ -1,7 +1,8 @@
 //! SSDO-C on the GPU against its f64 reference (`ssdo_core::reference::c`), on synthetic
 //! G-buffers drawn from the test's seed, for every kernel, mip level and edge-fix setting, at an even
 //! and an odd size; with the averaging blur's normal weight on; with NaN and +inf depth
-//! injected into level 0; after a resize.
+//! injected into level 0; after a resize; and C's presets over a synthetic crease at 1280x720,
+//! whose visibility down a column must have the truth's one local extremum, as the reference's.
 //!
 //! Norm: `OutputError` over every channel of both outputs. Bounds (`ssdo_core::Bounds::C`,
 //! each the measured level times a stated margin, `docs/tolerances.md`): no non-finite value,
@@ -33,6 +34,7 @@ pub fn tests() -> Vec<GpuTest> {
         crate::gpu_test!(resize_rebinds_to_another_gbuffer),
         crate::gpu_test!(bad_variants_and_missing_mips_are_refused),
         crate::gpu_test!(every_builtin_scene_matches_the_reference),
+        crate::gpu_test!(the_presets_crease_profile_has_one_extremum_as_its_f64_reference),
     ]
 }
 
@@ -325,4 +327,41 @@ fn every_builtin_scene_matches_the_reference(ctx: &GpuContext) {
     }
     eprintln!("pixels whose visibility the chords move by more than 0.01: {chorded}");
     assert!(chorded > 100, "the chords changed {chorded} pixels");
+}
+
+/// C's Low and Medium presets over the synthetic crease at 1280x720
+/// (`gbuffer::synthetic_crease`, a floor meeting a wall), within the bounds of their f64
+/// reference: the GPU's visibility down the middle column has one local extremum, the truth's
+/// (its minimum), as the reference's has; steps under two f16 steps (the output's rounding)
+/// count as level. Without chords the same column has seven (`reference::c`'s crease test).
+fn the_presets_crease_profile_has_one_extremum_as_its_f64_reference(ctx: &GpuContext) {
+    use ssdo_core::gbuffer::{CREASE_RADIUS, extrema, synthetic_crease, synthetic_frame};
+    let (w, h) = (1280, 720);
+    let (data, crease_row) = synthetic_crease(w, h);
+    let g = GBuffer::new(ctx, w, h).expect("G-buffer");
+    g.upload(ctx, &data).expect("upload");
+    let back = g.read(ctx).expect("readback");
+    let frame = synthetic_frame(w, h);
+    let rows = crease_row.saturating_sub(120)..(crease_row + 200).min(h);
+    let column = |o: &MethodOutput| -> Vec<f64> {
+        rows.clone()
+            .map(|y| o.color[(y * w + w / 2) as usize][3] as f64)
+            .collect()
+    };
+    for q in [ssdo_core::Quality::Low, ssdo_core::Quality::Medium] {
+        let p = ssdo_core::preset(ssdo_core::Method::C, q, ctx.kind()).expect("C's preset");
+        let params = SsdoParams::new(&frame, &p.settings.with_scene_radius(CREASE_RADIUS));
+        let (gpu, cpu, _) =
+            ssdo_tests::check_method_with(ctx, &g, &back, &params, &p.variant, "crease");
+        let (gpu, cpu) = (column(&gpu), column(&cpu));
+        let lowest = gpu.iter().cloned().fold(1.0, f64::min);
+        assert!(
+            lowest < 0.9,
+            "{}: the crease is not darkened ({lowest})",
+            p.variant
+        );
+        let turns = (extrema(&gpu, 1e-3), extrema(&cpu, 1e-3));
+        eprintln!("{} crease: {turns:?} extrema (GPU, f64)", p.variant);
+        assert_eq!(turns, (1, 1), "{}: the crease bands", p.variant);
+    }
 }

@@ -585,6 +585,70 @@ pub fn synthetic_frame(width: u32, height: u32) -> crate::settings::FrameInfo {
     }
 }
 
+/// A floor (`y = -1`) meeting a wall (`z = -6`) across the whole frame, seen from the origin
+/// with [`synthetic_frame`]'s camera: view-space normals and linear depths, grey colour and
+/// albedo, level 0 only. Returns the G-buffer and the first row of wall in column 0 (the
+/// crease), for the crease-profile tests of SSDO-C (`reference::c`, `tests/gpu/ssdo_c.rs`).
+pub fn synthetic_crease(width: u32, height: u32) -> (GBufferData, u32) {
+    let proj = synthetic_frame(width, height).projection;
+    let (mut nd, mut color, mut albedo) = (Vec::new(), Vec::new(), Vec::new());
+    let mut crease_row = 0;
+    for y in 0..height {
+        for x in 0..width {
+            let d = proj.pixel_position(x, y, 1.0, width, height);
+            let wall = -6.0 / d[2];
+            let floor = if d[1] < 0.0 {
+                -1.0 / d[1]
+            } else {
+                f64::INFINITY
+            };
+            let (z, n) = if floor < wall {
+                (floor, [0.0, 1.0, 0.0])
+            } else {
+                if x == 0 {
+                    crease_row = y;
+                }
+                (wall, [0.0, 0.0, 1.0])
+            };
+            nd.push([n[0], n[1], n[2], z as f32]);
+            color.push([0.4, 0.4, 0.4, 1.0]);
+            albedo.push([0.5, 0.5, 0.5, 1.0]);
+        }
+    }
+    let data = GBufferData {
+        albedo,
+        levels: vec![GBufferLevel {
+            width,
+            height,
+            nd,
+            color,
+        }],
+    };
+    (data, crease_row)
+}
+
+/// The radius of the crease-profile tests ([`synthetic_crease`]), as a scene's own.
+pub const CREASE_RADIUS: f32 = 0.6;
+
+/// Local extrema of a profile: the turns of its slope, steps under `flat` counting as level
+/// (a level run is no turn). The truth's profile across a right-angled crease has one, its
+/// minimum.
+pub fn extrema(profile: &[f64], flat: f64) -> usize {
+    let mut turns = 0;
+    let mut slope = 0.0f64;
+    for w in profile.windows(2) {
+        let d = w[1] - w[0];
+        if d.abs() < flat {
+            continue;
+        }
+        if slope != 0.0 && d.signum() != slope {
+            turns += 1;
+        }
+        slope = d.signum();
+    }
+    turns
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

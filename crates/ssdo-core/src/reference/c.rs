@@ -1084,47 +1084,16 @@ mod tests {
         );
     }
 
-    /// A floor (y = -1) meeting a wall (z = -6) across the whole frame, seen from the origin
-    /// with the synthetic frame's camera: view-space normals and linear depths, grey albedo.
+    /// The synthetic crease (`gbuffer::synthetic_crease`) with its reference mips, the uniforms
+    /// of `settings` at the crease's radius, and the crease's row.
     fn crease(w: u32, h: u32, settings: SsdoSettings) -> (GBufferData, SsdoParams, u32) {
         let frame = synthetic_frame(w, h);
-        let p = SsdoParams::new(&frame, &settings.with_scene_radius(0.6));
-        let proj = projection(&p);
-        let (mut nd, mut color, mut albedo) = (Vec::new(), Vec::new(), Vec::new());
-        let mut crease_row = 0;
-        for y in 0..h {
-            for x in 0..w {
-                let d = proj.pixel_position(x, y, 1.0, w, h);
-                let wall = -6.0 / d[2];
-                let floor = if d[1] < 0.0 {
-                    -1.0 / d[1]
-                } else {
-                    f64::INFINITY
-                };
-                let (z, n) = if floor < wall {
-                    (floor, [0.0, 1.0, 0.0])
-                } else {
-                    if x == 0 {
-                        crease_row = y;
-                    }
-                    (wall, [0.0, 0.0, 1.0])
-                };
-                nd.push([n[0], n[1], n[2], z as f32]);
-                color.push([0.4, 0.4, 0.4, 1.0]);
-                albedo.push([0.5, 0.5, 0.5, 1.0]);
-            }
-        }
-        let data = GBufferData {
-            albedo,
-            levels: vec![GBufferLevel {
-                width: w,
-                height: h,
-                nd,
-                color,
-            }],
-        }
-        .with_reference_mips(2);
-        (data, p, crease_row)
+        let p = SsdoParams::new(
+            &frame,
+            &settings.with_scene_radius(crate::gbuffer::CREASE_RADIUS),
+        );
+        let (data, crease_row) = crate::gbuffer::synthetic_crease(w, h);
+        (data.with_reference_mips(2), p, crease_row)
     }
 
     /// How far a profile across a crease is from the truth's shape (falling to one minimum,
@@ -1135,24 +1104,6 @@ mod tests {
         let low = profile.iter().cloned().fold(f64::INFINITY, f64::min);
         let ends = (profile[0] - low) + (profile[profile.len() - 1] - low);
         tv - ends
-    }
-
-    /// Local extrema of a profile: the turns of its slope, steps under `flat` counting as
-    /// level (a level run is no turn). The truth's crease profile has one, its minimum.
-    fn extrema(profile: &[f64], flat: f64) -> usize {
-        let mut turns = 0;
-        let mut slope = 0.0f64;
-        for w in profile.windows(2) {
-            let d = w[1] - w[0];
-            if d.abs() < flat {
-                continue;
-            }
-            if slope != 0.0 && d.signum() != slope {
-                turns += 1;
-            }
-            slope = d.signum();
-        }
-        turns
     }
 
     /// C's crease profile at 1280x720, down a column across a right-angled crease, against the
@@ -1193,7 +1144,10 @@ mod tests {
                 lowest < 0.9,
                 "{name}: the crease is not darkened ({lowest})"
             );
-            let (turns, excess) = (extrema(&profile, 1e-4), band_excess(&profile));
+            let (turns, excess) = (
+                crate::gbuffer::extrema(&profile, 1e-4),
+                band_excess(&profile),
+            );
             eprintln!("{name}: {turns} extrema, band excess {excess:.4}");
             if smooth {
                 assert_eq!(turns, 1, "{name}: the crease bands (excess {excess:.4})");
