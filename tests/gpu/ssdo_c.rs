@@ -335,25 +335,24 @@ fn every_builtin_scene_matches_the_reference(ctx: &GpuContext) {
 /// (its minimum), as the reference's has; steps under two f16 steps (the output's rounding)
 /// count as level. Without chords the same column has seven (`reference::c`'s crease test).
 fn the_presets_crease_profile_has_one_extremum_as_its_f64_reference(ctx: &GpuContext) {
-    use ssdo_core::gbuffer::{CREASE_RADIUS, extrema, synthetic_crease, synthetic_frame};
+    use ssdo_core::gbuffer::{
+        CREASE_RADIUS, crease_profile, extrema, synthetic_crease, synthetic_frame,
+    };
     let (w, h) = (1280, 720);
     let (data, crease_row) = synthetic_crease(w, h);
     let g = GBuffer::new(ctx, w, h).expect("G-buffer");
     g.upload(ctx, &data).expect("upload");
     let back = g.read(ctx).expect("readback");
     let frame = synthetic_frame(w, h);
-    let rows = crease_row.saturating_sub(120)..(crease_row + 200).min(h);
-    let column = |o: &MethodOutput| -> Vec<f64> {
-        rows.clone()
-            .map(|y| o.color[(y * w + w / 2) as usize][3] as f64)
-            .collect()
-    };
     for q in [ssdo_core::Quality::Low, ssdo_core::Quality::Medium] {
         let p = ssdo_core::preset(ssdo_core::Method::C, q, ctx.kind()).expect("C's preset");
         let params = SsdoParams::new(&frame, &p.settings.with_scene_radius(CREASE_RADIUS));
         let (gpu, cpu, _) =
             ssdo_tests::check_method_with(ctx, &g, &back, &params, &p.variant, "crease");
-        let (gpu, cpu) = (column(&gpu), column(&cpu));
+        let (gpu, cpu) = (
+            crease_profile(&gpu, crease_row),
+            crease_profile(&cpu, crease_row),
+        );
         let lowest = gpu.iter().cloned().fold(1.0, f64::min);
         assert!(
             lowest < 0.9,

@@ -630,6 +630,15 @@ pub fn synthetic_crease(width: u32, height: u32) -> (GBufferData, u32) {
 /// The radius of the crease-profile tests ([`synthetic_crease`]), as a scene's own.
 pub const CREASE_RADIUS: f32 = 0.6;
 
+/// A method's visibility across [`synthetic_crease`]'s crease at `crease_row`: down the middle
+/// column, from 120 rows above it (the wall) to 200 below (the floor), clamped to the image.
+pub fn crease_profile(out: &crate::output::MethodOutput, crease_row: u32) -> Vec<f64> {
+    let (w, h) = (out.width, out.height);
+    (crease_row.saturating_sub(120)..(crease_row + 200).min(h))
+        .map(|y| out.color[(y * w + w / 2) as usize][3] as f64)
+        .collect()
+}
+
 /// Local extrema of a profile: the turns of its slope, steps under `flat` counting as level
 /// (a level run is no turn). The truth's profile across a right-angled crease has one, its
 /// minimum.

@@ -103,6 +103,18 @@ impl Sums {
             color: std::array::from_fn(|k| self.color[k] - other.color[k]),
         }
     }
+
+    /// The members' mean view position (`x`, `y`, `-depth`) and mean colour; `None` with fewer
+    /// than [`MIN_COUNT`] members.
+    pub fn centroid(&self) -> Option<([f64; 3], [f64; 3])> {
+        let m = self.color[3];
+        (m >= MIN_COUNT).then(|| {
+            (
+                [self.nd[0] / m, self.nd[1] / m, -self.nd[3] / m],
+                [0, 1, 2].map(|j| self.color[j] / m),
+            )
+        })
+    }
 }
 
 /// The two f64 tables of one layer.
@@ -442,11 +454,10 @@ pub fn layered_blocked(
     let k = params.normal_frame as f64;
     let (mut share, mut total) = (0.0f64, 0.0f64);
     for s in leaves {
-        let m = s.color[3];
-        if m < MIN_COUNT {
+        let Some((centroid, _)) = s.centroid() else {
             continue;
-        }
-        let centroid = [s.nd[0] / m, s.nd[1] / m, -s.nd[3] / m];
+        };
+        let m = s.color[3];
         let height = dot(n, [0, 1, 2].map(|j| centroid[j] - p[j]));
         let v = volume_share(z, s.nd[3] / m, r) * (1.0 - k) + volume_share(0.0, -height, r) * k;
         share += m * psi(v);
@@ -585,11 +596,10 @@ pub fn horizon_occlusion(
     for leaves in halves {
         let (mut best, mut weight, mut c) = (0.0f64, 0.0f64, [0.0f64; 3]);
         for s in leaves {
-            let m = s.color[3];
-            if m < MIN_COUNT {
+            let Some((q, mean)) = s.centroid() else {
                 continue;
-            }
-            let q = [s.nd[0] / m, s.nd[1] / m, -s.nd[3] / m];
+            };
+            let m = s.color[3];
             let d = [0, 1, 2].map(|j| q[j] - p[j]);
             let len = dot(d, d).sqrt();
             // Only a centroid within reach and above the tangent plane can rise (the shader
@@ -608,7 +618,7 @@ pub fn horizon_occlusion(
                 * (m / HORIZON_MEMBERS).min(1.0);
             best = best.max(e);
             weight += e * e;
-            let cl = seen_color(params, [0, 1, 2].map(|j| s.color[j] / m), nt, d, len);
+            let cl = seen_color(params, mean, nt, d, len);
             for (c, &x) in c.iter_mut().zip(&cl) {
                 *c += e * e * x;
             }
@@ -653,14 +663,9 @@ pub fn horizon_occlusion(
 /// thickness `t`, times its member count over [`HORIZON_MEMBERS`], at most 1) and its colour
 /// as it shows to the pixel; nothing (share 0) without members, behind the camera or over sky.
 fn vertex(params: &SsdoParams, surface: &Surface, p: [f64; 3], t: f64, s: &Sums) -> Vertex {
-    let m = s.color[3];
-    if m < MIN_COUNT {
+    let Some((q, mean)) = s.centroid().filter(|(q, _)| -q[2] > 0.0) else {
         return Vertex::default();
-    }
-    let q = [s.nd[0] / m, s.nd[1] / m, -s.nd[3] / m];
-    if -q[2] <= 0.0 {
-        return Vertex::default();
-    }
+    };
     let Some((zb, nt)) = surface.at(q) else {
         return Vertex::default();
     };
@@ -669,8 +674,8 @@ fn vertex(params: &SsdoParams, surface: &Surface, p: [f64; 3], t: f64, s: &Sums)
     Vertex {
         at: d,
         normal: nt,
-        share: support(-q[2], zb, t) * (m / HORIZON_MEMBERS).min(1.0),
-        color: seen_color(params, [0, 1, 2].map(|j| s.color[j] / m), nt, d, len),
+        share: support(-q[2], zb, t) * (s.color[3] / HORIZON_MEMBERS).min(1.0),
+        color: seen_color(params, mean, nt, d, len),
     }
 }
 

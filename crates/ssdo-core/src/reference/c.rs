@@ -1115,7 +1115,6 @@ mod tests {
     #[test]
     fn the_crease_profile_at_1280x720_has_the_truths_one_extremum() {
         let (w, h) = (1280, 720);
-        let x = w / 2;
         let fitted = SsdoSettings::for_method(crate::Method::C);
         let mut forms = vec![(CVariant::default(), fitted, false)];
         for q in [crate::Quality::Low, crate::Quality::Medium] {
@@ -1133,11 +1132,8 @@ mod tests {
         for (v, settings, smooth) in forms {
             let name = v.name();
             let (data, params, crease_row) = crease(w, h, settings);
-            let rows = crease_row.saturating_sub(120)..(crease_row + 200).min(h);
             let out = reference(&data, &params, &v).unwrap();
-            let profile: Vec<f64> = rows
-                .map(|y| out.color[(y * w + x) as usize][3] as f64)
-                .collect();
+            let profile = crate::gbuffer::crease_profile(&out, crease_row);
             // The profile darkens the crease at all (a flat 1 has no bands either).
             let lowest = profile.iter().cloned().fold(1.0, f64::min);
             assert!(
