@@ -139,6 +139,8 @@ struct CContext {
     coarse: bool,
     point: bool,
     chords: bool,
+    /// `CVariant::steps` differs from its default: the points a side are the variant's.
+    steps_named: bool,
     consts: Consts,
 }
 
@@ -231,8 +233,10 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
         coarse: v.coarse,
         point: v.point,
         chords: v.chords,
+        steps_named: v.steps != ssdo_core::reference::c::HORIZON_STEPS,
         consts: Consts::of(&[SHADER_CONSTS, C_LAYOUT_CONSTS])
             .with(WgslConst::u32("MIP", v.mip))
+            .with(WgslConst::u32("HORIZON_STEPS", v.steps))
             .with(WgslConst::i32("KERNEL", v.kernel as i32))
             .with(WgslConst::i32("HALF_KERNEL", half as i32))
             .with(WgslConst::f32(

@@ -182,26 +182,27 @@ pub const PRESETS: &[PresetRow] = &[
     PresetRow {
         method: Method::C,
         quality: Quality::Low,
-        variant: "ssdo-c-k5-m2-edge-horizons-coarse-point-chords",
+        variant: "ssdo-c-k5-m2-edge-horizons-coarse-point-chords-steps2",
         settings: &[],
-        why: "four horizons once per mip-2 texel, each point one texel, joined by chords where \
-              they leave the radius: 0.086 to 0.090 over four runs at 1280x720 (0.097-0.101 at \
-              640x360), training FLIP 0.70 of none's (held-out 0.83, visibility 0.74), the crease \
-              without bands; without chords 0.086 at 0.72 in the same run; its 3-tap blur costs \
-              0.076-0.083 at 0.70. At 320x180 above none on slats side (RMSE) and equal to it on \
-              ground low, where the radius spans under two mip-2 texels",
+        why: "four horizons once per mip-2 texel, two one-texel points a side joined by chords \
+              where they leave the radius: 0.077 at 1280x720 (one run), training FLIP 0.70 of none's (held-out \
+              0.83, visibility 0.71), the crease without bands; three points a side cost \
+              0.084 in that run at the same training FLIP (held-out 0.825, visibility 0.74) and miss \
+              slats side in RMSE. At 320x180 equal to none on ground low, where the radius \
+              spans under two mip-2 texels",
     },
     PresetRow {
         method: Method::C,
         quality: Quality::Medium,
-        variant: "ssdo-c-k3-m1-edge-horizons-coarse-point-chords",
+        variant: "ssdo-c-k3-m1-edge-horizons-coarse-point-chords-steps2",
         settings: &[],
-        why: "four horizons once per mip-1 texel, each point one texel, joined by chords, a 3-tap \
-              blur: 0.182 to 0.190 over five runs at 1280x720, training FLIP 0.656 of none's \
-              (held-out 0.78, visibility 0.64), below none on every held-out view, the crease \
-              without bands; without chords 0.176 at 0.675 in the same run. Not on the front: A's \
-              Medium costs 2-6% less (0.172-0.181 in the same runs) at 0.654 (held-out 0.755, \
-              visibility 0.74); the 5-tap blur reaches 0.650 but costs 0.187-0.209, at the cap",
+        why: "four horizons once per mip-1 texel, two one-texel points a side joined by chords, \
+              a 3-tap blur: 0.150 at 1280x720 (one run), training FLIP 0.659 of none's (held-out 0.79, \
+              visibility 0.66), below none on every held-out view, the crease without bands. \
+              Three points a side (0.186 in that run) reach 0.656 (held-out 0.775, visibility 0.64) but \
+              are beaten by A's Medium (0.176 at 0.654); the 5-tap blur with two points \
+              (0.169, 0.655) is within noise of A's Medium's cost and higher on the held-out \
+              views (0.794)",
     },
 ];
 

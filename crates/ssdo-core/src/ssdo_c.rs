@@ -1,6 +1,6 @@
 //! SSDO-C's knobs: blur kernel size, input mip level, the edge fix.
 
-use crate::error::{NameFields, ParseError, Refusal, strip_flag};
+use crate::error::{NameFields, ParseError, Refusal, strip_flag, strip_number};
 use crate::image_pass::MAX_MIP;
 use crate::limits::DeviceLimits;
 use serde::{Deserialize, Serialize};
@@ -8,6 +8,20 @@ use std::fmt;
 
 /// Kernel sizes the space enumerates (taps per direction of the separable Gaussian).
 pub const KERNELS: &[u32] = &[3, 5, 7, 9];
+
+/// Points a side the four horizons may take (`CVariant::steps`).
+pub const STEPS: &[u32] = &[2, 3];
+
+/// The horizons' points a side unless a name says `-steps{n}`.
+const DEFAULT_STEPS: u32 = crate::reference::c::HORIZON_STEPS;
+
+fn default_steps() -> u32 {
+    DEFAULT_STEPS
+}
+
+fn is_default_steps(steps: &u32) -> bool {
+    *steps == DEFAULT_STEPS
+}
 
 /// One SSDO-C variant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -56,12 +70,18 @@ pub struct CVariant {
     /// of the JSON when off.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub chords: bool,
+    /// With `horizons`: the points along each screen axis, at `k / steps` of the radius's
+    /// size in pixels (`-steps{n}`; [`crate::reference::c::HORIZON_STEPS`], 3, unnamed). Two
+    /// read a third fewer texels; the chords, which find a surface between two points, are
+    /// what make that few enough. Left out of the JSON at 3.
+    #[serde(default = "default_steps", skip_serializing_if = "is_default_steps")]
+    pub steps: u32,
 }
 
 impl Default for CVariant {
     /// The per-pixel four horizons, the form C's fitted settings were fitted on (the method's
-    /// default is its Medium preset, the same horizons once per mip-1 texel with one-texel
-    /// points joined by chords, `-coarse-point-chords`:
+    /// default is its Medium preset, the same horizons once per mip-1 texel with two one-texel
+    /// points a side joined by chords, `-coarse-point-chords-steps2`:
     /// `crate::quality`, `crate::default_variant`). Four horizons (`docs/accuracy.md`, "SSDO-C: four horizons": fitted, held-out FLIP
     /// below eq. 2's fitted form) over mip 1 with a 5x5 kernel and the edge fix. Mip 1 was
     /// chosen on the training views (unfitted, radius, darkening and bounce at 1: FLIP 0.774 of
@@ -78,6 +98,7 @@ impl Default for CVariant {
             coarse: false,
             point: false,
             chords: false,
+            steps: DEFAULT_STEPS,
         }
     }
 }
@@ -85,11 +106,16 @@ impl Default for CVariant {
 impl CVariant {
     /// Stable name, e.g. `ssdo-c-k5-m1-edge`, then `-nocolor` without the colour blur,
     /// `-white` for a white sun, `-horizons` for the four-horizon occlusion, `-coarse` for
-    /// its once-per-texel form, `-point` for its nearest-texel points and `-chords` for its
-    /// polylines.
+    /// its once-per-texel form, `-point` for its nearest-texel points, `-chords` for its
+    /// polylines and `-steps{n}` for its points a side other than 3.
     pub fn name(&self) -> String {
+        let steps = if self.steps == DEFAULT_STEPS {
+            String::new()
+        } else {
+            format!("-steps{}", self.steps)
+        };
         format!(
-            "ssdo-c-k{}-m{}-{}{}{}{}{}{}{}",
+            "ssdo-c-k{}-m{}-{}{}{}{}{}{}{}{}",
             self.kernel,
             self.mip,
             if self.edge_fix { "edge" } else { "noedge" },
@@ -98,7 +124,8 @@ impl CVariant {
             if self.horizons { "-horizons" } else { "" },
             if self.coarse { "-coarse" } else { "" },
             if self.point { "-point" } else { "" },
-            if self.chords { "-chords" } else { "" }
+            if self.chords { "-chords" } else { "" },
+            steps
         )
     }
 
@@ -109,6 +136,7 @@ impl CVariant {
             coarse: false,
             point: false,
             chords: false,
+            steps: DEFAULT_STEPS,
             ..self
         }
     }
@@ -162,6 +190,20 @@ impl CVariant {
                 "-horizons before it: it is a form of the four horizons",
             ));
         }
+        if !STEPS.contains(&self.steps) {
+            return Err(Refusal::new(
+                "steps",
+                self.steps,
+                format!("one of {STEPS:?}"),
+            ));
+        }
+        if self.steps != DEFAULT_STEPS && !self.horizons {
+            return Err(Refusal::new(
+                "steps",
+                format!("-steps{}", self.steps),
+                "-horizons before it: it is a form of the four horizons",
+            ));
+        }
         Ok(())
     }
 
@@ -179,7 +221,8 @@ impl CVariant {
 
     /// Parses a name written by [`CVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let (rest, chords) = strip_flag(name, "chords");
+        let (rest, steps) = strip_number(name, name, "steps", "steps", "")?;
+        let (rest, chords) = strip_flag(rest, "chords");
         let (rest, point) = strip_flag(rest, "point");
         let (rest, coarse) = strip_flag(rest, "coarse");
         let (rest, horizons) = strip_flag(rest, "horizons");
@@ -189,7 +232,7 @@ impl CVariant {
             rest,
             "ssdo-c-",
             3,
-            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white][-horizons[-coarse][-point][-chords]]",
+            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white][-horizons[-coarse][-point][-chords][-steps{n}]]",
         )?;
         let edge_fix = match n.fields[2] {
             "edge" => true,
@@ -206,6 +249,7 @@ impl CVariant {
             coarse,
             point,
             chords,
+            steps: steps.unwrap_or(DEFAULT_STEPS),
         })
     }
 
@@ -215,16 +259,18 @@ impl CVariant {
         for &kernel in KERNELS {
             for mip in 0..=MAX_MIP {
                 for edge_fix in [false, true] {
-                    // The chords in the coarse forms only, the presets' (each one more
-                    // variant for every test that builds the space).
-                    for (horizons, coarse, point, chords) in [
-                        (false, false, false, false),
-                        (true, false, false, false),
-                        (true, true, false, false),
-                        (true, false, true, false),
-                        (true, true, true, false),
-                        (true, true, false, true),
-                        (true, true, true, true),
+                    // The chords in the coarse forms only, the presets', and two steps in
+                    // their one-texel form only (each one more variant for every test that
+                    // builds the space).
+                    for (horizons, coarse, point, chords, steps) in [
+                        (false, false, false, false, 3),
+                        (true, false, false, false, 3),
+                        (true, true, false, false, 3),
+                        (true, false, true, false, 3),
+                        (true, true, true, false, 3),
+                        (true, true, false, true, 3),
+                        (true, true, true, true, 3),
+                        (true, true, true, true, 2),
                     ] {
                         out.push(CVariant {
                             kernel,
@@ -234,6 +280,7 @@ impl CVariant {
                             coarse,
                             point,
                             chords,
+                            steps,
                             ..CVariant::default()
                         });
                     }
@@ -296,5 +343,14 @@ mod tests {
             .check_structure()
             .unwrap_err();
         assert_eq!(r.knob, "chords");
+        let v = CVariant::parse("ssdo-c-k3-m1-edge-horizons-coarse-point-chords-steps2").unwrap();
+        assert!(v.chords && v.steps == 2 && v.check_structure().is_ok());
+        for bad in [
+            "ssdo-c-k5-m2-edge-steps2",
+            "ssdo-c-k5-m2-edge-horizons-steps4",
+        ] {
+            let r = CVariant::parse(bad).unwrap().check_structure().unwrap_err();
+            assert_eq!(r.knob, "steps", "{bad}");
+        }
     }
 }

@@ -406,7 +406,7 @@ fn nearest_color_d(
 /// Points along each screen axis at which the four-horizon occlusion (`CVariant::horizons`)
 /// reads the blurred positions: at `k / HORIZON_STEPS` of the radius's size in pixels,
 /// `k = 1..=HORIZON_STEPS`. Three: one point near the pixel (a crease), one at the radius and
-/// one between, 48 blurred depths and colours per pixel.
+/// one between, 48 blurred depths and colours per pixel. The default of `CVariant::steps`.
 pub const HORIZON_STEPS: u32 = 3;
 
 /// Width of the edge fix's ramp, as a share of `edge_threshold`: a texel whose
@@ -576,7 +576,7 @@ fn vertex(pt: &HorizonPoint) -> Vertex {
 }
 
 /// The four horizons of full-resolution pixel `(x, y)` at view position `p`, normal `n`
-/// (`CVariant::horizons`): along each screen axis (left, right, up, down), [`HORIZON_STEPS`]
+/// (`CVariant::horizons`): along each screen axis (left, right, up, down), `CVariant::steps`
 /// points out to the radius's size in pixels ([`horizon_point`]); per axis the highest point's
 /// elevation is the horizon's sine (with `-chords`, or the rise of the polyline from the pixel
 /// through the points where it leaves the radius, [`crate::chords::chord_rise`], if higher)
@@ -600,8 +600,8 @@ fn horizon_occlusion(
     for dir in [[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]] {
         let (mut best, mut weight, mut c) = (0.0f64, 0.0, [0.0; 3]);
         let mut a = Vertex::pixel(n);
-        for k in 1..=HORIZON_STEPS {
-            let t = k as f64 / HORIZON_STEPS as f64 * r_px;
+        for k in 1..=v.steps {
+            let t = k as f64 / v.steps as f64 * r_px;
             let s = [x as f64 + 0.5 + dir[0] * t, y as f64 + 0.5 + dir[1] * t];
             let pt = horizon_point(buffer, l0, v, params, s, p, n);
             best = best.max(pt.rise);
