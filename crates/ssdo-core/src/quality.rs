@@ -185,10 +185,12 @@ pub const PRESETS: &[PresetRow] = &[
         variant: "ssdo-c-k5-m2-edge-horizons-coarse-point-chords-steps2",
         settings: &[],
         why: "four horizons once per mip-2 texel, two one-texel points a side joined by chords \
-              where they leave the radius: 0.077 at 1280x720 (one run), training FLIP 0.70 of none's (held-out \
-              0.83, visibility 0.71), the crease without bands; three points a side cost \
-              0.084 in that run at the same training FLIP (held-out 0.825, visibility 0.74) and miss \
-              slats side in RMSE. At 320x180 equal to none on ground low, where the radius \
+              where they leave the radius: 0.073 to 0.083 over three runs at 1280x720 \
+              (0.080-0.096 at 640x360), training FLIP 0.697 of none's (held-out 0.83, \
+              visibility 0.71), the crease without bands; three points a side cost 0.084-0.099 \
+              in the same runs at the same training FLIP (held-out 0.825, visibility 0.74; at \
+              640x360 0.787 against 0.801, and 0.685 against 0.688 in training) and miss slats \
+              side in RMSE at 320x180. Equal to none on ground low at 320x180, where the radius \
               spans under two mip-2 texels",
     },
     PresetRow {
@@ -197,12 +199,12 @@ pub const PRESETS: &[PresetRow] = &[
         variant: "ssdo-c-k3-m1-edge-horizons-coarse-point-chords-steps2",
         settings: &[],
         why: "four horizons once per mip-1 texel, two one-texel points a side joined by chords, \
-              a 3-tap blur: 0.150 at 1280x720 (one run), training FLIP 0.659 of none's (held-out 0.79, \
-              visibility 0.66), below none on every held-out view, the crease without bands. \
-              Three points a side (0.186 in that run) reach 0.656 (held-out 0.775, visibility 0.64) but \
-              are beaten by A's Medium (0.176 at 0.654); the 5-tap blur with two points \
-              (0.169, 0.655) is within noise of A's Medium's cost and higher on the held-out \
-              views (0.794)",
+              a 3-tap blur: 0.138 to 0.150 over three runs at 1280x720 (0.157-0.164 at \
+              640x360), training FLIP 0.659 of none's (held-out 0.79, RMSE 0.81, visibility \
+              0.66), below none on every held-out view, the crease without bands. Three points \
+              a side (0.186-0.199 in the same runs) reach 0.656 (held-out 0.775, visibility \
+              0.64) but are beaten on both axes by A's Medium (0.169-0.176 at 0.654); so is the \
+              5-tap blur with two points (0.175, 0.655)",
     },
 ];
 
