@@ -1,4 +1,4 @@
-//! SSDO-C's knobs: blur kernel size, input mip level, the edge fix.
+//! SSDO-C's knobs: blur kernel size, input mip level, the edge fix, the four horizons and their forms.
 
 use crate::error::{NameFields, ParseError, Refusal, strip_flag, strip_number};
 use crate::image_pass::MAX_MIP;
