@@ -280,7 +280,7 @@ fn edge_keep(rel: f32) -> f32 {
     let t = params.edge_threshold;
     return clamp((t - rel) / max(t * EDGE_RAMP, MIN_EDGE_RAMP), 0.0, 1.0);
 }
-// CVariant::steps (-steps{n}).
+// CVariant::steps (-steps2).
 const HORIZON_STEPS: u32 = 2u;
 // ssdo_core::reference_b::HORIZON_REACH.
 const HORIZON_REACH: f32 = 2.0f;

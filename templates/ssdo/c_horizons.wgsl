@@ -1,4 +1,4 @@
-// {% if steps_named %}CVariant::steps (-steps{n}){% else %}ssdo_core::reference_c::HORIZON_STEPS{% endif %}.
+// {% if steps_named %}CVariant::steps (-steps{{ steps }}){% else %}ssdo_core::reference_c::HORIZON_STEPS{% endif %}.
 {{ consts.HORIZON_STEPS }}
 // ssdo_core::reference_b::HORIZON_REACH.
 {{ consts.HORIZON_REACH }}

@@ -139,7 +139,8 @@ struct CContext {
     coarse: bool,
     point: bool,
     chords: bool,
-    /// `CVariant::steps` differs from its default: the points a side are the variant's.
+    /// `CVariant::steps`, and whether it differs from its default (then its name says it).
+    steps: u32,
     steps_named: bool,
     consts: Consts,
 }
@@ -233,6 +234,7 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
         coarse: v.coarse,
         point: v.point,
         chords: v.chords,
+        steps: v.steps,
         steps_named: v.steps != ssdo_core::reference::c::HORIZON_STEPS,
         consts: Consts::of(&[SHADER_CONSTS, C_LAYOUT_CONSTS])
             .with(WgslConst::u32("MIP", v.mip))
