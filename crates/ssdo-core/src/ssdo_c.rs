@@ -263,13 +263,13 @@ impl CVariant {
                     // their one-texel form only (each one more variant for every test that
                     // builds the space).
                     for (horizons, coarse, point, chords, steps) in [
-                        (false, false, false, false, 3),
-                        (true, false, false, false, 3),
-                        (true, true, false, false, 3),
-                        (true, false, true, false, 3),
-                        (true, true, true, false, 3),
-                        (true, true, false, true, 3),
-                        (true, true, true, true, 3),
+                        (false, false, false, false, DEFAULT_STEPS),
+                        (true, false, false, false, DEFAULT_STEPS),
+                        (true, true, false, false, DEFAULT_STEPS),
+                        (true, false, true, false, DEFAULT_STEPS),
+                        (true, true, true, false, DEFAULT_STEPS),
+                        (true, true, false, true, DEFAULT_STEPS),
+                        (true, true, true, true, DEFAULT_STEPS),
                         (true, true, true, true, 2),
                     ] {
                         out.push(CVariant {

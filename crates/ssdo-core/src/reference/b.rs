@@ -599,7 +599,6 @@ pub fn horizon_occlusion(
             let Some((q, mean)) = s.centroid() else {
                 continue;
             };
-            let m = s.color[3];
             let d = [0, 1, 2].map(|j| q[j] - p[j]);
             let len = dot(d, d).sqrt();
             // Only a centroid within reach and above the tangent plane can rise (the shader
@@ -614,8 +613,7 @@ pub fn horizon_occlusion(
             let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
             let e = (dot(n, d) / len.max(HORIZON_NEAR * r)).max(0.0)
                 * fade
-                * support(-q[2], zb, t)
-                * (m / HORIZON_MEMBERS).min(1.0);
+                * kept_share(s, -q[2], zb, t);
             best = best.max(e);
             weight += e * e;
             let cl = seen_color(params, mean, nt, d, len);
@@ -658,9 +656,15 @@ pub fn horizon_occlusion(
     (blocked / 4.0, c)
 }
 
+/// How much of a layer centroid at depth `z` counts as a horizon point: the support of the
+/// depth buffer's `zb` under it ([`support`], thickness `t`) times its member count over
+/// [`HORIZON_MEMBERS`], at most 1.
+fn kept_share(s: &Sums, z: f64, zb: f64, t: f64) -> f64 {
+    support(z, zb, t) * (s.color[3] / HORIZON_MEMBERS).min(1.0)
+}
+
 /// A layer centroid's polyline vertex (`BVariant::chords`), from the pixel at `p`: its position,
-/// the normal of the depth buffer under it, its share (the support there, [`support`] with
-/// thickness `t`, times its member count over [`HORIZON_MEMBERS`], at most 1) and its colour
+/// the normal of the depth buffer under it, its share ([`kept_share`]) and its colour
 /// as it shows to the pixel; nothing (share 0) without members, behind the camera or over sky.
 fn vertex(params: &SsdoParams, surface: &Surface, p: [f64; 3], t: f64, s: &Sums) -> Vertex {
     let Some((q, mean)) = s.centroid().filter(|(q, _)| -q[2] > 0.0) else {
@@ -674,7 +678,7 @@ fn vertex(params: &SsdoParams, surface: &Surface, p: [f64; 3], t: f64, s: &Sums)
     Vertex {
         at: d,
         normal: nt,
-        share: support(-q[2], zb, t) * (s.color[3] / HORIZON_MEMBERS).min(1.0),
+        share: kept_share(s, -q[2], zb, t),
         color: seen_color(params, mean, nt, d, len),
     }
 }
