@@ -101,8 +101,14 @@ fn horizon_occlusion(p: vec2<u32>, q: vec3<f32>, n: vec3<f32>, c_avg: vec3<f32>)
     for (var a = 0u; a < 4u; a++) {
         // Left, right, up, down.
         let sign = f32(a & 1u) * 2.0 - 1.0;
-        let dir = select(vec2(0.0, sign), vec2(sign, 0.0), a < 2u);
-        var best = 0.0;
+{% if diagonals %}        var dir = select(vec2(0.0, sign), vec2(sign, 0.0), a < 2u);
+        // `-diag`: the odd squares of a checkerboard of texels search along the diagonals
+        // (ssdo_core::reference_c::turned).
+        if ((((p.x >> MIP) + (p.y >> MIP)) & 1u) == 1u) {
+            dir = vec2(dir.x - dir.y, dir.x + dir.y) * 0.70710678;
+        }
+{% else %}        let dir = select(vec2(0.0, sign), vec2(sign, 0.0), a < 2u);
+{% endif %}        var best = 0.0;
         var weight = 0.0;
         var c = vec3(0.0);
 {% if chords %}        // The polyline starts at the pixel.

@@ -28,6 +28,8 @@ pub const FRONT: &[&str] = &[
     "ssdo-c-k3-m1-edge-horizons-coarse-point",
     "ssdo-c-k3-m1-edge-horizons-coarse-point-chords",
     "ssdo-c-k5-m1-edge-horizons-coarse-point-chords-steps2",
+    "ssdo-c-k3-m1-edge-horizons-coarse-point-chords-steps2",
+    "ssdo-c-k3-m2-edge-horizons-coarse-point-chords-steps2-diag",
     "ssdo-c-k5-m2-edge-horizons-coarse",
     "ssdo-c-k5-m1-edge-horizons-coarse-point",
     "ssdo-c-k3-m1-edge-horizons-coarse",

@@ -142,6 +142,10 @@ struct CContext {
     /// `CVariant::steps`, and whether it differs from its default (then its name says it).
     steps: u32,
     steps_named: bool,
+    /// `CVariant::diagonals`, and the shading column's rows of the horizons' tent (its nearest
+    /// texels' rows and one more on each side).
+    diagonals: bool,
+    tent_rows: Vec<i64>,
     consts: Consts,
 }
 
@@ -236,6 +240,8 @@ fn context(v: &CVariant, pass: CPass) -> CContext {
         chords: v.chords,
         steps: v.steps,
         steps_named: v.steps != ssdo_core::reference::c::HORIZON_STEPS,
+        diagonals: v.diagonals,
+        tent_rows: (0..column_nearest(v.mip).len() as i64 + 2).collect(),
         consts: Consts::of(&[SHADER_CONSTS, C_LAYOUT_CONSTS])
             .with(WgslConst::u32("MIP", v.mip))
             .with(WgslConst::u32("HORIZON_STEPS", v.steps))

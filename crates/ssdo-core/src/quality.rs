@@ -196,7 +196,7 @@ pub const PRESETS: &[PresetRow] = &[
     PresetRow {
         method: Method::C,
         quality: Quality::Medium,
-        variant: "ssdo-c-k3-m1-edge-horizons-coarse-point-chords-steps2",
+        variant: "ssdo-c-k3-m1-edge-horizons-coarse-point-chords-steps2-diag",
         settings: &[],
         why: "four horizons once per mip-1 texel, two one-texel points a side joined by chords, \
               a 3-tap blur: 0.138 to 0.150 over three runs at 1280x720 (0.157-0.164 at \

@@ -76,6 +76,13 @@ pub struct CVariant {
     /// what make that few enough. Left out of the JSON at 3.
     #[serde(default = "default_steps", skip_serializing_if = "is_default_steps")]
     pub steps: u32,
+    /// With `coarse`: every other mip texel, in a checkerboard, turns its four horizons by 45
+    /// degrees onto the screen's diagonals, and the shading reads the horizons through a tent
+    /// over the 3x3 texels around its own, in which both kinds of texel weigh exactly half
+    /// (`-diag`, `crate::reference::c::tent_weights`): eight directions for the loads of four,
+    /// and no checkerboard in the image. Left out of the JSON when off.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub diagonals: bool,
 }
 
 impl Default for CVariant {
@@ -99,6 +106,7 @@ impl Default for CVariant {
             point: false,
             chords: false,
             steps: DEFAULT_STEPS,
+            diagonals: false,
         }
     }
 }
@@ -107,7 +115,8 @@ impl CVariant {
     /// Stable name, e.g. `ssdo-c-k5-m1-edge`, then `-nocolor` without the colour blur,
     /// `-white` for a white sun, `-horizons` for the four-horizon occlusion, `-coarse` for
     /// its once-per-texel form, `-point` for its nearest-texel points, `-chords` for its
-    /// polylines and `-steps{n}` for its points a side other than 3.
+    /// polylines, `-steps{n}` for its points a side other than 3 and `-diag` for its turned
+    /// checkerboard.
     pub fn name(&self) -> String {
         let steps = if self.steps == DEFAULT_STEPS {
             String::new()
@@ -115,7 +124,7 @@ impl CVariant {
             format!("-steps{}", self.steps)
         };
         format!(
-            "ssdo-c-k{}-m{}-{}{}{}{}{}{}{}{}",
+            "ssdo-c-k{}-m{}-{}{}{}{}{}{}{}{}{}",
             self.kernel,
             self.mip,
             if self.edge_fix { "edge" } else { "noedge" },
@@ -125,7 +134,8 @@ impl CVariant {
             if self.coarse { "-coarse" } else { "" },
             if self.point { "-point" } else { "" },
             if self.chords { "-chords" } else { "" },
-            steps
+            steps,
+            if self.diagonals { "-diag" } else { "" },
         )
     }
 
@@ -137,6 +147,7 @@ impl CVariant {
             point: false,
             chords: false,
             steps: DEFAULT_STEPS,
+            diagonals: false,
             ..self
         }
     }
@@ -190,6 +201,13 @@ impl CVariant {
                 "-horizons before it: it is a form of the four horizons",
             ));
         }
+        if self.diagonals && !self.coarse {
+            return Err(Refusal::new(
+                "diagonals",
+                "-diag",
+                "-coarse before it: the shading's tent over the mip texels evens out the turned ones",
+            ));
+        }
         if !STEPS.contains(&self.steps) {
             return Err(Refusal::new(
                 "steps",
@@ -221,7 +239,8 @@ impl CVariant {
 
     /// Parses a name written by [`CVariant::name`].
     pub fn parse(name: &str) -> Result<Self, ParseError> {
-        let (rest, steps) = strip_number(name, name, "steps", "steps", "")?;
+        let (rest, diagonals) = strip_flag(name, "diag");
+        let (rest, steps) = strip_number(name, rest, "steps", "steps", "")?;
         let (rest, chords) = strip_flag(rest, "chords");
         let (rest, point) = strip_flag(rest, "point");
         let (rest, coarse) = strip_flag(rest, "coarse");
@@ -232,7 +251,7 @@ impl CVariant {
             rest,
             "ssdo-c-",
             3,
-            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white][-horizons[-coarse][-point][-chords][-steps{n}]]",
+            "ssdo-c-k{kernel}-m{mip}-{edge|noedge}[-nocolor][-white][-horizons[-coarse][-point][-chords][-steps{n}][-diag]]",
         )?;
         let edge_fix = match n.fields[2] {
             "edge" => true,
@@ -250,6 +269,7 @@ impl CVariant {
             point,
             chords,
             steps: steps.unwrap_or(DEFAULT_STEPS),
+            diagonals,
         })
     }
 
@@ -259,18 +279,19 @@ impl CVariant {
         for &kernel in KERNELS {
             for mip in 0..=MAX_MIP {
                 for edge_fix in [false, true] {
-                    // The chords in the coarse forms only, the presets', and two steps in
-                    // their one-texel form only (each one more variant for every test that
-                    // builds the space).
-                    for (horizons, coarse, point, chords, steps) in [
-                        (false, false, false, false, DEFAULT_STEPS),
-                        (true, false, false, false, DEFAULT_STEPS),
-                        (true, true, false, false, DEFAULT_STEPS),
-                        (true, false, true, false, DEFAULT_STEPS),
-                        (true, true, true, false, DEFAULT_STEPS),
-                        (true, true, false, true, DEFAULT_STEPS),
-                        (true, true, true, true, DEFAULT_STEPS),
-                        (true, true, true, true, 2),
+                    // The chords in the coarse forms only, the presets', and two steps and the
+                    // turned checkerboard in their one-texel form only (each one more variant
+                    // for every test that builds the space).
+                    for (horizons, coarse, point, chords, steps, diagonals) in [
+                        (false, false, false, false, DEFAULT_STEPS, false),
+                        (true, false, false, false, DEFAULT_STEPS, false),
+                        (true, true, false, false, DEFAULT_STEPS, false),
+                        (true, false, true, false, DEFAULT_STEPS, false),
+                        (true, true, true, false, DEFAULT_STEPS, false),
+                        (true, true, false, true, DEFAULT_STEPS, false),
+                        (true, true, true, true, DEFAULT_STEPS, false),
+                        (true, true, true, true, 2, false),
+                        (true, true, true, true, 2, true),
                     ] {
                         out.push(CVariant {
                             kernel,
@@ -281,6 +302,7 @@ impl CVariant {
                             point,
                             chords,
                             steps,
+                            diagonals,
                             ..CVariant::default()
                         });
                     }
@@ -345,6 +367,15 @@ mod tests {
         assert_eq!(r.knob, "chords");
         let v = CVariant::parse("ssdo-c-k3-m1-edge-horizons-coarse-point-chords-steps2").unwrap();
         assert!(v.chords && v.steps == 2 && v.check_structure().is_ok());
+        let v =
+            CVariant::parse("ssdo-c-k3-m1-edge-horizons-coarse-point-chords-steps2-diag").unwrap();
+        assert!(v.diagonals && v.steps == 2 && v.check_structure().is_ok());
+        assert!(!v.paper().diagonals);
+        let r = CVariant::parse("ssdo-c-k5-m1-edge-horizons-point-diag")
+            .unwrap()
+            .check_structure()
+            .unwrap_err();
+        assert_eq!(r.knob, "diagonals");
         for bad in [
             "ssdo-c-k5-m2-edge-steps2",
             "ssdo-c-k5-m2-edge-horizons-steps4",

@@ -41,7 +41,8 @@
 //! With `-horizons` the occlusion and the bounce come from four horizons instead
 //! (`horizon_occlusion`): per pixel, or with `-coarse` once per mip texel at its centre pixel
 //! (`templates/ssdo_c_horizons.wgsl.tera`, `coarse_horizons`) and interpolated with the depth
-//! lookup's weights.
+//! lookup's weights; with `-diag` too every other texel's axes are the diagonals
+//! ([`turned`]) and the interpolation is a tent over 3x3 texels ([`tent_weights`]).
 //!
 //! Bad G-buffer values follow `crate::gbuffer`'s rules (docs/bad-values.md): bad depth is sky,
 //! every normal read (the mip texels' and the pixel's) is `unit_normal`, every colour read is
@@ -341,6 +342,63 @@ fn lookup_weights(
     })
 }
 
+/// Whether mip texel `(tx, ty)` turns its four horizons onto the diagonals (`-diag`): the
+/// odd squares of a checkerboard.
+pub fn turned(tx: u32, ty: u32) -> bool {
+    (tx + ty) & 1 == 1
+}
+
+/// The nine texels of the horizons' tent at full-resolution pixel `(x, y)` (`-diag`), with
+/// their weights: the pixel's own texel `(x >> mip, y >> mip)` and its eight neighbours
+/// (clamped to the edge), weighing `((1 - g) / 2, 1 / 2, g / 2)` along each axis, `g` the
+/// pixel centre's position inside its own texel (0..1). It is the bilinear lookup of the
+/// texels' 2x2 means at their corners, so the two squares of [`turned`]'s checkerboard weigh
+/// exactly half each wherever the pixel lies; skipped texels weigh 0, as in the bilinear
+/// lookup (sky, more than [`UPSAMPLE_DEPTH_CUT`] boxes from `z`, or only partly covered).
+#[allow(clippy::too_many_arguments)]
+pub fn tent_weights(
+    buffer: &[Avg],
+    mip: u32,
+    width: u32,
+    height: u32,
+    x: u32,
+    y: u32,
+    z: f64,
+    r: f64,
+) -> [(usize, f64); 9] {
+    let (mw, mh) = mip_size(width, height, mip);
+    let scale = (1u32 << mip) as f64;
+    let own = [(x >> mip) as i64, (y >> mip) as i64];
+    let g = [
+        (x as f64 + 0.5) / scale - own[0] as f64,
+        (y as f64 + 0.5) / scale - own[1] as f64,
+    ];
+    let tent = |d: i64, g: f64| match d {
+        -1 => (1.0 - g) * 0.5,
+        0 => 0.5,
+        _ => g * 0.5,
+    };
+    std::array::from_fn(|k| {
+        let (dx, dy) = (k as i64 % 3 - 1, k as i64 / 3 - 1);
+        let tx = (own[0] + dx).clamp(0, mw as i64 - 1);
+        let ty = (own[1] + dy).clamp(0, mh as i64 - 1);
+        let i = (ty * mw as i64 + tx) as usize;
+        let t = buffer[i];
+        let mu = t.nd[3];
+        let skip = is_sky(mu as f32)
+            || (mu - z).abs() > (UPSAMPLE_DEPTH_CUT as f32 as f64) * r
+            || t.coverage < FULL_COVERAGE;
+        (
+            i,
+            if skip {
+                0.0
+            } else {
+                tent(dx, g[0]) * tent(dy, g[1])
+            },
+        )
+    })
+}
+
 /// The four horizons of every texel of the blurred mip (`CVariant::coarse`), each at its
 /// centre pixel ([`centre_pixel`]) with that pixel's view position and normal: `(blocked,
 /// bounce * blocked)` as [`horizon_occlusion`] gives them (the bounce premultiplied, so that the
@@ -597,7 +655,15 @@ fn horizon_occlusion(
 ) -> (f64, [f64; 3]) {
     let r_px = params.radius as f64 * params.proj[1] as f64 * l0.height as f64 / (2.0 * -p[2]);
     let (mut blocked, mut color) = (0.0, [0.0; 3]);
-    for dir in [[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]] {
+    let turn = v.diagonals && turned(x >> v.mip, y >> v.mip);
+    for axis in [[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]] {
+        let dir = if turn {
+            // The axis turned by 45 degrees (as f32 rounds the shader's 1 / sqrt(2)).
+            let s = std::f32::consts::FRAC_1_SQRT_2 as f64;
+            [(axis[0] - axis[1]) * s, (axis[0] + axis[1]) * s]
+        } else {
+            axis
+        };
         let (mut best, mut weight, mut c) = (0.0f64, 0.0, [0.0; 3]);
         let mut a = Vertex::pixel(n);
         for k in 1..=v.steps {
@@ -683,7 +749,12 @@ pub fn reference(
                 // bounce where they block anything (the per-pixel form's MIN_BLOCKED on the
                 // sum of four sin^2, a quarter of it on the blocked share).
                 let (mut wsum, mut blocked, mut bounce) = (0.0, 0.0, [0.0; 3]);
-                for (i, w) in lookup_weights(&blurred, v.mip, width, height, x, y, z, r) {
+                let weights: Vec<(usize, f64)> = if v.diagonals {
+                    tent_weights(&blurred, v.mip, width, height, x, y, z, r).to_vec()
+                } else {
+                    lookup_weights(&blurred, v.mip, width, height, x, y, z, r).to_vec()
+                };
+                for (i, w) in weights {
                     wsum += w;
                     blocked += w * coarse[i].0;
                     for k in 0..3 {
@@ -739,6 +810,67 @@ mod tests {
 
     fn params(w: u32, h: u32) -> SsdoParams {
         SsdoParams::new(&synthetic_frame(w, h), &SsdoSettings::default())
+    }
+
+    /// The tent of `-diag` sums to 1 and, away from the image's edge texels (where its taps
+    /// are clamped), weighs the checkerboard's two squares exactly half each at every pixel of
+    /// a texel; a texel of another depth, of sky or partly covered weighs nothing.
+    #[test]
+    fn the_tent_weighs_both_squares_of_the_checkerboard_half() {
+        let mut rng = 0x2545f491u32;
+        let mut next = move || {
+            rng ^= rng << 13;
+            rng ^= rng >> 17;
+            rng ^= rng << 5;
+            rng as f64 / u32::MAX as f64
+        };
+        for mip in 1..=crate::image_pass::MAX_MIP {
+            let (width, height) = (37 << mip, 23 << mip);
+            let (mw, mh) = mip_size(width, height, mip);
+            let z = 4.0;
+            let buffer: Vec<Avg> = (0..mw * mh)
+                .map(|_| Avg {
+                    nd: [0.0, 0.0, 1.0, z + 0.1 * (next() - 0.5)],
+                    coverage: 1.0,
+                    ..Default::default()
+                })
+                .collect();
+            for (x, y) in [(0, 0), (width - 1, height - 1), (77, 41), (78, 40), (3, 2)] {
+                for dx in 0..1 << mip {
+                    let (x, y) = ((x + dx).min(width - 1), y);
+                    let w = tent_weights(&buffer, mip, width, height, x, y, z, 1.0);
+                    let total: f64 = w.iter().map(|t| t.1).sum();
+                    let odd: f64 = w
+                        .iter()
+                        .filter(|(i, _)| turned(*i as u32 % mw, *i as u32 / mw))
+                        .map(|t| t.1)
+                        .sum();
+                    assert!((total - 1.0).abs() < 1e-12, "mip {mip} ({x}, {y}): {total}");
+                    // At the edge the clamped taps fall on the edge texels: no balance there.
+                    let (tx, ty) = (x >> mip, y >> mip);
+                    if tx > 0 && ty > 0 && tx + 1 < mw && ty + 1 < mh {
+                        assert!((odd - 0.5).abs() < 1e-12, "mip {mip} ({x}, {y}): {odd}");
+                    }
+                }
+            }
+            // A neighbour across a silhouette, of sky or partly covered is dropped.
+            let (x, y) = (5 << mip, 7 << mip);
+            let own = (7 * mw + 5) as usize;
+            for (k, bad) in [own - 1, own + 1, own + mw as usize]
+                .into_iter()
+                .enumerate()
+            {
+                let mut b = buffer.clone();
+                match k {
+                    0 => b[bad].nd[3] = z + 5.0,
+                    1 => b[bad] = Avg::default(),
+                    _ => b[bad].coverage = 0.5,
+                }
+                let w = tent_weights(&b, mip, width, height, x, y, z, 1.0);
+                assert!(w.iter().all(|&(i, w)| i != bad || w == 0.0), "{k}");
+                assert!(w.iter().any(|&(i, w)| i == own && w > 0.0), "{k}");
+            }
+        }
     }
 
     #[test]
