@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 /// Variants measured beside the presets, so that the front shows what each preset beat (each
 /// runs with its method's default settings).
 pub const FRONT: &[&str] = &[
+    "ssdo-a-s4-rot4x4-b0-m4",
     "ssdo-a-s4-rot4x4-b0-m8",
     "ssdo-a-s8-rot4x4-b3-m8",
     "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons",
@@ -29,7 +30,7 @@ pub const FRONT: &[&str] = &[
     "ssdo-c-k3-m1-edge-horizons-coarse-point-chords",
     "ssdo-c-k5-m1-edge-horizons-coarse-point-chords-steps2",
     "ssdo-c-k3-m1-edge-horizons-coarse-point-chords-steps2",
-    "ssdo-c-k3-m2-edge-horizons-coarse-point-chords-steps2-diag",
+    "ssdo-c-k5-m2-edge-horizons-coarse-point-chords-steps2",
     "ssdo-c-k5-m2-edge-horizons-coarse",
     "ssdo-c-k5-m1-edge-horizons-coarse-point",
     "ssdo-c-k3-m1-edge-horizons-coarse",

@@ -35,7 +35,7 @@ pub fn yardstick() -> Variant {
 pub enum Quality {
     /// At most 0.10 of the yardstick.
     Low,
-    /// At most 0.20 of the yardstick: every method's default.
+    /// At most 0.20 of the yardstick: the default of every method that has one.
     Medium,
     /// At most 0.50 of the yardstick.
     High,
@@ -128,17 +128,13 @@ pub struct Preset {
 pub const PRESETS: &[PresetRow] = &[
     // SSDO-A has no Low preset: its cheapest marched form costs about 0.2 (a fixed cost of
     // about 0.14 reading the G-buffer and the bounce's texels), and its point samples
-    // (`ssdo-a-s4-rot4x4-b0`, 0.065) are worse than none (training FLIP 1.15).
-    PresetRow {
-        method: Method::A,
-        quality: Quality::Medium,
-        variant: "ssdo-a-s4-rot4x4-b0-m4",
-        settings: &[],
-        why: "4 directions of 4 steps, no blur: 0.17 to 0.26 over seven runs at 1280x720 (0.17 at \
-              640x360, so it straddles the 0.20 cap), training \
-              FLIP 0.65 of none's (held-out 0.76), below none on every held-out view; the \
-              cheapest point under 0.5 that no B or C variant beats",
-    },
+    // (`ssdo-a-s4-rot4x4-b0`, 0.065) are worse than none (training FLIP 1.15). Nor a Medium
+    // since 2026-12-24: its Medium until then, `ssdo-a-s4-rot4x4-b0-m4` (4 directions of 4
+    // steps, 0.17-0.26 over the runs, training FLIP 0.654), is beaten on both axes by C's
+    // Medium with the turned checkerboard (`-diag`: 0.169-0.188 against 0.197-0.206 in three
+    // interleaved runs, training FLIP 0.621), though 0.01 lower in held-out FLIP (0.755
+    // against 0.764; RMSE 0.841 against 0.768, visibility 0.741 against 0.611). A's default
+    // is its High.
     PresetRow {
         method: Method::A,
         quality: Quality::High,
@@ -160,7 +156,7 @@ pub const PRESETS: &[PresetRow] = &[
     // FLIP: C's Low costs the same and C's three-tap form (`ssdo-c-k3-m2-edge-horizons-coarse-
     // point-chords`) less, both lower in training FLIP, so no B point is on the front. Every B form
     // measured above 0.10 (two and four layers at mip 2, four at mip 1 with three bands) is
-    // beaten by C's Low, C's Medium or A's Medium and High. The halves (B's Low until
+    // beaten by C's Low, C's Medium or A's former Medium and High. The halves (B's Low until
     // 2026-12-23) cost 0.07-0.10 at training FLIP 0.91 and were above none on five held-out
     // views.
     PresetRow {
@@ -182,16 +178,15 @@ pub const PRESETS: &[PresetRow] = &[
     PresetRow {
         method: Method::C,
         quality: Quality::Low,
-        variant: "ssdo-c-k5-m2-edge-horizons-coarse-point-chords-steps2",
+        variant: "ssdo-c-k3-m2-edge-horizons-coarse-point-chords-steps2-diag",
         settings: &[],
-        why: "four horizons once per mip-2 texel, two one-texel points a side joined by chords \
-              where they leave the radius: 0.073 to 0.083 over three runs at 1280x720 \
-              (0.080-0.096 at 640x360), training FLIP 0.697 of none's (held-out 0.83, \
-              visibility 0.71), the crease without bands; three points a side cost 0.084-0.099 \
-              in the same runs at the same training FLIP (held-out 0.825, visibility 0.74; at \
-              640x360 0.787 against 0.801, and 0.685 against 0.688 in training) and miss slats \
-              side in RMSE at 320x180. Equal to none on ground low at 320x180, where the radius \
-              spans under two mip-2 texels",
+        why: "four horizons once per mip-2 texel, two one-texel points a side joined by chords, \
+              every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
+              blur: 0.084-0.093 over two runs at 1280x720 (0.106 at 640x360), training FLIP \
+              0.684 of none's (held-out 0.82, RMSE 0.835, visibility 0.69), the crease without \
+              bands. Without the checkerboard the 5-tap form (C's Low until 2026-12-24) cost \
+              0.079-0.085 in the same runs at 0.697 (held-out 0.83, visibility 0.71). Equal \
+              to none on ground low at 320x180, where the radius spans under two mip-2 texels",
     },
     PresetRow {
         method: Method::C,
@@ -199,12 +194,12 @@ pub const PRESETS: &[PresetRow] = &[
         variant: "ssdo-c-k3-m1-edge-horizons-coarse-point-chords-steps2-diag",
         settings: &[],
         why: "four horizons once per mip-1 texel, two one-texel points a side joined by chords, \
-              a 3-tap blur: 0.138 to 0.150 over three runs at 1280x720 (0.157-0.164 at \
-              640x360), training FLIP 0.659 of none's (held-out 0.79, RMSE 0.81, visibility \
-              0.66), below none on every held-out view, the crease without bands. Three points \
-              a side (0.186-0.199 in the same runs) reach 0.656 (held-out 0.775, visibility \
-              0.64) but are beaten on both axes by A's Medium (0.169-0.176 at 0.654); so is the \
-              5-tap blur with two points (0.175, 0.655)",
+              every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
+              blur: 0.169-0.188 over three runs at 1280x720 (0.179-0.187 at 640x360), training \
+              FLIP 0.621 of none's (held-out 0.76, RMSE 0.77, visibility 0.61), below none on \
+              every held-out view, the crease without bands. Without the checkerboard (C's \
+              Medium until 2026-12-24) it cost 0.143-0.145 in the same runs at 0.659 (held-out \
+              0.79, visibility 0.66); A's former Medium cost 0.197-0.206 at 0.654",
     },
 ];
 
