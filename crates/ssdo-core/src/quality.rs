@@ -131,10 +131,10 @@ pub const PRESETS: &[PresetRow] = &[
     // (`ssdo-a-s4-rot4x4-b0`, 0.065) are worse than none (training FLIP 1.15). Nor a Medium
     // since 2026-12-24: its Medium until then, `ssdo-a-s4-rot4x4-b0-m4` (4 directions of 4
     // steps, 0.17-0.26 over the runs, training FLIP 0.654), is beaten on both axes by C's
-    // Medium with the turned checkerboard (`-diag`: 0.169-0.188 against 0.197-0.206 in three
-    // interleaved runs, training FLIP 0.621), though 0.01 lower in held-out FLIP (0.755
-    // against 0.764; RMSE 0.841 against 0.768, visibility 0.741 against 0.611). A's default
-    // is its High.
+    // Medium with the turned checkerboard (`-diag`: 0.169-0.188 against 0.197-0.206 in four
+    // interleaved runs, cheaper in each, training FLIP 0.621), though 0.01 lower in held-out
+    // FLIP (0.755 against 0.764; RMSE 0.841 against 0.768, visibility 0.741 against 0.611).
+    // A's default is its High.
     PresetRow {
         method: Method::A,
         quality: Quality::High,
@@ -182,11 +182,12 @@ pub const PRESETS: &[PresetRow] = &[
         settings: &[],
         why: "four horizons once per mip-2 texel, two one-texel points a side joined by chords, \
               every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
-              blur: 0.084-0.093 over two runs at 1280x720 (0.106 at 640x360), training FLIP \
-              0.684 of none's (held-out 0.82, RMSE 0.835, visibility 0.69), the crease without \
-              bands. Without the checkerboard the 5-tap form (C's Low until 2026-12-24) cost \
-              0.079-0.085 in the same runs at 0.697 (held-out 0.83, visibility 0.71). Equal \
-              to none on ground low at 320x180, where the radius spans under two mip-2 texels",
+              blur: 0.084-0.093 over five runs at 1280x720 (0.094-0.106 at 640x360), training \
+              FLIP 0.684 of none's (held-out 0.82, RMSE 0.835, visibility 0.69; at 640x360 \
+              0.77, 0.75 and 0.58), the crease without bands. Without the checkerboard the \
+              5-tap form (C's Low until 2026-12-24) cost 0.079-0.085 in three of those runs at \
+              0.697 (held-out 0.83, visibility 0.71). Equal to none on ground low at 320x180, \
+              where the object's contact with the ground spans under a mip-2 texel",
     },
     PresetRow {
         method: Method::C,
@@ -195,11 +196,12 @@ pub const PRESETS: &[PresetRow] = &[
         settings: &[],
         why: "four horizons once per mip-1 texel, two one-texel points a side joined by chords, \
               every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
-              blur: 0.169-0.188 over three runs at 1280x720 (0.179-0.187 at 640x360), training \
-              FLIP 0.621 of none's (held-out 0.76, RMSE 0.77, visibility 0.61), below none on \
-              every held-out view, the crease without bands. Without the checkerboard (C's \
-              Medium until 2026-12-24) it cost 0.143-0.145 in the same runs at 0.659 (held-out \
-              0.79, visibility 0.66); A's former Medium cost 0.197-0.206 at 0.654",
+              blur: 0.169-0.188 over six runs at 1280x720 (0.179-0.202 at 640x360), training \
+              FLIP 0.621 of none's (held-out 0.76, RMSE 0.77, visibility 0.61; 0.53 at \
+              1280x720), below none on every held-out view, the crease without bands. Without \
+              the checkerboard (C's Medium until 2026-12-24) it cost 0.143-0.153 in three of \
+              those runs at 0.659 (held-out 0.79, visibility 0.66); A's former Medium cost \
+              0.197-0.206 in four at 0.654",
     },
 ];
 

@@ -88,7 +88,8 @@ pub struct CVariant {
 impl Default for CVariant {
     /// The per-pixel four horizons, the form C's fitted settings were fitted on (the method's
     /// default is its Medium preset, the same horizons once per mip-1 texel with two one-texel
-    /// points a side joined by chords, `-coarse-point-chords-steps2`:
+    /// points a side joined by chords and the turned checkerboard,
+    /// `-coarse-point-chords-steps2-diag`:
     /// `crate::quality`, `crate::default_variant`). Four horizons (`docs/accuracy.md`, "SSDO-C: four horizons": fitted, held-out FLIP
     /// below eq. 2's fitted form) over mip 1 with a 5x5 kernel and the edge fix. Mip 1 was
     /// chosen on the training views (unfitted, radius, darkening and bounce at 1: FLIP 0.774 of

@@ -320,11 +320,12 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     (Method::B, "blur_reach", 0.6),
     // C (fitted for the four horizons over mip 1, the default until 2026-12-23; since then the
     // settings of its Low and Medium presets, the horizons once per mip texel with one-texel
-    // points, joined by chords and two points a side since 2026-12-24
-    // (`-coarse-point-chords-steps2`: training FLIP 0.70 and 0.66 of none's there,
-    // docs/presets.md; two refits at 320x180 and 640x360 on the Medium's chords found nothing
-    // better, docs/fit/fit-c-chords-two-sizes.md, nor one on its two points a side,
-    // docs/fit/fit-c-steps2-two-sizes.md),
+    // points, joined by chords and two points a side since 2026-12-24, every other texel's
+    // turned onto the diagonals later that day (`-coarse-point-chords-steps2-diag`: training
+    // FLIP 0.68 and 0.62 of none's there, docs/presets.md; two refits at 320x180 and 640x360
+    // on the Medium's chords found nothing better, docs/fit/fit-c-chords-two-sizes.md, nor
+    // one on its two points a side, docs/fit/fit-c-steps2-two-sizes.md; occlusion_strength
+    // 1.6 and 2.1 on the turned Medium were worse, docs/history/runs.md),
     // fitted with the bounce's light model searched too (`--only`), refined from the fit before
     // a blocker seen from behind showed its side faces (docs/fit/fit-c.md: `--from
     // docs/history/fit/fit-c-far-side-back-only.toml`):
