@@ -333,13 +333,25 @@ fn lookup_weights(
         let wx = if dx == 0 { 1.0 - f[0] } else { f[0] };
         let wy = if dy == 0 { 1.0 - f[1] } else { f[1] };
         let i = (ty * mw as i64 + tx) as usize;
-        let t = buffer[i];
-        let mu = t.nd[3];
-        let skip = is_sky(mu as f32)
-            || (mu - z).abs() > (UPSAMPLE_DEPTH_CUT as f32 as f64) * r
-            || t.coverage < FULL_COVERAGE;
-        (i, if skip { 0.0 } else { wx * wy })
+        (
+            i,
+            if skipped(&buffer[i], z, r) {
+                0.0
+            } else {
+                wx * wy
+            },
+        )
     })
+}
+
+/// Whether the depth-aware lookups skip blurred texel `t` for a pixel of depth `z` with depth
+/// box `r`: sky, more than [`UPSAMPLE_DEPTH_CUT`] boxes from `z`, or only partly covered
+/// ([`FULL_COVERAGE`]).
+fn skipped(t: &Avg, z: f64, r: f64) -> bool {
+    let mu = t.nd[3];
+    is_sky(mu as f32)
+        || (mu - z).abs() > (UPSAMPLE_DEPTH_CUT as f32 as f64) * r
+        || t.coverage < FULL_COVERAGE
 }
 
 /// Whether mip texel `(tx, ty)` turns its four horizons onto the diagonals (`-diag`): the
@@ -383,19 +395,8 @@ pub fn tent_weights(
         let tx = (own[0] + dx).clamp(0, mw as i64 - 1);
         let ty = (own[1] + dy).clamp(0, mh as i64 - 1);
         let i = (ty * mw as i64 + tx) as usize;
-        let t = buffer[i];
-        let mu = t.nd[3];
-        let skip = is_sky(mu as f32)
-            || (mu - z).abs() > (UPSAMPLE_DEPTH_CUT as f32 as f64) * r
-            || t.coverage < FULL_COVERAGE;
-        (
-            i,
-            if skip {
-                0.0
-            } else {
-                tent(dx, g[0]) * tent(dy, g[1])
-            },
-        )
+        let w = tent(dx, g[0]) * tent(dy, g[1]);
+        (i, if skipped(&buffer[i], z, r) { 0.0 } else { w })
     })
 }
 
