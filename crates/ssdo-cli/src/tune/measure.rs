@@ -175,11 +175,7 @@ impl Ctx<'_> {
         };
         let cases = self.cases(size, first_only)?;
         let gbuffer = GBuffer::new(&self.gpu, size.0, size.1)?;
-        let baseline = methods::create(
-            &self.gpu,
-            &methods::default_variant(&self.gpu, Method::A).expect("A has a default"),
-            gbuffer.views(),
-        )?;
+        let baseline = methods::create(&self.gpu, &super::baseline(), gbuffer.views())?;
         Ok(Bench {
             size,
             repeats,

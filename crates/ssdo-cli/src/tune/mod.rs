@@ -25,6 +25,17 @@ use std::path::PathBuf;
 /// Exit code of an interrupted sweep (128 + SIGINT, as shells report it).
 pub const INTERRUPTED_CODE: u8 = 130;
 
+/// The variant every candidate is timed against, run by run (with A's fitted settings):
+/// SSDO-A's Medium preset from 2026-12-23 until A lost it on 2026-12-24. Fixed rather than
+/// A's default, because a cache line keeps a paired ratio and its key does not name the
+/// baseline: a baseline that followed the presets would mix ratios to two variants in one front.
+pub const BASELINE: &str = "ssdo-a-s4-rot4x4-b0-m4";
+
+/// [`BASELINE`] as a variant.
+pub fn baseline() -> ssdo_core::Variant {
+    ssdo_core::Variant::parse(BASELINE).expect("the tune baseline's name parses (tested)")
+}
+
 /// `ssdo tune` and its subcommands.
 #[derive(Args, Clone)]
 #[command(args_conflicts_with_subcommands = true)]
@@ -185,4 +196,22 @@ pub fn scene_names(specs: &[String]) -> Vec<String> {
     }
     out.dedup();
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_baseline_is_an_ssdo_a_variant_that_fits_webgpu_and_ships_prebuilt() {
+        let v = baseline();
+        assert_eq!(v.name(), BASELINE);
+        assert_eq!(v.ssdo_method(), Some(ssdo_core::Method::A));
+        let webgpu = ssdo_core::DeviceLimits::preset("webgpu").expect("the preset");
+        assert_eq!(v.check(&webgpu), Ok(()));
+        assert!(
+            ssdo_codegen::prebuilt::stems().any(|s| s.starts_with(&format!("{BASELINE}."))),
+            "{BASELINE} is not in shaders/: keep its case in tests/cases/ssdo_a.toml"
+        );
+    }
 }

@@ -5,7 +5,7 @@ use super::SweepResult;
 use super::measure::{Ctx, pictures_of};
 use crate::failure::Failure;
 use serde::Serialize;
-use ssdo_core::{Method, SsdoSettings};
+use ssdo_core::SsdoSettings;
 use ssdo_tune::evaluation::{Evaluation, fastest_within, most_accurate_within, pareto};
 use ssdo_tune::pareto::{Point, hypervolume};
 use ssdo_tune::shard::Shard;
@@ -147,10 +147,7 @@ pub fn write(
             measured,
             cached,
             failed,
-            // A's default is the same on every kind of device (`ssdo_core::defaults`).
-            baseline: ssdo_core::default_variant(Method::A, ssdo_core::DeviceKind::Cpu)
-                .expect("A has a default")
-                .name(),
+            baseline: super::BASELINE.to_string(),
             baseline_ms: r.baseline_ms,
             front: front.iter().map(|e| FrontRow::from(*e)).collect(),
             fastest_within_error_budget: by_error.map(FrontRow::from),
