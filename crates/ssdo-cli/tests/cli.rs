@@ -378,7 +378,7 @@ fn compare_rows_carry_their_preset_class() {
             "--method",
             "a",
             "--quality",
-            "medium,ultra",
+            "medium,high,ultra",
             "--size",
             "64x36",
             "--out",
@@ -388,12 +388,12 @@ fn compare_rows_carry_their_preset_class() {
         .arg(&json)
         .assert()
         .success()
-        .stderr(no_panic());
+        .stderr(no_panic().and(contains("SSDO-A has no medium preset")));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let rows = v["methods"].as_array().unwrap();
     let q: Vec<&str> = rows.iter().filter_map(|r| r["quality"].as_str()).collect();
-    assert_eq!(q, ["medium", "ultra"], "{rows:?}");
+    assert_eq!(q, ["high", "ultra"], "{rows:?}");
     assert!(
         rows.iter()
             .any(|r| r["method"] == "none" && r["quality"].is_null())
