@@ -12,6 +12,9 @@
 // read and write neighbouring texels of the same few rows. The arithmetic per pixel is the
 // per-pixel definition's. Only the pixels of region() are shaded: the host clears the rest of
 // the output to the sky colour (the blurred buffers hold only the region's texels).
+// With -diag the horizons pass's texels are read through a 3x3 tent around the pixel's own
+// texel, in which both squares of that pass's checkerboard weigh half; its rows are loaded once
+// per column, as the footprints' are.
 // Mirrored in f64 by ssdo_core::reference_c::ssdo_c.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).

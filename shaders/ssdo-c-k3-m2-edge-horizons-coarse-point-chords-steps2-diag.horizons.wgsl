@@ -3,6 +3,8 @@
 // SSDO-C's four horizons once per texel of the blurred mip-2 buffers (`-coarse`): each
 // texel's at its centre pixel, with that pixel's view position and normal, as the per-pixel
 // form finds a pixel's; the shade pass interpolates them with its depth lookup's weights.
+// With -diag the odd squares of a checkerboard of texels search along the diagonals, and the
+// shade pass reads the horizons through a 3x3 tent in which both squares weigh half.
 // Stores the bounce colour times the blocked share (rgb, so that it interpolates linearly) and
 // the blocked share (w); zeros where the centre pixel is sky. Only the texels of
 // mip_region(1) are computed: the shading reads no other.
