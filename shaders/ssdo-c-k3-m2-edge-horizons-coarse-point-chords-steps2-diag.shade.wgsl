@@ -14,7 +14,7 @@
 // the output to the sky colour (the blurred buffers hold only the region's texels).
 // With -diag the horizons pass's texels are read through a 3x3 tent around the pixel's own
 // texel, in which both squares of that pass's checkerboard weigh half; its rows are loaded once
-// per column, as the footprints' are.
+// per column, and the footprints' rows of depths are pairs of them.
 // Mirrored in f64 by ssdo_core::reference_c::ssdo_c.
 // Shared by every method pass: the frame's uniforms and the pixel <-> view-space conversions.
 // View space looks down -z; linear depth z > 0; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
@@ -370,6 +370,13 @@ fn depth_triple(t: vec2<i32>, size: vec2<i32>) -> Triple {
     let c = clamp(t + vec2(1, 0), vec2(0), size - 1);
     return Triple(blurred_depth[a.y * size.x + a.x], blurred_depth[b.y * size.x + b.x], blurred_depth[c.y * size.x + c.x]);
 }
+// Texels (t - (1, 0), t) of a triple where `left`, else (t, t + (1, 0)): a footprint's row.
+fn pair_of(t: Triple, left: bool) -> Pair {
+    if (left) {
+        return Pair(t.a, t.b);
+    }
+    return Pair(t.b, t.c);
+}
 fn horizon_triple(t: vec2<i32>, size: vec2<i32>) -> Triple {
     let a = clamp(t - vec2(1, 0), vec2(0), size - 1);
     let b = clamp(t, vec2(0), size - 1);
@@ -493,11 +500,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     // The rows of blurred depths under the column's footprints, and its nearest texels.
     let b = footprint_base(p);
-    let r0 = depth_pair(b + vec2(0, 0), size);
-    let r1 = depth_pair(b + vec2(0, 1), size);
-    let r2 = depth_pair(b + vec2(0, 2), size);
-    // The tent's rows: the column's nearest texels' rows and one more on each side.
+    // The tent's rows: the column's nearest texels' rows and one more on each side. The
+    // footprints' rows of depths are two of each triple: its left pair where the footprint
+    // starts left of the own texel.
     let own = vec2<i32>(p >> vec2(MIP));
+    let left = b.x < own.x;
     let d0 = depth_triple(own + vec2(0, -1), size);
     let t0 = horizon_triple(own + vec2(0, -1), size);
     let d1 = depth_triple(own + vec2(0, 0), size);
@@ -507,18 +514,18 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let a0 = blurred_color[nearest(p + vec2(0u, 0u), size)];
     if (p.y + 0u < r.w) {
         let q = p + vec2(0u, 0u);
-        store(q, shade_pixel(q, r0, r1, a0, d0, d1, d2, t0, t1, t2));
+        store(q, shade_pixel(q, pair_of(d0, left), pair_of(d1, left), a0, d0, d1, d2, t0, t1, t2));
     }
     if (p.y + 1u < r.w) {
         let q = p + vec2(0u, 1u);
-        store(q, shade_pixel(q, r0, r1, a0, d0, d1, d2, t0, t1, t2));
+        store(q, shade_pixel(q, pair_of(d0, left), pair_of(d1, left), a0, d0, d1, d2, t0, t1, t2));
     }
     if (p.y + 2u < r.w) {
         let q = p + vec2(0u, 2u);
-        store(q, shade_pixel(q, r1, r2, a0, d0, d1, d2, t0, t1, t2));
+        store(q, shade_pixel(q, pair_of(d1, left), pair_of(d2, left), a0, d0, d1, d2, t0, t1, t2));
     }
     if (p.y + 3u < r.w) {
         let q = p + vec2(0u, 3u);
-        store(q, shade_pixel(q, r1, r2, a0, d0, d1, d2, t0, t1, t2));
+        store(q, shade_pixel(q, pair_of(d1, left), pair_of(d2, left), a0, d0, d1, d2, t0, t1, t2));
     }
 }

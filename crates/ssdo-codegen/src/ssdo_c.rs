@@ -87,6 +87,9 @@ pub struct ColumnPixel {
     pub start: i64,
     /// Index into the column's nearest texels.
     pub nearest: u32,
+    /// First footprint row, in rows of the horizons' tent (`-diag`: the first pixel's nearest
+    /// texel row minus one first).
+    pub tent: i64,
 }
 
 /// The pixels of a shading column at mip `mip`. The same for every column, since columns start
@@ -97,6 +100,7 @@ pub fn column_pixels(mip: u32) -> Vec<ColumnPixel> {
             row,
             start: footprint_base(row, mip) - footprint_base(0, mip),
             nearest: row >> mip,
+            tent: footprint_base(row, mip) + 1,
         })
         .collect()
 }
