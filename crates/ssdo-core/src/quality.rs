@@ -131,7 +131,7 @@ pub const PRESETS: &[PresetRow] = &[
     // (`ssdo-a-s4-rot4x4-b0`, 0.065) are worse than none (training FLIP 1.15). Nor a Medium
     // since 2026-12-24: its Medium until then, `ssdo-a-s4-rot4x4-b0-m4` (4 directions of 4
     // steps, 0.17-0.26 over the runs, training FLIP 0.654), is beaten on both axes by C's
-    // Medium with the turned checkerboard (`-diag`: 0.169-0.188 against 0.197-0.206 in four
+    // Medium with the turned checkerboard (`-diag`: 0.168-0.188 against 0.193-0.206 in five
     // interleaved runs, cheaper in each, training FLIP 0.621), though 0.01 lower in held-out
     // FLIP (0.755 against 0.764; RMSE 0.841 against 0.768, visibility 0.741 against 0.611).
     // A's default is its High.
@@ -182,12 +182,13 @@ pub const PRESETS: &[PresetRow] = &[
         settings: &[],
         why: "four horizons once per mip-2 texel, two one-texel points a side joined by chords, \
               every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
-              blur: 0.084-0.093 over five runs at 1280x720 (0.094-0.106 at 640x360), training \
+              blur: 0.076-0.087 over four runs at 1280x720 (0.086-0.096 at 640x360), training \
               FLIP 0.684 of none's (held-out 0.82, RMSE 0.835, visibility 0.69; at 640x360 \
               0.77, 0.75 and 0.58), the crease without bands. Without the checkerboard the \
-              5-tap form (C's Low until 2026-12-24) cost 0.079-0.085 in three of those runs at \
-              0.697 (held-out 0.83, visibility 0.71). Equal to none on ground low at 320x180, \
-              where the object's contact with the ground spans under a mip-2 texel",
+              5-tap form (C's Low until 2026-12-24) cost 0.097 in one of those runs at 0.697 \
+              (held-out 0.83, visibility 0.71), the 3-tap form 0.067-0.075 in two at 0.701. \
+              Equal to none on ground low at 320x180, where the horizons' edge test skips \
+              every texel near the object's contact with the ground",
     },
     PresetRow {
         method: Method::C,
@@ -196,12 +197,13 @@ pub const PRESETS: &[PresetRow] = &[
         settings: &[],
         why: "four horizons once per mip-1 texel, two one-texel points a side joined by chords, \
               every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
-              blur: 0.169-0.188 over six runs at 1280x720 (0.179-0.202 at 640x360), training \
+              blur: 0.151-0.181 over four runs at 1280x720 (0.163-0.171 at 640x360), training \
               FLIP 0.621 of none's (held-out 0.76, RMSE 0.77, visibility 0.61; 0.53 at \
               1280x720), below none on every held-out view, the crease without bands. Without \
-              the checkerboard (C's Medium until 2026-12-24) it cost 0.143-0.153 in three of \
+              the checkerboard (C's Medium until 2026-12-24) it cost 0.141-0.160 in two of \
               those runs at 0.659 (held-out 0.79, visibility 0.66); A's former Medium cost \
-              0.197-0.206 in four at 0.654",
+              0.193-0.206 in five runs at 0.654, more than this form (or its first, dearer \
+              form) in each",
     },
 ];
 
