@@ -30,7 +30,7 @@ pub struct RunSettings {
     /// applied), under both kinds' forms of its variant.
     pub presets: Vec<(Quality, Variant, SsdoSettings)>,
     /// Whether each method runs its default settings (no profile, no `--quality`): its default
-    /// variant is then its Medium preset.
+    /// variant is then its Medium preset, or its nearest class (`ssdo_core::default_quality`).
     pub defaults: bool,
 }
 

@@ -101,8 +101,8 @@ pub struct PresetRow {
     /// The variant on a CPU driver; on a GPU, SSDO-B's SAT builder becomes
     /// [`crate::SatVariant::coalesced`] (`crate::defaults` says why), all else as named.
     pub variant: &'static str,
-    /// Settings that differ from the method's fitted ones (the Medium preset has none: the
-    /// fitted settings are its).
+    /// Settings that differ from the method's fitted ones (a method's default preset has none:
+    /// the fitted settings are its).
     pub settings: &'static [(&'static str, f32)],
     /// Why this point: its measured cost and error (`docs/presets.md`).
     pub why: &'static str,

@@ -58,7 +58,8 @@ pub struct AVariant {
 
 impl Default for AVariant {
     /// The most accurate marched form, A's Ultra preset and the presets' yardstick (the
-    /// method's default is its Medium preset: `crate::quality`, `crate::default_variant`):
+    /// method's default is its High preset, since A has no Medium: `crate::quality`,
+    /// `crate::default_variant`):
     /// 8 directions marched in 16 steps, the 4x4 rotation (16 kernels x 8 directions = 128
     /// directions over a block) and a 5-tap blur (covers the 4-texel period of the pattern).
     /// Marched because the paper's point samples count a volume, not the directions the truth
