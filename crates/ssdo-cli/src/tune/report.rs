@@ -145,8 +145,8 @@ fn summary(
     let _ = writeln!(
         w,
         "# Tuning report\n\n`{}` on {}, {}x{}, scenes {}; strategy {}; {} candidates measured at full \
-         fidelity, {} refused by the device. Time is each candidate's median ratio to the default \
-         SSDO-A in the same runs times that baseline's median ({:.3} ms), so the machine's drift \
+         fidelity, {} refused by the device. Time is each candidate's median ratio to the baseline \
+         `{}` in the same runs times that baseline's median ({:.3} ms), so the machine's drift \
          cancels; error is the mean final-colour FLIP against the ray-traced truth over every view. \
          A candidate that disagrees with its own f64 reference is invalid, whatever its speed.\n",
         profile(r, front, gpu).command,
@@ -157,6 +157,7 @@ fn summary(
         r.strategy,
         r.evals.len(),
         r.refused.len(),
+        super::BASELINE,
         r.baseline_ms
     );
     let _ = writeln!(w, "![time against error](plot.svg)\n");

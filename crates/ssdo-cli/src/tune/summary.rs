@@ -125,7 +125,8 @@ pub fn write(
         r.evals.len()
     );
     println!(
-        "front (time = ratio to the default SSDO-A x its median {:.3} ms, run by run; FLIP = mean over {} views):",
+        "front (time = ratio to the baseline {} x its median {:.3} ms, run by run; FLIP = mean over {} views):",
+        super::BASELINE,
         r.baseline_ms,
         r.evals.first().map_or(0, |e| e.views)
     );
