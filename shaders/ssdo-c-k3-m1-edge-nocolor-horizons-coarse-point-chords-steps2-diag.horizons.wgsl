@@ -290,6 +290,8 @@ const HORIZON_REACH: f32 = 2.0f;
 const MIN_BLOCKED: f32 = 1e-6f;
 // ssdo_core::reference_c::MIN_NORMAL_LENGTH.
 const MIN_NORMAL_LENGTH: f32 = 1e-12f;
+// ssdo_core::reference_c::DIAGONAL.
+const DIAGONAL: f32 = 0.70710677f;
 
 // One point of a horizon at continuous full-resolution position `s`, seen from view position
 // `q` with normal `n`: `rise` = the bilinear sum of its texels' elevations (texels outside the
@@ -430,7 +432,7 @@ fn horizon_occlusion(p: vec2<u32>, q: vec3<f32>, n: vec3<f32>, c_avg: vec3<f32>)
         // `-diag`: the odd squares of a checkerboard of texels search along the diagonals
         // (ssdo_core::reference_c::turned).
         if ((((p.x >> MIP) + (p.y >> MIP)) & 1u) == 1u) {
-            dir = vec2(dir.x - dir.y, dir.x + dir.y) * 0.70710678;
+            dir = vec2(dir.x - dir.y, dir.x + dir.y) * DIAGONAL;
         }
         var best = 0.0;
         var weight = 0.0;

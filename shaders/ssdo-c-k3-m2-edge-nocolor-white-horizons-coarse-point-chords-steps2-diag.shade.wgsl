@@ -364,11 +364,14 @@ struct Triple {
     b: vec4<f32>,
     c: vec4<f32>,
 }
+// The buffer indices of texels `t - (1, 0)`, `t` and `t + (1, 0)`, clamped to the edge.
+fn triple_indices(t: vec2<i32>, size: vec2<i32>) -> vec3<i32> {
+    let x = clamp(vec3(t.x - 1, t.x, t.x + 1), vec3(0), vec3(size.x - 1));
+    return clamp(t.y, 0, size.y - 1) * size.x + x;
+}
 fn depth_triple(t: vec2<i32>, size: vec2<i32>) -> Triple {
-    let a = clamp(t - vec2(1, 0), vec2(0), size - 1);
-    let b = clamp(t, vec2(0), size - 1);
-    let c = clamp(t + vec2(1, 0), vec2(0), size - 1);
-    return Triple(blurred_depth[a.y * size.x + a.x], blurred_depth[b.y * size.x + b.x], blurred_depth[c.y * size.x + c.x]);
+    let i = triple_indices(t, size);
+    return Triple(blurred_depth[i.x], blurred_depth[i.y], blurred_depth[i.z]);
 }
 // Texels (t - (1, 0), t) of a triple where `left`, else (t, t + (1, 0)): a footprint's row.
 fn pair_of(t: Triple, left: bool) -> Pair {
@@ -378,10 +381,8 @@ fn pair_of(t: Triple, left: bool) -> Pair {
     return Pair(t.b, t.c);
 }
 fn horizon_triple(t: vec2<i32>, size: vec2<i32>) -> Triple {
-    let a = clamp(t - vec2(1, 0), vec2(0), size - 1);
-    let b = clamp(t, vec2(0), size - 1);
-    let c = clamp(t + vec2(1, 0), vec2(0), size - 1);
-    return Triple(mip_horizons[a.y * size.x + a.x], mip_horizons[b.y * size.x + b.x], mip_horizons[c.y * size.x + c.x]);
+    let i = triple_indices(t, size);
+    return Triple(mip_horizons[i.x], mip_horizons[i.y], mip_horizons[i.z]);
 }
 
 // One row of the tent's sums: its weight, blocked share and bounce.

@@ -6,6 +6,8 @@
 {{ consts.MIN_BLOCKED }}
 {% if chords %}// ssdo_core::reference_c::MIN_NORMAL_LENGTH.
 {{ consts.MIN_NORMAL_LENGTH }}
+{% endif %}{% if diagonals %}// ssdo_core::reference_c::DIAGONAL.
+{{ consts.DIAGONAL }}
 {% endif %}
 // One point of a horizon at continuous full-resolution position `s`, seen from view position
 // `q` with normal `n`: `rise` = the bilinear sum of its texels' elevations (texels outside the
@@ -105,7 +107,7 @@ fn horizon_occlusion(p: vec2<u32>, q: vec3<f32>, n: vec3<f32>, c_avg: vec3<f32>)
         // `-diag`: the odd squares of a checkerboard of texels search along the diagonals
         // (ssdo_core::reference_c::turned).
         if ((((p.x >> MIP) + (p.y >> MIP)) & 1u) == 1u) {
-            dir = vec2(dir.x - dir.y, dir.x + dir.y) * 0.70710678;
+            dir = vec2(dir.x - dir.y, dir.x + dir.y) * DIAGONAL;
         }
 {% else %}        let dir = select(vec2(0.0, sign), vec2(sign, 0.0), a < 2u);
 {% endif %}        var best = 0.0;

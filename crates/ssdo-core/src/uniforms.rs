@@ -281,8 +281,8 @@ mod tables {
         HORIZON_MEMBERS, HORIZON_NEAR, MAX_BLUR_STRIDE, MIN_COUNT, MIN_THICKNESS, THICKNESS_RAMP,
     };
     use crate::reference::c::{
-        EDGE_RAMP, FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE, MIN_EDGE_RAMP,
-        MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT,
+        DIAGONAL, EDGE_RAMP, FULL_COVERAGE, HORIZON_STEPS, MAX_STRIDE, MIN_DEPTH_SCALE,
+        MIN_EDGE_RAMP, MIN_NORMAL_LENGTH, UPSAMPLE_DEPTH_CUT,
     };
     use crate::sat::SERIAL_COLUMN_GROUP;
     use crate::shading::{HORIZON_REACH, MIN_BLOCKED};
@@ -322,6 +322,7 @@ mod tables {
             HORIZON_STEPS: u32,
             EDGE_RAMP: f32,
             MIN_EDGE_RAMP: f32,
+            DIAGONAL: f32,
             // Horizons' chords (B and C).
             CHORD_RAMP: f32,
         ];

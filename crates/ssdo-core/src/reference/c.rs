@@ -354,6 +354,10 @@ fn skipped(t: &Avg, z: f64, r: f64) -> bool {
         || t.coverage < FULL_COVERAGE
 }
 
+/// Each component of a unit diagonal, `1 / sqrt(2)`: an axis turned by 45 degrees on
+/// [`turned`]'s texels is `(x - y, x + y) * DIAGONAL`.
+pub const DIAGONAL: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
 /// Whether mip texel `(tx, ty)` turns its four horizons onto the diagonals (`-diag`): the
 /// odd squares of a checkerboard.
 pub fn turned(tx: u32, ty: u32) -> bool {
@@ -659,8 +663,8 @@ fn horizon_occlusion(
     let turn = v.diagonals && turned(x >> v.mip, y >> v.mip);
     for axis in [[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]] {
         let dir = if turn {
-            // The axis turned by 45 degrees (as f32 rounds the shader's 1 / sqrt(2)).
-            let s = std::f32::consts::FRAC_1_SQRT_2 as f64;
+            // The axis turned by 45 degrees (DIAGONAL rounded to f32, as the shader holds it).
+            let s = DIAGONAL as f32 as f64;
             [(axis[0] - axis[1]) * s, (axis[0] + axis[1]) * s]
         } else {
             axis
@@ -750,12 +754,15 @@ pub fn reference(
                 // bounce where they block anything (the per-pixel form's MIN_BLOCKED on the
                 // sum of four sin^2, a quarter of it on the blocked share).
                 let (mut wsum, mut blocked, mut bounce) = (0.0, 0.0, [0.0; 3]);
-                let weights: Vec<(usize, f64)> = if v.diagonals {
-                    tent_weights(&blurred, v.mip, width, height, x, y, z, r).to_vec()
+                let (tent, bilinear);
+                let weights: &[(usize, f64)] = if v.diagonals {
+                    tent = tent_weights(&blurred, v.mip, width, height, x, y, z, r);
+                    &tent
                 } else {
-                    lookup_weights(&blurred, v.mip, width, height, x, y, z, r).to_vec()
+                    bilinear = lookup_weights(&blurred, v.mip, width, height, x, y, z, r);
+                    &bilinear
                 };
-                for (i, w) in weights {
+                for &(i, w) in weights {
                     wsum += w;
                     blocked += w * coarse[i].0;
                     for k in 0..3 {
