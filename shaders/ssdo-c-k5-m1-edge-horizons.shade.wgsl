@@ -373,6 +373,16 @@ struct Point {
     weight: f32,
     color: vec3<f32>,
 }
+// The elevation of a point at `d` (length `len`) from the pixel above its tangent plane (normal
+// `n`), faded from full at one radius `r` to none at HORIZON_REACH radii; 0 at the pixel.
+fn elevation(d: vec3<f32>, len: f32, n: vec3<f32>, r: f32) -> f32 {
+    if (len <= 0.0) {
+        return 0.0;
+    }
+    let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
+    return max(dot(n, d) / len, 0.0) * fade;
+}
+
 fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, size: vec2<i32>) -> Point {
     let r = params.radius;
     // Far outside the mip every texel is skipped anyway; the clamp keeps the indices small.
@@ -390,17 +400,20 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
             let len = length(d);
             var keep = !is_sky(b.z) && b.w >= FULL_COVERAGE && len > 0.0;
             // Edge fix: a texel whose blurred depth disagrees with the full-resolution depth
-            // at its centre pixel straddles a silhouette (ssdo_core::reference_c::centre_pixel).
+            // at its centre pixel straddles a silhouette, and its centroid floats between the
+            // surfaces: the point's elevation and position move to the centre pixel's own
+            // surface, ramped in by edge_keep (ssdo_core::reference_c::centre_pixel).
             let centre = min((vec2<u32>(texel) << vec2(MIP)) + vec2((1u << MIP) / 2u), vec2(params.width, params.height) - 1u);
             let zc = textureLoad(nd0, centre, 0).w;
             keep = keep && !is_sky(zc);
             let share = edge_keep(abs(zc - b.z) / zc);
-            keep = keep && share > 0.0;
+            let full = vec2<f32>(f32(params.width), f32(params.height));
+            let dc = view_position(vec2<f32>(centre) + 0.5, zc, full) - q;
             if (keep) {
-                let fade = clamp((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r), 0.0, 1.0);
-                let e = max(dot(n, d) / len, 0.0) * fade;
+                let e = mix(elevation(dc, length(dc), n, r), elevation(d, len, n, r), share);
+                let at = mix(dc, d, share);
                 let wxy = select(1.0 - f, f, o == vec2(1));
-                let w = share * wxy.x * wxy.y;
+                let w = wxy.x * wxy.y;
                 pt.rise += w * e;
                 pt.weight += w * e * e;
                 let c = blurred_color[i].rgb;

@@ -503,17 +503,32 @@ pub fn centre_pixel(tx: u32, ty: u32, mip: u32, width: u32, height: u32) -> (u32
 /// mip `mip` (outside the mip, of sky or only partly covered: skipped) rises
 /// `e = max(n . d / |d|, 0) * fade` above the tangent plane, `d` from `p` to the texel's blurred
 /// centroid `(x, y, -mu)` and `fade` 1 within one radius, 0 at
-/// [`HORIZON_REACH`] radii. With the edge fix, a texel is skipped as well
-/// where its blurred depth `mu` and the full-resolution depth `z_c` at its centre pixel
-/// ([`centre_pixel`]) disagree, `|z_c - mu| / z_c > edge_threshold` (or `z_c` is sky): it
-/// straddles a silhouette, and its centroid floats between the surfaces. The cut ramps in
-/// ([`edge_keep`]), so no rounding flips a texel in or out. Returns the elevation `sum w e`
+/// [`HORIZON_REACH`] radii ([`elevation`]). With the edge fix, a texel whose blurred depth
+/// `mu` and the full-resolution depth `z_c` at its centre pixel ([`centre_pixel`]) disagree,
+/// `|z_c - mu| / z_c > edge_threshold`, straddles a silhouette, and its centroid floats between
+/// the surfaces: its elevation and its chord vertex move to those of the centre pixel's own
+/// position `c` (a sky `z_c` skips the texel), ramped in: `e = e_c + k (e - e_c)`,
+/// `k` = [`edge_keep`], so no rounding flips a texel from one to the other. Elevations blend,
+/// not positions: a centre pixel that is the pixel itself rises 0, where a blended position
+/// would point along the centroid however small `k` (skipping such texels, as until
+/// 2026-12-24, lost every occluder smaller than a texel). Returns the elevation `sum w e`
 /// over the kept texels (skipped ones rise nothing, so the output is continuous where texels turn to sky;
 /// elevations are interpolated, not positions, so a column in front of a wall is no occluder
 /// halfway between them) and the sums `sum w e^2` and `sum w e^2 c` that weigh the texels'
 /// colours: `c` the texel's blurred colour as its average normal `n_t` shows it to the pixel
 /// ([`seen_color`]: towards its far side where `n_t` faces away). With `-point`
 /// ([`CVariant::point`]) only the texel the point falls in counts, at weight 1.
+/// The elevation of a point at `d` (length `len`) from the pixel above its tangent plane,
+/// normal `n`: `max(n . d / len, 0)`, faded from full at one radius `r` to none at
+/// [`HORIZON_REACH`] radii; 0 at the pixel itself.
+fn elevation(d: [f64; 3], len: f64, n: [f64; 3], r: f64) -> f64 {
+    if len <= 0.0 {
+        return 0.0;
+    }
+    let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
+    (dot(n, d) / len).max(0.0) * fade
+}
+
 #[allow(clippy::too_many_arguments)]
 fn horizon_point(
     buffer: &[Avg],
@@ -554,29 +569,31 @@ fn horizon_point(
         if is_sky(t.nd[3] as f32) || t.coverage < FULL_COVERAGE {
             continue;
         }
-        let mut keep = 1.0;
+        let d = [t.pos[0] - p[0], t.pos[1] - p[1], -t.nd[3] - p[2]];
+        let len = dot(d, d).sqrt();
+        if len <= 0.0 {
+            continue;
+        }
+        let mut e = elevation(d, len, n, r);
+        let mut at = d;
         if v.edge_fix {
             let (cx, cy) = centre_pixel(tx as u32, ty as u32, v.mip, width, height);
             let zc = l0.nd[l0.index(cx, cy)][3];
             if is_sky(zc) {
                 continue;
             }
-            let rel = (zc as f64 - t.nd[3]).abs() / zc as f64;
-            keep = edge_keep(rel, params.edge_threshold as f64);
-            if keep <= 0.0 {
-                continue;
-            }
+            let keep = edge_keep(
+                (zc as f64 - t.nd[3]).abs() / zc as f64,
+                params.edge_threshold as f64,
+            );
+            let c = projection(params).pixel_position(cx, cy, zc as f64, width, height);
+            let dc = [c[0] - p[0], c[1] - p[1], c[2] - p[2]];
+            let ec = elevation(dc, dot(dc, dc).sqrt(), n, r);
+            e = ec + (e - ec) * keep;
+            at = [0, 1, 2].map(|k| dc[k] + (d[k] - dc[k]) * keep);
         }
-        let d = [t.pos[0] - p[0], t.pos[1] - p[1], -t.nd[3] - p[2]];
-        let len = dot(d, d).sqrt();
-        if len <= 0.0 {
-            continue;
-        }
-        let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
-        let e = (dot(n, d) / len).max(0.0) * fade;
-        let w = keep
-            * (if dx == 0 { 1.0 - f[0] } else { f[0] })
-            * (if dy == 0 { 1.0 - f[1] } else { f[1] });
+        let w =
+            (if dx == 0 { 1.0 - f[0] } else { f[0] }) * (if dy == 0 { 1.0 - f[1] } else { f[1] });
         let c = if v.color {
             [t.color[0], t.color[1], t.color[2]]
         } else {
@@ -590,7 +607,7 @@ fn horizon_point(
         for k in 0..3 {
             pt.color[k] += w * e * e * c[k];
             pt.tint[k] += w * c[k];
-            pt.at[k] += w * d[k];
+            pt.at[k] += w * at[k];
             pt.normal[k] += w * t.nd[k];
         }
     }
@@ -598,7 +615,7 @@ fn horizon_point(
 }
 
 /// What [`horizon_point`] sums over a point's kept texels, each weighted by its bilinear
-/// weight `w` (times the edge fix's share).
+/// weight `w`.
 #[derive(Debug, Clone, Copy, Default)]
 struct HorizonPoint {
     /// `sum w e`: the point's elevation.
@@ -878,6 +895,67 @@ mod tests {
                 assert!(w.iter().all(|&(i, w)| i != bad || w == 0.0), "{k}");
                 assert!(w.iter().any(|&(i, w)| i == own && w > 0.0), "{k}");
             }
+        }
+    }
+
+    /// With the edge fix, a blocker smaller than a mip texel still darkens the floor beside
+    /// it: the texel holding it straddles a silhouette, and its points rise to the blocker's
+    /// centre pixel instead of vanishing (as they did until 2026-12-24), per pixel and once
+    /// per texel at mip 2. A floor without it stays open.
+    #[test]
+    fn the_edge_fix_keeps_a_blocker_smaller_than_a_texel() {
+        let (w, h) = (64, 32);
+        let floor = |post: bool| {
+            let n = (w * h) as usize;
+            let mut level = GBufferLevel {
+                width: w,
+                height: h,
+                nd: vec![[0.0, 0.0, 1.0, 4.0]; n],
+                color: vec![[0.8, 0.8, 0.8, 1.0]; n],
+            };
+            // 2x2 pixels of mip 2's texel (9, 3), its centre pixel (38, 14) among them: the
+            // texel's mean depth 3.8 is 19% off the centre's 3.2, past edge_threshold (0.1).
+            for (x, y) in [(37, 13), (38, 13), (37, 14), (38, 14)]
+                .into_iter()
+                .filter(|_| post)
+            {
+                let i = level.index(x, y);
+                level.nd[i][3] = 3.2;
+            }
+            GBufferData {
+                albedo: vec![[0.5, 0.5, 0.5, 1.0]; n],
+                levels: vec![level],
+            }
+            .with_reference_mips(2)
+        };
+        let p = params(w, h);
+        for v in [
+            CVariant {
+                mip: 2,
+                ..CVariant::default()
+            },
+            CVariant {
+                mip: 2,
+                coarse: true,
+                point: true,
+                chords: true,
+                steps: 2,
+                ..CVariant::default()
+            },
+        ] {
+            assert!(v.edge_fix, "{v}");
+            // The darkest floor pixel of the row beside the post (not the post's own).
+            let darkest = |data: &GBufferData| {
+                let out = reference(data, &p, &v).unwrap();
+                (24..36)
+                    .map(|x| out.color[(14 * w + x) as usize][3])
+                    .fold(1.0f32, f32::min)
+            };
+            let open = darkest(&floor(false));
+            let beside = darkest(&floor(true));
+            assert!(open > 0.999, "{v}: the open floor down to {open}");
+            // Skipping the post's texel left 0.997 in both forms.
+            assert!(beside < 0.98, "{v}: beside the post {beside}");
         }
     }
 
