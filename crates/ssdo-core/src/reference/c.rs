@@ -586,11 +586,13 @@ fn horizon_point(
                 (zc as f64 - t.nd[3]).abs() / zc as f64,
                 params.edge_threshold as f64,
             );
-            let c = projection(params).pixel_position(cx, cy, zc as f64, width, height);
-            let dc = [c[0] - p[0], c[1] - p[1], c[2] - p[2]];
-            let ec = elevation(dc, dot(dc, dc).sqrt(), n, r);
-            e = ec + (e - ec) * keep;
-            at = [0, 1, 2].map(|k| dc[k] + (d[k] - dc[k]) * keep);
+            if keep < 1.0 {
+                let c = projection(params).pixel_position(cx, cy, zc as f64, width, height);
+                let dc = [c[0] - p[0], c[1] - p[1], c[2] - p[2]];
+                let ec = elevation(dc, dot(dc, dc).sqrt(), n, r);
+                e = ec + (e - ec) * keep;
+                at = [0, 1, 2].map(|k| dc[k] + (d[k] - dc[k]) * keep);
+            }
         }
         let w =
             (if dx == 0 { 1.0 - f[0] } else { f[0] }) * (if dy == 0 { 1.0 - f[1] } else { f[1] });
