@@ -318,18 +318,6 @@ fn tap_stride(z: f32) -> f32 {
 const FULL_COVERAGE: f32 = 0.999f;
 // ssdo_core::reference_c::UPSAMPLE_DEPTH_CUT.
 const UPSAMPLE_DEPTH_CUT: f32 = 2.0f;
-// The edge fix's ramp, as a share of edge_threshold, and its smallest width
-// (ssdo_core::reference_c::EDGE_RAMP, MIN_EDGE_RAMP).
-const EDGE_RAMP: f32 = 0.25f;
-const MIN_EDGE_RAMP: f32 = 1e-6f;
-
-// How much the edge fix keeps at relative depth disagreement `rel`: all up to
-// (1 - EDGE_RAMP) times edge_threshold, nothing from the threshold on, linearly between
-// (ssdo_core::reference_c::edge_keep).
-fn edge_keep(rel: f32) -> f32 {
-    let t = params.edge_threshold;
-    return clamp((t - rel) / max(t * EDGE_RAMP, MIN_EDGE_RAMP), 0.0, 1.0);
-}
 // Pixels per invocation, in a column.
 const SHADE_ROWS: u32 = 4u;
 
@@ -411,12 +399,6 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>, hlo: Pair, hhi:
     let bounce = w.x * hlo.a.rgb + w.y * hlo.b.rgb + w.z * hhi.a.rgb + w.w * hhi.b.rgb;
     var occ = select(0.0, blocked / weight, weight > 0.0);
     let c_avg = select(avg.rgb, bounce / blocked, blocked > 0.25 * MIN_BLOCKED * weight);
-    // Edge fix: the mip average straddles a silhouette (mip-1 jaggies over a
-    // full-resolution edge), so its occlusion is not this pixel's. Only where the lookup found
-    // texels (elsewhere mu is 0 / 0).
-    if (weight > 0.0) {
-        occ *= edge_keep(abs(z - mu) / z);
-    }
     let s = shade(c, textureLoad(albedo0, p, 0).rgb, occ, avg.w, c_avg);
     return Pixel(vec4(s.color, s.visibility), vec4(s.indirect, 0.0));
 }

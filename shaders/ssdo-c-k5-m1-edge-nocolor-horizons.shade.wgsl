@@ -505,12 +505,6 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
     let h = horizon_occlusion(p, here, n, avg.rgb);
     var occ = h.w;
     let c_avg = h.rgb;
-    // Edge fix: the mip average straddles a silhouette (mip-1 jaggies over a
-    // full-resolution edge), so its occlusion is not this pixel's. Only where the lookup found
-    // texels (elsewhere mu is 0 / 0).
-    if (weight > 0.0) {
-        occ *= edge_keep(abs(z - mu) / z);
-    }
     let s = shade(c, textureLoad(albedo0, p, 0).rgb, occ, avg.w, c_avg);
     return Pixel(vec4(s.color, s.visibility), vec4(s.indirect, 0.0));
 }

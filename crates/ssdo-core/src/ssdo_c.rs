@@ -30,7 +30,8 @@ pub struct CVariant {
     pub kernel: u32,
     /// G-buffer mip level the blur reads (0 = full resolution).
     pub mip: u32,
-    /// Cut occlusion where the mip's depth and the full-resolution depth disagree.
+    /// Where the mip's depth and the full-resolution depth disagree: cut eq. 2's occlusion;
+    /// with the horizons, take a texel's horizon point from its centre pixel instead.
     pub edge_fix: bool,
     /// Blur the colour: each texel's neighbourhood colour for the indirect term. Off, the
     /// frame's mean colour (`params.mean_color`) stands in and the blur carries a third less

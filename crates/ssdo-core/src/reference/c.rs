@@ -802,11 +802,14 @@ pub fn reference(
                     let height = dot(n, [cx - p[0], cy - p[1], -mu - p[2]]);
                     let k = params.normal_frame as f64;
                     occ = statvo(z, mu, r) * (1.0 - k) + statvo(0.0, -height, r) * k;
-                }
-                // Edge fix: the mip average straddles a silhouette (mip-m jaggies over a
-                // full-resolution edge), so its occlusion is not this pixel's.
-                if v.edge_fix {
-                    occ *= edge_keep((z - mu).abs() / z, params.edge_threshold as f64);
+                    // Edge fix: the mip average straddles a silhouette (mip-m jaggies over a
+                    // full-resolution edge), so eq. 2's occlusion of it is not this pixel's.
+                    // The horizons' occlusion does not come from mu: their edge fix is in the
+                    // points (horizon_point; this cut, until 2026-12-24, erased the occlusion
+                    // beside every contact).
+                    if v.edge_fix {
+                        occ *= edge_keep((z - mu).abs() / z, params.edge_threshold as f64);
+                    }
                 }
             }
             let al = data.albedo[i];
