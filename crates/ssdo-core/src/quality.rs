@@ -133,9 +133,9 @@ pub const PRESETS: &[PresetRow] = &[
     // steps, 0.17-0.26 over the runs, training FLIP 0.654), is beaten on both axes by C's
     // Medium with the turned checkerboard (`-diag`: 0.168-0.188 against 0.193-0.206 in five
     // interleaved runs, cheaper in each, training FLIP 0.621; since its texels across a
-    // silhouette stand at their centre pixels, 0.165 against 0.166 in the presets run, training
-    // FLIP 0.609), and lower in held-out FLIP since (0.746 against 0.755; RMSE 0.743 against
-    // 0.841, visibility 0.576 against 0.741).
+    // silhouette stand at their centre pixels, 0.185 against 0.207 in the presets run, training
+    // FLIP 0.607), and lower in held-out FLIP since (0.736 against 0.755; RMSE 0.731 against
+    // 0.841, visibility 0.562 against 0.741).
     // A's default is its High.
     PresetRow {
         method: Method::A,
@@ -169,8 +169,8 @@ pub const PRESETS: &[PresetRow] = &[
         why: "one layer of tables at mip 2, four horizons of two bands each: 0.074 to 0.096 over \
               five runs at 1280x720 (0.093-0.102 at 640x360), training FLIP 0.76 of none's, \
               held-out 0.83 (RMSE 0.81, visibility 0.73), below none on every held-out view; C's \
-              Low, as cheap, is lower in training FLIP (0.67) and in held-out FLIP (0.81; RMSE \
-              0.82, visibility 0.67); its chords (-chords) reach 0.745 at 0.100",
+              Low, as cheap, is lower in training FLIP (0.65) and in held-out FLIP (0.79; RMSE \
+              0.80, visibility 0.61); its chords (-chords) reach 0.745 at 0.100",
     },
     // SSDO-C has no High or Ultra preset: its one-texel horizons once per pixel
     // (`ssdo-c-k5-m1-edge-horizons-point`, 0.40, training FLIP 0.66) are beaten on both axes by
@@ -184,14 +184,14 @@ pub const PRESETS: &[PresetRow] = &[
         settings: &[],
         why: "four horizons once per mip-2 texel, two one-texel points a side joined by chords, \
               every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
-              blur, a texel across a silhouette standing at its centre pixel: 0.082-0.095 over \
-              five runs at 1280x720 (0.091-0.092 at 640x360), training FLIP 0.673 of none's \
-              (held-out 0.81, RMSE 0.82, visibility 0.67; at 640x360 0.77, 0.74 and 0.57), \
-              below none on every held-out view, the crease without bands. Without the \
-              checkerboard the 5-tap form (C's Low until 2026-12-24) cost 0.078 in one of \
-              those runs at 0.687 (held-out 0.82, visibility 0.69), the 3-tap form 0.073 at \
-              0.691; with the texels across a silhouette skipped (until 2026-12-24) this form \
-              was 0.684 and equal to none on ground low at 320x180",
+              blur, a texel across a silhouette standing at its centre pixel: 0.080-0.090 over \
+              three runs at 1280x720 (0.087-0.097 at 640x360), training FLIP 0.654 of none's \
+              (held-out 0.79, RMSE 0.80, visibility 0.61; at 640x360 0.77, 0.74 and 0.55), \
+              below none on every held-out view, the crease without bands. With the texels \
+              across a silhouette skipped and the shading's edge cut (until 2026-12-24) it was \
+              0.684 in training (held-out 0.82, visibility 0.69) and equal to none on ground \
+              low at 320x180; without the checkerboard too, 0.697 (the 5-tap form, C's Low \
+              until then)",
     },
     PresetRow {
         method: Method::C,
@@ -200,13 +200,14 @@ pub const PRESETS: &[PresetRow] = &[
         settings: &[],
         why: "four horizons once per mip-1 texel, two one-texel points a side joined by chords, \
               every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
-              blur, a texel across a silhouette standing at its centre pixel: 0.163-0.193 over \
-              five runs at 1280x720 (0.176-0.181 at 640x360), training FLIP 0.609 of none's \
-              (held-out 0.75, RMSE 0.74, visibility 0.58; 0.53 at 1280x720), below none on \
-              every held-out view, the crease without bands. Without the checkerboard (C's \
-              Medium until 2026-12-24) it cost 0.151 in one of those runs at 0.651 (held-out \
-              0.78, visibility 0.63); A's former Medium cost 0.166-0.206 in six runs at 0.654, \
-              more than this form in each run that measured both",
+              blur, a texel across a silhouette standing at its centre pixel: 0.162-0.185 over \
+              three runs at 1280x720 (0.165-0.180 at 640x360), training FLIP 0.607 of none's \
+              (held-out 0.74, RMSE 0.73, visibility 0.56; 0.54 at 640x360, 0.53 at 1280x720), \
+              below none on every held-out view, the crease without bands. With the texels \
+              across a silhouette skipped (until 2026-12-24) it was 0.621 (held-out 0.76, \
+              visibility 0.61), without the checkerboard too 0.659 (C's Medium until then); \
+              A's former Medium cost 0.166-0.207 in seven runs at 0.654, more than this form \
+              in each run that measured both",
     },
 ];
 
