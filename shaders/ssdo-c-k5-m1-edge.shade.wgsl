@@ -413,8 +413,8 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
     }
     occ = select(0.0, occ, weight > 0.0);
     // Edge fix: the mip average straddles a silhouette (mip-1 jaggies over a
-    // full-resolution edge), so eq. 2's occlusion of it is not this pixel's (the horizons'
-    // edge fix is in their points). Only where the lookup found texels (elsewhere mu is 0 / 0).
+    // full-resolution edge), so its occlusion is not this pixel's. Only where the lookup found
+    // texels (elsewhere mu is 0 / 0).
     if (weight > 0.0) {
         occ *= edge_keep(abs(z - mu) / z);
     }

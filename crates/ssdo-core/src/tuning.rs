@@ -122,13 +122,12 @@ pub const RANGES: &[SettingRange] = &[
     },
     SettingRange {
         name: "edge_threshold",
-        lo: 0.002,
+        lo: 0.005,
         hi: 1.0,
         log: true,
         methods: C,
-        why: "0.2% (every depth step a silhouette; since the horizons' points move to their \
-              centre pixels instead of being skipped, 2% was no longer the useful end) to 100% \
-              (the edge fix off)",
+        why: "0.5% (since the horizons' points move to their centre pixels instead of being \
+              skipped, 2% was no longer the useful end; fitted 0.8%) to 100% (the edge fix off)",
     },
     SettingRange {
         name: "box_max_texels",
@@ -336,19 +335,19 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     // 0.0495). A reach of 0.76 r, 1.84 times the blocked share (the mean of four sin^2 misses
     // what lies between the axes), the bounce as is, a tight depth blur whose normal weight
     // halves at about 24 degrees (the range's top, 8), and an edge fix at 2.2% of the depth
-    // (0.8% since, below).
+    // (0.84% since, below).
     (Method::C, "radius_scale", 0.7579),
     (Method::C, "occlusion_strength", 1.841),
     (Method::C, "indirect_strength", 1.0),
     (Method::C, "blur_depth_sigma", 0.00574),
     (Method::C, "average_normal_power", 8.0),
-    // The edge fix at 0.8% of the depth since 2026-12-24, when the horizons stopped skipping
+    // The edge fix at 0.84% of the depth since 2026-12-24, when the horizons stopped skipping
     // the texels across a silhouette (their points stand at the texels' centre pixels, ramped
     // in by this threshold) and the shading stopped cutting their occlusion: fits of it alone
-    // at 320x180 and 640x360 on both presets both moved it from 0.0216 to 0.0079 (Low 0.03126
-    // -> 0.03096, Medium 0.02956 -> 0.02952; docs/fit/fit-c-edge-two-sizes.md), once its
-    // range reached below 2%.
-    (Method::C, "edge_threshold", 0.007887),
+    // at 320x180 and 640x360 moved it from 0.0216 to 0.0084 on the Medium (0.02956 -> 0.02951)
+    // and to 0.0085 on the Low (0.03126 -> 0.03095; docs/fit/fit-c-edge-two-sizes.md), once
+    // its range reached below 2%.
+    (Method::C, "edge_threshold", 0.008427),
     // A blocker seen from behind shows 55% of its hidden faces (as B's 57%).
     (Method::C, "far_side", 0.5525),
 ];

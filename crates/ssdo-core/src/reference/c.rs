@@ -498,6 +498,17 @@ pub fn centre_pixel(tx: u32, ty: u32, mip: u32, width: u32, height: u32) -> (u32
     )
 }
 
+/// The elevation of a point at `d` (length `len`) from the pixel above its tangent plane,
+/// normal `n`: `max(n . d / len, 0)`, faded from full at one radius `r` to none at
+/// [`HORIZON_REACH`] radii; 0 at the pixel itself.
+fn elevation(d: [f64; 3], len: f64, n: [f64; 3], r: f64) -> f64 {
+    if len <= 0.0 {
+        return 0.0;
+    }
+    let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
+    (dot(n, d) / len).max(0.0) * fade
+}
+
 /// One point of a horizon at continuous full-resolution position `s` (pixels), seen from view
 /// position `p` with normal `n` and radius `r`: each of the bilinear lookup's four texels at
 /// mip `mip` (outside the mip, of sky or only partly covered: skipped) rises
@@ -518,17 +529,6 @@ pub fn centre_pixel(tx: u32, ty: u32, mip: u32, width: u32, height: u32) -> (u32
 /// colours: `c` the texel's blurred colour as its average normal `n_t` shows it to the pixel
 /// ([`seen_color`]: towards its far side where `n_t` faces away). With `-point`
 /// ([`CVariant::point`]) only the texel the point falls in counts, at weight 1.
-/// The elevation of a point at `d` (length `len`) from the pixel above its tangent plane,
-/// normal `n`: `max(n . d / len, 0)`, faded from full at one radius `r` to none at
-/// [`HORIZON_REACH`] radii; 0 at the pixel itself.
-fn elevation(d: [f64; 3], len: f64, n: [f64; 3], r: f64) -> f64 {
-    if len <= 0.0 {
-        return 0.0;
-    }
-    let fade = ((HORIZON_REACH * r - len) / ((HORIZON_REACH - 1.0) * r)).clamp(0.0, 1.0);
-    (dot(n, d) / len).max(0.0) * fade
-}
-
 #[allow(clippy::too_many_arguments)]
 fn horizon_point(
     buffer: &[Avg],
