@@ -133,8 +133,8 @@ pub const PRESETS: &[PresetRow] = &[
     // steps, 0.17-0.26 over the runs, training FLIP 0.654), is beaten on both axes by C's
     // Medium with the turned checkerboard (`-diag`: 0.168-0.188 against 0.193-0.206 in five
     // interleaved runs, cheaper in each, training FLIP 0.621; since its texels across a
-    // silhouette stand at their centre pixels, 0.185 against 0.207 in the presets run, training
-    // FLIP 0.607), and lower in held-out FLIP since (0.736 against 0.755; RMSE 0.731 against
+    // silhouette stand at their centre pixels, 0.177 against 0.206 in the presets run, training
+    // FLIP 0.606), and lower in held-out FLIP since (0.737 against 0.755; RMSE 0.732 against
     // 0.841, visibility 0.562 against 0.741).
     // A's default is its High.
     PresetRow {
@@ -170,7 +170,7 @@ pub const PRESETS: &[PresetRow] = &[
               five runs at 1280x720 (0.093-0.102 at 640x360), training FLIP 0.76 of none's, \
               held-out 0.83 (RMSE 0.81, visibility 0.73), below none on every held-out view; C's \
               Low, as cheap, is lower in training FLIP (0.65) and in held-out FLIP (0.79; RMSE \
-              0.80, visibility 0.61); its chords (-chords) reach 0.745 at 0.100",
+              0.80, visibility 0.62); its chords (-chords) reach 0.745 at 0.100",
     },
     // SSDO-C has no High or Ultra preset: its one-texel horizons once per pixel
     // (`ssdo-c-k5-m1-edge-horizons-point`, 0.40, training FLIP 0.66) are beaten on both axes by
@@ -184,9 +184,9 @@ pub const PRESETS: &[PresetRow] = &[
         settings: &[],
         why: "four horizons once per mip-2 texel, two one-texel points a side joined by chords, \
               every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
-              blur, a texel across a silhouette standing at its centre pixel: 0.080-0.090 over \
-              three runs at 1280x720 (0.087-0.097 at 640x360), training FLIP 0.654 of none's \
-              (held-out 0.79, RMSE 0.80, visibility 0.61; at 640x360 0.77, 0.74 and 0.55), \
+              blur, a texel across a silhouette standing at its centre pixel: 0.081-0.092 over \
+              three runs at 1280x720 (0.088-0.094 at 640x360), training FLIP 0.653 of none's \
+              (held-out 0.79, RMSE 0.80, visibility 0.62; at 640x360 0.77, 0.74 and 0.55), \
               below none on every held-out view, the crease without bands. With the texels \
               across a silhouette skipped and the shading's edge cut (until 2026-12-24) it was \
               0.684 in training (held-out 0.82, visibility 0.69) and equal to none on ground \
@@ -200,13 +200,13 @@ pub const PRESETS: &[PresetRow] = &[
         settings: &[],
         why: "four horizons once per mip-1 texel, two one-texel points a side joined by chords, \
               every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
-              blur, a texel across a silhouette standing at its centre pixel: 0.162-0.185 over \
-              three runs at 1280x720 (0.165-0.180 at 640x360), training FLIP 0.607 of none's \
+              blur, a texel across a silhouette standing at its centre pixel: 0.177-0.210 over \
+              four runs at 1280x720 (0.178-0.191 at 640x360), training FLIP 0.606 of none's \
               (held-out 0.74, RMSE 0.73, visibility 0.56; 0.54 at 640x360, 0.53 at 1280x720), \
               below none on every held-out view, the crease without bands. With the texels \
               across a silhouette skipped (until 2026-12-24) it was 0.621 (held-out 0.76, \
               visibility 0.61), without the checkerboard too 0.659 (C's Medium until then); \
-              A's former Medium cost 0.166-0.207 in seven runs at 0.654, more than this form \
+              A's former Medium cost 0.166-0.207 in eight runs at 0.654, more than this form \
               in each run that measured both",
     },
 ];
