@@ -390,7 +390,6 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>, hlo: Pair, hhi:
     let partial = vec4(lo.a.w, lo.b.w, hi.a.w, hi.b.w) < vec4(FULL_COVERAGE);
     let w = select(vec4(g.x * g.y, f.x * g.y, g.x * f.y, f.x * f.y), vec4(0.0), sky_mu | far | partial);
     let weight = dot(w, vec4(1.0));
-    let mu = dot(w, mus) / weight;
     let full = vec2<f32>(f32(params.width), f32(params.height));
     let here = view_position(vec2<f32>(p) + 0.5, z, full);
     // The footprint's horizons, interpolated with the lookup's weights; their bounce where

@@ -409,12 +409,10 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
             let share = edge_keep(abs(zc - b.z) / zc);
             if (keep) {
                 var e = elevation(d, len, n, r);
-                var at = d;
                 if (share < 1.0) {
                     let full = vec2<f32>(f32(params.width), f32(params.height));
                     let dc = view_position(vec2<f32>(centre) + 0.5, zc, full) - q;
                     e = mix(elevation(dc, length(dc), n, r), e, share);
-                    at = mix(dc, d, share);
                 }
                 let wxy = select(1.0 - f, f, o == vec2(1));
                 let w = wxy.x * wxy.y;
@@ -498,7 +496,6 @@ fn shade_pixel(p: vec2<u32>, lo: Pair, hi: Pair, avg: vec4<f32>) -> Pixel {
     let partial = vec4(lo.a.w, lo.b.w, hi.a.w, hi.b.w) < vec4(FULL_COVERAGE);
     let w = select(vec4(g.x * g.y, f.x * g.y, g.x * f.y, f.x * f.y), vec4(0.0), sky_mu | far | partial);
     let weight = dot(w, vec4(1.0));
-    let mu = dot(w, mus) / weight;
     let full = vec2<f32>(f32(params.width), f32(params.height));
     let here = view_position(vec2<f32>(p) + 0.5, z, full);
     // Four horizons from the blurred centroids along the screen axes.

@@ -334,12 +334,10 @@ fn horizon_point(s: vec2<f32>, q: vec3<f32>, n: vec3<f32>, window: vec4<i32>, si
             let share = edge_keep(abs(zc - b.z) / zc);
             if (keep) {
                 var e = elevation(d, len, n, r);
-                var at = d;
                 if (share < 1.0) {
                     let full = vec2<f32>(f32(params.width), f32(params.height));
                     let dc = view_position(vec2<f32>(centre) + 0.5, zc, full) - q;
                     e = mix(elevation(dc, length(dc), n, r), e, share);
-                    at = mix(dc, d, share);
                 }
                 let wxy = select(1.0 - f, f, o == vec2(1));
                 let w = wxy.x * wxy.y;

@@ -500,18 +500,28 @@ pub(crate) fn assert_hostile_output(
     }
 }
 
-/// A crease: the left half a grey floor facing the camera at depth 4 (colour 0.8), the right
-/// half a red wall (colour (1, 0, 0)) 0.3 nearer, facing left; albedo 0.5 everywhere. Level 0
+/// A grey floor facing the camera at depth 4 (colour 0.8), albedo 0.5 everywhere. Level 0
 /// only.
 #[cfg(test)]
-pub(crate) fn floor_beside_wall(w: u32, h: u32) -> GBufferData {
+pub(crate) fn flat_floor(w: u32, h: u32) -> GBufferData {
     let n = (w * h) as usize;
-    let mut level = GBufferLevel {
-        width: w,
-        height: h,
-        nd: vec![[0.0, 0.0, 1.0, 4.0]; n],
-        color: vec![[0.8, 0.8, 0.8, 1.0]; n],
-    };
+    GBufferData {
+        albedo: vec![[0.5, 0.5, 0.5, 1.0]; n],
+        levels: vec![GBufferLevel {
+            width: w,
+            height: h,
+            nd: vec![[0.0, 0.0, 1.0, 4.0]; n],
+            color: vec![[0.8, 0.8, 0.8, 1.0]; n],
+        }],
+    }
+}
+
+/// A crease: the left half [`flat_floor`], the right half a red wall (colour (1, 0, 0)) 0.3
+/// nearer, facing left. Level 0 only.
+#[cfg(test)]
+pub(crate) fn floor_beside_wall(w: u32, h: u32) -> GBufferData {
+    let mut data = flat_floor(w, h);
+    let level = &mut data.levels[0];
     for y in 0..h {
         for x in w / 2..w {
             let i = level.index(x, y);
@@ -519,10 +529,7 @@ pub(crate) fn floor_beside_wall(w: u32, h: u32) -> GBufferData {
             level.color[i] = [1.0, 0.0, 0.0, 1.0];
         }
     }
-    GBufferData {
-        albedo: vec![[0.5, 0.5, 0.5, 1.0]; n],
-        levels: vec![level],
-    }
+    data
 }
 
 /// A floor plane seen at an angle: view-space plane through (0, -1, -4) with normal

@@ -911,15 +911,10 @@ mod tests {
     fn the_edge_fix_keeps_a_blocker_smaller_than_a_texel() {
         let (w, h) = (64, 32);
         let floor = |post: bool| {
-            let n = (w * h) as usize;
-            let mut level = GBufferLevel {
-                width: w,
-                height: h,
-                nd: vec![[0.0, 0.0, 1.0, 4.0]; n],
-                color: vec![[0.8, 0.8, 0.8, 1.0]; n],
-            };
+            let mut data = crate::gbuffer::flat_floor(w, h);
             // 2x2 pixels of mip 2's texel (9, 3), its centre pixel (38, 14) among them: the
             // texel's mean depth 3.8 is 19% off the centre's 3.2, past edge_threshold (0.1).
+            let level = &mut data.levels[0];
             for (x, y) in [(37, 13), (38, 13), (37, 14), (38, 14)]
                 .into_iter()
                 .filter(|_| post)
@@ -927,11 +922,7 @@ mod tests {
                 let i = level.index(x, y);
                 level.nd[i][3] = 3.2;
             }
-            GBufferData {
-                albedo: vec![[0.5, 0.5, 0.5, 1.0]; n],
-                levels: vec![level],
-            }
-            .with_reference_mips(2)
+            data.with_reference_mips(2)
         };
         let p = params(w, h);
         for v in [
