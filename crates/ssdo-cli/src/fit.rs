@@ -13,9 +13,10 @@ use serde::Serialize;
 use ssdo_core::tuning::ranges_for;
 use ssdo_core::{Method, MethodOutput, SsdoParams, SsdoSettings, Variant};
 use ssdo_scenes::{CATALOG, Split};
-use ssdo_tune::fit::{FitConfig, FitResult, fit};
+use ssdo_tune::fit::{FitConfig, FitResult, RangeEnd, at_range_ends, fit};
 use ssdo_wgpu::{GpuContext, SsdoPass, methods};
 use std::fmt::Write as _;
+use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Arguments of `ssdo fit`.
@@ -208,6 +209,9 @@ struct FitReport<'a> {
     train_flip_before: f64,
     train_flip_after: f64,
     trials: usize,
+    /// The searched settings whose fitted value sits at an end of its range: (name, value,
+    /// end).
+    at_range_ends: Vec<(&'static str, f32, RangeEnd)>,
     views: Vec<ViewRow>,
 }
 
@@ -288,6 +292,9 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
             .expect("a valid template")
             .progress_chars("=> "),
     );
+    // Without a terminal (a log, CI) the bar draws nothing: a line per trial instead.
+    let plain = !std::io::stderr().is_terminal();
+    let started = std::time::Instant::now();
     let mut failure: Option<Failure> = None;
     let result: FitResult = fit(
         start,
@@ -303,6 +310,12 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         |n, best| {
             bar.set_position(n as u64);
             bar.set_message(format!("best train FLIP {best:.5}"));
+            if plain {
+                eprintln!(
+                    "trial {n}/~{total}: best train FLIP {best:.5} ({:.0} s)",
+                    started.elapsed().as_secs_f64()
+                );
+            }
         },
     );
     bar.finish_and_clear();
@@ -315,6 +328,9 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         result.best_score,
         result.trials.len()
     );
+    for line in range_end_lines(&result, &ranges) {
+        eprintln!("{line}");
+    }
     // Only now are the held-out views built.
     let held_out = cases(&ctx, a, &variant, Split::HeldOut)?;
     let mut views = Vec::new();
@@ -344,7 +360,17 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
     write("toml", settings_toml(a, method, &ctx, &result, &tuned))?;
     write(
         "md",
-        markdown(a, method, &variant, &ctx, &tuned, &shipped, &result, &views),
+        markdown(
+            a,
+            method,
+            &variant,
+            &ctx,
+            &tuned,
+            &shipped,
+            &result,
+            &range_end_lines(&result, &ranges),
+            &views,
+        ),
     )?;
     let report = FitReport {
         method: method.label(),
@@ -361,6 +387,7 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         train_flip_before: result.start_score,
         train_flip_after: result.best_score,
         trials: result.trials.len(),
+        at_range_ends: at_range_ends(&result.best, &ranges),
         views,
     };
     write(
@@ -399,6 +426,25 @@ fn settings_toml(
         }
     }
     toml
+}
+
+/// One line per searched setting whose fitted value sits at an end of its declared range
+/// (`ssdo_core::tuning::RANGES`): the search could not look past it.
+fn range_end_lines(result: &FitResult, ranges: &[&ssdo_core::tuning::SettingRange]) -> Vec<String> {
+    at_range_ends(&result.best, ranges)
+        .into_iter()
+        .map(|(name, v, end)| {
+            let end = match end {
+                RangeEnd::Low => "low",
+                RangeEnd::High => "high",
+            };
+            format!(
+                "`{name}` = {v} is at its range's {end} end (`ssdo_core::tuning::RANGES`): the \
+                 search could not look past it; where the setting can go further, widen the \
+                 range and rerun"
+            )
+        })
+        .collect()
 }
 
 /// The sizes, as `--size` takes them: `320x180,640x360`.
@@ -447,6 +493,7 @@ fn markdown(
     tuned: &[&str],
     shipped: &SsdoSettings,
     result: &FitResult,
+    range_ends: &[String],
     views: &[ViewRow],
 ) -> String {
     let mut s = String::new();
@@ -482,6 +529,12 @@ fn markdown(
             shipped.get(name).expect("declared"),
             result.best.get(name).expect("declared")
         );
+    }
+    if !range_ends.is_empty() {
+        let _ = writeln!(w);
+    }
+    for line in range_ends {
+        let _ = writeln!(w, "- {line}.");
     }
     for (split, title) in [
         (Split::Train, "Training views"),

@@ -449,7 +449,7 @@ fn fit_objective_covers_every_size() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    ssdo()
+    let out = ssdo()
         .args([
             "fit",
             "--method",
@@ -473,6 +473,9 @@ fn fit_objective_covers_every_size() {
         .arg(dir.path())
         .assert()
         .success();
+    // Without a terminal the progress comes as a line per trial.
+    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("trial 1/~3: best train FLIP "), "{err}");
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("fit-c.json")).unwrap())
             .unwrap();
@@ -495,6 +498,15 @@ fn fit_objective_covers_every_size() {
     assert!((mean - after).abs() < 1e-9, "{mean} vs {after}");
     let toml = std::fs::read_to_string(dir.path().join("fit-c.toml")).unwrap();
     assert!(toml.contains(" at 32x18,48x27 on "), "{toml}");
+    // A fitted value at its range's end is named in the JSON and the report, and only then
+    // (two steps over a window from the start: either end of the window may win).
+    let ends = report["at_range_ends"].as_array().unwrap();
+    let md = std::fs::read_to_string(dir.path().join("fit-c.md")).unwrap();
+    assert_eq!(ends.len(), md.matches("is at its range's").count(), "{md}");
+    for e in ends {
+        assert_eq!(e[0], "occlusion_strength", "{e}");
+        assert_eq!(e[1], report["fitted"]["occlusion_strength"], "{e}");
+    }
 }
 
 #[test]

@@ -158,6 +158,38 @@ pub fn fit(
     }
 }
 
+/// Which end of its declared range a fitted value sits at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum RangeEnd {
+    /// The range's low end (`SettingRange::lo`).
+    Low,
+    /// The range's high end (`SettingRange::hi`).
+    High,
+}
+
+/// The searched settings whose best value sits at an end of its declared range: the search
+/// could not look past it, so the optimum may lie beyond (widen `tuning::RANGES` and rerun).
+pub fn at_range_ends(
+    best: &SsdoSettings,
+    ranges: &[&SettingRange],
+) -> Vec<(&'static str, f32, RangeEnd)> {
+    ranges
+        .iter()
+        .filter_map(|r| {
+            let v = best.get(r.name).expect("declared ranges name settings");
+            // Within a thousandth of the range (in the search's own unit scale) of an end.
+            let u = to_unit(r, v);
+            if u <= 1e-3 {
+                Some((r.name, v, RangeEnd::Low))
+            } else if u >= 1.0 - 1e-3 {
+                Some((r.name, v, RangeEnd::High))
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -237,6 +269,49 @@ mod tests {
         );
         assert!(r.best.depth_bias <= 0.1 && r.best_score.is_finite());
         assert!(r.trials.iter().any(|t| t.score.is_infinite()));
+    }
+
+    #[test]
+    fn a_minimum_beyond_a_range_is_reported_at_its_end() {
+        let ranges = ranges_for(Method::C);
+        let lo = ranges
+            .iter()
+            .find(|r| r.name == "edge_threshold")
+            .unwrap()
+            .lo;
+        // The bowl's edge_threshold minimum moved below the range: the search stops at `lo`.
+        let beyond = |s: &SsdoSettings| {
+            bowl(s) - (s.edge_threshold as f64).ln().powi(2)
+                + ((s.edge_threshold as f64).ln() - (lo as f64 / 10.0).ln()).powi(2)
+        };
+        let r = fit(
+            SsdoSettings::default(),
+            &ranges,
+            &FitConfig::default(),
+            beyond,
+            |_, _| {},
+        );
+        let ends = at_range_ends(&r.best, &ranges);
+        assert!(
+            ends.contains(&("edge_threshold", lo, RangeEnd::Low)),
+            "{ends:?} {:?}",
+            r.best
+        );
+        // The bowl's own minimum lies inside every range: nothing is reported there.
+        let inside = fit(
+            SsdoSettings::default(),
+            &ranges,
+            &FitConfig::default(),
+            bowl,
+            |_, _| {},
+        );
+        let ends = at_range_ends(&inside.best, &ranges);
+        assert!(
+            !ends.iter().any(|e| e.0 == "edge_threshold"
+                || e.0 == "occlusion_strength"
+                || e.0 == "paper_shading"),
+            "{ends:?}"
+        );
     }
 
     #[test]
