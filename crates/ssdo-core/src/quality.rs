@@ -140,10 +140,12 @@ pub const PRESETS: &[PresetRow] = &[
     PresetRow {
         method: Method::A,
         quality: Quality::High,
-        variant: "ssdo-a-s4-rot4x4-b3-m8",
+        variant: "ssdo-a-s4-rot4x4-b5-m8",
         settings: &[],
-        why: "4 directions of 8 steps and a 3-tap blur: 0.36 to 0.41, training FLIP 0.54 (held-out \
-              0.66, visibility 0.58); without the blur (0.28) it misses slats main in RMSE",
+        why: "4 directions of 8 steps and a 5-tap blur: 0.44 (1.15x the 3-tap form's 0.38 in one \
+              interleaved run), training FLIP 0.534 (held-out 0.655, RMSE 0.63, visibility 0.50) \
+              against the 3-tap form's 0.544 (0.658, 0.69, 0.58; A's High until 2026-12-24); \
+              without the blur (0.28) it misses slats main in RMSE",
     },
     PresetRow {
         method: Method::A,
