@@ -34,7 +34,11 @@ pub struct TruthFrame {
     pub visibility: Vec<f32>,
     /// The bounce.
     pub indirect: Vec<[f32; 3]>,
-    /// The final colour of the light model (sky colour for sky pixels).
+    /// The final colour of the light model on the G-buffer's stored direct colour: at each
+    /// compared pixel the rasteriser's `color` (as the methods read it, rounded to
+    /// `rgba16float` by the driver) plus the truth's own change to it, `final - direct_G` (the
+    /// sky's occlusion and the bounce), so that no method is charged for how its input was
+    /// stored (sky colour for sky pixels).
     pub color: Vec<[f32; 3]>,
     /// Pixels both the tracer and the rasteriser see as geometry.
     pub compared: Vec<bool>,
@@ -98,20 +102,45 @@ pub fn truth_frame(
     }
     let gt = &truth.truth;
     let nd = &gbuffer.levels[0].nd;
-    let compared = (0..gt.depth.len())
+    let compared: Vec<bool> = (0..gt.depth.len())
         .map(|i| gt.is_hit(i) && !is_sky(nd[i][3]))
         .collect();
+    let color = on_stored_color(gt, &gbuffer.levels[0].color, &compared);
     Ok(TruthFrame {
         width: w,
         height: h,
         visibility: gt.visibility.clone(),
         indirect: gt.indirect.iter().map(|v| v.to_array()).collect(),
-        color: gt.color.iter().map(|v| v.to_array()).collect(),
+        color,
         compared,
         samples: truth.samples,
         noise: truth.noise,
         reached: truth.reached,
     })
+}
+
+/// The truth's final colour moved onto the G-buffer's stored direct colour: `stored +
+/// (final - direct_G)` at each compared pixel, the truth's own colour elsewhere. The G-buffer
+/// holds the direct colour in `rgba16float`, and a driver may round it toward zero (lavapipe
+/// does: 0.04-0.08% low in one channel or another); the final colours are compared in sRGB8,
+/// where a bias that small moves a whole flat floor by one code, 0.047 of FLIP a pixel, for
+/// `none` and every method alike (2026-12-24: 97% of the unoccluded pixels of `ground main`).
+pub fn on_stored_color(
+    gt: &ssdo_scenes::GroundTruth,
+    stored: &[[f32; 4]],
+    compared: &[bool],
+) -> Vec<[f32; 3]> {
+    (0..gt.color.len())
+        .map(|i| {
+            if compared[i] {
+                let change = gt.color[i] - gt.direct_gbuffer[i];
+                let s = stored[i];
+                [s[0] + change.x, s[1] + change.y, s[2] + change.z]
+            } else {
+                gt.color[i].to_array()
+            }
+        })
+        .collect()
 }
 
 /// The truth cache under an output folder.
@@ -192,5 +221,52 @@ impl TruthArgs {
             target_noise: self.noise,
             max_samples: self.max_samples.max(self.samples),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+    use ssdo_tune::metrics::srgb8;
+
+    /// A flat floor lit as `ground`'s (albedo 0.55, 0.55, 0.5): the truth's direct colour, and
+    /// the G-buffer's as a driver that rounds `rgba16float` toward zero stores it.
+    fn floor(n: usize) -> (ssdo_scenes::GroundTruth, Vec<[f32; 4]>) {
+        let c = Vec3::new(0.511_86, 0.542_95, 0.530_1);
+        // Each channel rounded down to a multiple of 2^-11, rgba16float's step in [0.5, 1).
+        let stored = vec![[1048.0 / 2048.0, 1111.0 / 2048.0, 1085.0 / 2048.0, 1.0]; n];
+        let gt = ssdo_scenes::GroundTruth {
+            width: n as u32,
+            height: 1,
+            depth: vec![1.0; n],
+            normal: vec![Vec3::Y; n],
+            albedo: vec![Vec3::new(0.55, 0.55, 0.5); n],
+            visibility: vec![1.0; n],
+            direct: vec![c; n],
+            indirect: vec![Vec3::ZERO; n],
+            color: vec![c; n],
+            direct_gbuffer: vec![c; n],
+        };
+        (gt, stored)
+    }
+
+    #[test]
+    fn the_truth_stands_on_the_stored_colour_and_keeps_its_own_change() {
+        let (mut gt, stored) = floor(4);
+        // The stored colour is one sRGB8 code below the truth's in green: FLIP would see it.
+        assert_ne!(srgb8(stored[0][1]), srgb8(gt.color[0].y));
+        // Pixel 1 is occluded: its sky light drops and a bounce comes in.
+        let change = Vec3::new(-0.1, -0.08, -0.05);
+        gt.color[1] += change;
+        // Pixel 3 is not compared (the rasteriser saw sky there): the truth's own colour.
+        let compared = [true, true, true, false];
+        let c = on_stored_color(&gt, &stored, &compared);
+        // An unoccluded pixel is the stored colour exactly: `none` is not charged for it.
+        assert_eq!(c[0], [stored[0][0], stored[0][1], stored[0][2]]);
+        for k in 0..3 {
+            assert!((c[1][k] - (stored[1][k] + change[k])).abs() < 1e-6, "{c:?}");
+        }
+        assert_eq!(c[3], gt.color[3].to_array());
     }
 }

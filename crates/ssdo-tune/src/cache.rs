@@ -13,8 +13,10 @@ use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-/// The cache format's version; bump it when a field's meaning changes.
-pub const FORMAT_VERSION: u32 = 1;
+/// The cache format's version; bump it when a field's meaning changes. 2 (2026-12-24): the
+/// truth's final colour stands on the G-buffer's stored direct colour, so every FLIP and
+/// RMSE measured before is against another truth.
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Everything a measurement depends on.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
