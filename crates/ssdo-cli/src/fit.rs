@@ -295,6 +295,8 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
     // Without a terminal (a log, CI) the bar draws nothing: a line per trial instead.
     let plain = !std::io::stderr().is_terminal();
     let started = std::time::Instant::now();
+    // A point already measured is not measured again, and its trial is not counted twice.
+    let mut printed = 0;
     let mut failure: Option<Failure> = None;
     let result: FitResult = fit(
         start,
@@ -310,7 +312,8 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         |n, best| {
             bar.set_position(n as u64);
             bar.set_message(format!("best train FLIP {best:.5}"));
-            if plain {
+            if plain && n > printed {
+                printed = n;
                 eprintln!(
                     "trial {n}/~{total}: best train FLIP {best:.5} ({:.0} s)",
                     started.elapsed().as_secs_f64()
