@@ -124,7 +124,8 @@ pub struct Preset {
 
 /// Every preset. Costs are paired ratios to [`YARDSTICK`] on cornell at 1280x720 and FLIP
 /// ratios are to `none`'s mean over the held-out views at 320x180, both on llvmpipe
-/// (`docs/presets.md` has the runs and the front).
+/// (`docs/presets.md` has the runs and the front); FLIP and RMSE against the truth on the
+/// G-buffer's stored colour (since 2026-12-24, `docs/accuracy.md`).
 pub const PRESETS: &[PresetRow] = &[
     // SSDO-A has no Low preset: its cheapest marched form costs about 0.2 (a fixed cost of
     // about 0.14 reading the G-buffer and the bounce's texels), and its point samples
@@ -142,18 +143,21 @@ pub const PRESETS: &[PresetRow] = &[
         quality: Quality::High,
         variant: "ssdo-a-s4-rot4x4-b5-m8",
         settings: &[],
-        why: "4 directions of 8 steps and a 5-tap blur: 0.44 (1.15x the 3-tap form's 0.38 in one \
-              interleaved run), training FLIP 0.534 (held-out 0.655, RMSE 0.63, visibility 0.50) \
-              against the 3-tap form's 0.544 (0.658, 0.69, 0.58; A's High until 2026-12-24); \
-              without the blur (0.28) it misses slats main in RMSE",
+        why: "4 directions of 8 steps and a 5-tap blur: 0.39-0.47 over six runs at 1280x720 \
+              (1.15x the 3-tap form's time in one interleaved run), training FLIP 0.528 of \
+              none's (held-out 0.548, RMSE 0.61, visibility 0.50; 0.47 at 640x360, 0.46 at \
+              1280x720); the 3-tap form (A's High until 2026-12-24) left the rotations' dither \
+              in: visibility 0.58, RMSE 0.69; without the blur (0.28) it misses slats main in \
+              RMSE",
     },
     PresetRow {
         method: Method::A,
         quality: Quality::Ultra,
         variant: "ssdo-a-s8-rot4x4-b5-m16",
         settings: &[],
-        why: "the yardstick: 8 directions of 16 steps and a 5-tap blur, training FLIP 0.47 \
-              (held-out 0.59, visibility 0.43); the most accurate point measured",
+        why: "the yardstick: 8 directions of 16 steps and a 5-tap blur, training FLIP 0.465 \
+              (held-out 0.462, visibility 0.43); the most accurate point measured: 12 \
+              directions (about 1.4x) and a 7-tap blur gained nothing",
     },
     // SSDO-B has only a Low preset (its default). Since its horizons read bands (`-bands2`) its
     // Low is the most accurate point under 0.10 on the held-out views, but not in training
@@ -169,10 +173,10 @@ pub const PRESETS: &[PresetRow] = &[
         variant: "ssdo-b-l1-m2-sat-t256-e2-serial-nopad-x2-f32-colserial-buf-horizons-bands2",
         settings: &[],
         why: "one layer of tables at mip 2, four horizons of two bands each: 0.074 to 0.096 over \
-              five runs at 1280x720 (0.093-0.102 at 640x360), training FLIP 0.76 of none's, \
-              held-out 0.83 (RMSE 0.81, visibility 0.73), below none on every held-out view; C's \
-              Low, as cheap, is lower in training FLIP (0.65) and in held-out FLIP (0.79; RMSE \
-              0.80, visibility 0.62); its chords (-chords) reach 0.745 at 0.100",
+              eleven runs at 1280x720 (0.093-0.102 at 640x360), training FLIP 0.76 of none's, \
+              held-out 0.77 (RMSE 0.80, visibility 0.73), below none on every held-out view; C's \
+              Low, as cheap, is lower in training FLIP (0.65) and in held-out FLIP (0.72; RMSE \
+              0.79, visibility 0.62); its chords (-chords) reach 0.742 at 0.101",
     },
     // SSDO-C has no High or Ultra preset: its one-texel horizons once per pixel
     // (`ssdo-c-k5-m1-edge-horizons-point`, 0.40, training FLIP 0.66) are beaten on both axes by
@@ -186,14 +190,14 @@ pub const PRESETS: &[PresetRow] = &[
         settings: &[],
         why: "four horizons once per mip-2 texel, two one-texel points a side joined by chords, \
               every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
-              blur, a texel across a silhouette standing at its centre pixel: 0.081-0.092 over \
-              three runs at 1280x720 (0.088-0.094 at 640x360), training FLIP 0.653 of none's \
-              (held-out 0.79, RMSE 0.80, visibility 0.62; at 640x360 0.77, 0.74 and 0.55), \
+              blur, a texel across a silhouette standing at its centre pixel: 0.076-0.092 over \
+              nine runs at 1280x720 (0.088-0.094 at 640x360), training FLIP 0.649 of none's \
+              (held-out 0.72, RMSE 0.79, visibility 0.62; at 640x360 0.70, 0.72 and 0.55), \
               below none on every held-out view, the crease without bands. With the texels \
-              across a silhouette skipped and the shading's edge cut (until 2026-12-24) it was \
-              0.684 in training (held-out 0.82, visibility 0.69) and equal to none on ground \
-              low at 320x180; without the checkerboard too, 0.697 (the 5-tap form, C's Low \
-              until then)",
+              across a silhouette skipped and the shading's edge cut (until 2026-12-24, against \
+              the truth as traced) it was 0.684 in training (held-out 0.82, visibility 0.69) \
+              and equal to none on ground low at 320x180; without the checkerboard too, 0.697 \
+              (the 5-tap form, C's Low until then)",
     },
     PresetRow {
         method: Method::C,
@@ -202,14 +206,14 @@ pub const PRESETS: &[PresetRow] = &[
         settings: &[],
         why: "four horizons once per mip-1 texel, two one-texel points a side joined by chords, \
               every other texel's turned onto the diagonals and read through a 3x3 tent, a 3-tap \
-              blur, a texel across a silhouette standing at its centre pixel: 0.177-0.210 over \
-              four runs at 1280x720 (0.178-0.191 at 640x360), training FLIP 0.606 of none's \
-              (held-out 0.74, RMSE 0.73, visibility 0.56; 0.54 at 640x360, 0.53 at 1280x720), \
+              blur, a texel across a silhouette standing at its centre pixel: 0.154-0.210 over \
+              ten runs at 1280x720 (0.178-0.191 at 640x360), training FLIP 0.601 of none's \
+              (held-out 0.66, RMSE 0.72, visibility 0.56; 0.54 at 640x360, 0.53 at 1280x720), \
               below none on every held-out view, the crease without bands. With the texels \
-              across a silhouette skipped (until 2026-12-24) it was 0.621 (held-out 0.76, \
-              visibility 0.61), without the checkerboard too 0.659 (C's Medium until then); \
-              A's former Medium cost 0.166-0.207 in eight runs at 0.654, more than this form \
-              in each run that measured both",
+              across a silhouette skipped (until 2026-12-24, against the truth as traced) it \
+              was 0.621 (held-out 0.76, visibility 0.61), without the checkerboard too 0.659 \
+              (C's Medium until then); A's former Medium cost 0.166-0.207 in eight runs at \
+              0.654, more than this form in each run that measured both",
     },
 ];
 
