@@ -259,6 +259,58 @@ fn ranges_of(
     Ok(ranges)
 }
 
+/// The seeded search over `ranges` from `start`, each trial the mean FLIP over `train`, with
+/// a progress bar on a terminal and a line per trial otherwise.
+fn search(
+    ctx: &GpuContext,
+    train: &[Case],
+    start: SsdoSettings,
+    ranges: &[&ssdo_core::tuning::SettingRange],
+    config: &FitConfig,
+) -> Result<FitResult, Failure> {
+    let total =
+        1 + config.scatter as u64 + (config.rounds * config.steps) as u64 * ranges.len() as u64;
+    let bar = ProgressBar::new(total).with_style(
+        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/~{len} trials ({elapsed})")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    // Without a terminal (a log, CI) the bar draws nothing: a line per trial instead.
+    let plain = !std::io::stderr().is_terminal();
+    let started = std::time::Instant::now();
+    // A point already measured is not measured again, and its trial is not counted twice.
+    let mut printed = 0;
+    let mut failure: Option<Failure> = None;
+    let result: FitResult = fit(
+        start,
+        ranges,
+        config,
+        |s| match mean_flip(ctx, train, s) {
+            Ok(v) => v,
+            Err(e) => {
+                failure.get_or_insert(e);
+                f64::INFINITY
+            }
+        },
+        |n, best| {
+            bar.set_position(n as u64);
+            bar.set_message(format!("best train FLIP {best:.5}"));
+            if plain && n > printed {
+                printed = n;
+                eprintln!(
+                    "trial {n}/~{total}: best train FLIP {best:.5} ({:.0} s)",
+                    started.elapsed().as_secs_f64()
+                );
+            }
+        },
+    );
+    bar.finish_and_clear();
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(result),
+    }
+}
+
 /// Runs `ssdo fit`.
 pub fn run(a: &FitArgs) -> Result<(), Failure> {
     let (method, named) = method_and_variant(a)?;
@@ -285,46 +337,7 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
     eprintln!("fitting {variant} on the training views at {}", sizes(a));
     let train = cases(&ctx, a, &variant, Split::Train)?;
     let shipped = SsdoSettings::for_method(method);
-    let total =
-        1 + config.scatter as u64 + (config.rounds * config.steps) as u64 * ranges.len() as u64;
-    let bar = ProgressBar::new(total).with_style(
-        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/~{len} trials ({elapsed})")
-            .expect("a valid template")
-            .progress_chars("=> "),
-    );
-    // Without a terminal (a log, CI) the bar draws nothing: a line per trial instead.
-    let plain = !std::io::stderr().is_terminal();
-    let started = std::time::Instant::now();
-    // A point already measured is not measured again, and its trial is not counted twice.
-    let mut printed = 0;
-    let mut failure: Option<Failure> = None;
-    let result: FitResult = fit(
-        start,
-        &ranges,
-        &config,
-        |s| match mean_flip(&ctx, &train, s) {
-            Ok(v) => v,
-            Err(e) => {
-                failure.get_or_insert(e);
-                f64::INFINITY
-            }
-        },
-        |n, best| {
-            bar.set_position(n as u64);
-            bar.set_message(format!("best train FLIP {best:.5}"));
-            if plain && n > printed {
-                printed = n;
-                eprintln!(
-                    "trial {n}/~{total}: best train FLIP {best:.5} ({:.0} s)",
-                    started.elapsed().as_secs_f64()
-                );
-            }
-        },
-    );
-    bar.finish_and_clear();
-    if let Some(e) = failure {
-        return Err(e);
-    }
+    let result = search(&ctx, &train, start, &ranges, &config)?;
     eprintln!(
         "train FLIP {:.5} -> {:.5} in {} trials",
         result.start_score,
