@@ -157,7 +157,9 @@ pub const PRESETS: &[PresetRow] = &[
         settings: &[],
         why: "the yardstick: 8 directions of 16 steps and a 5-tap blur, training FLIP 0.465 \
               (held-out 0.462, visibility 0.43); the most accurate point measured: 12 \
-              directions (about 1.4x) and a 7-tap blur gained nothing",
+              directions (about 1.4x by its sample pass's share, not timed) and a 7-tap blur \
+              gained nothing (held-out FLIP 0.589 and 0.595 against 0.590, against the truth as \
+              traced)",
     },
     // SSDO-B has only a Low preset (its default). Since its horizons read bands (`-bands2`) its
     // Low is the most accurate point under 0.10 on the held-out views, but not in training
