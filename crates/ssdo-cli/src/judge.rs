@@ -125,6 +125,8 @@ pub fn truth_frame(
 /// does: 0.04-0.08% low in one channel or another); the final colours are compared in sRGB8,
 /// where a bias that small moves a whole flat floor by one code, 0.047 of FLIP a pixel, for
 /// `none` and every method alike (2026-12-24: 97% of the unoccluded pixels of `ground main`).
+/// The truth is the default light model ([`truth_frame`]: the sun unshadowed, as the
+/// rasteriser has it), so its `direct_G` is what the rasteriser wrote before the rounding.
 pub fn on_stored_color(
     gt: &ssdo_scenes::GroundTruth,
     stored: &[[f32; 4]],
