@@ -344,7 +344,9 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         result.best_score,
         result.trials.len()
     );
-    for line in range_end_lines(&result, &ranges) {
+    let ends = at_range_ends(&result.best, &ranges);
+    let end_lines = range_end_lines(&ends);
+    for line in &end_lines {
         eprintln!("{line}");
     }
     // Only now are the held-out views built.
@@ -377,15 +379,7 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
     write(
         "md",
         markdown(
-            a,
-            method,
-            &variant,
-            &ctx,
-            &tuned,
-            &shipped,
-            &result,
-            &range_end_lines(&result, &ranges),
-            &views,
+            a, method, &variant, &ctx, &tuned, &shipped, &result, &end_lines, &views,
         ),
     )?;
     let report = FitReport {
@@ -403,7 +397,7 @@ pub fn run(a: &FitArgs) -> Result<(), Failure> {
         train_flip_before: result.start_score,
         train_flip_after: result.best_score,
         trials: result.trials.len(),
-        at_range_ends: at_range_ends(&result.best, &ranges),
+        at_range_ends: ends,
         views,
     };
     write(
@@ -445,11 +439,10 @@ fn settings_toml(
 }
 
 /// One line per searched setting whose fitted value sits at an end of its declared range
-/// (`ssdo_core::tuning::RANGES`): the search could not look past it.
-fn range_end_lines(result: &FitResult, ranges: &[&ssdo_core::tuning::SettingRange]) -> Vec<String> {
-    at_range_ends(&result.best, ranges)
-        .into_iter()
-        .map(|(name, v, end)| {
+/// (`ssdo_core::tuning::RANGES`; [`at_range_ends`]): the search could not look past it.
+fn range_end_lines(ends: &[(&'static str, f32, RangeEnd)]) -> Vec<String> {
+    ends.iter()
+        .map(|&(name, v, end)| {
             let end = match end {
                 RangeEnd::Low => "low",
                 RangeEnd::High => "high",
