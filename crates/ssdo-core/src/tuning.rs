@@ -288,20 +288,24 @@ pub const FITTED: &[(Method, &str, f32)] = &[
     // 0 with the 9-tap blur (the default until 2026-12-23; docs/history/fit/fit-b-blur9.md:
     // train FLIP 0.0404 unfitted -> 0.0334, a reach of 0.71 r capped at 39 pixels, 1.1 of the
     // bounce); its blocked share, support and far side fitted since for its Low preset, two
-    // bands a half at mip 2, at 320x180 and 640x360 (docs/fit/fit-b.md: 0.03725 -> 0.03667).
+    // bands a half at mip 2, at 320x180 and 640x360 (docs/fit/fit-b.md: 0.03725 -> 0.03667);
+    // its box cap, thickness and far side refitted against the truth on the stored colour
+    // (docs/fit/fit-b-low-stored-colour.md: 0.03619 -> 0.03612, adopted 2026-12-24 because
+    // it also took `slats main` at 640x360 below none in RMSE: 1.045 -> 0.992).
     (Method::B, "radius_scale", 0.7091),
     // A band's centroid rises only where something stands in the band, so its elevation
     // counts double.
     (Method::B, "occlusion_strength", 2.177),
     (Method::B, "indirect_strength", 1.096),
-    (Method::B, "box_max_texels", 38.66),
+    (Method::B, "box_max_texels", 24.87),
     // A layer centroid blocks in full within 0.23 r of the depth buffer under it, not past
-    // 0.46 r: a band's centroid lies on the surface it holds, so one further off floats in a gap
+    // 0.45 r: a band's centroid lies on the surface it holds, so one further off floats in a gap
     // between surfaces (2.0 r for the halves' centroids, which average a crease's faces).
-    (Method::B, "thickness", 0.4619),
-    // A blocker seen from behind shows all of its hidden faces (back and side; A 43% of a
-    // back alone, C 55%).
-    (Method::B, "far_side", 1.0),
+    (Method::B, "thickness", 0.4545),
+    // A blocker seen from behind shows 88% of its hidden faces (back and side; A 43% of a
+    // back alone, C 55%); all of them (1.0, until 2026-12-24) lit the louvres of `slats main`
+    // too brightly.
+    (Method::B, "far_side", 0.875),
     // A texel joins the nearer layer only 0.12 r in front of its box's mean (0.01 r before
     // the margin was fitted: train 0.0354 against 0.0349): a wall seen at an angle stays in
     // one layer instead of lending its near half to the rod before it.
