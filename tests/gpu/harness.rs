@@ -212,7 +212,7 @@ fn adapters() -> Result<Vec<Adapter>, String> {
     let names = ssdo_wgpu::context::adapter_names();
     let mut out = Vec::new();
     let mut errors = Vec::new();
-    for index in 0..names.len() {
+    for (index, name) in names.iter().enumerate() {
         match GpuContext::nth(index, None) {
             Ok(ctx) => out.push(Adapter {
                 index,
@@ -228,7 +228,7 @@ fn adapters() -> Result<Vec<Adapter>, String> {
                 limits: ctx.device.limits(),
                 ssdo: ctx.limits.clone(),
             }),
-            Err(e) => errors.push(format!("{}: {e}", names[index])),
+            Err(e) => errors.push(format!("{name}: {e}")),
         }
     }
     for e in &errors {
@@ -353,10 +353,10 @@ pub fn main(modules: Vec<(&'static str, Vec<GpuTest>)>, children: &[Child]) {
             let _ = f.write_all(lines.as_bytes());
         }
     }
-    if !args.list {
-        if let Some(mib) = peak_rss_mib() {
-            eprintln!("gpu harness: peak RSS of this process {mib:.0} MiB");
-        }
+    if !args.list
+        && let Some(mib) = peak_rss_mib()
+    {
+        eprintln!("gpu harness: peak RSS of this process {mib:.0} MiB");
     }
     conclusion.exit();
 }

@@ -164,7 +164,7 @@ fn run_preset(ctx: &GpuContext, variants: &[Variant]) -> (usize, usize) {
                             (0..s.inputs.count()).map(|_| &view).collect();
                         SatPass::new(ctx, *s, &inputs, w, h).map(|_| ())
                     }
-                    _ => ssdo_wgpu::methods::create(ctx, &v, g.views()).map(|_| ()),
+                    _ => ssdo_wgpu::methods::create(ctx, v, g.views()).map(|_| ()),
                 };
                 match result {
                     Ok(()) => built += 1,

@@ -327,13 +327,16 @@ pub fn render() -> Result<(), String> {
     Ok(())
 }
 
+/// A row of a sizes table: (method, quality, variant).
+type RowKey = (String, String, String);
+
 /// The held-out views at the larger sizes: each preset's FLIP, RMSE and visibility ratios to
 /// none's and the views where it is not below none (empty where nothing was measured yet).
 fn sizes_section(d: &Path, views: &[(String, String, bool)]) -> Result<String, String> {
     let mut s = String::new();
     for (size, qualities) in HELD_OUT_SIZES {
         // (method, quality, variant) -> [sum flip, none's, sum rmse, none's, sum vis, none's], misses
-        let mut rows: BTreeMap<(String, String, String), ([f64; 6], Vec<String>)> = BTreeMap::new();
+        let mut rows: BTreeMap<RowKey, ([f64; 6], Vec<String>)> = BTreeMap::new();
         let mut found = 0;
         for (scene, view, _) in views.iter().filter(|v| v.2) {
             let path = d.join(format!("compare-{size}-{scene}-{view}.json"));

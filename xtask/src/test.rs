@@ -170,88 +170,6 @@ fn binary_label(line: &str) -> Option<String> {
     })
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn cargo_lines_name_their_binary() {
-        let l = |s| super::binary_label(s);
-        assert_eq!(
-            l("Running unittests src/lib.rs (target/debug/deps/ssdo_core-20cecae9daa70d31)"),
-            Some("unittests src/lib.rs (ssdo_core)".into())
-        );
-        assert_eq!(
-            l("Running gpu/main.rs (target/debug/deps/gpu-9b7277801115bd9a)"),
-            Some("gpu/main.rs (gpu)".into())
-        );
-        assert_eq!(
-            l("Doc-tests ssdo_core"),
-            Some("doc tests of ssdo_core".into())
-        );
-        assert_eq!(l("test result: ok. 3 passed"), None);
-    }
-
-    /// Each third-party crate's features (`name version` to the sets `cargo tree` prints).
-    fn features(args: &[&str]) -> std::collections::BTreeMap<String, Vec<String>> {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let out = std::process::Command::new(cargo)
-            .arg("tree")
-            .args(args)
-            .args(["-f", "{p} {f}", "--prefix", "none"])
-            .current_dir(crate::root())
-            .output()
-            .expect("cargo tree runs");
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let mut map = std::collections::BTreeMap::<String, Vec<String>>::new();
-        for line in String::from_utf8_lossy(&out.stdout).lines() {
-            let mut words = line.split(' ');
-            let (Some(name), Some(version)) = (words.next(), words.next()) else {
-                continue;
-            };
-            let rest: Vec<&str> = words.filter(|w| *w != "(*)").collect();
-            // The workspace's own crates (`name vX (/path) features`) may differ.
-            if rest.first().is_some_and(|w| w.starts_with('(')) || name == "workspace-hack" {
-                continue;
-            }
-            let set = map.entry(format!("{name} {version}")).or_default();
-            let f = rest.join(" ");
-            if !set.contains(&f) {
-                set.push(f);
-                set.sort();
-            }
-        }
-        map
-    }
-
-    /// The commands `cargo xtask test` runs besides `cargo test --workspace` (xtask itself, the
-    /// CLI for `bench --check`, ssdo-wgpu's own test) build every third-party crate with the
-    /// features the workspace's test build gives it, so none is compiled twice: a crate that
-    /// differs belongs in `crates/workspace-hack/Cargo.toml` at the workspace's features.
-    #[test]
-    fn every_command_builds_each_dependency_once() {
-        let ws = features(&["--workspace", "-e", "normal,build,dev"]);
-        let mut differ = Vec::new();
-        for (pkg, edges) in [
-            ("xtask", "normal,build"),
-            ("ssdo-cli", "normal,build"),
-            ("ssdo-wgpu", "normal,build,dev"),
-        ] {
-            for (krate, f) in features(&["-p", pkg, "-e", edges]) {
-                if ws.get(&krate) != Some(&f) {
-                    differ.push(format!(
-                        "{pkg}: {krate} {f:?}, workspace {:?}",
-                        ws.get(&krate)
-                    ));
-                }
-            }
-        }
-        assert!(differ.is_empty(), "built twice:\n{}", differ.join("\n"));
-    }
-}
-
 /// Reads the GPU harness's times: `seconds<TAB>name` per line.
 fn gpu_times(path: &std::path::Path) -> Vec<(f64, String)> {
     std::fs::read_to_string(path)
@@ -335,4 +253,86 @@ fn steps(report: &mut Report, args: &[String], times: &std::path::Path) -> Resul
             status(c)
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn cargo_lines_name_their_binary() {
+        let l = |s| super::binary_label(s);
+        assert_eq!(
+            l("Running unittests src/lib.rs (target/debug/deps/ssdo_core-20cecae9daa70d31)"),
+            Some("unittests src/lib.rs (ssdo_core)".into())
+        );
+        assert_eq!(
+            l("Running gpu/main.rs (target/debug/deps/gpu-9b7277801115bd9a)"),
+            Some("gpu/main.rs (gpu)".into())
+        );
+        assert_eq!(
+            l("Doc-tests ssdo_core"),
+            Some("doc tests of ssdo_core".into())
+        );
+        assert_eq!(l("test result: ok. 3 passed"), None);
+    }
+
+    /// Each third-party crate's features (`name version` to the sets `cargo tree` prints).
+    fn features(args: &[&str]) -> std::collections::BTreeMap<String, Vec<String>> {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let out = std::process::Command::new(cargo)
+            .arg("tree")
+            .args(args)
+            .args(["-f", "{p} {f}", "--prefix", "none"])
+            .current_dir(crate::root())
+            .output()
+            .expect("cargo tree runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut map = std::collections::BTreeMap::<String, Vec<String>>::new();
+        for line in String::from_utf8_lossy(&out.stdout).lines() {
+            let mut words = line.split(' ');
+            let (Some(name), Some(version)) = (words.next(), words.next()) else {
+                continue;
+            };
+            let rest: Vec<&str> = words.filter(|w| *w != "(*)").collect();
+            // The workspace's own crates (`name vX (/path) features`) may differ.
+            if rest.first().is_some_and(|w| w.starts_with('(')) || name == "workspace-hack" {
+                continue;
+            }
+            let set = map.entry(format!("{name} {version}")).or_default();
+            let f = rest.join(" ");
+            if !set.contains(&f) {
+                set.push(f);
+                set.sort();
+            }
+        }
+        map
+    }
+
+    /// The commands `cargo xtask test` runs besides `cargo test --workspace` (xtask itself, the
+    /// CLI for `bench --check`, ssdo-wgpu's own test) build every third-party crate with the
+    /// features the workspace's test build gives it, so none is compiled twice: a crate that
+    /// differs belongs in `crates/workspace-hack/Cargo.toml` at the workspace's features.
+    #[test]
+    fn every_command_builds_each_dependency_once() {
+        let ws = features(&["--workspace", "-e", "normal,build,dev"]);
+        let mut differ = Vec::new();
+        for (pkg, edges) in [
+            ("xtask", "normal,build"),
+            ("ssdo-cli", "normal,build"),
+            ("ssdo-wgpu", "normal,build,dev"),
+        ] {
+            for (krate, f) in features(&["-p", pkg, "-e", edges]) {
+                if ws.get(&krate) != Some(&f) {
+                    differ.push(format!(
+                        "{pkg}: {krate} {f:?}, workspace {:?}",
+                        ws.get(&krate)
+                    ));
+                }
+            }
+        }
+        assert!(differ.is_empty(), "built twice:\n{}", differ.join("\n"));
+    }
 }

@@ -128,23 +128,21 @@ pub fn settings(
     })
 }
 
+/// What [`read_settings`] gives: each method's settings, the external methods', the radius
+/// where the file names one, and the `[external]` keys that are not settings names.
+pub type ReadSettings = (
+    MethodSettings,
+    SsdoSettings,
+    Option<Reach>,
+    Vec<(String, f64)>,
+);
+
 /// A settings file (top-level keys for every method, `[a]`/`[b]`/`[c]` tables for one,
 /// `[external]` for external methods) applied to `base`: each method's settings, the
 /// external methods' [`SsdoSettings`], the radius where the file names one, and the
 /// `[external]` keys that are not [`SsdoSettings`] names (a manifest's own settings, applied
 /// by [`crate::lineup::MethodArgs::externals`]).
-pub fn read_settings(
-    p: &Path,
-    base: MethodSettings,
-) -> Result<
-    (
-        MethodSettings,
-        SsdoSettings,
-        Option<Reach>,
-        Vec<(String, f64)>,
-    ),
-    Failure,
-> {
+pub fn read_settings(p: &Path, base: MethodSettings) -> Result<ReadSettings, Failure> {
     let mut ms = base;
     let mut external = SsdoSettings::default();
     let mut knobs = Vec::new();

@@ -495,10 +495,13 @@ fn gtao_copy(name: &str, edit: impl Fn(String) -> String) -> tempfile::TempDir {
     dir
 }
 
+/// A manifest file, how to break it, and what the error must name.
+type ManifestCase = (&'static str, fn(String) -> String, &'static [&'static str]);
+
 #[test]
 fn a_bad_manifest_is_exit_code_2_naming_the_file_the_key_and_the_fault() {
     // Each is refused before any adapter is opened, so this holds without a GPU too.
-    let cases: [(&str, fn(String) -> String, &[&str]); 5] = [
+    let cases: [ManifestCase; 5] = [
         (
             "gtao.toml",
             |t| t.replace("file = \"denoise.wgsl\"", "file = \"denoiser.wgsl\""),

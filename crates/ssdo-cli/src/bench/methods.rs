@@ -299,7 +299,7 @@ fn passes(
     let mut frame_params = Vec::new();
     for (m, v) in lineup {
         if let Some(v) = v {
-            let p = methods::create(&ctx, v, stage.gbuffer.views())?;
+            let p = methods::create(ctx, v, stage.gbuffer.views())?;
             let params = params_of(*m, v)?;
             p.set_frame(&ctx.queue, &params);
             frame_params.push(params);
@@ -308,7 +308,7 @@ fn passes(
     }
     let mut external_passes = Vec::new();
     for s in externals {
-        let p = ExternalPass::new(&ctx, s, stage.gbuffer.views())?;
+        let p = ExternalPass::new(ctx, s, stage.gbuffer.views())?;
         p.set_frame(&ctx.queue, &settings.external_params(&stage.frame));
         external_passes.push(p);
     }

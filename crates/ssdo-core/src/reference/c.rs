@@ -707,14 +707,14 @@ fn horizon_occlusion(
                 a = b;
             }
             weight += pt.weight;
-            for j in 0..3 {
-                c[j] += pt.color[j];
+            for (c, &x) in c.iter_mut().zip(&pt.color) {
+                *c += x;
             }
         }
         if weight > 0.0 {
             blocked += best * best;
-            for j in 0..3 {
-                color[j] += best * best * c[j] / weight;
+            for (color, &c) in color.iter_mut().zip(&c) {
+                *color += best * best * c / weight;
             }
         }
     }
@@ -784,8 +784,8 @@ pub fn reference(
                 for &(i, w) in weights {
                     wsum += w;
                     blocked += w * coarse[i].0;
-                    for k in 0..3 {
-                        bounce[k] += w * coarse[i].1[k];
+                    for (b, &c) in bounce.iter_mut().zip(&coarse[i].1) {
+                        *b += w * c;
                     }
                 }
                 if wsum > 0.0 {
@@ -795,21 +795,21 @@ pub fn reference(
                     }
                 }
             }
-            if let Some([cx, cy, mu]) = lookup_depth(&blurred, v.mip, width, height, x, y, z, r) {
-                if !v.horizons {
-                    // Eq. 2 along the view ray, or along the normal: the height of the
-                    // neighbourhood's centroid above the pixel's tangent plane.
-                    let height = dot(n, [cx - p[0], cy - p[1], -mu - p[2]]);
-                    let k = params.normal_frame as f64;
-                    occ = statvo(z, mu, r) * (1.0 - k) + statvo(0.0, -height, r) * k;
-                    // Edge fix: the mip average straddles a silhouette (mip-m jaggies over a
-                    // full-resolution edge), so eq. 2's occlusion of it is not this pixel's.
-                    // The horizons' occlusion does not come from mu: their edge fix is in the
-                    // points (horizon_point; this cut, until 2026-12-24, erased the occlusion
-                    // beside every contact).
-                    if v.edge_fix {
-                        occ *= edge_keep((z - mu).abs() / z, params.edge_threshold as f64);
-                    }
+            if !v.horizons
+                && let Some([cx, cy, mu]) = lookup_depth(&blurred, v.mip, width, height, x, y, z, r)
+            {
+                // Eq. 2 along the view ray, or along the normal: the height of the
+                // neighbourhood's centroid above the pixel's tangent plane.
+                let height = dot(n, [cx - p[0], cy - p[1], -mu - p[2]]);
+                let k = params.normal_frame as f64;
+                occ = statvo(z, mu, r) * (1.0 - k) + statvo(0.0, -height, r) * k;
+                // Edge fix: the mip average straddles a silhouette (mip-m jaggies over a
+                // full-resolution edge), so eq. 2's occlusion of it is not this pixel's.
+                // The horizons' occlusion does not come from mu: their edge fix is in the
+                // points (horizon_point; this cut, until 2026-12-24, erased the occlusion
+                // beside every contact).
+                if v.edge_fix {
+                    occ *= edge_keep((z - mu).abs() / z, params.edge_threshold as f64);
                 }
             }
             let al = data.albedo[i];
