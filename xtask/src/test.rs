@@ -252,6 +252,30 @@ fn steps(report: &mut Report, args: &[String], times: &std::path::Path) -> Resul
                 .env("RUSTDOCFLAGS", "-D warnings");
             status(c)
         },
+    )?;
+    // Lints: the workspace is clippy-clean, tests and tools included.
+    report.step(
+        "cargo clippy --workspace --all-targets (-D warnings)",
+        |_| {
+            let mut probe = cargo();
+            probe.args(["clippy", "--version"]);
+            if !probe.output().is_ok_and(|o| o.status.success()) {
+                return Err(
+                    "clippy is not installed for this toolchain: run `rustup component add clippy`"
+                        .into(),
+                );
+            }
+            let mut c = cargo();
+            c.args([
+                "clippy",
+                "--workspace",
+                "--all-targets",
+                "--",
+                "-D",
+                "warnings",
+            ]);
+            status(c)
+        },
     )
 }
 
