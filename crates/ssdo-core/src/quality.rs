@@ -178,8 +178,9 @@ pub const PRESETS: &[PresetRow] = &[
               eleven runs at 1280x720 (0.093-0.102 at 640x360), training FLIP 0.76 of none's, \
               held-out 0.77 (RMSE 0.79, visibility 0.73), below none on every held-out view at \
               320x180 and 640x360 since its far side was refitted (0.875; at 1.0 the louvres of \
-              slats main at 640x360 were 1.045 of none's RMSE); C's Low, as cheap, is lower in training FLIP (0.65) and in held-out FLIP (0.72; RMSE \
-              0.79, visibility 0.62); its chords (-chords) reach 0.742 at 0.101",
+              slats main at 640x360 were 1.045 of none's RMSE); C's Low, as cheap, is lower in \
+              training FLIP (0.65) and in held-out FLIP (0.72; RMSE 0.79, visibility 0.62); its \
+              chords (-chords) reach 0.741 at 0.103",
     },
     // SSDO-C has no High or Ultra preset: its one-texel horizons once per pixel
     // (`ssdo-c-k5-m1-edge-horizons-point`, 0.40, training FLIP 0.66) are beaten on both axes by
