@@ -66,6 +66,28 @@ impl Quality {
             Quality::Ultra => 1.5,
         }
     }
+
+    /// The held-out final-colour FLIP this class aims at: the mean over the held-out views at
+    /// 320x180 as a ratio to `none`'s mean (`docs/presets.md`; every preset meets it).
+    pub fn flip_target(self) -> f64 {
+        match self {
+            Quality::Low => 0.80,
+            Quality::Medium => 0.70,
+            Quality::High => 0.62,
+            Quality::Ultra => 0.55,
+        }
+    }
+
+    /// The held-out visibility RMS this class's best preset aims at, as [`Quality::flip_target`]
+    /// (Medium's, C's, misses it at 320x180: 0.562, `docs/status.md`).
+    pub fn visibility_target(self) -> f64 {
+        match self {
+            Quality::Low => 0.65,
+            Quality::Medium => 0.55,
+            Quality::High => 0.50,
+            Quality::Ultra => 0.45,
+        }
+    }
 }
 
 impl fmt::Display for Quality {
