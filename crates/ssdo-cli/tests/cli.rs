@@ -1,33 +1,14 @@
 //! The `ssdo` binary on bad input: a clear message and exit code, never a panic.
 
-use assert_cmd::Command;
-use assert_cmd::cargo::cargo_bin_cmd;
 use predicates::prelude::*;
 use predicates::str::contains;
 
-/// The built `ssdo`, with Mesa's runtime folder set.
-fn ssdo() -> Command {
-    let mut c = cargo_bin_cmd!("ssdo");
-    c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
-    c
-}
+mod common;
+use common::{has_adapter, ssdo};
 
 /// Stderr without a panic.
 fn no_panic() -> impl Predicate<str> {
     contains("panicked").not()
-}
-
-fn has_adapter() -> bool {
-    let ok = ssdo()
-        .arg("adapters")
-        .output()
-        .expect("ssdo runs")
-        .status
-        .success();
-    if !ok && std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() {
-        panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
-    }
-    ok
 }
 
 #[test]

@@ -3,32 +3,13 @@
 //! final-colour FLIP and RMSE on every view, meets its class's FLIP target, and the best
 //! preset of each class its visibility target (the speed side is `cargo xtask bench --check`).
 
-use assert_cmd::Command;
-use assert_cmd::cargo::cargo_bin_cmd;
 use serde_json::Value;
 use ssdo_core::quality::Quality;
 use ssdo_scenes::{CATALOG, Split};
 use std::collections::BTreeMap;
 
-/// The built `ssdo`, with Mesa's runtime folder set.
-fn ssdo() -> Command {
-    let mut c = cargo_bin_cmd!("ssdo");
-    c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
-    c
-}
-
-fn has_adapter() -> bool {
-    let ok = ssdo()
-        .arg("adapters")
-        .output()
-        .expect("ssdo runs")
-        .status
-        .success();
-    if !ok && std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() {
-        panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
-    }
-    ok
-}
+mod common;
+use common::{has_adapter, ssdo};
 
 /// Where C's Medium's held-out visibility at 320x180 may go while it misses its target (0.562
 /// when this test was written; what limits it: `docs/history/runs.md`).

@@ -1,30 +1,11 @@
 //! `ssdo plan` and `ssdo bench --plan auto` end to end: the documented JSON fields, the rules
 //! that fire on the floating scene, and the planned variant judged beside the full one.
 
-use assert_cmd::Command;
-use assert_cmd::cargo::cargo_bin_cmd;
 use predicates::prelude::*;
 use predicates::str::contains;
 
-/// The built `ssdo`, with Mesa's runtime folder set.
-fn ssdo() -> Command {
-    let mut c = cargo_bin_cmd!("ssdo");
-    c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
-    c
-}
-
-fn has_adapter() -> bool {
-    let ok = ssdo()
-        .arg("adapters")
-        .output()
-        .expect("ssdo runs")
-        .status
-        .success();
-    if !ok && std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() {
-        panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
-    }
-    ok
-}
+mod common;
+use common::{has_adapter, ssdo};
 
 fn json(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()

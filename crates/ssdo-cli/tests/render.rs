@@ -1,33 +1,14 @@
 //! `ssdo render`, `ssdo bench` and `ssdo compare` end to end: pictures written, bad scenes
 //! and methods refused with the valid choices, mesh errors with file and line, JSON reports.
 
-use assert_cmd::Command;
 use assert_cmd::assert::Assert;
-use assert_cmd::cargo::cargo_bin_cmd;
 use ssdo_core::Method;
 
-/// The built `ssdo`, with Mesa's runtime folder set.
-fn ssdo() -> Command {
-    let mut c = cargo_bin_cmd!("ssdo");
-    c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
-    c
-}
+mod common;
+use common::{has_adapter, ssdo};
 
 fn stderr(o: &Assert) -> String {
     String::from_utf8_lossy(&o.get_output().stderr).into_owned()
-}
-
-fn has_adapter() -> bool {
-    let ok = ssdo()
-        .arg("adapters")
-        .output()
-        .expect("ssdo runs")
-        .status
-        .success();
-    if !ok && std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() {
-        panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
-    }
-    ok
 }
 
 #[test]

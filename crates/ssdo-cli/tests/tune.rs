@@ -13,6 +13,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::has_adapter;
+
 /// The built `ssdo` (a `std` command: the interrupted sweep spawns it), with Mesa's runtime
 /// folder set and no shard of the surrounding job.
 fn ssdo() -> Command {
@@ -28,19 +31,6 @@ fn ssdo() -> Command {
         c.env_remove(k);
     }
     c
-}
-
-fn has_adapter() -> bool {
-    let ok = ssdo()
-        .arg("adapters")
-        .output()
-        .expect("ssdo runs")
-        .status
-        .success();
-    if !ok && std::env::var_os("SSDO_REQUIRE_ADAPTER").is_some() {
-        panic!("SSDO_REQUIRE_ADAPTER is set but `ssdo adapters` found none");
-    }
-    ok
 }
 
 /// A small, cheap sweep: one view at 48x27, a cheap truth, `extra` arguments.
