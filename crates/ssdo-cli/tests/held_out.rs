@@ -32,7 +32,7 @@ fn every_preset_beats_none_on_every_held_out_view_and_meets_its_targets() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let mut sums: BTreeMap<(String, String), Sums> = BTreeMap::new();
+    let mut sums: BTreeMap<(String, Quality), Sums> = BTreeMap::new();
     let mut misses = Vec::new();
     let mut views = 0;
     for e in CATALOG.iter().filter(|e| e.split == Split::HeldOut) {
@@ -56,9 +56,9 @@ fn every_preset_beats_none_on_every_held_out_view_and_meets_its_targets() {
             let none = methods.iter().find(|m| m["method"] == "none").unwrap();
             let n = figures(none);
             for m in methods.iter().filter(|m| m["quality"].is_string()) {
-                let key = (
+                let key: (String, Quality) = (
                     m["method"].as_str().unwrap().to_string(),
-                    m["quality"].as_str().unwrap().to_string(),
+                    m["quality"].as_str().unwrap().parse().unwrap(),
                 );
                 let f = figures(m);
                 for (i, name) in [(0, "FLIP"), (1, "RMSE")] {
@@ -80,36 +80,27 @@ fn every_preset_beats_none_on_every_held_out_view_and_meets_its_targets() {
     assert_eq!(views, 11, "the held-out views");
     assert!(misses.is_empty(), "not below none: {misses:#?}");
     // The presets each class holds, with their ratios of means.
-    let mut best: BTreeMap<String, (f64, String)> = BTreeMap::new();
-    for ((method, quality), s) in &sums {
+    let mut best: BTreeMap<Quality, (f64, String)> = BTreeMap::new();
+    for ((method, q), s) in &sums {
+        let q = *q;
         let r = [0, 1, 2].map(|i| s.preset[i] / s.none[i]);
-        let q = Quality::ALL
-            .into_iter()
-            .find(|q| q.token() == quality)
-            .unwrap();
         eprintln!(
-            "{method} {quality}: FLIP {:.3}, RMSE {:.3}, visibility {:.3}",
+            "{method} {q}: FLIP {:.3}, RMSE {:.3}, visibility {:.3}",
             r[0], r[1], r[2]
         );
         assert!(
             r[0] <= q.flip_target(),
-            "{method} {quality}: held-out FLIP {:.3} of none's, the class's target {}",
+            "{method} {q}: held-out FLIP {:.3} of none's, the class's target {}",
             r[0],
             q.flip_target()
         );
-        let b = best
-            .entry(quality.clone())
-            .or_insert((f64::INFINITY, String::new()));
+        let b = best.entry(q).or_insert((f64::INFINITY, String::new()));
         if r[2] < b.0 {
             *b = (r[2], method.clone());
         }
     }
     assert_eq!(best.len(), 4, "a preset at every class: {:?}", best.keys());
-    for (quality, (vis, method)) in &best {
-        let q = Quality::ALL
-            .into_iter()
-            .find(|q| q.token() == quality)
-            .unwrap();
+    for (&q, (vis, method)) in &best {
         let bound = if q == Quality::Medium {
             MEDIUM_VISIBILITY_BOUND
         } else {
@@ -117,7 +108,7 @@ fn every_preset_beats_none_on_every_held_out_view_and_meets_its_targets() {
         };
         assert!(
             *vis <= bound,
-            "{quality}: the best held-out visibility RMS, {method}'s, is {vis:.3} of none's, past {bound}"
+            "{q}: the best held-out visibility RMS, {method}'s, is {vis:.3} of none's, past {bound}"
         );
     }
 }
